@@ -1,0 +1,25 @@
+include(GoogleTest)
+find_package(GTest REQUIRED)
+
+# saccade_add_test(NAME SOURCES... LIBS ...): one gtest executable, registered with CTest.
+function(saccade_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main GTest::gmock)
+  target_compile_definitions(${name} PRIVATE
+    SACCADE_DATA_DIR="${SACCADE_DATA_DIR}" SACCADE_SOURCE_DIR="${SACCADE_SOURCE_DIR}"
+    SACCADE_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+  saccade_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}" SKIP_RETURN_CODE 77)
+endfunction()
+
+# Each module owns tests/unit/<module>/CMakeLists.txt (and integration/, fuzz/ likewise).
+file(GLOB unit_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/unit/*)
+foreach(dir ${unit_dirs})
+  if(EXISTS ${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/integration/CMakeLists.txt)
+  add_subdirectory(integration)
+endif()
