@@ -1,0 +1,203 @@
+#include "verify/verifier.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <vector>
+
+#include <opencv2/features2d.hpp>
+#include <opencv2/flann.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "verify/geometry_check.h"
+
+namespace saccade::verify {
+
+std::string VerifierParams::validate() const {
+  if (min_inliers < 4) return "verify.min_inliers: must be >= 4 (a homography needs 4 points)";
+  if (max_attempts < 1) return "verify.max_attempts: must be >= 1";
+  if (!(ratio > 0.0 && ratio < 1.0)) return "verify.ratio: must be in (0, 1)";
+  if (!(ransac_reproj_px > 0.0)) return "verify.ransac_reproj_px: must be > 0";
+  if (work_long_side < 64) return "verify.work_long_side: must be >= 64 pixels";
+  if (!(hint_margin >= 0.0 && hint_margin <= 4.0)) return "verify.hint_margin: must be in [0, 4]";
+  if (max_frame_features < 0) return "verify.max_frame_features: must be >= 0 (0: no cap)";
+  if (max_sample_features < 0) return "verify.max_sample_features: must be >= 0 (0: no cap)";
+  if (min_sample_features < min_inliers)
+    return "verify.min_sample_features: must be >= min_inliers, or no frame could ever pass";
+  if (octave_layers < 1 || octave_layers > 8) return "verify.octave_layers: must be in [1, 8]";
+  if (flann_checks < 1) return "verify.flann_checks: must be >= 1";
+  if (!(min_scale > 0.0 && min_scale < max_scale)) return "verify.min_scale: must be > 0 and < max_scale";
+  if (!(max_aspect_change >= 1.0)) return "verify.max_aspect_change: must be >= 1";
+  return "";
+}
+
+const char* toString(Reason r) {
+  switch (r) {
+    case Reason::kTarget: return "target";
+    case Reason::kTooFewMatches: return "too few matches";
+    case Reason::kNoHomography: return "no homography";
+    case Reason::kDegenerate: return "degenerate homography";
+    case Reason::kImplausibleScale: return "implausible scale or shape";
+    case Reason::kNotConvex: return "quadrilateral not convex";
+    case Reason::kTooFewInliers: return "too few inliers";
+    case Reason::kNoFrame: return "no frame";
+    case Reason::kBadFrame: return "bad frame";
+  }
+  return "?";
+}
+
+namespace {
+
+// Grey view of an 8-bit image; false for any other type.
+bool toGrey(const cv::Mat& in, cv::Mat& grey) {
+  if (in.empty() || in.depth() != CV_8U) return false;
+  switch (in.channels()) {
+    case 1: grey = in; return true;
+    case 3: cv::cvtColor(in, grey, cv::COLOR_BGR2GRAY); return true;
+    case 4: cv::cvtColor(in, grey, cv::COLOR_BGRA2GRAY); return true;
+    default: return false;
+  }
+}
+
+}  // namespace
+
+struct Verifier::Impl {
+  VerifierParams params;
+  cv::Size sample_size;
+  std::vector<cv::KeyPoint> sample_kp;
+  cv::Mat sample_desc;  // CV_32F, one row per sample keypoint; the index points into it
+  cv::Ptr<cv::SIFT> sift;
+  std::unique_ptr<cv::flann::Index> index;
+  // Scratch reused between frames (no allocation once the sizes settle).
+  cv::Mat grey, work, frame_desc, knn_idx, knn_dist;
+  std::vector<cv::KeyPoint> frame_kp;
+  std::vector<cv::Point2f> sample_pts, work_pts;
+};
+
+Verifier::Verifier() = default;
+Verifier::Verifier(Verifier&&) noexcept = default;
+Verifier& Verifier::operator=(Verifier&&) noexcept = default;
+Verifier::~Verifier() = default;
+
+Result<Verifier, std::string> Verifier::create(const cv::Mat& sample, const VerifierParams& params) {
+  using R = Result<Verifier, std::string>;
+  if (const std::string err = params.validate(); !err.empty()) return R::failure(err);
+  if (sample.empty()) return R::failure("verify: the sample image is empty");
+  auto impl = std::make_unique<Impl>();
+  cv::Mat grey;
+  if (!toGrey(sample, grey))
+    return R::failure("verify: the sample image must be 8-bit grey, BGR or BGRA (got type " +
+                      std::to_string(sample.type()) + ")");
+  impl->params = params;
+  impl->sample_size = grey.size();
+  // The sample keeps its own resolution: its features then span every scale the frame may show.
+  auto sample_sift = cv::SIFT::create(params.max_sample_features, params.octave_layers);
+  sample_sift->detectAndCompute(grey, cv::noArray(), impl->sample_kp, impl->sample_desc);
+  const int n = static_cast<int>(impl->sample_kp.size());
+  if (n < params.min_sample_features)
+    return R::failure("verify: the sample image has too few features (" + std::to_string(n) + " < " +
+                      std::to_string(params.min_sample_features) +
+                      " SIFT keypoints; a flat or tiny image cannot be verified)");
+  impl->sift = cv::SIFT::create(params.max_frame_features, params.octave_layers);
+  // Same index as FlannBasedMatcher's default (4 randomised KD-trees), built once.
+  impl->index = std::make_unique<cv::flann::Index>(impl->sample_desc, cv::flann::KDTreeIndexParams(4));
+  Verifier v;
+  v.impl_ = std::move(impl);
+  return v;
+}
+
+Result<Verifier, std::string> Verifier::fromFile(const std::string& path, const VerifierParams& params) {
+  const cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
+  if (img.empty())
+    return Result<Verifier, std::string>::failure("verify: cannot read the sample image '" + path + "'");
+  auto r = create(img, params);
+  if (!r) return Result<Verifier, std::string>::failure(r.error() + " ('" + path + "')");
+  return r;
+}
+
+const VerifierParams& Verifier::params() const { return impl_->params; }
+cv::Size Verifier::sampleSize() const { return impl_->sample_size; }
+int Verifier::sampleFeatures() const { return static_cast<int>(impl_->sample_kp.size()); }
+
+Verdict Verifier::verify(const cv::Mat& frame, std::optional<cv::Rect> hint) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Impl& m = *impl_;
+  const VerifierParams& p = m.params;
+  auto finish = [&](Verdict v) {
+    v.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return v;
+  };
+  if (!toGrey(frame, m.grey)) {
+    Verdict v;
+    v.reason = Reason::kBadFrame;
+    return finish(v);
+  }
+
+  // Region of interest: the hint grown by its margin, else the whole frame.
+  const cv::Rect full(0, 0, m.grey.cols, m.grey.rows);
+  cv::Rect roi = full;
+  if (hint && hint->area() > 0) {
+    const int mx = static_cast<int>(std::lround(hint->width * p.hint_margin));
+    const int my = static_cast<int>(std::lround(hint->height * p.hint_margin));
+    const cv::Rect grown = cv::Rect(hint->x - mx, hint->y - my, hint->width + 2 * mx, hint->height + 2 * my) & full;
+    if (grown.width >= 16 && grown.height >= 16) roi = grown;
+  }
+
+  // SIFT doubles its input before the first octave, so a frame downscaled to work_long_side
+  // still keeps features down to about half the frame's own finest scale. The target fills much
+  // of a telephoto frame, so its features lie well above that.
+  const double scale = std::min(1.0, static_cast<double>(p.work_long_side) / std::max(roi.width, roi.height));
+  if (scale < 1.0) {
+    cv::resize(m.grey(roi), m.work, cv::Size(), scale, scale, cv::INTER_AREA);
+  } else {
+    m.work = m.grey(roi);
+  }
+  const double sx = static_cast<double>(roi.width) / m.work.cols;  // exact per-axis factors
+  const double sy = static_cast<double>(roi.height) / m.work.rows;
+  // Pixel centres: work x maps to frame (x + 0.5) * sx - 0.5 + roi.x.
+  const cv::Matx33d work_to_frame(sx, 0, 0.5 * sx - 0.5 + roi.x, 0, sy, 0.5 * sy - 0.5 + roi.y, 0, 0, 1);
+
+  m.frame_kp.clear();
+  m.sift->detectAndCompute(m.work, cv::noArray(), m.frame_kp, m.frame_desc);
+  m.sample_pts.clear();
+  m.work_pts.clear();
+  if (m.frame_desc.rows >= 1) {
+    // Frame -> sample: the sample's index is built once; FLANN returns squared L2 distances.
+    m.index->knnSearch(m.frame_desc, m.knn_idx, m.knn_dist, 2, cv::flann::SearchParams(p.flann_checks));
+    const float r2 = static_cast<float>(p.ratio * p.ratio);
+    for (int i = 0; i < m.knn_idx.rows; ++i) {
+      const int best = m.knn_idx.at<int>(i, 0);
+      if (best < 0 || m.knn_idx.at<int>(i, 1) < 0) continue;
+      if (m.knn_dist.at<float>(i, 0) < r2 * m.knn_dist.at<float>(i, 1)) {
+        m.sample_pts.push_back(m.sample_kp[static_cast<std::size_t>(best)].pt);
+        m.work_pts.push_back(m.frame_kp[static_cast<std::size_t>(i)].pt);
+      }
+    }
+  }
+  return finish(decide(m.sample_pts, m.work_pts, m.sample_size, work_to_frame, p));
+}
+
+AttemptsVerdict Verifier::verifyAttempts(const FrameSource& source, int n, std::optional<cv::Rect> hint) {
+  if (n <= 0) n = impl_->params.max_attempts;
+  AttemptsVerdict out;
+  out.verdict.reason = Reason::kNoFrame;
+  cv::Mat frame;
+  bool have_best = false;
+  for (int i = 0; i < n; ++i) {
+    if (!source(frame)) break;
+    ++out.attempts;
+    Verdict v = verify(frame, hint);
+    if (v.is_target) {
+      out.verdict = v;
+      return out;
+    }
+    if (!have_best || v.inliers > out.verdict.inliers) {
+      out.verdict = v;
+      have_best = true;
+    }
+  }
+  return out;
+}
+
+}  // namespace saccade::verify

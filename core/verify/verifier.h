@@ -1,0 +1,104 @@
+// Target verification on the telephoto frame (loop step 5): SIFT features of the sample image,
+// ratio-tested matches, a RANSAC homography with sanity checks, and an inlier threshold.
+// Thread-safety: a Verifier is thread-bound (the daemon's verifier thread); verify() mutates
+// scratch state. Distinct Verifier objects are independent. The work inside one verify() runs on
+// OpenCV's parallel_for_ pool, whose size the caller sets once (cv::setNumThreads).
+#pragma once
+
+#include <array>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "common/result.h"
+
+namespace saccade::verify {
+
+// Filled by the daemon configuration (verify: section); the defaults are the tuned values
+// documented in docs/config.md. validate() names the first bad field.
+struct VerifierParams {
+  int min_inliers = 15;            // RANSAC inliers needed to call it the target
+  int max_attempts = 10;           // frames per candidate (sec. 4.1 of the paper uses up to 10)
+  double ratio = 0.75;             // Lowe's ratio test: best / second-best descriptor distance
+  double ransac_reproj_px = 3.0;   // RANSAC inlier distance, in pixels of the analysed image
+  int work_long_side = 320;        // frame (or hinted crop) is downscaled to this long side
+  double hint_margin = 0.25;       // a region hint grows by this fraction on each side
+  int max_frame_features = 1500;   // strongest SIFT features kept per frame (0: all)
+  int max_sample_features = 1500;  // strongest SIFT features kept from the sample (0: all)
+  int min_sample_features = 30;    // fewer in the sample: refused when the verifier is built
+  int octave_layers = 3;           // SIFT layers per octave
+  int flann_checks = 32;           // KD-tree leaves visited per query
+  double min_scale = 0.05;         // plausible target scale in the frame vs the sample (linear)
+  double max_scale = 20.0;
+  double max_aspect_change = 4.0;  // quad side ratios vs the sample's, either way
+
+  // "" when valid, otherwise "verify.<field>: <why>".
+  std::string validate() const;
+};
+
+enum class Reason {
+  kTarget,            // verified
+  kTooFewMatches,     // fewer than 4 ratio-test matches: no homography possible
+  kNoHomography,      // RANSAC found no model
+  kDegenerate,        // singular, mirrored or non-finite homography
+  kImplausibleScale,  // the quad is far too small or large, or squashed
+  kNotConvex,         // the projected sample outline is not a convex quadrilateral
+  kTooFewInliers,     // a sane homography with fewer than min_inliers inliers
+  kNoFrame,           // verifyAttempts: the frame source gave no frame
+  kBadFrame,          // empty frame or unsupported type
+};
+const char* toString(Reason r);
+
+struct Verdict {
+  bool is_target = false;
+  Reason reason = Reason::kTooFewMatches;
+  int inliers = 0;
+  int good_matches = 0;           // matches that passed the ratio test
+  cv::Matx33d homography = cv::Matx33d::zeros();  // sample pixels -> frame pixels
+  std::array<cv::Point2f, 4> quad{};  // sample corners (tl, tr, br, bl) in frame pixels
+  double ms = 0.0;                // wall time of this verify()
+};
+
+struct AttemptsVerdict {
+  Verdict verdict;   // the first success, else the attempt with the most inliers
+  int attempts = 0;  // frames actually verified
+};
+
+// Returns false when no further frame can be had (then the attempts stop).
+using FrameSource = std::function<bool(cv::Mat& frame)>;
+
+class Verifier {
+ public:
+  // Detects and caches the sample's keypoints, descriptors and matcher index. Refuses an empty
+  // sample, an unsupported type or one with too few features (e.g. a flat image).
+  static Result<Verifier, std::string> create(const cv::Mat& sample, const VerifierParams& params = {});
+  // Same, reading the sample from an image file (grey or colour).
+  static Result<Verifier, std::string> fromFile(const std::string& path, const VerifierParams& params = {});
+
+  Verifier(Verifier&&) noexcept;
+  Verifier& operator=(Verifier&&) noexcept;
+  ~Verifier();
+
+  // frame: CV_8UC1, CV_8UC3 (BGR) or CV_8UC4. hint: where the target is expected, in frame pixels.
+  Verdict verify(const cv::Mat& frame, std::optional<cv::Rect> hint = std::nullopt);
+  // Up to n attempts (n <= 0: params.max_attempts), each on a fresh frame from source, stopping
+  // at the first success.
+  AttemptsVerdict verifyAttempts(const FrameSource& source, int n = 0,
+                                 std::optional<cv::Rect> hint = std::nullopt);
+
+  const VerifierParams& params() const;
+  cv::Size sampleSize() const;
+  int sampleFeatures() const;
+
+ private:
+  template <typename, typename>
+  friend class saccade::Result;
+  Verifier();
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace saccade::verify
