@@ -1,0 +1,109 @@
+#include "geometry/pan_tilt.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace saccade::geometry {
+namespace {
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// Wraps an angle in degrees into (-180, 180].
+double wrap180(double a) {
+  a = std::fmod(a, 360.0);
+  if (a <= -180) a += 360;
+  if (a > 180) a -= 360;
+  return a;
+}
+}  // namespace
+
+Pose PanTiltKinematics::forward(const PanTilt& pt) const {
+  Pose t = base_in_head;
+  t.rotate(rotationYaw(pt.pan_deg * kDeg));
+  t.rotate(rotationPitch(pt.tilt_deg * kDeg));
+  t.translate(camera_offset);
+  return t;
+}
+
+std::optional<PanTilt> PanTiltKinematics::inverse(const Eigen::Vector3d& p_head) const {
+  // In the PTU base frame we need q = Ry(pan) Rx(tilt) (o + s z) with s > 0 (o = camera_offset).
+  // Rx leaves x alone, so the x component of Ry(-pan) q must equal o.x: that fixes pan. Then the
+  // y component of Rx(-tilt) Ry(-pan) q must equal o.y: that fixes tilt.
+  const Eigen::Vector3d q = base_in_head.inverse() * p_head;
+  const Eigen::Vector3d& o = camera_offset;
+  const double r = std::hypot(q.x(), q.z());
+  if (r <= std::abs(o.x()) + 1e-9) return std::nullopt;
+  const double phi = std::atan2(q.x(), q.z());
+  const double pan = phi - std::asin(o.x() / r);
+  const Eigen::Vector3d qp = rotationYaw(-pan) * q;
+  // qp.y cos t + qp.z sin t = o.y  <=>  rho cos(t - beta) = o.y
+  const double rho = std::hypot(qp.y(), qp.z());
+  if (rho <= std::abs(o.y()) + 1e-9) return std::nullopt;
+  const double beta = std::atan2(qp.z(), qp.y());
+  const double gamma = std::acos(o.y() / rho);
+  std::optional<PanTilt> best;
+  double best_abs = 1e9;
+  for (const double t : {beta + gamma, beta - gamma}) {
+    const Eigen::Vector3d in_tilt = rotationPitch(-t) * qp;
+    const double s = in_tilt.z() - o.z();
+    if (s <= 0) continue;  // the point would be behind the camera
+    const double tilt_deg = wrap180(t / kDeg);
+    if (std::abs(tilt_deg) < best_abs) {
+      best_abs = std::abs(tilt_deg);
+      best = PanTilt{wrap180(pan / kDeg), tilt_deg};
+    }
+  }
+  return best;
+}
+
+PanTilt PanTiltKinematics::inverseDirection(const Eigen::Vector3d& dir_head) const {
+  const Eigen::Vector3d d = base_in_head.rotation().transpose() * dir_head;
+  const AzEl ae = azElFromDirection(d);
+  return {ae.azimuth_deg, ae.elevation_deg};
+}
+
+PanTilt PanTiltKinematics::clamp(const PanTilt& pt) const {
+  return {std::clamp(pt.pan_deg, limits.pan_min_deg, limits.pan_max_deg),
+          std::clamp(pt.tilt_deg, limits.tilt_min_deg, limits.tilt_max_deg)};
+}
+
+bool PanTiltKinematics::withinLimits(const PanTilt& pt, double tol) const {
+  return pt.pan_deg >= limits.pan_min_deg - tol && pt.pan_deg <= limits.pan_max_deg + tol &&
+         pt.tilt_deg >= limits.tilt_min_deg - tol && pt.tilt_deg <= limits.tilt_max_deg + tol;
+}
+
+std::optional<Eigen::Vector2d> PanTiltKinematics::projectToTelephoto(const PanTilt& pt,
+                                                                     const Eigen::Vector3d& p_head) const {
+  return telephoto.project(forward(pt).inverse() * p_head);
+}
+
+Eigen::Vector3d headToWorld(const Eigen::Vector3d& p_head, double heading_deg) {
+  return rotationYaw(heading_deg * kDeg) * p_head;
+}
+
+Eigen::Vector3d worldToHead(const Eigen::Vector3d& p_world, double heading_deg) {
+  return rotationYaw(-heading_deg * kDeg) * p_world;
+}
+
+AzEl worldDirectionOfTelephotoPixel(const PanTiltKinematics& k, const PanTilt& pt,
+                                    const Eigen::Vector2d& px, double heading_deg) {
+  const Eigen::Vector3d ray_head = k.forward(pt).rotation() * k.telephoto.pixelToRay(px);
+  return azElFromDirection(headToWorld(ray_head, heading_deg));
+}
+
+AzEl worldDirectionOfWidePixel(const StereoRig& rig, const Eigen::Vector2d& left_px, double heading_deg) {
+  const Eigen::Vector3d ray_head = rig.left_in_head.rotation() * rig.intrinsics.pixelToRay(left_px);
+  return azElFromDirection(headToWorld(ray_head, heading_deg));
+}
+
+AzEl worldDirectionOfPoint(const Eigen::Vector3d& p_head, double heading_deg) {
+  return azElFromDirection(headToWorld(p_head, heading_deg));
+}
+
+double angularDistanceDeg(const AzEl& a, const AzEl& b) {
+  const Eigen::Vector3d u = directionFromAzEl(a.azimuth_deg, a.elevation_deg);
+  const Eigen::Vector3d v = directionFromAzEl(b.azimuth_deg, b.elevation_deg);
+  return std::atan2(u.cross(v).norm(), u.dot(v)) / kDeg;
+}
+
+}  // namespace saccade::geometry
