@@ -1,0 +1,344 @@
+// YAML -> Config with validation. Exceptions are used here only (ConfigError).
+#include "config.h"
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <set>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "threads.h"
+
+namespace saccade::daemon {
+namespace {
+
+// Carries the file name so every message can say file:line:column.
+struct Ctx {
+  std::string name;
+  std::string base_dir;
+};
+
+[[noreturn]] void fail(const Ctx& ctx, const YAML::Mark& mark, const std::string& field, const std::string& what) {
+  std::ostringstream os;
+  os << ctx.name;
+  if (mark.line >= 0) os << ":" << mark.line + 1 << ":" << mark.column + 1;
+  os << ": " << (field.empty() ? std::string("(top level)") : field) << ": " << what;
+  throw ConfigError(os.str());
+}
+
+std::string typeName(const YAML::Node& n) {
+  switch (n.Type()) {
+    case YAML::NodeType::Map: return "a mapping";
+    case YAML::NodeType::Sequence: return "a sequence";
+    case YAML::NodeType::Scalar: return "the scalar '" + n.Scalar() + "'";
+    case YAML::NodeType::Null: return "null";
+    default: return "undefined";
+  }
+}
+
+// Reads one YAML mapping: every key must be consumed by a reader call, or finish() names it.
+class MapReader {
+ public:
+  MapReader(const Ctx& ctx, const YAML::Node& node, std::string path) : ctx_(ctx), node_(node), path_(std::move(path)) {
+    if (!node_.IsMap()) fail(ctx_, node_.Mark(), path_, "expected a mapping, got " + typeName(node_));
+    for (auto it = node_.begin(); it != node_.end(); ++it) {
+      const std::string key = it->first.as<std::string>();
+      if (!keys_.insert(key).second) fail(ctx_, it->first.Mark(), field(key), "duplicate key");
+    }
+  }
+
+  std::string field(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+
+  // Calls fn with the node of key when present.
+  void with(const std::string& key, const std::function<void(const YAML::Node&, const std::string&)>& fn) {
+    for (auto it = node_.begin(); it != node_.end(); ++it) {
+      if (it->first.as<std::string>() == key) {
+        used_.insert(key);
+        fn(it->second, field(key));
+        return;
+      }
+    }
+  }
+
+  void boolean(const std::string& key, bool& out) {
+    with(key, [&](const YAML::Node& n, const std::string& f) {
+      bool v = false;
+      if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v)) fail(ctx_, n.Mark(), f, "expected true or false, got " + typeName(n));
+      out = v;
+    });
+  }
+
+  void integer(const std::string& key, int& out, long lo, long hi) {
+    with(key, [&](const YAML::Node& n, const std::string& f) { out = toInt(n, f, lo, hi); });
+  }
+
+  void number(const std::string& key, double& out, double lo, double hi) {
+    with(key, [&](const YAML::Node& n, const std::string& f) { out = toDouble(n, f, lo, hi); });
+  }
+
+  void string(const std::string& key, std::string& out, bool allow_empty = true) {
+    with(key, [&](const YAML::Node& n, const std::string& f) {
+      if (n.IsNull() && allow_empty) { out.clear(); return; }
+      if (!n.IsScalar()) fail(ctx_, n.Mark(), f, "expected a string, got " + typeName(n));
+      if (n.Scalar().empty() && !allow_empty) fail(ctx_, n.Mark(), f, "must not be empty");
+      out = n.Scalar();
+    });
+  }
+
+  void choice(const std::string& key, std::string& out, const std::vector<std::string>& allowed) {
+    with(key, [&](const YAML::Node& n, const std::string& f) {
+      if (!n.IsScalar()) fail(ctx_, n.Mark(), f, "expected a string, got " + typeName(n));
+      for (const auto& a : allowed) {
+        if (n.Scalar() == a) { out = a; return; }
+      }
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      fail(ctx_, n.Mark(), f, "'" + n.Scalar() + "' is not one of: " + list);
+    });
+  }
+
+  // A file path; relative paths are taken against the configuration file's folder.
+  void path(const std::string& key, std::string& out) {
+    with(key, [&](const YAML::Node& n, const std::string& f) {
+      if (!n.IsScalar() || n.Scalar().empty()) fail(ctx_, n.Mark(), f, "expected a path, got " + typeName(n));
+      std::filesystem::path p(n.Scalar());
+      out = p.is_absolute() || ctx_.base_dir.empty() ? p.string() : (std::filesystem::path(ctx_.base_dir) / p).lexically_normal().string();
+    });
+  }
+
+  void section(const std::string& key, const std::function<void(MapReader&)>& fn) {
+    with(key, [&](const YAML::Node& n, const std::string& f) {
+      MapReader sub(ctx_, n, f);
+      fn(sub);
+      sub.finish();
+    });
+  }
+
+  void finish() const {
+    for (auto it = node_.begin(); it != node_.end(); ++it) {
+      const std::string key = it->first.as<std::string>();
+      if (!used_.count(key)) fail(ctx_, it->first.Mark(), field(key), "unknown key");
+    }
+  }
+
+  int toInt(const YAML::Node& n, const std::string& f, long lo, long hi) const {
+    long v = 0;
+    if (!n.IsScalar() || !YAML::convert<long>::decode(n, v)) fail(ctx_, n.Mark(), f, "expected an integer, got " + typeName(n));
+    if (v < lo || v > hi) fail(ctx_, n.Mark(), f, std::to_string(v) + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return static_cast<int>(v);
+  }
+
+  double toDouble(const YAML::Node& n, const std::string& f, double lo, double hi) const {
+    double v = 0;
+    if (!n.IsScalar() || !YAML::convert<double>::decode(n, v) || v != v) fail(ctx_, n.Mark(), f, "expected a number, got " + typeName(n));
+    if (v < lo || v > hi) {
+      std::ostringstream os;
+      os << n.Scalar() << " is outside [" << lo << ", " << hi << "]";
+      fail(ctx_, n.Mark(), f, os.str());
+    }
+    return v;
+  }
+
+  const Ctx& ctx() const { return ctx_; }
+
+ private:
+  const Ctx& ctx_;
+  YAML::Node node_;
+  std::string path_;
+  std::set<std::string> keys_;
+  std::set<std::string> used_;
+};
+
+void readControl(MapReader& r, ControlConfig& c) {
+  r.path("socket", c.socket);
+  r.string("group", c.group);
+  r.with("socket_mode", [&](const YAML::Node& n, const std::string& f) {
+    // Written as an octal string ("0660") or a number; only owner and group bits make sense.
+    if (!n.IsScalar()) fail(r.ctx(), n.Mark(), f, "expected an octal mode such as \"0660\", got " + typeName(n));
+    std::size_t used = 0;
+    int mode = 0;
+    try { mode = std::stoi(n.Scalar(), &used, 8); } catch (const std::exception&) { used = 0; }
+    if (used != n.Scalar().size()) fail(r.ctx(), n.Mark(), f, "'" + n.Scalar() + "' is not an octal mode");
+    if (mode & ~0770) fail(r.ctx(), n.Mark(), f, "other users must get no access (mode " + n.Scalar() + ")");
+    if ((mode & 0600) != 0600) fail(r.ctx(), n.Mark(), f, "the owner needs read and write (mode " + n.Scalar() + ")");
+    c.socket_mode = mode;
+  });
+  r.integer("max_clients", c.max_clients, 1, 4096);
+  r.integer("max_line_bytes", c.max_line_bytes, 64, 1 << 20);
+  r.number("idle_timeout_s", c.idle_timeout_s, 0.1, 86400);
+  r.integer("max_output_bytes", c.max_output_bytes, 4096, 64 << 20);
+  r.number("reply_timeout_s", c.reply_timeout_s, 0.1, 600);
+}
+
+void readThreads(MapReader& r, ThreadConfig& c) {
+  r.integer("saliency_workers", c.saliency_workers, 1, kMaxSaliencyWorkers);
+  r.boolean("realtime", c.realtime);
+  r.with("cpus", [&](const YAML::Node& n, const std::string& f) {
+    if (!n.IsSequence()) fail(r.ctx(), n.Mark(), f, "expected a list of CPU numbers, got " + typeName(n));
+    c.cpus.clear();
+    for (std::size_t i = 0; i < n.size(); ++i) c.cpus.push_back(r.toInt(n[i], f + "[" + std::to_string(i) + "]", 0, 1023));
+  });
+  r.number("heartbeat_timeout_s", c.heartbeat_timeout_s, 0.1, 600);
+}
+
+void readAttention(MapReader& r, AttentionConfig& c) {
+  r.with("bands", [&](const YAML::Node& n, const std::string& f) {
+    if (!n.IsSequence() || n.size() == 0) fail(r.ctx(), n.Mark(), f, "expected a non-empty list of [min, max] pairs, got " + typeName(n));
+    c.bands.clear();
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      const std::string fi = f + "[" + std::to_string(i) + "]";
+      const YAML::Node b = n[i];
+      if (!b.IsSequence() || b.size() != 2) fail(r.ctx(), b.Mark(), fi, "expected [min, max], got " + typeName(b));
+      Band band{r.toInt(b[0], fi + ".min", 0, 255), r.toInt(b[1], fi + ".max", 0, 255)};
+      if (band.min > band.max) fail(r.ctx(), b.Mark(), fi, "min is above max");
+      c.bands.push_back(band);
+    }
+  });
+  r.integer("min_region_px", c.min_region_px, 1, 1 << 20);
+  r.integer("max_candidates", c.max_candidates, 1, 1000);
+}
+
+}  // namespace
+
+Config parseConfig(const std::string& text, const std::string& name, const std::string& base_dir) {
+  Ctx ctx{name, base_dir};
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    fail(ctx, e.mark, "", "YAML syntax: " + e.msg);
+  }
+  Config c;
+  c.path = name;
+  if (root.IsNull()) return c;  // an empty file means every default
+
+  MapReader top(ctx, root, "");
+  top.section("control", [&](MapReader& r) { readControl(r, c.control); });
+  top.section("threads", [&](MapReader& r) { readThreads(r, c.threads); });
+  top.section("drivers", [&](MapReader& r) {
+    r.choice("camera", c.drivers.camera, {"sim", "v4l2"});
+    r.choice("ptu", c.drivers.ptu, {"sim", "canopen", "modbus"});
+    r.choice("base", c.drivers.base, {"sim", "none"});
+  });
+  top.section("sim", [&](MapReader& r) {
+    r.path("scene", c.sim.scene);
+    r.number("time_scale", c.sim.time_scale, 0.01, 1000);
+    r.integer("seed", c.sim.seed, 0, 1 << 30);
+  });
+  top.section("camera", [&](MapReader& r) {
+    r.integer("wide_width", c.camera.wide_width, 64, 8192);
+    r.integer("wide_height", c.camera.wide_height, 48, 8192);
+    r.number("wide_fps", c.camera.wide_fps, 0.1, 1000);
+    r.integer("tele_width", c.camera.tele_width, 64, 8192);
+    r.integer("tele_height", c.camera.tele_height, 48, 8192);
+    r.string("left_device", c.camera.left_device, false);
+    r.string("right_device", c.camera.right_device, false);
+    r.string("tele_device", c.camera.tele_device, false);
+    r.integer("frame_pool", c.camera.frame_pool, 2, 256);
+  });
+  top.section("ptu", [&](MapReader& r) {
+    r.number("stabilisation_s", c.ptu.stabilisation_s, 0, 10);
+    r.number("pan_min_deg", c.ptu.pan_min_deg, -360, 360);
+    r.number("pan_max_deg", c.ptu.pan_max_deg, -360, 360);
+    r.number("tilt_min_deg", c.ptu.tilt_min_deg, -180, 180);
+    r.number("tilt_max_deg", c.ptu.tilt_max_deg, -180, 180);
+    r.number("max_speed_deg_s", c.ptu.max_speed_deg_s, 0.1, 3600);
+    r.string("device", c.ptu.device, false);
+    r.integer("node_id", c.ptu.node_id, 1, 127);
+    r.number("move_timeout_s", c.ptu.move_timeout_s, 0.1, 120);
+  });
+  top.section("saliency", [&](MapReader& r) {
+    r.integer("output_level", c.saliency.output_level, 1, 8);
+    r.number("gabor_wavelength", c.saliency.gabor_wavelength, 1, 64);
+    r.number("gabor_sigma", c.saliency.gabor_sigma, 0.1, 32);
+    r.integer("gabor_size", c.saliency.gabor_size, 3, 63);
+    r.integer("normalisation_iterations", c.saliency.normalisation_iterations, 0, 100);
+  });
+  top.section("attention", [&](MapReader& r) { readAttention(r, c.attention); });
+  top.section("kalman", [&](MapReader& r) {
+    r.number("q", c.kalman.q, 0, 1e6);
+    r.number("r", c.kalman.r, 1e-12, 1e6);
+    r.number("p0", c.kalman.p0, 0, 1e6);
+  });
+  top.section("verify", [&](MapReader& r) {
+    r.integer("min_inliers", c.verify.min_inliers, 4, 100000);
+    r.integer("max_attempts", c.verify.max_attempts, 1, 100);
+    r.number("ratio", c.verify.ratio, 0.1, 1.0);
+    r.integer("max_features", c.verify.max_features, 10, 100000);
+    r.number("ransac_px", c.verify.ransac_px, 0.1, 100);
+  });
+  top.section("search", [&](MapReader& r) {
+    r.choice("strategy", c.search.strategy, {"B0T0K0", "B1T0K0", "B1T1K0", "B1T1K1"});
+    r.integer("views", c.search.views, 1, 64);
+    r.number("rotate_deg", c.search.rotate_deg, -360, 360);
+    r.integer("max_fixations", c.search.max_fixations, 1, 100000);
+    r.number("timeout_s", c.search.timeout_s, 0.1, 86400);
+    r.path("output_dir", c.search.output_dir);
+  });
+  top.section("logging", [&](MapReader& r) {
+    r.choice("level", c.logging.level, {"trace", "debug", "info", "warn", "error"});
+    r.choice("sink", c.logging.sink, {"auto", "journal", "stderr"});
+  });
+  top.section("debug", [&](MapReader& r) {
+    r.with("hang_thread", [&](const YAML::Node& n, const std::string& f) {
+      if (!n.IsScalar()) fail(ctx, n.Mark(), f, "expected a thread name, got " + typeName(n));
+      if (!n.Scalar().empty() && !isThreadName(n.Scalar())) fail(ctx, n.Mark(), f, "'" + n.Scalar() + "' is not a thread of threads.h");
+      c.debug.hang_thread = n.Scalar();
+    });
+    r.number("hang_after_s", c.debug.hang_after_s, 0, 3600);
+  });
+  top.finish();
+
+  // Cross-field checks, reported at the section they concern.
+  if (c.ptu.pan_min_deg >= c.ptu.pan_max_deg) fail(ctx, root["ptu"].Mark(), "ptu.pan_min_deg", "must be below ptu.pan_max_deg");
+  if (c.ptu.tilt_min_deg >= c.ptu.tilt_max_deg) fail(ctx, root["ptu"].Mark(), "ptu.tilt_min_deg", "must be below ptu.tilt_max_deg");
+  if (c.camera.wide_width % 2 || c.camera.wide_height % 2) fail(ctx, root["camera"].Mark(), "camera", "wide_width and wide_height must be even");
+  if (c.saliency.gabor_size % 2 == 0) fail(ctx, root["saliency"].Mark(), "saliency.gabor_size", "must be odd");
+  if ((c.drivers.camera == "sim" || c.drivers.ptu == "sim") && c.sim.scene.empty())
+    fail(ctx, root["sim"] ? root["sim"].Mark() : root.Mark(), "sim.scene", "the sim drivers need a scene file");
+  return c;
+}
+
+Config loadConfig(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": cannot open: " + std::strerror(errno));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string base = std::filesystem::absolute(path).parent_path().string();
+  Config c = parseConfig(ss.str(), path, base);
+  if (!c.sim.scene.empty() && (c.drivers.camera == "sim" || c.drivers.ptu == "sim") && !std::filesystem::exists(c.sim.scene))
+    throw ConfigError(path + ": sim.scene: no such file: " + c.sim.scene);
+  return c;
+}
+
+std::string unsafeReloadDifferences(const Config& a, const Config& b) {
+  // Threads, devices and the socket are set up once; everything the controller reads per search
+  // (attention, kalman, verify, search, logging level, timeouts) is safe to swap.
+  std::string diff;
+  auto note = [&](bool differs, const char* name) {
+    if (differs) diff += (diff.empty() ? "" : ", ") + std::string(name);
+  };
+  note(a.control.socket != b.control.socket || a.control.group != b.control.group || a.control.socket_mode != b.control.socket_mode, "control.socket/group/mode");
+  note(a.control.max_clients != b.control.max_clients, "control.max_clients");
+  note(a.threads.saliency_workers != b.threads.saliency_workers || a.threads.realtime != b.threads.realtime || a.threads.cpus != b.threads.cpus, "threads");
+  note(a.drivers.camera != b.drivers.camera || a.drivers.ptu != b.drivers.ptu || a.drivers.base != b.drivers.base, "drivers");
+  note(a.sim.scene != b.sim.scene || a.sim.time_scale != b.sim.time_scale || a.sim.seed != b.sim.seed, "sim");
+  note(a.camera.wide_width != b.camera.wide_width || a.camera.wide_height != b.camera.wide_height ||
+           a.camera.tele_width != b.camera.tele_width || a.camera.tele_height != b.camera.tele_height ||
+           a.camera.frame_pool != b.camera.frame_pool || a.camera.left_device != b.camera.left_device ||
+           a.camera.right_device != b.camera.right_device || a.camera.tele_device != b.camera.tele_device || a.camera.wide_fps != b.camera.wide_fps,
+       "camera");
+  note(a.ptu.device != b.ptu.device || a.ptu.node_id != b.ptu.node_id, "ptu.device/node_id");
+  note(a.saliency.output_level != b.saliency.output_level || a.saliency.gabor_size != b.saliency.gabor_size ||
+           a.saliency.gabor_sigma != b.saliency.gabor_sigma || a.saliency.gabor_wavelength != b.saliency.gabor_wavelength ||
+           a.saliency.normalisation_iterations != b.saliency.normalisation_iterations,
+       "saliency");
+  note(a.debug.hang_thread != b.debug.hang_thread || a.debug.hang_after_s != b.debug.hang_after_s, "debug");
+  return diff;
+}
+
+}  // namespace saccade::daemon

@@ -1,0 +1,152 @@
+// saccaded's configuration: the Config value loaded from YAML and validated field by field.
+// loadConfig() is the one place that throws (ConfigError, with file:line:column); Config is a value.
+#pragma once
+
+#include <array>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace saccade::daemon {
+
+// A configuration error with the position it came from ("sim.yaml:12:5: control.max_clients: ...").
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+inline constexpr int kExitConfig = 78;  // EX_CONFIG (sysexits.h)
+
+struct ControlConfig {
+  std::string socket = "/run/saccade/control.sock";
+  std::string group = "saccade";     // peers in this group (and root) may change things
+  int socket_mode = 0660;
+  int max_clients = 32;
+  int max_line_bytes = 4096;         // a longer request line is refused and the client dropped
+  double idle_timeout_s = 300;       // a client without traffic for this long is dropped
+  int max_output_bytes = 1 << 20;    // unsent bytes for one client before it is dropped
+  double reply_timeout_s = 5;        // a command the controller does not answer in time fails
+};
+
+struct ThreadConfig {
+  int saliency_workers = 2;
+  bool realtime = false;              // SCHED_FIFO with the priorities of threads.h
+  std::vector<int> cpus;              // affinity for every thread; empty: no pinning
+  double heartbeat_timeout_s = 2.0;   // a thread silent for longer stops WATCHDOG=1
+};
+
+struct DriversConfig {
+  std::string camera = "sim";  // sim | v4l2
+  std::string ptu = "sim";     // sim | canopen | modbus
+  std::string base = "sim";    // sim | none
+};
+
+struct SimConfig {
+  std::string scene;        // resolved against the config file's folder
+  double time_scale = 1.0;  // > 1 runs the simulated world faster than real time
+  int seed = 1;
+};
+
+struct CameraConfig {
+  int wide_width = 640;
+  int wide_height = 480;
+  double wide_fps = 30;
+  int tele_width = 1280;
+  int tele_height = 960;
+  std::string left_device = "/dev/video0";
+  std::string right_device = "/dev/video1";
+  std::string tele_device = "/dev/video2";
+  int frame_pool = 8;  // preallocated frames per stream
+};
+
+struct PtuConfig {
+  double stabilisation_s = 1.0;  // upper bound on the wait after a move (sec. 4: 1 s)
+  double pan_min_deg = -170, pan_max_deg = 170;
+  double tilt_min_deg = -30, tilt_max_deg = 30;
+  double max_speed_deg_s = 120;
+  std::string device = "can0";   // SocketCAN interface or serial device
+  int node_id = 1;
+  double move_timeout_s = 5;
+};
+
+struct SaliencyConfig {
+  int output_level = 4;
+  double gabor_wavelength = 4;
+  double gabor_sigma = 1.5;
+  int gabor_size = 5;
+  int normalisation_iterations = 0;
+};
+
+struct Band {
+  int min = 0;
+  int max = 255;
+};
+
+struct AttentionConfig {
+  std::vector<Band> bands{{200, 255}, {150, 255}, {100, 255}, {50, 255}};  // tried in order
+  int min_region_px = 4;
+  int max_candidates = 10;
+};
+
+struct KalmanConfig {
+  double q = 0.01;   // process noise variance, Q = q I (eqs. 6-10)
+  double r = 0.1;    // measurement noise variance, R = r I
+  double p0 = 1.0;   // initial covariance P0 = p0 I
+};
+
+struct VerifyConfig {
+  int min_inliers = 12;
+  int max_attempts = 10;      // extractions and matchings per candidate (sec. 4.1)
+  double ratio = 0.75;        // Lowe's ratio test
+  int max_features = 1000;
+  double ransac_px = 5.0;
+};
+
+struct SearchConfig {
+  std::string strategy = "B1T1K1";  // B0T0K0 | B1T0K0 | B1T1K0 | B1T1K1
+  int views = 4;
+  double rotate_deg = 90;
+  int max_fixations = 200;
+  double timeout_s = 600;
+  std::string output_dir = "/var/lib/saccade";  // snapshots and pictures
+};
+
+struct LoggingConfig {
+  std::string level = "info";   // trace | debug | info | warn | error
+  std::string sink = "auto";    // auto (journal under systemd) | journal | stderr
+};
+
+// Fault knobs for the tests; never set in a shipped configuration.
+struct DebugConfig {
+  std::string hang_thread;   // a thread name from threads.h that stops its heartbeat
+  double hang_after_s = 0;
+};
+
+struct Config {
+  std::string path;  // the file it came from
+  ControlConfig control;
+  ThreadConfig threads;
+  DriversConfig drivers;
+  SimConfig sim;
+  CameraConfig camera;
+  PtuConfig ptu;
+  SaliencyConfig saliency;
+  AttentionConfig attention;
+  KalmanConfig kalman;
+  VerifyConfig verify;
+  SearchConfig search;
+  LoggingConfig logging;
+  DebugConfig debug;
+};
+
+// Reads and validates a configuration file. Throws ConfigError naming file:line:column and the
+// field for every problem: syntax, unknown keys, wrong types, values out of range.
+Config loadConfig(const std::string& path);
+// The same from text; name is used in messages and base_dir resolves relative paths.
+Config parseConfig(const std::string& text, const std::string& name, const std::string& base_dir);
+
+// Which fields may change on SIGHUP without restarting threads or devices; returns the names of
+// the fields that differ but cannot be applied ("" when none).
+std::string unsafeReloadDifferences(const Config& running, const Config& loaded);
+
+}  // namespace saccade::daemon

@@ -1,0 +1,430 @@
+// The control server's epoll loop.
+#include "control_server.h"
+
+#include <fcntl.h>
+#include <grp.h>
+#include <pwd.h>
+#include <sys/epoll.h>
+#include <sys/eventfd.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
+#include <systemd/sd-daemon.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <vector>
+
+#include <spdlog/spdlog.h>
+
+#include "workers.h"
+
+#ifndef SACCADE_VERSION
+#define SACCADE_VERSION "0"
+#endif
+
+namespace saccade::daemon {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using protocol::ErrorCode;
+using protocol::json;
+
+constexpr std::uint64_t kListenerTag = 0;
+constexpr std::uint64_t kWakeTag = ~std::uint64_t{0};
+
+std::string errnoText(const char* what, int err) { return std::string(what) + ": " + std::strerror(err); }
+
+// Best effort for a client about to be closed: one non-blocking write, no buffering.
+void writeNow(int fd, const std::string& line) {
+  [[maybe_unused]] ssize_t n = ::send(fd, line.data(), line.size(), MSG_DONTWAIT | MSG_NOSIGNAL);
+}
+
+}  // namespace
+
+saccade::Result<Listener, std::string> openListener(const ControlConfig& config, gid_t gid) {
+  using R = saccade::Result<Listener, std::string>;
+  const int n = sd_listen_fds(1);
+  if (n < 0) return R::failure(errnoText("sd_listen_fds", -n));
+  if (n >= 1) {
+    const int fd = SD_LISTEN_FDS_START;
+    if (sd_is_socket_unix(fd, SOCK_STREAM, 1, nullptr, 0) <= 0)
+      return R::failure("systemd passed a socket that is not a listening UNIX stream socket");
+    const int fl = fcntl(fd, F_GETFL);
+    if (fl < 0 || fcntl(fd, F_SETFL, fl | O_NONBLOCK) < 0) return R::failure(errnoText("fcntl", errno));
+    return Listener{fd, true};
+  }
+
+  sockaddr_un addr{};
+  addr.sun_family = AF_UNIX;
+  if (config.socket.size() >= sizeof(addr.sun_path)) return R::failure("control.socket: path too long for a UNIX socket: " + config.socket);
+  std::memcpy(addr.sun_path, config.socket.c_str(), config.socket.size() + 1);
+
+  std::error_code ec;
+  const auto parent = std::filesystem::path(config.socket).parent_path();
+  if (!parent.empty() && !std::filesystem::exists(parent, ec)) {
+    std::filesystem::create_directories(parent, ec);
+    if (ec) return R::failure("cannot create " + parent.string() + ": " + ec.message());
+  }
+
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+  if (fd < 0) return R::failure(errnoText("socket", errno));
+  struct stat st{};
+  if (::lstat(config.socket.c_str(), &st) == 0) {
+    if (!S_ISSOCK(st.st_mode)) {
+      ::close(fd);
+      return R::failure(config.socket + " exists and is not a socket");
+    }
+    // A live daemon answers a connect; a stale socket file does not and is replaced.
+    const int probe = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    const bool live = probe >= 0 && ::connect(probe, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0;
+    if (probe >= 0) ::close(probe);
+    if (live) {
+      ::close(fd);
+      return R::failure(config.socket + " is in use by another running daemon");
+    }
+    ::unlink(config.socket.c_str());
+  }
+  // Created with no access for others from the start; the mode is set exactly below.
+  const mode_t old = ::umask(0177);
+  const int rc = ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr));
+  const int bind_errno = errno;
+  ::umask(old);
+  if (rc < 0) {
+    ::close(fd);
+    return R::failure(errnoText(("bind " + config.socket).c_str(), bind_errno));
+  }
+  if (gid != static_cast<gid_t>(-1) && ::chown(config.socket.c_str(), static_cast<uid_t>(-1), gid) < 0)
+    spdlog::warn("control socket {}: cannot give it to group {} ({}); only its owner and root can connect", config.socket, gid, std::strerror(errno));
+  if (::chmod(config.socket.c_str(), static_cast<mode_t>(config.socket_mode)) < 0) {
+    ::close(fd);
+    return R::failure(errnoText(("chmod " + config.socket).c_str(), errno));
+  }
+  if (::listen(fd, 128) < 0) {
+    ::close(fd);
+    return R::failure(errnoText("listen", errno));
+  }
+  return Listener{fd, false};
+}
+
+ControlServer::ControlServer(const ControlConfig& config, Listener listener, gid_t group, Counters& counters,
+                             MpscInbox<ControllerEvent>& controller, SpscQueue<ServerMessage>& outbox,
+                             std::function<json()> effective_config)
+    : config_(config), listener_(listener), group_(group), counters_(counters), controller_(controller), outbox_(outbox),
+      effective_config_(std::move(effective_config)) {
+  epoll_fd_ = epoll_create1(EPOLL_CLOEXEC);
+  wake_fd_ = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
+  epoll_event ev{};
+  ev.events = EPOLLIN;
+  ev.data.u64 = kListenerTag;
+  epoll_ctl(epoll_fd_, EPOLL_CTL_ADD, listener_.fd, &ev);
+  ev.data.u64 = kWakeTag;
+  epoll_ctl(epoll_fd_, EPOLL_CTL_ADD, wake_fd_, &ev);
+}
+
+ControlServer::~ControlServer() {
+  for (auto& [id, c] : clients_) ::close(c->fd);
+  if (listener_.fd >= 0) ::close(listener_.fd);
+  if (!listener_.from_systemd && !config_.socket.empty()) ::unlink(config_.socket.c_str());
+  if (wake_fd_ >= 0) ::close(wake_fd_);
+  if (epoll_fd_ >= 0) ::close(epoll_fd_);
+}
+
+void ControlServer::wake() {
+  const std::uint64_t one = 1;
+  [[maybe_unused]] ssize_t n = ::write(wake_fd_, &one, sizeof(one));
+}
+
+bool ControlServer::privileged(uid_t uid, gid_t gid) const {
+  if (uid == 0 || uid == ::geteuid()) return true;
+  if (group_ == static_cast<gid_t>(-1)) return false;
+  if (gid == group_) return true;
+  // Supplementary groups: once per connection, not per request.
+  std::vector<char> buf(16384);
+  passwd pw{};
+  passwd* found = nullptr;
+  if (getpwuid_r(uid, &pw, buf.data(), buf.size(), &found) != 0 || !found) return false;
+  int n = 64;
+  std::vector<gid_t> groups(static_cast<std::size_t>(n));
+  if (getgrouplist(pw.pw_name, gid, groups.data(), &n) < 0) {
+    groups.resize(static_cast<std::size_t>(n));
+    if (getgrouplist(pw.pw_name, gid, groups.data(), &n) < 0) return false;
+  }
+  for (int i = 0; i < n; ++i) {
+    if (groups[static_cast<std::size_t>(i)] == group_) return true;
+  }
+  return false;
+}
+
+void ControlServer::run(Worker& w) {
+  std::vector<epoll_event> events(64);
+  while (!w.stopping()) {
+    w.beat();
+    const int n = epoll_wait(epoll_fd_, events.data(), static_cast<int>(events.size()), 100);
+    if (n < 0 && errno != EINTR) {
+      spdlog::error("control: epoll_wait: {}", std::strerror(errno));
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    for (int i = 0; i < n; ++i) {
+      const auto tag = events[static_cast<std::size_t>(i)].data.u64;
+      const auto what = events[static_cast<std::size_t>(i)].events;
+      if (tag == kListenerTag) {
+        accept();
+      } else if (tag == kWakeTag) {
+        std::uint64_t v = 0;
+        [[maybe_unused]] ssize_t r = ::read(wake_fd_, &v, sizeof(v));
+      } else if (auto it = clients_.find(tag); it != clients_.end() && !it->second->dead) {
+        Client& c = *it->second;
+        if (what & (EPOLLIN | EPOLLHUP | EPOLLERR)) readFrom(c);
+        if (!c.dead && (what & EPOLLOUT)) flush(c);
+      }
+    }
+    drainOutbox();
+    housekeeping();
+  }
+}
+
+void ControlServer::accept() {
+  for (;;) {
+    const int fd = ::accept4(listener_.fd, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
+    if (fd < 0) {
+      if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR && errno != ECONNABORTED)
+        spdlog::warn("control: accept: {}", std::strerror(errno));
+      return;
+    }
+    if (clients_.size() >= static_cast<std::size_t>(config_.max_clients)) {
+      bump(counters_.clients_rejected);
+      writeNow(fd, protocol::errorReply(nullptr, ErrorCode::TooManyClients,
+                                        "the daemon serves at most " + std::to_string(config_.max_clients) + " clients at once"));
+      ::close(fd);
+      continue;
+    }
+    ucred cred{};
+    socklen_t len = sizeof(cred);
+    if (getsockopt(fd, SOL_SOCKET, SO_PEERCRED, &cred, &len) < 0) {
+      spdlog::warn("control: SO_PEERCRED: {}", std::strerror(errno));
+      ::close(fd);
+      continue;
+    }
+    auto c = std::make_unique<Client>();
+    c->fd = fd;
+    c->id = next_client_++;
+    c->uid = cred.uid;
+    c->gid = cred.gid;
+    c->pid = cred.pid;
+    c->privileged = privileged(cred.uid, cred.gid);
+    c->last = Clock::now();
+    epoll_event ev{};
+    ev.events = EPOLLIN | EPOLLRDHUP;
+    ev.data.u64 = c->id;
+    if (epoll_ctl(epoll_fd_, EPOLL_CTL_ADD, fd, &ev) < 0) {
+      ::close(fd);
+      continue;
+    }
+    bump(counters_.clients_accepted);
+    spdlog::debug("control: client {} connected (pid {}, uid {}, {})", c->id, c->pid, c->uid, c->privileged ? "privileged" : "read-only");
+    clients_.emplace(c->id, std::move(c));
+  }
+}
+
+void ControlServer::readFrom(Client& c) {
+  char buf[16384];
+  for (;;) {
+    const ssize_t n = ::recv(c.fd, buf, sizeof(buf), 0);
+    if (n == 0) {
+      c.read_closed = true;  // half-closed: answer what is pending, then close
+      epoll_event ev{};
+      ev.events = c.want_write ? static_cast<unsigned>(EPOLLOUT) : 0u;
+      ev.data.u64 = c.id;
+      epoll_ctl(epoll_fd_, EPOLL_CTL_MOD, c.fd, &ev);
+      break;
+    }
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      if (errno != EAGAIN && errno != EWOULDBLOCK) drop(c.id, "read error");
+      break;
+    }
+    c.last = Clock::now();
+    c.in.append(buf, static_cast<std::size_t>(n));
+    std::size_t start = 0;
+    for (;;) {
+      const auto nl = c.in.find('\n', start);
+      if (nl == std::string::npos) break;
+      std::string_view line(c.in.data() + start, nl - start);
+      start = nl + 1;
+      if (line.size() > static_cast<std::size_t>(config_.max_line_bytes)) {
+        c.in.clear();
+        start = 0;
+        bump(counters_.bad_requests);
+        writeNow(c.fd, protocol::errorReply(nullptr, ErrorCode::LineTooLong,
+                                            "a request line may have at most " + std::to_string(config_.max_line_bytes) + " bytes"));
+        drop(c.id, "oversized line");
+        return;
+      }
+      if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+      if (!line.empty()) handleLine(c, line);
+      if (c.dead) return;
+    }
+    c.in.erase(0, start);
+    // The length is checked before parsing: a line that never ends cannot grow the buffer.
+    if (c.in.size() > static_cast<std::size_t>(config_.max_line_bytes)) {
+      bump(counters_.bad_requests);
+      writeNow(c.fd, protocol::errorReply(nullptr, ErrorCode::LineTooLong,
+                                          "a request line may have at most " + std::to_string(config_.max_line_bytes) + " bytes"));
+      drop(c.id, "oversized line");
+      return;
+    }
+  }
+  if (c.read_closed && c.pending.empty() && !c.want_write) drop(c.id, "closed by peer");
+}
+
+void ControlServer::handleLine(Client& c, std::string_view line) {
+  auto parsed = protocol::parseRequest(line);
+  if (!parsed) {
+    bump(counters_.bad_requests);
+    send(c, protocol::errorReply(parsed.error().id, parsed.error().code, parsed.error().message));
+    return;
+  }
+  protocol::Request& req = parsed.value();
+  if (protocol::isMutating(req.cmd, req.body) && !c.privileged) {
+    bump(counters_.permission_denied);
+    spdlog::warn("control: refused '{}' from uid {} (pid {}): not root and not in the control group", protocol::toString(req.cmd), c.uid, c.pid);
+    send(c, protocol::errorReply(req.id, ErrorCode::PermissionDenied,
+                                 std::string(protocol::toString(req.cmd)) + " needs root or membership of the control group"));
+    return;
+  }
+  switch (req.cmd) {
+    case protocol::Command::Version:
+      send(c, protocol::okReply(req.id, {{"daemon", "saccaded"}, {"version", SACCADE_VERSION}, {"protocol", protocol::kVersion}}));
+      return;
+    case protocol::Command::Config:
+      send(c, protocol::okReply(req.id, effective_config_()));
+      return;
+    case protocol::Command::Watch:
+      c.watching = true;
+      send(c, protocol::okReply(req.id, {{"watching", true}}));
+      return;
+    default: break;
+  }
+  const std::uint64_t seq = next_seq_++;
+  const json id = req.id;
+  if (!controller_.push(ControlRequest{c.id, seq, std::move(req), c.privileged})) {
+    bump(counters_.controller_queue_full);
+    send(c, protocol::errorReply(id, ErrorCode::Busy, "the controller's queue is full; try again"));
+    return;
+  }
+  c.pending.emplace(seq, Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(config_.reply_timeout_s)));
+  // Keep the id to answer a timeout with it.
+  timeout_ids_[seq] = id;
+}
+
+void ControlServer::send(Client& c, const std::string& line) {
+  if (c.dead) return;
+  c.out.append(line);
+  flush(c);
+}
+
+void ControlServer::flush(Client& c) {
+  while (c.out_off < c.out.size()) {
+    const ssize_t n = ::send(c.fd, c.out.data() + c.out_off, c.out.size() - c.out_off, MSG_DONTWAIT | MSG_NOSIGNAL);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      if (errno == EAGAIN || errno == EWOULDBLOCK) break;
+      drop(c.id, "write error");
+      return;
+    }
+    c.out_off += static_cast<std::size_t>(n);
+    c.last = Clock::now();
+  }
+  if (c.out_off == c.out.size()) {
+    c.out.clear();
+    c.out_off = 0;
+  } else if (c.out_off > (1u << 16)) {
+    c.out.erase(0, c.out_off);
+    c.out_off = 0;
+  }
+  const std::size_t unsent = c.out.size() - c.out_off;
+  // A peer that does not read must never hold the daemon up: past the bound it is dropped.
+  if (unsent > static_cast<std::size_t>(config_.max_output_bytes)) {
+    drop(c.id, "not reading its replies");
+    return;
+  }
+  const bool want = unsent > 0;
+  if (want != c.want_write) {
+    c.want_write = want;
+    epoll_event ev{};
+    ev.events = (c.read_closed ? 0u : static_cast<unsigned>(EPOLLIN | EPOLLRDHUP)) | (want ? static_cast<unsigned>(EPOLLOUT) : 0u);
+    ev.data.u64 = c.id;
+    epoll_ctl(epoll_fd_, EPOLL_CTL_MOD, c.fd, &ev);
+  }
+  if (!want && c.read_closed && c.pending.empty()) drop(c.id, "closed by peer");
+}
+
+void ControlServer::drop(std::uint64_t id, const char* why) {
+  auto it = clients_.find(id);
+  if (it == clients_.end() || it->second->dead) return;
+  it->second->dead = true;
+  if (std::strcmp(why, "closed by peer") != 0) {
+    bump(counters_.clients_dropped);
+    spdlog::info("control: dropped client {} (pid {}): {}", id, it->second->pid, why);
+  }
+  doomed_.push_back(id);
+}
+
+void ControlServer::drainOutbox() {
+  ServerMessage m;
+  while (outbox_.try_dequeue(m)) {
+    if (m.client == 0) {
+      for (auto& [id, c] : clients_) {
+        if (c->watching && !c->dead) {
+          bump(counters_.events_sent);
+          send(*c, m.line);
+        }
+      }
+      continue;
+    }
+    timeout_ids_.erase(m.seq);
+    auto it = clients_.find(m.client);
+    if (it == clients_.end() || it->second->dead) continue;
+    Client& c = *it->second;
+    if (c.pending.erase(m.seq) == 0) continue;  // already answered with a timeout
+    send(c, m.line);
+    if (!c.dead && c.read_closed && c.pending.empty() && !c.want_write) drop(c.id, "closed by peer");
+  }
+}
+
+void ControlServer::housekeeping() {
+  const auto now = Clock::now();
+  const auto idle = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(config_.idle_timeout_s));
+  for (auto& [id, cp] : clients_) {
+    Client& c = *cp;
+    if (c.dead) continue;
+    for (auto p = c.pending.begin(); p != c.pending.end();) {
+      if (now > p->second) {
+        auto tid = timeout_ids_.find(p->first);
+        const json rid = tid == timeout_ids_.end() ? json(nullptr) : tid->second;
+        if (tid != timeout_ids_.end()) timeout_ids_.erase(tid);
+        p = c.pending.erase(p);
+        send(c, protocol::errorReply(rid, ErrorCode::Timeout, "the controller did not answer in time"));
+        if (c.dead) break;
+      } else {
+        ++p;
+      }
+    }
+    if (!c.dead && !c.watching && c.pending.empty() && now - c.last > idle) drop(c.id, "idle");
+  }
+  for (auto id : doomed_) {
+    auto it = clients_.find(id);
+    if (it == clients_.end()) continue;
+    epoll_ctl(epoll_fd_, EPOLL_CTL_DEL, it->second->fd, nullptr);
+    ::close(it->second->fd);
+    for (const auto& [seq, deadline] : it->second->pending) timeout_ids_.erase(seq);
+    clients_.erase(it);
+  }
+  doomed_.clear();
+}
+
+}  // namespace saccade::daemon

@@ -1,0 +1,205 @@
+// The controller thread.
+#include "controller.h"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+
+#include <spdlog/spdlog.h>
+
+#include "logging.h"
+#include "notify.h"
+#include "threads.h"
+#include "workers.h"
+
+namespace saccade::daemon {
+
+using nlohmann::json;
+using protocol::Command;
+using protocol::ErrorCode;
+namespace sal = saccade::saliency;
+
+Controller::Controller(const Config& config, Counters& counters, SpscQueue<ServerMessage>& outbox, Hooks hooks,
+                       std::unique_ptr<SearchEngine> engine)
+    : config_(config), counters_(counters), outbox_(outbox), hooks_(std::move(hooks)), engine_(std::move(engine)),
+      inbox_(static_cast<unsigned>(threadSpec("controller").queue_depth)), started_(std::chrono::steady_clock::now()) {}
+
+Controller::~Controller() = default;
+
+void Controller::run(Worker& w) {
+  ControllerEvent ev;
+  while (!w.stopping()) {
+    w.beat();
+    if (inbox_.pop(ev, std::chrono::milliseconds(50))) {
+      std::visit([this](auto& e) { handle(e); }, ev);
+      ev = ControllerEvent{};
+    }
+    if (engine_ && !halted()) engine_->poll();
+  }
+}
+
+void Controller::reply(const ControlRequest& r, std::string line) {
+  if (!outbox_.try_enqueue(ServerMessage{r.client, r.seq, std::move(line)})) {
+    bump(counters_.outbox_full);  // the server answers the client with a timeout instead
+    return;
+  }
+  if (hooks_.wake_server) hooks_.wake_server();
+}
+
+void Controller::emit(const std::string& kind, json fields, const std::string& line, bool warning) {
+  // Journal first (every scalar field becomes SACCADE_<KEY>): the record exists even when no
+  // watcher is connected.
+  std::vector<logging::Field> journal;
+  for (auto it = fields.begin(); it != fields.end(); ++it) {
+    if (it.value().is_string()) journal.emplace_back(it.key(), it.value().get<std::string>());
+    else if (it.value().is_primitive() && !it.value().is_null()) journal.emplace_back(it.key(), it.value().dump());
+  }
+  logging::event(kind, line, journal, warning);
+  fields["v"] = protocol::kVersion;
+  fields["event"] = kind;
+  fields["seq"] = ++event_seq_;
+  fields["t"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+  fields["message"] = line;
+  if (!outbox_.try_enqueue(ServerMessage{0, 0, protocol::eventLine(fields)})) {
+    bump(counters_.outbox_full);
+    return;
+  }
+  if (hooks_.wake_server) hooks_.wake_server();
+}
+
+void Controller::setState(const std::string& state, const std::string& detail) {
+  if (state == state_ && detail == state_detail_) return;
+  state_ = state;
+  state_detail_ = detail;
+  const std::string status = detail.empty() ? state : state + ": " + detail;
+  notify::status(status);
+  emit("state", {{"state", state}, {"detail", detail}}, "state " + status);
+  if (state == "done" || state == "stopped" || state == "failed") ended_.store(true, std::memory_order_release);
+}
+
+json Controller::statusJson() const {
+  json j = {{"state", state_},
+            {"detail", state_detail_},
+            {"engine", engine_ != nullptr},
+            {"uptime_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count()},
+            {"counters", counters_.toJson()}};
+  if (engine_) j["search"] = engine_->status();
+  if (hooks_.threads) j["threads"] = hooks_.threads();
+  return j;
+}
+
+json Controller::weightsJson() const {
+  json names = json::array();
+  json values = json::array();
+  for (int i = 0; i < sal::kNumWeights; ++i) {
+    names.push_back(sal::Weights::name(i));
+    values.push_back(weights_[i]);
+  }
+  return {{"names", names}, {"values", values}};
+}
+
+void Controller::handle(ControlRequest& r) {
+  const json& b = r.request.body;
+  const json& id = r.request.id;
+  auto noEngine = [&] {
+    reply(r, protocol::errorReply(id, ErrorCode::NoEngine,
+                                  "this saccaded has no search engine built in (core/search is not linked); "
+                                  "status, weights, watch, config and version work"));
+  };
+  auto result = [&](const std::string& err, const json& ok, ErrorCode code = ErrorCode::InvalidState) {
+    if (err.empty()) reply(r, protocol::okReply(id, ok));
+    else reply(r, protocol::errorReply(id, code, err));
+  };
+  switch (r.request.cmd) {
+    case Command::Status: reply(r, protocol::okReply(id, statusJson())); return;
+    case Command::Weights: {
+      if (b.contains("set")) {
+        for (int i = 0; i < sal::kNumWeights; ++i) weights_[i] = b["set"][static_cast<std::size_t>(i)].get<double>();
+        // The group sums of eq. (4) hold for every weight vector the daemon uses.
+        weights_.enforceGroupSums();
+        emit("weights", {{"values", weights_.values()}}, "weights set by a client");
+      }
+      reply(r, protocol::okReply(id, weightsJson()));
+      return;
+    }
+    case Command::Search: {
+      if (!engine_) return noEngine();
+      SearchRequest s;
+      s.sample = b["sample"].get<std::string>();
+      s.count = b["count"].get<int>();
+      s.strategy = b.value("strategy", config_.search.strategy);
+      s.views = b.value("views", config_.search.views);
+      if (!std::filesystem::exists(s.sample)) {
+        reply(r, protocol::errorReply(id, ErrorCode::NotFound, "sample image not found: " + s.sample));
+        return;
+      }
+      ended_.store(false, std::memory_order_release);
+      const std::string err = engine_->start(s);
+      result(err, {{"started", true}, {"sample", s.sample}, {"count", s.count}, {"strategy", s.strategy}, {"views", s.views}});
+      return;
+    }
+    case Command::Stop:
+      if (!engine_) return noEngine();
+      result(engine_->stop(), {{"stopped", true}});
+      return;
+    case Command::Pause:
+      if (!engine_) return noEngine();
+      result(engine_->pause(), {{"paused", true}});
+      return;
+    case Command::Resume:
+      if (!engine_) return noEngine();
+      result(engine_->resume(), {{"resumed", true}});
+      return;
+    case Command::Snapshot: {
+      if (!engine_) return noEngine();
+      const std::string dir = b["dir"].get<std::string>();
+      std::error_code ec;
+      std::filesystem::create_directories(dir, ec);
+      if (ec) {
+        reply(r, protocol::errorReply(id, ErrorCode::NotFound, "cannot create " + dir + ": " + ec.message()));
+        return;
+      }
+      json files = json::object();
+      const std::string err = engine_->snapshot(dir, files);
+      result(err, {{"dir", dir}, {"files", files}}, ErrorCode::NotFound);
+      return;
+    }
+    default:
+      reply(r, protocol::errorReply(id, ErrorCode::Internal, "the server should have answered this command"));
+      return;
+  }
+}
+
+void Controller::handle(Lifecycle& l) {
+  switch (l.kind) {
+    case Lifecycle::Kind::Shutdown:
+      if (engine_) engine_->halt();
+      setState("stopping", l.detail);
+      halted_.store(true, std::memory_order_release);
+      return;
+    case Lifecycle::Kind::Reloaded:
+      if (l.config) {
+        config_ = *l.config;
+        if (engine_) engine_->reconfigure(config_);
+      }
+      emit("reload", {{"detail", l.detail}}, "configuration reloaded" + (l.detail.empty() ? std::string() : ": " + l.detail));
+      return;
+  }
+}
+
+void Controller::start() {
+  if (engine_) {
+    EngineSink sink;
+    sink.event = [this](const std::string& kind, const json& fields, const std::string& line) { emit(kind, fields, line); };
+    sink.state = [this](const std::string& state, const std::string& detail) { setState(state, detail); };
+    engine_->attach(std::move(sink));
+  }
+}
+
+}  // namespace saccade::daemon
+
+namespace saccade::daemon {
+void Controller::startEngineThreads(ThreadGroup& threads) {
+  if (engine_) engine_->startThreads(threads);
+}
+}  // namespace saccade::daemon

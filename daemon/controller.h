@@ -1,0 +1,71 @@
+// The controller thread: owns the daemon's state (idle, searching, paused, ...), answers the
+// control requests the server forwards, runs the search engine and publishes events to watchers,
+// the journal and sd_notify. Thread-bound to the controller thread; the inbox is thread-safe.
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "config.h"
+#include "counters.h"
+#include "messages.h"
+#include "queues.h"
+#include "saliency/weights.h"
+#include "search_engine.h"
+
+namespace saccade::daemon {
+
+class Worker;
+class ThreadGroup;
+
+class Controller {
+ public:
+  struct Hooks {
+    std::function<void()> wake_server;          // after pushing to the outbox
+    std::function<nlohmann::json()> threads;    // heartbeat ages for status
+  };
+
+  Controller(const Config& config, Counters& counters, SpscQueue<ServerMessage>& outbox, Hooks hooks,
+             std::unique_ptr<SearchEngine> engine);
+  ~Controller();
+
+  MpscInbox<ControllerEvent>& inbox() { return inbox_; }
+  // Connects the engine's events; call before the thread starts.
+  void start();
+  void startEngineThreads(ThreadGroup& threads);
+  void run(Worker& w);
+
+  // Set once the controller has halted the search and the PTU after Lifecycle::Shutdown.
+  bool halted() const { return halted_.load(std::memory_order_acquire); }
+  // Set when a search ended (found all, searched every view, stopped, failed) since start.
+  bool searchEnded() const { return ended_.load(std::memory_order_acquire); }
+
+ private:
+  void handle(ControlRequest& r);
+  void handle(Lifecycle& l);
+  void reply(const ControlRequest& r, std::string line);
+  void emit(const std::string& kind, nlohmann::json fields, const std::string& line, bool warning = false);
+  void setState(const std::string& state, const std::string& detail);
+  nlohmann::json statusJson() const;
+  nlohmann::json weightsJson() const;
+
+  Config config_;
+  Counters& counters_;
+  SpscQueue<ServerMessage>& outbox_;
+  Hooks hooks_;
+  std::unique_ptr<SearchEngine> engine_;
+  MpscInbox<ControllerEvent> inbox_;
+  saccade::saliency::Weights weights_;
+  std::string state_ = "idle";
+  std::string state_detail_;
+  std::uint64_t event_seq_ = 0;
+  std::chrono::steady_clock::time_point started_;
+  std::atomic<bool> halted_{false};
+  std::atomic<bool> ended_{false};
+};
+
+}  // namespace saccade::daemon

@@ -1,0 +1,247 @@
+// saccaded: loads the configuration, starts the threads of threads.h in dependency order, opens
+// the control socket last, sends READY=1, then supervises heartbeats (WATCHDOG=1) and signals in
+// the main thread; shuts down in reverse. Exit codes follow sysexits.h.
+#include <grp.h>
+#include <signal.h>
+#include <sysexits.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <mutex>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include "config.h"
+#include "config_json.h"
+#include "control_server.h"
+#include "controller.h"
+#include "engine_factory.h"
+#include "logging.h"
+#include "notify.h"
+#include "threads.h"
+#include "workers.h"
+
+#ifndef SACCADE_VERSION
+#define SACCADE_VERSION "0"
+#endif
+#ifndef SACCADE_DEFAULT_CONFIG
+#define SACCADE_DEFAULT_CONFIG "/etc/saccade/sim.yaml"
+#endif
+
+namespace saccade::daemon {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// The configuration the `config` command reports; replaced on SIGHUP.
+class ConfigStore {
+ public:
+  explicit ConfigStore(Config c) : current_(std::make_shared<const Config>(std::move(c))) {}
+  std::shared_ptr<const Config> get() const {
+    std::lock_guard lock(mutex_);
+    return current_;
+  }
+  void set(std::shared_ptr<const Config> c) {
+    std::lock_guard lock(mutex_);
+    current_ = std::move(c);
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::shared_ptr<const Config> current_;
+};
+
+gid_t lookupGroup(const std::string& name) {
+  if (name.empty()) return static_cast<gid_t>(-1);
+  std::vector<char> buf(16384);
+  group gr{};
+  group* found = nullptr;
+  if (getgrnam_r(name.c_str(), &gr, buf.data(), buf.size(), &found) != 0 || !found) {
+    spdlog::warn("control.group '{}' does not exist; only root and the daemon's own user may change anything", name);
+    return static_cast<gid_t>(-1);
+  }
+  return gr.gr_gid;
+}
+
+std::string defaultConfigPath() {
+  if (std::filesystem::exists(SACCADE_DEFAULT_CONFIG)) return SACCADE_DEFAULT_CONFIG;
+#ifdef SACCADE_SOURCE_CONFIG
+  if (std::filesystem::exists(SACCADE_SOURCE_CONFIG)) return SACCADE_SOURCE_CONFIG;
+#endif
+  return SACCADE_DEFAULT_CONFIG;
+}
+
+void reload(const std::string& path, ConfigStore& store, Controller& controller) {
+  notify::reloading();
+  Config next;
+  try {
+    next = loadConfig(path);
+  } catch (const ConfigError& e) {
+    spdlog::error("SIGHUP: configuration not reloaded: {}", e.what());
+    notify::reloaded("running; reload failed: " + std::string(e.what()));
+    return;
+  }
+  const auto running = store.get();
+  const std::string unsafe = unsafeReloadDifferences(*running, next);
+  if (!unsafe.empty()) spdlog::warn("SIGHUP: changes to {} need a restart and are ignored", unsafe);
+  // Keep what cannot change at runtime, take the rest.
+  Config applied = next;
+  applied.control = running->control;
+  applied.control.idle_timeout_s = running->control.idle_timeout_s;
+  applied.threads = running->threads;
+  applied.drivers = running->drivers;
+  applied.sim = running->sim;
+  applied.camera = running->camera;
+  applied.ptu.device = running->ptu.device;
+  applied.ptu.node_id = running->ptu.node_id;
+  applied.saliency = running->saliency;
+  applied.debug = running->debug;
+  logging::setLevel(applied.logging.level);
+  auto shared = std::make_shared<const Config>(applied);
+  store.set(shared);
+  if (!controller.inbox().push(Lifecycle{Lifecycle::Kind::Reloaded, unsafe.empty() ? "" : "restart needed for " + unsafe, shared}))
+    spdlog::warn("SIGHUP: controller queue full; it keeps the old configuration");
+  spdlog::info("configuration reloaded from {}", path);
+  notify::reloaded("running; configuration reloaded");
+}
+
+int run(int argc, char** argv) {
+  CLI::App app{"saccaded: active multi-focal vision search daemon"};
+  std::string config_path = defaultConfigPath();
+  std::string socket_override;
+  bool check_only = false;
+  bool print_version = false;
+  app.add_option("-c,--config", config_path, "configuration file (YAML)");
+  app.add_option("--socket", socket_override, "control socket path (overrides control.socket)");
+  app.add_flag("--check-config", check_only, "validate the configuration and exit (0 good, 78 bad)");
+  app.add_flag("--version", print_version, "print the version and exit");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? EX_OK : EX_USAGE;
+  }
+  if (print_version) {
+    std::printf("saccaded %s (protocol 1)\n", SACCADE_VERSION);
+    return EX_OK;
+  }
+
+  Config config;
+  try {
+    config = loadConfig(config_path);
+  } catch (const ConfigError& e) {
+    std::fprintf(stderr, "saccaded: bad configuration: %s\n", e.what());
+    return kExitConfig;
+  }
+  if (!socket_override.empty()) config.control.socket = socket_override;
+  if (check_only) {
+    std::printf("%s: configuration is valid\n", config_path.c_str());
+    return EX_OK;
+  }
+
+  // Signals are taken synchronously by the main thread; every thread inherits the mask.
+  sigset_t signals;
+  sigemptyset(&signals);
+  for (int s : {SIGTERM, SIGINT, SIGHUP}) sigaddset(&signals, s);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  ::signal(SIGPIPE, SIG_IGN);
+
+  logging::setup(config.logging);
+  spdlog::info("saccaded {} starting with {}", SACCADE_VERSION, config.path);
+  ConfigStore store(config);
+  const gid_t group = lookupGroup(config.control.group);
+
+  // Devices first: READY=1 means they are open.
+  Counters counters;
+  std::string engine_error;
+  auto engine = makeEngine(config, counters, engine_error);
+  if (!engine && !engine_error.empty()) {
+    spdlog::error("cannot open the devices: {}", engine_error);
+    notify::status("failed: " + engine_error);
+    logging::shutdown();
+    return EX_UNAVAILABLE;
+  }
+  if (!engine) spdlog::warn("no search engine built in: `search` will answer no_engine");
+
+  SpscQueue<ServerMessage> outbox(static_cast<std::size_t>(threadSpec("control").queue_depth));
+  ThreadGroup threads({config.threads.realtime, config.threads.cpus, config.debug.hang_thread, config.debug.hang_after_s});
+  ControlServer* server_ptr = nullptr;
+  Controller controller(config, counters, outbox,
+                        Controller::Hooks{[&server_ptr] { if (server_ptr) server_ptr->wake(); },
+                                          [&threads] {
+                                            nlohmann::json j = nlohmann::json::object();
+                                            for (const auto& [name, age_ms] : threads.ages()) j[name] = {{"heartbeat_age_ms", age_ms}};
+                                            return j;
+                                          }},
+                        std::move(engine));
+  controller.start();
+
+  auto listener = openListener(config.control, group);
+  if (!listener) {
+    spdlog::error("control socket: {}", listener.error());
+    notify::status("failed: " + listener.error());
+    logging::shutdown();
+    return EX_CANTCREAT;
+  }
+  ControlServer server(config.control, listener.value(), group, counters, controller.inbox(), outbox,
+                       [&store] { return toJson(*store.get()); });
+  server_ptr = &server;
+
+  threads.start("controller", threadSpec("controller").priority, [&controller](Worker& w) { controller.run(w); });
+  controller.startEngineThreads(threads);
+  // The control server starts last, as chrony opens its command socket last.
+  threads.start("control", threadSpec("control").priority, [&server](Worker& w) { server.run(w); });
+
+  spdlog::info("ready: control socket {}{}", config.control.socket, listener->from_systemd ? " (from systemd)" : "");
+  notify::ready("idle");
+
+  // Supervisor: WATCHDOG=1 only while every heartbeat is fresh.
+  const auto wd = notify::watchdogInterval();
+  const auto heartbeat_timeout = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(config.threads.heartbeat_timeout_s));
+  auto tick = std::chrono::milliseconds(200);
+  if (wd.count() > 0) tick = std::min(tick, std::chrono::duration_cast<std::chrono::milliseconds>(wd / 4));
+  if (tick.count() < 10) tick = std::chrono::milliseconds(10);
+  bool stale_reported = false;
+  int exit_code = EX_OK;
+  for (;;) {
+    timespec ts{static_cast<time_t>(tick.count() / 1000), static_cast<long>((tick.count() % 1000) * 1000000)};
+    const int sig = sigtimedwait(&signals, nullptr, &ts);
+    if (sig == SIGTERM || sig == SIGINT) {
+      spdlog::info("{}: stopping", sig == SIGTERM ? "SIGTERM" : "SIGINT");
+      break;
+    }
+    if (sig == SIGHUP) reload(config_path, store, controller);
+
+    const auto stale = threads.stale(heartbeat_timeout);
+    if (stale.empty()) {
+      if (wd.count() > 0) notify::watchdog();
+      if (stale_reported) spdlog::info("all thread heartbeats are fresh again");
+      stale_reported = false;
+    } else if (!stale_reported) {
+      std::string names;
+      for (const auto& n : stale) names += (names.empty() ? "" : ", ") + n;
+      logging::event("fault", "thread heartbeat stale: " + names + "; withholding WATCHDOG=1", {{"threads", names}}, true);
+      stale_reported = true;
+    }
+  }
+
+  // Shutdown in reverse: stop the search and the PTU, then the threads, then the log.
+  notify::stopping();
+  controller.inbox().push(Lifecycle{Lifecycle::Kind::Shutdown, "signal", nullptr});
+  const auto deadline = Clock::now() + std::chrono::milliseconds(800);
+  while (!controller.halted() && Clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  if (!controller.halted()) spdlog::warn("controller did not confirm the halt in time");
+  threads.requestStop();
+  threads.join();
+  spdlog::info("saccaded stopped");
+  logging::shutdown();
+  return exit_code;
+}
+
+}  // namespace
+}  // namespace saccade::daemon
+
+int main(int argc, char** argv) { return saccade::daemon::run(argc, argv); }

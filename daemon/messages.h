@@ -1,0 +1,40 @@
+// The messages between saccaded's threads. Values; moved through the queues of queues.h.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <variant>
+
+#include "config.h"
+#include "protocol.h"
+
+namespace saccade::daemon {
+
+// control server -> controller: one validated request from one client.
+struct ControlRequest {
+  std::uint64_t client = 0;
+  std::uint64_t seq = 0;    // the server's number for this request; echoed in the reply
+  protocol::Request request;
+  bool privileged = false;  // root or the configured group (already checked for mutating ones)
+};
+
+// main thread -> controller: lifecycle.
+struct Lifecycle {
+  enum class Kind { Shutdown, Reloaded } kind = Kind::Shutdown;
+  std::string detail;
+  std::shared_ptr<const Config> config;  // Reloaded: the new configuration
+};
+
+// Events into the controller's inbox (several producers). The pipeline threads add their
+// alternatives here as they are wired (maps ready, PTU settled, verdict, fault).
+using ControllerEvent = std::variant<ControlRequest, Lifecycle>;
+
+// controller -> control server: a reply for one client, or an event for every watcher (client 0).
+struct ServerMessage {
+  std::uint64_t client = 0;
+  std::uint64_t seq = 0;    // ControlRequest::seq of the request answered; 0 for events
+  std::string line;  // newline-terminated JSON
+};
+
+}  // namespace saccade::daemon

@@ -1,0 +1,156 @@
+// Control protocol parsing and validation.
+#include "protocol.h"
+
+#include <array>
+#include <utility>
+
+namespace saccade::daemon::protocol {
+
+namespace {
+
+constexpr std::array<std::pair<Command, std::string_view>, 10> kCommands{{
+    {Command::Status, "status"},
+    {Command::Search, "search"},
+    {Command::Stop, "stop"},
+    {Command::Pause, "pause"},
+    {Command::Resume, "resume"},
+    {Command::Weights, "weights"},
+    {Command::Snapshot, "snapshot"},
+    {Command::Watch, "watch"},
+    {Command::Config, "config"},
+    {Command::Version, "version"},
+}};
+
+using Parsed = saccade::Result<Request, Error>;
+
+Parsed bad(const json& id, ErrorCode code, std::string message) { return Parsed::failure(Error{code, std::move(message), id}); }
+
+// Checks the fields a command allows; returns "" or a message.
+std::string checkFields(Command cmd, const json& j) {
+  auto allowOnly = [&](std::initializer_list<std::string_view> extra) -> std::string {
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      const std::string& k = it.key();
+      if (k == "v" || k == "cmd" || k == "id") continue;
+      bool ok = false;
+      for (auto e : extra) ok = ok || k == e;
+      if (!ok) return "unknown field '" + k + "' for " + std::string(toString(cmd));
+    }
+    return "";
+  };
+  switch (cmd) {
+    case Command::Search: {
+      if (auto m = allowOnly({"sample", "count", "strategy", "views"}); !m.empty()) return m;
+      if (!j.contains("sample") || !j["sample"].is_string() || j["sample"].get<std::string>().empty())
+        return "search needs \"sample\": the path of the sample image";
+      if (!j.contains("count") || !j["count"].is_number_integer()) return "search needs \"count\": the number of objects, an integer";
+      if (j["count"].get<long long>() < 1 || j["count"].get<long long>() > 1000) return "\"count\" must be in [1, 1000]";
+      if (j.contains("strategy")) {
+        const json& s = j["strategy"];
+        if (!s.is_string() || (s != "B0T0K0" && s != "B1T0K0" && s != "B1T1K0" && s != "B1T1K1"))
+          return "\"strategy\" must be one of B0T0K0, B1T0K0, B1T1K0, B1T1K1";
+      }
+      if (j.contains("views")) {
+        if (!j["views"].is_number_integer() || j["views"].get<long long>() < 1 || j["views"].get<long long>() > 64)
+          return "\"views\" must be an integer in [1, 64]";
+      }
+      return "";
+    }
+    case Command::Weights: {
+      if (auto m = allowOnly({"set"}); !m.empty()) return m;
+      if (j.contains("set")) {
+        const json& s = j["set"];
+        if (!s.is_array() || s.size() != 45) return "\"set\" must be an array of the 45 weights of eq. (1)";
+        for (const auto& w : s) {
+          if (!w.is_number() || w.get<double>() < 0) return "\"set\": every weight must be a number >= 0";
+        }
+      }
+      return "";
+    }
+    case Command::Snapshot: {
+      if (auto m = allowOnly({"dir"}); !m.empty()) return m;
+      if (!j.contains("dir") || !j["dir"].is_string() || j["dir"].get<std::string>().empty() || j["dir"].get<std::string>()[0] != '/')
+        return "snapshot needs \"dir\": an absolute folder path";
+      return "";
+    }
+    default: return allowOnly({});
+  }
+}
+
+}  // namespace
+
+std::string_view toString(ErrorCode c) {
+  switch (c) {
+    case ErrorCode::BadJson: return "bad_json";
+    case ErrorCode::BadRequest: return "bad_request";
+    case ErrorCode::UnsupportedVersion: return "unsupported_version";
+    case ErrorCode::UnknownCommand: return "unknown_command";
+    case ErrorCode::LineTooLong: return "line_too_long";
+    case ErrorCode::PermissionDenied: return "permission_denied";
+    case ErrorCode::TooManyClients: return "too_many_clients";
+    case ErrorCode::Timeout: return "timeout";
+    case ErrorCode::Busy: return "busy";
+    case ErrorCode::NoEngine: return "no_engine";
+    case ErrorCode::InvalidState: return "invalid_state";
+    case ErrorCode::NotFound: return "not_found";
+    case ErrorCode::Internal: return "internal";
+  }
+  return "internal";
+}
+
+std::string_view toString(Command c) {
+  for (const auto& [cmd, name] : kCommands) {
+    if (cmd == c) return name;
+  }
+  return "?";
+}
+
+std::optional<Command> commandFromString(std::string_view s) {
+  for (const auto& [cmd, name] : kCommands) {
+    if (name == s) return cmd;
+  }
+  return std::nullopt;
+}
+
+bool isMutating(Command c, const json& request) {
+  switch (c) {
+    case Command::Search:
+    case Command::Stop:
+    case Command::Pause:
+    case Command::Resume:
+    case Command::Snapshot: return true;
+    case Command::Weights: return request.contains("set");
+    default: return false;
+  }
+}
+
+saccade::Result<Request, Error> parseRequest(std::string_view line) {
+  json j = json::parse(line.begin(), line.end(), nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded()) return bad(nullptr, ErrorCode::BadJson, "the request is not valid JSON");
+  if (!j.is_object()) return bad(nullptr, ErrorCode::BadRequest, "a request is a JSON object");
+  json id = j.contains("id") ? j["id"] : json(nullptr);
+  if (!id.is_null() && !id.is_string() && !id.is_number_integer()) return bad(nullptr, ErrorCode::BadRequest, "\"id\" must be a string or an integer");
+  if (!j.contains("v") || !j["v"].is_number_integer()) return bad(id, ErrorCode::BadRequest, "\"v\" (the protocol version, 1) is missing");
+  if (j["v"].get<long long>() != kVersion)
+    return bad(id, ErrorCode::UnsupportedVersion, "protocol version " + j["v"].dump() + " is not supported; this daemon speaks 1");
+  if (!j.contains("cmd") || !j["cmd"].is_string()) return bad(id, ErrorCode::BadRequest, "\"cmd\" is missing or not a string");
+  const auto cmd = commandFromString(j["cmd"].get<std::string>());
+  if (!cmd) return bad(id, ErrorCode::UnknownCommand, "unknown command '" + j["cmd"].get<std::string>() + "'");
+  if (auto m = checkFields(*cmd, j); !m.empty()) return bad(id, ErrorCode::BadRequest, m);
+  return Request{*cmd, std::move(id), std::move(j)};
+}
+
+std::string okReply(const json& id, const json& result) {
+  json r = {{"v", kVersion}, {"ok", true}, {"result", result}};
+  if (!id.is_null()) r["id"] = id;
+  return r.dump(-1, ' ', false, json::error_handler_t::replace) + "\n";
+}
+
+std::string errorReply(const json& id, ErrorCode code, std::string_view message) {
+  json r = {{"v", kVersion}, {"ok", false}, {"error", {{"code", toString(code)}, {"message", message}}}};
+  if (!id.is_null()) r["id"] = id;
+  return r.dump(-1, ' ', false, json::error_handler_t::replace) + "\n";
+}
+
+std::string eventLine(const json& event) { return event.dump(-1, ' ', false, json::error_handler_t::replace) + "\n"; }
+
+}  // namespace saccade::daemon::protocol

@@ -1,0 +1,64 @@
+// The control protocol (docs/protocol.md): newline-delimited JSON, versioned. Parsing and
+// validation of one request line and formatting of replies and events; pure functions, thread-safe.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include <nlohmann/json.hpp>
+
+#include "common/result.h"
+
+namespace saccade::daemon::protocol {
+
+using nlohmann::json;
+
+inline constexpr int kVersion = 1;
+
+enum class Command { Status, Search, Stop, Pause, Resume, Weights, Snapshot, Watch, Config, Version };
+
+enum class ErrorCode {
+  BadJson,             // the line is not JSON
+  BadRequest,          // JSON, but not a valid request (missing or wrong fields)
+  UnsupportedVersion,  // "v" other than kVersion
+  UnknownCommand,
+  LineTooLong,
+  PermissionDenied,    // a command that changes something, from outside root and the group
+  TooManyClients,
+  Timeout,             // the controller did not answer in time
+  Busy,                // a queue was full
+  NoEngine,            // no search engine is built into this daemon
+  InvalidState,        // e.g. resume while not paused
+  NotFound,            // a file named in the request does not exist
+  Internal,
+};
+
+std::string_view toString(ErrorCode c);
+std::string_view toString(Command c);
+std::optional<Command> commandFromString(std::string_view s);
+
+// Commands that change the daemon's state need root or the configured group.
+bool isMutating(Command c, const json& request);
+
+struct Request {
+  Command cmd = Command::Status;
+  json id;       // echoed in the reply (null when absent)
+  json body;     // the whole request object, fields validated for cmd
+};
+
+struct Error {
+  ErrorCode code = ErrorCode::Internal;
+  std::string message;
+  json id;       // the request's id where it could be read
+};
+
+// Parses and validates one line (without the newline).
+saccade::Result<Request, Error> parseRequest(std::string_view line);
+
+// One reply line each, newline-terminated.
+std::string okReply(const json& id, const json& result);
+std::string errorReply(const json& id, ErrorCode code, std::string_view message);
+std::string eventLine(const json& event);
+
+}  // namespace saccade::daemon::protocol

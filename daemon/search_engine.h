@@ -1,0 +1,55 @@
+// The seam between the controller thread and a search engine (the core/search state machine and
+// the pipeline that feeds it). The controller owns one engine and calls it from its own thread
+// only: implementations are thread-bound to the controller.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "config.h"
+
+namespace saccade::daemon {
+
+class ThreadGroup;
+
+struct SearchRequest {
+  std::string sample;    // path of the sample image
+  int count = 1;         // M, the number of objects to find
+  std::string strategy;  // Tab. 1
+  int views = 4;
+};
+
+// What an engine reports back (each becomes a watch event, a journal record and, for state
+// changes, an sd_notify STATUS line).
+struct EngineSink {
+  std::function<void(const std::string& kind, const nlohmann::json& fields, const std::string& line)> event;
+  std::function<void(const std::string& state, const std::string& detail)> state;
+};
+
+class SearchEngine {
+ public:
+  virtual ~SearchEngine() = default;
+  // Called once, before the controller thread starts.
+  virtual void attach(EngineSink sink) = 0;
+  // Starts the engine's pipeline threads (grabbers, saliency pool, PTU, verifier) on threads, with
+  // the names and priorities of threads.h. Called after the controller thread has started.
+  virtual void startThreads(ThreadGroup& threads) = 0;
+  // Each returns "" on success or a message for the client.
+  virtual std::string start(const SearchRequest& request) = 0;
+  virtual std::string stop() = 0;
+  virtual std::string pause() = 0;
+  virtual std::string resume() = 0;
+  // Called every controller iteration (at least every 100 ms) to drain the engine's queues.
+  virtual void poll() = 0;
+  // Stops the search and the PTU now (shutdown path); must return within a few hundred ms.
+  virtual void halt() = 0;
+  virtual nlohmann::json status() const = 0;
+  // Writes the current saliency map, object map and telephoto frame as PNGs; "" or an error.
+  virtual std::string snapshot(const std::string& dir, nlohmann::json& files) = 0;
+  virtual void reconfigure(const Config& config) = 0;
+};
+
+}  // namespace saccade::daemon

@@ -1,0 +1,52 @@
+// The one table of saccaded's threads: name, SCHED_FIFO priority (when realtime is on), and the
+// depth of the queue that feeds it. Constants only; thread-safe.
+#pragma once
+
+#include <array>
+#include <string_view>
+
+namespace saccade::daemon {
+
+struct ThreadSpec {
+  std::string_view name;  // pthread name (<= 15 characters); pool workers get "-<n>" appended
+  int priority;           // SCHED_FIFO priority 1..99 when threads.realtime is on
+  int queue_depth;        // capacity of the thread's input queue
+  std::string_view role;
+};
+
+inline constexpr int kMaxSaliencyWorkers = 16;
+
+// Ordered by start-up: consumers before producers, the control server last (as chrony opens its
+// command socket last). Shutdown runs the table backwards.
+inline constexpr std::array<ThreadSpec, 7> kThreads{{
+    {"controller", 50, 128, "runs the search state machine; owns all search state"},
+    {"verifier", 30, 4, "SIFT verification of telephoto frames against the sample"},
+    {"ptu", 70, 4, "PTU moves and the stabilisation wait; reports settled"},
+    {"saliency", 40, 8, "saliency worker pool (saliency-0 .. saliency-N-1), shares one job queue"},
+    {"tele-grab", 55, 1, "telephoto grabber into a latest-frame slot"},
+    {"grab", 60, 4, "wide-angle stereo pair grabber"},
+    {"control", 20, 256, "control server: UNIX socket, JSON lines, one epoll loop"},
+}};
+
+constexpr const ThreadSpec& threadSpec(std::string_view name) {
+  for (const auto& t : kThreads) {
+    if (t.name == name) return t;
+  }
+  return kThreads[0];
+}
+
+// True for a table name or a pool worker name ("saliency-3").
+constexpr bool isThreadName(std::string_view name) {
+  for (const auto& t : kThreads) {
+    if (name == t.name) return true;
+  }
+  if (name.substr(0, 9) == "saliency-" && name.size() > 9) {
+    for (char c : name.substr(9)) {
+      if (c < '0' || c > '9') return false;
+    }
+    return true;
+  }
+  return false;
+}
+
+}  // namespace saccade::daemon

@@ -1,0 +1,94 @@
+// Named threads, scheduling and heartbeats.
+#include "workers.h"
+
+#include <pthread.h>
+#include <sched.h>
+
+#include <cstring>
+
+#include <spdlog/spdlog.h>
+
+namespace saccade::daemon {
+
+void Worker::beat() {
+  const auto now = SteadyClock::now();
+  if (now >= hang_at_) {
+    spdlog::warn("debug.hang_thread: thread {} hangs now (heartbeat stops)", name_);
+    while (!stopping()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    return;
+  }
+  last_.store(now.time_since_epoch().count(), std::memory_order_release);
+}
+
+ThreadGroup::ThreadGroup(Options options) : options_(std::move(options)) {}
+
+ThreadGroup::~ThreadGroup() {
+  requestStop();
+  join();
+}
+
+namespace {
+
+void applyScheduling(const Worker& w, const ThreadGroup::Options& o) {
+  pthread_setname_np(pthread_self(), w.name().substr(0, 15).c_str());
+  if (!o.cpus.empty()) {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    for (int cpu : o.cpus) CPU_SET(cpu, &set);
+    if (int rc = pthread_setaffinity_np(pthread_self(), sizeof(set), &set); rc != 0)
+      spdlog::warn("thread {}: CPU affinity denied ({}); running unpinned", w.name(), std::strerror(rc));
+  }
+  if (o.realtime) {
+    sched_param sp{};
+    sp.sched_priority = w.priority();
+    if (int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp); rc != 0)
+      spdlog::warn("thread {}: SCHED_FIFO priority {} denied ({}); running SCHED_OTHER", w.name(), w.priority(), std::strerror(rc));
+  }
+}
+
+}  // namespace
+
+void ThreadGroup::start(const std::string& name, int priority, std::function<void(Worker& w)> fn) {
+  auto w = std::make_unique<Worker>(name, priority);
+  w->stop_ = &stop_;
+  if (!options_.hang_thread.empty() && options_.hang_thread == name)
+    w->hang_at_ = started_ + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(options_.hang_after_s));
+  Worker* raw = w.get();
+  const Options& opts = options_;
+  w->thread_ = std::thread([raw, &opts, fn = std::move(fn)] {
+    applyScheduling(*raw, opts);
+    raw->beat();
+    fn(*raw);
+  });
+  workers_.push_back(std::move(w));
+}
+
+void ThreadGroup::join() {
+  for (auto it = workers_.rbegin(); it != workers_.rend(); ++it) {
+    if ((*it)->thread_.joinable()) (*it)->thread_.join();
+  }
+}
+
+std::vector<std::string> ThreadGroup::stale(std::chrono::nanoseconds timeout) const {
+  std::vector<std::string> out;
+  const auto now = SteadyClock::now();
+  for (const auto& w : workers_) {
+    if (w->age(now) > timeout) out.push_back(w->name());
+  }
+  return out;
+}
+
+std::vector<std::pair<std::string, double>> ThreadGroup::ages() const {
+  std::vector<std::pair<std::string, double>> out;
+  const auto now = SteadyClock::now();
+  for (const auto& w : workers_) out.emplace_back(w->name(), std::chrono::duration<double, std::milli>(w->age(now)).count());
+  return out;
+}
+
+std::vector<std::string> ThreadGroup::names() const {
+  std::vector<std::string> out;
+  for (const auto& w : workers_) out.push_back(w->name());
+  return out;
+}
+
+}  // namespace saccade::daemon

@@ -1,0 +1,78 @@
+// Named threads with heartbeats: ThreadGroup starts each thread of threads.h, applies the optional
+// SCHED_FIFO priority and CPU affinity (warning where denied) and lets the supervisor ask which
+// heartbeats are stale. ThreadGroup is driven from the main thread; Worker is thread-bound to its
+// thread except stale()/age reads, which are thread-safe (atomics).
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+namespace saccade::daemon {
+
+using SteadyClock = std::chrono::steady_clock;
+
+class Worker {
+ public:
+  Worker(std::string name, int priority) : name_(std::move(name)), priority_(priority) { beat(); }
+
+  // Records that the thread is alive. When the debug knob names this thread and its time has come,
+  // the thread hangs here (still honouring stop, so shutdown stays prompt).
+  void beat();
+  bool stopping() const { return stop_->load(std::memory_order_acquire); }
+  const std::string& name() const { return name_; }
+  int priority() const { return priority_; }
+  std::chrono::nanoseconds age(SteadyClock::time_point now) const {
+    return now - SteadyClock::time_point(SteadyClock::duration(last_.load(std::memory_order_acquire)));
+  }
+
+ private:
+  friend class ThreadGroup;
+  std::string name_;
+  int priority_;
+  std::atomic<SteadyClock::rep> last_{0};
+  const std::atomic<bool>* stop_ = nullptr;
+  SteadyClock::time_point hang_at_ = SteadyClock::time_point::max();
+  std::thread thread_;
+};
+
+class ThreadGroup {
+ public:
+  struct Options {
+    bool realtime = false;
+    std::vector<int> cpus;
+    std::string hang_thread;   // debug fault knob
+    double hang_after_s = 0;
+  };
+  explicit ThreadGroup(Options options);
+  ~ThreadGroup();  // stops and joins
+  ThreadGroup(const ThreadGroup&) = delete;
+  ThreadGroup& operator=(const ThreadGroup&) = delete;
+
+  // Starts fn on a new thread named name. fn must call w.beat() at least every heartbeat timeout
+  // and return soon after w.stopping() turns true.
+  void start(const std::string& name, int priority, std::function<void(Worker& w)> fn);
+  void requestStop() { stop_.store(true, std::memory_order_release); }
+  // Joins in reverse start order.
+  void join();
+
+  // Names of threads whose last heartbeat is older than timeout.
+  std::vector<std::string> stale(std::chrono::nanoseconds timeout) const;
+  std::vector<std::string> names() const;
+  // (name, heartbeat age in ms) for every thread, in start order.
+  std::vector<std::pair<std::string, double>> ages() const;
+
+ private:
+  Options options_;
+  std::atomic<bool> stop_{false};
+  std::vector<std::unique_ptr<Worker>> workers_;
+  SteadyClock::time_point started_ = SteadyClock::now();
+};
+
+}  // namespace saccade::daemon
