@@ -12,6 +12,16 @@ endif()
 option(SACCADE_WERROR "Treat warnings as errors (on in CI)" OFF)
 option(SACCADE_BUILD_TESTS "Build the unit and integration tests" ON)
 set(SACCADE_SANITIZE "" CACHE STRING "Sanitizers: '', 'address,undefined' or 'thread'")
+# For working on one part while others are mid-change: e.g. -DSACCADE_ONLY="saliency;attention"
+# builds just those modules (core, drivers, daemon), their tests and their bench commands.
+set(SACCADE_ONLY "" CACHE STRING "Build only these modules (empty: everything)")
+function(saccade_wanted name out)
+  if(NOT SACCADE_ONLY OR name IN_LIST SACCADE_ONLY)
+    set(${out} TRUE PARENT_SCOPE)
+  else()
+    set(${out} FALSE PARENT_SCOPE)
+  endif()
+endfunction()
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)

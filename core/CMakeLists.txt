@@ -3,7 +3,8 @@
 # saccade_core bundles whichever modules exist.
 add_library(saccade_core INTERFACE)
 foreach(module saliency attention verify geometry search)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+  saccade_wanted(${module} wanted)
+  if(wanted AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
     target_link_libraries(saccade_core INTERFACE saccade_${module})
   endif()

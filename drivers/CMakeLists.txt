@@ -1,7 +1,8 @@
 # libsaccade_drivers: hardware (camera, pantilt, can, usb) and the simulated world (sim).
 add_library(saccade_drivers INTERFACE)
 foreach(module sim camera can pantilt usb)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+  saccade_wanted(${module} wanted)
+  if(wanted AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
     target_link_libraries(saccade_drivers INTERFACE saccade_${module})
   endif()

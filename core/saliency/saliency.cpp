@@ -69,6 +69,49 @@ GaborKernels makeGabor(const SaliencyParams& p) {
   return k;
 }
 
+
+// Mirror an index into [0, n) (OpenCV's BORDER_REFLECT: the edge pixel repeats).
+inline int reflect(int i, int n) {
+  if (n == 1) return 0;
+  while (i < 0 || i >= n) i = i < 0 ? -i - 1 : 2 * n - i - 1;
+  return i;
+}
+
+// dst(x, y) = sum_i k_i src(x + i - r, y): one horizontal pass, reflected borders. The inner loop
+// reads a padded copy of the row so that it has no branches and vectorises.
+void filterRows(const cv::Mat& src, const cv::Mat& kernel, cv::Mat& dst, std::vector<float>& row) {
+  const int w = src.cols, n = kernel.rows, r = n / 2;
+  const float* kv = kernel.ptr<float>();
+  row.resize(static_cast<std::size_t>(w + 2 * r));
+  for (int y = 0; y < src.rows; ++y) {
+    const float* s = src.ptr<float>(y);
+    for (int x = -r; x < w + r; ++x) row[static_cast<std::size_t>(x + r)] = s[reflect(x, w)];
+    float* __restrict d = dst.ptr<float>(y);
+    const float* pr = row.data();
+    for (int x = 0; x < w; ++x) d[x] = 0.f;
+    for (int i = 0; i < n; ++i) {
+      const float ki = kv[i];
+      const float* __restrict pi = pr + i;
+      for (int x = 0; x < w; ++x) d[x] += ki * pi[x];
+    }
+  }
+}
+
+// dst(x, y) = sum_i k_i src(x, y + i - r): one vertical pass, reflected borders.
+void filterCols(const cv::Mat& src, const cv::Mat& kernel, cv::Mat& dst) {
+  const int w = src.cols, h = src.rows, n = kernel.rows, r = n / 2;
+  const float* kv = kernel.ptr<float>();
+  for (int y = 0; y < h; ++y) {
+    float* __restrict d = dst.ptr<float>(y);
+    for (int x = 0; x < w; ++x) d[x] = 0.f;
+    for (int i = 0; i < n; ++i) {
+      const float ki = kv[i];
+      const float* __restrict si = src.ptr<float>(reflect(y + i - r, h));
+      for (int x = 0; x < w; ++x) d[x] += ki * si[x];
+    }
+  }
+}
+
 }  // namespace
 
 std::string toString(SaliencyError e) {
@@ -84,10 +127,14 @@ std::string toString(SaliencyError e) {
 struct SaliencyEngine::Scratch {
   GaborKernels gabor;
   cv::Size input_size;
-  cv::Mat level2_bgr;
+  cv::Mat level1_bgr, level2_bgr;
   // Pyramids, index 0 is level 2. Seven features: I, RG, BY, O0, O45, O90, O135.
   std::array<std::array<cv::Mat, kLevels>, kNumFeatures> pyr;
-  cv::Mat tmp_a, tmp_b, up, diff;
+  // Gabor intermediates, one set per level so that no buffer changes size between frames.
+  std::array<std::array<cv::Mat, 6>, kLevels> gtmp;
+  std::vector<float> row;
+  // One pair per centre level, so that no buffer changes size (and is reallocated) in the loop.
+  std::array<cv::Mat, 3> up, diff;
 };
 
 SaliencyEngine::SaliencyEngine(SaliencyParams params) : params_(params), scratch_(new Scratch) {
@@ -116,9 +163,11 @@ bool SaliencyEngine::compute(const cv::Mat& bgr, const Weights& weights, Salienc
   Scratch& s = *scratch_;
   s.input_size = bgr.size();
   const cv::Size l2 = levelSize(bgr.size(), kFirstLevel);
-  // Levels 0 and 1 feed no centre-surround pair; an area average straight to level 2 stands in
-  // for two Gaussian reductions (model.md, "Pyramid").
-  cv::resize(bgr, s.level2_bgr, l2, 0, 0, cv::INTER_AREA);
+  // Levels 0 and 1 feed no centre-surround pair: two 2x2 area reductions stand in for the two
+  // Gaussian reductions there (model.md, "Pyramid"); OpenCV's 2x area path is SIMD, a direct 4x
+  // area resize is three times slower.
+  cv::resize(bgr, s.level1_bgr, levelSize(bgr.size(), 1), 0, 0, cv::INTER_AREA);
+  cv::resize(s.level1_bgr, s.level2_bgr, l2, 0, 0, cv::INTER_AREA);
 
   // Intensity and colour opponency at level 2 (Itti et al. 1998): I = (r+g+b)/3; r, g, b
   // normalised by I where I exceeds a tenth of its maximum; broadly tuned R, G, B, Y.
@@ -168,30 +217,35 @@ bool SaliencyEngine::compute(const cv::Mat& bgr, const Weights& weights, Salienc
       cv::pyrDown(s.pyr[f][l - 1], s.pyr[f][l], sz, cv::BORDER_REFLECT);
     }
   }
-  // Orientation pyramids: the magnitude of the even Gabor response on each intensity level.
+  // Orientation pyramids: the magnitude of the even Gabor response on each intensity level,
+  // as four horizontal and four vertical 1-D passes (see makeGabor()).
   const GaborKernels& k = s.gabor;
   for (int l = 0; l < kLevels; ++l) {
     const cv::Mat& src = s.pyr[0][l];
-    cv::Mat& o0 = s.pyr[3][l];
-    cv::Mat& o45 = s.pyr[4][l];
-    cv::Mat& o90 = s.pyr[5][l];
-    cv::Mat& o135 = s.pyr[6][l];
+    const cv::Size sz = src.size();
+    auto& t = s.gtmp[static_cast<std::size_t>(l)];
+    for (auto& m : t) m.create(sz, CV_32F);
+    for (int f = 3; f < 7; ++f) s.pyr[f][l].create(sz, CV_32F);
+    filterRows(src, k.g, t[0], s.row);
+    filterRows(src, k.c, t[1], s.row);
+    filterRows(src, k.c_diag, t[2], s.row);
+    filterRows(src, k.s_diag, t[3], s.row);
     // O_theta prefers bars and edges at theta from the horizontal: for 0 degrees the carrier
-    // runs along y (kernelX = g, kernelY = c), for 90 degrees along x.
-    cv::sepFilter2D(src, o0, CV_32F, k.g, k.c, cv::Point(-1, -1), 0, cv::BORDER_REFLECT);
-    cv::sepFilter2D(src, o90, CV_32F, k.c, k.g, cv::Point(-1, -1), 0, cv::BORDER_REFLECT);
-    cv::sepFilter2D(src, s.tmp_a, CV_32F, k.c_diag, k.c_diag, cv::Point(-1, -1), 0, cv::BORDER_REFLECT);
-    cv::sepFilter2D(src, s.tmp_b, CV_32F, k.s_diag, k.s_diag, cv::Point(-1, -1), 0, cv::BORDER_REFLECT);
-    cv::absdiff(o0, cv::Scalar::all(0), o0);
-    cv::absdiff(o90, cv::Scalar::all(0), o90);
-    o45.create(src.size(), CV_32F);
-    o135.create(src.size(), CV_32F);
-    const int n = src.rows * src.cols;
-    const float* a = s.tmp_a.ptr<float>();
-    const float* b = s.tmp_b.ptr<float>();
-    float* p45 = o45.ptr<float>();
-    float* p135 = o135.ptr<float>();
+    // runs along y (g along x, c along y), for 90 degrees along x.
+    filterCols(t[0], k.c, s.pyr[3][l]);
+    filterCols(t[1], k.g, s.pyr[5][l]);
+    filterCols(t[2], k.c_diag, t[4]);
+    filterCols(t[3], k.s_diag, t[5]);
+    const int n = sz.area();
+    const float* a = t[4].ptr<float>();
+    const float* b = t[5].ptr<float>();
+    float* p0 = s.pyr[3][l].ptr<float>();
+    float* p45 = s.pyr[4][l].ptr<float>();
+    float* p90 = s.pyr[5][l].ptr<float>();
+    float* p135 = s.pyr[6][l].ptr<float>();
     for (int i = 0; i < n; ++i) {
+      p0[i] = std::abs(p0[i]);
+      p90[i] = std::abs(p90[i]);
       // Image y grows downwards: a bar rising to the right (45 degrees) lies along x + y = const,
       // so its carrier is cos(w'(x + y)) = c(x)c(y) - s(x)s(y); 135 degrees takes the plus sign.
       p45[i] = std::abs(a[i] - b[i]);
@@ -209,13 +263,15 @@ bool SaliencyEngine::compute(const cv::Mat& bgr, const Weights& weights, Salienc
       const int c = centreLevel(ks) - kFirstLevel;
       const int sl = surroundLevel(ks) - kFirstLevel;
       const cv::Mat& centre = s.pyr[f][c];
-      cv::resize(s.pyr[f][sl], s.up, centre.size(), 0, 0, cv::INTER_LINEAR);
-      cv::absdiff(centre, s.up, s.diff);
+      cv::Mat& up = s.up[static_cast<std::size_t>(c)];
+      cv::Mat& diff = s.diff[static_cast<std::size_t>(c)];
+      cv::resize(s.pyr[f][sl], up, centre.size(), 0, 0, cv::INTER_LINEAR);
+      cv::absdiff(centre, up, diff);
       cv::Mat& fm = out.feature[static_cast<std::size_t>(f * kScalesPerFeature + ks)];
-      if (s.diff.size() == osize) {
-        s.diff.copyTo(fm);
+      if (diff.size() == osize) {
+        diff.copyTo(fm);
       } else {
-        cv::resize(s.diff, fm, osize, 0, 0, centre.cols > osize.width ? cv::INTER_AREA : cv::INTER_LINEAR);
+        cv::resize(diff, fm, osize, 0, 0, centre.cols > osize.width ? cv::INTER_AREA : cv::INTER_LINEAR);
       }
       normalise(fm);
     }
@@ -238,37 +294,50 @@ void normalise(cv::Mat& map) {
     std::fill(p, p + n, 0.f);
     return;
   }
-  const float inv = 1.f / range;
-  for (int i = 0; i < n; ++i) p[i] = (p[i] - mn) * inv;
-  // Local maxima: at least every 8-neighbour, and above a small floor so that noise in flat
-  // regions does not count. The global maximum (1.0) is taken out once.
+  // Local maxima, found on the raw values: at least every 8-neighbour (a 3x3 dilation built from
+  // running row maxima, which vectorises), and above 5% of the range so that noise in flat
+  // regions does not count. The global maximum is taken out once (Itti's "other" maxima).
+  thread_local std::vector<float> rowmax;
+  rowmax.resize(static_cast<std::size_t>(3 * w));
+  auto rowMax = [&](int y, float* dst) {
+    const float* r = p + y * w;
+    if (w == 1) {
+      dst[0] = r[0];
+      return;
+    }
+    dst[0] = std::max(r[0], r[1]);
+    for (int x = 1; x < w - 1; ++x) dst[x] = std::max(std::max(r[x - 1], r[x]), r[x + 1]);
+    dst[w - 1] = std::max(r[w - 2], r[w - 1]);
+  };
+  const float floor = mn + 0.05f * range;
   double sum = 0.0;
   int count = 0;
-  constexpr float kFloor = 0.05f;
+  float* prev = rowmax.data();
+  float* cur = prev + w;
+  float* next = cur + w;
+  rowMax(0, cur);
   for (int y = 0; y < h; ++y) {
-    const float* row = p + y * w;
-    const float* up = y > 0 ? row - w : nullptr;
-    const float* dn = y + 1 < h ? row + w : nullptr;
+    if (y + 1 < h) rowMax(y + 1, next);
+    const float* r = p + y * w;
+    const float* up = y > 0 ? prev : cur;
+    const float* dn = y + 1 < h ? next : cur;
     for (int x = 0; x < w; ++x) {
-      const float v = row[x];
-      if (v <= kFloor) continue;
-      const int x0 = x > 0 ? x - 1 : x, x1 = x + 1 < w ? x + 1 : x;
-      bool is_max = true;
-      for (int xx = x0; xx <= x1 && is_max; ++xx) {
-        if (xx != x && row[xx] > v) is_max = false;
-        if (up && up[xx] > v) is_max = false;
-        if (dn && dn[xx] > v) is_max = false;
-      }
-      if (is_max) {
+      const float v = r[x];
+      const float dil = std::max(std::max(up[x], cur[x]), dn[x]);
+      if (v >= dil && v > floor) {
         sum += v;
         ++count;
       }
     }
+    std::swap(prev, cur);
+    std::swap(cur, next);
   }
+  // In normalised units: m = (mean of the other maxima - mn) / range.
   double mean_others = 0.0;
-  if (count > 1) mean_others = (sum - 1.0) / (count - 1);
-  const auto factor = static_cast<float>((1.0 - mean_others) * (1.0 - mean_others));
-  for (int i = 0; i < n; ++i) p[i] *= factor;
+  if (count > 1) mean_others = ((sum - mx) / (count - 1) - mn) / range;
+  const double f = (1.0 - mean_others) * (1.0 - mean_others);
+  const auto scale = static_cast<float>(f / range);
+  for (int i = 0; i < n; ++i) p[i] = (p[i] - mn) * scale;
 }
 
 namespace {

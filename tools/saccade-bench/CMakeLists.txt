@@ -1,5 +1,14 @@
-# Each cmd_*.cpp registers its own subcommands (see registry.h).
-file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
+# Each cmd_<module>.cpp registers its own subcommands (see registry.h) and is built when the
+# library saccade_<module> is (so a partial SACCADE_ONLY build still links).
+file(GLOB all_bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
+set(bench_sources)
+foreach(src ${all_bench_sources})
+  get_filename_component(name ${src} NAME_WE)
+  string(REGEX REPLACE "^cmd_" "" module ${name})
+  if(TARGET saccade_${module})
+    list(APPEND bench_sources ${src})
+  endif()
+endforeach()
 add_executable(saccade-bench main.cpp ${bench_sources})
 target_include_directories(saccade-bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(saccade-bench PRIVATE saccade_core saccade_drivers CLI11::CLI11
