@@ -1,0 +1,13 @@
+# saccade_camera: V4L2 capture (mmap streaming, MJPEG/YUYV decoding, recovery), the FrameSource
+# interface and the stereo grabber. saccade_camera_fake: the fake V4L2 kernel for tests and bench.
+pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
+
+add_library(saccade_camera STATIC
+  camera_config.cpp frame_source.cpp mjpeg_decoder.cpp stereo_grabber.cpp syscalls.cpp v4l2_camera.cpp)
+target_include_directories(saccade_camera PUBLIC ${PROJECT_SOURCE_DIR}/drivers ${PROJECT_SOURCE_DIR}/core)
+target_link_libraries(saccade_camera PUBLIC opencv_core opencv_imgproc saccade_usb PRIVATE PkgConfig::TURBOJPEG)
+saccade_warnings(saccade_camera)
+
+add_library(saccade_camera_fake STATIC fake_kernel.cpp)
+target_link_libraries(saccade_camera_fake PUBLIC saccade_camera PRIVATE opencv_imgcodecs)
+saccade_warnings(saccade_camera_fake)

@@ -1,0 +1,70 @@
+// StereoGrabber: a synchronised left/right pair from two FrameSources (pairs by nearest
+// timestamp within half a frame period, counting the frames left without a partner) or from
+// one side-by-side device (each frame is left | right). Thread-bound like its sources;
+// requestStop() and counters() are thread-safe.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "camera/frame_source.h"
+
+namespace saccade::camera {
+
+struct StereoFrame {
+  Frame left;
+  Frame right;
+};
+
+struct StereoCounters {
+  std::uint64_t pairs = 0;
+  std::uint64_t unpaired_left = 0;   // left frames dropped: no right frame close enough
+  std::uint64_t unpaired_right = 0;
+  std::int64_t max_skew_ns = 0;      // largest |left - right| among the pairs
+};
+
+enum class PairDecision { Pair, DropLeft, DropRight };
+
+// The pairing rule. Frames closer than tolerance pair; otherwise the older one can never pair
+// (its partner side only gets newer) and is dropped. With equal rates and tolerance half a
+// period, at most one frame of the other side lies within tolerance, so it is the nearest.
+PairDecision decidePair(std::int64_t left_ns, std::int64_t right_ns, std::int64_t tolerance_ns);
+
+class StereoGrabber {
+ public:
+  using Clock = std::function<std::int64_t()>;  // CLOCK_MONOTONIC ns; tests pass a fake one
+
+  // Two cameras; the sources must outlive the grabber. tolerance_ns 0: half the longer period.
+  StereoGrabber(FrameSource& left, FrameSource& right, Clock now = {}, std::int64_t tolerance_ns = 0);
+  // One side-by-side device (an even-width frame, left half first).
+  explicit StereoGrabber(FrameSource& side_by_side, Clock now = {});
+
+  // The next pair, within timeout. Images are copied into out (reusing its buffers), so out may
+  // hold pooled frames. A frame waiting for its partner is kept for the next call.
+  GrabResult grab(StereoFrame& out, std::chrono::milliseconds timeout);
+  void requestStop();
+  StereoCounters counters() const;
+  const std::string& lastError() const { return last_error_; }
+  std::int64_t toleranceNs() const { return tolerance_ns_; }
+
+ private:
+  GrabResult grabSide(FrameSource& src, Frame& into, std::int64_t deadline);
+  GrabResult grabPair(StereoFrame& out, std::int64_t deadline);
+  GrabResult grabSideBySide(StereoFrame& out, std::int64_t deadline);
+
+  FrameSource* left_;
+  FrameSource* right_;  // null in side-by-side mode
+  Clock now_;
+  std::int64_t tolerance_ns_ = 0;
+  Frame pending_left_, pending_right_;
+  bool have_left_ = false, have_right_ = false;
+  std::atomic<bool> stop_{false};
+  std::atomic<std::uint64_t> pairs_{0}, unpaired_left_{0}, unpaired_right_{0};
+  std::atomic<std::int64_t> max_skew_ns_{0};
+  std::string last_error_;
+};
+
+}  // namespace saccade::camera
