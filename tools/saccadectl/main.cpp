@@ -1,0 +1,302 @@
+// saccadectl: sends one command to saccaded over its UNIX socket and prints the reply, readable by
+// default or as JSON (--json); `watch` prints one line per event. Exit codes follow sysexits.h.
+#include <poll.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <sysexits.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+using nlohmann::json;
+
+struct Options {
+  std::string socket = "/run/saccade/control.sock";
+  bool json_out = false;
+  double timeout_s = 10;
+};
+
+class Connection {
+ public:
+  ~Connection() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  // "" or what went wrong.
+  std::string open(const std::string& path) {
+    sockaddr_un addr{};
+    addr.sun_family = AF_UNIX;
+    if (path.size() >= sizeof(addr.sun_path)) return "socket path too long: " + path;
+    std::memcpy(addr.sun_path, path.c_str(), path.size() + 1);
+    fd_ = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+    if (fd_ < 0) return std::string("socket: ") + std::strerror(errno);
+    if (::connect(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) < 0)
+      return "cannot connect to " + path + ": " + std::strerror(errno) + " (is saccaded running? --socket or SACCADE_SOCKET)";
+    return "";
+  }
+  bool sendLine(const std::string& line) {
+    std::string s = line + "\n";
+    std::size_t off = 0;
+    while (off < s.size()) {
+      const ssize_t n = ::send(fd_, s.data() + off, s.size() - off, MSG_NOSIGNAL);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) return false;
+      off += static_cast<std::size_t>(n);
+    }
+    return true;
+  }
+  // Reads one line; timeout_ms < 0 waits forever. Returns false on EOF, error or timeout.
+  bool readLine(std::string& out, int timeout_ms) {
+    for (;;) {
+      const auto nl = buf_.find('\n');
+      if (nl != std::string::npos) {
+        out = buf_.substr(0, nl);
+        buf_.erase(0, nl + 1);
+        return true;
+      }
+      pollfd p{fd_, POLLIN, 0};
+      const int r = ::poll(&p, 1, timeout_ms);
+      if (r < 0 && errno == EINTR) continue;
+      if (r <= 0) {
+        timed_out_ = r == 0;
+        return false;
+      }
+      char tmp[8192];
+      const ssize_t n = ::recv(fd_, tmp, sizeof(tmp), 0);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) return false;
+      buf_.append(tmp, static_cast<std::size_t>(n));
+    }
+  }
+  bool timedOut() const { return timed_out_; }
+
+ private:
+  int fd_ = -1;
+  std::string buf_;
+  bool timed_out_ = false;
+};
+
+int exitCodeFor(const std::string& code) {
+  if (code == "permission_denied") return EX_NOPERM;
+  if (code == "bad_json" || code == "bad_request" || code == "unknown_command" || code == "line_too_long") return EX_DATAERR;
+  if (code == "unsupported_version") return EX_PROTOCOL;
+  if (code == "busy" || code == "timeout" || code == "too_many_clients") return EX_TEMPFAIL;
+  if (code == "no_engine") return EX_UNAVAILABLE;
+  if (code == "not_found") return EX_NOINPUT;
+  if (code == "invalid_state") return 1;
+  return EX_SOFTWARE;
+}
+
+std::string scalar(const json& v) {
+  if (v.is_string()) return v.get<std::string>();
+  if (v.is_number_float()) {
+    std::ostringstream os;
+    os.precision(4);
+    os << v.get<double>();
+    return os.str();
+  }
+  return v.dump();
+}
+
+// Readable form of a result: nested objects indented, arrays of scalars on one line.
+void printHuman(const json& j, int indent = 0) {
+  const std::string pad(static_cast<std::size_t>(indent), ' ');
+  if (!j.is_object()) {
+    std::cout << pad << scalar(j) << "\n";
+    return;
+  }
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const json& v = it.value();
+    if (v.is_object() && !v.empty()) {
+      std::cout << pad << it.key() << ":\n";
+      printHuman(v, indent + 2);
+    } else if (v.is_array()) {
+      std::string line;
+      for (const auto& e : v) line += (line.empty() ? "" : " ") + (e.is_array() ? e.dump() : scalar(e));
+      std::cout << pad << it.key() << ": " << line << "\n";
+    } else {
+      std::cout << pad << it.key() << ": " << scalar(v) << "\n";
+    }
+  }
+}
+
+void printStatus(const json& r) {
+  std::cout << "state:   " << r.value("state", "?");
+  if (!r.value("detail", std::string()).empty()) std::cout << " (" << r["detail"].get<std::string>() << ")";
+  std::cout << "\nengine:  " << (r.value("engine", false) ? "yes" : "none built in") << "\n";
+  if (r.contains("uptime_s")) std::cout << "uptime:  " << scalar(r["uptime_s"]) << " s\n";
+  if (r.contains("search") && !r["search"].is_null()) {
+    std::cout << "search:\n";
+    printHuman(r["search"], 2);
+  }
+  if (r.contains("threads")) {
+    std::cout << "threads:";
+    for (auto it = r["threads"].begin(); it != r["threads"].end(); ++it)
+      std::cout << " " << it.key() << " (" << scalar(it.value().value("heartbeat_age_ms", 0.0)) << " ms)";
+    std::cout << "\n";
+  }
+  if (r.contains("counters")) {
+    std::cout << "counters:";
+    for (auto it = r["counters"].begin(); it != r["counters"].end(); ++it) std::cout << " " << it.key() << "=" << scalar(it.value());
+    std::cout << "\n";
+  }
+}
+
+void printWeights(const json& r) {
+  const auto& names = r["names"];
+  const auto& values = r["values"];
+  for (std::size_t i = 0; i < names.size() && i < values.size(); ++i) {
+    std::printf("%-14s %7.4f%s", names[i].get<std::string>().c_str(), values[i].get<double>(), (i % 3 == 2 || i + 1 == names.size()) ? "\n" : "   ");
+  }
+}
+
+int request(const Options& o, json req, const std::string& cmd) {
+  Connection c;
+  if (auto err = c.open(o.socket); !err.empty()) {
+    std::fprintf(stderr, "saccadectl: %s\n", err.c_str());
+    return EX_UNAVAILABLE;
+  }
+  req["v"] = 1;
+  req["cmd"] = cmd;
+  req["id"] = 1;
+  if (!c.sendLine(req.dump())) {
+    std::fprintf(stderr, "saccadectl: the daemon closed the connection\n");
+    return EX_UNAVAILABLE;
+  }
+  std::string line;
+  if (!c.readLine(line, static_cast<int>(o.timeout_s * 1000))) {
+    std::fprintf(stderr, "saccadectl: %s\n", c.timedOut() ? "no reply in time" : "the daemon closed the connection without a reply");
+    return c.timedOut() ? EX_TEMPFAIL : EX_UNAVAILABLE;
+  }
+  json reply = json::parse(line, nullptr, false);
+  if (reply.is_discarded() || !reply.is_object() || !reply.contains("ok")) {
+    std::fprintf(stderr, "saccadectl: malformed reply: %s\n", line.c_str());
+    return EX_PROTOCOL;
+  }
+  if (o.json_out) std::cout << reply.dump() << "\n";
+  if (!reply["ok"].get<bool>()) {
+    const std::string code = reply["error"].value("code", "internal");
+    if (!o.json_out) std::fprintf(stderr, "saccadectl: %s: %s\n", code.c_str(), reply["error"].value("message", "").c_str());
+    return exitCodeFor(code);
+  }
+  if (!o.json_out) {
+    const json& r = reply["result"];
+    if (cmd == "status") printStatus(r);
+    else if (cmd == "weights") printWeights(r);
+    else if (cmd == "version") std::cout << r.value("daemon", "saccaded") << " " << r.value("version", "?") << " (protocol " << scalar(r["protocol"]) << ")\n";
+    else printHuman(r);
+  }
+  return EX_OK;
+}
+
+int watch(const Options& o, int max_events) {
+  Connection c;
+  if (auto err = c.open(o.socket); !err.empty()) {
+    std::fprintf(stderr, "saccadectl: %s\n", err.c_str());
+    return EX_UNAVAILABLE;
+  }
+  if (!c.sendLine(R"({"v":1,"cmd":"watch","id":1})")) return EX_UNAVAILABLE;
+  std::string line;
+  if (!c.readLine(line, static_cast<int>(o.timeout_s * 1000))) return EX_UNAVAILABLE;
+  json ack = json::parse(line, nullptr, false);
+  if (ack.is_discarded() || !ack.value("ok", false)) {
+    std::fprintf(stderr, "saccadectl: watch refused: %s\n", line.c_str());
+    return EX_PROTOCOL;
+  }
+  int seen = 0;
+  while (max_events <= 0 || seen < max_events) {
+    if (!c.readLine(line, -1)) return EX_OK;  // the daemon went away: the stream ends
+    ++seen;
+    if (o.json_out) {
+      std::cout << line << std::endl;
+      continue;
+    }
+    json e = json::parse(line, nullptr, false);
+    if (e.is_discarded()) continue;
+    std::printf("%9.3f  %-10s %s\n", e.value("t", 0.0), e.value("event", "?").c_str(), e.value("message", "").c_str());
+    std::fflush(stdout);
+  }
+  return EX_OK;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"saccadectl: control saccaded (the active vision search daemon)"};
+  Options o;
+  if (const char* env = std::getenv("SACCADE_SOCKET")) o.socket = env;
+  app.add_option("-s,--socket", o.socket, "control socket (env SACCADE_SOCKET)");
+  app.add_flag("--json", o.json_out, "print the daemon's JSON reply");
+  app.add_option("--timeout", o.timeout_s, "seconds to wait for a reply")->check(CLI::PositiveNumber);
+  app.require_subcommand(1);
+
+  json req = json::object();
+  std::string cmd;
+  auto simple = [&](const char* name, const char* help) { app.add_subcommand(name, help)->callback([&cmd, name] { cmd = name; }); };
+  simple("status", "state, search progress, thread heartbeats and counters");
+  simple("stop", "stop the search (and the PTU)");
+  simple("pause", "pause the search");
+  simple("resume", "resume a paused search");
+  simple("config", "the daemon's effective configuration");
+  simple("version", "daemon and protocol version");
+
+  auto* search = app.add_subcommand("search", "search for COUNT objects like the SAMPLE image");
+  std::string sample, strategy;
+  int count = 1, views = 0;
+  search->add_option("sample", sample, "sample image (path readable by the daemon)")->required();
+  search->add_option("-n,--count", count, "number of objects to find")->check(CLI::Range(1, 1000));
+  search->add_option("--strategy", strategy, "B0T0K0 | B1T0K0 | B1T1K0 | B1T1K1")->check(CLI::IsMember({"B0T0K0", "B1T0K0", "B1T1K0", "B1T1K1"}));
+  search->add_option("--views", views, "robot base views to search")->check(CLI::Range(1, 64));
+  search->callback([&] {
+    cmd = "search";
+    std::error_code ec;
+    auto abs = std::filesystem::absolute(sample, ec);
+    req["sample"] = ec ? sample : abs.string();
+    req["count"] = count;
+    if (!strategy.empty()) req["strategy"] = strategy;
+    if (views > 0) req["views"] = views;
+  });
+
+  auto* weights = app.add_subcommand("weights", "show (or --set) the 45 saliency weights of eq. (1)");
+  std::vector<double> set;
+  weights->add_option("--set", set, "45 weights, comma separated")->delimiter(',')->expected(45);
+  weights->callback([&] {
+    cmd = "weights";
+    if (!set.empty()) req["set"] = set;
+  });
+
+  auto* snapshot = app.add_subcommand("snapshot", "write saliency map, object map and telephoto frame as PNGs");
+  std::string dir;
+  snapshot->add_option("dir", dir, "output folder (absolute on the daemon's side)")->required();
+  snapshot->callback([&] {
+    cmd = "snapshot";
+    std::error_code ec;
+    auto abs = std::filesystem::absolute(dir, ec);
+    req["dir"] = ec ? dir : abs.string();
+  });
+
+  auto* w = app.add_subcommand("watch", "print one line per event until interrupted");
+  int max_events = 0;
+  w->add_option("--count", max_events, "exit after this many events");
+  w->callback([&] { cmd = "watch"; });
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? EX_OK : EX_USAGE;
+  }
+  if (cmd == "watch") return watch(o, max_events);
+  return request(o, req, cmd);
+}
