@@ -23,3 +23,31 @@ target_compile_definitions(saccaded PRIVATE
 saccade_warnings(saccaded)
 
 install(TARGETS saccaded RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR})
+
+# Units, sysusers.d, tmpfiles.d and configuration. The unit files name /usr/sbin and /etc/saccade
+# (the packaged layout); other prefixes get their paths substituted at configure time.
+set(_units "")
+foreach(unit saccaded.service saccaded.socket)
+  file(READ ${PROJECT_SOURCE_DIR}/systemd/${unit} _text)
+  string(REPLACE "/usr/sbin/saccaded" "${CMAKE_INSTALL_FULL_SBINDIR}/saccaded" _text "${_text}")
+  string(REPLACE "/etc/saccade/" "${CMAKE_INSTALL_FULL_SYSCONFDIR}/saccade/" _text "${_text}")
+  file(WRITE ${CMAKE_BINARY_DIR}/systemd/${unit} "${_text}")
+  list(APPEND _units ${CMAKE_BINARY_DIR}/systemd/${unit})
+endforeach()
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/systemd/saccaded.service ${PROJECT_SOURCE_DIR}/systemd/saccaded.socket)
+install(FILES ${_units} DESTINATION ${CMAKE_INSTALL_PREFIX}/lib/systemd/system)
+install(FILES ${PROJECT_SOURCE_DIR}/systemd/saccade.sysusers DESTINATION ${CMAKE_INSTALL_PREFIX}/lib/sysusers.d RENAME saccade.conf)
+install(FILES ${PROJECT_SOURCE_DIR}/systemd/saccade.tmpfiles DESTINATION ${CMAKE_INSTALL_PREFIX}/lib/tmpfiles.d RENAME saccade.conf)
+install(FILES ${PROJECT_SOURCE_DIR}/config/sim.yaml DESTINATION ${CMAKE_INSTALL_FULL_SYSCONFDIR}/saccade)
+# The unit's configuration starts as the simulator's; edit it (or copy robot.yaml over it).
+install(FILES ${PROJECT_SOURCE_DIR}/config/sim.yaml DESTINATION ${CMAKE_INSTALL_FULL_SYSCONFDIR}/saccade RENAME saccaded.yaml)
+foreach(extra robot.yaml scenes)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/config/${extra})
+    if(IS_DIRECTORY ${PROJECT_SOURCE_DIR}/config/${extra})
+      install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/${extra} DESTINATION ${CMAKE_INSTALL_FULL_SYSCONFDIR}/saccade)
+    else()
+      install(FILES ${PROJECT_SOURCE_DIR}/config/${extra} DESTINATION ${CMAKE_INSTALL_FULL_SYSCONFDIR}/saccade)
+    endif()
+  endif()
+endforeach()
