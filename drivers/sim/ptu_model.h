@@ -30,7 +30,7 @@ struct PtuSample {
   double pan_deg, tilt_deg;                    // pose including the ringing
   double pan_velocity_dps, tilt_velocity_dps;  // d/dt of the pose (profile + ringing velocity)
   bool moving;                                 // the motion profile has not finished
-  bool ringing;                                // the ringing envelope exceeds settled_deg
+  bool ringing;                                // the summed ringing envelope exceeds settled_deg
 };
 
 class PtuModel {
@@ -57,42 +57,38 @@ class PtuModel {
   void reset(double pan_deg, double tilt_deg, double now_s);
 
  private:
-  // One constant-acceleration piece of an axis profile.
-  struct Segment {
+  struct Segment {  // one constant-acceleration piece of an axis profile
     double t0, duration, p0, v0, a;
   };
-  struct Ring {
+  struct Ring {  // one damped ringing, started when a profile ended
     double t0, amplitude_deg;
   };
   class Axis {
    public:
     void reset(double p, double t);
-    double target() const { return target_; }
-    // State of the motion profile (without ringing) at t.
+    // Profile state (without ringing) at t.
     void profile(double t, double& p, double& v) const;
-    // Plans from the state at t to `target` (at rest) under the given velocity limit.
-    void plan(double t, double target, double vmax, double amax);
+    // Replaces the profile by one from the state at t to `target` (at rest) under vmax; a
+    // previous profile that already ended leaves its ringing behind.
+    void plan(double t, double target, double vmax, const PtuRinging& r, double amax);
+    double duration(double t, double target, double vmax, double amax) const;
+    // Ringing offset, velocity and envelope at t (all rings, including the current profile's).
+    void ring(double t, const PtuRinging& r, double& off, double& vel, double& envelope) const;
+    double settledTime(const PtuRinging& r) const;
+    double target() const { return target_; }
     double endTime() const { return end_; }
-    double peakDecelSpeed() const { return decel_speed_; }
-    // Duration of the plan from the state at t to target under vmax, without committing it.
-    double planDuration(double t, double target, double vmax, double amax) const;
-    std::vector<Ring> rings;
 
    private:
-    static std::vector<Segment> build(double t, double p, double v, double target, double vmax,
-                                      double amax, double* decel_speed);
     std::vector<Segment> segs_;
-    double target_ = 0, end_ = 0, decel_speed_ = 0;
-    double rest_p_ = 0;
+    std::vector<Ring> rings_;
+    double rest_p_ = 0, target_ = 0, end_ = 0;
+    double final_speed_ = 0;  // signed speed when the final deceleration began
   };
-  void planBoth(double pan, double tilt, double now_s, bool shortest);
-  static void ringAt(const Axis& axis, const PtuRinging& r, double t, double& off, double& vel,
-                     double& envelope);
+  void planBoth(double pan, double tilt, double now_s);
 
   PtuLimits limits_;
   PtuRinging ringing_;
   Axis pan_, tilt_;
-  double start_ = 0;
 };
 
 }  // namespace saccade::sim

@@ -77,6 +77,11 @@ class World {
 
   // Index of the view whose heading is nearest (for lighting).
   int nearestView(double heading_deg) const;
+  // Pan/tilt (inverse kinematics, clamped to the limits) that centre a world point in the
+  // telephoto view at a robot heading; nullopt if the kinematics has no solution.
+  std::optional<geometry::PanTilt> pointAt(const Eigen::Vector3d& p_world, double heading_deg) const;
+  // The view heading from which a plate is nearest the image centre (ground truth for demos).
+  double bestViewFor(const Plate& p) const;
 
  private:
   struct Impl;

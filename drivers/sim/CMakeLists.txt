@@ -1,0 +1,5 @@
+add_library(saccade_sim STATIC ptu_model.cpp robot_base.cpp scene.cpp world.cpp)
+target_include_directories(saccade_sim PUBLIC ${PROJECT_SOURCE_DIR}/drivers)
+target_link_libraries(saccade_sim PUBLIC saccade_geometry opencv_core
+  PRIVATE opencv_imgproc opencv_imgcodecs yaml-cpp)
+saccade_warnings(saccade_sim)
