@@ -1,0 +1,92 @@
+// A CiA 402 drive simulator for tests and demos: serves one or more CANopen nodes on the "nodes"
+// end of a frame transport, on its own thread, in real time. Each node has an object dictionary
+// (0x1000, 0x1001, 0x1017, 0x603F, 0x6040, 0x6041, 0x6060, 0x6061, 0x6064, 0x607A, 0x607D,
+// 0x6081, 0x6083, 0x6084), the power state machine, profile position motion with trapezoidal
+// velocity, TPDO1 (statusword + position, on change), heartbeat and EMCY, and fault injection.
+// Public methods are thread-safe.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "can/frame_transport.h"
+#include "pantilt/canopen402_objects.h"
+
+namespace saccade::pantilt::canopen {
+
+struct SimNodeConfig {
+  uint8_t node_id = 1;
+  int32_t min_position = -1'000'000;  // 0x607D: targets are clamped here (statusword bit 11)
+  int32_t max_position = 1'000'000;
+  int32_t start_position = 0;
+  uint16_t heartbeat_ms = 0;     // initial 0x1017 (the master writes its own)
+  int tpdo_inhibit_ms = 5;       // at most one TPDO1 per this while only the position changes
+};
+
+struct SimNodeSnapshot {
+  DriveState state = DriveState::NotReadyToSwitchOn;
+  NmtState nmt = NmtState::PreOperational;
+  uint16_t statusword = 0;
+  uint16_t controlword = 0;
+  int8_t mode = 0;
+  double position = 0;   // counts
+  double velocity = 0;   // counts/s
+  int32_t target = 0;    // the set-point in force
+  uint32_t profile_velocity = 0;
+  uint32_t profile_acceleration = 0;
+  uint64_t set_points = 0;     // set-points accepted (new-set-point rising edges)
+  int32_t max_abs_target = 0;  // largest |0x607A| ever written
+  uint64_t sdo_requests = 0;
+};
+
+class Cia402NodeSimulator {
+ public:
+  Cia402NodeSimulator(std::unique_ptr<can::FrameTransport> bus, std::vector<SimNodeConfig> nodes);
+  ~Cia402NodeSimulator();  // stops the thread
+  Cia402NodeSimulator(const Cia402NodeSimulator&) = delete;
+  Cia402NodeSimulator& operator=(const Cia402NodeSimulator&) = delete;
+
+  void start();  // sends boot-up for each node, then serves
+  void stop();
+
+  // ---- fault injection ----
+  // Enters Fault (fault reaction: motion stops) and sends EMCY `code` with error register bit 0.
+  void injectFault(uint8_t node, uint16_t emcy_code);
+  // Every SDO access to `index` aborts with `abort_code` (0 removes the rule).
+  void setSdoAbort(uint8_t node, uint16_t index, uint32_t abort_code);
+  void setHeartbeat(uint8_t node, bool enabled);
+  void setSdoSilent(uint8_t node, bool silent);  // SDO requests get no reply at all
+  // Sends an arbitrary frame from the node side (e.g. a malformed one).
+  void sendRaw(const struct can_frame& f);
+
+  SimNodeSnapshot snapshot(uint8_t node) const;
+  uint64_t overruns() const { return overruns_.load(); }  // frames dropped: master end full
+
+ private:
+  struct Node;
+  void run();
+  void handle(const struct can_frame& f, double now);
+  void handleSdo(Node& n, const struct can_frame& f);
+  void writeControlword(Node& n, uint16_t cw, double now);
+  void step(Node& n, double now);
+  void emit(Node& n, double now);
+  void sendLocked(const struct can_frame& f);
+  void sendEmcy(Node& n, uint16_t code);
+  uint16_t statusword(const Node& n) const;
+  Node* find(uint8_t node);
+  const Node* find(uint8_t node) const;
+
+  std::unique_ptr<can::FrameTransport> bus_;
+  mutable std::mutex mutex_;
+  std::vector<std::unique_ptr<Node>> nodes_;
+  std::thread thread_;
+  std::atomic<bool> running_{false};
+  std::atomic<uint64_t> overruns_{0};
+};
+
+}  // namespace saccade::pantilt::canopen

@@ -1,0 +1,1 @@
+saccade_add_test(test_can SOURCES test_transport.cpp LIBS saccade_can)
