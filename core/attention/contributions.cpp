@@ -27,7 +27,35 @@ std::string toString(RegionError e) {
 
 namespace {
 
-constexpr int kSubPixels = 4;  // polygon rasterisation: kSubPixels^2 samples per map pixel
+constexpr int kSubRows = 4;  // polygon rasterisation: sampled rows per map pixel
+
+// Share of each map pixel of roi inside the polygon (continuous map coordinates, a pixel spans
+// [x, x + 1)), even-odd rule: kSubRows scan lines per pixel row, exact overlap along each line.
+cv::Mat polygonCoverage(const std::vector<cv::Point2d>& poly, cv::Rect roi) {
+  cv::Mat cov = cv::Mat::zeros(roi.size(), CV_32F);
+  std::vector<double> xs;
+  const std::size_t n = poly.size();
+  for (int r = 0; r < roi.height * kSubRows; ++r) {
+    const double yc = roi.y + (r + 0.5) / kSubRows;
+    xs.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+      const cv::Point2d& p = poly[i];
+      const cv::Point2d& q = poly[(i + 1) % n];
+      if ((p.y <= yc) != (q.y <= yc)) xs.push_back(p.x + (yc - p.y) * (q.x - p.x) / (q.y - p.y));
+    }
+    std::sort(xs.begin(), xs.end());
+    float* row = cov.ptr<float>(r / kSubRows);
+    for (std::size_t j = 0; j + 1 < xs.size(); j += 2) {
+      const double a = std::max(xs[j], static_cast<double>(roi.x));
+      const double b = std::min(xs[j + 1], static_cast<double>(roi.x + roi.width));
+      for (int x = static_cast<int>(std::floor(a)); x < b; ++x) {
+        const double overlap = std::min(b, x + 1.0) - std::max(a, static_cast<double>(x));
+        if (overlap > 0) row[x - roi.x] += static_cast<float>(overlap / kSubRows);
+      }
+    }
+  }
+  return cov;
+}
 
 bool mapsUsable(const saliency::SaliencyMaps& maps) {
   if (maps.saliency.empty()) return false;
@@ -40,13 +68,35 @@ bool mapsUsable(const saliency::SaliencyMaps& maps) {
 
 // V_i for every map over roi, weighted by coverage (CV_32F, roi size).
 Result<Contributions, RegionError> fromRoiCoverage(const saliency::SaliencyMaps& maps, cv::Rect roi,
-                                                   const cv::Mat& coverage) {
+                                                   const cv::Mat& coverage, CmMeasurement cm) {
   const double total = cv::sum(coverage)[0];
   if (!(total > 0)) return Result<Contributions, RegionError>::failure(RegionError::Empty);
   Contributions k;
   k.coverage = total;
-  for (int i = 0; i < kNumWeights; ++i) {
+  for (int i = saliency::kNumConspicuity; i < kNumWeights; ++i) {
     k.v[static_cast<std::size_t>(i)] = maps.map(i)(roi).dot(coverage) / total;
+  }
+  if (cm == CmMeasurement::AsGiven) {
+    for (int i = 0; i < saliency::kNumConspicuity; ++i) {
+      k.v[static_cast<std::size_t>(i)] = maps.map(i)(roi).dot(coverage) / total;
+    }
+  } else {
+    // Eq. 3 and eq. 5 for the FM groups first; then the CMs those FM weights make (eq. 1), shared
+    // feature maps and fresh CM buffers so that the caller's maps stay untouched.
+    normaliseContributions(k);
+    saliency::Weights tuned;
+    for (int g = 1; g < kNumGroups; ++g) {
+      const auto range = groupRange(static_cast<Group>(g));
+      for (int i = range.begin; i < range.begin + range.size; ++i) tuned[i] = range.size * k.c[static_cast<std::size_t>(i)];
+    }
+    saliency::SaliencyMaps retuned;
+    retuned.input_size = maps.input_size;
+    retuned.output_level = maps.output_level;
+    retuned.feature = maps.feature;  // headers only: recombine reads the FMs, writes the CMs
+    saliency::recombine(retuned, tuned);
+    for (int i = 0; i < saliency::kNumConspicuity; ++i) {
+      k.v[static_cast<std::size_t>(i)] = retuned.conspicuity[static_cast<std::size_t>(i)](roi).dot(coverage) / total;
+    }
   }
   normaliseContributions(k);
   return k;
@@ -73,7 +123,7 @@ void normaliseContributions(Contributions& k) {
 }
 
 Result<Contributions, RegionError> contributionsFromCoverage(const saliency::SaliencyMaps& maps,
-                                                             const cv::Mat& coverage) {
+                                                             const cv::Mat& coverage, CmMeasurement cm) {
   using R = Result<Contributions, RegionError>;
   if (!mapsUsable(maps)) return R::failure(RegionError::NoMaps);
   if (coverage.size() != maps.saliency.size() || coverage.channels() != 1 ||
@@ -92,11 +142,11 @@ Result<Contributions, RegionError> contributionsFromCoverage(const saliency::Sal
   cv::compare(cov, 0, nz, cv::CMP_GT);
   const cv::Rect roi = cv::boundingRect(nz);
   if (roi.area() == 0) return R::failure(RegionError::Empty);
-  return fromRoiCoverage(maps, roi, cov(roi));
+  return fromRoiCoverage(maps, roi, cov(roi), cm);
 }
 
 Result<Contributions, RegionError> contributionsFromMask(const saliency::SaliencyMaps& maps,
-                                                         const cv::Mat& input_mask) {
+                                                         const cv::Mat& input_mask, CmMeasurement cm) {
   using R = Result<Contributions, RegionError>;
   if (!mapsUsable(maps)) return R::failure(RegionError::NoMaps);
   if (input_mask.size() != maps.input_size || input_mask.type() != CV_8UC1) {
@@ -107,11 +157,11 @@ Result<Contributions, RegionError> contributionsFromMask(const saliency::Salienc
   inside.convertTo(insidef, CV_32F, 1.0 / 255.0);
   // INTER_AREA from input size to map size is the exact share of each map pixel's input block.
   cv::resize(insidef, cov, maps.saliency.size(), 0, 0, cv::INTER_AREA);
-  return contributionsFromCoverage(maps, cov);
+  return contributionsFromCoverage(maps, cov, cm);
 }
 
 Result<Contributions, RegionError> contributionsFromPolygon(const saliency::SaliencyMaps& maps,
-                                                            std::span<const cv::Point2f> polygon) {
+                                                            std::span<const cv::Point2f> polygon, CmMeasurement cm) {
   using R = Result<Contributions, RegionError>;
   if (!mapsUsable(maps)) return R::failure(RegionError::NoMaps);
   if (polygon.size() < 3) return R::failure(RegionError::TooFewPoints);
@@ -133,26 +183,13 @@ Result<Contributions, RegionError> contributionsFromPolygon(const saliency::Sali
                                           static_cast<int>(std::ceil(std::min(y1, map_rect.height + 1.0))))) &
                        map_rect;
   if (roi.area() == 0) return R::failure(RegionError::Empty);
-  // Rasterise in the ROI at kSubPixels per map pixel, with 8 fractional bits for the vertices.
-  constexpr int kShift = 8;
-  std::vector<cv::Point> pts(m.size());
-  for (std::size_t i = 0; i < m.size(); ++i) {
-    const double fx = (m[i].x - roi.x) * kSubPixels - 0.5;  // sub-pixel centres at integers
-    const double fy = (m[i].y - roi.y) * kSubPixels - 0.5;
-    pts[i] = {static_cast<int>(std::lround(fx * (1 << kShift))), static_cast<int>(std::lround(fy * (1 << kShift)))};
-  }
-  cv::Mat fine = cv::Mat::zeros(roi.height * kSubPixels, roi.width * kSubPixels, CV_32F);
-  const cv::Point* ptr = pts.data();
-  const int count = static_cast<int>(pts.size());
-  cv::fillPoly(fine, &ptr, &count, 1, cv::Scalar(1.0), cv::LINE_8, kShift);
-  cv::Mat cov;
-  cv::resize(fine, cov, roi.size(), 0, 0, cv::INTER_AREA);
-  return fromRoiCoverage(maps, roi, cov);
+  const cv::Mat cov = polygonCoverage(m, roi);
+  return fromRoiCoverage(maps, roi, cov, cm);
 }
 
 Result<Contributions, RegionError> contributionsFromCandidate(const saliency::SaliencyMaps& maps,
-                                                              const Candidate& candidate) {
-  return contributionsFromCoverage(maps, candidate.mask);
+                                                              const Candidate& candidate, CmMeasurement cm) {
+  return contributionsFromCoverage(maps, candidate.mask, cm);
 }
 
 }  // namespace saccade::attention
