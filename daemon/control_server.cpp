@@ -138,17 +138,31 @@ void ControlServer::wake() {
   [[maybe_unused]] ssize_t n = ::write(wake_fd_, &one, sizeof(one));
 }
 
-bool ControlServer::privileged(uid_t uid, gid_t gid) const {
+bool ControlServer::privileged(int fd, uid_t uid, gid_t gid) const {
   if (uid == 0 || uid == ::geteuid()) return true;
   if (group_ == static_cast<gid_t>(-1)) return false;
   if (gid == group_) return true;
-  // Supplementary groups: once per connection, not per request.
+  // Supplementary groups as the kernel has them for the peer (SO_PEERGROUPS, Linux 4.13),
+  // once per connection; the NSS group database only where the kernel cannot say.
+  std::vector<gid_t> groups(64);
+  socklen_t len = static_cast<socklen_t>(groups.size() * sizeof(gid_t));
+  int rc = getsockopt(fd, SOL_SOCKET, SO_PEERGROUPS, groups.data(), &len);
+  if (rc < 0 && errno == ERANGE) {
+    groups.resize(len / sizeof(gid_t) + 1);
+    len = static_cast<socklen_t>(groups.size() * sizeof(gid_t));
+    rc = getsockopt(fd, SOL_SOCKET, SO_PEERGROUPS, groups.data(), &len);
+  }
+  if (rc == 0) {
+    for (std::size_t i = 0; i < len / sizeof(gid_t); ++i) {
+      if (groups[i] == group_) return true;
+    }
+    return false;
+  }
   std::vector<char> buf(16384);
   passwd pw{};
   passwd* found = nullptr;
   if (getpwuid_r(uid, &pw, buf.data(), buf.size(), &found) != 0 || !found) return false;
-  int n = 64;
-  std::vector<gid_t> groups(static_cast<std::size_t>(n));
+  int n = static_cast<int>(groups.size());
   if (getgrouplist(pw.pw_name, gid, groups.data(), &n) < 0) {
     groups.resize(static_cast<std::size_t>(n));
     if (getgrouplist(pw.pw_name, gid, groups.data(), &n) < 0) return false;
@@ -215,7 +229,7 @@ void ControlServer::accept() {
     c->uid = cred.uid;
     c->gid = cred.gid;
     c->pid = cred.pid;
-    c->privileged = privileged(cred.uid, cred.gid);
+    c->privileged = privileged(fd, cred.uid, cred.gid);
     c->last = Clock::now();
     epoll_event ev{};
     ev.events = EPOLLIN | EPOLLRDHUP;

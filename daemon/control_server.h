@@ -74,7 +74,7 @@ class ControlServer {
   void drop(std::uint64_t id, const char* why);
   void drainOutbox();
   void housekeeping();
-  bool privileged(uid_t uid, gid_t gid) const;
+  bool privileged(int fd, uid_t uid, gid_t gid) const;
 
   ControlConfig config_;
   Listener listener_;

@@ -1,0 +1,10 @@
+# Integration tests: the real saccaded and saccadectl binaries over a temporary socket.
+saccade_add_test(test_daemon_integration
+  SOURCES test_daemon.cpp daemon_harness.cpp
+  LIBS nlohmann_json::nlohmann_json Threads::Threads
+  LABELS integration)
+add_dependencies(test_daemon_integration saccaded saccadectl)
+
+add_test(NAME systemd_units_verify_and_security
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/verify_units.sh ${PROJECT_SOURCE_DIR} ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
+set_tests_properties(systemd_units_verify_and_security PROPERTIES SKIP_RETURN_CODE 77 LABELS integration)

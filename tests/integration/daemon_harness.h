@@ -1,0 +1,112 @@
+// Test harness for the real saccaded binary: a temporary folder with a configuration, the daemon
+// started as a child process (optionally socket-activated, with a test NOTIFY_SOCKET), and
+// line-oriented socket clients. Thread-compatible; one harness per test.
+#pragma once
+
+#include <sys/types.h>
+
+#include <chrono>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace saccade::test {
+
+using nlohmann::json;
+using Ms = std::chrono::milliseconds;
+
+std::string binDir();
+
+// A temporary folder, world-traversable (tests switch uid), removed at destruction.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  const std::string& path() const { return path_; }
+  std::string file(const std::string& name) const { return path_ + "/" + name; }
+  void write(const std::string& name, const std::string& text) const;
+
+ private:
+  std::string path_;
+};
+
+// A datagram socket standing in for systemd's NOTIFY_SOCKET.
+class NotifySocket {
+ public:
+  explicit NotifySocket(const std::string& path);
+  ~NotifySocket();
+  const std::string& path() const { return path_; }
+  // Next datagram within timeout, or nullopt.
+  std::optional<std::string> receive(Ms timeout);
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+};
+
+class Client {
+ public:
+  Client() = default;
+  ~Client();
+  Client(Client&& o) noexcept : fd_(o.fd_), buf_(std::move(o.buf_)) { o.fd_ = -1; }
+  Client(const Client&) = delete;
+  Client& operator=(const Client&) = delete;
+
+  // Returns false (with errno set) when the connection fails.
+  bool connect(const std::string& socket_path);
+  bool sendRaw(const std::string& bytes);
+  bool sendLine(const std::string& line) { return sendRaw(line + "\n"); }
+  // Next line within timeout; nullopt on timeout or EOF (eof() tells which).
+  std::optional<std::string> readLine(Ms timeout = Ms(3000));
+  // Sends a request and parses the next line as JSON (null JSON on failure).
+  json request(const json& req, Ms timeout = Ms(3000));
+  bool eof() const { return eof_; }
+  // True once the daemon has closed the connection (reads EOF or reset within timeout).
+  bool closedByPeer(Ms timeout);
+  int fd() const { return fd_; }
+  void setReceiveBuffer(int bytes);
+
+ private:
+  int fd_ = -1;
+  std::string buf_;
+  bool eof_ = false;
+};
+
+struct DaemonOptions {
+  std::string config_yaml;               // the configuration text (socket and scene are added)
+  std::map<std::string, std::string> env;
+  int listen_fd = -1;                    // pass as LISTEN_FDS=1 (socket activation)
+  std::vector<std::string> args;         // extra command-line arguments
+  std::string socket_path;               // where clients connect (default: <dir>/control.sock)
+};
+
+class Daemon {
+ public:
+  Daemon(const TempDir& dir, DaemonOptions options);
+  ~Daemon();  // SIGKILL if still running
+
+  const std::string& socket() const { return socket_; }
+  pid_t pid() const { return pid_; }
+  // Waits until the control socket accepts connections.
+  bool waitReady(Ms timeout = Ms(5000));
+  void signal(int sig);
+  // Exit status (WEXITSTATUS) or -1 when it did not exit in time; -2 when killed by a signal.
+  int waitExit(Ms timeout);
+  std::string log() const;  // its stderr so far
+
+ private:
+  std::string socket_;
+  std::string log_path_;
+  pid_t pid_ = -1;
+};
+
+// Runs saccaded with a configuration file and returns (exit code, stderr).
+std::pair<int, std::string> runWithConfig(const TempDir& dir, const std::string& yaml, const std::vector<std::string>& extra_args = {});
+
+// A default test configuration body: a temp socket is added by Daemon.
+std::string baseConfig(const TempDir& dir);
+
+}  // namespace saccade::test

@@ -1,0 +1,573 @@
+// The real saccaded binary, driven over its control socket: configuration errors, the protocol and
+// its limits, peer credentials, sd_notify and the watchdog, signals.
+#include <grp.h>
+#include <pwd.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cstring>
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "daemon_harness.h"
+
+namespace saccade::test {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+json req(const std::string& cmd, json extra = json::object()) {
+  extra["v"] = 1;
+  extra["cmd"] = cmd;
+  return extra;
+}
+
+std::string errorCode(const json& reply) {
+  if (!reply.is_object() || !reply.contains("error")) return "";
+  return reply["error"].value("code", "");
+}
+
+// ---------------------------------------------------------------- configuration
+
+struct BadConfig {
+  const char* yaml;
+  const char* expect;  // a substring of the message: position and field
+};
+
+TEST(DaemonConfig, BadConfigurationExits78WithFileLineColumn) {
+  TempDir dir;
+  const std::string base = baseConfig(dir);
+  const BadConfig cases[] = {
+      {"control:\n  max_clients: -3\n", "check.yaml:2:16: control.max_clients: -3 is outside [1, 4096]"},
+      {"control:\n  colour: blue\n", "check.yaml:2:3: control.colour: unknown key"},
+      {"threads:\n  saliency_workers: many\n", "check.yaml:2:21: threads.saliency_workers: expected an integer"},
+      {"search:\n  strategy: B2T2K2\n", "search.strategy: 'B2T2K2' is not one of"},
+      {"control: [1, 2\n", "check.yaml:"},
+      {"control:\n  socket_mode: \"0666\"\n", "control.socket_mode: other users must get no access"},
+      {"attention:\n  bands: [[200, 100]]\n", "attention.bands[0]: min is above max"},
+      {"kalman:\n  r: 0\n", "kalman.r: 0 is outside"},
+      {"debug:\n  hang_thread: nosuch\n", "debug.hang_thread: 'nosuch' is not a thread"},
+      {"verify:\n  ratio: 2\n", "check.yaml:2:10: verify.ratio: 2 is outside [0.1, 1]"},
+      {"drivers:\n  camera: usb\n", "drivers.camera: 'usb' is not one of: sim, v4l2"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.yaml);
+    // Each case is the bad section after a valid base, so line numbers count from the case's start.
+    auto [code, out] = runWithConfig(dir, std::string(c.yaml) + base);
+    EXPECT_EQ(code, 78) << out;
+    EXPECT_NE(out.find(c.expect), std::string::npos) << out;
+  }
+  auto [code, out] = runWithConfig(dir, "sim:\n  scene: /nonexistent/scene.yaml\n");
+  EXPECT_EQ(code, 78);
+  EXPECT_NE(out.find("sim.scene: no such file"), std::string::npos) << out;
+}
+
+TEST(DaemonConfig, ShippedSimConfigurationParses) {
+  // config/sim.yaml names scenes/default.yaml; parse it with that scene present or not.
+  TempDir dir;
+  auto [code, out] = runWithConfig(dir, baseConfig(dir), {"--check-config"});
+  EXPECT_EQ(code, 0) << out;
+  std::ifstream in(std::string(SACCADE_SOURCE_DIR) + "/config/sim.yaml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  const auto pos = text.find("scene: scenes/default.yaml");
+  ASSERT_NE(pos, std::string::npos);
+  text.replace(pos, std::strlen("scene: scenes/default.yaml"), "scene: " + dir.file("scene.yaml"));
+  auto [code2, out2] = runWithConfig(dir, text, {"--check-config"});
+  EXPECT_EQ(code2, 0) << out2;
+}
+
+// ---------------------------------------------------------------- protocol
+
+class DaemonTest : public ::testing::Test {
+ protected:
+  void start(const std::string& extra_yaml = "", std::map<std::string, std::string> env = {}, int listen_fd = -1,
+             const std::string& socket_path = "") {
+    DaemonOptions o;
+    o.socket_path = socket_path;
+    o.config_yaml = baseConfig(dir_) + extra_yaml;
+    o.env = std::move(env);
+    o.listen_fd = listen_fd;
+    daemon_ = std::make_unique<Daemon>(dir_, o);
+    ASSERT_TRUE(daemon_->waitReady()) << daemon_->log();
+  }
+  Client connect() {
+    Client c;
+    EXPECT_TRUE(c.connect(daemon_->socket())) << std::strerror(errno);
+    return c;
+  }
+  void expectAlive() {
+    Client c = connect();
+    auto r = c.request(req("status"));
+    ASSERT_TRUE(r.is_object()) << daemon_->log();
+    EXPECT_TRUE(r.value("ok", false)) << r.dump();
+  }
+  TempDir dir_;
+  std::unique_ptr<Daemon> daemon_;
+};
+
+TEST_F(DaemonTest, AnswersVersionStatusConfigAndEchoesIds) {
+  start();
+  Client c = connect();
+  auto v = c.request(req("version", {{"id", 7}}));
+  EXPECT_TRUE(v.value("ok", false));
+  EXPECT_EQ(v["id"], 7);
+  EXPECT_EQ(v["result"]["protocol"], 1);
+  auto s = c.request(req("status", {{"id", "abc"}}));
+  EXPECT_EQ(s["id"], "abc");
+  EXPECT_EQ(s["result"]["state"], "idle");
+  EXPECT_TRUE(s["result"]["threads"].contains("controller"));
+  EXPECT_TRUE(s["result"]["threads"].contains("control"));
+  auto cfg = c.request(req("config"));
+  EXPECT_EQ(cfg["result"]["control"]["socket"], daemon_->socket());
+  EXPECT_EQ(cfg["result"]["logging"]["sink"], "stderr");
+}
+
+TEST_F(DaemonTest, MalformedRequestsGetErrorsAndTheConnectionStaysUsable) {
+  start();
+  Client c = connect();
+  struct Case {
+    std::string line;
+    std::string code;
+  };
+  const Case cases[] = {
+      {"this is not json", "bad_json"},
+      {"{\"v\":1,\"cmd\":", "bad_json"},
+      {"[1,2,3]", "bad_request"},
+      {"{\"cmd\":\"status\"}", "bad_request"},
+      {"{\"v\":2,\"cmd\":\"status\"}", "unsupported_version"},
+      {"{\"v\":1,\"cmd\":\"launch\"}", "unknown_command"},
+      {"{\"v\":1,\"cmd\":42}", "bad_request"},
+      {"{\"v\":1,\"cmd\":\"search\",\"count\":2}", "bad_request"},
+      {"{\"v\":1,\"cmd\":\"search\",\"sample\":\"/x.png\",\"count\":0}", "bad_request"},
+      {"{\"v\":1,\"cmd\":\"search\",\"sample\":\"/x.png\",\"count\":1,\"strategy\":\"fast\"}", "bad_request"},
+      {"{\"v\":1,\"cmd\":\"status\",\"extra\":1}", "bad_request"},
+      {"{\"v\":1,\"cmd\":\"weights\",\"set\":[1,2]}", "bad_request"},
+      {"{\"v\":1,\"cmd\":\"snapshot\",\"dir\":\"relative\"}", "bad_request"},
+      {std::string("{\"v\":1,\"cmd\":\"st\xff\xfe\"}"), "bad_json"},
+  };
+  for (const auto& k : cases) {
+    SCOPED_TRACE(k.line);
+    ASSERT_TRUE(c.sendLine(k.line));
+    auto line = c.readLine();
+    ASSERT_TRUE(line.has_value());
+    auto j = json::parse(*line, nullptr, false);
+    ASSERT_TRUE(j.is_object()) << *line;
+    EXPECT_FALSE(j.value("ok", true));
+    EXPECT_EQ(errorCode(j), k.code) << *line;
+    EXPECT_FALSE(j["error"].value("message", "").empty());
+  }
+  auto ok = c.request(req("version"));
+  EXPECT_TRUE(ok.value("ok", false));
+  auto st = c.request(req("status"));
+  EXPECT_GE(st["result"]["counters"]["bad_requests"].get<int>(), 14);
+}
+
+TEST_F(DaemonTest, SearchWithoutEngineIsAClearError) {
+  start();
+  Client c = connect();
+  auto r = c.request(req("search", {{"sample", std::string(SACCADE_DATA_DIR) + "/box.png"}, {"count", 1}}));
+  if (r.value("ok", false)) GTEST_SKIP() << "this build has a search engine; covered by the search tests";
+  EXPECT_EQ(errorCode(r), "no_engine");
+  EXPECT_NE(r["error"]["message"].get<std::string>().find("search engine"), std::string::npos);
+}
+
+TEST_F(DaemonTest, OversizedLineIsRefusedAndTheClientDropped) {
+  start("control:\n  max_line_bytes: 256\n");
+  Client c = connect();
+  ASSERT_TRUE(c.sendRaw(std::string(300, 'x')));  // no newline: refused before it ends
+  auto line = c.readLine();
+  ASSERT_TRUE(line.has_value());
+  EXPECT_EQ(errorCode(json::parse(*line)), "line_too_long");
+  EXPECT_TRUE(c.closedByPeer(Ms(2000)));
+
+  Client d = connect();
+  std::string big = "{\"v\":1,\"cmd\":\"status\",\"id\":\"" + std::string(400, 'a') + "\"}\n";
+  d.sendRaw(big);
+  auto l2 = d.readLine();
+  ASSERT_TRUE(l2.has_value());
+  EXPECT_EQ(errorCode(json::parse(*l2)), "line_too_long");
+  EXPECT_TRUE(d.closedByPeer(Ms(2000)));
+  expectAlive();
+}
+
+TEST_F(DaemonTest, HundredConcurrentClientsAreAllServed) {
+  start("control:\n  max_clients: 128\n");
+  std::vector<Client> clients(100);
+  for (auto& c : clients) ASSERT_TRUE(c.connect(daemon_->socket()));
+  // All connected at once; every one sends, then every one reads.
+  for (std::size_t i = 0; i < clients.size(); ++i) ASSERT_TRUE(clients[i].sendLine(req("status", {{"id", i}}).dump()));
+  int ok = 0;
+  for (std::size_t i = 0; i < clients.size(); ++i) {
+    auto line = clients[i].readLine(Ms(5000));
+    ASSERT_TRUE(line.has_value()) << "client " << i;
+    auto j = json::parse(*line);
+    EXPECT_EQ(j["id"], i);
+    ok += j.value("ok", false) ? 1 : 0;
+  }
+  EXPECT_EQ(ok, 100);
+}
+
+TEST_F(DaemonTest, ClientsOverTheLimitGetTooManyClients) {
+  start("control:\n  max_clients: 10\n");
+  std::vector<Client> clients(100);
+  int served = 0, refused = 0;
+  for (auto& c : clients) ASSERT_TRUE(c.connect(daemon_->socket()));
+  for (auto& c : clients) c.sendLine(req("version").dump());
+  for (auto& c : clients) {
+    auto line = c.readLine(Ms(3000));
+    ASSERT_TRUE(line.has_value());
+    auto j = json::parse(*line);
+    if (j.value("ok", false)) ++served;
+    else if (errorCode(j) == "too_many_clients") ++refused;
+  }
+  EXPECT_EQ(served, 10);
+  EXPECT_EQ(refused, 90);
+  clients.clear();
+  // The slots free up: the daemon is unaffected.
+  std::this_thread::sleep_for(Ms(200));
+  expectAlive();
+}
+
+TEST_F(DaemonTest, ClientThatNeverReadsIsDroppedWithoutBlockingOthers) {
+  start("control:\n  max_output_bytes: 8192\n");
+  Client lazy = connect();
+  lazy.setReceiveBuffer(4096);
+  // Thousands of requests, never a read: its replies pile up beyond every buffer.
+  std::string burst;
+  for (int i = 0; i < 200; ++i) burst += req("config").dump() + "\n";
+  const auto t0 = Clock::now();
+  bool dropped = false;
+  while (Clock::now() - t0 < std::chrono::seconds(10)) {
+    if (!lazy.sendRaw(burst)) {
+      dropped = true;  // EPIPE / ECONNRESET: the daemon closed it
+      break;
+    }
+    // Meanwhile another client is answered promptly.
+    Client other = connect();
+    const auto t1 = Clock::now();
+    auto r = other.request(req("version"), Ms(1000));
+    ASSERT_TRUE(r.value("ok", false));
+    EXPECT_LT(Clock::now() - t1, Ms(500));
+  }
+  if (!dropped) dropped = lazy.closedByPeer(Ms(1000));
+  EXPECT_TRUE(dropped);
+  Client c = connect();
+  auto st = c.request(req("status"));
+  EXPECT_GE(st["result"]["counters"]["clients_dropped"].get<int>(), 1);
+  EXPECT_NE(daemon_->log().find("not reading its replies"), std::string::npos);
+}
+
+TEST_F(DaemonTest, IdleClientIsDropped) {
+  start("control:\n  idle_timeout_s: 0.3\n");
+  Client c = connect();
+  const auto t0 = Clock::now();
+  EXPECT_TRUE(c.closedByPeer(Ms(3000)));
+  EXPECT_GE(Clock::now() - t0, Ms(250));
+  expectAlive();
+}
+
+TEST_F(DaemonTest, HalfClosedClientStillGetsItsReply) {
+  start();
+  Client c = connect();
+  c.sendLine(req("status").dump());
+  ::shutdown(c.fd(), SHUT_WR);
+  auto line = c.readLine();
+  ASSERT_TRUE(line.has_value());
+  EXPECT_TRUE(json::parse(*line).value("ok", false));
+  EXPECT_TRUE(c.closedByPeer(Ms(2000)));
+}
+
+TEST_F(DaemonTest, WatchStreamsEventsInOrder) {
+  start();
+  Client w = connect();
+  auto ack = w.request(req("watch"));
+  ASSERT_TRUE(ack.value("ok", false));
+  Client c = connect();
+  json weights = json::array();
+  for (int i = 0; i < 45; ++i) weights.push_back(i < 3 ? 2.0 : 1.0);
+  auto r = c.request(req("weights", {{"set", weights}}));
+  ASSERT_TRUE(r.value("ok", false)) << r.dump();
+  // Eq. (4): the CM group is rescaled to sum 3.
+  double sum = 0;
+  for (int i = 0; i < 3; ++i) sum += r["result"]["values"][static_cast<std::size_t>(i)].get<double>();
+  EXPECT_NEAR(sum, 3.0, 1e-9);
+  daemon_->signal(SIGHUP);
+  auto e1 = w.readLine();
+  auto e2 = w.readLine();
+  ASSERT_TRUE(e1 && e2);
+  auto j1 = json::parse(*e1), j2 = json::parse(*e2);
+  EXPECT_EQ(j1["event"], "weights");
+  EXPECT_EQ(j2["event"], "reload");
+  EXPECT_LT(j1["seq"].get<int>(), j2["seq"].get<int>());
+  EXPECT_EQ(j1["v"], 1);
+}
+
+// ---------------------------------------------------------------- peer credentials
+
+// Runs fn in a child with uid nobody (and extra supplementary groups); returns its exit code.
+int asNobody(const std::vector<gid_t>& groups, const std::function<int()>& fn) {
+  passwd* pw = ::getpwnam("nobody");
+  if (!pw) return 200;
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    if (::setgroups(groups.size(), groups.data()) != 0 || ::setgid(pw->pw_gid) != 0 || ::setuid(pw->pw_uid) != 0) ::_exit(201);
+    ::_exit(fn());
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 202;
+}
+
+// A listening socket as systemd's saccaded.socket would pass it, but open to every user so that
+// only the daemon's SO_PEERCRED check stands between a stranger and the search.
+int openListenSocket(const std::string& path) {
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
+  sockaddr_un a{};
+  a.sun_family = AF_UNIX;
+  std::strncpy(a.sun_path, path.c_str(), sizeof(a.sun_path) - 1);
+  ::unlink(path.c_str());
+  if (::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a)) != 0) return -1;
+  ::chmod(path.c_str(), 0666);
+  ::listen(fd, 64);
+  return fd;
+}
+
+class DaemonPeerTest : public DaemonTest {
+ protected:
+  void SetUp() override {
+    if (::geteuid() != 0) GTEST_SKIP() << "needs root to switch to uid nobody";
+    if (!::getpwnam("nobody")) GTEST_SKIP() << "no user nobody";
+    group* g = ::getgrnam("daemon");
+    if (!g) GTEST_SKIP() << "no group daemon to stand for the control group";
+    control_gid_ = g->gr_gid;
+  }
+  gid_t control_gid_ = 0;
+};
+
+TEST_F(DaemonPeerTest, PeerOutsideTheGroupCannotStartOrStopASearch) {
+  const std::string path = dir_.file("activated.sock");
+  const int lfd = openListenSocket(path);
+  ASSERT_GE(lfd, 0);
+  start("control:\n  group: daemon\n", {}, lfd, path);
+  ::close(lfd);
+  const std::string sample = std::string(SACCADE_DATA_DIR) + "/box.png";
+  // Codes: 0 all as expected, 1.. which check failed.
+  auto probe = [&](bool expect_privileged) {
+    return [&, expect_privileged]() -> int {
+      Client c;
+      if (!c.connect(path)) return 10;
+      auto s = c.request(req("status"));
+      if (!s.value("ok", false)) return 11;
+      for (const char* cmd : {"search", "stop", "pause", "resume"}) {
+        json r = std::string(cmd) == "search" ? c.request(req(cmd, {{"sample", sample}, {"count", 1}})) : c.request(req(cmd));
+        const bool denied = errorCode(r) == "permission_denied";
+        if (denied == expect_privileged) return 12;
+      }
+      json w = json::array();
+      for (int i = 0; i < 45; ++i) w.push_back(1.0);
+      if ((errorCode(c.request(req("weights", {{"set", w}}))) == "permission_denied") == expect_privileged) return 13;
+      if ((errorCode(c.request(req("snapshot", {{"dir", "/tmp"}}))) == "permission_denied") == expect_privileged) return 14;
+      return 0;
+    };
+  };
+  EXPECT_EQ(asNobody({}, probe(false)), 0) << daemon_->log();
+  EXPECT_EQ(asNobody({control_gid_}, probe(true)), 0) << daemon_->log();
+  Client c = connect();
+  auto st = c.request(req("status"));
+  EXPECT_GE(st["result"]["counters"]["permission_denied"].get<int>(), 6);
+  EXPECT_NE(daemon_->log().find("(from systemd)"), std::string::npos);
+}
+
+TEST_F(DaemonPeerTest, BoundSocketIsClosedToOtherUsers) {
+  start("control:\n  group: daemon\n");
+  struct stat st{};
+  ASSERT_EQ(::stat(daemon_->socket().c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0660u);
+  EXPECT_EQ(st.st_gid, control_gid_);
+  const std::string path = daemon_->socket();
+  EXPECT_EQ(asNobody({}, [&] {
+              Client c;
+              return c.connect(path) ? 1 : (errno == EACCES ? 0 : 2);
+            }),
+            0);
+  EXPECT_EQ(asNobody({control_gid_}, [&] {
+              Client c;
+              return c.connect(path) && c.request(req("status")).value("ok", false) ? 0 : 1;
+            }),
+            0);
+}
+
+// ---------------------------------------------------------------- sd_notify, watchdog, signals
+
+struct Notices {
+  std::vector<std::pair<double, std::string>> items;  // (seconds since start, datagram)
+  std::vector<double> times(const std::string& needle) const {
+    std::vector<double> t;
+    for (const auto& [s, m] : items) {
+      if (m.find(needle) != std::string::npos) t.push_back(s);
+    }
+    return t;
+  }
+};
+
+Notices collect(NotifySocket& n, Clock::time_point t0, Ms duration) {
+  Notices out;
+  const auto end = Clock::now() + duration;
+  while (Clock::now() < end) {
+    auto m = n.receive(std::chrono::duration_cast<Ms>(end - Clock::now()) + Ms(1));
+    if (m) out.items.emplace_back(std::chrono::duration<double>(Clock::now() - t0).count(), *m);
+  }
+  return out;
+}
+
+TEST_F(DaemonTest, NotifiesReadyStatusAndWatchdog) {
+  NotifySocket n(dir_.file("notify.sock"));
+  const auto t0 = Clock::now();
+  start("", {{"NOTIFY_SOCKET", n.path()}, {"WATCHDOG_USEC", "200000"}});
+  auto early = collect(n, t0, Ms(1000));
+  ASSERT_FALSE(early.times("READY=1").empty());
+  EXPECT_FALSE(early.times("STATUS=idle").empty());
+  EXPECT_GE(early.times("WATCHDOG=1").size(), 3u);
+  daemon_->signal(SIGHUP);
+  auto reload = collect(n, t0, Ms(500));
+  EXPECT_FALSE(reload.times("RELOADING=1").empty());
+  daemon_->signal(SIGTERM);
+  EXPECT_EQ(daemon_->waitExit(Ms(2000)), 0);
+  auto last = collect(n, t0, Ms(100));
+  EXPECT_FALSE(last.times("STOPPING=1").empty());
+  EXPECT_FALSE(last.times("STATUS=stopping").empty());
+}
+
+TEST_F(DaemonTest, WatchdogStopsWhenAThreadHangs) {
+  NotifySocket n(dir_.file("notify.sock"));
+  const auto t0 = Clock::now();
+  start("threads:\n  heartbeat_timeout_s: 0.3\ndebug:\n  hang_thread: controller\n  hang_after_s: 1.0\n",
+        {{"NOTIFY_SOCKET", n.path()}, {"WATCHDOG_USEC", "100000"}});
+  auto notes = collect(n, t0, Ms(2500));
+  const auto wd = notes.times("WATCHDOG=1");
+  ASSERT_FALSE(wd.empty());
+  EXPECT_LT(wd.front(), 1.0);
+  // Heartbeat stops at 1.0 s, goes stale 0.3 s later; allow a supervisor tick and start-up.
+  EXPECT_LT(wd.back(), 1.6) << "WATCHDOG=1 still sent at " << wd.back() << " s";
+  EXPECT_GT(wd.back(), 0.8);
+  // The hung controller does not answer; the server says so instead of hanging the client.
+  Client c = connect();
+  auto r = c.request(req("status"), Ms(8000));
+  EXPECT_EQ(errorCode(r), "timeout") << r.dump();
+  EXPECT_NE(daemon_->log().find("heartbeat stale: controller"), std::string::npos);
+  // Even with a hung thread, SIGTERM exits 0 within 2 s.
+  const auto ts = Clock::now();
+  daemon_->signal(SIGTERM);
+  EXPECT_EQ(daemon_->waitExit(Ms(2000)), 0);
+  EXPECT_LT(Clock::now() - ts, Ms(2000));
+}
+
+TEST_F(DaemonTest, SigtermAndSigintExitZeroWithinTwoSeconds) {
+  for (int sig : {SIGTERM, SIGINT}) {
+    SCOPED_TRACE(sig);
+    start();
+    Client w = connect();
+    w.request(req("watch"));
+    const auto t0 = Clock::now();
+    daemon_->signal(sig);
+    EXPECT_EQ(daemon_->waitExit(Ms(2000)), 0) << daemon_->log();
+    EXPECT_LT(Clock::now() - t0, Ms(2000));
+    // The watcher saw the state change before the stream ended.
+    auto e = w.readLine(Ms(500));
+    ASSERT_TRUE(e.has_value());
+    EXPECT_EQ(json::parse(*e)["state"], "stopping");
+    EXPECT_NE(daemon_->log().find("saccaded stopped"), std::string::npos);  // the log was flushed
+    struct stat st{};
+    EXPECT_NE(::stat(daemon_->socket().c_str(), &st), 0) << "socket file left behind";
+    daemon_.reset();
+  }
+}
+
+TEST_F(DaemonTest, SighupWithBadConfigurationKeepsRunning) {
+  start();
+  dir_.write("saccaded.yaml", "control:\n  max_clients: nope\n");
+  daemon_->signal(SIGHUP);
+  std::this_thread::sleep_for(Ms(300));
+  expectAlive();
+  EXPECT_NE(daemon_->log().find("configuration not reloaded"), std::string::npos);
+}
+
+TEST_F(DaemonTest, SecondDaemonOnTheSameSocketRefusesToStart) {
+  start();
+  TempDir other;
+  DaemonOptions o;
+  o.config_yaml = baseConfig(other) + "control:\n  socket: " + daemon_->socket() + "\n";
+  // Same socket path as the first daemon.
+  other.write("saccaded.yaml", o.config_yaml);
+  const std::string cmd = binDir() + "/saccaded --config " + other.file("saccaded.yaml") + " 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[1024];
+  while (p && std::fgets(buf, sizeof(buf), p)) out += buf;
+  const int status = ::pclose(p);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) != 0) << out;
+  EXPECT_NE(out.find("in use by another running daemon"), std::string::npos) << out;
+  expectAlive();
+}
+
+// ---------------------------------------------------------------- saccadectl
+
+std::pair<int, std::string> ctl(const std::string& socket, const std::string& args) {
+  const std::string cmd = binDir() + "/saccadectl --socket " + socket + " " + args + " 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (p && std::fgets(buf, sizeof(buf), p)) out += buf;
+  const int status = p ? ::pclose(p) : -1;
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+TEST_F(DaemonTest, SaccadectlPrintsReadableOrJsonWithSysexitsCodes) {
+  start();
+  auto [code, out] = ctl(daemon_->socket(), "status");
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("state:   idle"), std::string::npos) << out;
+  auto [jcode, jout] = ctl(daemon_->socket(), "--json version");
+  EXPECT_EQ(jcode, 0);
+  auto j = json::parse(jout, nullptr, false);
+  ASSERT_TRUE(j.is_object()) << jout;
+  EXPECT_EQ(j["result"]["daemon"], "saccaded");
+  auto [wcode, wout] = ctl(daemon_->socket(), "weights");
+  EXPECT_EQ(wcode, 0);
+  EXPECT_NE(wout.find("FM-O135[4-8]"), std::string::npos);
+  auto [scode, sout] = ctl(daemon_->socket(), std::string("search ") + SACCADE_DATA_DIR + "/box.png -n 2");
+  if (sout.find("no_engine") != std::string::npos) {
+    EXPECT_EQ(scode, 69) << sout;  // EX_UNAVAILABLE
+  }
+  auto [ucode, uout] = ctl(dir_.file("nothing.sock"), "status");
+  EXPECT_EQ(ucode, 69) << uout;
+  auto [bcode, bout] = ctl(daemon_->socket(), "search");
+  EXPECT_EQ(bcode, 64) << bout;  // EX_USAGE: the sample is required
+  // watch: one line per event.
+  std::atomic<int> wexit{-1};
+  std::string wtext;
+  std::thread watcher([&] {
+    auto [c, o] = ctl(daemon_->socket(), "watch --count 1");
+    wtext = o;
+    wexit = c;
+  });
+  std::this_thread::sleep_for(Ms(300));
+  daemon_->signal(SIGHUP);
+  watcher.join();
+  EXPECT_EQ(wexit.load(), 0);
+  EXPECT_NE(wtext.find("reload"), std::string::npos) << wtext;
+}
+
+}  // namespace
+}  // namespace saccade::test
