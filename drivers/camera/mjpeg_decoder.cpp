@@ -14,6 +14,18 @@ MjpegDecoder::~MjpegDecoder() {
 
 int MjpegDecoder::decode(const std::uint8_t* bytes, std::size_t size, cv::Mat& bgr, bool strict,
                          std::string& error) {
+  const int rc = decodeOnce(bytes, size, bgr, strict, error);
+  if (rc < 0 && handle_) {
+    // turbojpeg 2.1 can keep state from a failed decode (a later good frame then fails with
+    // "Bogus DQT index"); a fresh handle after each error costs microseconds, only on errors.
+    tjDestroy(handle_);
+    handle_ = tjInitDecompress();
+  }
+  return rc;
+}
+
+int MjpegDecoder::decodeOnce(const std::uint8_t* bytes, std::size_t size, cv::Mat& bgr, bool strict,
+                             std::string& error) {
   if (!handle_) {
     error = "MJPEG: tjInitDecompress failed";
     return -ENOMEM;

@@ -23,6 +23,7 @@ class MjpegDecoder {
   int decode(const std::uint8_t* bytes, std::size_t size, cv::Mat& bgr, bool strict, std::string& error);
 
  private:
+  int decodeOnce(const std::uint8_t* bytes, std::size_t size, cv::Mat& bgr, bool strict, std::string& error);
   void* handle_ = nullptr;  // tjhandle
 };
 

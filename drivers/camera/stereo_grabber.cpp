@@ -7,10 +7,14 @@
 
 namespace saccade::camera {
 
-PairDecision decidePair(std::int64_t left_ns, std::int64_t right_ns, std::int64_t tolerance_ns) {
+PairDecision decidePair(std::int64_t left_ns, std::int64_t right_ns, std::int64_t tolerance_ns,
+                        std::int64_t left_period_ns, std::int64_t right_period_ns) {
   const std::int64_t diff = left_ns - right_ns;
-  if (std::llabs(diff) <= tolerance_ns) return PairDecision::Pair;
-  return diff < 0 ? PairDecision::DropLeft : PairDecision::DropRight;
+  // Right is older: the next right frame comes about right_period later, and is nearer to this
+  // left frame when the gap exceeds half of that period.
+  if (diff > 0 && diff > std::min(tolerance_ns, right_period_ns / 2)) return PairDecision::DropRight;
+  if (diff < 0 && -diff > std::min(tolerance_ns, left_period_ns / 2)) return PairDecision::DropLeft;
+  return PairDecision::Pair;
 }
 
 namespace {
@@ -22,7 +26,9 @@ StereoGrabber::Clock orMonotonic(StereoGrabber::Clock c) {
 
 StereoGrabber::StereoGrabber(FrameSource& left, FrameSource& right, Clock now, std::int64_t tolerance_ns)
     : left_(&left), right_(&right), now_(orMonotonic(std::move(now))), tolerance_ns_(tolerance_ns) {
-  if (tolerance_ns_ <= 0) tolerance_ns_ = std::max(left.framePeriodNs(), right.framePeriodNs()) / 2;
+  left_period_ns_ = left.framePeriodNs();
+  right_period_ns_ = right.framePeriodNs();
+  if (tolerance_ns_ <= 0) tolerance_ns_ = std::max(left_period_ns_, right_period_ns_) / 2;
 }
 
 StereoGrabber::StereoGrabber(FrameSource& side_by_side, Clock now)
@@ -65,7 +71,8 @@ GrabResult StereoGrabber::grabPair(StereoFrame& out, std::int64_t deadline) {
       if (const GrabResult r = grabSide(*right_, pending_right_, deadline); r != GrabResult::Ok) return r;
       have_right_ = true;
     }
-    switch (decidePair(pending_left_.timestamp_ns, pending_right_.timestamp_ns, tolerance_ns_)) {
+    switch (decidePair(pending_left_.timestamp_ns, pending_right_.timestamp_ns, tolerance_ns_,
+                       left_period_ns_, right_period_ns_)) {
       case PairDecision::DropLeft:
         have_left_ = false;
         unpaired_left_.fetch_add(1, std::memory_order_relaxed);

@@ -28,10 +28,12 @@ struct StereoCounters {
 
 enum class PairDecision { Pair, DropLeft, DropRight };
 
-// The pairing rule. Frames closer than tolerance pair; otherwise the older one can never pair
-// (its partner side only gets newer) and is dropped. With equal rates and tolerance half a
-// period, at most one frame of the other side lies within tolerance, so it is the nearest.
-PairDecision decidePair(std::int64_t left_ns, std::int64_t right_ns, std::int64_t tolerance_ns);
+// The pairing rule. The older frame of the two is dropped when its partner side's next frame
+// (expected one period later) would lie nearer, or when the two are further apart than
+// tolerance; otherwise they pair. With equal rates and tolerance half a period this is "nearest
+// timestamp within half a period"; with unequal rates it still takes the nearest partner.
+PairDecision decidePair(std::int64_t left_ns, std::int64_t right_ns, std::int64_t tolerance_ns,
+                        std::int64_t left_period_ns, std::int64_t right_period_ns);
 
 class StereoGrabber {
  public:
@@ -59,6 +61,7 @@ class StereoGrabber {
   FrameSource* right_;  // null in side-by-side mode
   Clock now_;
   std::int64_t tolerance_ns_ = 0;
+  std::int64_t left_period_ns_ = 0, right_period_ns_ = 0;
   Frame pending_left_, pending_right_;
   bool have_left_ = false, have_right_ = false;
   std::atomic<bool> stop_{false};

@@ -108,6 +108,7 @@ int V4L2Camera::open() {
     return -EINVAL;
   }
   if (stop_fd_ < 0) return fail(-EMFILE, "eventfd");
+  in_episode_ = false;
   const int rc = openDevice();
   state_.store(rc == 0 ? CameraState::Opened : CameraState::Closed, std::memory_order_release);
   return rc;
@@ -352,6 +353,7 @@ int V4L2Camera::stop() {
 
 void V4L2Camera::close() {
   teardown();
+  in_episode_ = false;
   state_.store(CameraState::Closed, std::memory_order_release);
 }
 
@@ -365,10 +367,30 @@ void V4L2Camera::enterRecovering(const std::string& why, bool reopen_at_once) {
   last_error_ = why;
   teardown();
   state_.store(CameraState::Recovering, std::memory_order_release);
+  if (in_episode_) {
+    // The last reopen opened the device but no good frame followed: it failed too.
+    noteFailedReopen();
+    return;
+  }
+  in_episode_ = true;
   attempts_ = 0;
   failed_in_row_ = 0;
   backoff_ms_ = config_.reopen_backoff_ms;
   next_attempt_ns_ = sys_.monotonicNs() + (reopen_at_once ? 0 : backoff_ms_ * kNsPerMs);
+}
+
+void V4L2Camera::noteFailedReopen() {
+  AtomicCounters::inc(counters_->failed_reopens);
+  ++attempts_;
+  ++failed_in_row_;
+  if (config_.max_recovery_attempts > 0 && attempts_ >= config_.max_recovery_attempts) {
+    last_error_ = "gave up after " + std::to_string(attempts_) + " reopens: " + last_error_;
+    in_episode_ = false;
+    state_.store(CameraState::Failed, std::memory_order_release);
+    return;
+  }
+  next_attempt_ns_ = sys_.monotonicNs() + static_cast<std::int64_t>(backoff_ms_) * kNsPerMs;
+  backoff_ms_ = std::min(backoff_ms_ * 2, config_.reopen_backoff_max_ms);
 }
 
 bool V4L2Camera::recoverStep() {
@@ -388,26 +410,16 @@ bool V4L2Camera::recoverStep() {
     }
   }
   if (rc == 0) {
+    // Streaming again; the episode ends with the first good frame (dequeueOne), so a reopen
+    // into a stream that stays frozen still counts towards the USB reset.
     streaming_ = true;
     have_sequence_ = false;
     last_good_ns_ = sys_.monotonicNs();
-    failed_in_row_ = 0;
-    attempts_ = 0;
-    AtomicCounters::inc(counters_->reopens);
     state_.store(CameraState::Streaming, std::memory_order_release);
     return true;
   }
   last_error_ += reset_note;
-  AtomicCounters::inc(counters_->failed_reopens);
-  ++attempts_;
-  ++failed_in_row_;
-  if (config_.max_recovery_attempts > 0 && attempts_ >= config_.max_recovery_attempts) {
-    last_error_ = "gave up after " + std::to_string(attempts_) + " reopens: " + last_error_;
-    state_.store(CameraState::Failed, std::memory_order_release);
-    return false;
-  }
-  next_attempt_ns_ = sys_.monotonicNs() + static_cast<std::int64_t>(backoff_ms_) * kNsPerMs;
-  backoff_ms_ = std::min(backoff_ms_ * 2, config_.reopen_backoff_max_ms);
+  noteFailedReopen();
   return false;
 }
 
@@ -526,6 +538,10 @@ int V4L2Camera::dequeueOne(Frame& frame) {
     frame.sequence = sequence;
     last_good_ns_ = sys_.monotonicNs();
     AtomicCounters::inc(counters_->frames);
+    if (in_episode_) {
+      in_episode_ = false;
+      AtomicCounters::inc(counters_->reopens);
+    }
     delivered = 1;
   }
 

@@ -51,8 +51,8 @@ struct CameraCounters {
   std::uint64_t timestamp_fallbacks = 0;  // buffer timestamp not usable CLOCK_MONOTONIC
   std::uint64_t disconnects = 0;          // ENODEV/EIO seen
   std::uint64_t frozen = 0;               // watchdog expiries
-  std::uint64_t reopens = 0;              // successful recoveries
-  std::uint64_t failed_reopens = 0;
+  std::uint64_t reopens = 0;              // recoveries: reopened and a good frame followed
+  std::uint64_t failed_reopens = 0;       // reopens that failed, or were followed by no frame
   std::uint64_t usb_resets = 0;           // USB resets attempted
   std::uint64_t interrupted = 0;          // EINTR retried
   std::uint64_t spurious_wakeups = 0;     // EAGAIN after poll said readable
@@ -120,6 +120,7 @@ class V4L2Camera final : public FrameSource {
   void teardown();
   void enterRecovering(const std::string& why, bool reopen_at_once);
   bool recoverStep();
+  void noteFailedReopen();
   // One dequeued buffer: 1 delivered a frame, 0 consumed (error/bad bytes), <0 -errno of DQBUF/QBUF.
   int dequeueOne(Frame& frame);
   int decode(const Buffer& buf, std::uint32_t bytesused, Frame& frame);
@@ -147,7 +148,8 @@ class V4L2Camera final : public FrameSource {
   std::int64_t last_timestamp_ns_ = 0;
   std::int64_t last_good_ns_ = 0;    // watchdog reference
 
-  // Recovery bookkeeping.
+  // Recovery bookkeeping. An episode runs from a fault to the next good frame.
+  bool in_episode_ = false;
   std::uint32_t failed_in_row_ = 0;      // failed reopens since the last USB reset or success
   std::uint32_t attempts_ = 0;           // reopen attempts in this episode
   std::uint32_t backoff_ms_ = 0;
