@@ -49,6 +49,24 @@ const char* toString(Reason r) {
 
 namespace {
 
+// SIFT's contrast threshold is absolute, so a dim frame loses most of its keypoints; stretching
+// the 1st..99th percentile grey range to 0..255 gives dark and bright frames the same features.
+void stretchContrast(cv::Mat& img) {
+  int hist[256] = {0};
+  for (int y = 0; y < img.rows; ++y) {
+    const uchar* row = img.ptr<uchar>(y);
+    for (int x = 0; x < img.cols; ++x) ++hist[row[x]];
+  }
+  const long total = static_cast<long>(img.total());
+  const long cut = total / 100;
+  int lo = 0, hi = 255;
+  for (long acc = 0; lo < 255 && (acc += hist[lo]) <= cut;) ++lo;
+  for (long acc = 0; hi > 0 && (acc += hist[hi]) <= cut;) --hi;
+  if (hi - lo < 8 || (lo == 0 && hi == 255)) return;  // flat, or already full range
+  const double a = 255.0 / (hi - lo);
+  img.convertTo(img, CV_8U, a, -a * lo);
+}
+
 // Grey view of an 8-bit image; false for any other type.
 bool toGrey(const cv::Mat& in, cv::Mat& grey) {
   if (in.empty() || in.depth() != CV_8U) return false;
@@ -68,7 +86,9 @@ struct Verifier::Impl {
   std::vector<cv::KeyPoint> sample_kp;
   cv::Mat sample_desc;  // CV_32F, one row per sample keypoint; the index points into it
   cv::Ptr<cv::SIFT> sift;
-  std::unique_ptr<cv::flann::Index> index;
+  std::unique_ptr<cv::flann::Index> index;  // exact_matching = false
+  cv::Ptr<cv::BFMatcher> bf;                // exact_matching = true
+  std::vector<std::vector<cv::DMatch>> knn;
   // Scratch reused between frames (no allocation once the sizes settle).
   cv::Mat grey, work, frame_desc, knn_idx, knn_dist;
   std::vector<cv::KeyPoint> frame_kp;
@@ -91,6 +111,10 @@ Result<Verifier, std::string> Verifier::create(const cv::Mat& sample, const Veri
                       std::to_string(sample.type()) + ")");
   impl->params = params;
   impl->sample_size = grey.size();
+  if (params.stretch_contrast) {
+    grey = grey.clone();
+    stretchContrast(grey);
+  }
   // The sample keeps its own resolution: its features then span every scale the frame may show.
   auto sample_sift = cv::SIFT::create(params.max_sample_features, params.octave_layers);
   sample_sift->detectAndCompute(grey, cv::noArray(), impl->sample_kp, impl->sample_desc);
@@ -100,8 +124,14 @@ Result<Verifier, std::string> Verifier::create(const cv::Mat& sample, const Veri
                       std::to_string(params.min_sample_features) +
                       " SIFT keypoints; a flat or tiny image cannot be verified)");
   impl->sift = cv::SIFT::create(params.max_frame_features, params.octave_layers);
-  // Same index as FlannBasedMatcher's default (4 randomised KD-trees), built once.
-  impl->index = std::make_unique<cv::flann::Index>(impl->sample_desc, cv::flann::KDTreeIndexParams(4));
+  if (params.exact_matching) {
+    impl->bf = cv::BFMatcher::create(cv::NORM_L2);
+    impl->bf->add(std::vector<cv::Mat>{impl->sample_desc});
+    impl->bf->train();
+  } else {
+    // Same index as FlannBasedMatcher's default (4 randomised KD-trees), built once.
+    impl->index = std::make_unique<cv::flann::Index>(impl->sample_desc, cv::flann::KDTreeIndexParams(4));
+  }
   Verifier v;
   v.impl_ = std::move(impl);
   return v;
@@ -150,9 +180,12 @@ Verdict Verifier::verify(const cv::Mat& frame, std::optional<cv::Rect> hint) {
   const double scale = std::min(1.0, static_cast<double>(p.work_long_side) / std::max(roi.width, roi.height));
   if (scale < 1.0) {
     cv::resize(m.grey(roi), m.work, cv::Size(), scale, scale, cv::INTER_AREA);
+  } else if (p.stretch_contrast) {
+    m.grey(roi).copyTo(m.work);  // the stretch below must not write into the caller's frame
   } else {
     m.work = m.grey(roi);
   }
+  if (p.stretch_contrast) stretchContrast(m.work);
   const double sx = static_cast<double>(roi.width) / m.work.cols;  // exact per-axis factors
   const double sy = static_cast<double>(roi.height) / m.work.rows;
   // Pixel centres: work x maps to frame (x + 0.5) * sx - 0.5 + roi.x.
@@ -162,7 +195,19 @@ Verdict Verifier::verify(const cv::Mat& frame, std::optional<cv::Rect> hint) {
   m.sift->detectAndCompute(m.work, cv::noArray(), m.frame_kp, m.frame_desc);
   m.sample_pts.clear();
   m.work_pts.clear();
-  if (m.frame_desc.rows >= 1) {
+  // With no keypoints SIFT leaves the descriptor matrix as it was: the previous frame's rows.
+  const bool have = !m.frame_kp.empty() && m.frame_desc.rows == static_cast<int>(m.frame_kp.size());
+  if (have && p.exact_matching) {
+    // Frame -> sample against the stored sample descriptors.
+    m.knn.clear();  // knnMatch appends to what the vector holds
+    m.bf->knnMatch(m.frame_desc, m.knn, 2);
+    for (const auto& k : m.knn) {
+      if (k.size() == 2 && k[0].distance < static_cast<float>(p.ratio) * k[1].distance) {
+        m.sample_pts.push_back(m.sample_kp[static_cast<std::size_t>(k[0].trainIdx)].pt);
+        m.work_pts.push_back(m.frame_kp[static_cast<std::size_t>(k[0].queryIdx)].pt);
+      }
+    }
+  } else if (have) {
     // Frame -> sample: the sample's index is built once; FLANN returns squared L2 distances.
     m.index->knnSearch(m.frame_desc, m.knn_idx, m.knn_dist, 2, cv::flann::SearchParams(p.flann_checks));
     const float r2 = static_cast<float>(p.ratio * p.ratio);

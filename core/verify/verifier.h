@@ -30,7 +30,9 @@ struct VerifierParams {
   int max_sample_features = 1500;  // strongest SIFT features kept from the sample (0: all)
   int min_sample_features = 30;    // fewer in the sample: refused when the verifier is built
   int octave_layers = 3;           // SIFT layers per octave
-  int flann_checks = 32;           // KD-tree leaves visited per query
+  bool exact_matching = true;      // brute-force L2 (exact, deterministic), else FLANN KD-tree
+  int flann_checks = 32;           // KD-tree leaves visited per query (exact_matching = false)
+  bool stretch_contrast = true;    // stretch the analysed image's 1..99 % grey range to 0..255
   double min_scale = 0.05;         // plausible target scale in the frame vs the sample (linear)
   double max_scale = 20.0;
   double max_aspect_change = 4.0;  // quad side ratios vs the sample's, either way
