@@ -1,3 +1,3 @@
 saccade_add_test(test_pantilt
-  SOURCES test_canopen.cpp test_canopen_master.cpp
-  LIBS saccade_pantilt saccade_cia402_sim)
+  SOURCES test_canopen.cpp test_canopen_master.cpp test_modbus.cpp
+  LIBS saccade_pantilt saccade_cia402_sim saccade_ptu_sim_server)
