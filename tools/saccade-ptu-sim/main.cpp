@@ -34,6 +34,9 @@ int main(int argc, char** argv) {
   app.add_option("--tilt-max", o.limits.tilt_max_deg, "tilt limit, degrees")->capture_default_str();
   app.add_option("--max-velocity", o.limits.max_velocity_dps, "deg/s per axis")->capture_default_str();
   app.add_option("--max-accel", o.limits.max_accel_dps2, "deg/s^2 per axis")->capture_default_str();
+  app.add_option("--ringing", o.ringing.amplitude_deg_per_dps,
+                 "ringing amplitude after a stop, deg per deg/s of approach speed (0: none)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
   app.add_option("--drop-percent", o.faults.drop_percent, "answer this % of requests with nothing")
       ->check(CLI::Range(0.0, 100.0));
   app.add_option("--delay-ms", o.faults.delay_ms, "delay before every reply")->check(CLI::Range(0, 60000));
