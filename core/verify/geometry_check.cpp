@@ -62,7 +62,8 @@ Reason checkHomography(const cv::Matx33d& h_in, cv::Size sample_size, const Veri
 }
 
 Verdict decide(const std::vector<cv::Point2f>& sample_pts, const std::vector<cv::Point2f>& work_pts,
-               cv::Size sample_size, const cv::Matx33d& work_to_frame, const VerifierParams& params) {
+               cv::Size sample_size, const cv::Matx33d& work_to_frame, const VerifierParams& params,
+               std::vector<unsigned char>* inlier_mask) {
   Verdict v;
   v.good_matches = static_cast<int>(sample_pts.size());
   if (sample_pts.size() < 4) {
@@ -76,6 +77,7 @@ Verdict decide(const std::vector<cv::Point2f>& sample_pts, const std::vector<cv:
     return v;
   }
   v.inliers = cv::countNonZero(mask);
+  if (inlier_mask != nullptr) mask.reshape(1, 1).copyTo(*inlier_mask);
   v.homography = work_to_frame * cv::Matx33d(h);
   if (v.homography(2, 2) != 0.0) v.homography *= 1.0 / v.homography(2, 2);
   v.reason = checkHomography(v.homography, sample_size, params, &v.quad);

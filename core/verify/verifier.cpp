@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "verify/geometry_check.h"
+#include "verify/refine.h"
 
 namespace saccade::verify {
 
@@ -26,6 +27,7 @@ std::string VerifierParams::validate() const {
   if (min_sample_features < min_inliers)
     return "verify.min_sample_features: must be >= min_inliers, or no frame could ever pass";
   if (octave_layers < 1 || octave_layers > 8) return "verify.octave_layers: must be in [1, 8]";
+  if (refine_max_points < 8) return "verify.refine_max_points: must be >= 8";
   if (flann_checks < 1) return "verify.flann_checks: must be >= 1";
   if (!(min_scale > 0.0 && min_scale < max_scale)) return "verify.min_scale: must be > 0 and < max_scale";
   if (!(max_aspect_change >= 1.0)) return "verify.max_aspect_change: must be >= 1";
@@ -83,6 +85,7 @@ bool toGrey(const cv::Mat& in, cv::Mat& grey) {
 struct Verifier::Impl {
   VerifierParams params;
   cv::Size sample_size;
+  cv::Mat sample_grey;  // for the refinement's templates
   std::vector<cv::KeyPoint> sample_kp;
   cv::Mat sample_desc;  // CV_32F, one row per sample keypoint; the index points into it
   cv::Ptr<cv::SIFT> sift;
@@ -92,7 +95,8 @@ struct Verifier::Impl {
   // Scratch reused between frames (no allocation once the sizes settle).
   cv::Mat grey, work, frame_desc, knn_idx, knn_dist;
   std::vector<cv::KeyPoint> frame_kp;
-  std::vector<cv::Point2f> sample_pts, work_pts;
+  std::vector<cv::Point2f> sample_pts, work_pts, inlier_pts;
+  std::vector<unsigned char> inlier_mask;
 };
 
 Verifier::Verifier() = default;
@@ -115,6 +119,7 @@ Result<Verifier, std::string> Verifier::create(const cv::Mat& sample, const Veri
     grey = grey.clone();
     stretchContrast(grey);
   }
+  impl->sample_grey = grey.clone();
   // The sample keeps its own resolution: its features then span every scale the frame may show.
   auto sample_sift = cv::SIFT::create(params.max_sample_features, params.octave_layers);
   sample_sift->detectAndCompute(grey, cv::noArray(), impl->sample_kp, impl->sample_desc);
@@ -220,7 +225,23 @@ Verdict Verifier::verify(const cv::Mat& frame, std::optional<cv::Rect> hint) {
       }
     }
   }
-  return finish(decide(m.sample_pts, m.work_pts, m.sample_size, work_to_frame, p));
+  Verdict v = decide(m.sample_pts, m.work_pts, m.sample_size, work_to_frame, p, &m.inlier_mask);
+  if (v.is_target && p.refine_homography && scale < 1.0) {
+    m.inlier_pts.clear();
+    for (std::size_t i = 0; i < m.inlier_mask.size(); ++i) {
+      if (m.inlier_mask[i] != 0) m.inlier_pts.push_back(m.sample_pts[i]);
+    }
+    // Search a little beyond one work pixel, the precision of the coarse estimate.
+    const int search = static_cast<int>(std::ceil(1.5 * std::max(sx, sy))) + 1;
+    cv::Matx33d h = v.homography;
+    std::array<cv::Point2f, 4> quad{};
+    if (refineHomography(m.sample_grey, m.grey, m.inlier_pts, search, p.refine_max_points, h) &&
+        checkHomography(h, m.sample_size, p, &quad) == Reason::kTarget) {
+      v.homography = h * (1.0 / h(2, 2));
+      v.quad = quad;
+    }
+  }
+  return finish(v);
 }
 
 AttemptsVerdict Verifier::verifyAttempts(const FrameSource& source, int n, std::optional<cv::Rect> hint) {

@@ -32,6 +32,8 @@ struct VerifierParams {
   int octave_layers = 3;           // SIFT layers per octave
   bool exact_matching = true;      // brute-force L2 (exact, deterministic), else FLANN KD-tree
   int flann_checks = 32;           // KD-tree leaves visited per query (exact_matching = false)
+  bool refine_homography = true;   // re-locate inliers at full frame resolution (verified only)
+  int refine_max_points = 80;      // inliers used by the refinement
   bool stretch_contrast = true;    // stretch the analysed image's 1..99 % grey range to 0..255
   double min_scale = 0.05;         // plausible target scale in the frame vs the sample (linear)
   double max_scale = 20.0;

@@ -154,7 +154,7 @@ TEST(Verifier, GrafHomographyMatchesGroundTruth) {
     worst = std::max(worst, std::hypot(a[0] / a[2] - b[0] / b[2], a[1] / a[2] - b[1] / b[2]));
   }
   RecordProperty("graf_corner_error_px", std::to_string(worst));
-  EXPECT_LT(worst, 4.0);
+  EXPECT_LT(worst, 3.0);
 }
 
 // --- robustness ---------------------------------------------------------------------------------
