@@ -2,6 +2,7 @@
 
 #include <array>
 #include <set>
+#include <sstream>
 
 #include <yaml-cpp/yaml.h>
 
@@ -54,12 +55,42 @@ void readPerGroup(const YAML::Node& n, const std::string& field, std::array<doub
   }
 }
 
+KalmanParams parseKalman(const YAML::Node& k, const std::string& field) {
+  KalmanParams out;
+  if (!k || k.IsNull()) return out;
+  if (!k.IsMap()) throw FieldError{field + ": expected a mapping"};
+  checkKeys(k, field, {"q", "r", "p0"});
+  if (k["q"]) readPerGroup(k["q"], field + ".q", out.q);
+  if (k["p0"]) readPerGroup(k["p0"], field + ".p0", out.p0);
+  if (k["r"]) {
+    // In weight units, like q and p0: R (in units of c, eq. 8) = r / n^2 for a group of n, which
+    // gives every group the same gain for the same r (docs/model.md).
+    std::array<double, saliency::kNumGroups> r{};
+    for (int g = 0; g < saliency::kNumGroups; ++g) {  // defaults, in weight units
+      const double n = saliency::groupRange(static_cast<saliency::Group>(g)).size;
+      r[static_cast<std::size_t>(g)] = out.r[static_cast<std::size_t>(g)] * n * n;
+    }
+    readPerGroup(k["r"], field + ".r", r);
+    for (int g = 0; g < saliency::kNumGroups; ++g) {
+      const auto gi = static_cast<std::size_t>(g);
+      if (!(r[gi] > 0) || !std::isfinite(r[gi])) {
+        std::ostringstream v;
+        v << r[gi];
+        throw FieldError{field + ".r." + kGroupKeys[gi] + ": " + v.str() + " must be > 0 (noise)"};
+      }
+      const double n = saliency::groupRange(static_cast<saliency::Group>(g)).size;
+      out.r[gi] = r[gi] / (n * n);
+    }
+  }
+  return out;
+}
+
 AttentionParams parse(const YAML::Node& node, const std::string& prefix) {
   AttentionParams p;
   if (!node || node.IsNull()) return p;
   if (!node.IsMap()) throw FieldError{prefix + ": expected a mapping"};
   checkKeys(node, prefix,
-            {"strategy", "bands", "min_area_px", "max_per_band", "inhibition_radius", "kalman",
+            {"strategy", "bands", "min_region_px", "max_candidates", "inhibition_radius", "kalman",
              "distractor_noise_scale"});
   if (const auto s = node["strategy"]) {
     const auto parsed = s.IsScalar() ? parseStrategy(s.Scalar()) : std::nullopt;
@@ -79,33 +110,13 @@ AttentionParams parse(const YAML::Node& node, const std::string& prefix) {
       p.bands.push_back({toDouble(e[0], field + ".tmin"), toDouble(e[1], field + ".tmax")});
     }
   }
-  if (const auto v = node["min_area_px"]) p.min_area_px = toDouble(v, prefix + ".min_area_px");
-  if (const auto v = node["max_per_band"]) p.max_per_band = toInt(v, prefix + ".max_per_band");
+  if (const auto v = node["min_region_px"]) p.min_region_px = toDouble(v, prefix + ".min_region_px");
+  if (const auto v = node["max_candidates"]) p.max_candidates = toInt(v, prefix + ".max_candidates");
   if (const auto v = node["inhibition_radius"]) p.inhibition_radius = toInt(v, prefix + ".inhibition_radius");
   if (const auto v = node["distractor_noise_scale"]) {
     p.distractor_noise_scale = toDouble(v, prefix + ".distractor_noise_scale");
   }
-  if (const auto k = node["kalman"]) {
-    const std::string field = prefix + ".kalman";
-    if (!k.IsMap()) throw FieldError{field + ": expected a mapping"};
-    checkKeys(k, field, {"q", "r", "rho", "p0"});
-    if (k["q"]) readPerGroup(k["q"], field + ".q", p.kalman.q);
-    if (k["p0"]) readPerGroup(k["p0"], field + ".p0", p.kalman.p0);
-    if (k["r"] && k["rho"]) throw FieldError{field + ": give either r or rho, not both"};
-    if (k["r"]) {
-      if (!k["r"].IsMap()) throw FieldError{field + ".r: expected a mapping {cm, fm_i, fm_c, fm_o} (or use rho)"};
-      readPerGroup(k["r"], field + ".r", p.kalman.r);
-    }
-    if (k["rho"]) {
-      // R in units of c: r = rho / n^2 gives every group the same gain (docs/model.md).
-      const double rho = toDouble(k["rho"], field + ".rho");
-      if (!(rho > 0)) throw FieldError{field + ".rho: " + k["rho"].Scalar() + " must be > 0"};
-      for (int g = 0; g < saliency::kNumGroups; ++g) {
-        const double n = saliency::groupRange(static_cast<saliency::Group>(g)).size;
-        p.kalman.r[static_cast<std::size_t>(g)] = rho / (n * n);
-      }
-    }
-  }
+  if (const auto k = node["kalman"]) p.kalman = parseKalman(k, prefix + ".kalman");
   return p;
 }
 
@@ -120,6 +131,19 @@ Result<AttentionParams, std::string> parseAttentionParams(const YAML::Node& node
     return R::failure(e.message);
   } catch (const YAML::Exception& e) {
     return R::failure(prefix + ": " + e.what());
+  }
+}
+
+Result<KalmanParams, std::string> parseKalmanParams(const YAML::Node& node, const std::string& prefix) {
+  using RK = Result<KalmanParams, std::string>;
+  try {
+    KalmanParams k = parseKalman(node, prefix);
+    if (auto err = validateKalman(k, prefix)) return RK::failure(*err);
+    return k;
+  } catch (const FieldError& e) {
+    return RK::failure(e.message);
+  } catch (const YAML::Exception& e) {
+    return RK::failure(prefix + ": " + e.what());
   }
 }
 

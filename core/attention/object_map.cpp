@@ -135,7 +135,7 @@ void ObjectMap::appendBand(int band, std::vector<Candidate>& out) const {
     // A region without a local maximum of its own is the flank of a brighter region (offered in
     // a higher band, or fixated): the same object, not a new candidate.
     if (!s[static_cast<std::size_t>(l)].has_own_peak) continue;
-    if (area * px_area < params_.min_area_px) continue;
+    if (area * px_area < params_.min_region_px) continue;
     keep.push_back(l);
   }
   std::sort(keep.begin(), keep.end(), [&](int a, int c) {
@@ -150,7 +150,7 @@ void ObjectMap::appendBand(int band, std::vector<Candidate>& out) const {
 
   int taken = 0;
   for (int l : keep) {
-    if (taken >= params_.max_per_band) break;
+    if (taken >= params_.max_candidates) break;
     const Stats& st = s[static_cast<std::size_t>(l)];
     Candidate c;
     c.band = band;

@@ -57,7 +57,7 @@ class ObjectMap {
   // The same from a bare saliency map (CV_32F, >= 0) and the input size it was computed on.
   void setSaliency(const cv::Mat& saliency, cv::Size input_size);
 
-  // Candidates of one band, at most max_per_band, not inhibited, ids 1..n by descending peak.
+  // Candidates of one band, at most max_candidates, not inhibited, ids 1..n by descending peak.
   std::vector<Candidate> candidates(int band) const;
   // Every band in order (band 0 first), ids continuing across bands: the order of offer.
   std::vector<Candidate> allCandidates() const;

@@ -16,6 +16,26 @@ constexpr std::array<const char*, saliency::kNumGroups> kGroupKeys{"cm", "fm_i",
 
 }  // namespace
 
+std::optional<std::string> validateKalman(const KalmanParams& kalman, const std::string& prefix) {
+  for (int g = 0; g < saliency::kNumGroups; ++g) {
+    const auto gi = static_cast<std::size_t>(g);
+    const std::string key = std::string(kGroupKeys[gi]);
+    if (!std::isfinite(kalman.q[gi]) || kalman.q[gi] < 0) {
+      return prefix + ".q." + key + ": " + num(kalman.q[gi]) + " is negative (noise must be >= 0)";
+    }
+    if (!std::isfinite(kalman.r[gi]) || kalman.r[gi] < 0) {
+      return prefix + ".r." + key + ": " + num(kalman.r[gi]) + " is negative (noise must be > 0)";
+    }
+    if (kalman.r[gi] == 0) {
+      return prefix + ".r." + key + ": 0 (measurement noise must be > 0)";
+    }
+    if (!std::isfinite(kalman.p0[gi]) || kalman.p0[gi] < 0) {
+      return prefix + ".p0." + key + ": " + num(kalman.p0[gi]) + " is negative (covariance must be >= 0)";
+    }
+  }
+  return std::nullopt;
+}
+
 std::optional<std::string> AttentionParams::validate(const std::string& prefix) const {
   if (bands.empty()) return prefix + ".bands: empty band list (need at least one [tmin, tmax])";
   for (std::size_t i = 0; i < bands.size(); ++i) {
@@ -38,29 +58,14 @@ std::optional<std::string> AttentionParams::validate(const std::string& prefix) 
       }
     }
   }
-  if (!std::isfinite(min_area_px) || min_area_px < 0) {
-    return prefix + ".min_area_px: " + num(min_area_px) + " must be >= 0";
+  if (!std::isfinite(min_region_px) || min_region_px < 0) {
+    return prefix + ".min_region_px: " + num(min_region_px) + " must be >= 0";
   }
-  if (max_per_band < 1) return prefix + ".max_per_band: " + std::to_string(max_per_band) + " must be >= 1";
+  if (max_candidates < 1) return prefix + ".max_candidates: " + std::to_string(max_candidates) + " must be >= 1";
   if (inhibition_radius < 0 || inhibition_radius > 64) {
     return prefix + ".inhibition_radius: " + std::to_string(inhibition_radius) + " outside 0..64";
   }
-  for (int g = 0; g < saliency::kNumGroups; ++g) {
-    const auto gi = static_cast<std::size_t>(g);
-    const std::string key = std::string(kGroupKeys[gi]);
-    if (!std::isfinite(kalman.q[gi]) || kalman.q[gi] < 0) {
-      return prefix + ".kalman.q." + key + ": " + num(kalman.q[gi]) + " is negative (noise must be >= 0)";
-    }
-    if (!std::isfinite(kalman.r[gi]) || kalman.r[gi] < 0) {
-      return prefix + ".kalman.r." + key + ": " + num(kalman.r[gi]) + " is negative (noise must be > 0)";
-    }
-    if (kalman.r[gi] == 0) {
-      return prefix + ".kalman.r." + key + ": 0 (measurement noise must be > 0)";
-    }
-    if (!std::isfinite(kalman.p0[gi]) || kalman.p0[gi] < 0) {
-      return prefix + ".kalman.p0." + key + ": " + num(kalman.p0[gi]) + " is negative (covariance must be >= 0)";
-    }
-  }
+  if (auto err = validateKalman(kalman, prefix + ".kalman")) return err;
   if (!std::isfinite(distractor_noise_scale) || distractor_noise_scale < 1) {
     return prefix + ".distractor_noise_scale: " + num(distractor_noise_scale) + " must be >= 1";
   }

@@ -25,19 +25,23 @@ struct KalmanParams {
   // Process noise Q, in weight units squared: how far the best weights may drift per detection.
   std::array<double, saliency::kNumGroups> q{0.02, 0.02, 0.02, 0.02};
   // Measurement noise R, in units of c squared (eq. 8's R as written). c averages 1/n in a group
-  // of n, so r = rho / n^2 gives every group the same gain; the defaults are rho = 1.
+  // of n, so r = rho / n^2 gives every group the same gain; the defaults are rho = 1. (The YAML
+  // key kalman.r is rho, in weight units; see config.h.)
   std::array<double, saliency::kNumGroups> r{1.0 / 9, 1.0 / 36, 1.0 / 144, 1.0 / 576};
   // Initial covariance P0, in weight units squared.
   std::array<double, saliency::kNumGroups> p0{1.0, 1.0, 1.0, 1.0};
 };
 
+// nullopt when valid, else a message naming the field under prefix (e.g. "kalman.q.cm: ...").
+std::optional<std::string> validateKalman(const KalmanParams& kalman, const std::string& prefix = "kalman");
+
 struct AttentionParams {
   // Descending, non-overlapping bands; the search offers the first band's candidates first.
   std::vector<Band> bands{{200, 255}, {150, 200}, {100, 150}, {50, 100}};
   // Regions smaller than this many input-image pixels are not candidates.
-  double min_area_px = 256;
+  double min_region_px = 256;
   // At most this many candidates per band (after inhibition of return).
-  int max_per_band = 5;
+  int max_candidates = 5;
   // A fixated region grows by this many saliency-map pixels in the inhibition mask.
   int inhibition_radius = 1;
   KalmanParams kalman;

@@ -45,7 +45,7 @@ std::vector<cv::Point> peaks(const std::vector<Candidate>& cs) {
 
 TEST(ObjectMap, CandidatesComeBandByBandInDescendingSaliency) {
   AttentionParams p;
-  p.min_area_px = 0;
+  p.min_region_px = 0;
   ObjectMap om(p);
   om.setSaliency(blobs({kA, kB, kC, kD}), kInput);
   const auto all = om.allCandidates();
@@ -71,7 +71,7 @@ TEST(ObjectMap, CandidatesComeBandByBandInDescendingSaliency) {
 
 TEST(ObjectMap, RegionGeometryInMapAndInputCoordinates) {
   AttentionParams p;
-  p.min_area_px = 0;
+  p.min_region_px = 0;
   ObjectMap om(p);
   om.setSaliency(blobs({kA, kD}), kInput);
   const auto band0 = om.candidates(0);
@@ -98,7 +98,7 @@ TEST(ObjectMap, RegionGeometryInMapAndInputCoordinates) {
 
 TEST(ObjectMap, SmallRegionsAreDropped) {
   AttentionParams p;
-  p.min_area_px = 300;  // D has one map pixel = 256 input pixels
+  p.min_region_px = 300;  // D has one map pixel = 256 input pixels
   ObjectMap om(p);
   om.setSaliency(blobs({kA, kD}), kInput);
   const auto band0 = om.candidates(0);
@@ -108,8 +108,8 @@ TEST(ObjectMap, SmallRegionsAreDropped) {
 
 TEST(ObjectMap, AtMostKPerBandAndFixatedOnesMakeRoom) {
   AttentionParams p;
-  p.min_area_px = 0;
-  p.max_per_band = 2;
+  p.min_region_px = 0;
+  p.max_candidates = 2;
   ObjectMap om(p);
   om.setSaliency(blobs({{3, 3, 1.0, 0.8}, {9, 3, 0.95, 0.8}, {15, 3, 0.9, 0.8}, {3, 10, 0.85, 0.8}, {9, 10, 0.82, 0.8}}),
                  kInput);
@@ -125,7 +125,7 @@ TEST(ObjectMap, AtMostKPerBandAndFixatedOnesMakeRoom) {
 
 TEST(ObjectMap, FixatedRegionIsNotOfferedInLowerBandsNorAfterRecombination) {
   AttentionParams p;
-  p.min_area_px = 0;
+  p.min_region_px = 0;
   ObjectMap om(p);
   om.setSaliency(blobs({kA, kB, kC}), kInput);
   const auto first = om.allCandidates();
@@ -151,7 +151,7 @@ TEST(ObjectMap, FixatedRegionIsNotOfferedInLowerBandsNorAfterRecombination) {
 
 TEST(ObjectMap, NewObjectTouchingAFixatedOneIsStillOffered) {
   AttentionParams p;
-  p.min_area_px = 0;
+  p.min_region_px = 0;
   ObjectMap om(p);
   const Blob far{14, 11, 0.8, 1.2}, e{8, 5, 0.5, 1.5};
   om.setSaliency(blobs({kA, far, e}), kInput);
@@ -176,7 +176,7 @@ TEST(ObjectMap, WorldInhibitionHookRemovesCandidates) {
     bool isInhibited(const Candidate& c) const override { return c.centroid_input.x > 160; }
   } hook;
   AttentionParams p;
-  p.min_area_px = 0;
+  p.min_region_px = 0;
   ObjectMap om(p);
   om.setInhibitionHook(&hook);
   om.setSaliency(blobs({kA, kB, kC, kD}), kInput);
@@ -191,7 +191,7 @@ TEST(ObjectMap, WorldInhibitionHookRemovesCandidates) {
 TEST(ObjectMap, FlatOrEmptyMapsGiveNoCandidates) {
   AttentionParams p;
   p.bands = {{0, 255}};
-  p.min_area_px = 0;
+  p.min_region_px = 0;
   ObjectMap om(p);
   om.setSaliency(cv::Mat::zeros(15, 20, CV_32F), kInput);
   EXPECT_TRUE(om.allCandidates().empty());

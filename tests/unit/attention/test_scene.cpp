@@ -54,7 +54,7 @@ TEST(AttentionScene, OneUpdateBringsADistinctiveTargetToTheTop) {
   ASSERT_TRUE(r.ok());
   SaliencyMaps maps = std::move(r).value();
   AttentionParams p;
-  p.min_area_px = 0;
+  p.min_region_px = 0;
   p.bands = {{200, 255}, {150, 200}, {100, 150}, {50, 100}, {25, 50}, {10, 25}};  // down to the faint target
   ObjectMap om(p);
   om.setSaliency(maps);
