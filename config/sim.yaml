@@ -53,21 +53,21 @@ saliency:
   normalisation_iterations: 0
 
 attention:
-  bands: [[200, 255], [150, 255], [100, 255], [50, 255]]   # [Tmin, Tmax], tried in order
-  min_region_px: 4
-  max_candidates: 10
+  bands: [[200, 255], [150, 200], [100, 150], [50, 100]]   # [Tmin, Tmax), descending, disjoint
+  min_region_px: 256                  # input-image pixels
+  max_candidates: 5                   # per band
 
-kalman:                               # eqs. 6-10: Q = q I, R = r I, P0 = p0 I
-  q: 0.01
-  r: 0.1
+kalman:                               # eqs. 6-10: Q = q I, R = rho/n^2 per group, P0 = p0 I
+  q: 0.02
+  r: 1.0
   p0: 1.0
 
 verify:
-  min_inliers: 12
+  min_inliers: 15
   max_attempts: 10                    # extractions and matchings per candidate (sec. 4.1)
   ratio: 0.75
-  max_features: 1000
-  ransac_px: 5.0
+  max_features: 1500
+  ransac_px: 3.0
 
 search:
   strategy: B1T1K1                    # B0T0K0 | B1T0K0 | B1T1K0 | B1T1K1 (Tab. 1)

@@ -83,23 +83,23 @@ struct Band {
 };
 
 struct AttentionConfig {
-  std::vector<Band> bands{{200, 255}, {150, 255}, {100, 255}, {50, 255}};  // tried in order
-  int min_region_px = 4;
-  int max_candidates = 10;
+  std::vector<Band> bands{{200, 255}, {150, 200}, {100, 150}, {50, 100}};  // descending, disjoint
+  int min_region_px = 256;     // input-image pixels
+  int max_candidates = 5;      // per band
 };
 
 struct KalmanConfig {
-  double q = 0.01;   // process noise variance, Q = q I (eqs. 6-10)
-  double r = 0.1;    // measurement noise variance, R = r I
+  double q = 0.02;   // process noise variance, Q = q I (eqs. 6-10)
+  double r = 1.0;    // rho: R = rho / n^2 per group of n weights (the same gain in every group)
   double p0 = 1.0;   // initial covariance P0 = p0 I
 };
 
 struct VerifyConfig {
-  int min_inliers = 12;
+  int min_inliers = 15;
   int max_attempts = 10;      // extractions and matchings per candidate (sec. 4.1)
   double ratio = 0.75;        // Lowe's ratio test
-  int max_features = 1000;
-  double ransac_px = 5.0;
+  int max_features = 1500;
+  double ransac_px = 3.0;
 };
 
 struct SearchConfig {

@@ -39,6 +39,18 @@ void Controller::run(Worker& w) {
 }
 
 void Controller::reply(const ControlRequest& r, std::string line) {
+  if (r.client == ~std::uint64_t{0}) {
+    // saccaded --search: no connection to answer; a refusal ends the run.
+    auto j = json::parse(line, nullptr, false);
+    if (j.is_object() && !j.value("ok", false)) {
+      spdlog::error("--search refused: {}", j["error"].value("message", line));
+      std::lock_guard lock(result_mutex_);
+      last_result_ = j;
+      last_state_ = "failed";
+      ended_.store(true, std::memory_order_release);
+    }
+    return;
+  }
   if (!outbox_.try_enqueue(ServerMessage{r.client, r.seq, std::move(line)})) {
     bump(counters_.outbox_full);  // the server answers the client with a timeout instead
     return;
@@ -74,7 +86,28 @@ void Controller::setState(const std::string& state, const std::string& detail) {
   const std::string status = detail.empty() ? state : state + ": " + detail;
   notify::status(status);
   emit("state", {{"state", state}, {"detail", detail}}, "state " + status);
-  if (state == "done" || state == "stopped" || state == "failed") ended_.store(true, std::memory_order_release);
+  if (state == "done" || state == "stopped" || state == "failed") {
+    json result = statusJson();
+    if (engine_ && !pictures_dir_.empty()) {
+      std::error_code ec;
+      std::filesystem::create_directories(pictures_dir_, ec);
+      json files = json::object();
+      const std::string err = engine_->snapshot(pictures_dir_, files);
+      if (!err.empty()) spdlog::warn("pictures not written to {}: {}", pictures_dir_, err);
+      result["pictures"] = files;
+    }
+    {
+      std::lock_guard lock(result_mutex_);
+      last_result_ = std::move(result);
+      last_state_ = state;
+    }
+    ended_.store(true, std::memory_order_release);
+  }
+}
+
+std::pair<json, std::string> Controller::lastResult() const {
+  std::lock_guard lock(result_mutex_);
+  return {last_result_, last_state_};
 }
 
 json Controller::statusJson() const {
@@ -129,7 +162,7 @@ void Controller::handle(ControlRequest& r) {
       s.count = b["count"].get<int>();
       s.strategy = b.value("strategy", config_.search.strategy);
       s.views = b.value("views", config_.search.views);
-      if (!std::filesystem::exists(s.sample)) {
+      if (!s.sample.empty() && !std::filesystem::exists(s.sample)) {
         reply(r, protocol::errorReply(id, ErrorCode::NotFound, "sample image not found: " + s.sample));
         return;
       }

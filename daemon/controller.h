@@ -6,6 +6,8 @@
 #include <atomic>
 #include <functional>
 #include <memory>
+#include <mutex>
+#include <utility>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -43,6 +45,10 @@ class Controller {
   bool halted() const { return halted_.load(std::memory_order_acquire); }
   // Set when a search ended (found all, searched every view, stopped, failed) since start.
   bool searchEnded() const { return ended_.load(std::memory_order_acquire); }
+  // When a search ends, write its pictures here (saccaded --output); call before the thread starts.
+  void setPicturesDir(std::string dir) { pictures_dir_ = std::move(dir); }
+  // The status of the search that ended last, and its final state (thread-safe).
+  std::pair<nlohmann::json, std::string> lastResult() const;
 
  private:
   void handle(ControlRequest& r);
@@ -66,6 +72,10 @@ class Controller {
   std::chrono::steady_clock::time_point started_;
   std::atomic<bool> halted_{false};
   std::atomic<bool> ended_{false};
+  std::string pictures_dir_;
+  mutable std::mutex result_mutex_;
+  nlohmann::json last_result_;
+  std::string last_state_;
 };
 
 }  // namespace saccade::daemon

@@ -14,6 +14,13 @@ target_link_libraries(saccade_daemon PUBLIC saccade_saliency yaml-cpp nlohmann_j
   PkgConfig::SYSTEMD Threads::Threads opencv_core)
 target_compile_definitions(saccade_daemon PUBLIC SACCADE_VERSION="${PROJECT_VERSION}")
 saccade_warnings(saccade_daemon)
+# The search engine over the simulated world, where core/search, core/verify and drivers/sim are
+# in the tree; without them saccaded still runs and answers `search` with no_engine.
+if(TARGET saccade_search AND TARGET saccade_verify AND TARGET saccade_sim)
+  target_sources(saccade_daemon PRIVATE ${CMAKE_CURRENT_LIST_DIR}/sim_engine.cpp)
+  target_link_libraries(saccade_daemon PUBLIC saccade_search saccade_verify saccade_sim opencv_imgproc opencv_imgcodecs)
+  target_compile_definitions(saccade_daemon PRIVATE SACCADE_HAVE_SIM_ENGINE=1)
+endif()
 
 add_executable(saccaded ${CMAKE_CURRENT_LIST_DIR}/main.cpp)
 target_link_libraries(saccaded PRIVATE saccade_daemon CLI11::CLI11)

@@ -114,11 +114,22 @@ int run(int argc, char** argv) {
   std::string config_path = defaultConfigPath();
   std::string socket_override;
   bool check_only = false;
+  std::string search_sample;
+  int search_count = 0;
+  std::string search_strategy;
+  bool exit_when_done = false;
+  std::string output_dir;
   bool print_version = false;
   app.add_option("-c,--config", config_path, "configuration file (YAML)");
   app.add_option("--socket", socket_override, "control socket path (overrides control.socket)");
   app.add_flag("--check-config", check_only, "validate the configuration and exit (0 good, 78 bad)");
   app.add_flag("--version", print_version, "print the version and exit");
+  app.add_option("--search", search_sample, "start a search at once for this sample image ('scene': the scene's sample)");
+  app.add_option("--count", search_count, "objects to find with --search (default: the scene's targets)")->check(CLI::Range(0, 1000));
+  app.add_option("--strategy", search_strategy, "strategy for --search (default search.strategy)")
+      ->check(CLI::IsMember({"B0T0K0", "B1T0K0", "B1T1K0", "B1T1K1"}));
+  app.add_flag("--exit-when-done", exit_when_done, "exit with a summary when the search ends");
+  app.add_option("--output", output_dir, "write the pictures of the search here when it ends");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -178,6 +189,7 @@ int run(int argc, char** argv) {
                                           }},
                         std::move(engine));
   controller.start();
+  if (!output_dir.empty()) controller.setPicturesDir(std::filesystem::absolute(output_dir).string());
 
   auto listener = openListener(config.control, group);
   if (!listener) {
@@ -198,6 +210,15 @@ int run(int argc, char** argv) {
   spdlog::info("ready: control socket {}{}", config.control.socket, listener->from_systemd ? " (from systemd)" : "");
   notify::ready("idle");
 
+  if (!search_sample.empty()) {
+    // The same path as a client's request, from a client id no connection has.
+    nlohmann::json body = {{"v", 1}, {"cmd", "search"}, {"count", search_count}};
+    body["sample"] = search_sample == "scene" ? std::string() : std::filesystem::absolute(search_sample).string();
+    if (!search_strategy.empty()) body["strategy"] = search_strategy;
+    protocol::Request r{protocol::Command::Search, nullptr, body};
+    if (!controller.inbox().push(ControlRequest{~std::uint64_t{0}, 0, std::move(r), true})) spdlog::error("--search: controller queue full");
+  }
+
   // Supervisor: WATCHDOG=1 only while every heartbeat is fresh.
   const auto wd = notify::watchdogInterval();
   const auto heartbeat_timeout = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(config.threads.heartbeat_timeout_s));
@@ -214,6 +235,13 @@ int run(int argc, char** argv) {
       break;
     }
     if (sig == SIGHUP) reload(config_path, store, controller);
+    if (exit_when_done && controller.searchEnded()) {
+      auto [result, state] = controller.lastResult();
+      std::printf("%s\n", result.dump(2).c_str());
+      spdlog::info("search ended ({}); exiting (--exit-when-done)", state);
+      if (state == "failed") exit_code = EX_SOFTWARE;
+      break;
+    }
 
     const auto stale = threads.stale(heartbeat_timeout);
     if (stale.empty()) {
