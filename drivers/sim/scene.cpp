@@ -253,6 +253,9 @@ cv::Mat loadSceneImage(const fs::path& path) {
       }
     }
     const double scale = 0.18 / std::exp(log_sum / static_cast<double>(std::max<std::size_t>(1, n)));
+    std::array<uchar, 16385> gamma;  // 1/2.2 on [0, 1] in 16384 steps
+    for (std::size_t i = 0; i < gamma.size(); ++i)
+      gamma[i] = cv::saturate_cast<uchar>(255.0 * std::pow(static_cast<double>(i) / 16384.0, 1.0 / 2.2));
     cv::Mat out(hdr.size(), CV_8UC3);
     for (int y = 0; y < hdr.rows; ++y) {
       const cv::Vec3f* row = hdr.ptr<cv::Vec3f>(y);
@@ -262,7 +265,7 @@ cv::Mat loadSceneImage(const fs::path& path) {
         const double l = scale * (0.0722 * c[0] + 0.7152 * c[1] + 0.2126 * c[2]);
         const double k = l > 0 ? scale / (1.0 + l) : 0.0;
         for (int ch = 0; ch < 3; ++ch)
-          o[x][ch] = cv::saturate_cast<uchar>(255.0 * std::pow(std::min(1.0, c[ch] * k), 1.0 / 2.2));
+          o[x][ch] = gamma[static_cast<std::size_t>(std::lround(16384.0 * std::min(1.0, c[ch] * k)))];
       }
     }
     return out;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 #include <numbers>
 
 #include <opencv2/core.hpp>
@@ -33,10 +34,11 @@ std::uint64_t mix(std::uint64_t x) {
 // Additive Gaussian noise split into its positive and negative parts (8-bit, saturating add and
 // subtract are one fast pass each).
 struct NoiseBank {
+  static constexpr int kBand = 128;  // rows per band; each band takes its own window of the bank
   cv::Mat pos, neg;
   void make(cv::Size image, double sigma, std::uint64_t seed) {
     if (sigma <= 0) return;
-    cv::Mat n(image.height + kNoiseMargin, image.width + kNoiseMargin, CV_32FC3);
+    cv::Mat n(std::min(image.height, kBand) + kNoiseMargin, image.width + kNoiseMargin, CV_32FC3);
     cv::RNG rng(seed);
     rng.fill(n, cv::RNG::NORMAL, cv::Scalar::all(0), cv::Scalar::all(sigma));
     n.convertTo(pos, CV_8U);
@@ -45,11 +47,15 @@ struct NoiseBank {
   }
   void apply(cv::Mat& img, std::uint64_t key) const {
     if (pos.empty()) return;
-    const std::uint64_t h = mix(key);
-    const int dx = static_cast<int>(h % kNoiseMargin), dy = static_cast<int>((h >> 20) % kNoiseMargin);
-    const cv::Rect r(dx, dy, img.cols, img.rows);
-    cv::add(img, pos(r), img);
-    cv::subtract(img, neg(r), img);
+    for (int y0 = 0, band = 0; y0 < img.rows; y0 += kBand, ++band) {
+      const std::uint64_t h = mix(key * 64 + static_cast<std::uint64_t>(band));
+      const int rows = std::min(kBand, img.rows - y0);
+      const int dx = static_cast<int>(h % kNoiseMargin), dy = static_cast<int>((h >> 20) % kNoiseMargin);
+      const cv::Rect src(dx, dy, img.cols, rows);
+      cv::Mat dst = img.rowRange(y0, y0 + rows);
+      cv::add(dst, pos(src), dst);
+      cv::subtract(dst, neg(src), dst);
+    }
   }
 };
 
@@ -142,11 +148,22 @@ struct World::Impl {
   std::array<cv::Rect, 6> tiles;          // walls front, right, back, left, floor, ceiling
   std::vector<PlateTex> target_tex, distractor_tex;
   // Per view: fixed-point remap tables for the left and right wide cameras.
+  // Built on first use of the view (once, even from several threads), so that constructing a
+  // World stays cheap.
   struct ViewMaps {
     double heading;
     cv::Mat l1, l2, r1, r2;  // r* empty: same as left (panorama at infinity)
+    std::unique_ptr<std::once_flag> once = std::make_unique<std::once_flag>();
   };
   std::vector<ViewMaps> views;
+  const ViewMaps& viewMaps(std::size_t i) const {
+    ViewMaps& vm = const_cast<ViewMaps&>(views[i]);
+    std::call_once(*vm.once, [&] {
+      buildMaps(wideView(vm.heading, false), vm.l1, vm.l2);
+      if (scene->panorama.empty()) buildMaps(wideView(vm.heading, true), vm.r1, vm.r2);
+    });
+    return vm;
+  }
   // Telephoto background: rendered at 1/tele_bg_factor resolution, then upsampled.
   int tele_bg_factor = 4;
   geometry::Intrinsics tele_bg_k;
@@ -157,7 +174,7 @@ struct World::Impl {
   void lookup(const Vector3d& o, const Vector3d& d, float& mx, float& my) const {
     if (!scene->panorama.empty()) {
       const double az = std::atan2(d.x(), d.z());
-      const double el = std::atan2(-d.y(), std::hypot(d.x(), d.z()));
+      const double el = std::atan2(-d.y(), std::sqrt(d.x() * d.x() + d.z() * d.z()));
       const int w = scene->panorama.cols, h = scene->panorama.rows;
       mx = static_cast<float>((az / (2 * std::numbers::pi) + 0.5) * w - 0.5 + pad);
       my = static_cast<float>((0.5 - el / std::numbers::pi) * h - 0.5 + pad);
@@ -266,7 +283,7 @@ struct World::Impl {
       for (const auto& q : pr.poly)
         pts.emplace_back(static_cast<int>(std::lround((q.x) * (1 << kShift))),
                          static_cast<int>(std::lround((q.y) * (1 << kShift))));
-      cv::fillConvexPoly(img, pts, tex.bgr, cv::LINE_8, kShift);
+      cv::fillConvexPoly(img, pts, tex.bgr, cv::LINE_AA, kShift);
       return true;
     }
     // Mip level: the first whose resolution does not fall below the rendered size.
@@ -344,8 +361,6 @@ World::World(Scene scene) : scene_(std::move(scene)), impl_(std::make_unique<Imp
   for (double h : scene_.views) {
     Impl::ViewMaps vm;
     vm.heading = wrap360(h);
-    m.buildMaps(m.wideView(h, false), vm.l1, vm.l2);
-    if (!scene_.hasPanorama()) m.buildMaps(m.wideView(h, true), vm.r1, vm.r2);
     m.views.push_back(std::move(vm));
   }
   // Telephoto background resolution: a panorama needs only about twice its own angular
@@ -423,8 +438,8 @@ RenderStats World::renderStereo(double heading_deg, std::uint64_t frame_index, c
   right.create(k.height, k.width, CV_8UC3);
   const double h = wrap360(heading_deg);
   const Impl::ViewMaps* vm = nullptr;
-  for (const auto& v : m.views)
-    if (std::abs(v.heading - h) < 1e-9) vm = &v;
+  for (std::size_t i = 0; i < m.views.size(); ++i)
+    if (std::abs(m.views[i].heading - h) < 1e-9) vm = &m.viewMaps(i);
   const CameraView lv = m.wideView(h, false), rv = m.wideView(h, true);
   if (vm) {
     cv::remap(m.atlas, left, vm->l1, vm->l2, cv::INTER_LINEAR, cv::BORDER_REPLICATE);

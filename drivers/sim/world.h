@@ -45,7 +45,8 @@ struct RenderStats {
 
 class World {
  public:
-  // Precomputes per-view background lookup maps for the wide cameras and the noise banks.
+  // Builds the background atlas and the noise banks; the per-view lookup maps of the wide
+  // cameras are built on the first render of each view (thread-safe, once).
   explicit World(Scene scene);
   ~World();
   World(World&&) noexcept;
