@@ -1,5 +1,5 @@
 saccade_add_test(test_camera
   SOURCES test_v4l2_camera.cpp test_camera_faults.cpp test_stereo_grabber.cpp test_mjpeg.cpp
           test_camera_config.cpp test_real_device.cpp
-  LIBS saccade_camera_fake saccade_camera saccade_usb opencv_imgcodecs Threads::Threads)
+  LIBS saccade_camera_fake saccade_camera saccade_usb opencv_imgcodecs yaml-cpp Threads::Threads)
 saccade_add_test(test_usb SOURCES test_usb_reset.cpp LIBS saccade_usb)

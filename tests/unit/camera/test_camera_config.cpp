@@ -1,7 +1,10 @@
 // CameraConfig::validate names every bad field.
 #include <gtest/gtest.h>
 
+#include <yaml-cpp/yaml.h>
+
 #include "camera/camera_config.h"
+#include "camera/camera_yaml.h"
 
 namespace saccade::camera {
 namespace {
@@ -53,6 +56,79 @@ TEST(CameraConfig, YuyvNeedsEvenWidth) {
   c.format = PixelFormat::Yuyv;
   c.width = 641;
   EXPECT_TRUE(mentions(c.validate(), "width"));
+}
+
+TEST(CameraYaml, RobotTemplateParses) {
+  const YAML::Node root = YAML::LoadFile(std::string(SACCADE_SOURCE_DIR) + "/config/robot.yaml");
+  const CameraRigConfig rig = parseCameraRig(root["camera"], "robot.yaml");
+  EXPECT_FALSE(rig.side_by_side);
+  EXPECT_NE(rig.left.device.find("/dev/v4l/by-id/"), std::string::npos);
+  EXPECT_EQ(rig.left.name, "left");
+  ASSERT_TRUE(rig.right);
+  ASSERT_TRUE(rig.tele);
+  EXPECT_EQ(rig.tele->name, "tele");
+  EXPECT_TRUE(rig.left.validate().empty());
+}
+
+TEST(CameraYaml, EveryKeyAndSideBySide) {
+  const YAML::Node n = YAML::Load(R"(
+side_by_side: true
+frame_pool: 8
+left:
+  device: /dev/v4l/by-path/pci-0000:00:14.0-usb-0:2:1.0-video-index0
+  width: 1280
+  height: 480
+  fps: 15
+  format: yuyv
+  buffers: 6
+  accept_other_size: false
+  exposure: 100
+  gain: 4
+  white_balance: 5000
+  watchdog_ms: 1500
+  reopen_backoff_ms: 50
+  reopen_backoff_max_ms: 2000
+  usb_reset_after: 5
+  max_recovery_attempts: 20
+  max_timestamp_age_ms: 1000
+  mjpeg_strict: false
+)");
+  const CameraRigConfig rig = parseCameraRig(n, "t.yaml");
+  EXPECT_TRUE(rig.side_by_side);
+  EXPECT_FALSE(rig.right);
+  EXPECT_EQ(rig.left.width, 1280u);
+  EXPECT_EQ(rig.left.format, PixelFormat::Yuyv);
+  EXPECT_EQ(rig.left.buffers, 6u);
+  EXPECT_FALSE(rig.left.accept_other_size);
+  EXPECT_EQ(rig.left.exposure, 100);
+  EXPECT_EQ(rig.left.white_balance, 5000);
+  EXPECT_EQ(rig.left.usb_reset_after, 5u);
+  EXPECT_EQ(rig.left.max_recovery_attempts, 20u);
+  EXPECT_FALSE(rig.left.mjpeg_strict);
+}
+
+std::string errorOf(const char* yaml) {
+  try {
+    parseCameraRig(YAML::Load(yaml), "t.yaml");
+  } catch (const CameraConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(CameraYaml, ErrorsNamePositionAndKey) {
+  EXPECT_EQ(errorOf("left: {device: /dev/video0}\nright: {device: /dev/video1, fsp: 30}"),
+            "t.yaml:2:30: camera.right.fsp: unknown key");
+  EXPECT_NE(errorOf("left: {device: /dev/video0, format: h264}\nright: {device: /dev/video1}")
+                .find("camera.left.format: 'h264' is not one of mjpeg, yuyv"),
+            std::string::npos);
+  EXPECT_NE(errorOf("left: {device: /dev/video0, width: -4}\nright: {device: /dev/video1}").find("camera.left.width"),
+            std::string::npos);
+  EXPECT_NE(errorOf("left: {device: /dev/video0, fps: 0}\nright: {device: /dev/video1}").find("fps: 0"),
+            std::string::npos);
+  EXPECT_NE(errorOf("left: {device: /dev/video0}").find("camera.right: missing"), std::string::npos);
+  EXPECT_NE(errorOf("side_by_side: true\nleft: {device: /dev/video0, width: 641}").find("even width"),
+            std::string::npos);
 }
 
 }  // namespace
