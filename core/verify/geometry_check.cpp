@@ -29,7 +29,9 @@ Reason checkHomography(const cv::Matx33d& h_in, cv::Size sample_size, const Veri
     // A corner mapped through the horizon (w <= 0) means the plane folds over: not a view of it.
     if (p[2] <= 1e-9) return Reason::kDegenerate;
     q[i] = {p[0] / p[2], p[1] / p[2]};
-    if (quad != nullptr) (*quad)[i] = cv::Point2f(static_cast<float>(q[i].x), static_cast<float>(q[i].y));
+  }
+  if (quad != nullptr) {  // only a complete outline, also for a rejected verdict (for logs)
+    for (std::size_t i = 0; i < 4; ++i) (*quad)[i] = cv::Point2f(static_cast<float>(q[i].x), static_cast<float>(q[i].y));
   }
 
   // Convexity and orientation: every turn has the sign of the sample's own outline (positive

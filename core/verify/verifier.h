@@ -62,7 +62,8 @@ struct Verdict {
   int inliers = 0;
   int good_matches = 0;           // matches that passed the ratio test
   cv::Matx33d homography = cv::Matx33d::zeros();  // sample pixels -> frame pixels
-  std::array<cv::Point2f, 4> quad{};  // sample corners (tl, tr, br, bl) in frame pixels
+  // Sample corners (tl, tr, br, bl) in frame pixels; zeros when no complete outline exists.
+  std::array<cv::Point2f, 4> quad{};
   double ms = 0.0;                // wall time of this verify()
 };
 
