@@ -9,6 +9,11 @@ foreach(src ${all_bench_sources})
     list(APPEND bench_sources ${src})
   endif()
 endforeach()
+if(TARGET saccade_search AND TARGET saccade_sim AND TARGET saccade_verify)
+  list(APPEND bench_sources ${CMAKE_CURRENT_SOURCE_DIR}/sim_runner.cpp)
+else()
+  list(REMOVE_ITEM bench_sources ${CMAKE_CURRENT_SOURCE_DIR}/cmd_search.cpp)
+endif()
 add_executable(saccade-bench main.cpp ${bench_sources})
 target_include_directories(saccade-bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(saccade-bench PRIVATE saccade_core saccade_drivers CLI11::CLI11
@@ -21,3 +26,6 @@ target_compile_definitions(saccade-bench PRIVATE SACCADE_DATA_DIR="${SACCADE_DAT
   SACCADE_SOURCE_DIR="${SACCADE_SOURCE_DIR}")
 saccade_warnings(saccade-bench)
 install(TARGETS saccade-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(TARGET saccade_camera_fake)  # perf camera runs V4L2Camera over the fake V4L2 kernel
+  target_link_libraries(saccade-bench PRIVATE saccade_camera_fake)
+endif()
