@@ -136,8 +136,10 @@ bool Client::closedByPeer(Ms timeout) {
 }
 
 std::string baseConfig(const TempDir& dir) {
-  dir.write("scene.yaml", "# placeholder: the daemon's sim drivers are not wired in this build\n");
-  return "sim:\n  scene: " + dir.file("scene.yaml") + "\nlogging:\n  sink: stderr\n  level: debug\n";
+  // An existing file for --check-config runs; started daemons load the real default scene.
+  dir.write("scene.yaml", "# placeholder scene file\n");
+  return "sim:\n  scene: " + std::string(SACCADE_SOURCE_DIR) + "/config/scenes/default.yaml\n  time_scale: 50\n"
+         "logging:\n  sink: stderr\n  level: debug\n";
 }
 
 Daemon::Daemon(const TempDir& dir, DaemonOptions o) : socket_(dir.file("control.sock")), log_path_(dir.file("saccaded.log")) {

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <filesystem>
 #include <cstring>
 #include <fstream>
 #include <functional>
@@ -455,7 +456,11 @@ TEST_F(DaemonTest, WatchdogStopsWhenAThreadHangs) {
   start("threads:\n  heartbeat_timeout_s: 0.3\ndebug:\n  hang_thread: controller\n  hang_after_s: 1.0\n",
         {{"NOTIFY_SOCKET", n.path()}, {"WATCHDOG_USEC", "100000"}});
   auto notes = collect(n, t0, Ms(2500));
-  const auto wd = notes.times("WATCHDOG=1");
+  const auto ready = notes.times("READY=1");
+  // start() returns once the socket answers; READY=1 may already be in the socket's queue.
+  std::vector<double> wd = notes.times("WATCHDOG=1");
+  const double t_ready = ready.empty() ? 0.0 : ready.front();
+  for (auto& t : wd) t -= t_ready;
   ASSERT_FALSE(wd.empty());
   EXPECT_LT(wd.front(), 1.0);
   // Heartbeat stops at 1.0 s, goes stale 0.3 s later; allow a supervisor tick and start-up.
@@ -521,6 +526,61 @@ TEST_F(DaemonTest, SecondDaemonOnTheSameSocketRefusesToStart) {
   expectAlive();
 }
 
+// ---------------------------------------------------------------- search in the simulator
+
+// Waits for a watch event of this kind (and state, for "state" events); returns it or null.
+json waitEvent(Client& w, const std::string& kind, const std::string& state = "", Ms timeout = Ms(20000)) {
+  const auto end = Clock::now() + timeout;
+  while (Clock::now() < end) {
+    auto line = w.readLine(std::chrono::duration_cast<Ms>(end - Clock::now()) + Ms(1));
+    if (!line) return nullptr;
+    auto j = json::parse(*line, nullptr, false);
+    if (j.value("event", "") == kind && (state.empty() || j.value("state", "") == state)) return j;
+  }
+  return nullptr;
+}
+
+TEST_F(DaemonTest, SearchPauseResumeStopAndASecondSearch) {
+  start("ptu:\n  stabilisation_s: 0.5\nverify:\n  max_attempts: 3\n");
+  Client probe = connect();
+  if (probe.request(req("status"))["result"].value("engine", false) == false) GTEST_SKIP() << "no search engine in this build";
+  Client w = connect();
+  ASSERT_TRUE(w.request(req("watch")).value("ok", false));
+  Client c = connect();
+  const std::string sample = std::string(SACCADE_DATA_DIR) + "/box.png";
+  auto r = c.request(req("search", {{"sample", sample}, {"count", 4}, {"strategy", "B1T1K1"}}));
+  ASSERT_TRUE(r.value("ok", false)) << r.dump() << daemon_->log();
+  EXPECT_EQ(errorCode(c.request(req("search", {{"sample", sample}, {"count", 1}}))), "invalid_state");
+  ASSERT_FALSE(waitEvent(w, "state", "searching").is_null()) << daemon_->log();
+  ASSERT_FALSE(waitEvent(w, "fixation").is_null()) << daemon_->log();
+  // Pause in the middle: status follows, and no fixation is reported while paused.
+  ASSERT_TRUE(c.request(req("pause")).value("ok", false));
+  ASSERT_FALSE(waitEvent(w, "state", "paused").is_null());
+  EXPECT_EQ(c.request(req("status"))["result"]["state"], "paused");
+  const int fixations = c.request(req("status"))["result"]["search"]["fixations"].get<int>();
+  std::this_thread::sleep_for(Ms(500));
+  EXPECT_EQ(c.request(req("status"))["result"]["search"]["fixations"].get<int>(), fixations);
+  EXPECT_EQ(errorCode(c.request(req("pause"))), "invalid_state");
+  ASSERT_TRUE(c.request(req("resume")).value("ok", false));
+  ASSERT_FALSE(waitEvent(w, "state", "searching").is_null());
+  ASSERT_FALSE(waitEvent(w, "fixation").is_null());
+  auto snap = c.request(req("snapshot", {{"dir", dir_.file("snap")}}));
+  ASSERT_TRUE(snap.value("ok", false)) << snap.dump();
+  EXPECT_TRUE(snap["result"]["files"].contains("saliency.png"));
+  EXPECT_TRUE(std::filesystem::exists(dir_.file("snap/wide_left.png")));
+  ASSERT_TRUE(c.request(req("stop")).value("ok", false));
+  ASSERT_FALSE(waitEvent(w, "state", "stopped").is_null()) << daemon_->log();
+  EXPECT_EQ(c.request(req("status"))["result"]["state"], "stopped");
+  EXPECT_EQ(errorCode(c.request(req("resume"))), "invalid_state");
+  // A second search after the first.
+  auto r2 = c.request(req("search", {{"sample", sample}, {"count", 1}, {"views", 1}}));
+  ASSERT_TRUE(r2.value("ok", false)) << r2.dump();
+  ASSERT_FALSE(waitEvent(w, "fixation").is_null());
+  ASSERT_TRUE(c.request(req("stop")).value("ok", false));
+  ASSERT_FALSE(waitEvent(w, "state", "stopped").is_null());
+  EXPECT_EQ(errorCode(c.request(req("search", {{"sample", "/nonexistent.png"}, {"count", 1}}))), "not_found");
+}
+
 // ---------------------------------------------------------------- saccadectl
 
 std::pair<int, std::string> ctl(const std::string& socket, const std::string& args) {
@@ -549,6 +609,11 @@ TEST_F(DaemonTest, SaccadectlPrintsReadableOrJsonWithSysexitsCodes) {
   auto [scode, sout] = ctl(daemon_->socket(), std::string("search ") + SACCADE_DATA_DIR + "/box.png -n 2");
   if (sout.find("no_engine") != std::string::npos) {
     EXPECT_EQ(scode, 69) << sout;  // EX_UNAVAILABLE
+  } else {
+    EXPECT_EQ(scode, 0) << sout;
+    EXPECT_EQ(ctl(daemon_->socket(), "stop").first, 0);
+    EXPECT_EQ(ctl(daemon_->socket(), "stop").first, 1);  // nothing left to stop: invalid_state
+    std::this_thread::sleep_for(Ms(500));               // let the stopped search's events pass
   }
   auto [ucode, uout] = ctl(dir_.file("nothing.sock"), "status");
   EXPECT_EQ(ucode, 69) << uout;
