@@ -11,6 +11,7 @@ endif()
 
 option(SACCADE_WERROR "Treat warnings as errors (on in CI)" OFF)
 option(SACCADE_BUILD_TESTS "Build the unit and integration tests" ON)
+option(SACCADE_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only; see tools/fuzz)" OFF)
 set(SACCADE_SANITIZE "" CACHE STRING "Sanitizers: '', 'address,undefined' or 'thread'")
 # For working on one part while others are mid-change: e.g. -DSACCADE_ONLY="saliency;attention"
 # builds just those modules (core, drivers, daemon), their tests and their bench commands.
