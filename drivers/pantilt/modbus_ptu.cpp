@@ -40,6 +40,11 @@ template <typename Op>
 PtuStatus ModbusPtu::transact(const char* axis, const char* function, uint16_t address, int count,
                               Op op) {
   const int tries = 1 + std::max(0, config_.link.retries);
+  if (dirty_) {
+    // Replies that came too late for an earlier request have arrived by now: discard them.
+    modbus_flush(ctx_);
+    dirty_ = false;
+  }
   int err = 0;
   bool timed_out = false;
   int attempt = 1;
@@ -62,12 +67,14 @@ PtuStatus ModbusPtu::transact(const char* axis, const char* function, uint16_t a
       (void)modbus_connect(ctx_);
     }
   }
-  if (retryable(err)) modbus_flush(ctx_);
-  const bool exception = err > MODBUS_ENOBASE && err <= MODBUS_ENOBASE + MODBUS_EXCEPTION_MAX;
-  PtuErrorCode code = PtuErrorCode::Protocol;  // exceptions, CRC, framing, wrong slave
-  if (err == ECONNRESET || err == EPIPE || err == EIO || (!exception && err < MODBUS_ENOBASE && err != ETIMEDOUT)) {
-    code = PtuErrorCode::Link;
+  if (retryable(err)) {
+    modbus_flush(ctx_);
+    dirty_ = true;
   }
+  const bool exception = err > MODBUS_ENOBASE && err < MODBUS_ENOBASE + MODBUS_EXCEPTION_MAX;
+  // An exception is the drive refusing one request; anything else (CRC, framing, a reply from
+  // another slave, I/O errors) is a link that cannot be relied on.
+  PtuErrorCode code = exception ? PtuErrorCode::Protocol : PtuErrorCode::Link;
   // A slow device shows first as a timeout, then as late replies to earlier requests.
   if (timed_out) code = PtuErrorCode::Timeout;
   char buf[320];

@@ -87,6 +87,7 @@ class ModbusPtu : public PtuBase {
   const Clock& clock_;
   modbus_t* ctx_ = nullptr;
   double last_status_s_ = -1e9;
+  bool dirty_ = false;  // a request failed: late replies may still come; flush before the next
 };
 
 }  // namespace saccade::pantilt

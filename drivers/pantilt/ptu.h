@@ -28,8 +28,9 @@ enum class PtuErrorCode {
   WrongState,     // the call is not allowed in the current lifecycle state
   OutOfLimits,    // a target outside the limits with LimitPolicy::Reject (nothing was sent)
   Timeout,        // the device did not answer in time (after the configured retries)
-  Link,           // bus or serial I/O error (errno in errno_value)
-  Protocol,       // malformed or unexpected reply, SDO abort, Modbus exception
+  Link,           // bus or serial I/O error, or corrupted replies (CRC, framing) after retries
+  Protocol,       // the device refused a request (SDO abort, Modbus exception) or a CANopen
+                  // reply made no sense
   DriveFault,     // the drive itself reports a fault (EMCY, statusword or status register)
   HeartbeatLost,  // a CANopen node's heartbeat did not arrive within the consumer time
   Config,         // inconsistent configuration

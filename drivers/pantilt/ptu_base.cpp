@@ -9,7 +9,6 @@ PtuStatus ok() { return Done{}; }
 }  // namespace
 
 PtuStatus PtuBase::wrongState(const char* call) {
-  ++counters_.rejected_moves;
   return PtuStatus::failure(
       {PtuErrorCode::WrongState, std::string(call) + " not allowed in state " + toString(state_), 0});
 }
@@ -94,6 +93,7 @@ PtuStatus PtuBase::recover() {
 Result<PtuPose, PtuError> PtuBase::moveTo(double pan_deg, double tilt_deg) {
   using R = Result<PtuPose, PtuError>;
   if (state_ != PtuState::Active && state_ != PtuState::Moving) {
+    ++counters_.rejected_moves;
     return R::failure(wrongState("moveTo").error());
   }
   bool clamped = false;

@@ -172,6 +172,7 @@ TEST_P(ModbusPtuTest, DroppedRepliesTimeOutAfterRetriesAndNeverHang) {
   EXPECT_NE(m.error().context.find("after 3 tries"), std::string::npos) << m.error().context;
   EXPECT_EQ(ptu_->state(), PtuState::Fault);  // a powered drive we cannot reach
   EXPECT_GE(ptu_->counters().retries, 2u);
+  server_->setFaults({});
 }
 
 TEST_P(ModbusPtuTest, SomeDroppedRepliesAreRiddenOutByRetries) {
@@ -201,9 +202,10 @@ TEST_P(ModbusPtuTest, SomeDroppedRepliesAreRiddenOutByRetries) {
 TEST_P(ModbusPtuTest, SlowRepliesAreTimeouts) {
   bringUp();
   ptusim::SimFaults f;
-  // Longer than all three tries (60 ms each, plus 60 ms after each to let a late reply drain):
-  // with a shorter delay an RTU master cannot tell the late reply from the answer to its retry.
-  f.delay_ms = 500;
+  // The server answers one request at a time, 400 ms late each: no reply lands inside any of the
+  // three tries (60 ms each, plus 60 ms after each to drain a late one). With a delay just over
+  // the timeout an RTU master would take the late reply for the answer to its identical retry.
+  f.delay_ms = 400;
   server_->setFaults(f);
   const auto t0 = std::chrono::steady_clock::now();
   auto p = ptu_->position();
@@ -212,7 +214,8 @@ TEST_P(ModbusPtuTest, SlowRepliesAreTimeouts) {
   EXPECT_NE(p.error().context.find("after 3 tries"), std::string::npos) << p.error().context;
   EXPECT_LT(since(t0), 2.0);
   server_->setFaults({});
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // the server finishes its sleeps
+  // The three late replies arrive (by 1.2 s); the next request must not take one for its answer.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1300));
   auto q = ptu_->position();
   EXPECT_TRUE(q) << q.error().message();
 }
@@ -224,7 +227,8 @@ TEST_P(ModbusPtuTest, CorruptRepliesAreReportedAsSuch) {
   server_->setFaults(f);
   auto p = ptu_->position();
   ASSERT_FALSE(p);
-  EXPECT_EQ(p.error().code, PtuErrorCode::Protocol);
+  EXPECT_EQ(p.error().code, PtuErrorCode::Link);
+  EXPECT_EQ(ptu_->state(), PtuState::Fault);  // powered, and the link garbles every reply
   const std::string& ctx = p.error().context;
   if (GetParam() == ModbusLinkConfig::Kind::Rtu) {
     EXPECT_NE(ctx.find("Invalid CRC"), std::string::npos) << ctx;
