@@ -221,6 +221,8 @@ TEST_F(DaemonTest, HundredConcurrentClientsAreAllServed) {
 
 TEST_F(DaemonTest, ClientsOverTheLimitGetTooManyClients) {
   start("control:\n  max_clients: 10\n");
+  // waitReady's probe connection must be gone before the slots are counted.
+  std::this_thread::sleep_for(Ms(200));
   std::vector<Client> clients(100);
   int served = 0, refused = 0;
   for (auto& c : clients) ASSERT_TRUE(c.connect(daemon_->socket()));
