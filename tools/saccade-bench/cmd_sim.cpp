@@ -8,6 +8,8 @@
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/features2d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -38,7 +40,33 @@ void label(cv::Mat& img, const std::string& text) {
   cv::putText(img, text, {8, 22}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
 }
 
-int render(const std::string& scene_path, const std::string& out_dir, bool boxes) {
+// A plain SIFT check of a render against the sample (ratio test 0.75, RANSAC homography inliers at
+// 5 px): shows that settled telephoto frames are sharp enough to verify. The real verifier is
+// core/verify's.
+int siftInliers(const cv::Mat& sample, const cv::Mat& frame) {
+  cv::Mat a, b, da, db;
+  cv::cvtColor(sample, a, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(frame, b, cv::COLOR_BGR2GRAY);
+  auto sift = cv::SIFT::create();
+  std::vector<cv::KeyPoint> ka, kb;
+  sift->detectAndCompute(a, cv::noArray(), ka, da);
+  sift->detectAndCompute(b, cv::noArray(), kb, db);
+  if (da.empty() || db.empty()) return 0;
+  std::vector<std::vector<cv::DMatch>> knn;
+  cv::BFMatcher(cv::NORM_L2).knnMatch(da, db, knn, 2);
+  std::vector<cv::Point2f> pa, pb;
+  for (const auto& k : knn)
+    if (k.size() == 2 && k[0].distance < 0.75f * k[1].distance) {
+      pa.push_back(ka[static_cast<std::size_t>(k[0].queryIdx)].pt);
+      pb.push_back(kb[static_cast<std::size_t>(k[0].trainIdx)].pt);
+    }
+  if (pa.size() < 4) return 0;
+  cv::Mat mask;
+  cv::findHomography(pa, pb, cv::RANSAC, 5.0, mask);
+  return mask.empty() ? 0 : cv::countNonZero(mask);
+}
+
+int render(const std::string& scene_path, const std::string& out_dir, bool boxes, bool sift) {
   auto scene = load(scene_path);
   if (!scene) return 78;
   std::error_code ec;
@@ -92,7 +120,9 @@ int render(const std::string& scene_path, const std::string& out_dir, bool boxes
     label(small, buf);
     teles.push_back(small);
     std::cout << out_dir << "/target" << t << "_telephoto.png (heading " << heading << ", pan " << pt->pan_deg
-              << ", tilt " << pt->tilt_deg << ", sees target " << s.target << ")\n";
+              << ", tilt " << pt->tilt_deg << ", sees target " << s.target;
+    if (sift) std::cout << ", SIFT inliers vs sample " << siftInliers(world.scene().sample, tele);
+    std::cout << ")\n";
   }
   // Telephoto cells two per row, under the wide pairs.
   for (std::size_t i = 0; i < teles.size(); i += 2) {
@@ -103,7 +133,7 @@ int render(const std::string& scene_path, const std::string& out_dir, bool boxes
   }
   cv::Mat sheet;
   cv::vconcat(rows, sheet);
-  cv::imwrite(out_dir + "/contact_sheet.png", sheet);
+  cv::imwrite(out_dir + "/contact_sheet.png", sheet, {cv::IMWRITE_PNG_COMPRESSION, 9});
   std::cout << out_dir << "/contact_sheet.png: " << views.size() << " views, " << teles.size()
             << " telephoto views, " << sharp_ok << " centred on their target\n";
   return sharp_ok == static_cast<int>(world.scene().targets.size()) ? 0 : 1;
@@ -114,10 +144,12 @@ const Registrar render_cmd{{"", "render", "render a scene: wide pairs, telephoto
                               auto scene = std::make_shared<std::string>(defaultScene());
                               auto out = std::make_shared<std::string>("render-out");
                               auto boxes = std::make_shared<bool>(false);
+                              auto sift = std::make_shared<bool>(false);
                               sub.add_option("scene", *scene, "scene file (YAML)");
                               sub.add_option("--out", *out, "output folder");
                               sub.add_flag("--boxes", *boxes, "outline targets (green) and distractors (red) on the sheet");
-                              sub.callback([=] { setExitCode(render(*scene, *out, *boxes)); });
+                              sub.add_flag("--sift", *sift, "report SIFT inliers of each telephoto view against the sample");
+                              sub.callback([=] { setExitCode(render(*scene, *out, *boxes, *sift)); });
                             }}};
 
 const Registrar perf_render{{"perf", "render", "rendering speed: wide stereo pair and telephoto frame", [](CLI::App& sub) {
