@@ -10,6 +10,9 @@ function(saccade_add_test name)
     SACCADE_DATA_DIR="${SACCADE_DATA_DIR}" SACCADE_SOURCE_DIR="${SACCADE_SOURCE_DIR}"
     SACCADE_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
   saccade_warnings(${name})
+  if(NOT T_LABELS)
+    set(T_LABELS unit)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}" SKIP_RETURN_CODE 77)
 endfunction()
 

@@ -1,0 +1,651 @@
+// The search state machine; see search.h and docs/model.md ("Search").
+#include "search/search.h"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+
+#include "attention/contributions.h"
+#include "attention/object_map.h"
+#include "attention/top_down.h"
+#include "geometry/stereo_match.h"
+
+#include <opencv2/core.hpp>
+
+namespace saccade::search {
+
+namespace {
+template <class... Ts>
+struct Overloaded : Ts... {
+  using Ts::operator()...;
+};
+template <class... Ts>
+Overloaded(Ts...) -> Overloaded<Ts...>;
+
+constexpr double kRadToDeg = 180.0 / M_PI;
+}  // namespace
+
+const char* toString(State s) {
+  switch (s) {
+    case State::Idle: return "idle";
+    case State::Predicting: return "predicting";
+    case State::Saccading: return "saccading";
+    case State::Stabilising: return "stabilising";
+    case State::Verifying: return "verifying";
+    case State::Adapting: return "adapting";
+    case State::Rotating: return "rotating";
+    case State::Paused: return "paused";
+    case State::Done: return "done";
+    case State::Fault: return "fault";
+  }
+  return "?";
+}
+
+const char* toString(EndReason r) {
+  switch (r) {
+    case EndReason::None: return "none";
+    case EndReason::AllFound: return "all_found";
+    case EndReason::ViewsExhausted: return "views_exhausted";
+    case EndReason::BudgetSpent: return "budget_spent";
+    case EndReason::Stopped: return "stopped";
+    case EndReason::Fault: return "fault";
+  }
+  return "?";
+}
+
+const char* toString(Device d) {
+  switch (d) {
+    case Device::Cameras: return "cameras";
+    case Device::Ptu: return "ptu";
+    case Device::Verifier: return "verifier";
+    case Device::Base: return "base";
+  }
+  return "?";
+}
+
+const char* toString(Notice::Kind k) {
+  switch (k) {
+    case Notice::Kind::StateChanged: return "state";
+    case Notice::Kind::Fixation: return "fixation";
+    case Notice::Kind::Verdict: return "verdict";
+    case Notice::Kind::Detection: return "detection";
+    case Notice::Kind::WeightsUpdated: return "weights";
+    case Notice::Kind::ViewStarted: return "view";
+    case Notice::Kind::Done: return "done";
+    case Notice::Kind::Fault: return "fault";
+  }
+  return "?";
+}
+
+std::optional<std::string> SearchParams::validate(const std::string& prefix) const {
+  if (auto e = attention.validate(prefix + ".attention")) return e;
+  auto bad = [&](const char* field, const std::string& why) { return prefix + "." + field + ": " + why; };
+  if (!(stabilisation_s >= 0 && stabilisation_s <= 60)) return bad("stabilisation_s", "must be in [0, 60] s");
+  if (verify_attempts < 1 || verify_attempts > 100) return bad("verify_attempts", "must be in [1, 100]");
+  if (max_fixations < 0) return bad("max_fixations", "must be >= 0 (0 = unlimited)");
+  if (!(ior_radius_deg > 0 && ior_radius_deg <= 45)) return bad("ior_radius_deg", "must be in (0, 45]");
+  if (!(same_target_deg > 0 && same_target_deg <= 45)) return bad("same_target_deg", "must be in (0, 45]");
+  if (!(default_distance_m > 0.2 && default_distance_m <= 100)) return bad("default_distance_m", "must be in (0.2, 100] m");
+  if (!(tile_overlap >= 0 && tile_overlap < 0.9)) return bad("tile_overlap", "must be in [0, 0.9)");
+  return std::nullopt;
+}
+
+struct SearchMachine::Impl : attention::InhibitionHook {
+  SearchParams params;
+  geometry::StereoRig rig;
+  geometry::PanTiltKinematics kin;
+
+  SearchRequest request;
+  State state = State::Idle;
+  State paused_from = State::Idle;
+  std::deque<Event> held;  // completions that arrived while paused, replayed on resume
+  EndReason end = EndReason::None;
+  std::string last_fault;
+
+  attention::ObjectMap object_map;
+  std::unique_ptr<attention::TopDown> top_down;
+  saliency::Weights weights;
+  std::shared_ptr<saliency::SaliencyMaps> maps;
+  cv::Mat left_grey, right_grey;
+  double heading = 0;
+
+  int view = 0;
+  int band = 0;
+  int in_band = 0;            // fixations made in the current band (at most max_per_band)
+  bool found_in_pass = false; // a target was verified since the bands were last restarted
+  bool first_rotation = true;
+
+  // The fixation in flight.
+  Fixation current;
+  attention::Candidate candidate;
+  bool have_candidate = false;
+  std::optional<Eigen::Vector3d> aim_point;  // head frame
+
+  // B0T0K0 tiles of the current view.
+  std::vector<geometry::AzEl> tiles;  // head-frame directions
+  std::size_t next_tile = 0;
+
+  struct Inhibited {
+    geometry::AzEl dir;
+    double radius_deg;
+  };
+  std::vector<Inhibited> world_ior;
+  std::vector<Fixation> fixations;
+  std::vector<Detection> detections;
+  SearchStats stats;
+
+  Impl(SearchParams p, geometry::StereoRig r, geometry::PanTiltKinematics k)
+      : params(std::move(p)), rig(std::move(r)), kin(std::move(k)), object_map(params.attention) {}
+
+  // attention::InhibitionHook: a candidate whose world direction is near an earlier fixation or
+  // detection (in this view or an earlier one) is not offered again.
+  bool isInhibited(const attention::Candidate& c) const override {
+    const geometry::AzEl d =
+        geometry::worldDirectionOfWidePixel(rig, Eigen::Vector2d(c.peak_input.x, c.peak_input.y), heading);
+    for (const auto& i : world_ior) {
+      if (geometry::angularDistanceDeg(d, i.dir) < i.radius_deg) return true;
+    }
+    return false;
+  }
+
+  bool active() const { return state != State::Idle && state != State::Done && state != State::Fault; }
+
+  void notify(std::vector<Action>& out, Notice::Kind kind, std::string message = {}) {
+    Notice n;
+    n.kind = kind;
+    n.state = state;
+    n.message = std::move(message);
+    out.emplace_back(std::move(n));
+  }
+
+  void setState(State s, std::vector<Action>& out) {
+    if (s == state) return;
+    state = s;
+    notify(out, Notice::Kind::StateChanged);
+  }
+
+  void finish(EndReason reason, std::vector<Action>& out, const std::string& message = {}) {
+    end = reason;
+    have_candidate = false;
+    setState(reason == EndReason::Fault ? State::Fault : State::Done, out);
+    notify(out, reason == EndReason::Fault ? Notice::Kind::Fault : Notice::Kind::Done,
+           message.empty() ? std::string(toString(reason)) : message);
+  }
+
+  int budget() const { return request.max_fixations >= 0 ? request.max_fixations : params.max_fixations; }
+  bool budgetSpent() const { return budget() > 0 && stats.fixations >= budget(); }
+
+  // ---- Start ----
+  void start(const SearchRequest& req, std::vector<Action>& out) {
+    if (active()) {
+      notify(out, Notice::Kind::Fault, "a search is already running");
+      return;
+    }
+    request = req;
+    attention::AttentionParams ap = params.attention;
+    ap.strategy = req.strategy;
+    object_map = attention::ObjectMap(ap);
+    object_map.setInhibitionHook(this);
+    top_down = std::make_unique<attention::TopDown>(ap);
+    weights = saliency::Weights{};
+    maps.reset();
+    held.clear();
+    world_ior.clear();
+    fixations.clear();
+    detections.clear();
+    stats = SearchStats{};
+    end = EndReason::None;
+    last_fault.clear();
+    view = 0;
+    first_rotation = true;
+    have_candidate = false;
+    if (request.views.empty() || request.count < 1) {
+      state = State::Idle;
+      finish(EndReason::ViewsExhausted, out, "nothing to search: no views or count < 1");
+      return;
+    }
+    setState(State::Rotating, out);
+    out.emplace_back(RotateBase{request.views[0]});
+  }
+
+  // ---- Views ----
+  void beginView(double rotated_to, double rotate_s, std::vector<Action>& out) {
+    heading = rotated_to;
+    stats.rotate_s += rotate_s;
+    if (!first_rotation) ++stats.rotations;
+    first_rotation = false;
+    band = 0;
+    in_band = 0;
+    found_in_pass = false;
+    notify(out, Notice::Kind::ViewStarted, "view " + std::to_string(view + 1) + "/" +
+                                               std::to_string(request.views.size()) + " heading " +
+                                               std::to_string(static_cast<int>(std::lround(heading))));
+    if (!attention::usesSaliency(request.strategy)) {
+      buildTiles();
+      nextTile(out);
+      return;
+    }
+    setState(State::Predicting, out);
+    out.emplace_back(RequestMaps{heading, weights});
+  }
+
+  void viewDone(std::vector<Action>& out) {
+    ++stats.views_searched;
+    ++view;
+    if (view >= static_cast<int>(request.views.size())) {
+      finish(EndReason::ViewsExhausted, out);
+      return;
+    }
+    setState(State::Rotating, out);
+    out.emplace_back(RotateBase{request.views[static_cast<std::size_t>(view)]});
+  }
+
+  void mapsReady(const MapsReady& m, std::vector<Action>& out) {
+    if (!m.maps || m.maps->saliency.empty()) {
+      fault(Fault{Device::Cameras, "saliency maps missing from the frame", false}, out);
+      return;
+    }
+    maps = m.maps;
+    left_grey = m.left_grey;
+    right_grey = m.right_grey;
+    ++stats.saliency_full;
+    stats.compute_s += m.compute_ms / 1000.0;
+    object_map.clearInhibition();
+    object_map.setSaliency(*maps);
+    nextCandidate(out);
+  }
+
+  // ---- Candidates ----
+  void nextCandidate(std::vector<Action>& out) {
+    if (budgetSpent()) {
+      finish(EndReason::BudgetSpent, out);
+      return;
+    }
+    const int max_per_band = params.attention.max_candidates;
+    while (true) {
+      std::vector<attention::Candidate> cands;
+      if (in_band < max_per_band) cands = object_map.candidates(band);
+      if (cands.empty()) {
+        // Sec. 3.1: a band that yielded no target hands over to the next, lower one; once a
+        // target was found, the lower bands are less salient than it under the adapted weights.
+        if (found_in_pass || band + 1 >= object_map.numBands()) {
+          viewDone(out);
+          return;
+        }
+        ++band;
+        in_band = 0;
+        continue;
+      }
+      aimAt(cands.front(), out);
+      return;
+    }
+  }
+
+  void aimAt(const attention::Candidate& c, std::vector<Action>& out) {
+    candidate = c;
+    have_candidate = true;
+    ++in_band;
+    // Aim at the region's most salient spot: a region can merge an object with a salient edge
+    // beside it (its centroid then falls off the object), but its peak lies on what stood out.
+    const Eigen::Vector2d px(c.peak_input.x, c.peak_input.y);
+    std::optional<double> distance;
+    Eigen::Vector3d p_head;
+    if (!left_grey.empty() && !right_grey.empty()) {
+      // Match a patch around the peak: the region's size, at most a telephoto field across.
+      const double max_side = rig.intrinsics.fx * kin.telephoto.horizontalFovDeg() * M_PI / 180.0;
+      const int w = static_cast<int>(std::clamp(c.bbox_input.width, 9.0, max_side));
+      const int h = static_cast<int>(std::clamp(c.bbox_input.height, 9.0, max_side));
+      const cv::Rect centred(static_cast<int>(px.x() - w / 2.0), static_cast<int>(px.y() - h / 2.0), w, h);
+      auto match = geometry::matchDisparity(left_grey, right_grey, centred);
+      if (match && match->ok) {
+        if (auto p = geometry::triangulate(rig, px, match->disparity)) {
+          p_head = *p;
+          distance = p->norm();
+        }
+      }
+    }
+    if (!distance) {
+      // No reliable disparity: point along the ray at the default distance.
+      const Eigen::Vector3d ray = rig.left_in_head.linear() * rig.intrinsics.pixelToRay(px).normalized();
+      p_head = rig.left_in_head.translation() + ray * params.default_distance_m;
+    }
+    aim_point = p_head;
+    geometry::PanTilt pt;
+    if (auto ik = kin.inverse(p_head)) {
+      pt = kin.clamp(*ik);
+    } else {
+      pt = kin.clamp(kin.inverseDirection(p_head));
+    }
+    current = Fixation{};
+    current.number = stats.fixations + 1;
+    current.view = view;
+    current.heading_deg = heading;
+    current.band = band;
+    current.rank = in_band;
+    current.pan_tilt = pt;
+    current.direction = geometry::worldDirectionOfPoint(p_head, heading);
+    current.wide_px = c.peak_input;
+    current.distance_m = distance;
+    current.cm_weights = {weights[0], weights[1], weights[2]};
+    setState(State::Saccading, out);
+    out.emplace_back(MovePtu{pt, params.stabilisation_s});
+  }
+
+  // ---- B0T0K0: the exhaustive scan ----
+  void buildTiles() {
+    tiles.clear();
+    next_tile = 0;
+    const double wh = rig.intrinsics.horizontalFovDeg(), wv = rig.intrinsics.verticalFovDeg();
+    const double th = kin.telephoto.horizontalFovDeg(), tv = kin.telephoto.verticalFovDeg();
+    const double sx = th * (1.0 - params.tile_overlap), sy = tv * (1.0 - params.tile_overlap);
+    const int cols = std::max(1, static_cast<int>(std::ceil((wh - th) / sx - 1e-9)) + 1);
+    const int rows = std::max(1, static_cast<int>(std::ceil((wv - tv) / sy - 1e-9)) + 1);
+    // Spread evenly so that the outer tiles touch the wide field's edges.
+    for (int r = 0; r < rows; ++r) {
+      const double el = rows == 1 ? 0 : (wv - tv) / 2 - r * (wv - tv) / (rows - 1);
+      for (int col = 0; col < cols; ++col) {
+        const double az = cols == 1 ? 0 : -(wh - th) / 2 + col * (wh - th) / (cols - 1);
+        tiles.push_back({az, el});
+      }
+    }
+  }
+
+  void nextTile(std::vector<Action>& out) {
+    if (budgetSpent()) {
+      finish(EndReason::BudgetSpent, out);
+      return;
+    }
+    if (next_tile >= tiles.size()) {
+      viewDone(out);
+      return;
+    }
+    const geometry::AzEl t = tiles[next_tile++];
+    const Eigen::Vector3d dir = geometry::directionFromAzEl(t.azimuth_deg, t.elevation_deg);
+    const geometry::PanTilt pt = kin.clamp(kin.inverseDirection(dir));
+    have_candidate = false;
+    aim_point = dir * params.default_distance_m;
+    current = Fixation{};
+    current.number = stats.fixations + 1;
+    current.view = view;
+    current.heading_deg = heading;
+    current.band = -1;
+    current.rank = static_cast<int>(next_tile);
+    current.pan_tilt = pt;
+    current.direction = geometry::worldDirectionOfPoint(dir, heading);
+    if (auto px = rig.intrinsics.project(rig.left_in_head.inverse() * (dir * 100.0))) {
+      current.wide_px = {px->x(), px->y()};
+    }
+    current.cm_weights = {weights[0], weights[1], weights[2]};
+    setState(State::Saccading, out);
+    out.emplace_back(MovePtu{pt, params.stabilisation_s});
+  }
+
+  // ---- Saccade, stabilisation, verification ----
+  void arrived(const PtuArrived& a, std::vector<Action>& out) {
+    stats.saccade_s += a.saccade_s;
+    current.pan_tilt = a.reached;
+    setState(State::Stabilising, out);
+  }
+
+  void settled(const PtuSettled& s, std::vector<Action>& out) {
+    stats.stabilise_s += s.waited_s;
+    setState(State::Verifying, out);
+    Verify v;
+    v.attempts = params.verify_attempts;
+    if (params.verify_hint && aim_point) {
+      // Where the candidate's box should appear: its angular size at the telephoto focal length.
+      const double f_ratio = kin.telephoto.fx / rig.intrinsics.fx;
+      const double w = std::max(32.0, candidate.bbox_input.width * f_ratio);
+      const double h = std::max(32.0, candidate.bbox_input.height * f_ratio);
+      if (auto c = kin.projectToTelephoto(current.pan_tilt, *aim_point)) {
+        v.hint = cv::Rect(static_cast<int>(c->x() - w / 2), static_cast<int>(c->y() - h / 2), static_cast<int>(w),
+                          static_cast<int>(h)) &
+                 cv::Rect(0, 0, kin.telephoto.width, kin.telephoto.height);
+        if (v.hint->area() == 0) v.hint.reset();
+      }
+    }
+    out.emplace_back(v);
+  }
+
+  // The target outline in the wide left image: each telephoto quad corner's ray, at the fixated
+  // distance, projected into the left camera.
+  std::vector<cv::Point2f> quadInWide(const std::array<cv::Point2f, 4>& quad) const {
+    std::vector<cv::Point2f> poly;
+    const double dist = current.distance_m.value_or(params.default_distance_m);
+    const geometry::Pose tele = kin.forward(current.pan_tilt);
+    const geometry::Pose left_inv = rig.left_in_head.inverse();
+    for (const auto& q : quad) {
+      const Eigen::Vector3d ray = tele.linear() * kin.telephoto.pixelToRay({q.x, q.y}).normalized();
+      const Eigen::Vector3d p = tele.translation() + ray * dist;
+      if (auto px = rig.intrinsics.project(left_inv * p)) {
+        poly.emplace_back(static_cast<float>(px->x()), static_cast<float>(px->y()));
+      }
+    }
+    return poly;
+  }
+
+  void verdict(const VerdictReady& v, std::vector<Action>& out) {
+    stats.sift_runs += v.attempts;
+    stats.compute_s += v.compute_ms / 1000.0;
+    ++stats.fixations;
+    current.is_target = v.is_target;
+    current.inliers = v.inliers;
+    current.attempts = v.attempts;
+    if (have_candidate) object_map.markFixated(candidate);
+    world_ior.push_back({current.direction, params.ior_radius_deg});
+
+    std::optional<Detection> detection;
+    if (v.is_target) {
+      cv::Point2f centre(0, 0);
+      for (const auto& q : v.quad) centre += q * 0.25f;
+      const geometry::AzEl dir = geometry::worldDirectionOfTelephotoPixel(kin, current.pan_tilt,
+                                                                          {centre.x, centre.y}, heading);
+      for (const auto& d : detections) {
+        if (geometry::angularDistanceDeg(d.direction, dir) < params.same_target_deg) current.duplicate = true;
+      }
+      if (!current.duplicate) {
+        Detection d;
+        d.fixation = current.number;
+        d.direction = dir;
+        d.heading_deg = heading;
+        d.pan_tilt = current.pan_tilt;
+        d.inliers = v.inliers;
+        d.quad = v.quad;
+        detections.push_back(d);
+        detection = d;
+        // The whole target is inhibited, not just the fixated spot.
+        world_ior.push_back({dir, std::max(params.ior_radius_deg, params.same_target_deg)});
+        ++stats.found;
+      } else {
+        ++stats.duplicates;
+      }
+    }
+    fixations.push_back(current);
+    {
+      Notice n;
+      n.kind = Notice::Kind::Fixation;
+      n.state = state;
+      n.fixation = current;
+      out.emplace_back(std::move(n));
+    }
+    if (detection) {
+      Notice n;
+      n.kind = Notice::Kind::Detection;
+      n.state = state;
+      n.fixation = current;
+      n.detection = detection;
+      out.emplace_back(std::move(n));
+    }
+    if (stats.found >= request.count) {
+      finish(EndReason::AllFound, out);
+      return;
+    }
+    if (!attention::usesSaliency(request.strategy)) {
+      nextTile(out);
+      return;
+    }
+    if (detection) {
+      found_in_pass = true;
+      adapt(true, v, out);
+      // Continue with the new candidates, from the top band (the target itself is inhibited).
+      band = 0;
+      in_band = 0;
+    } else if (!v.is_target && attention::learnsFromDistractors(request.strategy)) {
+      adapt(false, v, out);
+    }
+    nextCandidate(out);
+  }
+
+  // Eqs. 2-10: contributions of the verified region, the strategy's update, re-combination.
+  void adapt(bool target, const VerdictReady& v, std::vector<Action>& out) {
+    if (!maps || !attention::usesTopDown(request.strategy)) return;
+    setState(State::Adapting, out);
+    Result<attention::Contributions, attention::RegionError> k =
+        Result<attention::Contributions, attention::RegionError>::failure(attention::RegionError::Empty);
+    if (target) {
+      const std::vector<cv::Point2f> poly = quadInWide(v.quad);
+      if (poly.size() == 4) k = attention::contributionsFromPolygon(*maps, poly);
+    }
+    if (!k && have_candidate) k = attention::contributionsFromCandidate(*maps, candidate);
+    if (!k) return;
+    if (params.contrast_contributions) {
+      for (int i = 0; i < saliency::kNumWeights; ++i) {
+        const double mean = cv::mean(maps->map(i))[0];
+        k.value().v[static_cast<std::size_t>(i)] = mean > 1e-9 ? k.value().v[static_cast<std::size_t>(i)] / mean : 0.0;
+      }
+      attention::normaliseContributions(k.value());
+    }
+    const bool changed = target ? top_down->onTarget(k.value()) : top_down->onDistractor(k.value());
+    if (!changed) return;
+    weights = top_down->weights();
+    saliency::recombine(*maps, weights);
+    object_map.setSaliency(*maps);  // same size: the inhibition of return is kept
+    ++stats.recombinations;
+    Notice n;
+    n.kind = Notice::Kind::WeightsUpdated;
+    n.state = state;
+    n.message = "CM weights I " + std::to_string(weights[0]) + " C " + std::to_string(weights[1]) + " O " +
+                std::to_string(weights[2]);
+    out.emplace_back(std::move(n));
+  }
+
+  // ---- Commands and faults ----
+  void pause(std::vector<Action>& out) {
+    if (!active() || state == State::Paused) return;
+    paused_from = state;
+    setState(State::Paused, out);
+  }
+
+  void resume(std::vector<Action>& out);
+
+  void stop(std::vector<Action>& out) {
+    if (!active()) return;
+    const State was = state == State::Paused ? paused_from : state;
+    held.clear();
+    if (was == State::Saccading || was == State::Stabilising) out.emplace_back(StopPtu{});
+    finish(EndReason::Stopped, out);
+  }
+
+  void fault(const Fault& f, std::vector<Action>& out) {
+    ++stats.faults;
+    last_fault = std::string(toString(f.device)) + ": " + f.message;
+    if (!active()) return;
+    const State now = state == State::Paused ? paused_from : state;
+    if (f.device == Device::Verifier && f.recoverable && now == State::Verifying) {
+      // A failed verification is a candidate that was not verified: report it and move on.
+      notify(out, Notice::Kind::Fault, last_fault + " (candidate skipped)");
+      if (state == State::Paused) {
+        held.emplace_back(VerdictReady{});
+      } else {
+        verdict(VerdictReady{}, out);
+      }
+      return;
+    }
+    held.clear();
+    if (now == State::Saccading || now == State::Stabilising) out.emplace_back(StopPtu{});
+    finish(EndReason::Fault, out, last_fault);
+  }
+
+  void dispatch(const Event& e, std::vector<Action>& out);
+};
+
+void SearchMachine::Impl::resume(std::vector<Action>& out) {
+  if (state != State::Paused) return;
+  setState(paused_from, out);
+  // Re-send what the pause interrupted; completions that arrived meanwhile are replayed.
+  std::deque<Event> replay;
+  replay.swap(held);
+  for (const auto& e : replay) {
+    if (state == State::Paused || !active()) {
+      held.push_back(e);
+      continue;
+    }
+    dispatch(e, out);
+  }
+}
+
+void SearchMachine::Impl::dispatch(const Event& event, std::vector<Action>& out) {
+  const bool hold = state == State::Paused;
+  std::visit(Overloaded{
+                 [&](const Start& s) { start(s.request, out); },
+                 [&](const MapsReady& m) {
+                   if (hold) held.emplace_back(m);
+                   else if (state == State::Predicting) mapsReady(m, out);
+                 },
+                 [&](const PtuArrived& a) {
+                   if (hold) held.emplace_back(a);
+                   else if (state == State::Saccading) arrived(a, out);
+                 },
+                 [&](const PtuSettled& s) {
+                   if (hold) held.emplace_back(s);
+                   else if (state == State::Stabilising) settled(s, out);
+                 },
+                 [&](const VerdictReady& v) {
+                   if (hold) held.emplace_back(v);
+                   else if (state == State::Verifying) verdict(v, out);
+                 },
+                 [&](const BaseRotated& b) {
+                   if (hold) held.emplace_back(b);
+                   else if (state == State::Rotating) beginView(b.heading_deg, b.rotate_s, out);
+                 },
+                 [&](const Pause&) { pause(out); },
+                 [&](const Resume&) { resume(out); },
+                 [&](const Stop&) { stop(out); },
+                 [&](const Timeout& t) {
+                   const State now = hold ? paused_from : state;
+                   const bool waiting = (t.device == Device::Ptu && (now == State::Saccading || now == State::Stabilising)) ||
+                                        (t.device == Device::Cameras && now == State::Predicting) ||
+                                        (t.device == Device::Verifier && now == State::Verifying) ||
+                                        (t.device == Device::Base && now == State::Rotating);
+                   if (waiting) fault(Fault{t.device, "timed out", t.device == Device::Verifier}, out);
+                 },
+                 [&](const Fault& f) { fault(f, out); },
+             },
+             event);
+}
+
+SearchMachine::SearchMachine(SearchParams params, geometry::StereoRig rig, geometry::PanTiltKinematics kinematics)
+    : impl_(std::make_unique<Impl>(std::move(params), std::move(rig), std::move(kinematics))) {}
+SearchMachine::~SearchMachine() = default;
+SearchMachine::SearchMachine(SearchMachine&&) noexcept = default;
+SearchMachine& SearchMachine::operator=(SearchMachine&&) noexcept = default;
+
+std::vector<Action> SearchMachine::handle(const Event& event) {
+  std::vector<Action> out;
+  impl_->dispatch(event, out);
+  return out;
+}
+
+State SearchMachine::state() const { return impl_->state; }
+EndReason SearchMachine::endReason() const { return impl_->end; }
+const SearchStats& SearchMachine::stats() const { return impl_->stats; }
+const std::vector<Fixation>& SearchMachine::fixations() const { return impl_->fixations; }
+const std::vector<Detection>& SearchMachine::detections() const { return impl_->detections; }
+const saliency::Weights& SearchMachine::weights() const { return impl_->weights; }
+const SearchRequest& SearchMachine::request() const { return impl_->request; }
+int SearchMachine::view() const { return impl_->view; }
+std::shared_ptr<const saliency::SaliencyMaps> SearchMachine::maps() const { return impl_->maps; }
+cv::Mat SearchMachine::objectMap() const { return impl_->object_map.scaled(); }
+std::string SearchMachine::lastFault() const { return impl_->last_fault; }
+
+}  // namespace saccade::search

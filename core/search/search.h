@@ -1,0 +1,189 @@
+// The search state machine of the whole loop (DESIGN.md, steps 1-7): pure. It takes events (maps
+// ready, PTU arrived and settled, verdict, base rotated, command, timeout, fault) and returns
+// actions (request maps, move or stop the PTU, verify, rotate the base, notify). It owns no
+// thread, clock or device, so the daemon and saccade-bench drive the very same code.
+// Thread-bound: one owner calls handle(); the results are plain values.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+#include <opencv2/core/types.hpp>
+
+#include "attention/params.h"
+#include "attention/strategy.h"
+#include "geometry/camera.h"
+#include "geometry/pan_tilt.h"
+#include "saliency/saliency.h"
+#include "saliency/weights.h"
+
+namespace saccade::search {
+
+enum class State { Idle, Predicting, Saccading, Stabilising, Verifying, Adapting, Rotating, Paused, Done, Fault };
+const char* toString(State s);
+
+enum class EndReason { None, AllFound, ViewsExhausted, BudgetSpent, Stopped, Fault };
+const char* toString(EndReason r);
+
+// Everything the machine needs besides the events. Filled from the daemon configuration or the
+// bench; validate() names the first bad field.
+struct SearchParams {
+  attention::AttentionParams attention;  // bands, IOR, Kalman, strategy (overridden per request)
+  double stabilisation_s = 1.0;          // sent with each move; the PTU side may end it earlier
+  int verify_attempts = 10;              // frames per candidate (sec. 4.1)
+  int max_fixations = 0;                 // fixation budget per search; 0 = unlimited
+  // Inhibition of return in world directions across rotations: a candidate within this angle of
+  // an earlier fixation is not offered again; a target verified within same_target_deg of an
+  // earlier detection is the same target and is not counted twice.
+  double ior_radius_deg = 4.0;
+  double same_target_deg = 6.0;
+  // When stereo matching fails, the candidate is pointed at assuming this distance.
+  double default_distance_m = 3.0;
+  // B0T0K0: the telephoto tiles overlap by this fraction of the telephoto field.
+  double tile_overlap = 0.1;
+  // Verify with a hint around where the candidate should appear in the telephoto frame.
+  bool verify_hint = false;
+  // Contributions as target-to-map contrast: each V_i of eqs. 2, 3 divided by the mean of map i
+  // over the whole view before the group normalisation, so that a map counts for how much more
+  // it shows the target than the rest of the room (docs/model.md, "Search"). false: the paper's V.
+  bool contrast_contributions = true;
+
+  std::optional<std::string> validate(const std::string& prefix = "search") const;
+};
+
+// One search, as a client asks for it.
+struct SearchRequest {
+  int count = 1;                                  // M: targets to find
+  attention::Strategy strategy = attention::kDefaultStrategy;
+  std::vector<double> views{0, 90, 180, 270};     // robot headings, degrees, in order
+  int max_fixations = -1;                         // -1: SearchParams::max_fixations
+};
+
+// ---- Events ----
+struct Start { SearchRequest request; };
+struct MapsReady {
+  // The saliency maps of the left wide image (computed with the weights of the RequestMaps).
+  std::shared_ptr<saliency::SaliencyMaps> maps;
+  cv::Mat left_grey, right_grey;  // rectified wide pair, CV_8UC1, for disparity matching
+  double heading_deg = 0;
+  double compute_ms = 0;          // measured, for the time model
+};
+struct PtuArrived { geometry::PanTilt reached; double saccade_s = 0; };
+struct PtuSettled { double waited_s = 0; };
+struct VerdictReady {
+  bool is_target = false;
+  int inliers = 0;
+  int attempts = 0;                    // SIFT runs made (n3 for this candidate)
+  std::array<cv::Point2f, 4> quad{};   // target outline in telephoto pixels (when is_target)
+  double compute_ms = 0;               // measured
+};
+struct BaseRotated { double heading_deg = 0; double rotate_s = 0; };
+struct Pause {};
+struct Resume {};
+struct Stop {};
+enum class Device { Cameras, Ptu, Verifier, Base };
+const char* toString(Device d);
+struct Timeout { Device device = Device::Ptu; };
+struct Fault { Device device = Device::Ptu; std::string message; bool recoverable = false; };
+
+using Event = std::variant<Start, MapsReady, PtuArrived, PtuSettled, VerdictReady, BaseRotated, Pause, Resume,
+                           Stop, Timeout, Fault>;
+
+// ---- Actions ----
+struct RequestMaps { double heading_deg = 0; saliency::Weights weights; };  // grab stereo + saliency
+struct MovePtu { geometry::PanTilt target; double stabilisation_s = 1.0; };
+struct StopPtu {};
+struct Verify { int attempts = 10; std::optional<cv::Rect> hint; };        // on fresh telephoto frames
+struct RotateBase { double heading_deg = 0; };
+
+struct Fixation {
+  int number = 0;        // 1-based within the search
+  int view = 0;          // index into the request's views
+  double heading_deg = 0;
+  int band = -1;         // -1 for B0T0K0 tiles
+  int rank = 0;          // candidate rank in its band (tile number for B0T0K0)
+  geometry::PanTilt pan_tilt;
+  geometry::AzEl direction;      // world direction fixated
+  cv::Point2d wide_px;           // candidate point in the left wide image
+  std::optional<double> distance_m;  // from stereo, when matched
+  bool is_target = false;
+  bool duplicate = false;        // verified, but the same target as an earlier detection
+  int inliers = 0;
+  int attempts = 0;
+  std::array<double, 3> cm_weights{1, 1, 1};  // w_CM-I, w_CM-C, w_CM-O when fixated
+};
+
+struct Detection {
+  int fixation = 0;              // Fixation::number
+  geometry::AzEl direction;      // world direction of the target's centre
+  double heading_deg = 0;
+  geometry::PanTilt pan_tilt;
+  int inliers = 0;
+  std::array<cv::Point2f, 4> quad{};
+};
+
+// What the outside hears about (the daemon logs and streams these; the bench prints them).
+struct Notice {
+  enum class Kind { StateChanged, Fixation, Verdict, Detection, WeightsUpdated, ViewStarted, Done, Fault };
+  Kind kind = Kind::StateChanged;
+  State state = State::Idle;
+  std::optional<Fixation> fixation;
+  std::optional<Detection> detection;
+  std::string message;
+};
+const char* toString(Notice::Kind k);
+
+using Action = std::variant<RequestMaps, MovePtu, StopPtu, Verify, RotateBase, Notice>;
+
+// Counters of one search; the time model of Tab. 2 is built from them.
+struct SearchStats {
+  int fixations = 0;        // n2: candidates fixated (tiles for B0T0K0)
+  int found = 0;            // distinct verified targets
+  int duplicates = 0;
+  int saliency_full = 0;    // full saliency computations (one per view)
+  int recombinations = 0;   // n1: re-combinations after weight updates
+  int sift_runs = 0;        // sum of n3 over candidates
+  int views_searched = 0;
+  int rotations = 0;
+  int faults = 0;
+  double compute_s = 0;     // measured computation (saliency + verification)
+  double saccade_s = 0;     // PTU motion
+  double stabilise_s = 0;   // stabilisation waits
+  double rotate_s = 0;      // base rotations
+  double modeledTimeS() const { return compute_s + saccade_s + stabilise_s + rotate_s; }
+};
+
+class SearchMachine {
+ public:
+  // params must be valid. rig and kinematics: the head's calibration.
+  SearchMachine(SearchParams params, geometry::StereoRig rig, geometry::PanTiltKinematics kinematics);
+  ~SearchMachine();
+  SearchMachine(SearchMachine&&) noexcept;
+  SearchMachine& operator=(SearchMachine&&) noexcept;
+
+  std::vector<Action> handle(const Event& event);
+
+  State state() const;
+  EndReason endReason() const;
+  const SearchStats& stats() const;
+  const std::vector<Fixation>& fixations() const;
+  const std::vector<Detection>& detections() const;
+  const saliency::Weights& weights() const;
+  const SearchRequest& request() const;
+  int view() const;  // index of the current view
+  // The current view's maps and object map (0..255, CV_32F) for snapshots; may be empty.
+  std::shared_ptr<const saliency::SaliencyMaps> maps() const;
+  cv::Mat objectMap() const;
+  std::string lastFault() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace saccade::search

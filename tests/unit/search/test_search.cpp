@@ -1,0 +1,460 @@
+// The search state machine, transition by transition, driven with hand-made events.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include <opencv2/imgproc.hpp>
+
+#include "search/search.h"
+
+using namespace saccade;
+using namespace saccade::search;
+
+namespace {
+
+template <typename T>
+const T* find(const std::vector<Action>& actions) {
+  for (const auto& a : actions) {
+    if (const T* p = std::get_if<T>(&a)) return p;
+  }
+  return nullptr;
+}
+
+int count(const std::vector<Action>& actions, Notice::Kind kind) {
+  int n = 0;
+  for (const auto& a : actions) {
+    if (const auto* p = std::get_if<Notice>(&a); p && p->kind == kind) ++n;
+  }
+  return n;
+}
+
+// A view with five bright squares of decreasing contrast on a dark background: five candidates.
+MapsReady makeMaps(double heading, int variant = 0) {
+  cv::Mat img(480, 640, CV_8UC3, cv::Scalar(30, 30, 30));
+  const cv::Scalar colours[] = {{0, 0, 255}, {0, 255, 0}, {255, 0, 0}, {0, 200, 200}, {180, 180, 180}};
+  for (int i = 0; i < 5; ++i) {
+    const cv::Point c(80 + i * 120, 120 + ((i + variant) % 3) * 110);
+    cv::rectangle(img, cv::Rect(c - cv::Point(24, 24), cv::Size(48, 48)), colours[i] * (1.0 - 0.12 * i), cv::FILLED);
+  }
+  saliency::SaliencyEngine engine;
+  MapsReady m;
+  m.maps = std::make_shared<saliency::SaliencyMaps>();
+  EXPECT_TRUE(engine.compute(img, saliency::Weights{}, *m.maps));
+  cv::cvtColor(img, m.left_grey, cv::COLOR_BGR2GRAY);
+  m.right_grey = m.left_grey.clone();
+  m.heading_deg = heading;
+  m.compute_ms = 1.0;
+  return m;
+}
+
+VerdictReady miss() {
+  VerdictReady v;
+  v.attempts = 10;
+  v.compute_ms = 5;
+  return v;
+}
+
+VerdictReady hit() {
+  VerdictReady v;
+  v.is_target = true;
+  v.inliers = 80;
+  v.attempts = 1;
+  v.compute_ms = 5;
+  // A target filling the middle of the telephoto frame.
+  v.quad = {cv::Point2f(340, 240), cv::Point2f(940, 240), cv::Point2f(940, 720), cv::Point2f(340, 720)};
+  return v;
+}
+
+SearchParams params() {
+  SearchParams p;
+  p.stabilisation_s = 1.0;
+  p.verify_attempts = 10;
+  return p;
+}
+
+struct Harness {
+  SearchMachine m{params(), geometry::StereoRig{}, geometry::PanTiltKinematics{}};
+  std::vector<Action> last;
+  std::vector<Action> send(const Event& e) {
+    last = m.handle(e);
+    return last;
+  }
+  // Start and get through the first rotation and maps: the machine is then saccading.
+  void startTo(SearchRequest r, int variant = 0) {
+    auto a = send(Start{r});
+    ASSERT_EQ(m.state(), State::Rotating);
+    const auto* rot = find<RotateBase>(a);
+    ASSERT_NE(rot, nullptr);
+    EXPECT_DOUBLE_EQ(rot->heading_deg, r.views[0]);
+    a = send(BaseRotated{r.views[0], 0});
+    ASSERT_EQ(m.state(), State::Predicting);
+    ASSERT_NE(find<RequestMaps>(a), nullptr);
+    send(makeMaps(r.views[0], variant));
+  }
+  // From Saccading, complete one fixation with the given verdict.
+  std::vector<Action> fixate(const VerdictReady& v) {
+    EXPECT_EQ(m.state(), State::Saccading);
+    const auto* move = find<MovePtu>(last);
+    EXPECT_NE(move, nullptr);
+    send(PtuArrived{move ? move->target : geometry::PanTilt{}, 0.3});
+    EXPECT_EQ(m.state(), State::Stabilising);
+    auto a = send(PtuSettled{1.0});
+    EXPECT_EQ(m.state(), State::Verifying);
+    const auto* ver = find<Verify>(a);
+    EXPECT_NE(ver, nullptr);
+    if (ver) {
+      EXPECT_EQ(ver->attempts, 10);
+    }
+    return send(v);
+  }
+};
+
+SearchRequest request(int count, attention::Strategy s = attention::Strategy::B1T1K1, std::vector<double> views = {0, 90, 180, 270}) {
+  SearchRequest r;
+  r.count = count;
+  r.strategy = s;
+  r.views = std::move(views);
+  return r;
+}
+
+}  // namespace
+
+TEST(SearchMachine, FullCycleToAllFound) {
+  Harness h;
+  h.startTo(request(1));
+  ASSERT_EQ(h.m.state(), State::Saccading);
+  const auto* move = find<MovePtu>(h.last);
+  ASSERT_NE(move, nullptr);
+  EXPECT_DOUBLE_EQ(move->stabilisation_s, 1.0);
+  EXPECT_TRUE(geometry::PanTiltKinematics{}.withinLimits(move->target));
+  const auto a = h.fixate(hit());
+  EXPECT_EQ(count(a, Notice::Kind::Detection), 1);
+  EXPECT_EQ(h.m.state(), State::Done);
+  EXPECT_EQ(h.m.endReason(), EndReason::AllFound);
+  EXPECT_EQ(h.m.stats().found, 1);
+  EXPECT_EQ(h.m.stats().fixations, 1);
+  EXPECT_EQ(h.m.stats().sift_runs, 1);
+  ASSERT_EQ(h.m.detections().size(), 1u);
+  EXPECT_EQ(h.m.detections()[0].fixation, 1);
+  // Time model: 1 ms maps + 5 ms SIFT + 0.3 s saccade + 1 s stabilisation.
+  EXPECT_NEAR(h.m.stats().modeledTimeS(), 0.001 + 0.005 + 0.3 + 1.0, 1e-9);
+}
+
+TEST(SearchMachine, FirstCandidateIsTheMostSalient) {
+  Harness h;
+  h.startTo(request(1));
+  ASSERT_EQ(h.m.fixations().size(), 0u);
+  h.fixate(miss());
+  ASSERT_EQ(h.m.fixations().size(), 1u);
+  EXPECT_EQ(h.m.fixations()[0].band, 0);
+  EXPECT_EQ(h.m.fixations()[0].rank, 1);
+  // The fixated wide pixel is the saliency map's global maximum (within one map cell).
+  const auto maps = makeMaps(0).maps;
+  cv::Point peak;
+  cv::minMaxLoc(maps->saliency, nullptr, nullptr, nullptr, &peak);
+  EXPECT_NEAR(h.m.fixations()[0].wide_px.x, (peak.x + 0.5) * maps->scaleX(), maps->scaleX());
+  EXPECT_NEAR(h.m.fixations()[0].wide_px.y, (peak.y + 0.5) * maps->scaleY(), maps->scaleY());
+}
+
+TEST(SearchMachine, RunsOutOfBandsThenRotatesThenEnds) {
+  Harness h;
+  h.startTo(request(2, attention::Strategy::B1T0K0, {0, 90}));
+  std::vector<int> bands;
+  int guard = 0;
+  while (h.m.state() == State::Saccading && guard++ < 100) {
+    h.fixate(miss());
+    bands.push_back(h.m.fixations().back().band);
+  }
+  ASSERT_EQ(h.m.state(), State::Rotating);  // out of candidates in every band of view 1
+  EXPECT_TRUE(std::is_sorted(bands.begin(), bands.end()));  // bands are lowered, never raised
+  EXPECT_GE(bands.size(), 3u);
+  const auto* rot = find<RotateBase>(h.last);
+  ASSERT_NE(rot, nullptr);
+  EXPECT_DOUBLE_EQ(rot->heading_deg, 90);
+  h.send(BaseRotated{90, 5.0});
+  ASSERT_EQ(h.m.state(), State::Predicting);
+  h.send(makeMaps(90, 1));
+  guard = 0;
+  while (h.m.state() == State::Saccading && guard++ < 100) h.fixate(miss());
+  EXPECT_EQ(h.m.state(), State::Done);
+  EXPECT_EQ(h.m.endReason(), EndReason::ViewsExhausted);
+  EXPECT_EQ(h.m.stats().views_searched, 2);
+  EXPECT_EQ(h.m.stats().rotations, 1);
+  EXPECT_DOUBLE_EQ(h.m.stats().rotate_s, 5.0);
+}
+
+TEST(SearchMachine, InhibitionOfReturnAcrossRotations) {
+  // The same heading twice: the second view must not fixate the places of the first.
+  Harness h;
+  h.startTo(request(3, attention::Strategy::B1T0K0, {0, 0}));
+  int guard = 0;
+  while (h.m.state() == State::Saccading && guard++ < 100) h.fixate(miss());
+  const std::size_t first_view = h.m.fixations().size();
+  ASSERT_GT(first_view, 0u);
+  ASSERT_EQ(h.m.state(), State::Rotating);
+  h.send(BaseRotated{0, 0});
+  h.send(makeMaps(0));
+  guard = 0;
+  while (h.m.state() == State::Saccading && guard++ < 100) h.fixate(miss());
+  const auto& f = h.m.fixations();
+  for (std::size_t j = first_view; j < f.size(); ++j) {
+    for (std::size_t i = 0; i < first_view; ++i) {
+      EXPECT_GE(geometry::angularDistanceDeg(f[i].direction, f[j].direction), params().ior_radius_deg - 1.0)
+          << "fixation " << f[j].number << " returns to fixation " << f[i].number;
+    }
+  }
+}
+
+TEST(SearchMachine, SameTargetIsNeverCountedTwice) {
+  Harness h;
+  h.startTo(request(2, attention::Strategy::B1T0K0, {0, 0}));
+  h.fixate(hit());
+  EXPECT_EQ(h.m.stats().found, 1);
+  // Force the same direction again: a verdict at the same pose of a later fixation.
+  int guard = 0;
+  while (h.m.state() == State::Saccading && guard++ < 100) {
+    const auto* move = find<MovePtu>(h.last);
+    ASSERT_NE(move, nullptr);
+    h.send(PtuArrived{h.m.fixations().front().pan_tilt, 0.1});  // the PTU went back to the first place
+    h.send(PtuSettled{1.0});
+    h.send(hit());
+    break;
+  }
+  EXPECT_EQ(h.m.stats().found, 1);
+  EXPECT_EQ(h.m.stats().duplicates, 1);
+  EXPECT_TRUE(h.m.fixations().back().duplicate);
+  EXPECT_EQ(h.m.detections().size(), 1u);
+}
+
+TEST(SearchMachine, TopDownChangesWeightsAndRecombines) {
+  Harness h;
+  h.startTo(request(3));
+  const auto a = h.fixate(hit());
+  EXPECT_EQ(count(a, Notice::Kind::WeightsUpdated), 1);
+  EXPECT_EQ(h.m.stats().recombinations, 1);
+  EXPECT_NE(h.m.weights(), saliency::Weights{});
+  EXPECT_TRUE(h.m.weights().satisfiesGroupSums(1e-6));
+  EXPECT_EQ(h.m.maps()->weights, h.m.weights());  // the cached maps were re-combined
+  // The search goes on: the next candidate, or the next view when none is left in the top band.
+  EXPECT_TRUE(find<MovePtu>(a) != nullptr || find<RotateBase>(a) != nullptr);
+  EXPECT_TRUE(h.m.state() == State::Saccading || h.m.state() == State::Rotating);
+}
+
+TEST(SearchMachine, BottomUpNeverChangesWeights) {
+  Harness h;
+  h.startTo(request(3, attention::Strategy::B1T0K0));
+  const auto a = h.fixate(hit());
+  EXPECT_EQ(count(a, Notice::Kind::WeightsUpdated), 0);
+  EXPECT_EQ(h.m.weights(), saliency::Weights{});
+  EXPECT_EQ(h.m.stats().recombinations, 0);
+}
+
+TEST(SearchMachine, PauseAndResumeInTheMiddleOfASaccade) {
+  Harness h;
+  h.startTo(request(1));
+  ASSERT_EQ(h.m.state(), State::Saccading);
+  const geometry::PanTilt target = find<MovePtu>(h.last)->target;
+  h.send(Pause{});
+  EXPECT_EQ(h.m.state(), State::Paused);
+  // The PTU finishes its move while paused: held, not acted on.
+  auto a = h.send(PtuArrived{target, 0.3});
+  EXPECT_EQ(h.m.state(), State::Paused);
+  EXPECT_EQ(find<Verify>(a), nullptr);
+  a = h.send(PtuSettled{1.0});
+  EXPECT_EQ(find<Verify>(a), nullptr);
+  a = h.send(Resume{});
+  // Replayed: arrived -> stabilising -> settled -> verifying.
+  EXPECT_EQ(h.m.state(), State::Verifying);
+  EXPECT_NE(find<Verify>(a), nullptr);
+  h.send(hit());
+  EXPECT_EQ(h.m.state(), State::Done);
+}
+
+TEST(SearchMachine, ResumeWithNothingHeldContinuesWaiting) {
+  Harness h;
+  h.startTo(request(1));
+  h.send(Pause{});
+  h.send(Resume{});
+  EXPECT_EQ(h.m.state(), State::Saccading);
+  h.send(PtuArrived{{}, 0.1});
+  EXPECT_EQ(h.m.state(), State::Stabilising);
+  // Commands that do not apply are ignored.
+  h.send(Resume{});
+  EXPECT_EQ(h.m.state(), State::Stabilising);
+}
+
+TEST(SearchMachine, StopInTheMiddleOfASaccadeStopsThePtu) {
+  Harness h;
+  h.startTo(request(1));
+  auto a = h.send(Stop{});
+  EXPECT_NE(find<StopPtu>(a), nullptr);
+  EXPECT_EQ(h.m.state(), State::Done);
+  EXPECT_EQ(h.m.endReason(), EndReason::Stopped);
+  // Late completions are ignored.
+  a = h.send(PtuArrived{{}, 0.1});
+  EXPECT_TRUE(a.empty());
+  EXPECT_EQ(h.m.state(), State::Done);
+}
+
+TEST(SearchMachine, StopWhilePausedDuringVerification) {
+  Harness h;
+  h.startTo(request(1));
+  h.send(PtuArrived{{}, 0.1});
+  h.send(PtuSettled{1.0});
+  h.send(Pause{});
+  auto a = h.send(Stop{});
+  EXPECT_EQ(find<StopPtu>(a), nullptr);  // the PTU is at rest
+  EXPECT_EQ(h.m.endReason(), EndReason::Stopped);
+}
+
+TEST(SearchMachine, AFailingVerifierSkipsTheCandidate) {
+  Harness h;
+  h.startTo(request(1));
+  h.send(PtuArrived{{}, 0.1});
+  h.send(PtuSettled{1.0});
+  auto a = h.send(Fault{Device::Verifier, "threw: out of memory", true});
+  EXPECT_EQ(count(a, Notice::Kind::Fault), 1);
+  EXPECT_EQ(h.m.state(), State::Saccading);  // on to the next candidate
+  EXPECT_EQ(h.m.stats().faults, 1);
+  ASSERT_EQ(h.m.fixations().size(), 1u);
+  EXPECT_FALSE(h.m.fixations()[0].is_target);
+  EXPECT_NE(h.m.lastFault().find("verifier"), std::string::npos);
+  // A verifier that times out is treated the same way.
+  h.send(PtuArrived{{}, 0.1});
+  h.send(PtuSettled{1.0});
+  h.send(Timeout{Device::Verifier});
+  EXPECT_EQ(h.m.state(), State::Saccading);
+  EXPECT_EQ(h.m.stats().faults, 2);
+}
+
+TEST(SearchMachine, APtuFaultEndsTheSearchAndKeepsDetections) {
+  Harness h;
+  h.startTo(request(2));
+  h.fixate(hit());
+  if (h.m.state() == State::Rotating) {  // the view had nothing left: get to the next saccade
+    h.send(BaseRotated{90, 5});
+    h.send(makeMaps(90, 1));
+  }
+  ASSERT_EQ(h.m.state(), State::Saccading);
+  auto a = h.send(Fault{Device::Ptu, "pan drive: EMCY 0x7500", false});
+  EXPECT_NE(find<StopPtu>(a), nullptr);
+  EXPECT_EQ(h.m.state(), State::Fault);
+  EXPECT_EQ(h.m.endReason(), EndReason::Fault);
+  EXPECT_EQ(count(a, Notice::Kind::Fault), 1);
+  EXPECT_EQ(h.m.detections().size(), 1u);  // nothing verified is lost
+  EXPECT_EQ(h.m.stats().found, 1);
+  // A new search may start after a fault.
+  h.startTo(request(1));
+  EXPECT_EQ(h.m.state(), State::Saccading);
+  EXPECT_EQ(h.m.detections().size(), 0u);
+}
+
+TEST(SearchMachine, APtuTimeoutIsAFault) {
+  Harness h;
+  h.startTo(request(1));
+  h.send(Timeout{Device::Ptu});
+  EXPECT_EQ(h.m.state(), State::Fault);
+  // A timeout for a device nobody waits on changes nothing.
+  Harness g;
+  g.startTo(request(1));
+  g.send(Timeout{Device::Base});
+  EXPECT_EQ(g.m.state(), State::Saccading);
+}
+
+TEST(SearchMachine, CameraFaultWhilePredicting) {
+  Harness h;
+  h.send(Start{request(1)});
+  h.send(BaseRotated{0, 0});
+  ASSERT_EQ(h.m.state(), State::Predicting);
+  h.send(Fault{Device::Cameras, "left camera disconnected", false});
+  EXPECT_EQ(h.m.state(), State::Fault);
+}
+
+TEST(SearchMachine, FixationBudget) {
+  SearchParams p = params();
+  p.max_fixations = 2;
+  SearchMachine m(p, geometry::StereoRig{}, geometry::PanTiltKinematics{});
+  Harness h;
+  h.m = std::move(m);
+  h.startTo(request(4));
+  h.fixate(miss());
+  h.fixate(miss());
+  EXPECT_EQ(h.m.state(), State::Done);
+  EXPECT_EQ(h.m.endReason(), EndReason::BudgetSpent);
+  EXPECT_EQ(h.m.stats().fixations, 2);
+}
+
+TEST(SearchMachine, StartWhileRunningIsRefused) {
+  Harness h;
+  h.startTo(request(2));
+  auto a = h.send(Start{request(1)});
+  EXPECT_EQ(count(a, Notice::Kind::Fault), 1);
+  EXPECT_EQ(h.m.state(), State::Saccading);
+  EXPECT_EQ(h.m.request().count, 2);
+}
+
+TEST(SearchMachine, ExhaustiveScanCoversTheViewWithTiles) {
+  Harness h;
+  auto a = h.send(Start{request(1, attention::Strategy::B0T0K0, {0})});
+  a = h.send(BaseRotated{0, 0});
+  EXPECT_EQ(find<RequestMaps>(a), nullptr);  // no saliency for B0T0K0
+  std::set<std::pair<int, int>> poses;
+  int n = 0;
+  while (h.m.state() == State::Saccading && n < 1000) {
+    const auto* move = find<MovePtu>(h.last);
+    ASSERT_NE(move, nullptr);
+    poses.insert({static_cast<int>(std::lround(move->target.pan_deg)), static_cast<int>(std::lround(move->target.tilt_deg))});
+    h.fixate(miss());
+    ++n;
+  }
+  EXPECT_EQ(h.m.endReason(), EndReason::ViewsExhausted);
+  // 90 x 73.7 degrees in 12 x 9 degree tiles with 10% overlap: 9 x 9 tiles, all distinct.
+  EXPECT_EQ(n, 81);
+  EXPECT_EQ(poses.size(), 81u);
+  int pan_min = 999, pan_max = -999;
+  for (const auto& [pan, tilt] : poses) {
+    pan_min = std::min(pan_min, pan);
+    pan_max = std::max(pan_max, pan);
+  }
+  EXPECT_NEAR(pan_min, -39, 2);
+  EXPECT_NEAR(pan_max, 39, 2);
+}
+
+TEST(SearchMachine, DeterministicForTheSameEvents) {
+  auto run = [] {
+    Harness h;
+    h.startTo(request(3));
+    std::vector<double> pans;
+    for (int i = 0; i < 4 && h.m.state() == State::Saccading; ++i) {
+      pans.push_back(find<MovePtu>(h.last)->target.pan_deg);
+      h.fixate(i == 1 ? hit() : miss());
+    }
+    return pans;
+  };
+  EXPECT_EQ(run(), run());
+}
+
+TEST(SearchParams, ValidationNamesTheField) {
+  SearchParams p;
+  EXPECT_FALSE(p.validate().has_value());
+  p.verify_attempts = 0;
+  ASSERT_TRUE(p.validate().has_value());
+  EXPECT_NE(p.validate()->find("search.verify_attempts"), std::string::npos);
+  p = SearchParams{};
+  p.stabilisation_s = -1;
+  EXPECT_NE(p.validate()->find("stabilisation_s"), std::string::npos);
+  p = SearchParams{};
+  p.attention.bands.clear();
+  ASSERT_TRUE(p.validate().has_value());
+  EXPECT_NE(p.validate()->find("bands"), std::string::npos);
+}
+
+TEST(SearchMachine, NothingToSearch) {
+  Harness h;
+  SearchRequest r = request(1);
+  r.views.clear();
+  h.send(Start{r});
+  EXPECT_EQ(h.m.state(), State::Done);
+  EXPECT_EQ(h.m.endReason(), EndReason::ViewsExhausted);
+}

@@ -1,0 +1,303 @@
+// saccade-bench search (one search in the simulated world) and experiment (every strategy on every
+// scene: the paper's Tab. 1, Fig. 9 and Tab. 2).
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "registry.h"
+#include "sim/scene.h"
+#include "sim_runner.h"
+
+namespace saccade::bench {
+namespace {
+
+namespace fs = std::filesystem;
+using attention::Strategy;
+
+struct CommonOptions {
+  int attempts = 10;
+  int early_negative = 0;
+  int max_fixations = -1;
+  int threads = 2;
+};
+
+void addCommon(CLI::App& sub, CommonOptions& o) {
+  sub.add_option("--attempts", o.attempts, "SIFT attempts per candidate (the paper: up to 10)")->check(CLI::Range(1, 100));
+  sub.add_option("--early-negative", o.early_negative,
+                 "stop retrying after a sharp frame with fewer ratio-test matches than this (0: never)")
+      ->check(CLI::Range(0, 1000));
+  sub.add_option("--max-fixations", o.max_fixations, "fixation budget (-1: none)");
+  sub.add_option("--threads", o.threads, "OpenCV threads for the verifier")->check(CLI::Range(1, 64));
+}
+
+RunOptions makeOptions(const CommonOptions& c, Strategy s, const std::string& out) {
+  RunOptions o;
+  o.strategy = s;
+  o.search.verify_attempts = c.attempts;
+  o.early_negative_matches = c.early_negative;
+  o.max_fixations = c.max_fixations;
+  o.out_dir = out;
+  return o;
+}
+
+std::optional<sim::Scene> loadOrReport(const std::string& path) {
+  try {
+    return sim::loadScene(path);
+  } catch (const sim::SceneError& e) {
+    std::cerr << "saccade-bench: " << e.what() << "\n";
+    return std::nullopt;
+  }
+}
+
+nlohmann::json toJson(const RunResult& r) {
+  nlohmann::json j;
+  j["scene"] = r.scene;
+  j["strategy"] = r.strategy;
+  j["targets"] = r.targets;
+  j["found"] = r.found;
+  j["false_positives"] = r.false_positives;
+  j["fixations"] = r.fixations;
+  j["candidates"] = r.fixations;
+  j["saliency_maps"] = r.saliency_maps;
+  j["recombinations"] = r.recombinations;
+  j["sift_runs"] = r.sift_runs;
+  j["modeled_time_s"] = r.modeled_time_s;
+  j["time"] = {{"compute_s", r.stats.compute_s}, {"saccade_s", r.stats.saccade_s},
+               {"stabilise_s", r.stats.stabilise_s}, {"rotate_s", r.stats.rotate_s}};
+  j["views_searched"] = r.stats.views_searched;
+  j["end_reason"] = r.end_reason;
+  j["wall_s"] = r.wall_s;
+  nlohmann::json fx = nlohmann::json::array();
+  for (const auto& f : r.log) {
+    fx.push_back({{"n", f.fixation.number},
+                  {"view", f.fixation.view + 1},
+                  {"band", f.fixation.band},
+                  {"rank", f.fixation.rank},
+                  {"pan_deg", f.fixation.pan_tilt.pan_deg},
+                  {"tilt_deg", f.fixation.pan_tilt.tilt_deg},
+                  {"verified", f.fixation.is_target},
+                  {"duplicate", f.fixation.duplicate},
+                  {"inliers", f.fixation.inliers},
+                  {"attempts", f.fixation.attempts},
+                  {"truth_target", f.truth_target},
+                  {"cm_weights", f.fixation.cm_weights}});
+  }
+  j["fixation_log"] = fx;
+  if (!r.pictures.empty()) j["pictures"] = r.pictures;
+  return j;
+}
+
+void printFixation(const FixationRecord& r) {
+  const auto& f = r.fixation;
+  std::printf("fixation %3d  view %d  band %2d  rank %2d  pan %7.2f  tilt %6.2f  %-10s inliers %4d  attempts %2d"
+              "  truth %-10s  w_CM I %.2f C %.2f O %.2f\n",
+              f.number, f.view + 1, f.band, f.rank, f.pan_tilt.pan_deg, f.pan_tilt.tilt_deg,
+              f.is_target ? (f.duplicate ? "duplicate" : "TARGET") : "no", f.inliers, f.attempts,
+              r.truth_target >= 0 ? ("target " + std::to_string(r.truth_target)).c_str()
+                                  : (r.truth_distractor >= 0 ? "distractor" : "background"),
+              f.cm_weights[0], f.cm_weights[1], f.cm_weights[2]);
+  std::fflush(stdout);
+}
+
+int runOne(const std::string& scene_path, const std::string& strategy_name, bool json, const std::string& out,
+           const CommonOptions& common) {
+  const auto strategy = attention::parseStrategy(strategy_name);
+  if (!strategy) {
+    std::cerr << "saccade-bench search: unknown strategy '" << strategy_name
+              << "' (B0T0K0, B1T0K0, B1T1K0, B1T1K1, B1T1K1D)\n";
+    return 64;  // EX_USAGE
+  }
+  auto scene = loadOrReport(scene_path);
+  if (!scene) return 78;
+  cv::setNumThreads(common.threads);
+  const RunResult r = runSearch(*scene, makeOptions(common, *strategy, out), json ? FixationPrinter{} : printFixation);
+  if (r.end_reason.rfind("verifier", 0) == 0) {
+    std::cerr << "saccade-bench search: " << scene_path << ": " << r.end_reason << "\n";
+    return 65;
+  }
+  if (json) {
+    nlohmann::json j = toJson(r);
+    j["scene_file"] = scene_path;
+    std::cout << j.dump() << "\n";
+  } else {
+    std::printf("summary: scene %s  strategy %s  found %d/%d  false positives %d  fixations %d  saliency maps %d"
+                "  SIFT runs %d  modeled time %.1f s (compute %.1f, saccades %.1f, stabilisation %.1f, rotation %.1f)"
+                "  end %s  wall %.1f s\n",
+                r.scene.c_str(), r.strategy.c_str(), r.found, r.targets, r.false_positives, r.fixations,
+                r.saliency_maps, r.sift_runs, r.modeled_time_s, r.stats.compute_s, r.stats.saccade_s,
+                r.stats.stabilise_s, r.stats.rotate_s, r.end_reason.c_str(), r.wall_s);
+    for (const auto& p : r.pictures) std::printf("wrote %s\n", p.c_str());
+  }
+  return 0;
+}
+
+// ---- experiment ----
+
+struct Cell {
+  double detection = 0;  // found / targets, mean over scenes
+  double fixations = 0;  // mean
+  double per_target = 0; // fixations per found target, mean over scenes with a find
+  double time_s = 0;     // modeled, mean
+  int runs = 0;
+};
+
+void drawBars(const std::string& path, const std::vector<std::string>& names, const std::vector<Cell>& cells) {
+  const int W = 1200, H = 460, panels = 3;
+  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  const char* titles[panels] = {"detection rate", "fixations (mean)", "modeled time s (mean)"};
+  const cv::Scalar colours[] = {{120, 120, 120}, {60, 160, 230}, {80, 190, 90}, {200, 110, 40}, {160, 60, 160}};
+  for (int p = 0; p < panels; ++p) {
+    const int x0 = 50 + p * (W / panels), x1 = x0 + W / panels - 80, y0 = 60, y1 = H - 70;
+    double vmax = 0;
+    for (const auto& c : cells) vmax = std::max(vmax, p == 0 ? 1.0 : p == 1 ? c.fixations : c.time_s);
+    vmax = vmax > 0 ? vmax * 1.1 : 1;
+    cv::line(img, {x0, y1}, {x1, y1}, cv::Scalar(0, 0, 0), 1);
+    cv::line(img, {x0, y0}, {x0, y1}, cv::Scalar(0, 0, 0), 1);
+    cv::putText(img, titles[p], {x0, 35}, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    for (int tick = 0; tick <= 4; ++tick) {
+      const int y = y1 - (y1 - y0) * tick / 4;
+      char buf[32];
+      std::snprintf(buf, sizeof buf, p == 0 ? "%.2f" : "%.0f", vmax * tick / 4);
+      cv::line(img, {x0 - 4, y}, {x0, y}, cv::Scalar(0, 0, 0), 1);
+      cv::putText(img, buf, {x0 - 48, y + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    }
+    const int n = static_cast<int>(cells.size());
+    const int bw = (x1 - x0) / (n + 1);
+    for (int i = 0; i < n; ++i) {
+      const double v = p == 0 ? cells[static_cast<std::size_t>(i)].detection
+                              : p == 1 ? cells[static_cast<std::size_t>(i)].fixations : cells[static_cast<std::size_t>(i)].time_s;
+      const int bx = x0 + bw / 2 + i * bw;
+      const int by = y1 - static_cast<int>((y1 - y0) * v / vmax);
+      cv::rectangle(img, {bx + 4, by}, {bx + bw - 4, y1}, colours[i % 5], cv::FILLED);
+      char buf[32];
+      std::snprintf(buf, sizeof buf, p == 0 ? "%.2f" : "%.1f", v);
+      cv::putText(img, buf, {bx + 2, by - 5}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+      cv::putText(img, names[static_cast<std::size_t>(i)], {bx, y1 + 18}, cv::FONT_HERSHEY_SIMPLEX, 0.38,
+                  cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+    }
+  }
+  cv::imwrite(path, img);
+}
+
+int experiment(const std::vector<std::string>& scene_paths, const std::string& out, bool json,
+               const CommonOptions& common, const std::vector<std::string>& strategy_names) {
+  std::vector<Strategy> strategies;
+  for (const auto& n : strategy_names) {
+    auto s = attention::parseStrategy(n);
+    if (!s) {
+      std::cerr << "saccade-bench experiment: unknown strategy '" << n << "'\n";
+      return 64;
+    }
+    strategies.push_back(*s);
+  }
+  std::vector<sim::Scene> scenes;
+  for (const auto& p : scene_paths) {
+    auto s = loadOrReport(p);
+    if (!s) return 78;
+    scenes.push_back(std::move(*s));
+  }
+  cv::setNumThreads(common.threads);
+  std::vector<Cell> cells(strategies.size());
+  nlohmann::json runs = nlohmann::json::array();
+  for (std::size_t si = 0; si < strategies.size(); ++si) {
+    int with_find = 0;
+    for (std::size_t sc = 0; sc < scenes.size(); ++sc) {
+      const std::string dir = out.empty() ? "" : (fs::path(out) / scenes[sc].name / attention::toString(strategies[si])).string();
+      const RunResult r = runSearch(scenes[sc], makeOptions(common, strategies[si], dir));
+      runs.push_back(toJson(r));
+      Cell& c = cells[si];
+      c.detection += r.targets ? static_cast<double>(r.found) / r.targets : 0;
+      c.fixations += r.fixations;
+      c.time_s += r.modeled_time_s;
+      if (r.found > 0) {
+        c.per_target += static_cast<double>(r.fixations) / r.found;
+        ++with_find;
+      }
+      ++c.runs;
+      std::fprintf(stderr, "experiment: %-20s %-8s found %d/%d fixations %3d modeled %.1f s wall %.1f s\n",
+                   r.scene.c_str(), r.strategy.c_str(), r.found, r.targets, r.fixations, r.modeled_time_s, r.wall_s);
+    }
+    Cell& c = cells[si];
+    if (c.runs) {
+      c.detection /= c.runs;
+      c.fixations /= c.runs;
+      c.time_s /= c.runs;
+    }
+    if (with_find) c.per_target /= with_find;
+  }
+  std::vector<std::string> names;
+  for (auto s : strategies) names.emplace_back(attention::toString(s));
+  if (json) {
+    nlohmann::json j;
+    j["runs"] = runs;
+    nlohmann::json table = nlohmann::json::array();
+    for (std::size_t i = 0; i < cells.size(); ++i) {
+      table.push_back({{"strategy", names[i]}, {"detection_rate", cells[i].detection},
+                       {"fixations_mean", cells[i].fixations}, {"fixations_per_target", cells[i].per_target},
+                       {"modeled_time_s_mean", cells[i].time_s}});
+    }
+    j["table"] = table;
+    std::cout << j.dump() << "\n";
+  } else {
+    std::printf("| strategy | detection rate | fixations (mean) | fixations per found target | modeled time s (mean) |\n");
+    std::printf("|---|---|---|---|---|\n");
+    for (std::size_t i = 0; i < cells.size(); ++i) {
+      std::printf("| %s | %.2f | %.1f | %.2f | %.1f |\n", names[i].c_str(), cells[i].detection, cells[i].fixations,
+                  cells[i].per_target, cells[i].time_s);
+    }
+  }
+  if (!out.empty()) {
+    std::error_code ec;
+    fs::create_directories(out, ec);
+    const std::string chart = (fs::path(out) / "experiment.png").string();
+    drawBars(chart, names, cells);
+    std::fprintf(stderr, "experiment: wrote %s\n", chart.c_str());
+  }
+  return 0;
+}
+
+std::string defaultScene() { return std::string(SACCADE_SOURCE_DIR) + "/config/scenes/default.yaml"; }
+
+const Registrar search_cmd{{"", "search", "one search in the simulated world (virtual clock, one thread)",
+                            [](CLI::App& sub) {
+                              auto scene = std::make_shared<std::string>(defaultScene());
+                              auto strategy = std::make_shared<std::string>("B1T1K1");
+                              auto json = std::make_shared<bool>(false);
+                              auto out = std::make_shared<std::string>();
+                              auto common = std::make_shared<CommonOptions>();
+                              sub.add_option("--scene", *scene, "scene file (YAML)");
+                              sub.add_option("--strategy", *strategy, "B0T0K0, B1T0K0, B1T1K0, B1T1K1 or B1T1K1D");
+                              sub.add_flag("--json", *json, "print one JSON object");
+                              sub.add_option("--out", *out, "write per-view pictures (Fig. 5) here");
+                              addCommon(sub, *common);
+                              sub.callback([=] { setExitCode(runOne(*scene, *strategy, *json, *out, *common)); });
+                            }}};
+
+const Registrar experiment_cmd{{"", "experiment", "every strategy on every scene: a table like Fig. 9 and a bar chart",
+                                [](CLI::App& sub) {
+                                  auto scenes = std::make_shared<std::vector<std::string>>();
+                                  auto out = std::make_shared<std::string>();
+                                  auto json = std::make_shared<bool>(false);
+                                  auto common = std::make_shared<CommonOptions>();
+                                  auto strategies = std::make_shared<std::vector<std::string>>(
+                                      std::vector<std::string>{"B0T0K0", "B1T0K0", "B1T1K0", "B1T1K1", "B1T1K1D"});
+                                  sub.add_option("scenes", *scenes, "scene files")->required();
+                                  sub.add_option("--out", *out, "write the bar chart and per-run pictures here");
+                                  sub.add_flag("--json", *json, "print one JSON object with every run");
+                                  sub.add_option("--strategies", *strategies, "strategies to run");
+                                  addCommon(sub, *common);
+                                  sub.callback([=] { setExitCode(experiment(*scenes, *out, *json, *common, *strategies)); });
+                                }}};
+
+}  // namespace
+}  // namespace saccade::bench
