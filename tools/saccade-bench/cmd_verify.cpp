@@ -1,6 +1,9 @@
 // saccade-bench verify: the SIFT verifier on any pair of image files, and `perf verify`, its speed
 // and decisions side by side with the OpenCV-default pipeline on the real pairs of issue 4.
+#include <time.h>
+
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -77,6 +80,21 @@ const Registrar verify_pair{{"", "verify", "verify one frame image against one s
   });
 }}};
 
+// CPU time of the whole process (every OpenCV worker included): unlike wall time it does not grow
+// when other processes share the cores, so it bounds the quiet-machine wall time from above.
+double processCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
+double loadAverage() {
+  std::ifstream f("/proc/loadavg");
+  double l = -1;
+  f >> l;
+  return l;
+}
+
 struct Pair {
   const char* sample;
   const char* frame;  // "noise": a uniform noise frame
@@ -106,7 +124,8 @@ const Registrar perf_verify{{"perf", "verify", "verifier vs the OpenCV-default S
   sub.callback([o] {
     cv::setNumThreads(o->threads);
     const cv::Size tele(1280, 960);
-    std::vector<double> fast_ms, ref_ms;
+    std::vector<double> fast_ms, ref_ms, fast_cpu, ref_cpu;
+    const double load_before = loadAverage();
     json rows = json::array();
     bool same = true, fast_correct = true, ref_correct = true;
     for (const Pair& pr : kPairs) {
@@ -138,11 +157,15 @@ const Registrar perf_verify{{"perf", "verify", "verifier vs the OpenCV-default S
         // Interleaved, so that load on the machine hits both pipelines alike.
         for (int r = 0; r < std::max(o->reps, o->ref_reps); ++r) {
           if (r < o->reps) {
+            const double c0 = processCpuMs();
             vf = fast->verify(var.image);
+            fast_cpu.push_back(processCpuMs() - c0);
             fast_ms.push_back(vf.ms);
           }
           if (r < o->ref_reps) {
+            const double c0 = processCpuMs();
             vr = ref->verify(var.image);
+            ref_cpu.push_back(processCpuMs() - c0);
             ref_ms.push_back(vr.ms);
           }
         }
@@ -159,6 +182,9 @@ const Registrar perf_verify{{"perf", "verify", "verifier vs the OpenCV-default S
                       {"verify_ms_p90", percentile(fast_ms, 0.9)},
                       {"opencv_default_ms_median", rm},
                       {"speedup", fm > 0 ? rm / fm : 0.0},
+                      {"verify_cpu_ms_median", median(fast_cpu)},
+                      {"opencv_default_cpu_ms_median", median(ref_cpu)},
+                      {"load_average_1min", {load_before, loadAverage()}},
                       {"same_decisions", same},
                       {"verify_all_expected", fast_correct},
                       {"opencv_default_all_expected", ref_correct},
@@ -171,6 +197,8 @@ const Registrar perf_verify{{"perf", "verify", "verifier vs the OpenCV-default S
     } else {
       std::printf("verify %.1f ms median (p90 %.1f), OpenCV default %.1f ms, same decisions: %s over %zu frames\n",
                   fm, percentile(fast_ms, 0.9), rm, same ? "yes" : "NO", rows.size());
+      std::printf("process CPU per frame: verify %.1f ms, OpenCV default %.1f ms; load average %.2f -> %.2f\n",
+                  median(fast_cpu), median(ref_cpu), load_before, loadAverage());
       for (const auto& r : rows)
         std::printf("  %-18s %-18s %-10s expect %d  verify %d (%3d)  default %d (%3d)\n",
                     r["sample"].get<std::string>().c_str(), r["frame"].get<std::string>().c_str(),
