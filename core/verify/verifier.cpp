@@ -115,14 +115,15 @@ Result<Verifier, std::string> Verifier::create(const cv::Mat& sample, const Veri
                       std::to_string(sample.type()) + ")");
   impl->params = params;
   impl->sample_size = grey.size();
-  if (params.stretch_contrast) {
-    grey = grey.clone();
-    stretchContrast(grey);
+  impl->sample_grey = grey.clone();  // owned: the caller's image may change after create()
+  if (params.stretch_contrast) stretchContrast(impl->sample_grey);
+  try {
+    // The sample keeps its own resolution: its features then span every scale the frame may show.
+    auto sample_sift = cv::SIFT::create(params.max_sample_features, params.octave_layers);
+    sample_sift->detectAndCompute(impl->sample_grey, cv::noArray(), impl->sample_kp, impl->sample_desc);
+  } catch (const cv::Exception& e) {
+    return R::failure(std::string("verify: SIFT failed on the sample image: ") + e.what());
   }
-  impl->sample_grey = grey.clone();
-  // The sample keeps its own resolution: its features then span every scale the frame may show.
-  auto sample_sift = cv::SIFT::create(params.max_sample_features, params.octave_layers);
-  sample_sift->detectAndCompute(grey, cv::noArray(), impl->sample_kp, impl->sample_desc);
   const int n = static_cast<int>(impl->sample_kp.size());
   if (n < params.min_sample_features)
     return R::failure("verify: the sample image has too few features (" + std::to_string(n) + " < " +
@@ -156,6 +157,17 @@ cv::Size Verifier::sampleSize() const { return impl_->sample_size; }
 int Verifier::sampleFeatures() const { return static_cast<int>(impl_->sample_kp.size()); }
 
 Verdict Verifier::verify(const cv::Mat& frame, std::optional<cv::Rect> hint) {
+  // OpenCV reports impossible inputs by exception; the runtime path turns them into a verdict.
+  try {
+    return verifyImpl(frame, hint);
+  } catch (const cv::Exception&) {
+    Verdict v;
+    v.reason = Reason::kBadFrame;
+    return v;
+  }
+}
+
+Verdict Verifier::verifyImpl(const cv::Mat& frame, std::optional<cv::Rect> hint) {
   const auto t0 = std::chrono::steady_clock::now();
   Impl& m = *impl_;
   const VerifierParams& p = m.params;

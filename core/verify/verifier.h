@@ -102,6 +102,7 @@ class Verifier {
   template <typename, typename>
   friend class saccade::Result;
   Verifier();
+  Verdict verifyImpl(const cv::Mat& frame, std::optional<cv::Rect> hint);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -229,6 +229,13 @@ TEST(Verifier, BadFramesAreRejectedNotCrashed) {
   EXPECT_FALSE(flat.is_target);
   EXPECT_EQ(flat.reason, Reason::kTooFewMatches);
   EXPECT_FALSE(v.verify(cv::Mat(3, 2, CV_8U, cv::Scalar(1))).is_target);
+  EXPECT_FALSE(v.verify(cv::Mat(1, 1, CV_8UC3, cv::Scalar::all(200))).is_target);
+  EXPECT_EQ(v.verify(cv::Mat(100, 100, CV_8UC2, cv::Scalar::all(5))).reason, Reason::kBadFrame);
+}
+
+TEST(VerifierBuild, RefusesTinySample) {
+  EXPECT_FALSE(Verifier::create(cv::Mat(1, 1, CV_8U, cv::Scalar(7))).ok());
+  EXPECT_FALSE(Verifier::create(load("box.png")(cv::Rect(100, 100, 6, 6)).clone()).ok());
 }
 
 TEST(VerifierAttempts, StopsAtFirstSuccess) {
