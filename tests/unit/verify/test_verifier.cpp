@@ -205,6 +205,22 @@ TEST(Verifier, TelephotoSizedFrameAndRegionHint) {
   EXPECT_TRUE(v.verify(tele, cv::Rect(5000, 5000, 100, 100)).is_target);
 }
 
+TEST(Verifier, HintFindsASmallTarget) {
+  // box_in_scene at half size in the middle of a black 1280x960 frame: the box is ~85 px wide,
+  // too small for the whole-frame reduction (see docs/model.md), found through the hint's crop.
+  Verifier v = make("box.png");
+  cv::Mat half;
+  cv::resize(load("box_in_scene.png"), half, cv::Size(), 0.5, 0.5, cv::INTER_AREA);
+  cv::Mat tele(960, 1280, CV_8UC1, cv::Scalar(0));
+  const cv::Point at((1280 - half.cols) / 2, (960 - half.rows) / 2);
+  half.copyTo(tele(cv::Rect(at, half.size())));
+  const Verdict d = v.verify(tele, cv::Rect(at.x + 47, at.y + 80, 95, 70));
+  ASSERT_TRUE(d.is_target) << toString(d.reason) << ", " << d.inliers << " inliers";
+  const cv::Point2f c = (d.quad[0] + d.quad[1] + d.quad[2] + d.quad[3]) * 0.25f;
+  EXPECT_NEAR(c.x, at.x + 0.5f * 186, 25);  // the box's centre in box_in_scene is about (186, 229)
+  EXPECT_NEAR(c.y, at.y + 0.5f * 229, 25);
+}
+
 TEST(Verifier, NothingCarriesOverBetweenFrames) {
   // A positive frame followed by negatives: each verdict depends on its own frame only.
   Verifier v = make("box.png");
