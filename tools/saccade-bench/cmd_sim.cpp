@@ -1,7 +1,9 @@
 // saccade-bench render SCENE --out DIR: the simulated world's images (wide pair per view, the
 // telephoto view of every target, a contact sheet); perf render: rendering speed.
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -31,6 +33,33 @@ std::optional<sim::Scene> load(const std::string& path) {
     setExitCode(78);  // EX_CONFIG
     return std::nullopt;
   }
+}
+
+// Process CPU time (all threads), so that a loaded machine can be told from a slow renderer.
+double processCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+double loadAverage() {
+  std::ifstream f("/proc/loadavg");
+  double l = -1;
+  f >> l;
+  return l;
+}
+
+// Wall-clock and CPU milliseconds of each run.
+template <typename Fn>
+std::pair<std::vector<double>, std::vector<double>> timeWallCpu(int warmup, int reps, Fn&& fn) {
+  for (int i = 0; i < warmup; ++i) fn();
+  std::vector<double> cpu;
+  const auto wall = timeRuns(0, reps, [&] {
+    const double c0 = processCpuMs();
+    fn();
+    cpu.push_back(processCpuMs() - c0);
+  });
+  return {wall, cpu};
 }
 
 sim::PtuSample atRest(const geometry::PanTilt& pt) { return {pt.pan_deg, pt.tilt_deg, 0, 0, false, false}; }
@@ -166,7 +195,8 @@ const Registrar perf_render{{"perf", "render", "rendering speed: wide stereo pai
     cv::Mat left, right, tele;
     const double heading = world.scene().views.front();
     std::uint64_t frame = 0;
-    const auto stereo = timeRuns(5, *reps, [&] { world.renderStereo(heading, frame++, left, right); });
+    const double load_before = loadAverage();
+    const auto [stereo, stereo_cpu] = timeWallCpu(5, *reps, [&] { world.renderStereo(heading, frame++, left, right); });
     // Telephoto settled on the first target (sharp, the plate fills most of the frame) and
     // while slewing (blurred).
     const sim::Plate& p = world.scene().targets.empty() ? world.scene().distractors.front() : world.scene().targets.front();
@@ -174,7 +204,7 @@ const Registrar perf_render{{"perf", "render", "rendering speed: wide stereo pai
     const geometry::PanTilt pt = world.pointAt(p.centreWorld(), h).value_or(geometry::PanTilt{});
     const sim::PtuSample rest{pt.pan_deg, pt.tilt_deg, 0, 0, false, false};
     const sim::PtuSample slewing{pt.pan_deg, pt.tilt_deg, 120, 40, true, false};
-    const auto tele_ms = timeRuns(3, *reps, [&] { world.renderTelephoto(rest, h, frame++, tele); });
+    const auto [tele_ms, tele_cpu] = timeWallCpu(3, *reps, [&] { world.renderTelephoto(rest, h, frame++, tele); });
     const auto blur_ms = timeRuns(3, *reps, [&] { world.renderTelephoto(slewing, h, frame++, tele); });
     nlohmann::json j{{"scene", world.scene().name},
                      {"reps", *reps},
@@ -183,6 +213,10 @@ const Registrar perf_render{{"perf", "render", "rendering speed: wide stereo pai
                      {"telephoto_ms_median", median(tele_ms)},
                      {"telephoto_ms_p90", percentile(tele_ms, 0.9)},
                      {"telephoto_moving_ms_median", median(blur_ms)},
+                     {"stereo_pair_cpu_ms_median", median(stereo_cpu)},
+                     {"telephoto_cpu_ms_median", median(tele_cpu)},
+                     {"load_average_before", load_before},
+                     {"load_average_after", loadAverage()},
                      {"wide_size", {left.cols, left.rows}},
                      {"telephoto_size", {tele.cols, tele.rows}}};
     if (*json) std::cout << j.dump() << "\n";
