@@ -89,40 +89,60 @@ int perfSaliency(const std::string& image_path, int reps, bool json) {
   cv::setNumThreads(1);  // the saliency map's budget is for one thread
   SaliencyEngine engine;
   SaliencyMaps maps;
-  const auto full = timeRuns(20, reps, [&] { engine.compute(img, Weights{}, maps); });
   Weights w;
   w.cm(saliency::Channel::Colour) = 2.0;
   w.cm(saliency::Channel::Intensity) = 0.5;
   w.cm(saliency::Channel::Orientation) = 0.5;
-  Weights w2;
-  bool flip = false;
-  const auto recomb = timeRuns(50, reps * 4, [&] {
-    saliency::recombine(maps, flip ? w : w2);
-    flip = !flip;
-  });
+  const Weights w2;
+#ifdef SACCADE_HAVE_OPENCV_SALIENCY
+  auto fg = cv::saliency::StaticSaliencyFineGrained::create();
+  auto sr = cv::saliency::StaticSaliencySpectralResidual::create();
+#endif
+  cv::Mat baseline_out;
+  // Interleaved rounds, so that every pipeline sees the same machine load: per round, 10 full
+  // maps, 40 re-combinations and one run of each OpenCV baseline.
+  std::vector<double> full, recomb, fgt, srt, full_cpu, fg_cpu;
+  const int rounds = std::max(1, reps / 10);
+  timeRuns(20, 0, [&] { engine.compute(img, Weights{}, maps); });
+  for (int r = 0; r < rounds; ++r) {
+    auto f = timeRuns(0, 10, [&] { engine.compute(img, Weights{}, maps); });
+    full.insert(full.end(), f.begin(), f.end());
+    auto fc = cpuRuns(0, 2, [&] { engine.compute(img, Weights{}, maps); });
+    full_cpu.insert(full_cpu.end(), fc.begin(), fc.end());
+    bool flip = false;
+    auto c = timeRuns(0, 40, [&] {
+      saliency::recombine(maps, flip ? w : w2);
+      flip = !flip;
+    });
+    recomb.insert(recomb.end(), c.begin(), c.end());
+#ifdef SACCADE_HAVE_OPENCV_SALIENCY
+    auto a = timeRuns(r == 0 ? 1 : 0, 1, [&] { fg->computeSaliency(img, baseline_out); });
+    auto ac = cpuRuns(0, 1, [&] { fg->computeSaliency(img, baseline_out); });
+    fg_cpu.insert(fg_cpu.end(), ac.begin(), ac.end());
+    auto b = timeRuns(r == 0 ? 1 : 0, 1, [&] { sr->computeSaliency(img, baseline_out); });
+    fgt.insert(fgt.end(), a.begin(), a.end());
+    srt.insert(srt.end(), b.begin(), b.end());
+#endif
+  }
   nlohmann::json out;
   out["image"] = image_path;
   out["width"] = img.cols;
   out["height"] = img.rows;
   out["threads"] = 1;
-  out["reps"] = reps;
+  out["reps"] = static_cast<int>(full.size());
   out["saliency_ms_median"] = median(full);
   out["saliency_ms_p90"] = percentile(full, 0.9);
   out["recombine_ms_median"] = median(recomb);
   out["map_size"] = {maps.saliency.cols, maps.saliency.rows};
 #ifdef SACCADE_HAVE_OPENCV_SALIENCY
-  {
-    auto fg = cv::saliency::StaticSaliencyFineGrained::create();
-    auto sr = cv::saliency::StaticSaliencySpectralResidual::create();
-    cv::Mat sal;
-    const int base_reps = std::max(5, reps / 10);
-    const auto fgt = timeRuns(2, base_reps, [&] { fg->computeSaliency(img, sal); });
-    const auto srt = timeRuns(5, reps, [&] { sr->computeSaliency(img, sal); });
-    out["opencv_fine_grained_ms_median"] = median(fgt);
-    out["opencv_spectral_residual_ms_median"] = median(srt);
-    out["speedup_vs_fine_grained"] = median(fgt) / median(full);
-    out["speedup_vs_spectral_residual"] = median(srt) / median(full);
-  }
+  out["opencv_fine_grained_ms_median"] = median(fgt);
+  out["opencv_spectral_residual_ms_median"] = median(srt);
+  out["speedup_vs_fine_grained"] = median(fgt) / median(full);
+  // CPU time is what load cannot inflate: the fairer ratio on a shared machine.
+  out["saliency_cpu_ms_median"] = median(full_cpu);
+  out["opencv_fine_grained_cpu_ms_median"] = median(fg_cpu);
+  out["cpu_speedup_vs_fine_grained"] = median(fg_cpu) / median(full_cpu);
+  out["speedup_vs_spectral_residual"] = median(srt) / median(full);
 #else
   out["opencv_fine_grained_ms_median"] = nullptr;
   out["opencv_spectral_residual_ms_median"] = nullptr;

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <vector>
 
 namespace saccade::bench {
@@ -18,6 +19,23 @@ std::vector<double> timeRuns(int warmup, int reps, Fn&& fn) {
     fn();
     const auto t1 = std::chrono::steady_clock::now();
     ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+  }
+  return ms;
+}
+
+// Like timeRuns, but the calling thread's CPU time (CLOCK_THREAD_CPUTIME_ID), which a loaded,
+// shared machine does not inflate by preemption. Only meaningful for single-threaded work.
+template <typename Fn>
+std::vector<double> cpuRuns(int warmup, int reps, Fn&& fn) {
+  for (int i = 0; i < warmup; ++i) fn();
+  std::vector<double> ms;
+  ms.reserve(static_cast<std::size_t>(reps));
+  for (int i = 0; i < reps; ++i) {
+    timespec a{}, b{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &a);
+    fn();
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &b);
+    ms.push_back((b.tv_sec - a.tv_sec) * 1e3 + (b.tv_nsec - a.tv_nsec) * 1e-6);
   }
   return ms;
 }
