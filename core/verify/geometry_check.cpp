@@ -31,7 +31,8 @@ Reason checkHomography(const cv::Matx33d& h_in, cv::Size sample_size, const Veri
     q[i] = {p[0] / p[2], p[1] / p[2]};
   }
   if (quad != nullptr) {  // only a complete outline, also for a rejected verdict (for logs)
-    for (std::size_t i = 0; i < 4; ++i) (*quad)[i] = cv::Point2f(static_cast<float>(q[i].x), static_cast<float>(q[i].y));
+    for (std::size_t i = 0; i < 4; ++i)
+      (*quad)[i] = cv::Point2f(static_cast<float>(q[i].x), static_cast<float>(q[i].y));
   }
 
   // Convexity and orientation: every turn has the sign of the sample's own outline (positive

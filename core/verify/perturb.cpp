@@ -52,7 +52,8 @@ cv::Mat placeInto(const cv::Mat& img, cv::Size size) {
   cv::resize(img, scaled, cv::Size(), s, s, s > 1.0 ? cv::INTER_LINEAR : cv::INTER_AREA);
   scaled = scaled(cv::Rect(0, 0, std::min(scaled.cols, size.width), std::min(scaled.rows, size.height)));
   cv::Mat out(size, img.type(), cv::Scalar::all(0));
-  scaled.copyTo(out(cv::Rect((size.width - scaled.cols) / 2, (size.height - scaled.rows) / 2, scaled.cols, scaled.rows)));
+  scaled.copyTo(
+      out(cv::Rect((size.width - scaled.cols) / 2, (size.height - scaled.rows) / 2, scaled.cols, scaled.rows)));
   return out;
 }
 

@@ -10,11 +10,11 @@
 
 namespace saccade::verify {
 
-cv::Mat scaleBrightness(const cv::Mat& img, double factor);          // saturating
+cv::Mat scaleBrightness(const cv::Mat& img, double factor);  // saturating
 cv::Mat addGaussianNoise(const cv::Mat& img, double sigma, unsigned seed);
-cv::Mat rotateAboutCentre(const cv::Mat& img, double degrees);        // same size, black fill
-cv::Mat motionBlur(const cv::Mat& img, int length_px);               // horizontal box kernel
-cv::Mat uniformNoiseImage(cv::Size size, int type, unsigned seed);    // a frame with no object
+cv::Mat rotateAboutCentre(const cv::Mat& img, double degrees);      // same size, black fill
+cv::Mat motionBlur(const cv::Mat& img, int length_px);              // horizontal box kernel
+cv::Mat uniformNoiseImage(cv::Size size, int type, unsigned seed);  // a frame with no object
 // Scales img by the largest factor that fits size (keeping its aspect) and centres it on black.
 cv::Mat placeInto(const cv::Mat& img, cv::Size size);
 

@@ -23,10 +23,10 @@ ReferenceVerifier::ReferenceVerifier(ReferenceVerifier&&) noexcept = default;
 ReferenceVerifier& ReferenceVerifier::operator=(ReferenceVerifier&&) noexcept = default;
 ReferenceVerifier::~ReferenceVerifier() = default;
 
-Result<ReferenceVerifier, std::string> ReferenceVerifier::create(const cv::Mat& sample,
-                                                                 const VerifierParams& params) {
+Result<ReferenceVerifier, std::string> ReferenceVerifier::create(const cv::Mat& sample, const VerifierParams& params) {
   using R = Result<ReferenceVerifier, std::string>;
-  if (sample.empty() || sample.depth() != CV_8U) return R::failure("reference: the sample must be a non-empty 8-bit image");
+  if (sample.empty() || sample.depth() != CV_8U)
+    return R::failure("reference: the sample must be a non-empty 8-bit image");
   auto impl = std::make_unique<Impl>();
   impl->params = params;
   impl->params.ransac_reproj_px = 3.0;  // findHomography's default

@@ -9,10 +9,10 @@
 namespace saccade::verify {
 namespace {
 
-constexpr int kRadius = 8;           // template 17 x 17 frame pixels
-constexpr double kMinScore = 0.8;    // normalised cross-correlation to accept a lock
-constexpr double kMinStdDev = 6.0;   // grey levels: flatter patches cannot be located
-constexpr double kRefitPx = 1.5;     // RANSAC distance of the re-fit, frame pixels
+constexpr int kRadius = 8;          // template 17 x 17 frame pixels
+constexpr double kMinScore = 0.8;   // normalised cross-correlation to accept a lock
+constexpr double kMinStdDev = 6.0;  // grey levels: flatter patches cannot be located
+constexpr double kRefitPx = 1.5;    // RANSAC distance of the re-fit, frame pixels
 
 cv::Point2d apply(const cv::Matx33d& h, cv::Point2d p) {
   const cv::Vec3d q = h * cv::Vec3d(p.x, p.y, 1.0);
@@ -45,16 +45,16 @@ bool refineHomography(const cv::Mat& sample, const cv::Mat& frame, const std::ve
     if ((search & frame_rect) != search) continue;
     // The template must come from inside the sample: check its four corners mapped back.
     bool inside = true;
-    for (const cv::Point2d c : {cv::Point2d(fc.x - kRadius, fc.y - kRadius), cv::Point2d(fc.x + kRadius, fc.y - kRadius),
-                                cv::Point2d(fc.x + kRadius, fc.y + kRadius), cv::Point2d(fc.x - kRadius, fc.y + kRadius)}) {
+    for (const cv::Point2d c :
+         {cv::Point2d(fc.x - kRadius, fc.y - kRadius), cv::Point2d(fc.x + kRadius, fc.y - kRadius),
+          cv::Point2d(fc.x + kRadius, fc.y + kRadius), cv::Point2d(fc.x - kRadius, fc.y + kRadius)}) {
       const cv::Point2d s = apply(h_inv, c);
       inside = inside && s.x >= 0 && s.y >= 0 && s.x <= sample.cols - 1 && s.y <= sample.rows - 1;
     }
     if (!inside) continue;
     // Template pixel (j, k) shows what h predicts at frame pixel (fc.x - r + j, fc.y - r + k).
     const cv::Matx33d shift(1, 0, -(fc.x - kRadius), 0, 1, -(fc.y - kRadius), 0, 0, 1);
-    cv::warpPerspective(sample, tmpl, cv::Mat(shift * h), cv::Size(side, side), cv::INTER_LINEAR,
-                        cv::BORDER_REPLICATE);
+    cv::warpPerspective(sample, tmpl, cv::Mat(shift * h), cv::Size(side, side), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
     cv::Scalar mean, sd;
     cv::meanStdDev(tmpl, mean, sd);
     if (sd[0] < kMinStdDev) continue;
@@ -64,11 +64,14 @@ bool refineHomography(const cv::Mat& sample, const cv::Mat& frame, const std::ve
     cv::minMaxLoc(score, nullptr, &best, nullptr, &at);
     // A peak on the border may lie outside the window: not a lock.
     if (best < kMinScore || at.x == 0 || at.y == 0 || at.x == score.cols - 1 || at.y == score.rows - 1) continue;
-    const double dx = peakOffset(score.at<float>(at.y, at.x - 1), score.at<float>(at.y, at.x), score.at<float>(at.y, at.x + 1));
-    const double dy = peakOffset(score.at<float>(at.y - 1, at.x), score.at<float>(at.y, at.x), score.at<float>(at.y + 1, at.x));
+    const double dx =
+        peakOffset(score.at<float>(at.y, at.x - 1), score.at<float>(at.y, at.x), score.at<float>(at.y, at.x + 1));
+    const double dy =
+        peakOffset(score.at<float>(at.y - 1, at.x), score.at<float>(at.y, at.x), score.at<float>(at.y + 1, at.x));
     const cv::Point2d s = apply(h_inv, cv::Point2d(fc.x, fc.y));
     src.emplace_back(static_cast<float>(s.x), static_cast<float>(s.y));
-    dst.emplace_back(static_cast<float>(fc.x + (at.x - search_px) + dx), static_cast<float>(fc.y + (at.y - search_px) + dy));
+    dst.emplace_back(static_cast<float>(fc.x + (at.x - search_px) + dx),
+                     static_cast<float>(fc.y + (at.y - search_px) + dy));
   }
   if (src.size() < 8) return false;
   cv::Mat mask;

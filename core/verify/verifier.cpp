@@ -36,15 +36,24 @@ std::string VerifierParams::validate() const {
 
 const char* toString(Reason r) {
   switch (r) {
-    case Reason::kTarget: return "target";
-    case Reason::kTooFewMatches: return "too few matches";
-    case Reason::kNoHomography: return "no homography";
-    case Reason::kDegenerate: return "degenerate homography";
-    case Reason::kImplausibleScale: return "implausible scale or shape";
-    case Reason::kNotConvex: return "quadrilateral not convex";
-    case Reason::kTooFewInliers: return "too few inliers";
-    case Reason::kNoFrame: return "no frame";
-    case Reason::kBadFrame: return "bad frame";
+    case Reason::kTarget:
+      return "target";
+    case Reason::kTooFewMatches:
+      return "too few matches";
+    case Reason::kNoHomography:
+      return "no homography";
+    case Reason::kDegenerate:
+      return "degenerate homography";
+    case Reason::kImplausibleScale:
+      return "implausible scale or shape";
+    case Reason::kNotConvex:
+      return "quadrilateral not convex";
+    case Reason::kTooFewInliers:
+      return "too few inliers";
+    case Reason::kNoFrame:
+      return "no frame";
+    case Reason::kBadFrame:
+      return "bad frame";
   }
   return "?";
 }
@@ -73,10 +82,17 @@ void stretchContrast(cv::Mat& img) {
 bool toGrey(const cv::Mat& in, cv::Mat& grey) {
   if (in.empty() || in.depth() != CV_8U) return false;
   switch (in.channels()) {
-    case 1: grey = in; return true;
-    case 3: cv::cvtColor(in, grey, cv::COLOR_BGR2GRAY); return true;
-    case 4: cv::cvtColor(in, grey, cv::COLOR_BGRA2GRAY); return true;
-    default: return false;
+    case 1:
+      grey = in;
+      return true;
+    case 3:
+      cv::cvtColor(in, grey, cv::COLOR_BGR2GRAY);
+      return true;
+    case 4:
+      cv::cvtColor(in, grey, cv::COLOR_BGRA2GRAY);
+      return true;
+    default:
+      return false;
   }
 }
 
@@ -145,8 +161,7 @@ Result<Verifier, std::string> Verifier::create(const cv::Mat& sample, const Veri
 
 Result<Verifier, std::string> Verifier::fromFile(const std::string& path, const VerifierParams& params) {
   const cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
-  if (img.empty())
-    return Result<Verifier, std::string>::failure("verify: cannot read the sample image '" + path + "'");
+  if (img.empty()) return Result<Verifier, std::string>::failure("verify: cannot read the sample image '" + path + "'");
   auto r = create(img, params);
   if (!r) return Result<Verifier, std::string>::failure(r.error() + " ('" + path + "')");
   return r;

@@ -60,11 +60,11 @@ struct Verdict {
   bool is_target = false;
   Reason reason = Reason::kTooFewMatches;
   int inliers = 0;
-  int good_matches = 0;           // matches that passed the ratio test
+  int good_matches = 0;                           // matches that passed the ratio test
   cv::Matx33d homography = cv::Matx33d::zeros();  // sample pixels -> frame pixels
   // Sample corners (tl, tr, br, bl) in frame pixels; zeros when no complete outline exists.
   std::array<cv::Point2f, 4> quad{};
-  double ms = 0.0;                // wall time of this verify()
+  double ms = 0.0;  // wall time of this verify()
 };
 
 struct AttemptsVerdict {
@@ -91,8 +91,7 @@ class Verifier {
   Verdict verify(const cv::Mat& frame, std::optional<cv::Rect> hint = std::nullopt);
   // Up to n attempts (n <= 0: params.max_attempts), each on a fresh frame from source, stopping
   // at the first success.
-  AttemptsVerdict verifyAttempts(const FrameSource& source, int n = 0,
-                                 std::optional<cv::Rect> hint = std::nullopt);
+  AttemptsVerdict verifyAttempts(const FrameSource& source, int n = 0, std::optional<cv::Rect> hint = std::nullopt);
 
   const VerifierParams& params() const;
   cv::Size sampleSize() const;

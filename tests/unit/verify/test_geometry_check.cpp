@@ -1,6 +1,5 @@
 // The homography sanity checks on hand-made homographies, and VerifierParams::validate().
 #include <gtest/gtest.h>
-
 #include <opencv2/imgproc.hpp>
 
 #include "verify/geometry_check.h"
@@ -40,11 +39,9 @@ TEST(CheckHomography, RefusesCornerBeyondTheHorizon) {
 TEST(CheckHomography, RefusesImplausibleScale) {
   EXPECT_EQ(checkHomography(cv::Matx33d(0.01, 0, 5, 0, 0.01, 5, 0, 0, 1), kSample, {}, nullptr),
             Reason::kImplausibleScale);
-  EXPECT_EQ(checkHomography(cv::Matx33d(50, 0, 5, 0, 50, 5, 0, 0, 1), kSample, {}, nullptr),
-            Reason::kImplausibleScale);
+  EXPECT_EQ(checkHomography(cv::Matx33d(50, 0, 5, 0, 50, 5, 0, 0, 1), kSample, {}, nullptr), Reason::kImplausibleScale);
   // Squashed to a sliver: same area scale as the sample, aspect changed 25x.
-  EXPECT_EQ(checkHomography(cv::Matx33d(5, 0, 0, 0, 0.2, 0, 0, 0, 1), kSample, {}, nullptr),
-            Reason::kImplausibleScale);
+  EXPECT_EQ(checkHomography(cv::Matx33d(5, 0, 0, 0, 0.2, 0, 0, 0, 1), kSample, {}, nullptr), Reason::kImplausibleScale);
 }
 
 TEST(CheckHomography, RefusesNonConvexQuad) {

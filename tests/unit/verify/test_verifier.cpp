@@ -1,11 +1,10 @@
 // The verifier on the committed real images (issue 4, "Must show"): positives found with the quad
 // around the target, negatives not found, the graf homography against its ground truth, the
 // robustness variants, bad samples refused at build time, region hints and repeated attempts.
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <string>
 
+#include <gtest/gtest.h>
 #include <opencv2/core.hpp>
 #include <opencv2/core/persistence.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -173,8 +172,8 @@ TEST_P(Robustness, DecisionSurvivesPerturbations) {
   const cv::Mat frame = std::string(c.frame) == "noise" ? uniformNoiseImage({640, 480}, CV_8UC1, 5) : load(c.frame);
   for (const Variant& var : robustnessVariants(frame, 9)) {
     const Verdict d = v.verify(var.image);
-    EXPECT_EQ(d.is_target, c.expect) << c.sample << " in " << c.frame << " (" << var.name << "): "
-                                     << toString(d.reason) << ", " << d.inliers << " inliers";
+    EXPECT_EQ(d.is_target, c.expect) << c.sample << " in " << c.frame << " (" << var.name << "): " << toString(d.reason)
+                                     << ", " << d.inliers << " inliers";
   }
 }
 
@@ -183,8 +182,7 @@ INSTANTIATE_TEST_SUITE_P(RealPairs, Robustness,
                                            Case{"graf1.png", "graf3.png", true},
                                            Case{"tracking_box1.png", "tracking_box2.png", true},
                                            Case{"box.png", "graf1.png", false},
-                                           Case{"box.png", "scenetext01.jpg", false},
-                                           Case{"box.png", "noise", false}));
+                                           Case{"box.png", "scenetext01.jpg", false}, Case{"box.png", "noise", false}));
 
 // --- telephoto frames, hints, attempts, bad frames ----------------------------------------------
 
@@ -259,10 +257,12 @@ TEST(VerifierAttempts, StopsAtFirstSuccess) {
   const cv::Mat scene = load("box_in_scene.png");
   const cv::Mat noise = uniformNoiseImage(scene.size(), CV_8UC1, 3);
   int served = 0;
-  const AttemptsVerdict a = v.verifyAttempts([&](cv::Mat& f) {
-    f = (++served == 4) ? scene : noise;  // the target appears in the fourth frame
-    return true;
-  }, 10);
+  const AttemptsVerdict a = v.verifyAttempts(
+      [&](cv::Mat& f) {
+        f = (++served == 4) ? scene : noise;  // the target appears in the fourth frame
+        return true;
+      },
+      10);
   EXPECT_TRUE(a.verdict.is_target);
   EXPECT_EQ(a.attempts, 4);
   EXPECT_EQ(served, 4);
@@ -289,11 +289,13 @@ TEST(VerifierAttempts, StopsWhenTheSourceRunsDry) {
   EXPECT_EQ(none.verdict.reason, Reason::kNoFrame);
   const cv::Mat graf = load("graf1.png");
   int left = 2;
-  const AttemptsVerdict two = v.verifyAttempts([&](cv::Mat& f) {
-    if (left-- <= 0) return false;
-    f = graf;
-    return true;
-  }, 5);
+  const AttemptsVerdict two = v.verifyAttempts(
+      [&](cv::Mat& f) {
+        if (left-- <= 0) return false;
+        f = graf;
+        return true;
+      },
+      5);
   EXPECT_EQ(two.attempts, 2);
   EXPECT_FALSE(two.verdict.is_target);
 }
