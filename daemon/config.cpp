@@ -11,6 +11,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "config_json.h"
 #include "threads.h"
 
 namespace saccade::daemon {
@@ -202,6 +203,86 @@ void readAttention(MapReader& r, AttentionConfig& c) {
   r.integer("max_candidates", c.max_candidates, 1, 1000);
 }
 
+
+// Runs a driver's section parser and turns its exception into a ConfigError (the message already
+// names file:line:column and the key).
+template <typename Fn>
+void driverSection(const Ctx& ctx, Fn&& fn) {
+  try {
+    fn();
+  } catch (const camera::CameraConfigError& e) {
+    throw ConfigError(e.what());
+  } catch (const pantilt::PtuConfigError& e) {
+    throw ConfigError(e.what());
+  } catch (const YAML::Exception& e) {
+    fail(ctx, e.mark, "", e.msg);
+  }
+}
+
+// Keys the daemon used to read, and what replaced them (a clearer message than "unknown key").
+const std::pair<const char*, const char*> kMovedCameraKeys[] = {
+    {"wide_width", "camera.left.width (and camera.right.width)"},
+    {"wide_height", "camera.left.height (and camera.right.height)"},
+    {"wide_fps", "camera.left.fps (and camera.right.fps)"},
+    {"tele_width", "camera.tele.width"},
+    {"tele_height", "camera.tele.height"},
+    {"left_device", "camera.left.device"},
+    {"right_device", "camera.right.device"},
+    {"tele_device", "camera.tele.device"},
+};
+const std::pair<const char*, const char*> kMovedPtuKeys[] = {
+    {"device", "ptu.canopen.interface or ptu.modbus.device"},
+    {"node_id", "ptu.canopen.pan.node_id and ptu.canopen.tilt.node_id"},
+};
+
+void readCamera(const Ctx& ctx, const YAML::Node& n, const std::string& f, Config& c) {
+  MapReader r(ctx, n, f);
+  for (const auto& [old_key, now] : kMovedCameraKeys) {
+    r.with(old_key, [&](const YAML::Node& v, const std::string& fld) {
+      fail(ctx, v.Mark(), fld, std::string("replaced by ") + now + " (docs/config.md, \"Cameras\")");
+    });
+  }
+  r.integer("frame_pool", c.camera.frame_pool, 2, 256);
+  bool rig = false;
+  for (const char* key : {"left", "right", "tele", "side_by_side"}) r.with(key, [&](const YAML::Node&, const std::string&) { rig = true; });
+  r.finish();
+  if (!rig && c.drivers.camera != "v4l2") return;  // the simulated cameras come from the scene
+  driverSection(ctx, [&] { c.camera.rig = camera::parseCameraRig(n, ctx.name); });
+  c.camera.has_rig = true;
+  if (c.drivers.camera == "v4l2" && !c.camera.rig.tele)
+    fail(ctx, n.Mark(), "camera.tele", "missing: drivers.camera: v4l2 verifies on the telephoto camera");
+}
+
+void readPtu(const Ctx& ctx, const YAML::Node& n, Config& c) {
+  if (n && n.IsMap()) {
+    for (const auto& [old_key, now] : kMovedPtuKeys) {
+      if (const YAML::Node v = n[old_key]) fail(ctx, v.Mark(), std::string("ptu.") + old_key, std::string("replaced by ") + now);
+    }
+  }
+  driverSection(ctx, [&] { c.ptu.driver = pantilt::parsePtuConfig(n, c.drivers.ptu, ctx.name); });
+  c.ptu.stabilisation_s = c.ptu.driver.stabilisation.max_wait_s;
+}
+
+void readTriple(MapReader& r, const std::string& key, std::array<double, 3>& out, double lo, double hi) {
+  r.with(key, [&](const YAML::Node& n, const std::string& f) {
+    if (!n.IsSequence() || n.size() != 3) fail(r.ctx(), n.Mark(), f, "expected [x, y, z] in metres, got " + typeName(n));
+    for (std::size_t i = 0; i < 3; ++i) out[i] = r.toDouble(n[i], f + "[" + std::to_string(i) + "]", lo, hi);
+  });
+}
+
+// The same keys (and ranges) as a scene file's head: block, less the sizes the cameras give.
+void readHead(MapReader& r, HeadConfig& h) {
+  r.section("wide", [&](MapReader& w) {
+    w.number("hfov_deg", h.wide_hfov_deg, 10, 150);
+    w.number("baseline_m", h.baseline_m, 0.01, 1);
+  });
+  r.section("telephoto", [&](MapReader& t) {
+    t.number("hfov_deg", h.tele_hfov_deg, 1, 60);
+    readTriple(t, "offset_m", h.tele_offset_m, -0.5, 0.5);
+  });
+  r.section("ptu", [&](MapReader& p) { readTriple(p, "origin_m", h.ptu_origin_m, -1, 1); });
+}
+
 }  // namespace
 
 Config parseConfig(const std::string& text, const std::string& name, const std::string& base_dir) {
@@ -222,35 +303,27 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
   top.section("drivers", [&](MapReader& r) {
     r.choice("camera", c.drivers.camera, {"sim", "v4l2"});
     r.choice("ptu", c.drivers.ptu, {"sim", "canopen", "modbus"});
-    r.choice("base", c.drivers.base, {"sim", "none"});
+    r.choice("base", c.drivers.base, {"sim", "external", "none"});
   });
   top.section("sim", [&](MapReader& r) {
     r.path("scene", c.sim.scene);
     r.number("time_scale", c.sim.time_scale, 0.01, 1000);
     r.integer("seed", c.sim.seed, 0, 1 << 30);
   });
-  top.section("camera", [&](MapReader& r) {
-    r.integer("wide_width", c.camera.wide_width, 64, 8192);
-    r.integer("wide_height", c.camera.wide_height, 48, 8192);
-    r.number("wide_fps", c.camera.wide_fps, 0.1, 1000);
-    r.integer("tele_width", c.camera.tele_width, 64, 8192);
-    r.integer("tele_height", c.camera.tele_height, 48, 8192);
-    r.string("left_device", c.camera.left_device, false);
-    r.string("right_device", c.camera.right_device, false);
-    r.string("tele_device", c.camera.tele_device, false);
-    r.integer("frame_pool", c.camera.frame_pool, 2, 256);
-  });
-  top.section("ptu", [&](MapReader& r) {
-    r.number("stabilisation_s", c.ptu.stabilisation_s, 0, 10);
-    r.number("pan_min_deg", c.ptu.pan_min_deg, -360, 360);
-    r.number("pan_max_deg", c.ptu.pan_max_deg, -360, 360);
-    r.number("tilt_min_deg", c.ptu.tilt_min_deg, -180, 180);
-    r.number("tilt_max_deg", c.ptu.tilt_max_deg, -180, 180);
-    r.number("max_speed_deg_s", c.ptu.max_speed_deg_s, 0.1, 3600);
-    r.string("device", c.ptu.device, false);
-    r.integer("node_id", c.ptu.node_id, 1, 127);
-    r.number("move_timeout_s", c.ptu.move_timeout_s, 0.1, 120);
-  });
+  // camera:, ptu: and base: are the drivers' own sections: their parsers check every key and
+  // report file:line:column; their exceptions become ConfigError here.
+  top.with("camera", [&](const YAML::Node& n, const std::string& f) { readCamera(ctx, n, f, c); });
+  if (c.drivers.camera == "v4l2" && !c.camera.has_rig)
+    fail(ctx, root.Mark(), "camera", "drivers.camera: v4l2 needs camera.left, camera.right (or side_by_side: true) and camera.tele");
+  {
+    YAML::Node ptu;
+    top.with("ptu", [&](const YAML::Node& n, const std::string&) { ptu = n; });
+    readPtu(ctx, ptu, c);
+    YAML::Node base;
+    top.with("base", [&](const YAML::Node& n, const std::string&) { base = n; });
+    driverSection(ctx, [&] { c.base = pantilt::parseBaseConfig(base, c.drivers.base, ctx.name); });
+  }
+  top.section("head", [&](MapReader& r) { readHead(r, c.head); });
   top.section("saliency", [&](MapReader& r) {
     r.integer("output_level", c.saliency.output_level, 1, 8);
     r.number("gabor_wavelength", c.saliency.gabor_wavelength, 1, 64);
@@ -294,12 +367,9 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
   top.finish();
 
   // Cross-field checks, reported at the section they concern.
-  if (c.ptu.pan_min_deg >= c.ptu.pan_max_deg) fail(ctx, root["ptu"].Mark(), "ptu.pan_min_deg", "must be below ptu.pan_max_deg");
-  if (c.ptu.tilt_min_deg >= c.ptu.tilt_max_deg) fail(ctx, root["ptu"].Mark(), "ptu.tilt_min_deg", "must be below ptu.tilt_max_deg");
-  if (c.camera.wide_width % 2 || c.camera.wide_height % 2) fail(ctx, root["camera"].Mark(), "camera", "wide_width and wide_height must be even");
   if (c.saliency.gabor_size % 2 == 0) fail(ctx, root["saliency"].Mark(), "saliency.gabor_size", "must be odd");
-  if ((c.drivers.camera == "sim" || c.drivers.ptu == "sim") && c.sim.scene.empty())
-    fail(ctx, root["sim"] ? root["sim"].Mark() : root.Mark(), "sim.scene", "the sim drivers need a scene file");
+  if (c.drivers.camera == "sim" && c.sim.scene.empty())
+    fail(ctx, root["sim"] ? root["sim"].Mark() : root.Mark(), "sim.scene", "the simulated cameras (drivers.camera: sim) need a scene file");
   return c;
 }
 
@@ -310,7 +380,7 @@ Config loadConfig(const std::string& path) {
   ss << in.rdbuf();
   const std::string base = std::filesystem::absolute(path).parent_path().string();
   Config c = parseConfig(ss.str(), path, base);
-  if (!c.sim.scene.empty() && (c.drivers.camera == "sim" || c.drivers.ptu == "sim") && !std::filesystem::exists(c.sim.scene))
+  if (!c.sim.scene.empty() && c.drivers.camera == "sim" && !std::filesystem::exists(c.sim.scene))
     throw ConfigError(path + ": sim.scene: no such file: " + c.sim.scene);
   return c;
 }
@@ -327,12 +397,19 @@ std::string unsafeReloadDifferences(const Config& a, const Config& b) {
   note(a.threads.saliency_workers != b.threads.saliency_workers || a.threads.realtime != b.threads.realtime || a.threads.cpus != b.threads.cpus, "threads");
   note(a.drivers.camera != b.drivers.camera || a.drivers.ptu != b.drivers.ptu || a.drivers.base != b.drivers.base, "drivers");
   note(a.sim.scene != b.sim.scene || a.sim.time_scale != b.sim.time_scale || a.sim.seed != b.sim.seed, "sim");
-  note(a.camera.wide_width != b.camera.wide_width || a.camera.wide_height != b.camera.wide_height ||
-           a.camera.tele_width != b.camera.tele_width || a.camera.tele_height != b.camera.tele_height ||
-           a.camera.frame_pool != b.camera.frame_pool || a.camera.left_device != b.camera.left_device ||
-           a.camera.right_device != b.camera.right_device || a.camera.tele_device != b.camera.tele_device || a.camera.wide_fps != b.camera.wide_fps,
-       "camera");
-  note(a.ptu.device != b.ptu.device || a.ptu.node_id != b.ptu.node_id, "ptu.device/node_id");
+  // The drivers' sections configure devices at start-up; only the stabilisation bound is read per
+  // move (and so may change).
+  const nlohmann::json ja = toJson(a), jb = toJson(b);
+  auto devicePart = [](nlohmann::json ptu) {
+    for (const char* k : {"stabilisation_s", "stabilisation_early_exit", "stabilisation_min_s", "stabilisation_threshold",
+                          "stabilisation_steady_pairs"})
+      ptu.erase(k);
+    return ptu;
+  };
+  note(ja["camera"] != jb["camera"], "camera");
+  note(devicePart(ja["ptu"]) != devicePart(jb["ptu"]), "ptu (all but stabilisation_*)");
+  note(ja["base"] != jb["base"], "base");
+  note(ja["head"] != jb["head"], "head");
   note(a.saliency.output_level != b.saliency.output_level || a.saliency.gabor_size != b.saliency.gabor_size ||
            a.saliency.gabor_sigma != b.saliency.gabor_sigma || a.saliency.gabor_wavelength != b.saliency.gabor_wavelength ||
            a.saliency.normalisation_iterations != b.saliency.normalisation_iterations,

@@ -7,6 +7,9 @@
 #include <string>
 #include <vector>
 
+#include "camera/camera_yaml.h"
+#include "pantilt/ptu_config.h"
+
 namespace saccade::daemon {
 
 // A configuration error with the position it came from ("sim.yaml:12:5: control.max_clients: ...").
@@ -38,7 +41,7 @@ struct ThreadConfig {
 struct DriversConfig {
   std::string camera = "sim";  // sim | v4l2
   std::string ptu = "sim";     // sim | canopen | modbus
-  std::string base = "sim";    // sim | none
+  std::string base = "sim";    // sim | external | none
 };
 
 struct SimConfig {
@@ -47,26 +50,35 @@ struct SimConfig {
   int seed = 1;
 };
 
+// The camera: section. left/right/tele (and side_by_side) are the camera driver's own blocks,
+// read by camera::parseCameraRig(); frame_pool belongs to the daemon. With drivers.camera: sim
+// the scene file's head: block defines the simulated cameras and the blocks are optional (checked
+// when present).
 struct CameraConfig {
-  int wide_width = 640;
-  int wide_height = 480;
-  double wide_fps = 30;
-  int tele_width = 1280;
-  int tele_height = 960;
-  std::string left_device = "/dev/video0";
-  std::string right_device = "/dev/video1";
-  std::string tele_device = "/dev/video2";
   int frame_pool = 8;  // preallocated frames per stream
+  bool has_rig = false;  // left (and right or side_by_side) were given
+  camera::CameraRigConfig rig;
 };
 
+// The ptu: section, read by pantilt::parsePtuConfig(): limits, profile, stabilisation, and the
+// canopen: and modbus: blocks (drivers.ptu picks which one is used). stabilisation_s mirrors
+// driver.stabilisation.max_wait_s, the upper bound the search machine sends with every move.
 struct PtuConfig {
+  pantilt::PtuDriverConfig driver;
   double stabilisation_s = 1.0;  // upper bound on the wait after a move (sec. 4: 1 s)
-  double pan_min_deg = -170, pan_max_deg = 170;
-  double tilt_min_deg = -30, tilt_max_deg = 30;
-  double max_speed_deg_s = 120;
-  std::string device = "can0";   // SocketCAN interface or serial device
-  int node_id = 1;
-  double move_timeout_s = 5;
+};
+
+// The base: section, read by pantilt::parseBaseConfig().
+using BaseConfig = pantilt::BaseDriverConfig;
+
+// The head's calibration for real cameras (drivers.camera: v4l2): the same key names as a scene
+// file's head: block; image sizes come from the cameras. The simulated world uses its scene's.
+struct HeadConfig {
+  double wide_hfov_deg = 90;                // head.wide.hfov_deg
+  double baseline_m = 0.12;                 // head.wide.baseline_m (its midpoint: head origin)
+  double tele_hfov_deg = 12;                // head.telephoto.hfov_deg
+  std::array<double, 3> tele_offset_m{0, -0.04, 0.05};  // head.telephoto.offset_m
+  std::array<double, 3> ptu_origin_m{0, -0.10, 0};      // head.ptu.origin_m
 };
 
 struct SaliencyConfig {
@@ -130,6 +142,8 @@ struct Config {
   SimConfig sim;
   CameraConfig camera;
   PtuConfig ptu;
+  BaseConfig base;
+  HeadConfig head;
   SaliencyConfig saliency;
   AttentionConfig attention;
   KalmanConfig kalman;

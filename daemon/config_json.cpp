@@ -4,9 +4,82 @@
 #include <cstdio>
 
 namespace saccade::daemon {
+namespace {
+
+using nlohmann::json;
+
+json cameraJson(const camera::CameraConfig& c) {
+  json j = {{"device", c.device}, {"width", c.width}, {"height", c.height}, {"fps", c.fps},
+            {"format", camera::toString(c.format)}, {"buffers", c.buffers}, {"accept_other_size", c.accept_other_size},
+            {"watchdog_ms", c.watchdog_ms}, {"reopen_backoff_ms", c.reopen_backoff_ms},
+            {"reopen_backoff_max_ms", c.reopen_backoff_max_ms}, {"usb_reset_after", c.usb_reset_after},
+            {"max_recovery_attempts", c.max_recovery_attempts}, {"max_timestamp_age_ms", c.max_timestamp_age_ms},
+            {"mjpeg_strict", c.mjpeg_strict}};
+  // Unset controls are left to the camera (automatic): shown as null.
+  j["exposure"] = c.exposure ? json(*c.exposure) : json(nullptr);
+  j["gain"] = c.gain ? json(*c.gain) : json(nullptr);
+  j["white_balance"] = c.white_balance ? json(*c.white_balance) : json(nullptr);
+  return j;
+}
+
+json cameraJson(const CameraConfig& c) {
+  json j = {{"frame_pool", c.frame_pool}};
+  if (!c.has_rig) return j;
+  j["side_by_side"] = c.rig.side_by_side;
+  j["left"] = cameraJson(c.rig.left);
+  if (c.rig.right) j["right"] = cameraJson(*c.rig.right);
+  if (c.rig.tele) j["tele"] = cameraJson(*c.rig.tele);
+  return j;
+}
+
+const char* tableName(pantilt::modbus::Table t) {
+  using pantilt::modbus::Table;
+  return t == Table::Coil ? "coil" : t == Table::HoldingRegister ? "holding" : t == Table::InputRegister ? "input" : "discrete";
+}
+
+json ptuJson(const pantilt::PtuDriverConfig& p) {
+  const auto& st = p.stabilisation;
+  const auto& l = p.limits;
+  const auto& k = p.canopen;
+  const auto& m = p.modbus;
+  auto canAxis = [](const pantilt::CanOpenAxisConfig& a) {
+    return json{{"node_id", a.node_id}, {"counts_per_degree", a.counts_per_degree}, {"zero_offset_counts", a.zero_offset_counts}};
+  };
+  auto bit = [](const pantilt::modbus::BitOutput& b) { return json{{"table", tableName(b.table)}, {"address", b.address}}; };
+  auto in = [](const pantilt::modbus::ValueInput& v) { return json{{"table", tableName(v.table)}, {"address", v.address}}; };
+  auto mbAxis = [&](const pantilt::modbus::AxisRegisters& a) {
+    return json{{"enable", bit(a.enable)}, {"halt", a.halt ? bit(*a.halt) : json(nullptr)}, {"target", a.target},
+                {"actual", in(a.actual)}, {"status", in(a.status)}, {"velocity", a.velocity ? json(*a.velocity) : json(nullptr)},
+                {"counts_per_degree", a.counts_per_degree}, {"zero_offset_counts", a.zero_offset_counts}};
+  };
+  const bool rtu = m.link.kind == pantilt::ModbusLinkConfig::Kind::Rtu;
+  return {
+      {"stabilisation_s", st.max_wait_s}, {"stabilisation_early_exit", st.early_exit}, {"stabilisation_min_s", st.min_wait_s},
+      {"stabilisation_threshold", st.diff_threshold}, {"stabilisation_steady_pairs", st.steady_pairs},
+      {"pan_min_deg", l.pan.min_deg}, {"pan_max_deg", l.pan.max_deg}, {"tilt_min_deg", l.tilt.min_deg},
+      {"tilt_max_deg", l.tilt.max_deg}, {"limit_policy", l.policy == pantilt::LimitPolicy::Clamp ? "clamp" : "reject"},
+      {"max_speed_deg_s", l.pan.max_velocity_dps}, {"accel_deg_s2", l.pan.acceleration_dps2},
+      {"target_tolerance_deg", l.target_tolerance_deg}, {"move_timeout_s", p.move_timeout_s},
+      {"canopen", {{"interface", k.interface}, {"pan", canAxis(k.pan)}, {"tilt", canAxis(k.tilt)},
+                   {"sdo_timeout_ms", k.timing.sdo_timeout_ms}, {"sdo_retries", k.timing.sdo_retries},
+                   {"state_timeout_ms", k.timing.state_timeout_ms}, {"heartbeat_producer_ms", k.timing.heartbeat_producer_ms},
+                   {"heartbeat_consumer_ms", k.timing.heartbeat_consumer_ms}, {"use_tpdo", k.timing.use_tpdo}}},
+      {"modbus", {{"transport", rtu ? "rtu" : "tcp"}, {"device", m.link.device}, {"baud", m.link.baud},
+                  {"parity", std::string(1, m.link.parity)}, {"data_bits", m.link.data_bits}, {"stop_bits", m.link.stop_bits},
+                  {"host", m.link.host}, {"port", m.link.port}, {"slave_id", m.link.slave_id},
+                  {"response_timeout_ms", m.link.response_timeout_ms}, {"retries", m.link.retries},
+                  {"state_timeout_ms", m.state_timeout_ms}, {"status_poll_interval_ms", m.status_poll_interval_ms},
+                  {"word_order", m.registers.word_order == pantilt::modbus::WordOrder::HighFirst ? "high_first" : "low_first"},
+                  {"fault_reset", bit(m.registers.fault_reset)},
+                  {"status_bits", {{"enabled", m.registers.bits.enabled}, {"moving", m.registers.bits.moving},
+                                   {"reached", m.registers.bits.reached}, {"fault", m.registers.bits.fault}}},
+                  {"pan", mbAxis(m.registers.pan)}, {"tilt", mbAxis(m.registers.tilt)}}},
+  };
+}
+
+}  // namespace
 
 nlohmann::json toJson(const Config& c) {
-  using nlohmann::json;
   char mode[8];
   std::snprintf(mode, sizeof(mode), "%04o", c.control.socket_mode);
   json bands = json::array();
@@ -21,14 +94,13 @@ nlohmann::json toJson(const Config& c) {
                    {"cpus", c.threads.cpus}, {"heartbeat_timeout_s", c.threads.heartbeat_timeout_s}}},
       {"drivers", {{"camera", c.drivers.camera}, {"ptu", c.drivers.ptu}, {"base", c.drivers.base}}},
       {"sim", {{"scene", c.sim.scene}, {"time_scale", c.sim.time_scale}, {"seed", c.sim.seed}}},
-      {"camera", {{"wide_width", c.camera.wide_width}, {"wide_height", c.camera.wide_height}, {"wide_fps", c.camera.wide_fps},
-                  {"tele_width", c.camera.tele_width}, {"tele_height", c.camera.tele_height},
-                  {"left_device", c.camera.left_device}, {"right_device", c.camera.right_device},
-                  {"tele_device", c.camera.tele_device}, {"frame_pool", c.camera.frame_pool}}},
-      {"ptu", {{"stabilisation_s", c.ptu.stabilisation_s}, {"pan_min_deg", c.ptu.pan_min_deg}, {"pan_max_deg", c.ptu.pan_max_deg},
-               {"tilt_min_deg", c.ptu.tilt_min_deg}, {"tilt_max_deg", c.ptu.tilt_max_deg},
-               {"max_speed_deg_s", c.ptu.max_speed_deg_s}, {"device", c.ptu.device}, {"node_id", c.ptu.node_id},
-               {"move_timeout_s", c.ptu.move_timeout_s}}},
+      {"camera", cameraJson(c.camera)},
+      {"ptu", ptuJson(c.ptu.driver)},
+      {"base", {{"seconds_per_90_deg", c.base.sim.seconds_per_90_deg}, {"settle_s", c.base.sim.settle_s},
+                {"start_heading_deg", c.base.sim.start_heading_deg}, {"external_timeout_s", c.base.external_timeout_s}}},
+      {"head", {{"wide", {{"hfov_deg", c.head.wide_hfov_deg}, {"baseline_m", c.head.baseline_m}}},
+                {"telephoto", {{"hfov_deg", c.head.tele_hfov_deg}, {"offset_m", c.head.tele_offset_m}}},
+                {"ptu", {{"origin_m", c.head.ptu_origin_m}}}}},
       {"saliency", {{"output_level", c.saliency.output_level}, {"gabor_wavelength", c.saliency.gabor_wavelength},
                     {"gabor_sigma", c.saliency.gabor_sigma}, {"gabor_size", c.saliency.gabor_size},
                     {"normalisation_iterations", c.saliency.normalisation_iterations}}},

@@ -14,6 +14,12 @@ target_link_libraries(saccade_daemon PUBLIC saccade_saliency yaml-cpp nlohmann_j
   PkgConfig::SYSTEMD Threads::Threads opencv_core)
 target_compile_definitions(saccade_daemon PUBLIC SACCADE_VERSION="${PROJECT_VERSION}")
 saccade_warnings(saccade_daemon)
+# The camera:, ptu: and base: sections are read by the drivers' own parsers, and the hardware
+# engine runs over those drivers.
+if(NOT TARGET saccade_camera OR NOT TARGET saccade_pantilt)
+  message(FATAL_ERROR "saccaded needs drivers/camera and drivers/pantilt (with SACCADE_ONLY, add camera;pantilt;can;usb;sim)")
+endif()
+target_link_libraries(saccade_daemon PUBLIC saccade_camera saccade_pantilt)
 # The search engine over the simulated world, where core/search, core/verify and drivers/sim are
 # in the tree; without them saccaded still runs and answers `search` with no_engine.
 if(TARGET saccade_search AND TARGET saccade_verify AND TARGET saccade_sim)

@@ -96,8 +96,11 @@ void reload(const std::string& path, ConfigStore& store, Controller& controller)
   applied.drivers = running->drivers;
   applied.sim = running->sim;
   applied.camera = running->camera;
-  applied.ptu.device = running->ptu.device;
-  applied.ptu.node_id = running->ptu.node_id;
+  // The PTU driver, base and head calibration are set up once; the stabilisation bound applies.
+  applied.ptu.driver = running->ptu.driver;
+  applied.ptu.driver.stabilisation = next.ptu.driver.stabilisation;
+  applied.base = running->base;
+  applied.head = running->head;
   applied.saliency = running->saliency;
   applied.debug = running->debug;
   logging::setLevel(applied.logging.level);
