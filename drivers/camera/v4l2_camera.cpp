@@ -22,6 +22,18 @@ namespace {
 
 constexpr std::int64_t kNsPerMs = 1'000'000;
 
+// A buffer timestamp in ns, or -1 when it does not fit in 64 bits (a driver handing back garbage;
+// found by tests/fuzz/fuzz_v4l2): checkedTimestamp() then falls back to the dequeue time.
+std::int64_t timevalNs(const timeval& tv) {
+  std::int64_t s = 0, us = 0;
+  if (__builtin_mul_overflow(static_cast<std::int64_t>(tv.tv_sec), std::int64_t{1'000'000'000}, &s) ||
+      __builtin_mul_overflow(static_cast<std::int64_t>(tv.tv_usec), std::int64_t{1000}, &us) ||
+      __builtin_add_overflow(s, us, &s)) {
+    return -1;
+  }
+  return s;
+}
+
 int ceilMs(std::int64_t ns) {
   if (ns <= 0) return 0;
   return static_cast<int>(std::min<std::int64_t>((ns + kNsPerMs - 1) / kNsPerMs, INT_MAX));
@@ -532,9 +544,7 @@ int V4L2Camera::dequeueOne(Frame& frame) {
   } else if (decode(buf, b.bytesused, frame) < 0) {
     AtomicCounters::inc(counters_->decode_errors);
   } else {
-    const std::int64_t ts = static_cast<std::int64_t>(b.timestamp.tv_sec) * 1'000'000'000 +
-                            static_cast<std::int64_t>(b.timestamp.tv_usec) * 1000;
-    frame.timestamp_ns = checkedTimestamp(b.flags, ts);
+    frame.timestamp_ns = checkedTimestamp(b.flags, timevalNs(b.timestamp));
     frame.sequence = sequence;
     last_good_ns_ = sys_.monotonicNs();
     AtomicCounters::inc(counters_->frames);

@@ -1,0 +1,2 @@
+kalman: {q: -1}
+unknown: 1

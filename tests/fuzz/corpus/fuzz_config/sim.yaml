@@ -1,0 +1,82 @@
+# saccaded's default configuration: the simulated world, runs anywhere without hardware.
+# Every key is documented in docs/config.md ("## Daemon configuration"); unknown keys, wrong types
+# and out-of-range values are refused with file:line:column (exit code 78).
+
+control:
+  socket: /run/saccade/control.sock   # overridden by saccaded --socket, or by systemd's socket
+  group: saccade                      # members (and root) may start, stop, pause, snapshot
+  socket_mode: "0660"
+  max_clients: 32
+  max_line_bytes: 4096                # longer request lines are refused and the client dropped
+  idle_timeout_s: 300
+  max_output_bytes: 1048576           # unread replies/events before a client is dropped
+  reply_timeout_s: 5
+
+threads:
+  saliency_workers: 2
+  realtime: false                     # SCHED_FIFO with threads.h priorities (needs CAP_SYS_NICE)
+  cpus: []                            # CPU affinity for every thread; [] = no pinning
+  heartbeat_timeout_s: 2.0            # a thread silent this long withholds WATCHDOG=1
+
+drivers:
+  camera: sim                         # sim | v4l2
+  ptu: sim                            # sim | canopen | modbus
+  base: sim                           # sim | none
+
+sim:
+  scene: scenes/default.yaml          # relative to this file
+  time_scale: 1.0                     # > 1: the simulated world runs faster than real time
+  seed: 1
+
+camera:
+  wide_width: 640
+  wide_height: 480
+  wide_fps: 30
+  tele_width: 1280
+  tele_height: 960
+  frame_pool: 8
+
+ptu:
+  stabilisation_s: 1.0                # upper bound on the wait after a move (the paper: 1 s)
+  pan_min_deg: -170
+  pan_max_deg: 170
+  tilt_min_deg: -30
+  tilt_max_deg: 30
+  max_speed_deg_s: 120
+  move_timeout_s: 5
+
+saliency:
+  output_level: 4
+  gabor_wavelength: 4
+  gabor_sigma: 1.5
+  gabor_size: 5
+  normalisation_iterations: 0
+
+attention:
+  bands: [[200, 255], [150, 200], [100, 150], [50, 100]]   # [Tmin, Tmax), descending, disjoint
+  min_region_px: 256                  # input-image pixels
+  max_candidates: 5                   # per band
+
+kalman:                               # eqs. 6-10: Q = q I, R = rho/n^2 per group, P0 = p0 I
+  q: 0.02
+  r: 1.0
+  p0: 1.0
+
+verify:
+  min_inliers: 15
+  max_attempts: 10                    # extractions and matchings per candidate (sec. 4.1)
+  ratio: 0.75
+  max_features: 1500
+  ransac_px: 3.0
+
+search:
+  strategy: B1T1K1                    # B0T0K0 | B1T0K0 | B1T1K0 | B1T1K1 (Tab. 1)
+  views: 4
+  rotate_deg: 90
+  max_fixations: 200
+  timeout_s: 600
+  output_dir: /var/lib/saccade
+
+logging:
+  level: info
+  sink: auto                          # auto: the journal under systemd, else stderr

@@ -1,0 +1,4 @@
+name: x
+room: {panorama: missing.png}
+sample: sample.png
+targets: []
