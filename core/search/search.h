@@ -50,8 +50,9 @@ struct SearchParams {
   bool verify_hint = false;
   // Contributions as target-to-map contrast: each V_i of eqs. 2, 3 divided by the mean of map i
   // over the whole view before the group normalisation, so that a map counts for how much more
-  // it shows the target than the rest of the room (docs/model.md, "Search"). false: the paper's V.
-  bool contrast_contributions = true;
+  // it shows the target than the rest of the room (docs/model.md, "Search"). false: the paper's V,
+  // the default: on the built-in scenes it did better (docs/results.md, "Search").
+  bool contrast_contributions = false;
 
   std::optional<std::string> validate(const std::string& prefix = "search") const;
 };

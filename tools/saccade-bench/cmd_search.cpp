@@ -29,6 +29,7 @@ struct CommonOptions {
   int early_negative = 0;
   int max_fixations = -1;
   int threads = 2;
+  bool contrast_contributions = false;
 };
 
 void addCommon(CLI::App& sub, CommonOptions& o) {
@@ -38,6 +39,8 @@ void addCommon(CLI::App& sub, CommonOptions& o) {
       ->check(CLI::Range(0, 1000));
   sub.add_option("--max-fixations", o.max_fixations, "fixation budget (-1: none)");
   sub.add_option("--threads", o.threads, "OpenCV threads for the verifier")->check(CLI::Range(1, 64));
+  sub.add_flag("--contrast-contributions", o.contrast_contributions,
+               "eqs. 2, 3 on target-to-view contrast instead of the plain map means (docs/model.md)");
 }
 
 RunOptions makeOptions(const CommonOptions& c, Strategy s, const std::string& out) {
@@ -47,6 +50,7 @@ RunOptions makeOptions(const CommonOptions& c, Strategy s, const std::string& ou
   o.early_negative_matches = c.early_negative;
   o.max_fixations = c.max_fixations;
   o.out_dir = out;
+  o.search.contrast_contributions = c.contrast_contributions;
   return o;
 }
 

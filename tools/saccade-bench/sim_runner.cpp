@@ -151,9 +151,9 @@ RunResult runSearch(const sim::Scene& scene, const RunOptions& options, const Fi
                            v.quad = verdict.quad;
                          }
                          if (verdict.is_target) break;
-                         const auto pose = head.ptu().at(t);
-                         const bool sharp = !pose.moving && !pose.ringing;
-                         if (options.early_negative_matches > 0 && sharp &&
+                         // After the stabilisation wait a fresh frame differs from this one by
+                         // sensor noise: with almost no descriptor matches it would fail too.
+                         if (options.early_negative_matches > 0 &&
                              verdict.good_matches < options.early_negative_matches) {
                            break;
                          }

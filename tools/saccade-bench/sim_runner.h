@@ -21,8 +21,9 @@ struct RunOptions {
   verify::VerifierParams verify;
   attention::Strategy strategy = attention::kDefaultStrategy;
   int max_fixations = -1;    // -1: search.max_fixations
-  // Stop retrying a candidate after a sharp frame with fewer ratio-test matches than this
-  // (a clear negative; 0 retries up to verify_attempts as the paper does).
+  // Stop retrying a candidate after a frame with fewer ratio-test matches than this (a clear
+  // negative, since verification starts after the stabilisation wait; 0 retries up to
+  // verify_attempts as the paper does).
   int early_negative_matches = 0;
   std::string out_dir;       // when set: per-view pictures like the paper's Fig. 5
 };
