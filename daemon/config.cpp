@@ -364,6 +364,33 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
     });
     r.number("hang_after_s", c.debug.hang_after_s, 0, 3600);
   });
+  // ---- faults: (fault injection and recovery, daemon/faults.h) ----
+  top.section("faults", [&](MapReader& r) {
+    r.integer("seed", c.faults.seed, 0, 1 << 30);
+    for (int k = 0; k < kNumFaultKinds; ++k) {
+      FaultSpec& s = c.faults.spec[static_cast<std::size_t>(k)];
+      r.section(toString(static_cast<FaultKind>(k)), [&](MapReader& f) {
+        f.number("probability", s.probability, 0, 1);
+        f.with("at", [&](const YAML::Node& n, const std::string& fld) {
+          if (!n.IsSequence()) fail(ctx, n.Mark(), fld, "expected a list of opportunity numbers, got " + typeName(n));
+          s.at.clear();
+          for (std::size_t i = 0; i < n.size(); ++i) s.at.push_back(f.toInt(n[i], fld + "[" + std::to_string(i) + "]", 1, 1 << 30));
+        });
+        f.integer("count", s.count, 1, 1000);
+        f.number("delay_s", s.delay_s, 0, 600);
+      });
+    }
+    r.section("recovery", [&](MapReader& f) {
+      f.integer("camera_retries", c.faults.recovery.camera_retries, 0, 100);
+      f.number("camera_retry_delay_s", c.faults.recovery.camera_retry_delay_s, 0, 10);
+      f.integer("ptu_retries", c.faults.recovery.ptu_retries, 0, 100);
+      f.number("move_timeout_s", c.faults.recovery.move_timeout_s, 0.01, 3600);
+      f.number("verify_timeout_s", c.faults.recovery.verify_timeout_s, 0.01, 3600);
+      f.number("maps_timeout_s", c.faults.recovery.maps_timeout_s, 0.01, 3600);
+      f.number("heartbeat_loss_s", c.faults.recovery.heartbeat_loss_s, 0, 60);
+    });
+  });
+  // ---- end faults: ----
   top.finish();
 
   // Cross-field checks, reported at the section they concern.

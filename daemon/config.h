@@ -9,6 +9,7 @@
 
 #include "camera/camera_yaml.h"
 #include "pantilt/ptu_config.h"
+#include "faults.h"  // FaultsConfig: the faults: section (fault injection, recovery policy)
 
 namespace saccade::daemon {
 
@@ -151,6 +152,7 @@ struct Config {
   SearchConfig search;
   LoggingConfig logging;
   DebugConfig debug;
+  FaultsConfig faults;  // faults: (daemon/faults.h; docs/config.md "faults:")
 };
 
 // Reads and validates a configuration file. Throws ConfigError naming file:line:column and the

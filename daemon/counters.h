@@ -24,6 +24,9 @@ struct Counters {
   C bad_requests{0};
   C permission_denied{0};
   C events_sent{0};
+  C faults_injected{0};       // fired by the faults: section
+  C faults_reported{0};       // fault events (injected or real)
+  C faults_fatal{0};          // of those, the ones that ended a search in Fault
 
   nlohmann::json toJson() const {
     auto v = [](const C& c) { return c.load(std::memory_order_relaxed); };
@@ -33,7 +36,9 @@ struct Counters {
             {"outbox_full", v(outbox_full)}, {"clients_accepted", v(clients_accepted)},
             {"clients_rejected", v(clients_rejected)}, {"clients_dropped", v(clients_dropped)},
             {"bad_requests", v(bad_requests)}, {"permission_denied", v(permission_denied)},
-            {"events_sent", v(events_sent)}};
+            {"events_sent", v(events_sent)},
+            {"faults_injected", v(faults_injected)}, {"faults_reported", v(faults_reported)},
+            {"faults_fatal", v(faults_fatal)}};
   }
 };
 

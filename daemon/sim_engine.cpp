@@ -1,12 +1,18 @@
 // SimEngine: core/search driven by threads and queues over the simulated world.
 #include "sim_engine.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
+#include <cstring>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <set>
@@ -16,6 +22,7 @@
 #include <opencv2/imgproc.hpp>
 #include <spdlog/spdlog.h>
 
+#include "faults.h"
 #include "frame_pool.h"
 #include "queues.h"
 #include "saliency/saliency.h"
@@ -57,18 +64,67 @@ struct MechJob {
   geometry::PanTilt target;
   double stabilisation_s = 0;
   double heading_deg = 0;
+  std::uint64_t job = 0;  // the controller's move number: replies to an older move are stale
 };
 struct VerifyJob {
   std::uint64_t search = 0;
   std::shared_ptr<verify::Verifier> verifier;
   int attempts = 10;
   std::optional<cv::Rect> hint;
+  std::uint64_t job = 0;  // the controller's verification number
+};
+// A fault a pipeline thread has already handled (e.g. a re-grab); the controller reports it.
+struct FaultReport {
+  std::string device;  // cameras | ptu | verifier | base | disk
+  std::string kind;    // a FaultKind name, or what was detected (e.g. "verify_timeout")
+  std::string message;
+  std::string action;  // retry | skip | fault | continue
 };
 struct EngineEvent {
   std::uint64_t search = 0;
   search::Event event;
   cv::Mat view;  // MapsReady: the left wide image, for pictures
+  std::uint64_t job = 0;
+  std::optional<FaultReport> report;  // set: only a report, event is ignored
+  const char* kind = nullptr;         // a Fault's kind for its report (default "device_fault")
 };
+
+const char* deviceName(search::Device d) {
+  switch (d) {
+    case search::Device::Cameras: return "cameras";
+    case search::Device::Ptu: return "ptu";
+    case search::Device::Verifier: return "verifier";
+    case search::Device::Base: return "base";
+  }
+  return "?";
+}
+
+// Writes bytes to path with plain POSIX calls so that a full disk (ENOSPC, EDQUOT, EIO) is seen
+// where it happens; a partial file is removed. "" or the error.
+std::string writeFile(const std::string& path, const std::vector<unsigned char>& bytes, bool inject_enospc) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return std::strerror(errno);
+  // An injected full disk takes the first half, as a real one fills up part way through a file.
+  const std::size_t limit = inject_enospc ? bytes.size() / 2 : bytes.size();
+  std::size_t done = 0;
+  int err = 0;
+  while (done < limit) {
+    const ssize_t n = ::write(fd, bytes.data() + done, limit - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      err = errno;
+      break;
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  if (err == 0 && inject_enospc) err = ENOSPC;
+  if (::close(fd) != 0 && err == 0) err = errno;
+  if (err != 0) {
+    ::unlink(path.c_str());
+    return std::strerror(err) + std::string(inject_enospc ? " (injected)" : "");
+  }
+  return "";
+}
 
 std::string lower(std::string s) {
   for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -92,7 +148,8 @@ class SimEngine final : public SearchEngine {
         mech_q_(static_cast<std::size_t>(threadSpec("ptu").queue_depth)),
         verify_q_(static_cast<std::size_t>(threadSpec("verifier").queue_depth)),
         events_(256),
-        t0_(SteadyClk::now()) {
+        t0_(SteadyClk::now()),
+        faults_(config.faults) {
     ptu_.reset(0, 0, 0);
   }
 
@@ -117,6 +174,8 @@ class SimEngine final : public SearchEngine {
     search::SearchParams params = searchParams();
     machine_ = std::make_unique<search::SearchMachine>(params, world_.stereoRig(), world_.ptuKinematics());
     ++search_id_;
+    ptu_retries_used_ = 0;
+    stage_since_ = SteadyClk::now();
     found_truth_.clear();
     false_positives_ = 0;
     detections_ = json::array();
@@ -162,12 +221,18 @@ class SimEngine final : public SearchEngine {
     EngineEvent e;
     // Bounded work per call so that control requests are served between events.
     for (int i = 0; i < 16 && events_.pop(e, std::chrono::milliseconds(0)); ++i) {
+      if (e.report) {
+        report(*e.report);
+        continue;
+      }
       if (!machine_ || e.search != search_id_) continue;
       if (!e.view.empty()) last_view_ = e.view;
+      if (!accept(e)) continue;
       execute(machine_->handle(e.event));
     }
+    if (machine_ && active()) checkDeadlines();
     if (machine_ && active() && std::chrono::duration<double>(SteadyClk::now() - started_at_).count() > config_.search.timeout_s) {
-      sink_.event("fault", {{"message", "search timeout"}}, "search exceeded search.timeout_s; stopping");
+      report({"search", "search_timeout", "search exceeded search.timeout_s; stopping", "fault"});
       execute(machine_->handle(search::Stop{}));
     }
   }
@@ -195,14 +260,29 @@ class SimEngine final : public SearchEngine {
             {"views_searched", st.views_searched},
             {"modeled_time_s", st.modeledTimeS()},
             {"elapsed_s", std::chrono::duration<double>(SteadyClk::now() - started_at_).count()},
-            {"detections", detections_}};
+            {"detections", detections_},
+            {"faults", faultsJson()}};
   }
 
   std::string snapshot(const std::string& dir, json& files) override {
+    std::string failed;
     auto write = [&](const std::string& name, const cv::Mat& img) {
       if (img.empty()) return;
       const std::string path = (std::filesystem::path(dir) / name).string();
-      if (cv::imwrite(path, img)) files[name] = path;
+      std::vector<unsigned char> png;
+      if (!cv::imencode(".png", img, png)) {
+        failed += (failed.empty() ? "" : "; ") + name + ": PNG encoding failed";
+        return;
+      }
+      const bool inject = fire(FaultKind::SnapshotEnospc);
+      const std::string err = writeFile(path, png, inject);
+      if (err.empty()) {
+        files[name] = path;
+        return;
+      }
+      failed += (failed.empty() ? "" : "; ") + name + ": " + err;
+      report({"disk", inject ? "snapshot_enospc" : "snapshot_write", "cannot write " + path + ": " + err + "; the search goes on",
+              "continue"});
     };
     if (machine_) {
       if (auto maps = machine_->maps(); maps && !maps->saliency.empty()) {
@@ -222,6 +302,7 @@ class SimEngine final : public SearchEngine {
       std::lock_guard lock(tele_mutex_);
       write("telephoto.png", last_tele_);
     }
+    if (!failed.empty()) return "snapshot incomplete: " + failed;
     if (files.empty()) return "nothing to write yet: no search has produced maps or frames";
     return "";
   }
@@ -274,15 +355,17 @@ class SimEngine final : public SearchEngine {
                      },
                      [&](const search::MovePtu& m) {
                        bump(counters_.ptu_moves);
-                       if (!mech_q_.try_enqueue(MechJob{MechJob::Kind::Move, search_id_, m.target, m.stabilisation_s, 0}))
-                         fault(search::Device::Ptu, "PTU queue full");
+                       ptu_retries_used_ = 0;
+                       last_move_ = MechJob{MechJob::Kind::Move, search_id_, m.target, m.stabilisation_s, 0, ++move_id_};
+                       if (!mech_q_.try_enqueue(MechJob(last_move_))) fault(search::Device::Ptu, "PTU queue full");
                      },
                      [&](const search::StopPtu&) { mech_q_.try_enqueue(MechJob{MechJob::Kind::Stop, search_id_, {}, 0, 0}); },
                      [&](const search::Verify& v) {
-                       if (!verify_q_.try_enqueue(VerifyJob{search_id_, verifier_, v.attempts, v.hint})) fault(search::Device::Verifier, "verifier queue full");
+                       if (!verify_q_.try_enqueue(VerifyJob{search_id_, verifier_, v.attempts, v.hint, ++verify_id_}))
+                         fault(search::Device::Verifier, "verifier queue full");
                      },
                      [&](const search::RotateBase& r) {
-                       if (!mech_q_.try_enqueue(MechJob{MechJob::Kind::Rotate, search_id_, {}, 0, r.heading_deg}))
+                       if (!mech_q_.try_enqueue(MechJob{MechJob::Kind::Rotate, search_id_, {}, 0, r.heading_deg, ++move_id_}))
                          fault(search::Device::Base, "PTU queue full");
                      },
                      [&](const search::Notice& n) { notice(n); },
@@ -293,6 +376,134 @@ class SimEngine final : public SearchEngine {
 
   void fault(search::Device d, const std::string& message) {
     events_.push(EngineEvent{search_id_, search::Fault{d, message, false}, {}});
+  }
+
+  // ---- faults: injection, reports, recovery (docs/config.md "faults:") ----
+
+  // One opportunity of kind k (any thread).
+  bool fire(FaultKind k) {
+    if (!faults_.fire(k)) return false;
+    bump(counters_.faults_injected);
+    return true;
+  }
+
+  // Controller thread: every fault becomes a watch event, a journal/stderr line and a counter.
+  void report(const FaultReport& r) {
+    bump(counters_.faults_reported);
+    if (r.action == "fault") bump(counters_.faults_fatal);
+    ++reports_[r.kind];
+    sink_.event("fault", {{"device", r.device}, {"fault", r.kind}, {"action", r.action}, {"detail", r.message}},
+                "fault: " + r.device + ": " + r.message + " [" + r.action + "]");
+  }
+
+  json faultsJson() const {
+    json injected = json::object();
+    for (int k = 0; k < kNumFaultKinds; ++k) {
+      const auto n = faults_.injected(static_cast<FaultKind>(k));
+      if (n > 0) injected[toString(static_cast<FaultKind>(k))] = n;
+    }
+    json reported = json::object();
+    for (const auto& [kind, n] : reports_) reported[kind] = n;
+    return {{"injected", injected}, {"reported", reported}};
+  }
+
+  // Re-sends the current move after a timeout or a refusal while retries are left; false when
+  // the policy gives up (the caller then hands the fault to the machine).
+  bool retryMove(const std::string& kind, const std::string& what) {
+    const int retries = config_.faults.recovery.ptu_retries;
+    if (ptu_retries_used_ >= retries) {
+      report({"ptu", kind, what + "; " + std::to_string(retries) + " retries spent", "fault"});
+      return false;
+    }
+    ++ptu_retries_used_;
+    report({"ptu", kind, what + "; re-sending the move (retry " + std::to_string(ptu_retries_used_) + " of " + std::to_string(retries) + ")",
+            "retry"});
+    last_move_.job = ++move_id_;
+    stage_since_ = SteadyClk::now();
+    if (!mech_q_.try_enqueue(MechJob(last_move_))) return false;
+    return true;
+  }
+
+  // Controller thread: filters one pipeline event before the machine sees it. Replies to an
+  // older move or verification are stale (a retry or a timeout replaced them); device faults the
+  // engine can absorb are retried here. Returns true to pass e.event to the machine.
+  bool accept(EngineEvent& e) {
+    if (auto* f = std::get_if<search::Fault>(&e.event)) {
+      const bool ptu = f->device == search::Device::Ptu || f->device == search::Device::Base;
+      if (ptu && e.job != 0 && e.job != move_id_) return false;
+      if (f->device == search::Device::Verifier && e.job != 0 && e.job != verify_id_) return false;
+      if (f->device == search::Device::Ptu && f->recoverable) {
+        if (retryMove("ptu_refused", f->message)) return false;
+        f->recoverable = false;
+        return true;
+      }
+      if (f->device == search::Device::Verifier && f->recoverable) {
+        report({"verifier", e.kind ? e.kind : "verifier_error", f->message + "; the candidate is skipped", "skip"});
+        return true;
+      }
+      report({deviceName(f->device), e.kind ? e.kind : "device_fault", f->message, "fault"});
+      f->recoverable = false;
+      return true;
+    }
+    if (std::holds_alternative<search::PtuArrived>(e.event) || std::holds_alternative<search::PtuSettled>(e.event) ||
+        std::holds_alternative<search::BaseRotated>(e.event))
+      return e.job == move_id_;
+    if (const auto* v = std::get_if<search::VerdictReady>(&e.event); v && e.job != verify_id_) {
+      if (v->is_target)
+        report({"verifier", "late_verdict", "a verification that had timed out found a target (" + std::to_string(v->inliers) +
+                                                " inliers) after its candidate was skipped; not counted", "continue"});
+      return false;
+    }
+    return true;
+  }
+
+  // Controller thread: the per-stage deadlines; a stage that overruns is a device timeout.
+  void checkDeadlines() {
+    const auto now = SteadyClk::now();
+    const search::State st = machine_->state();
+    if (st != stage_state_) {
+      stage_state_ = st;
+      stage_since_ = now;
+      return;
+    }
+    const double in_stage = std::chrono::duration<double>(now - stage_since_).count();
+    const auto& rc = config_.faults.recovery;
+    const double scale = config_.sim.time_scale;
+    switch (st) {
+      case search::State::Saccading:
+      case search::State::Stabilising: {
+        // move_timeout_s is in the world's time (the simulated drive's); at a high time_scale keep a floor of real time
+        // so that a loaded machine's scheduling is not taken for a drive fault.
+        const double limit = std::max(0.5, (rc.move_timeout_s + config_.ptu.stabilisation_s) / scale);
+        if (in_stage <= limit) return;
+        char what[128];
+        std::snprintf(what, sizeof(what), "move not acknowledged within %.2f s", limit);
+        if (retryMove("ptu_timeout", what)) return;
+        execute(machine_->handle(search::Timeout{search::Device::Ptu}));
+        return;
+      }
+      case search::State::Verifying: {
+        if (in_stage <= rc.verify_timeout_s) return;
+        char what[160];
+        std::snprintf(what, sizeof(what), "verification took longer than %.2f s; the candidate is skipped", rc.verify_timeout_s);
+        report({"verifier", "verify_timeout", what, "skip"});
+        ++verify_id_;  // its verdict, when it comes, is stale
+        stage_since_ = now;
+        execute(machine_->handle(search::Timeout{search::Device::Verifier}));
+        return;
+      }
+      case search::State::Predicting:
+      case search::State::Rotating: {
+        if (in_stage <= rc.maps_timeout_s) return;
+        const bool cams = st == search::State::Predicting;
+        char what[128];
+        std::snprintf(what, sizeof(what), "%s within %.2f s", cams ? "no saliency maps" : "base rotation not finished", rc.maps_timeout_s);
+        report({cams ? "cameras" : "base", cams ? "maps_timeout" : "base_timeout", what, "fault"});
+        execute(machine_->handle(search::Timeout{cams ? search::Device::Cameras : search::Device::Base}));
+        return;
+      }
+      default: return;
+    }
   }
 
   void notice(const search::Notice& n) {
@@ -361,9 +572,41 @@ class SimEngine final : public SearchEngine {
 
   // ---- pipeline threads ----
 
+  // Sleeps up to s seconds of real time, beating; false when the thread is stopping.
+  static bool nap(Worker& w, double s) {
+    const auto until = SteadyClk::now() + std::chrono::duration_cast<SteadyClk::duration>(std::chrono::duration<double>(s));
+    while (!w.stopping() && SteadyClk::now() < until) {
+      w.beat();
+      std::this_thread::sleep_for(std::min<SteadyClk::duration>(std::chrono::milliseconds(20), until - SteadyClk::now()));
+    }
+    return !w.stopping();
+  }
+
+  void reportFrom(std::uint64_t search, FaultReport r) {
+    EngineEvent e;
+    e.search = search;
+    e.report = std::move(r);
+    events_.push(std::move(e));
+  }
+
+  // The simulated stereo camera: renders a fresh pair (the sequence number advances), or, when a
+  // fault is injected, fails with ENODEV or re-delivers its last buffers (a frozen stream: the
+  // sequence number does not advance). 0 or -errno.
+  int cameraGrab(double heading_deg, FrameHandle& l, FrameHandle& r) {
+    if (fire(FaultKind::CameraDisconnect)) return -ENODEV;
+    if (fire(FaultKind::CameraFrozen)) {
+      l.sequence = r.sequence = camera_sequence_;
+      return 0;
+    }
+    l.sequence = r.sequence = ++camera_sequence_;
+    world_.renderStereo(heading_deg, camera_sequence_, pool_.at(l), pool_.at(r));
+    return 0;
+  }
+
   void grabLoop(Worker& w) {
     GrabJob job;
-    std::uint64_t frame = 0;
+    std::uint64_t delivered = 0;  // the last sequence number handed on
+    const auto& rc = config_.faults.recovery;
     while (!w.stopping()) {
       w.beat();
       if (!grab_q_.wait_dequeue_timed(job, std::chrono::milliseconds(50))) continue;
@@ -375,8 +618,35 @@ class SimEngine final : public SearchEngine {
         events_.push(EngineEvent{job.search, search::Fault{search::Device::Cameras, "frame pool exhausted", true}, {}});
         continue;
       }
-      l.sequence = r.sequence = ++frame;
-      world_.renderStereo(job.heading_deg, frame, pool_.at(l), pool_.at(r));
+      // A failed or frozen grab is re-tried camera_retries times, then the cameras are at fault.
+      bool ok = false;
+      for (int attempt = 0; !w.stopping(); ++attempt) {
+        const int rc_grab = cameraGrab(job.heading_deg, l, r);
+        std::string kind, what;
+        if (rc_grab < 0) {
+          kind = "camera_disconnect";
+          what = std::string("stereo grab failed: ") + std::strerror(-rc_grab) + " (camera disconnected)";
+        } else if (l.sequence <= delivered) {
+          kind = "camera_frozen";
+          what = "frozen stream: frame sequence " + std::to_string(l.sequence) + " repeated";
+        } else {
+          ok = true;
+          break;
+        }
+        if (attempt >= rc.camera_retries) {
+          events_.push(EngineEvent{job.search, search::Fault{search::Device::Cameras, what + " after " + std::to_string(attempt) + " re-grabs", false},
+                                   {}, 0, std::nullopt, rc_grab < 0 ? "camera_disconnect" : "camera_frozen"});
+          break;
+        }
+        reportFrom(job.search, {"cameras", kind, what + "; re-grabbing", "retry"});
+        if (!nap(w, rc.camera_retry_delay_s)) break;
+      }
+      if (!ok) {
+        pool_.release(l);
+        pool_.release(r);
+        continue;
+      }
+      delivered = l.sequence;
       bump(counters_.frames_grabbed);
       if (!saliency_q_.push(SaliencyJob{job.search, l, r, job.heading_deg, job.weights})) {
         pool_.release(l);
@@ -456,6 +726,20 @@ class SimEngine final : public SearchEngine {
           break;
         }
         case MechJob::Kind::Move: {
+          if (fire(FaultKind::PtuHeartbeatLost)) {
+            // The drive goes silent: after heartbeat_loss_s without its heartbeat the move is
+            // abandoned and the PTU is at fault (a drive that lost its heartbeat holds no pose).
+            if (!nap(w, config_.faults.recovery.heartbeat_loss_s)) break;
+            char what[128];
+            std::snprintf(what, sizeof(what), "heartbeat lost: the drive was silent for %.2f s during a move", config_.faults.recovery.heartbeat_loss_s);
+            events_.push(EngineEvent{job.search, search::Fault{search::Device::Ptu, what, false}, {}, job.job, std::nullopt, "ptu_heartbeat_lost"});
+            break;
+          }
+          if (fire(FaultKind::PtuRefused)) {
+            events_.push(EngineEvent{job.search, search::Fault{search::Device::Ptu, "the drive refused the move (NACK)", true}, {}, job.job});
+            break;
+          }
+          if (fire(FaultKind::PtuTimeout)) break;  // never acknowledged: the controller's deadline sees it
           double arrive = now;
           std::pair<double, double> target;
           double settled = now;
@@ -466,12 +750,12 @@ class SimEngine final : public SearchEngine {
             settled = std::max(arrive, ptu_.settledTime());
           }
           if (!waitUntil(w, arrive, pending)) break;
-          events_.push(EngineEvent{job.search, search::PtuArrived{{target.first, target.second}, arrive - now}, {}});
+          events_.push(EngineEvent{job.search, search::PtuArrived{{target.first, target.second}, arrive - now}, {}, job.job});
           // The stabilisation wait is the configured upper bound, ended early once the ringing
           // has died down.
           const double until = std::min(arrive + job.stabilisation_s, settled);
           if (!waitUntil(w, until, pending)) break;
-          events_.push(EngineEvent{job.search, search::PtuSettled{until - arrive}, {}});
+          events_.push(EngineEvent{job.search, search::PtuSettled{until - arrive}, {}, job.job});
           break;
         }
         case MechJob::Kind::Rotate: {
@@ -481,7 +765,7 @@ class SimEngine final : public SearchEngine {
             arrive = std::max(now, base_.rotateTo(job.heading_deg, now));
           }
           if (!waitUntil(w, arrive, pending)) break;
-          events_.push(EngineEvent{job.search, search::BaseRotated{job.heading_deg, arrive - now}, {}});
+          events_.push(EngineEvent{job.search, search::BaseRotated{job.heading_deg, arrive - now}, {}, job.job});
           break;
         }
       }
@@ -497,9 +781,16 @@ class SimEngine final : public SearchEngine {
       if (!verify_q_.wait_dequeue_timed(job, std::chrono::milliseconds(50))) continue;
       if (!job.verifier) continue;
       const auto t0 = SteadyClk::now();
+      if (fire(FaultKind::VerifierSlow) && !nap(w, config_.faults[FaultKind::VerifierSlow].delay_s)) break;
+      bool throw_now = fire(FaultKind::VerifierThrows);
       // Each attempt renders a fresh telephoto frame at the PTU's pose now.
       auto source = [&](cv::Mat& out) {
         w.beat();
+        // Thrown from inside the SIFT code's frame source, so it unwinds through the verifier.
+        if (throw_now) {
+          throw_now = false;
+          throw std::runtime_error("injected fault: the verifier threw");
+        }
         sim::PtuSample pose;
         double heading = 0;
         const double now = simNow();
@@ -514,7 +805,14 @@ class SimEngine final : public SearchEngine {
         tele.copyTo(last_tele_);
         return true;
       };
-      const verify::AttemptsVerdict v = job.verifier->verifyAttempts(source, job.attempts, job.hint);
+      verify::AttemptsVerdict v;
+      try {
+        v = job.verifier->verifyAttempts(source, job.attempts, job.hint);
+      } catch (const std::exception& ex) {
+        events_.push(EngineEvent{job.search, search::Fault{search::Device::Verifier, std::string("verifier threw: ") + ex.what(), true}, {}, job.job,
+                                 std::nullopt, "verifier_throws"});
+        continue;
+      }
       bump(counters_.verifications);
       search::VerdictReady ready;
       ready.is_target = v.verdict.is_target;
@@ -522,7 +820,7 @@ class SimEngine final : public SearchEngine {
       ready.attempts = v.attempts;
       ready.quad = v.verdict.quad;
       ready.compute_ms = std::chrono::duration<double, std::milli>(SteadyClk::now() - t0).count();
-      events_.push(EngineEvent{job.search, ready, {}});
+      events_.push(EngineEvent{job.search, ready, {}, job.job});
     }
   }
 
@@ -543,6 +841,8 @@ class SimEngine final : public SearchEngine {
   SpscQueue<VerifyJob> verify_q_;
   MpscInbox<EngineEvent> events_;      // every pipeline thread -> controller
   SteadyClk::time_point t0_;
+  FaultInjector faults_;
+  std::uint64_t camera_sequence_ = 0;  // grab thread: the simulated camera's frame counter
   std::mutex tele_mutex_;
   cv::Mat last_tele_;
   // Controller-thread state.
@@ -555,6 +855,14 @@ class SimEngine final : public SearchEngine {
   int false_positives_ = 0;
   cv::Mat last_view_;
   SteadyClk::time_point started_at_ = SteadyClk::now();
+  // Controller-thread fault state: the move and verification numbers (replies carry them), the
+  // move to re-send, retries spent on it, and the current stage's start for its deadline.
+  std::uint64_t move_id_ = 0, verify_id_ = 0;
+  MechJob last_move_;
+  int ptu_retries_used_ = 0;
+  search::State stage_state_ = search::State::Idle;
+  SteadyClk::time_point stage_since_ = SteadyClk::now();
+  std::map<std::string, std::uint64_t> reports_;
 };
 
 }  // namespace

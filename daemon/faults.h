@@ -1,0 +1,84 @@
+// Fault injection for the simulated engine (the faults: section of the configuration) and the
+// recovery policy the engine applies to every fault, injected or real. FaultsConfig is a value;
+// FaultInjector is thread-safe (one mutex; each kind draws from its own seeded generator so that
+// one kind's draws never shift another's).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <mutex>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace saccade::daemon {
+
+enum class FaultKind {
+  CameraDisconnect,  // a stereo grab fails with ENODEV (the camera is gone for `count` grabs)
+  CameraFrozen,      // the stream repeats its last frame (the sequence number does not advance)
+  PtuTimeout,        // a move is never acknowledged (no arrival, no settled)
+  PtuRefused,        // the drive refuses a move (a NACK / SDO abort)
+  PtuHeartbeatLost,  // the drive goes silent during a move (no heartbeat)
+  VerifierSlow,      // a verification takes delay_s longer
+  VerifierThrows,    // the verifier throws (an exception out of the SIFT code)
+  SnapshotEnospc,    // a snapshot or picture file write fails with ENOSPC
+};
+inline constexpr int kNumFaultKinds = 8;
+const char* toString(FaultKind k);  // the configuration key, e.g. "camera_disconnect"
+
+// When one kind fires. An "opportunity" is one chance for the fault: a grab (camera kinds), a
+// move (PTU kinds), a verification (verifier kinds), a file write (snapshot_enospc), counted
+// from 1 since the daemon started.
+struct FaultSpec {
+  double probability = 0;      // per opportunity, drawn from the kind's generator
+  std::vector<int> at;         // and at these opportunities for certain (tests)
+  int count = 1;               // once fired, this many consecutive opportunities fail
+  double delay_s = 2.0;        // verifier_slow: extra time per verification (real seconds)
+  bool active() const { return probability > 0 || !at.empty(); }
+};
+
+// How the engine answers faults (whether injected or not).
+struct RecoveryConfig {
+  int camera_retries = 3;          // re-grabs after a failed or frozen grab before Fault
+  double camera_retry_delay_s = 0.05;
+  int ptu_retries = 1;             // re-sent moves after a timeout or a refusal before Fault
+  double move_timeout_s = 5;       // world seconds a move may take to arrive and settle (on top of
+                                   // stabilisation_s); at least 0.5 s of real time
+  double verify_timeout_s = 30;    // a verification longer than this skips the candidate
+  double maps_timeout_s = 20;      // no maps this long after a request: cameras Fault
+  double heartbeat_loss_s = 0.2;   // how long a silent drive is waited for before Fault
+};
+
+struct FaultsConfig {
+  int seed = 1;
+  std::array<FaultSpec, kNumFaultKinds> spec{};
+  RecoveryConfig recovery;
+  FaultSpec& operator[](FaultKind k) { return spec[static_cast<std::size_t>(k)]; }
+  const FaultSpec& operator[](FaultKind k) const { return spec[static_cast<std::size_t>(k)]; }
+  bool anyActive() const;
+};
+
+class FaultInjector {
+ public:
+  explicit FaultInjector(const FaultsConfig& config);
+
+  // One opportunity of kind k: true when the fault fires now (counts it as injected).
+  bool fire(FaultKind k);
+  std::uint64_t injected(FaultKind k) const;
+  std::uint64_t injectedTotal() const;
+  const FaultsConfig& config() const { return config_; }
+
+ private:
+  struct State {
+    std::mt19937_64 rng;
+    std::uint64_t opportunity = 0;
+    int remaining = 0;  // consecutive opportunities still to fail
+    std::uint64_t injected = 0;
+  };
+  const FaultsConfig config_;
+  const bool any_;
+  mutable std::mutex mutex_;
+  std::array<State, kNumFaultKinds> state_;
+};
+
+}  // namespace saccade::daemon
