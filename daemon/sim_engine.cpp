@@ -26,6 +26,7 @@
 #include "frame_pool.h"
 #include "queues.h"
 #include "saliency/saliency.h"
+#include "attention/object_map.h"
 #include "search/search.h"
 #include "sim/world.h"
 #include "threads.h"
@@ -87,7 +88,13 @@ struct EngineEvent {
   std::uint64_t job = 0;
   std::optional<FaultReport> report;  // set: only a report, event is ignored
   const char* kind = nullptr;         // a Fault's kind for its report (default "device_fault")
+  // MapsReady: steady-clock ns at grab (the frame's capture), saliency start and end.
+  std::int64_t grab_ns = 0, saliency_start_ns = 0, saliency_end_ns = 0;
 };
+
+std::int64_t steadyNs(SteadyClk::time_point t = SteadyClk::now()) {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
+}
 
 const char* deviceName(search::Device d) {
   switch (d) {
@@ -647,6 +654,7 @@ class SimEngine final : public SearchEngine {
         continue;
       }
       delivered = l.sequence;
+      l.stamp_ns = r.stamp_ns = steadyNs();
       bump(counters_.frames_grabbed);
       if (!saliency_q_.push(SaliencyJob{job.search, l, r, job.heading_deg, job.weights})) {
         pool_.release(l);
@@ -670,6 +678,7 @@ class SimEngine final : public SearchEngine {
       w.beat();
       if (!saliency_q_.pop(job, std::chrono::milliseconds(50))) continue;
       const auto t0 = SteadyClk::now();
+      const std::int64_t grab_ns = job.left.stamp_ns;
       auto maps = std::make_shared<saliency::SaliencyMaps>();
       saliency::SaliencyError err{};
       const bool ok = engine.compute(pool_.at(job.left), job.weights, *maps, &err);
@@ -687,9 +696,125 @@ class SimEngine final : public SearchEngine {
       bump(counters_.maps_computed);
       ready.heading_deg = job.heading_deg;
       ready.compute_ms = std::chrono::duration<double, std::milli>(SteadyClk::now() - t0).count();
-      if (!events_.push(EngineEvent{job.search, std::move(ready), std::move(view)})) bump(counters_.controller_queue_full);
+      EngineEvent out{job.search, std::move(ready), std::move(view)};
+      out.grab_ns = grab_ns;
+      out.saliency_start_ns = steadyNs(t0);
+      out.saliency_end_ns = steadyNs();
+      if (!events_.push(std::move(out))) {
+        bump(counters_.controller_queue_full);
+        bench_drops_.fetch_add(1, std::memory_order_relaxed);
+      }
     }
   }
+
+ public:
+  // ---- the pipeline benchmark (saccade-bench perf pipeline) ----
+  // The daemon's grab -> saliency pool -> controller edge with the stereo camera free-running at
+  // o.fps: the same frame pool, queues, saliency workers (saliencyLoop) and threads; the calling
+  // thread is the controller and computes the object map's candidates from every MapsReady.
+  PipelineBenchResult runPipeline(const PipelineBenchOptions& o) {
+    // The simulated camera's frames are rendered before the clock starts: a real camera's
+    // exposure and transfer cost the host nothing; delivery is a copy into a pool frame.
+    constexpr int kFrames = 8;
+    std::vector<std::pair<cv::Mat, cv::Mat>> frames(kFrames);
+    for (int i = 0; i < kFrames; ++i) world_.renderStereo(0.0, static_cast<std::uint64_t>(i + 1), frames[static_cast<std::size_t>(i)].first,
+                                                         frames[static_cast<std::size_t>(i)].second);
+    PipelineBenchResult res;
+    attention::AttentionParams ap = searchParams().attention;
+    attention::ObjectMap object_map(ap);
+    const auto t_start = SteadyClk::now() + std::chrono::milliseconds(200);
+    const auto t_measure = t_start + std::chrono::duration_cast<SteadyClk::duration>(std::chrono::duration<double>(o.warmup_s));
+    const auto t_end = t_measure + std::chrono::duration_cast<SteadyClk::duration>(std::chrono::duration<double>(o.seconds));
+    std::atomic<std::uint64_t> delivered{0}, delivered_measured{0}, drops_measured{0};
+    bench_drops_.store(0);
+    {
+      ThreadGroup threads({config_.threads.realtime, config_.threads.cpus, "", 0});
+      for (int i = 0; i < config_.threads.saliency_workers; ++i)
+        threads.start("saliency-" + std::to_string(i), threadSpec("saliency").priority, [this](Worker& w) { saliencyLoop(w); });
+      threads.start("grab", threadSpec("grab").priority, [&](Worker& w) {
+        const auto period = std::chrono::duration_cast<SteadyClk::duration>(std::chrono::duration<double>(1.0 / o.fps));
+        std::uint64_t i = 0;
+        while (!w.stopping()) {
+          auto due = t_start + period * static_cast<long>(i);
+          if (due >= t_end) break;
+          while (!w.stopping() && SteadyClk::now() < due) {
+            w.beat();
+            std::this_thread::sleep_until(std::min(due, SteadyClk::now() + std::chrono::milliseconds(20)));
+          }
+          const auto now = SteadyClk::now();
+          const bool measured = due >= t_measure;
+          // Late by a whole period or more: the camera's newer frames replaced the ones not taken.
+          const auto latest = static_cast<std::uint64_t>((now - t_start) / period);
+          if (latest > i) {
+            if (measured) drops_measured.fetch_add(latest - i, std::memory_order_relaxed);
+            delivered.fetch_add(latest - i, std::memory_order_relaxed);
+            if (measured) delivered_measured.fetch_add(latest - i, std::memory_order_relaxed);
+            i = latest;
+            due = t_start + period * static_cast<long>(i);
+          }
+          delivered.fetch_add(1, std::memory_order_relaxed);
+          if (measured) delivered_measured.fetch_add(1, std::memory_order_relaxed);
+          const auto& f = frames[i % kFrames];
+          ++i;
+          FrameHandle l = pool_.acquire(), r = pool_.acquire();
+          if (!l.valid() || !r.valid()) {
+            pool_.release(l);
+            pool_.release(r);
+            bump(counters_.frames_dropped);
+            if (measured) drops_measured.fetch_add(1, std::memory_order_relaxed);
+            continue;
+          }
+          f.first.copyTo(pool_.at(l));
+          f.second.copyTo(pool_.at(r));
+          l.sequence = r.sequence = i;
+          l.stamp_ns = r.stamp_ns = steadyNs(due);
+          bump(counters_.frames_grabbed);
+          if (!saliency_q_.push(SaliencyJob{search_id_, l, r, 0.0, saliency::Weights{}})) {
+            pool_.release(l);
+            pool_.release(r);
+            bump(counters_.frames_dropped);
+            if (measured) drops_measured.fetch_add(1, std::memory_order_relaxed);
+          }
+        }
+      });
+      // The controller (its own thread, with the table's priority): candidates from every map,
+      // latency from the frame's capture.
+      std::atomic<bool> finished{false};
+      threads.start("controller", threadSpec("controller").priority, [&](Worker& w) {
+      EngineEvent e;
+      const std::int64_t measure_ns = steadyNs(t_measure);
+      const auto t_drain = t_end + std::chrono::milliseconds(500);
+      while (!w.stopping() && SteadyClk::now() < t_drain) {
+        w.beat();
+        if (!events_.pop(e, std::chrono::milliseconds(20))) {
+          if (SteadyClk::now() > t_end && pool_.inUse() == 0) break;
+          continue;
+        }
+        const auto* m = std::get_if<search::MapsReady>(&e.event);
+        if (!m || !m->maps) continue;
+        object_map.setSaliency(*m->maps);
+        const auto candidates = object_map.allCandidates();
+        const std::int64_t done_ns = steadyNs();
+        if (e.grab_ns < measure_ns) continue;
+        res.latency_ms.push_back(static_cast<double>(done_ns - e.grab_ns) * 1e-6);
+        res.queue_ms.push_back(static_cast<double>(e.saliency_start_ns - e.grab_ns) * 1e-6);
+        res.saliency_ms.push_back(static_cast<double>(e.saliency_end_ns - e.saliency_start_ns) * 1e-6);
+        res.controller_ms.push_back(static_cast<double>(done_ns - e.saliency_end_ns) * 1e-6);
+        res.candidates += static_cast<int>(candidates.size());
+        ++res.processed;
+      }
+      finished.store(true, std::memory_order_release);
+      });
+      while (!finished.load(std::memory_order_acquire)) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      threads.requestStop();
+    }
+    res.delivered = delivered_measured.load();
+    res.drops = drops_measured.load() + bench_drops_.load();
+    res.seconds = o.seconds;
+    return res;
+  }
+
+ private:
 
   // Waits in real time until the simulated clock reaches t_sim, or a new job preempts the wait.
   bool waitUntil(Worker& w, double t_sim, std::optional<MechJob>& preempt) {
@@ -863,9 +988,23 @@ class SimEngine final : public SearchEngine {
   search::State stage_state_ = search::State::Idle;
   SteadyClk::time_point stage_since_ = SteadyClk::now();
   std::map<std::string, std::uint64_t> reports_;
+  std::atomic<std::uint64_t> bench_drops_{0};  // maps lost to a full controller queue
 };
 
 }  // namespace
+
+bool runPipelineBench(const Config& config, const PipelineBenchOptions& options, PipelineBenchResult& result, std::string& error) {
+  Counters counters;
+  try {
+    sim::Scene scene = sim::loadScene(config.sim.scene);
+    SimEngine engine(config, counters, std::move(scene));
+    result = engine.runPipeline(options);
+    return true;
+  } catch (const std::exception& e) {
+    error = "scene " + config.sim.scene + ": " + e.what();
+  }
+  return false;
+}
 
 std::unique_ptr<SearchEngine> makeSimEngine(const Config& config, Counters& counters, std::string& error) {
   try {

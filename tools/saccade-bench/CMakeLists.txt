@@ -14,6 +14,12 @@ if(TARGET saccade_search AND TARGET saccade_sim AND TARGET saccade_verify)
 else()
   list(REMOVE_ITEM bench_sources ${CMAKE_CURRENT_SOURCE_DIR}/cmd_search.cpp)
 endif()
+# perf pipeline runs the daemon's pipeline (daemon/sim_engine.cpp), so it needs saccade_daemon
+# with the sim engine rather than a saccade_pipeline library.
+list(REMOVE_ITEM bench_sources ${CMAKE_CURRENT_SOURCE_DIR}/cmd_pipeline.cpp)
+if(TARGET saccade_daemon AND TARGET saccade_search AND TARGET saccade_sim AND TARGET saccade_verify)
+  list(APPEND bench_sources ${CMAKE_CURRENT_SOURCE_DIR}/cmd_pipeline.cpp)
+endif()
 add_executable(saccade-bench main.cpp ${bench_sources})
 target_include_directories(saccade-bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(saccade-bench PRIVATE saccade_core saccade_drivers CLI11::CLI11
@@ -25,6 +31,9 @@ endif()
 target_compile_definitions(saccade-bench PRIVATE SACCADE_DATA_DIR="${SACCADE_DATA_DIR}"
   SACCADE_SOURCE_DIR="${SACCADE_SOURCE_DIR}")
 saccade_warnings(saccade-bench)
+if(TARGET saccade_daemon AND TARGET saccade_search AND TARGET saccade_sim AND TARGET saccade_verify)
+  target_link_libraries(saccade-bench PRIVATE saccade_daemon)
+endif()
 install(TARGETS saccade-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 if(TARGET saccade_camera_fake)  # perf camera runs V4L2Camera over the fake V4L2 kernel
   target_link_libraries(saccade-bench PRIVATE saccade_camera_fake)

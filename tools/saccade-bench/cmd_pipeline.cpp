@@ -1,0 +1,122 @@
+// saccade-bench perf pipeline: the daemon's grabber -> saliency pool -> controller pipeline (its
+// frame pool, queues and threads, daemon/sim_engine.cpp) with the simulated stereo camera
+// delivering 2 x 640x480 at 60 frames per second; latency from a frame's capture to the object
+// map's candidates on the controller thread.
+#include <time.h>
+
+#include <cstdio>
+#include <fstream>
+#include <memory>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "config.h"
+#include "registry.h"
+#include "sim_engine.h"
+#include "timing.h"
+
+namespace saccade::bench {
+namespace {
+
+using nlohmann::json;
+
+double loadAverage1() {
+  std::ifstream f("/proc/loadavg");
+  double l = -1;
+  f >> l;
+  return l;
+}
+
+double processCpuS() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+}
+
+struct Opts {
+  std::string config = std::string(SACCADE_SOURCE_DIR) + "/config/sim.yaml";
+  double seconds = 5;
+  double warmup_s = 1;
+  double fps = 60;
+  int workers = 0;  // 0: the configuration's threads.saliency_workers
+  bool realtime = false;
+  bool json = false;
+};
+
+const Registrar perf_pipeline{
+    {"perf", "pipeline", "the daemon's grab -> saliency pool -> controller pipeline at 60 fps: drops, latency, fps",
+     [](CLI::App& sub) {
+       auto o = std::make_shared<Opts>();
+       sub.add_option("--config", o->config, "saccaded configuration (its sim.scene, saliency:, attention:, threads:)");
+       sub.add_option("--seconds", o->seconds, "measured seconds")->check(CLI::Range(0.5, 3600.0));
+       sub.add_option("--warmup", o->warmup_s, "seconds before the measured window")->check(CLI::Range(0.0, 60.0));
+       sub.add_option("--fps", o->fps, "stereo frames per second from the simulated cameras")->check(CLI::Range(1.0, 1000.0));
+       sub.add_option("--workers", o->workers, "saliency workers (default: threads.saliency_workers)")->check(CLI::Range(0, 16));
+       sub.add_flag("--realtime", o->realtime, "threads.realtime: SCHED_FIFO with the priorities of daemon/threads.h");
+       sub.add_flag("--json", o->json, "print one JSON object");
+       sub.callback([o] {
+         daemon::Config config;
+         try {
+           config = daemon::loadConfig(o->config);
+         } catch (const std::exception& e) {
+           std::fprintf(stderr, "perf pipeline: %s\n", e.what());
+           setExitCode(78);
+           return;
+         }
+         if (o->workers > 0) config.threads.saliency_workers = o->workers;
+         if (o->realtime) config.threads.realtime = true;
+         daemon::PipelineBenchOptions bo;
+         bo.seconds = o->seconds;
+         bo.warmup_s = o->warmup_s;
+         bo.fps = o->fps;
+         const double load_before = loadAverage1();
+         const double cpu0 = processCpuS();
+         daemon::PipelineBenchResult r;
+         std::string error;
+         if (!daemon::runPipelineBench(config, bo, r, error)) {
+           std::fprintf(stderr, "perf pipeline: %s\n", error.c_str());
+           setExitCode(66);
+           return;
+         }
+         const double cpu_s = processCpuS() - cpu0;
+         const double lost = static_cast<double>(r.delivered) - static_cast<double>(r.drops) - static_cast<double>(r.processed);
+         json j = {{"fps_offered", o->fps},
+                   {"fps", static_cast<double>(r.processed) / r.seconds},
+                   {"seconds", r.seconds},
+                   {"frames_delivered", r.delivered},
+                   {"frames_processed", r.processed},
+                   {"drops", r.drops + static_cast<std::uint64_t>(lost > 0 ? lost : 0)},
+                   {"latency_p50_ms", percentile(r.latency_ms, 0.5)},
+                   {"latency_p99_ms", percentile(r.latency_ms, 0.99)},
+                   {"latency_max_ms", percentile(r.latency_ms, 1.0)},
+                   {"queue_wait_p50_ms", percentile(r.queue_ms, 0.5)},
+                   {"queue_wait_p99_ms", percentile(r.queue_ms, 0.99)},
+                   {"saliency_p50_ms", percentile(r.saliency_ms, 0.5)},
+                   {"saliency_p99_ms", percentile(r.saliency_ms, 0.99)},
+                   {"controller_p50_ms", percentile(r.controller_ms, 0.5)},
+                   {"controller_p99_ms", percentile(r.controller_ms, 0.99)},
+                   {"candidates_per_frame", r.processed ? static_cast<double>(r.candidates) / static_cast<double>(r.processed) : 0.0},
+                   {"saliency_workers", config.threads.saliency_workers},
+                   {"realtime", config.threads.realtime},
+                   {"image", "2 x 640x480 BGR (scene's wide stereo pair)"},
+                   {"process_cpu_s", cpu_s},
+                   {"load_average_1min", {load_before, loadAverage1()}},
+                   {"config", o->config}};
+         if (o->json) {
+           std::printf("%s\n", j.dump(2).c_str());
+         } else {
+           std::printf("pipeline at %.0f fps for %.1f s: %llu delivered, %llu processed, %llu drops, %.1f fps\n", o->fps, r.seconds,
+                       static_cast<unsigned long long>(r.delivered), static_cast<unsigned long long>(r.processed),
+                       static_cast<unsigned long long>(j["drops"].get<std::uint64_t>()), j["fps"].get<double>());
+           std::printf("grab -> candidates: p50 %.2f ms, p99 %.2f ms, max %.2f ms (queue p50 %.2f, saliency p50 %.2f, controller p50 %.2f)\n",
+                       j["latency_p50_ms"].get<double>(), j["latency_p99_ms"].get<double>(), j["latency_max_ms"].get<double>(),
+                       j["queue_wait_p50_ms"].get<double>(), j["saliency_p50_ms"].get<double>(), j["controller_p50_ms"].get<double>());
+           std::printf("load average %.2f -> %.2f, process CPU %.2f s\n", load_before, loadAverage1(), cpu_s);
+         }
+         setExitCode(0);
+       });
+     }}};
+
+}  // namespace
+}  // namespace saccade::bench
