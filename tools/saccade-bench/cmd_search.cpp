@@ -30,6 +30,9 @@ struct CommonOptions {
   int max_fixations = -1;
   int threads = 2;
   bool contrast_contributions = false;
+  double kalman_p0 = -1;     // < 0: the configured default
+  int max_candidates = -1;   // per band; < 0: the default
+  double lowest_band = -1;   // > 0: add a band [this, lowest Tmin) below the default ones
 };
 
 void addCommon(CLI::App& sub, CommonOptions& o) {
@@ -39,6 +42,9 @@ void addCommon(CLI::App& sub, CommonOptions& o) {
       ->check(CLI::Range(0, 1000));
   sub.add_option("--max-fixations", o.max_fixations, "fixation budget (-1: none)");
   sub.add_option("--threads", o.threads, "OpenCV threads for the verifier")->check(CLI::Range(1, 64));
+  sub.add_option("--kalman-p0", o.kalman_p0, "initial Kalman covariance for every group (default: configured)");
+  sub.add_option("--max-candidates", o.max_candidates, "candidates per band (default: configured)");
+  sub.add_option("--lowest-band", o.lowest_band, "add a band from this value up to the lowest band");
   sub.add_flag("--contrast-contributions", o.contrast_contributions,
                "eqs. 2, 3 on target-to-view contrast instead of the plain map means (docs/model.md)");
 }
@@ -51,6 +57,11 @@ RunOptions makeOptions(const CommonOptions& c, Strategy s, const std::string& ou
   o.max_fixations = c.max_fixations;
   o.out_dir = out;
   o.search.contrast_contributions = c.contrast_contributions;
+  if (c.kalman_p0 >= 0) o.search.attention.kalman.p0.fill(c.kalman_p0);
+  if (c.max_candidates > 0) o.search.attention.max_candidates = c.max_candidates;
+  if (c.lowest_band > 0 && !o.search.attention.bands.empty() && c.lowest_band < o.search.attention.bands.back().tmin) {
+    o.search.attention.bands.push_back({c.lowest_band, o.search.attention.bands.back().tmin});
+  }
   return o;
 }
 
