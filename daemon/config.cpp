@@ -237,7 +237,9 @@ const std::pair<const char*, const char*> kMovedPtuKeys[] = {
 
 void readCamera(const Ctx& ctx, const YAML::Node& n, const std::string& f, Config& c) {
   MapReader r(ctx, n, f);
-  for (const auto& [old_key, now] : kMovedCameraKeys) {
+  for (const auto& moved : kMovedCameraKeys) {
+    const char* old_key = moved.first;  // not a structured binding: clang 14 cannot capture one
+    const char* now = moved.second;
     r.with(old_key, [&](const YAML::Node& v, const std::string& fld) {
       fail(ctx, v.Mark(), fld, std::string("replaced by ") + now + " (docs/config.md, \"Cameras\")");
     });
