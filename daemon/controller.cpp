@@ -116,7 +116,10 @@ json Controller::statusJson() const {
             {"engine", engine_ != nullptr},
             {"uptime_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count()},
             {"counters", counters_.toJson()}};
-  if (engine_) j["search"] = engine_->status();
+  if (engine_) {
+    j["search"] = engine_->status();
+    if (json d = engine_->devices(); !d.is_null()) j["devices"] = std::move(d);
+  }
   if (hooks_.threads) j["threads"] = hooks_.threads();
   return j;
 }
@@ -195,6 +198,16 @@ void Controller::handle(ControlRequest& r) {
       json files = json::object();
       const std::string err = engine_->snapshot(dir, files);
       result(err, {{"dir", dir}, {"files", files}}, ErrorCode::NotFound);
+      return;
+    }
+    case Command::BaseConfirm: {
+      if (!engine_) return noEngine();
+      const auto request = b["request"].get<std::uint64_t>();
+      const bool ok = b["ok"].get<bool>();
+      std::optional<double> heading;
+      if (b.contains("heading")) heading = b["heading"].get<double>();
+      const std::string err = engine_->baseConfirm(request, ok, heading, b.value("reason", std::string()));
+      result(err, {{"request", request}, {"ok", ok}});
       return;
     }
     default:

@@ -1,8 +1,9 @@
-// The engine factory: the simulated world when every driver is "sim". Hardware drivers (v4l2,
-// canopen, modbus) are not wired into an engine yet and are refused with a clear message.
+// The engine factory: the simulated world (time-scaled) when every driver is "sim", the hardware
+// engine (real time, over the configured drivers) otherwise.
 #include "engine_factory.h"
 
 #ifdef SACCADE_HAVE_SIM_ENGINE
+#include "hw_engine.h"
 #include "sim_engine.h"
 #endif
 
@@ -10,15 +11,19 @@ namespace saccade::daemon {
 
 std::unique_ptr<SearchEngine> makeEngine(const Config& config, Counters& counters, std::string& error) {
   error.clear();
+  const auto& d = config.drivers;
 #ifdef SACCADE_HAVE_SIM_ENGINE
-  if (config.drivers.camera == "sim" && config.drivers.ptu == "sim") return makeSimEngine(config, counters, error);
+  if (d.camera == "sim" && d.ptu == "sim" && d.base == "sim") return makeSimEngine(config, counters, error);
+  // Any real driver, or an external or absent base: the hardware engine. It runs in real time, so
+  // sim.time_scale does not apply to it.
+  return makeHwEngine(config, counters, error);
 #else
   (void)counters;
-  if (config.drivers.camera == "sim" && config.drivers.ptu == "sim") return nullptr;  // no engine built in
-#endif
-  error = "drivers camera=" + config.drivers.camera + " ptu=" + config.drivers.ptu +
-          ": only the sim drivers are wired into saccaded so far";
+  if (d.camera == "sim" && d.ptu == "sim" && d.base == "sim") return nullptr;  // no engine built in
+  error = "drivers camera=" + d.camera + " ptu=" + d.ptu + " base=" + d.base +
+          ": this saccaded was built without core/search, core/verify and drivers/sim, so it has no search engine";
   return nullptr;
+#endif
 }
 
 }  // namespace saccade::daemon

@@ -2,13 +2,14 @@
 #include "protocol.h"
 
 #include <array>
+#include <cmath>
 #include <utility>
 
 namespace saccade::daemon::protocol {
 
 namespace {
 
-constexpr std::array<std::pair<Command, std::string_view>, 10> kCommands{{
+constexpr std::array<std::pair<Command, std::string_view>, 11> kCommands{{
     {Command::Status, "status"},
     {Command::Search, "search"},
     {Command::Stop, "stop"},
@@ -19,6 +20,7 @@ constexpr std::array<std::pair<Command, std::string_view>, 10> kCommands{{
     {Command::Watch, "watch"},
     {Command::Config, "config"},
     {Command::Version, "version"},
+    {Command::BaseConfirm, "base_confirm"},
 }};
 
 using Parsed = saccade::Result<Request, Error>;
@@ -72,6 +74,21 @@ std::string checkFields(Command cmd, const json& j) {
         return "snapshot needs \"dir\": an absolute folder path";
       return "";
     }
+    case Command::BaseConfirm: {
+      // The answer to a rotate_request event (drivers.base: external). The request's number is
+      // "request", not "id": "id" stays the protocol's echo field for every command.
+      if (auto m = allowOnly({"request", "ok", "heading", "reason"}); !m.empty()) return m;
+      if (!j.contains("request") || !j["request"].is_number_integer() || j["request"].get<long long>() < 1)
+        return "base_confirm needs \"request\": the number of the rotate_request event, an integer >= 1";
+      if (!j.contains("ok") || !j["ok"].is_boolean()) return "base_confirm needs \"ok\": true (rotated) or false (failed)";
+      if (j.contains("heading")) {
+        const json& h = j["heading"];
+        if (!h.is_number() || !std::isfinite(h.get<double>()) || h.get<double>() < -360 || h.get<double>() > 360)
+          return "\"heading\" must be a number of degrees in [-360, 360]";
+      }
+      if (j.contains("reason") && !j["reason"].is_string()) return "\"reason\" must be a string";
+      return "";
+    }
     default: return allowOnly({});
   }
 }
@@ -117,7 +134,8 @@ bool isMutating(Command c, const json& request) {
     case Command::Stop:
     case Command::Pause:
     case Command::Resume:
-    case Command::Snapshot: return true;
+    case Command::Snapshot:
+    case Command::BaseConfirm: return true;
     case Command::Weights: return request.contains("set");
     default: return false;
   }

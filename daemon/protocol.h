@@ -16,7 +16,7 @@ using nlohmann::json;
 
 inline constexpr int kVersion = 1;
 
-enum class Command { Status, Search, Stop, Pause, Resume, Weights, Snapshot, Watch, Config, Version };
+enum class Command { Status, Search, Stop, Pause, Resume, Weights, Snapshot, Watch, Config, Version, BaseConfirm };
 
 enum class ErrorCode {
   BadJson,             // the line is not JSON

@@ -3,8 +3,10 @@
 // only: implementations are thread-bound to the controller.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -50,6 +52,15 @@ class SearchEngine {
   // Writes the current saliency map, object map and telephoto frame as PNGs; "" or an error.
   virtual std::string snapshot(const std::string& dir, nlohmann::json& files) = 0;
   virtual void reconfigure(const Config& config) = 0;
+  // The outside controller's answer to a rotate_request event (drivers.base: external): "" or an
+  // error for the client. Engines without an external base refuse it.
+  virtual std::string baseConfirm(std::uint64_t request, bool ok, std::optional<double> heading_deg, const std::string& reason) {
+    (void)request, (void)ok, (void)heading_deg, (void)reason;
+    return "this daemon's robot base is not external (drivers.base)";
+  }
+  // The devices' own state for `status` (PTU state, counters and last fault; cameras; base), or
+  // null where the engine has none to show.
+  virtual nlohmann::json devices() const { return nullptr; }
 };
 
 }  // namespace saccade::daemon

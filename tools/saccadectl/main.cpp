@@ -141,6 +141,31 @@ void printStatus(const json& r) {
     std::cout << "search:\n";
     printHuman(r["search"], 2);
   }
+  if (r.contains("devices") && r["devices"].is_object()) {
+    // The hardware engine's devices: PTU state, counters and last fault; base; camera counters.
+    const json& d = r["devices"];
+    if (d.contains("ptu")) {
+      const json& p = d["ptu"];
+      std::cout << "ptu:     " << p.value("driver", "?") << " " << p.value("state", "?") << ", pan " << scalar(p.value("pan", json(0.0)))
+                << " tilt " << scalar(p.value("tilt", json(0.0))) << "\n  counters:";
+      if (p.contains("counters"))
+        for (auto it = p["counters"].begin(); it != p["counters"].end(); ++it) std::cout << " " << it.key() << "=" << scalar(it.value());
+      std::cout << "\n  last fault: " << (p.contains("last_fault") && p["last_fault"].is_string() ? p["last_fault"].get<std::string>() : "none")
+                << "\n";
+    }
+    if (d.contains("base")) {
+      const json& b = d["base"];
+      std::cout << "base:    " << b.value("driver", "?") << ", heading " << scalar(b.value("heading", json(0.0)));
+      if (b.contains("pending") && b["pending"].is_object())
+        std::cout << " (waiting for base_confirm of request " << scalar(b["pending"]["request"]) << ": heading "
+                  << scalar(b["pending"]["heading"]) << ")";
+      std::cout << "\n";
+    }
+    if (d.contains("cameras")) {
+      std::cout << "cameras:\n";
+      printHuman(d["cameras"], 2);
+    }
+  }
   if (r.contains("threads")) {
     std::cout << "threads:";
     for (auto it = r["threads"].begin(); it != r["threads"].end(); ++it)
