@@ -8,3 +8,10 @@ add_dependencies(test_daemon_integration saccaded saccadectl)
 add_test(NAME systemd_units_verify_and_security
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/verify_units.sh ${PROJECT_SOURCE_DIR} ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
 set_tests_properties(systemd_units_verify_and_security PROPERTIES SKIP_RETURN_CODE 77 LABELS integration)
+
+# Fault injection through the real daemon (faults: section).
+saccade_add_test(test_faults_integration
+  SOURCES test_faults.cpp daemon_harness.cpp
+  LIBS nlohmann_json::nlohmann_json Threads::Threads
+  LABELS integration)
+add_dependencies(test_faults_integration saccaded)
