@@ -77,22 +77,26 @@ inline int reflect(int i, int n) {
   return i;
 }
 
-// dst(x, y) = sum_i k_i src(x + i - r, y): one horizontal pass, reflected borders. The inner loop
-// reads a padded copy of the row so that it has no branches and vectorises.
-void filterRows(const cv::Mat& src, const cv::Mat& kernel, cv::Mat& dst, std::vector<float>& row) {
-  const int w = src.cols, n = kernel.rows, r = n / 2;
-  const float* kv = kernel.ptr<float>();
+// Four horizontal passes at once over the same padded row (the four 1-D kernels share the row's
+// loads): out[j](x, y) = sum_i k_j[i] src(x + i - r, y), reflected borders. The inner loops have no
+// branches and vectorise. All kernels have the same length.
+void filterRows4(const cv::Mat& src, const std::array<const cv::Mat*, 4>& kernels, std::array<cv::Mat*, 4> out,
+                 std::vector<float>& row) {
+  const int w = src.cols, n = kernels[0]->rows, r = n / 2;
   row.resize(static_cast<std::size_t>(w + 2 * r));
   for (int y = 0; y < src.rows; ++y) {
     const float* s = src.ptr<float>(y);
     for (int x = -r; x < w + r; ++x) row[static_cast<std::size_t>(x + r)] = s[reflect(x, w)];
-    float* __restrict d = dst.ptr<float>(y);
     const float* pr = row.data();
-    for (int x = 0; x < w; ++x) d[x] = 0.f;
-    for (int i = 0; i < n; ++i) {
-      const float ki = kv[i];
-      const float* __restrict pi = pr + i;
-      for (int x = 0; x < w; ++x) d[x] += ki * pi[x];
+    for (int j = 0; j < 4; ++j) {
+      const float* kv = kernels[static_cast<std::size_t>(j)]->ptr<float>();
+      float* __restrict d = out[static_cast<std::size_t>(j)]->ptr<float>(y);
+      for (int x = 0; x < w; ++x) d[x] = kv[0] * pr[x];
+      for (int i = 1; i < n; ++i) {
+        const float ki = kv[i];
+        const float* __restrict pi = pr + i;
+        for (int x = 0; x < w; ++x) d[x] += ki * pi[x];
+      }
     }
   }
 }
@@ -103,8 +107,9 @@ void filterCols(const cv::Mat& src, const cv::Mat& kernel, cv::Mat& dst) {
   const float* kv = kernel.ptr<float>();
   for (int y = 0; y < h; ++y) {
     float* __restrict d = dst.ptr<float>(y);
-    for (int x = 0; x < w; ++x) d[x] = 0.f;
-    for (int i = 0; i < n; ++i) {
+    const float* __restrict s0 = src.ptr<float>(reflect(y - r, h));
+    for (int x = 0; x < w; ++x) d[x] = kv[0] * s0[x];
+    for (int i = 1; i < n; ++i) {
       const float ki = kv[i];
       const float* __restrict si = src.ptr<float>(reflect(y + i - r, h));
       for (int x = 0; x < w; ++x) d[x] += ki * si[x];
@@ -226,10 +231,7 @@ bool SaliencyEngine::compute(const cv::Mat& bgr, const Weights& weights, Salienc
     auto& t = s.gtmp[static_cast<std::size_t>(l)];
     for (auto& m : t) m.create(sz, CV_32F);
     for (int f = 3; f < 7; ++f) s.pyr[f][l].create(sz, CV_32F);
-    filterRows(src, k.g, t[0], s.row);
-    filterRows(src, k.c, t[1], s.row);
-    filterRows(src, k.c_diag, t[2], s.row);
-    filterRows(src, k.s_diag, t[3], s.row);
+    filterRows4(src, {&k.g, &k.c, &k.c_diag, &k.s_diag}, {&t[0], &t[1], &t[2], &t[3]}, s.row);
     // O_theta prefers bars and edges at theta from the horizontal: for 0 degrees the carrier
     // runs along y (g along x, c along y), for 90 degrees along x.
     filterCols(t[0], k.c, s.pyr[3][l]);
@@ -266,8 +268,8 @@ bool SaliencyEngine::compute(const cv::Mat& bgr, const Weights& weights, Salienc
       cv::Mat& up = s.up[static_cast<std::size_t>(c)];
       cv::Mat& diff = s.diff[static_cast<std::size_t>(c)];
       cv::resize(s.pyr[f][sl], up, centre.size(), 0, 0, cv::INTER_LINEAR);
-      cv::absdiff(centre, up, diff);
       cv::Mat& fm = out.feature[static_cast<std::size_t>(f * kScalesPerFeature + ks)];
+      cv::absdiff(centre, up, diff);
       if (diff.size() == osize) {
         diff.copyTo(fm);
       } else {
