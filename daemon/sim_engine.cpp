@@ -494,7 +494,10 @@ class SimEngine final : public SearchEngine {
         char what[160];
         std::snprintf(what, sizeof(what), "verification took longer than %.2f s; the candidate is skipped", rc.verify_timeout_s);
         report({"verifier", "verify_timeout", what, "skip"});
-        ++verify_id_;  // its verdict, when it comes, is stale
+        // Cancelled: the verifier abandons it before its next frame, so nothing it verifies is
+        // thrown away; a verdict already on its way is stale.
+        verify_cancelled_.store(verify_id_, std::memory_order_release);
+        ++verify_id_;
         stage_since_ = now;
         execute(machine_->handle(search::Timeout{search::Device::Verifier}));
         return;
@@ -530,18 +533,19 @@ class SimEngine final : public SearchEngine {
         if (!n.fixation) return;
         const auto& f = *n.fixation;
         const sim::Sighting truth = world_.telephotoSees(f.pan_tilt, f.heading_deg);
+        const int truth_target = world_.targetSeen(f.pan_tilt, f.heading_deg);  // axis hit or mostly in frame
         char line[256];
         std::snprintf(line, sizeof(line), "fixation %d: view %d band %d rank %d, pan %.2f tilt %.2f -> %s (%d inliers, %d tries)%s",
                       f.number, f.view, f.band, f.rank, f.pan_tilt.pan_deg, f.pan_tilt.tilt_deg,
                       f.is_target ? (f.duplicate ? "target again" : "TARGET") : "no target", f.inliers, f.attempts,
-                      truth.target >= 0 ? " [truth: target]" : truth.distractor >= 0 ? " [truth: distractor]" : "");
+                      truth_target >= 0 ? " [truth: target]" : truth.distractor >= 0 ? " [truth: distractor]" : "");
         sink_.event("fixation",
                     {{"fixation", f.number}, {"view", f.view}, {"band", f.band}, {"rank", f.rank}, {"pan", f.pan_tilt.pan_deg},
                      {"tilt", f.pan_tilt.tilt_deg}, {"target", f.is_target ? 1 : 0}, {"duplicate", f.duplicate},
-                     {"inliers", f.inliers}, {"attempts", f.attempts}, {"truth_target", truth.target}},
+                     {"inliers", f.inliers}, {"attempts", f.attempts}, {"truth_target", truth_target}},
                     line);
         if (f.is_target && !f.duplicate) {
-          if (truth.target >= 0) found_truth_.insert(truth.target);
+          if (truth_target >= 0) found_truth_.insert(truth_target);
           else ++false_positives_;
         }
         return;
@@ -907,6 +911,8 @@ class SimEngine final : public SearchEngine {
       if (!job.verifier) continue;
       const auto t0 = SteadyClk::now();
       if (fire(FaultKind::VerifierSlow) && !nap(w, config_.faults[FaultKind::VerifierSlow].delay_s)) break;
+      auto cancelled = [&] { return job.job <= verify_cancelled_.load(std::memory_order_acquire); };
+      if (cancelled()) continue;
       bool throw_now = fire(FaultKind::VerifierThrows);
       // Each attempt renders a fresh telephoto frame at the PTU's pose now.
       auto source = [&](cv::Mat& out) {
@@ -916,6 +922,7 @@ class SimEngine final : public SearchEngine {
           throw_now = false;
           throw std::runtime_error("injected fault: the verifier threw");
         }
+        if (cancelled()) return false;  // no more frames: the attempts stop
         sim::PtuSample pose;
         double heading = 0;
         const double now = simNow();
@@ -988,7 +995,8 @@ class SimEngine final : public SearchEngine {
   search::State stage_state_ = search::State::Idle;
   SteadyClk::time_point stage_since_ = SteadyClk::now();
   std::map<std::string, std::uint64_t> reports_;
-  std::atomic<std::uint64_t> bench_drops_{0};  // maps lost to a full controller queue
+  std::atomic<std::uint64_t> bench_drops_{0};
+  std::atomic<std::uint64_t> verify_cancelled_{0};  // verifications up to this number are abandoned  // maps lost to a full controller queue
 };
 
 }  // namespace
