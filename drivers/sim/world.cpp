@@ -562,6 +562,20 @@ Sighting World::telephotoSees(const geometry::PanTilt& pt, double heading_deg) c
   return s;
 }
 
+int World::targetSeen(const geometry::PanTilt& pt, double heading_deg, double min_visible) const {
+  const Sighting s = telephotoSees(pt, heading_deg);
+  if (s.target >= 0) return s.target;
+  int best = -1;
+  double best_fraction = min_visible;
+  for (const auto& p : s.plates) {
+    if (p.kind == PlateKind::kTarget && p.visible_fraction >= best_fraction) {
+      best_fraction = p.visible_fraction;
+      best = p.index;
+    }
+  }
+  return best;
+}
+
 // ------------------------------------------------------------------------------------------------
 
 SimHead::SimHead(Scene scene)

@@ -71,6 +71,10 @@ class World {
   // Ground truth.
   std::vector<PlateInImage> platesInWide(double heading_deg, bool right_camera = false) const;
   Sighting telephotoSees(const geometry::PanTilt& pt, double heading_deg) const;
+  // Ground truth for scoring a fixation: the target the telephoto optical axis hits, else the
+  // target with the largest share (at least min_visible) of its plate inside the telephoto frame;
+  // -1 when none.
+  int targetSeen(const geometry::PanTilt& pt, double heading_deg, double min_visible = 0.5) const;
   // The first plate (nearest) the world-frame ray from origin o along d hits, as (kind, index).
   std::optional<std::pair<PlateKind, int>> rayHit(const Eigen::Vector3d& o_world,
                                                   const Eigen::Vector3d& d_world) const;

@@ -184,18 +184,8 @@ RunResult runSearch(const sim::Scene& scene, const RunOptions& options, const Fi
                          FixationRecord r;
                          r.fixation = *n.fixation;
                          const sim::Sighting s = head.world().telephotoSees(n.fixation->pan_tilt, n.fixation->heading_deg);
-                         r.truth_target = s.target;
+                         r.truth_target = head.world().targetSeen(n.fixation->pan_tilt, n.fixation->heading_deg);
                          r.truth_distractor = s.distractor;
-                         // Off the optical axis, a target that is mostly inside the frame still counts.
-                         double best = 0.5;
-                         if (r.truth_target < 0) {
-                           for (const auto& p : s.plates) {
-                             if (p.kind == sim::PlateKind::kTarget && p.visible_fraction >= best) {
-                               best = p.visible_fraction;
-                               r.truth_target = p.index;
-                             }
-                           }
-                         }
                          result.log.push_back(r);
                          if (print) print(r);
                        } else if (n.kind == search::Notice::Kind::Done || n.kind == search::Notice::Kind::Fault) {
