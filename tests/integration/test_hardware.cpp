@@ -1,0 +1,426 @@
+// The real saccaded binary on the hardware configuration: config/robot.yaml and config/sim.yaml
+// pass --check-config and broken variants of robot.yaml exit 78 naming file:line; V4L2 without
+// cameras exits 69 with the device named; a search over a real Modbus TCP link to the real
+// saccade-ptu-sim (simulated cameras); the external robot base answered over the socket.
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "daemon_harness.h"
+
+namespace saccade::test {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+json req(const std::string& cmd, json extra = json::object()) {
+  extra["v"] = 1;
+  extra["cmd"] = cmd;
+  return extra;
+}
+
+std::string errorCode(const json& reply) {
+  if (!reply.is_object() || !reply.contains("error")) return "";
+  return reply["error"].value("code", "");
+}
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+const std::string kRobot = std::string(SACCADE_SOURCE_DIR) + "/config/robot.yaml";
+const std::string kSim = std::string(SACCADE_SOURCE_DIR) + "/config/sim.yaml";
+
+// 1-based line of the first occurrence of `what` in text.
+int lineOf(const std::string& text, const std::string& what) {
+  const auto pos = text.find(what);
+  if (pos == std::string::npos) return -1;
+  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(pos), '\n'));
+}
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const auto pos = text.find(from);
+  EXPECT_NE(pos, std::string::npos) << "robot.yaml no longer has: " << from;
+  if (pos != std::string::npos) text.replace(pos, from.size(), to);
+  return text;
+}
+
+// Runs a command and returns (exit code, stdout + stderr).
+std::pair<int, std::string> shell(const std::string& cmd) {
+  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
+  std::string out;
+  char buf[4096];
+  while (p && std::fgets(buf, sizeof(buf), p)) out += buf;
+  const int status = p ? ::pclose(p) : -1;
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+// ---------------------------------------------------------------- configuration
+
+TEST(HardwareConfig, RobotAndSimConfigurationsPassCheckConfig) {
+  for (const auto& path : {kRobot, kSim}) {
+    auto [code, out] = shell(binDir() + "/saccaded --check-config -c " + path);
+    EXPECT_EQ(code, 0) << path << ": " << out;
+    EXPECT_NE(out.find("configuration is valid"), std::string::npos) << out;
+  }
+}
+
+TEST(HardwareConfig, BrokenRobotYamlExits78NamingFileAndLine) {
+  TempDir dir;
+  const std::string robot = readFile(kRobot);
+  ASSERT_FALSE(robot.empty());
+  struct Case {
+    std::string from, to;  // the edit
+    std::string at;        // text on the line the message must name (after the edit)
+    std::string expect;    // the field and why
+  };
+  const Case cases[] = {
+      // An unknown key inside a camera block (camera/camera_yaml.cpp).
+      {"    format: mjpeg                     # mjpeg | yuyv\n", "    format: mjpeg\n    colour: red\n", "    colour: red",
+       "camera.left.colour: unknown key"},
+      // A bad range in the ptu: section (pantilt/ptu_config.cpp).
+      {"  tilt_max_deg: 60\n", "  tilt_max_deg: 600\n", "  tilt_max_deg: 600", "ptu.tilt_max_deg: must be in [-180, 180]"},
+      // An unknown key in the Modbus block.
+      {"    slave_id: 1\n", "    slave_id: 1\n    parity_bits: 2\n", "    parity_bits: 2", "ptu.modbus.parity_bits: unknown key"},
+      // The base: section.
+      {"  external_timeout_s: 60 ", "  external_timeout_s: 0 ", "  external_timeout_s: 0", "base.external_timeout_s: must be in"},
+      // A camera value of the wrong kind.
+      {"    fps: 30\n", "    fps: fast\n", "    fps: fast", "camera.left.fps: 'fast' is not a valid value"},
+      // The daemon's own keys in the same file.
+      {"drivers:\n", "drivers:\n  gripper: none\n", "  gripper: none", "drivers.gripper: unknown key"},
+      {"  base: external ", "  base: tank ", "  base: tank", "drivers.base: 'tank' is not one of: sim, external, none"},
+      // A key the daemon used to read gets the key that replaced it.
+      {"  frame_pool: 8 ", "  wide_width: 640\n  frame_pool: 8 ", "  wide_width: 640", "camera.wide_width: replaced by camera.left.width"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.to);
+    const std::string text = replaced(robot, c.from, c.to);
+    const int line = lineOf(text, c.at);
+    ASSERT_GT(line, 0);
+    auto [code, out] = runWithConfig(dir, text, {"--check-config"});
+    EXPECT_EQ(code, 78) << out;
+    EXPECT_NE(out.find("check.yaml:" + std::to_string(line) + ":"), std::string::npos) << "expected line " << line << ": " << out;
+    EXPECT_NE(out.find(c.expect), std::string::npos) << out;
+  }
+}
+
+TEST(HardwareConfig, EffectiveConfigurationShowsTheDriverSections) {
+  TempDir dir;
+  DaemonOptions o;
+  o.config_yaml = baseConfig(dir) + "ptu:\n  stabilisation_s: 0.4\n  modbus:\n    port: 1600\nbase:\n  external_timeout_s: 12\n";
+  Daemon d(dir, o);
+  ASSERT_TRUE(d.waitReady()) << d.log();
+  Client c;
+  ASSERT_TRUE(c.connect(d.socket()));
+  auto r = c.request(req("config"));
+  ASSERT_TRUE(r.value("ok", false)) << r.dump();
+  const json& cfg = r["result"];
+  EXPECT_DOUBLE_EQ(cfg["ptu"]["stabilisation_s"].get<double>(), 0.4);
+  EXPECT_EQ(cfg["ptu"]["modbus"]["port"], 1600);
+  EXPECT_EQ(cfg["ptu"]["modbus"]["pan"]["enable"]["table"], "coil");
+  EXPECT_DOUBLE_EQ(cfg["base"]["external_timeout_s"].get<double>(), 12);
+  EXPECT_EQ(cfg["camera"]["frame_pool"], 8);
+  // base_confirm needs an external base.
+  EXPECT_EQ(errorCode(c.request(req("base_confirm", {{"request", 1}, {"ok", true}}))), "invalid_state");
+  EXPECT_EQ(errorCode(c.request(req("base_confirm", {{"ok", true}}))), "bad_request");
+  EXPECT_EQ(errorCode(c.request(req("base_confirm", {{"request", 1}, {"ok", true}, {"heading", "north"}}))), "bad_request");
+}
+
+// ---------------------------------------------------------------- devices
+
+// saccade-ptu-sim as a child process on a free TCP port of 127.0.0.1.
+class PtuSim {
+ public:
+  explicit PtuSim(const TempDir& dir, const std::vector<std::string>& extra = {}) : log_(dir.file("ptu-sim.log")) {
+    int out[2];
+    if (::pipe(out) != 0) return;
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      ::dup2(out[1], 1);
+      const int log = ::open(log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      ::dup2(log, 2);
+      ::close(out[0]);
+      std::vector<std::string> args{binDir() + "/saccade-ptu-sim", "--port", "0"};
+      for (const auto& a : extra) args.push_back(a);
+      std::vector<char*> argv;
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      ::execv(argv[0], argv.data());
+      ::_exit(127);
+    }
+    ::close(out[1]);
+    // First line: "tcp 127.0.0.1:PORT".
+    std::string line;
+    char ch = 0;
+    while (::read(out[0], &ch, 1) == 1 && ch != '\n') line += ch;
+    ::close(out[0]);
+    const auto colon = line.rfind(':');
+    if (line.rfind("tcp ", 0) == 0 && colon != std::string::npos) port_ = std::stoi(line.substr(colon + 1));
+  }
+  ~PtuSim() { stop(); }
+  int port() const { return port_; }
+  // Stops it; its stderr (the request counts it prints at exit).
+  std::string stop() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGTERM);
+      ::waitpid(pid_, nullptr, 0);
+      pid_ = -1;
+    }
+    return readFile(log_);
+  }
+
+ private:
+  std::string log_;
+  pid_t pid_ = -1;
+  int port_ = -1;
+};
+
+std::string modbusPtu(int port) {
+  return "ptu:\n  stabilisation_s: 0.3\n  tilt_min_deg: -30\n  tilt_max_deg: 30\n  max_speed_deg_s: 180\n"
+         "  modbus:\n    transport: tcp\n    host: 127.0.0.1\n    port: " + std::to_string(port) + "\n";
+}
+
+TEST(HardwareEngine, V4l2WithoutCamerasExits69NamingTheDevice) {
+  TempDir dir;
+  // robot.yaml as shipped: three V4L2 cameras by-id that this machine does not have.
+  const auto t0 = Clock::now();
+  auto [code, out] = runWithConfig(dir, readFile(kRobot) + "logging:\n  sink: stderr\n");
+  EXPECT_EQ(code, 69) << out;  // EX_UNAVAILABLE
+  EXPECT_NE(out.find("cannot open the devices"), std::string::npos) << out;
+  EXPECT_NE(out.find("camera 'left'"), std::string::npos) << out;
+  EXPECT_NE(out.find("/dev/v4l/by-id/usb-ELP_Stereo_Left_SN0001-video-index0"), std::string::npos) << out;
+  EXPECT_LT(Clock::now() - t0, std::chrono::seconds(10));
+  // The same with a plain node name and the Modbus PTU: the cameras are opened first, so the PTU
+  // is never powered.
+  PtuSim sim(dir);
+  ASSERT_GT(sim.port(), 0);
+  std::string robot = readFile(kRobot);
+  robot = replaced(robot, "  ptu: canopen ", "  ptu: modbus ");
+  robot = replaced(robot, "    device: /dev/v4l/by-id/usb-ELP_Stereo_Left_SN0001-video-index0", "    device: /dev/video-nonexistent");
+  robot = replaced(robot, "    transport: rtu ", "    transport: tcp ");
+  robot = replaced(robot, "    host: 192.168.10.20 ", "    host: 127.0.0.1 ");
+  robot = replaced(robot, "    port: 502\n", "    port: " + std::to_string(sim.port()) + "\n");
+  auto [code2, out2] = runWithConfig(dir, robot + "logging:\n  sink: stderr\n");
+  EXPECT_EQ(code2, 69) << out2;
+  EXPECT_NE(out2.find("/dev/video-nonexistent"), std::string::npos) << out2;
+}
+
+TEST(HardwareEngine, UnreachableModbusPtuExits69NamingTheLink) {
+  TempDir dir;
+  int port = 0;
+  {
+    PtuSim sim(dir);  // a port that was free a moment ago and is closed now
+    port = sim.port();
+  }
+  ASSERT_GT(port, 0);
+  const std::string yaml = baseConfig(dir) + "drivers:\n  camera: sim\n  ptu: modbus\n" + modbusPtu(port);
+  auto [code, out] = runWithConfig(dir, yaml);
+  EXPECT_EQ(code, 69) << out;
+  EXPECT_NE(out.find("ptu (modbus tcp 127.0.0.1:" + std::to_string(port) + "): configure"), std::string::npos) << out;
+}
+
+json waitEvent(Client& w, const std::string& kind, Ms timeout, const std::string& state = "") {
+  const auto deadline = Clock::now() + timeout;
+  while (Clock::now() < deadline) {
+    auto line = w.readLine(std::chrono::duration_cast<Ms>(deadline - Clock::now()));
+    if (!line) break;
+    auto j = json::parse(*line, nullptr, false);
+    if (j.value("event", "") == kind && (state.empty() || j.value("state", "") == state)) return j;
+  }
+  return nullptr;
+}
+
+// The next `kind` event whose message contains `text`.
+json waitMessage(Client& w, const std::string& kind, const std::string& text, Ms timeout) {
+  const auto deadline = Clock::now() + timeout;
+  while (Clock::now() < deadline) {
+    json j = waitEvent(w, kind, std::chrono::duration_cast<Ms>(deadline - Clock::now()));
+    if (j.is_null()) break;
+    if (j.value("message", "").find(text) != std::string::npos) return j;
+  }
+  return nullptr;
+}
+
+TEST(HardwareEngine, SearchOverModbusTcpAgainstSaccadePtuSimFindsTheTarget) {
+  TempDir dir;
+  PtuSim sim(dir);
+  ASSERT_GT(sim.port(), 0);
+  DaemonOptions o;
+  o.config_yaml = baseConfig(dir) + "drivers:\n  camera: sim\n  ptu: modbus\n  base: sim\n" + modbusPtu(sim.port()) +
+                  "base:\n  seconds_per_90_deg: 0.3\nverify:\n  max_attempts: 3\n";
+  Daemon d(dir, o);
+  ASSERT_TRUE(d.waitReady(Ms(10000))) << d.log();
+  Client w, c;
+  ASSERT_TRUE(w.connect(d.socket()) && c.connect(d.socket()));
+  ASSERT_TRUE(w.request(req("watch")).value("ok", false));
+  // Powered and idle over Modbus before any search.
+  auto st = c.request(req("status"));
+  ASSERT_TRUE(st["result"].contains("devices")) << st.dump();
+  EXPECT_EQ(st["result"]["devices"]["ptu"]["driver"], "modbus");
+  EXPECT_EQ(st["result"]["devices"]["ptu"]["state"], "active");
+  const std::string sample = std::string(SACCADE_DATA_DIR) + "/box.png";
+  auto r = c.request(req("search", {{"sample", sample}, {"count", 1}, {"views", 1}}));
+  ASSERT_TRUE(r.value("ok", false)) << r.dump() << d.log();
+  // The first target of the default scene (azimuth 8, elevation 3) is found by a fixation the PTU
+  // reached over Modbus: the daemon reports the pose it read back from the simulator.
+  const json fix = waitEvent(w, "fixation", Ms(20000));
+  ASSERT_FALSE(fix.is_null()) << d.log();
+  const json det = waitEvent(w, "detection", Ms(30000));
+  ASSERT_FALSE(det.is_null()) << d.log();
+  EXPECT_NEAR(det["azimuth"].get<double>(), 8.0, 3.0);
+  EXPECT_NEAR(det["elevation"].get<double>(), 3.0, 4.0);
+  ASSERT_FALSE(waitEvent(w, "state", Ms(10000), "done").is_null()) << d.log();
+  st = c.request(req("status"))["result"];
+  EXPECT_EQ(st["search"]["found"], 1);
+  const json& ptu = st["devices"]["ptu"];
+  EXPECT_GE(ptu["counters"]["moves"].get<int>(), 1) << ptu.dump();
+  EXPECT_EQ(ptu["counters"]["faults"], 0);
+  EXPECT_EQ(ptu["counters"]["rejected_moves"], 0);
+  EXPECT_TRUE(ptu["last_fault"].is_null());
+  // saccadectl shows the PTU counters.
+  auto [code, out] = shell(binDir() + "/saccadectl --socket " + d.socket() + " status");
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("ptu:     modbus active"), std::string::npos) << out;
+  EXPECT_NE(out.find("moves="), std::string::npos) << out;
+  EXPECT_NE(out.find("last fault: none"), std::string::npos) << out;
+  // SIGTERM powers the drives off and closes the link within 2 s; the simulator saw the moves.
+  const auto t0 = Clock::now();
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.waitExit(Ms(3000)), 0) << d.log();
+  EXPECT_LT(Clock::now() - t0, std::chrono::seconds(2));
+  const std::string simlog = sim.stop();
+  unsigned long long requests = 0;
+  ASSERT_EQ(std::sscanf(simlog.c_str(), "saccade-ptu-sim: %llu requests", &requests), 1) << simlog;
+  EXPECT_GT(requests, 20u) << simlog;
+}
+
+TEST(HardwareEngine, PtuFaultOverModbusIsReportedWithItsCounters) {
+  // Every reply dropped after start-up would hang a careless driver; here the link answers at
+  // start-up and then the simulator stops: the move fails, the search fails, the daemon lives.
+  TempDir dir;
+  auto sim = std::make_unique<PtuSim>(dir);
+  ASSERT_GT(sim->port(), 0);
+  DaemonOptions o;
+  o.config_yaml = baseConfig(dir) + "drivers:\n  camera: sim\n  ptu: modbus\n  base: sim\n" + modbusPtu(sim->port()) +
+                  "base:\n  seconds_per_90_deg: 0.3\n";
+  Daemon d(dir, o);
+  ASSERT_TRUE(d.waitReady(Ms(10000))) << d.log();
+  sim.reset();  // the drive goes away
+  Client w, c;
+  ASSERT_TRUE(w.connect(d.socket()) && c.connect(d.socket()));
+  ASSERT_TRUE(w.request(req("watch")).value("ok", false));
+  auto r = c.request(req("search", {{"sample", std::string(SACCADE_DATA_DIR) + "/box.png"}, {"count", 1}, {"views", 1}}));
+  ASSERT_TRUE(r.value("ok", false)) << r.dump();
+  // The machine reports the state change first, then the fault with its message.
+  ASSERT_FALSE(waitEvent(w, "state", Ms(20000), "failed").is_null()) << d.log();
+  ASSERT_FALSE(waitMessage(w, "fault", "ptu (modbus tcp", Ms(5000)).is_null()) << d.log();
+  auto st = c.request(req("status"))["result"];
+  const json& ptu = st["devices"]["ptu"];
+  EXPECT_TRUE(ptu["last_fault"].is_string()) << ptu.dump();
+  EXPECT_GE(ptu["counters"]["faults"].get<int>() + ptu["counters"]["link_errors"].get<int>() + ptu["counters"]["timeouts"].get<int>(), 1)
+      << ptu.dump();
+  auto [code, out] = shell(binDir() + "/saccadectl --socket " + d.socket() + " status");
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_EQ(out.find("last fault: none"), std::string::npos) << out;
+}
+
+// ---------------------------------------------------------------- the external base
+
+std::string externalBase(double timeout_s) {
+  // Simulated cameras and PTU in real time; the base turns when the test says so. Few candidates
+  // per view keep each view short.
+  return "drivers:\n  camera: sim\n  ptu: sim\n  base: external\nbase:\n  external_timeout_s: " + std::to_string(timeout_s) +
+         "\nptu:\n  stabilisation_s: 0.2\n  max_speed_deg_s: 360\n  accel_deg_s2: 3600\n"
+         "attention:\n  bands: [[200, 255]]\n  max_candidates: 2\nverify:\n  max_attempts: 2\n";
+}
+
+TEST(HardwareEngine, ExternalBaseRotatesWhenTheControllerConfirms) {
+  TempDir dir;
+  DaemonOptions o;
+  o.config_yaml = baseConfig(dir) + externalBase(30);
+  Daemon d(dir, o);
+  ASSERT_TRUE(d.waitReady(Ms(10000))) << d.log();
+  Client w, c;
+  ASSERT_TRUE(w.connect(d.socket()) && c.connect(d.socket()));
+  ASSERT_TRUE(w.request(req("watch")).value("ok", false));
+  auto r = c.request(req("search", {{"sample", std::string(SACCADE_DATA_DIR) + "/box.png"}, {"count", 4}, {"views", 3}}));
+  ASSERT_TRUE(r.value("ok", false)) << r.dump();
+  // The first view is where the head stands: no request. Then one request per further view.
+  std::vector<double> headings;
+  std::uint64_t last_request = 0;
+  for (int view = 1; view < 3; ++view) {
+    const json rq = waitEvent(w, "rotate_request", Ms(30000));
+    ASSERT_FALSE(rq.is_null()) << d.log();
+    ASSERT_TRUE(rq["request"].is_number_integer()) << rq.dump();
+    const auto id = rq["request"].get<std::uint64_t>();
+    EXPECT_GT(id, last_request);
+    last_request = id;
+    EXPECT_NEAR(rq["delta"].get<double>(), 90.0, 1e-6) << rq.dump();
+    EXPECT_DOUBLE_EQ(rq["timeout_s"].get<double>(), 30);
+    headings.push_back(rq["heading"].get<double>());
+    // status shows the pending request while the base waits.
+    auto st = c.request(req("status"))["result"];
+    EXPECT_EQ(st["devices"]["base"]["pending"]["request"], id) << st.dump();
+    EXPECT_EQ(st["detail"], "rotating");
+    // A wrong id is refused; the right one turns the base (to the heading the robot reports).
+    EXPECT_EQ(errorCode(c.request(req("base_confirm", {{"request", id + 7}, {"ok", true}}))), "invalid_state");
+    auto ok = c.request(req("base_confirm", {{"request", id}, {"ok", true}, {"heading", rq["heading"]}}));
+    EXPECT_TRUE(ok.value("ok", false)) << ok.dump();
+    // Answered once only.
+    EXPECT_EQ(errorCode(c.request(req("base_confirm", {{"request", id}, {"ok", true}}))), "invalid_state");
+    const json v = waitEvent(w, "view", Ms(10000));
+    ASSERT_FALSE(v.is_null()) << d.log();
+    EXPECT_NE(v["message"].get<std::string>().find("heading " + std::to_string(90 * view)), std::string::npos) << v.dump();
+  }
+  EXPECT_EQ(headings, (std::vector<double>{90.0, 180.0}));
+  const json done = waitEvent(w, "done", Ms(30000));
+  ASSERT_FALSE(done.is_null()) << d.log();
+  auto st = c.request(req("status"))["result"];
+  EXPECT_DOUBLE_EQ(st["devices"]["base"]["heading"].get<double>(), 180.0);
+  EXPECT_TRUE(st["devices"]["base"]["pending"].is_null());
+  EXPECT_EQ(st["search"]["views_searched"], 3);
+}
+
+TEST(HardwareEngine, ExternalBaseWithoutConfirmationIsAFault) {
+  TempDir dir;
+  DaemonOptions o;
+  o.config_yaml = baseConfig(dir) + externalBase(1.0);
+  Daemon d(dir, o);
+  ASSERT_TRUE(d.waitReady(Ms(10000))) << d.log();
+  Client w, c;
+  ASSERT_TRUE(w.connect(d.socket()) && c.connect(d.socket()));
+  ASSERT_TRUE(w.request(req("watch")).value("ok", false));
+  auto r = c.request(req("search", {{"sample", std::string(SACCADE_DATA_DIR) + "/box.png"}, {"count", 4}, {"views", 2}}));
+  ASSERT_TRUE(r.value("ok", false)) << r.dump();
+  const json rq = waitEvent(w, "rotate_request", Ms(30000));
+  ASSERT_FALSE(rq.is_null()) << d.log();
+  // The machine reports the state change first, then the fault with its message.
+  ASSERT_FALSE(waitEvent(w, "state", Ms(10000), "failed").is_null()) << d.log();
+  ASSERT_FALSE(waitMessage(w, "fault", "no confirmation of rotate request", Ms(5000)).is_null()) << d.log();
+  // Too late now: the request is void.
+  EXPECT_EQ(errorCode(c.request(req("base_confirm", {{"request", rq["request"]}, {"ok", true}}))), "invalid_state");
+  // The controller may also report failure; the next search's request is answered ok: false.
+  auto r2 = c.request(req("search", {{"sample", std::string(SACCADE_DATA_DIR) + "/box.png"}, {"count", 4}, {"views", 2}}));
+  ASSERT_TRUE(r2.value("ok", false)) << r2.dump();
+  const json rq2 = waitEvent(w, "rotate_request", Ms(30000));
+  ASSERT_FALSE(rq2.is_null()) << d.log();
+  auto no = c.request(req("base_confirm", {{"request", rq2["request"]}, {"ok", false}, {"reason", "bumper pressed"}}));
+  EXPECT_TRUE(no.value("ok", false)) << no.dump();
+  // The machine reports the state change first, then the fault with its message.
+  ASSERT_FALSE(waitEvent(w, "state", Ms(10000), "failed").is_null()) << d.log();
+  ASSERT_FALSE(waitMessage(w, "fault", "bumper pressed", Ms(5000)).is_null()) << d.log();
+}
+
+}  // namespace
+}  // namespace saccade::test
