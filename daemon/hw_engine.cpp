@@ -298,6 +298,9 @@ struct MechJob {
   geometry::PanTilt target;
   double stabilisation_s = 0;
   double heading_deg = 0;
+  // Move: ptu.stabilisation_* as configured when the move was sent (reloadable on SIGHUP, so the
+  // ptu thread never reads the controller's Config).
+  pantilt::StabilisationConfig stabilisation;
 };
 struct VerifyJob {
   std::uint64_t search = 0;
@@ -313,6 +316,13 @@ struct EngineEvent {
   std::string kind;                    // else a notice for watchers (rotate_request)
   json fields;
   std::string line;
+};
+
+// A job that arrived while the ptu thread waited on another (a new target replaces a move).
+// Not std::optional: GCC 12 warns maybe-uninitialized through it.
+struct Preempt {
+  bool has = false;
+  MechJob job;
 };
 
 // What `status` shows of the PTU; written by the ptu thread.
@@ -349,6 +359,11 @@ class HwEngine final : public SearchEngine {
         mech_q_(static_cast<std::size_t>(threadSpec("ptu").queue_depth)),
         verify_q_(static_cast<std::size_t>(threadSpec("verifier").queue_depth)),
         events_(256) {
+    saliency_params_.output_level = config.saliency.output_level;
+    saliency_params_.gabor_wavelength = config.saliency.gabor_wavelength;
+    saliency_params_.gabor_sigma = config.saliency.gabor_sigma;
+    saliency_params_.gabor_size = config.saliency.gabor_size;
+    saliency_params_.normalisation_iterations = config.saliency.normalisation_iterations;
     if (world_) {
       scene_sample_ = world_->scene().sample_path;
       scene_targets_ = static_cast<int>(world_->scene().targets.size());
@@ -382,7 +397,9 @@ class HwEngine final : public SearchEngine {
     kinematics_ = ptuKinematics();
 
     ptu_ = pantilt::makePtu(config_.ptu.driver, clock_);
-    const std::string where = ptuName();
+    ptu_name_ = describePtu();
+    move_timeout_s_ = config_.ptu.driver.move_timeout_s;
+    const std::string& where = ptu_name_;
     if (auto r = ptu_->configure(); !r) return where + ": configure: " + r.error().message();
     if (auto r = ptu_->activate(); !r) {
       ptu_->cleanup();
@@ -591,7 +608,8 @@ class HwEngine final : public SearchEngine {
     return s != search::State::Idle && s != search::State::Done && s != search::State::Fault;
   }
 
-  std::string ptuName() const {
+  // Set once in open(): the pipeline threads must not read config_ (SIGHUP replaces it).
+  std::string describePtu() const {
     const auto& d = config_.ptu.driver;
     if (d.driver == "canopen") return "ptu (canopen on " + d.canopen.interface + ")";
     if (d.driver == "modbus") {
@@ -669,7 +687,8 @@ class HwEngine final : public SearchEngine {
                      },
                      [&](const search::MovePtu& m) {
                        bump(counters_.ptu_moves);
-                       if (!mech_q_.try_enqueue(MechJob{MechJob::Kind::Move, search_id_, m.target, m.stabilisation_s, 0}))
+                       if (!mech_q_.try_enqueue(MechJob{MechJob::Kind::Move, search_id_, m.target, m.stabilisation_s, 0,
+                                                        config_.ptu.driver.stabilisation}))
                          fault(search::Device::Ptu, "PTU queue full");
                      },
                      [&](const search::StopPtu&) { mech_q_.try_enqueue(MechJob{MechJob::Kind::Stop, search_id_, {}, 0, 0}); },
@@ -852,13 +871,7 @@ class HwEngine final : public SearchEngine {
   // ---- saliency-N threads ----
 
   void saliencyLoop(Worker& w) {
-    saliency::SaliencyParams sp;
-    sp.output_level = config_.saliency.output_level;
-    sp.gabor_wavelength = config_.saliency.gabor_wavelength;
-    sp.gabor_sigma = config_.saliency.gabor_sigma;
-    sp.gabor_size = config_.saliency.gabor_size;
-    sp.normalisation_iterations = config_.saliency.normalisation_iterations;
-    saliency::SaliencyEngine engine(sp);
+    saliency::SaliencyEngine engine(saliency_params_);
     SaliencyJob job;
     while (!w.stopping()) {
       w.beat();
@@ -976,7 +989,7 @@ class HwEngine final : public SearchEngine {
     using S = pantilt::PtuState;
     if (ptu_->state() == S::Fault) {
       if (auto r = ptu_->recover(); !r) return "recover: " + r.error().message();
-      spdlog::info("{}: recovered from fault", ptuName());
+      spdlog::info("{}: recovered from fault", ptu_name_);
     }
     if (ptu_->state() == S::Inactive) {
       if (auto r = ptu_->activate(); !r) return "activate: " + r.error().message();
@@ -991,33 +1004,32 @@ class HwEngine final : public SearchEngine {
   }
 
   // Waits up to 5 ms for the next job; true (and the job in preempt) when one came.
-  bool nextJob(std::optional<MechJob>& preempt) {
-    MechJob next;
-    if (mech_q_.wait_dequeue_timed(next, Ms(5))) {
-      preempt = next;
+  bool nextJob(Preempt& preempt) {
+    if (mech_q_.wait_dequeue_timed(preempt.job, Ms(5))) {
+      preempt.has = true;
       return true;
     }
     return false;
   }
 
-  void moveJob(Worker& w, const MechJob& job, std::optional<MechJob>& preempt) {
-    if (auto e = ensureActive(); !e.empty()) return ptuFault(job.search, ptuName() + ": " + e);
+  void moveJob(Worker& w, const MechJob& job, Preempt& preempt) {
+    if (auto e = ensureActive(); !e.empty()) return ptuFault(job.search, ptu_name_ + ": " + e);
     const double t0 = clock_.now();
     auto cmd = ptu_->moveTo(job.target.pan_deg, job.target.tilt_deg);
-    if (!cmd) return ptuFault(job.search, ptuName() + ": " + cmd.error().message());
-    const double deadline = t0 + config_.ptu.driver.move_timeout_s;
+    if (!cmd) return ptuFault(job.search, ptu_name_ + ": " + cmd.error().message());
+    const double deadline = t0 + move_timeout_s_;
     for (;;) {
       w.beat();
       if (w.stopping()) return;
       auto reached = ptu_->targetReached();
       samplePose();
-      if (!reached) return ptuFault(job.search, ptuName() + ": " + reached.error().message());
+      if (!reached) return ptuFault(job.search, ptu_name_ + ": " + reached.error().message());
       if (reached.value()) break;
       if (clock_.now() > deadline) {
         ptu_->stop();
         char buf[200];
-        std::snprintf(buf, sizeof buf, "%s: move to pan %.2f tilt %.2f not reached within %.1f s (at pan %.2f tilt %.2f)", ptuName().c_str(),
-                      cmd.value().pan_deg, cmd.value().tilt_deg, config_.ptu.driver.move_timeout_s, last_pose_.pan_deg, last_pose_.tilt_deg);
+        std::snprintf(buf, sizeof buf, "%s: move to pan %.2f tilt %.2f not reached within %.1f s (at pan %.2f tilt %.2f)", ptu_name_.c_str(),
+                      cmd.value().pan_deg, cmd.value().tilt_deg, move_timeout_s_, last_pose_.pan_deg, last_pose_.tilt_deg);
         return ptuFault(job.search, buf);
       }
       if (nextJob(preempt)) return;  // a new target or a stop replaces this move
@@ -1028,7 +1040,7 @@ class HwEngine final : public SearchEngine {
 
     // Stabilisation: the configured upper bound, ended early on steady telephoto frames when
     // ptu.stabilisation_early_exit is on.
-    pantilt::StabilisationConfig sc = config_.ptu.driver.stabilisation;
+    pantilt::StabilisationConfig sc = job.stabilisation;
     sc.max_wait_s = job.stabilisation_s;
     sc.min_wait_s = std::min(sc.min_wait_s, sc.max_wait_s);
     pantilt::Stabiliser st(sc);
@@ -1056,7 +1068,7 @@ class HwEngine final : public SearchEngine {
     push(job.search, search::PtuSettled{ended - arrived});
   }
 
-  void rotateJob(Worker& w, const MechJob& job, std::optional<MechJob>& preempt) {
+  void rotateJob(Worker& w, const MechJob& job, Preempt& preempt) {
     const double t0 = clock_.now();
     if (!base_) {
       push(job.search, search::Fault{search::Device::Base, "no robot base (drivers.base: none)", false});
@@ -1080,11 +1092,10 @@ class HwEngine final : public SearchEngine {
           return;
         }
         if (done.value()) break;
-        MechJob next;
-        if (!preempt && mech_q_.wait_dequeue_timed(next, Ms(10))) {
-          if (next.kind == MechJob::Kind::Halt) return;
-          preempt = next;
-        } else if (preempt) {
+        if (!preempt.has && mech_q_.wait_dequeue_timed(preempt.job, Ms(10))) {
+          preempt.has = true;
+          if (preempt.job.kind == MechJob::Kind::Halt) return;
+        } else if (preempt.has) {
           std::this_thread::sleep_for(Ms(10));
         }
       }
@@ -1098,14 +1109,14 @@ class HwEngine final : public SearchEngine {
   }
 
   void mechLoop(Worker& w) {
-    std::optional<MechJob> pending;
+    Preempt pending;
     double last_update = 0;
     while (!w.stopping()) {
       w.beat();
       MechJob job;
-      if (pending) {
-        job = *pending;
-        pending.reset();
+      if (pending.has) {
+        job = pending.job;
+        pending.has = false;
       } else if (!mech_q_.wait_dequeue_timed(job, Ms(20))) {
         // Idle: keep the link and the heartbeats serviced, and the pose current.
         if (clock_.now() - last_update > 0.05) {
@@ -1184,6 +1195,9 @@ class HwEngine final : public SearchEngine {
   int scene_targets_ = 0;
   std::vector<double> scene_views_;
   pantilt::SteadyClock clock_;
+  saliency::SaliencyParams saliency_params_;  // read by the saliency workers
+  std::string ptu_name_;                      // "ptu (modbus tcp host:port)", for messages
+  double move_timeout_s_ = 5;
   std::unique_ptr<WideSource> wide_;
   std::unique_ptr<TeleSource> tele_;
   std::unique_ptr<FramePool> pool_;
