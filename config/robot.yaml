@@ -1,7 +1,8 @@
 # saccaded on a real head: a template. Copy it to /etc/saccade/robot.yaml and fill in what your
 # hardware is (device names, CAN node ids or the Modbus register map, counts per degree, limits).
-# Keys not listed keep the defaults of config/sim.yaml; docs/config.md documents every key
-# ("## Daemon configuration", "## Cameras", "## Pan-tilt unit"). Unknown keys, wrong types and
+# Keys not listed keep their defaults; docs/config.md documents every key ("## Daemon
+# configuration", "## Cameras", "## Pan-tilt unit", "## Hardware engine"). `saccaded --check-config
+# -c robot.yaml` validates the file without touching any device. Unknown keys, wrong types and
 # out-of-range values are refused with file:line:column (exit code 78).
 #
 # The head: a wide-angle stereo pair (left, right) that sees the room, and a telephoto camera on a
@@ -12,6 +13,8 @@ drivers:
   camera: v4l2                        # sim | v4l2
   ptu: canopen                        # sim | canopen | modbus (the matching block below is used)
   base: external                      # sim | external (an outside controller turns it) | none
+                                      # external: a rotate_request event on the control socket,
+                                      # answered by base_confirm (docs/protocol.md)
 
 # ---- Cameras: three V4L2 devices. Use stable names: /dev/v4l/by-id/... follows a camera to any
 # USB port (by serial number), /dev/v4l/by-path/... follows the port; /dev/videoN changes with
@@ -123,6 +126,20 @@ ptu:
       velocity: 6
       counts_per_degree: 100
       zero_offset_counts: 0
+
+# ---- Head calibration (drivers.camera: v4l2) ---------------------------------------------------
+# The same keys as a scene file's head: block; the image sizes are what the cameras negotiated.
+# The wide pair must deliver rectified images (same intrinsics, parallel optical axes): saccade
+# does not undistort. Frames: x right, y down, z forward; the head origin is the baseline's middle.
+head:
+  wide:
+    hfov_deg: 90                      # horizontal field of view of both wide cameras
+    baseline_m: 0.12                  # left-to-right optical centre distance
+  telephoto:
+    hfov_deg: 12                      # of the telephoto camera at its working zoom
+    offset_m: [0, -0.04, 0.05]        # its optical centre from the PTU axes' intersection (tilted frame)
+  ptu:
+    origin_m: [0, -0.10, 0]           # the PTU axes' intersection in the head frame (10 cm above)
 
 # ---- Robot base --------------------------------------------------------------------------------
 base:
