@@ -439,6 +439,11 @@ class SimEngine final : public SearchEngine {
       const bool ptu = f->device == search::Device::Ptu || f->device == search::Device::Base;
       if (ptu && e.job != 0 && e.job != move_id_) return false;
       if (f->device == search::Device::Verifier && e.job != 0 && e.job != verify_id_) return false;
+      if (!active()) {
+        // The search already ended (stopped meanwhile): reported, but it ends nothing.
+        report({deviceName(f->device), e.kind ? e.kind : "device_fault", f->message + " (no search running)", "ignored"});
+        return false;
+      }
       if (f->device == search::Device::Ptu && f->recoverable) {
         if (retryMove("ptu_refused", f->message)) return false;
         f->recoverable = false;
