@@ -356,6 +356,9 @@ class SimEngine final : public SearchEngine {
   // Controller thread: carries out the machine's actions.
   void execute(const std::vector<search::Action>& actions) {
     for (const auto& a : actions) {
+      // Each request to a device starts its stage's deadline afresh (the machine may pass
+      // through several states between two polls and come back to the same one).
+      if (!std::holds_alternative<search::Notice>(a) && !std::holds_alternative<search::StopPtu>(a)) stage_since_ = SteadyClk::now();
       std::visit(Overloaded{
                      [&](const search::RequestMaps& m) {
                        if (!grab_q_.try_enqueue(GrabJob{search_id_, m.heading_deg, m.weights})) fault(search::Device::Cameras, "grab queue full");
