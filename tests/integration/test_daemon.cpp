@@ -354,6 +354,15 @@ class DaemonPeerTest : public DaemonTest {
     group* g = ::getgrnam("daemon");
     if (!g) GTEST_SKIP() << "no group daemon to stand for the control group";
     control_gid_ = g->gr_gid;
+    // Another uid reaches the socket only through directories it may search (some chroots have a
+    // root directory of mode 0700).
+    for (const char* dir : {"/", "/tmp"}) {
+      struct stat st{};
+      if (::stat(dir, &st) != 0 || !(st.st_mode & S_IXOTH)) {
+        GTEST_SKIP() << dir << " is not searchable by other users (mode " << std::oct << (st.st_mode & 07777)
+                     << "): a peer with another uid cannot reach any socket here";
+      }
+    }
   }
   gid_t control_gid_ = 0;
 };
@@ -381,6 +390,8 @@ TEST_F(DaemonPeerTest, PeerOutsideTheGroupCannotStartOrStopASearch) {
       for (int i = 0; i < 45; ++i) w.push_back(1.0);
       if ((errorCode(c.request(req("weights", {{"set", w}}))) == "permission_denied") == expect_privileged) return 13;
       if ((errorCode(c.request(req("snapshot", {{"dir", "/tmp"}}))) == "permission_denied") == expect_privileged) return 14;
+      // Answering the external robot base moves the robot: as privileged as search.
+      if ((errorCode(c.request(req("base_confirm", {{"request", 1}, {"ok", true}}))) == "permission_denied") == expect_privileged) return 15;
       return 0;
     };
   };
