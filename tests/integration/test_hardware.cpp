@@ -214,6 +214,16 @@ TEST(HardwareEngine, V4l2WithoutCamerasExits69NamingTheDevice) {
   auto [code2, out2] = runWithConfig(dir, robot + "logging:\n  sink: stderr\n");
   EXPECT_EQ(code2, 69) << out2;
   EXPECT_NE(out2.find("/dev/video-nonexistent"), std::string::npos) << out2;
+  const std::string simlog = sim.stop();
+  EXPECT_NE(simlog.find("saccade-ptu-sim: 0 requests"), std::string::npos) << simlog;
+}
+
+TEST(HardwareEngine, CanopenWithoutTheBusExits69NamingTheInterface) {
+  if (::access("/sys/class/net/can0", F_OK) == 0) GTEST_SKIP() << "this machine has a can0 interface: a real PTU might answer";
+  TempDir dir;
+  auto [code, out] = runWithConfig(dir, baseConfig(dir) + "drivers:\n  camera: sim\n  ptu: canopen\n");
+  EXPECT_EQ(code, 69) << out;
+  EXPECT_NE(out.find("ptu (canopen on can0): configure"), std::string::npos) << out;
 }
 
 TEST(HardwareEngine, UnreachableModbusPtuExits69NamingTheLink) {
@@ -306,8 +316,8 @@ TEST(HardwareEngine, SearchOverModbusTcpAgainstSaccadePtuSimFindsTheTarget) {
 }
 
 TEST(HardwareEngine, PtuFaultOverModbusIsReportedWithItsCounters) {
-  // Every reply dropped after start-up would hang a careless driver; here the link answers at
-  // start-up and then the simulator stops: the move fails, the search fails, the daemon lives.
+  // The drive answers at start-up, then its simulator goes away: the PTU faults, the search fails
+  // with the link's words, the daemon lives on and status shows the fault.
   TempDir dir;
   auto sim = std::make_unique<PtuSim>(dir);
   ASSERT_GT(sim->port(), 0);
@@ -375,8 +385,13 @@ TEST(HardwareEngine, ExternalBaseRotatesWhenTheControllerConfirms) {
     EXPECT_EQ(st["detail"], "rotating");
     // A wrong id is refused; the right one turns the base (to the heading the robot reports).
     EXPECT_EQ(errorCode(c.request(req("base_confirm", {{"request", id + 7}, {"ok", true}}))), "invalid_state");
-    auto ok = c.request(req("base_confirm", {{"request", id}, {"ok", true}, {"heading", rq["heading"]}}));
-    EXPECT_TRUE(ok.value("ok", false)) << ok.dump();
+    if (view == 1) {
+      auto ok = c.request(req("base_confirm", {{"request", id}, {"ok", true}, {"heading", rq["heading"]}}));
+      EXPECT_TRUE(ok.value("ok", false)) << ok.dump();
+    } else {  // the operator's way
+      auto [code, out] = shell(binDir() + "/saccadectl --socket " + d.socket() + " base-confirm " + std::to_string(id) + " --heading 180");
+      EXPECT_EQ(code, 0) << out;
+    }
     // Answered once only.
     EXPECT_EQ(errorCode(c.request(req("base_confirm", {{"request", id}, {"ok", true}}))), "invalid_state");
     const json v = waitEvent(w, "view", Ms(10000));

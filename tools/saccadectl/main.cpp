@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -310,6 +311,23 @@ int main(int argc, char** argv) {
     std::error_code ec;
     auto abs = std::filesystem::absolute(dir, ec);
     req["dir"] = ec ? dir : abs.string();
+  });
+
+  auto* confirm = app.add_subcommand("base-confirm", "answer a rotate_request of the external robot base");
+  std::uint64_t confirm_request = 0;
+  bool confirm_failed = false;
+  double confirm_heading = 0;
+  std::string confirm_reason;
+  confirm->add_option("request", confirm_request, "the request number of the rotate_request event")->required()->check(CLI::PositiveNumber);
+  auto* heading_opt = confirm->add_option("--heading", confirm_heading, "where the base really is now, degrees")->check(CLI::Range(-360.0, 360.0));
+  confirm->add_flag("--failed", confirm_failed, "the base could not turn (fails the search)");
+  confirm->add_option("--reason", confirm_reason, "why, with --failed");
+  confirm->callback([&] {
+    cmd = "base_confirm";
+    req["request"] = confirm_request;
+    req["ok"] = !confirm_failed;
+    if (heading_opt->count() > 0) req["heading"] = confirm_heading;
+    if (!confirm_reason.empty()) req["reason"] = confirm_reason;
   });
 
   auto* w = app.add_subcommand("watch", "print one line per event until interrupted");
