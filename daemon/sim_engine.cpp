@@ -873,7 +873,8 @@ class SimEngine final : public SearchEngine {
             break;
           }
           if (fire(FaultKind::PtuRefused)) {
-            events_.push(EngineEvent{job.search, search::Fault{search::Device::Ptu, "the drive refused the move (NACK)", true}, {}, job.job});
+            events_.push(EngineEvent{job.search, search::Fault{search::Device::Ptu, "the drive refused the move (NACK)", true}, {}, job.job,
+                                     std::nullopt, "ptu_refused"});
             break;
           }
           if (fire(FaultKind::PtuTimeout)) break;  // never acknowledged: the controller's deadline sees it
