@@ -647,5 +647,61 @@ TEST_F(DaemonTest, SaccadectlPrintsReadableOrJsonWithSysexitsCodes) {
   EXPECT_NE(wtext.find("reload"), std::string::npos) << wtext;
 }
 
+// ---------------------------------------------------------------- a whole search
+
+TEST_F(DaemonTest, FullSearchFindsAllTargetsWithEventsInOrder) {
+  DaemonOptions o;
+  o.config_yaml = "sim:\n  scene: " + std::string(SACCADE_SOURCE_DIR) +
+                  "/tests/integration/scenes/two_signs.yaml\n  time_scale: 50\n"
+                  "logging:\n  sink: stderr\n  level: debug\nptu:\n  stabilisation_s: 0.5\nverify:\n  max_attempts: 3\n";
+  daemon_ = std::make_unique<Daemon>(dir_, o);
+  ASSERT_TRUE(daemon_->waitReady()) << daemon_->log();
+  Client probe = connect();
+  if (probe.request(req("status"))["result"].value("engine", false) == false) GTEST_SKIP() << "no search engine in this build";
+  Client w = connect();
+  ASSERT_TRUE(w.request(req("watch")).value("ok", false));
+  Client c = connect();
+  const std::string sample = std::string(SACCADE_DATA_DIR) + "/green_sign.jpg";
+  auto r = c.request(req("search", {{"sample", sample}, {"count", 2}, {"strategy", "B1T1K1"}}));
+  ASSERT_TRUE(r.value("ok", false)) << r.dump() << daemon_->log();
+  // Every event up to "done", in the order they came.
+  std::vector<std::string> kinds;
+  int detections = 0, fixations = 0, last_fixation = 0;
+  json done;
+  const auto end = Clock::now() + Ms(60000);
+  while (Clock::now() < end && done.is_null()) {
+    auto line = w.readLine(Ms(1000));
+    if (!line) continue;
+    auto j = json::parse(*line, nullptr, false);
+    const std::string kind = j.value("event", "");
+    if (kind.empty()) continue;
+    kinds.push_back(kind);
+    if (kind == "fixation") {
+      ++fixations;
+      const int n = j.value("fixation", j.value("number", 0));
+      if (n > 0) {
+        EXPECT_GT(n, last_fixation);  // numbered in order
+        last_fixation = n;
+      }
+    }
+    if (kind == "detection") {
+      ++detections;
+      EXPECT_GT(fixations, 0);  // a detection follows the fixation that verified it
+    }
+    if (kind == "done") done = j;
+  }
+  ASSERT_FALSE(done.is_null()) << "no done event; events: " << kinds.size() << "\n" << daemon_->log();
+  EXPECT_EQ(detections, 2) << daemon_->log();
+  EXPECT_EQ(done.value("found", -1), 2) << done.dump();
+  EXPECT_EQ(done.value("found_true", -1), 2) << done.dump();
+  EXPECT_GE(fixations, 2);
+  // The state stream started with the search and ended with done.
+  ASSERT_FALSE(kinds.empty());
+  EXPECT_EQ(kinds.back(), "done");
+  auto st = c.request(req("status"));
+  EXPECT_EQ(st["result"]["state"], "done") << st.dump();
+  EXPECT_EQ(st["result"]["search"]["detections"].size(), 2u) << st.dump();
+}
+
 }  // namespace
 }  // namespace saccade::test
