@@ -210,6 +210,9 @@ PtuStatus ModbusPtu::doConfigure() {
   const int ms = std::max(1, l.response_timeout_ms);
   modbus_set_response_timeout(ctx_, static_cast<uint32_t>(ms / 1000),
                               static_cast<uint32_t>((ms % 1000) * 1000));
+  // libmodbus waits its default 500 ms between the bytes of a reply: an incomplete frame would
+  // hold the PTU thread 0.5 s per try whatever response_timeout_ms says (found by fuzz_modbus).
+  modbus_set_byte_timeout(ctx_, static_cast<uint32_t>(ms / 1000), static_cast<uint32_t>((ms % 1000) * 1000));
   if (modbus_connect(ctx_) == -1) {
     const int err = errno;
     return PtuStatus::failure({PtuErrorCode::Link, where + ": connect: " + modbus_strerror(err), err});

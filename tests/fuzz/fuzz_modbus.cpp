@@ -146,24 +146,25 @@ ScriptServer& server() {
 std::vector<Reply> makeScript(FuzzedDataProvider& in) {
   std::vector<Reply> script;
   const int n = in.ConsumeIntegralInRange<int>(0, 64);
-  int slow = 0;  // silence and raw bytes cost a response (or byte) timeout: keep them few
+  int slow = 0;  // silence, raw bytes and odd bodies cost a response or byte timeout: keep them few
   for (int i = 0; i < n && in.remaining_bytes() > 0; ++i) {
     Reply r;
     const int k = in.ConsumeIntegralInRange<int>(0, 15);
     if (k < 9) {
       r.kind = Reply::Valid;
       r.bytes = in.ConsumeBytes<std::uint8_t>(4);
-    } else if (k < 11) {
+    } else if (k < 11 && slow < 4) {  // a body shorter than its byte count waits a byte timeout
       r.kind = Reply::Body;
+      ++slow;
       r.bytes = in.ConsumeBytes<std::uint8_t>(in.ConsumeIntegralInRange<std::size_t>(0, 12));
     } else if (k < 13) {
       r.kind = Reply::Exception;
       r.bytes = in.ConsumeBytes<std::uint8_t>(1);
-    } else if (k == 13 && slow < 2) {
+    } else if (k == 13 && slow < 4) {
       r.kind = Reply::Raw;
       r.bytes = in.ConsumeBytes<std::uint8_t>(in.ConsumeIntegralInRange<std::size_t>(0, 16));
       ++slow;
-    } else if (k == 14 && slow < 2) {
+    } else if (k == 14 && slow < 4) {
       r.kind = Reply::Silent;
       ++slow;
     } else {

@@ -21,21 +21,21 @@ threads:
 drivers:
   camera: sim                         # sim | v4l2
   ptu: sim                            # sim | canopen | modbus
-  base: sim                           # sim | none
+  base: sim                           # sim | external | none
 
 sim:
   scene: scenes/default.yaml          # relative to this file
   time_scale: 1.0                     # > 1: the simulated world runs faster than real time
   seed: 1
 
+# The simulated cameras (sizes, fields of view, baseline) are the scene file's head: block; the
+# camera.left/right/tele blocks of config/robot.yaml are for drivers.camera: v4l2.
 camera:
-  wide_width: 640
-  wide_height: 480
-  wide_fps: 30
-  tele_width: 1280
-  tele_height: 960
-  frame_pool: 8
+  frame_pool: 8                       # preallocated frames per stream
 
+# The same ptu: keys as config/robot.yaml (docs/config.md, "Pan-tilt unit"). With all-sim drivers
+# the scene's head: block gives the simulated PTU's dynamics; the limits here bind the real
+# drivers (and drivers.ptu: sim under real or mixed drivers).
 ptu:
   stabilisation_s: 1.0                # upper bound on the wait after a move (the paper: 1 s)
   pan_min_deg: -170
