@@ -11,6 +11,7 @@
 #include "geometry/stereo_match.h"
 
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 namespace saccade::search {
 
@@ -87,6 +88,9 @@ std::optional<std::string> SearchParams::validate(const std::string& prefix) con
   if (!(same_target_deg > 0 && same_target_deg <= 45)) return bad("same_target_deg", "must be in (0, 45]");
   if (!(default_distance_m > 0.2 && default_distance_m <= 100)) return bad("default_distance_m", "must be in (0.2, 100] m");
   if (!(tile_overlap >= 0 && tile_overlap < 0.9)) return bad("tile_overlap", "must be in [0, 0.9)");
+  if (!(evidence_weight >= 0 && evidence_weight < 1)) return bad("evidence_weight", "must be in [0, 1)");
+  if (!(evidence_full > 0 && evidence_full <= 1000)) return bad("evidence_full", "must be in (0, 1000] votes");
+  if (!(evidence_min >= 0 && evidence_min <= 1000)) return bad("evidence_min", "must be in [0, 1000] votes");
   return std::nullopt;
 }
 
@@ -108,6 +112,12 @@ struct SearchMachine::Impl : attention::InhibitionHook {
   std::shared_ptr<saliency::SaliencyMaps> maps;
   cv::Mat left_grey, right_grey;
   double heading = 0;
+  // The current view's sample evidence (votes, map size; empty: none) and the candidates' ground
+  // for the first pass's gate. Votes explained by a verified target or a fixated region are
+  // cleared, so that they neither gate nor lift another candidate.
+  cv::Mat evidence;
+  int pass = 1;
+  bool gated_any = false;  // a view of the first pass had evidence (so it offered only some candidates)
 
   int view = 0;
   int band = 0;
@@ -197,6 +207,9 @@ struct SearchMachine::Impl : attention::InhibitionHook {
     end = EndReason::None;
     last_fault.clear();
     view = 0;
+    pass = 1;
+    gated_any = false;
+    evidence.release();
     first_rotation = true;
     have_candidate = false;
     if (request.views.empty() || request.count < 1) {
@@ -217,24 +230,59 @@ struct SearchMachine::Impl : attention::InhibitionHook {
     band = 0;
     in_band = 0;
     found_in_pass = false;
-    notify(out, Notice::Kind::ViewStarted, "view " + std::to_string(view + 1) + "/" +
-                                               std::to_string(request.views.size()) + " heading " +
-                                               std::to_string(static_cast<int>(std::lround(heading))));
+    if (view == 0) ++stats.passes;
+    std::string what = "view " + std::to_string(view + 1) + "/" + std::to_string(request.views.size()) + " heading " +
+                       std::to_string(static_cast<int>(std::lround(heading)));
+    if (useEvidence()) what += pass == 1 ? " (first pass: sample evidence)" : " (second pass: every candidate)";
+    notify(out, Notice::Kind::ViewStarted, what);
     if (!attention::usesSaliency(request.strategy)) {
       buildTiles();
       nextTile(out);
       return;
     }
     setState(State::Predicting, out);
-    out.emplace_back(RequestMaps{heading, weights});
+    out.emplace_back(RequestMaps{heading, weights, useEvidence()});
+  }
+
+  bool useEvidence() const { return params.sample_evidence && attention::usesTopDown(request.strategy); }
+  // The first pass offers only candidates the sample's features vote for.
+  bool gated() const { return useEvidence() && pass == 1 && !evidence.empty(); }
+
+  // The object map of the current maps: the saliency map, plus the evidence term when there is
+  // evidence (SearchParams::sample_evidence).
+  void updateObjectMap() {
+    if (evidence.empty()) {
+      object_map.setSaliency(*maps);
+      return;
+    }
+    double smax = 0;
+    cv::minMaxLoc(maps->saliency, nullptr, &smax);
+    const double t = params.evidence_weight;
+    cv::Mat s_part, e_part;
+    maps->saliency.convertTo(s_part, CV_32F, smax > 0 && std::isfinite(smax) ? (1.0 - t) / smax : 0.0);
+    cv::min(evidence * (1.0 / params.evidence_full), 1.0, e_part);
+    object_map.setSaliency(s_part + t * e_part, maps->input_size);
+  }
+
+  double evidenceOf(const attention::Candidate& c) const {
+    if (evidence.empty() || c.mask.size() != evidence.size()) return 0;
+    double e = 0;
+    cv::minMaxLoc(evidence, nullptr, &e, nullptr, nullptr, c.mask);
+    return e;
   }
 
   void viewDone(std::vector<Action>& out) {
     ++stats.views_searched;
     ++view;
     if (view >= static_cast<int>(request.views.size())) {
-      finish(EndReason::ViewsExhausted, out);
-      return;
+      if (!gated_any || pass > 1) {
+        finish(EndReason::ViewsExhausted, out);
+        return;
+      }
+      // Targets are missing after the evidence pass: search the views again the paper's way,
+      // every candidate by saliency (the world-direction inhibition keeps what was fixated out).
+      pass = 2;
+      view = 0;
     }
     setState(State::Rotating, out);
     out.emplace_back(RotateBase{request.views[static_cast<std::size_t>(view)]});
@@ -248,10 +296,17 @@ struct SearchMachine::Impl : attention::InhibitionHook {
     maps = m.maps;
     left_grey = m.left_grey;
     right_grey = m.right_grey;
+    evidence.release();
+    if (useEvidence() && !m.evidence.empty() && m.evidence.size() == maps->saliency.size() &&
+        m.evidence.type() == CV_32FC1) {
+      evidence = m.evidence.clone();  // cleared in places as targets are found
+      cv::patchNaNs(evidence, 0);
+      if (pass == 1) gated_any = true;
+    }
     ++stats.saliency_full;
     stats.compute_s += m.compute_ms / 1000.0;
     object_map.clearInhibition();
-    object_map.setSaliency(*maps);
+    updateObjectMap();
     nextCandidate(out);
   }
 
@@ -259,6 +314,18 @@ struct SearchMachine::Impl : attention::InhibitionHook {
   void nextCandidate(std::vector<Action>& out) {
     if (budgetSpent()) {
       finish(EndReason::BudgetSpent, out);
+      return;
+    }
+    if (gated()) {
+      // First pass: the most salient candidate (of the combined map) with enough evidence.
+      for (const auto& c : object_map.allCandidates()) {
+        if (evidenceOf(c) < params.evidence_min) continue;
+        band = c.band;
+        in_band = 0;
+        aimAt(c, out);
+        return;
+      }
+      viewDone(out);
       return;
     }
     const int max_per_band = params.attention.max_candidates;
@@ -433,6 +500,28 @@ struct SearchMachine::Impl : attention::InhibitionHook {
     current.attempts = v.attempts;
     if (have_candidate) object_map.markFixated(candidate);
     world_ior.push_back({current.direction, params.ior_radius_deg});
+    bool evidence_changed = false;
+    if (!evidence.empty() && have_candidate) {
+      evidence.setTo(0, candidate.mask);
+      evidence_changed = true;
+    }
+    if (!evidence.empty() && v.is_target) {
+      // The votes the target explains: its outline in the wide image, grown by a map cell.
+      const std::vector<cv::Point2f> poly = quadInWide(v.quad);
+      if (poly.size() == 4 && maps) {
+        std::vector<cv::Point> cells;
+        for (const auto& q : poly) {
+          const cv::Point2d m = attention::inputToMap(q, maps->scaleX(), maps->scaleY());
+          cells.emplace_back(static_cast<int>(std::lround(m.x)), static_cast<int>(std::lround(m.y)));
+        }
+        cv::Mat footprint = cv::Mat::zeros(evidence.size(), CV_8U);
+        cv::fillConvexPoly(footprint, cells, cv::Scalar(255));
+        cv::dilate(footprint, footprint, cv::Mat());
+        evidence.setTo(0, footprint);
+        evidence_changed = true;
+      }
+    }
+    if (evidence_changed && maps) updateObjectMap();
 
     std::optional<Detection> detection;
     if (v.is_target) {
@@ -519,7 +608,7 @@ struct SearchMachine::Impl : attention::InhibitionHook {
     if (!changed) return;
     weights = top_down->weights();
     saliency::recombine(*maps, weights);
-    object_map.setSaliency(*maps);  // same size: the inhibition of return is kept
+    updateObjectMap();  // same size: the inhibition of return is kept
     ++stats.recombinations;
     Notice n;
     n.kind = Notice::Kind::WeightsUpdated;

@@ -53,6 +53,16 @@ struct SearchParams {
   // it shows the target than the rest of the room (docs/model.md, "Search"). false: the paper's V,
   // the default: on the built-in scenes it did better (docs/results.md, "Search").
   bool contrast_contributions = false;
+  // Beyond the paper (docs/model.md, "Sample evidence"): the top-down strategies (B1T1*) also use
+  // where the sample's SIFT features vote for it in the wide image (verify::Locator). The object
+  // map is cut from (1 - t) S / max S + t min(1, E / evidence_full) with t = evidence_weight, and
+  // a first pass over the views offers only candidates with at least evidence_min votes; a
+  // second pass offers every candidate (the paper's search) while targets are still missing.
+  // false: the paper's strategies exactly.
+  bool sample_evidence = true;
+  double evidence_weight = 0.5;
+  double evidence_full = 6.0;
+  double evidence_min = 3.0;
 
   std::optional<std::string> validate(const std::string& prefix = "search") const;
 };
@@ -72,7 +82,10 @@ struct MapsReady {
   std::shared_ptr<saliency::SaliencyMaps> maps;
   cv::Mat left_grey, right_grey;  // rectified wide pair, CV_8UC1, for disparity matching
   double heading_deg = 0;
-  double compute_ms = 0;          // measured, for the time model
+  double compute_ms = 0;          // measured, for the time model (saliency and evidence)
+  // RequestMaps::evidence: verify::Locator's votes, CV_32F at the saliency map's size; empty when
+  // not asked for or not available (the view is then searched on saliency alone).
+  cv::Mat evidence;
 };
 struct PtuArrived { geometry::PanTilt reached; double saccade_s = 0; };
 struct PtuSettled { double waited_s = 0; };
@@ -96,7 +109,13 @@ using Event = std::variant<Start, MapsReady, PtuArrived, PtuSettled, VerdictRead
                            Stop, Timeout, Fault>;
 
 // ---- Actions ----
-struct RequestMaps { double heading_deg = 0; saliency::Weights weights; };  // grab stereo + saliency
+// Grab a stereo pair, compute its saliency maps with these weights and, when evidence is set, the
+// sample evidence map (MapsReady::evidence).
+struct RequestMaps {
+  double heading_deg = 0;
+  saliency::Weights weights;
+  bool evidence = false;
+};
 struct MovePtu { geometry::PanTilt target; double stabilisation_s = 1.0; };
 struct StopPtu {};
 struct Verify { int attempts = 10; std::optional<cv::Rect> hint; };        // on fresh telephoto frames
@@ -149,7 +168,8 @@ struct SearchStats {
   int saliency_full = 0;    // full saliency computations (one per view)
   int recombinations = 0;   // n1: re-combinations after weight updates
   int sift_runs = 0;        // sum of n3 over candidates
-  int views_searched = 0;
+  int views_searched = 0;   // views begun and finished, over both passes
+  int passes = 0;           // passes over the views (2: the sample-evidence pass found too few)
   int rotations = 0;
   int faults = 0;
   double compute_s = 0;     // measured computation (saliency + verification)

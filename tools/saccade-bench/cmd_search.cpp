@@ -16,6 +16,8 @@
 
 #include "registry.h"
 #include "sim/scene.h"
+#include "sim/world.h"
+#include "verify/locator.h"
 #include "sim_runner.h"
 
 namespace saccade::bench {
@@ -30,6 +32,7 @@ struct CommonOptions {
   int max_fixations = -1;
   int threads = 2;
   bool contrast_contributions = false;
+  bool no_evidence = false;
   double kalman_p0 = -1;     // < 0: the configured default
   int max_candidates = -1;   // per band; < 0: the default
   double lowest_band = -1;   // > 0: add a band [this, lowest Tmin) below the default ones
@@ -45,6 +48,8 @@ void addCommon(CLI::App& sub, CommonOptions& o) {
   sub.add_option("--kalman-p0", o.kalman_p0, "initial Kalman covariance for every group (default: configured)");
   sub.add_option("--max-candidates", o.max_candidates, "candidates per band (default: configured)");
   sub.add_option("--lowest-band", o.lowest_band, "add a band from this value up to the lowest band");
+  sub.add_flag("--no-evidence", o.no_evidence,
+               "the paper's strategies exactly: no sample-evidence map, one pass (docs/model.md)");
   sub.add_flag("--contrast-contributions", o.contrast_contributions,
                "eqs. 2, 3 on target-to-view contrast instead of the plain map means (docs/model.md)");
 }
@@ -57,6 +62,7 @@ RunOptions makeOptions(const CommonOptions& c, Strategy s, const std::string& ou
   o.max_fixations = c.max_fixations;
   o.out_dir = out;
   o.search.contrast_contributions = c.contrast_contributions;
+  o.search.sample_evidence = !c.no_evidence;
   if (c.kalman_p0 >= 0) o.search.attention.kalman.p0.fill(c.kalman_p0);
   if (c.max_candidates > 0) o.search.attention.max_candidates = c.max_candidates;
   if (c.lowest_band > 0 && !o.search.attention.bands.empty() && c.lowest_band < o.search.attention.bands.back().tmin) {
@@ -313,6 +319,69 @@ const Registrar experiment_cmd{{"", "experiment", "every strategy on every scene
                                   addCommon(sub, *common);
                                   sub.callback([=] { setExitCode(experiment(*scenes, *out, *json, *common, *strategies)); });
                                 }}};
+
+
+// saccade-bench locate: the sample-evidence map (verify::Locator) on every view of each scene,
+// scored against the ground truth: the evidence at each target and at each distractor, and
+// where the strongest cells are.
+int locate(const std::vector<std::string>& scenes, int map_div) {
+  int bad = 0;
+  for (const auto& file : scenes) {
+    sim::Scene scene;
+    try {
+      scene = sim::loadScene(file);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "locate: %s\n", e.what());
+      return 65;
+    }
+    auto loc = verify::Locator::create(scene.sample);
+    if (!loc) {
+      std::fprintf(stderr, "locate: %s\n", loc.error().c_str());
+      return 65;
+    }
+    sim::World world(scene);
+    std::printf("%s (sample %d keypoints)\n", scene.name.c_str(), loc->sampleFeatures());
+    for (std::size_t v = 0; v < scene.views.size(); ++v) {
+      const double heading = scene.views[v];
+      cv::Mat left, right;
+      world.renderStereo(heading, v, left, right);
+      const cv::Size out(left.cols / map_div, left.rows / map_div);
+      const verify::Evidence ev = loc->locate(left, out);
+      double best_other = 0;
+      cv::Mat rest = ev.votes.clone();
+      std::string line;
+      for (const auto& p : world.platesInWide(heading)) {
+        if (p.visible_fraction < 0.5) continue;
+        const cv::Point c(static_cast<int>(p.centre.x() / map_div), static_cast<int>(p.centre.y() / map_div));
+        const cv::Rect cell = cv::Rect(c.x - 1, c.y - 1, 3, 3) & cv::Rect({0, 0}, out);
+        if (cell.area() == 0) continue;
+        double e = 0;
+        cv::minMaxLoc(ev.votes(cell), nullptr, &e);
+        // Everything but the targets, for the best non-target cell.
+        if (p.kind == sim::PlateKind::kTarget) rest(cell).setTo(0);
+        char buf[96];
+        std::snprintf(buf, sizeof buf, " %s%d=%.1f", p.kind == sim::PlateKind::kTarget ? "T" : "d", p.index, e);
+        line += buf;
+      }
+      cv::Point at;
+      cv::minMaxLoc(rest, nullptr, &best_other, nullptr, &at);
+      std::printf("  view %zu (%.0f deg): keypoints %d votes %d peak %.1f, best non-target %.1f at (%d,%d) px, %.0f ms:%s\n",
+                  v, heading, ev.frame_keypoints, ev.matches, ev.peak, best_other, at.x * map_div, at.y * map_div,
+                  ev.ms, line.c_str());
+      (void)bad;
+    }
+  }
+  return 0;
+}
+
+const Registrar locate_cmd{{"", "locate", "the sample-evidence map on every view of scenes, against ground truth",
+                            [](CLI::App& sub) {
+                              auto scenes = std::make_shared<std::vector<std::string>>();
+                              auto div = std::make_shared<int>(16);
+                              sub.add_option("scenes", *scenes, "scene files")->required();
+                              sub.add_option("--cell", *div, "evidence cell size in wide pixels")->check(CLI::Range(2, 64));
+                              sub.callback([=] { setExitCode(locate(*scenes, *div)); });
+                            }}};
 
 }  // namespace
 }  // namespace saccade::bench

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <deque>
 #include <filesystem>
+#include <optional>
 #include <set>
 
 #include <opencv2/imgcodecs.hpp>
@@ -81,6 +82,10 @@ RunResult runSearch(const sim::Scene& scene, const RunOptions& options, const Fi
     return result;
   }
   verify::Verifier verifier = std::move(made).value();
+  // The sample-evidence map (SearchParams::sample_evidence); a sample SIFT cannot locate leaves
+  // the search on saliency alone, as the daemon does.
+  std::optional<verify::Locator> locator;
+  if (auto loc = verify::Locator::create(scene.sample, options.locate)) locator = std::move(loc).value();
   sim::SimHead head(scene);
   saliency::SaliencyEngine engine;
   search::SearchMachine machine(options.search, head.world().stereoRig(), head.world().ptuKinematics());
@@ -119,9 +124,11 @@ RunResult runSearch(const sim::Scene& scene, const RunOptions& options, const Fi
                        engine.compute(left, a.weights, *maps);
                        cv::cvtColor(left, left_grey, cv::COLOR_BGR2GRAY);
                        cv::cvtColor(right, right_grey, cv::COLOR_BGR2GRAY);
+                       cv::Mat evidence;
+                       if (a.evidence && locator) evidence = locator->locate(left, maps->saliency.size()).votes;
                        const double ms = msSince(t0);
                        t += ms / 1000.0;
-                       events.emplace_back(search::MapsReady{maps, left_grey, right_grey, a.heading_deg, ms});
+                       events.emplace_back(search::MapsReady{maps, left_grey, right_grey, a.heading_deg, ms, evidence});
                      },
                      [&](const search::MovePtu& a) {
                        head.ptu().commandTarget(a.target.pan_deg, a.target.tilt_deg, t);

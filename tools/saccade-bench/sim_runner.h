@@ -12,6 +12,7 @@
 #include "attention/strategy.h"
 #include "search/search.h"
 #include "sim/scene.h"
+#include "verify/locator.h"
 #include "verify/verifier.h"
 
 namespace saccade::bench {
@@ -19,6 +20,7 @@ namespace saccade::bench {
 struct RunOptions {
   search::SearchParams search;
   verify::VerifierParams verify;
+  verify::LocatorParams locate;
   attention::Strategy strategy = attention::kDefaultStrategy;
   int max_fixations = -1;    // -1: search.max_fixations
   // Stop retrying a candidate after a frame with fewer ratio-test matches than this (a clear
