@@ -347,7 +347,11 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
     r.number("ransac_px", c.verify.ransac_px, 0.1, 100);
   });
   top.section("search", [&](MapReader& r) {
-    r.choice("strategy", c.search.strategy, {"B0T0K0", "B1T0K0", "B1T1K0", "B1T1K1"});
+    r.choice("strategy", c.search.strategy, {"B0T0K0", "B1T0K0", "B1T1K0", "B1T1K1", "B1T1K1D"});
+    r.boolean("sample_evidence", c.search.sample_evidence);
+    r.number("evidence_weight", c.search.evidence_weight, 0, 0.99);
+    r.number("evidence_full", c.search.evidence_full, 0.01, 1000);
+    r.number("evidence_min", c.search.evidence_min, 0, 1000);
     r.integer("views", c.search.views, 1, 64);
     r.number("rotate_deg", c.search.rotate_deg, -360, 360);
     r.integer("max_fixations", c.search.max_fixations, 1, 100000);

@@ -116,7 +116,12 @@ struct VerifyConfig {
 };
 
 struct SearchConfig {
-  std::string strategy = "B1T1K1";  // B0T0K0 | B1T0K0 | B1T1K0 | B1T1K1
+  std::string strategy = "B1T1K1";  // B0T0K0 | B1T0K0 | B1T1K0 | B1T1K1 | B1T1K1D
+  // The sample-evidence map and its first pass (search::SearchParams, docs/model.md).
+  bool sample_evidence = true;
+  double evidence_weight = 0.5;
+  double evidence_full = 6.0;
+  double evidence_min = 3.0;
   int views = 4;
   double rotate_deg = 90;
   int max_fixations = 200;

@@ -24,7 +24,8 @@ target_link_libraries(saccade_daemon PUBLIC saccade_camera saccade_pantilt)
 # The search engine over the simulated world, where core/search, core/verify and drivers/sim are
 # in the tree; without them saccaded still runs and answers `search` with no_engine.
 if(TARGET saccade_search AND TARGET saccade_verify AND TARGET saccade_sim)
-  target_sources(saccade_daemon PRIVATE ${CMAKE_CURRENT_LIST_DIR}/sim_engine.cpp ${CMAKE_CURRENT_LIST_DIR}/hw_engine.cpp)
+  target_sources(saccade_daemon PRIVATE ${CMAKE_CURRENT_LIST_DIR}/sim_engine.cpp ${CMAKE_CURRENT_LIST_DIR}/hw_engine.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/engine_params.cpp)
   target_link_libraries(saccade_daemon PUBLIC saccade_search saccade_verify saccade_sim opencv_imgproc opencv_imgcodecs)
   target_compile_definitions(saccade_daemon PRIVATE SACCADE_HAVE_SIM_ENGINE=1)
 endif()

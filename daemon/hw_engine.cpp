@@ -22,6 +22,7 @@
 
 #include "camera/stereo_grabber.h"
 #include "camera/v4l2_camera.h"
+#include "engine_params.h"
 #include "frame_pool.h"
 #include "pantilt/robot_base.h"
 #include "pantilt/stabiliser.h"
@@ -31,6 +32,7 @@
 #include "sim/world.h"
 #include "threads.h"
 #include "usb/usb_reset.h"
+#include "verify/locator.h"
 #include "verify/verifier.h"
 #include "workers.h"
 
@@ -285,12 +287,14 @@ struct GrabJob {
   double heading_deg = 0;
   saliency::Weights weights;
   std::int64_t not_before_ns = 0;  // only a pair exposed after the request is fresh
+  std::shared_ptr<const verify::Locator> locator;  // set: compute the sample evidence too
 };
 struct SaliencyJob {
   std::uint64_t search = 0;
   FrameHandle left, right;
   double heading_deg = 0;
   saliency::Weights weights;
+  std::shared_ptr<const verify::Locator> locator;
 };
 struct MechJob {
   enum class Kind { Move, Stop, Rotate, Halt } kind = Kind::Stop;
@@ -447,6 +451,7 @@ class HwEngine final : public SearchEngine {
     auto made = verify::Verifier::fromFile(sample, verifierParams());
     if (!made) return "sample " + sample + ": " + made.error();
     verifier_ = std::make_shared<verify::Verifier>(std::move(made).value());
+    locator_ = makeLocator(config_, sample);
     machine_ = std::make_unique<search::SearchMachine>(searchParams(), rig_, kinematics_);
     ++search_id_;
     found_truth_.clear();
@@ -647,34 +652,9 @@ class HwEngine final : public SearchEngine {
     return k;
   }
 
-  verify::VerifierParams verifierParams() const {
-    verify::VerifierParams p;
-    p.min_inliers = config_.verify.min_inliers;
-    p.max_attempts = config_.verify.max_attempts;
-    p.ratio = config_.verify.ratio;
-    p.ransac_reproj_px = config_.verify.ransac_px;
-    p.max_frame_features = config_.verify.max_features;
-    p.max_sample_features = config_.verify.max_features;
-    return p;
-  }
+  verify::VerifierParams verifierParams() const { return daemon::verifierParams(config_); }
 
-  search::SearchParams searchParams() const {
-    search::SearchParams p;
-    p.attention.bands.clear();
-    for (const auto& b : config_.attention.bands) p.attention.bands.push_back({static_cast<double>(b.min), static_cast<double>(b.max)});
-    p.attention.min_region_px = config_.attention.min_region_px;
-    p.attention.max_candidates = config_.attention.max_candidates;
-    for (int g = 0; g < saliency::kNumGroups; ++g) {
-      const double n = saliency::groupRange(static_cast<saliency::Group>(g)).size;
-      p.attention.kalman.q[static_cast<std::size_t>(g)] = config_.kalman.q;
-      p.attention.kalman.r[static_cast<std::size_t>(g)] = config_.kalman.r / (n * n);
-      p.attention.kalman.p0[static_cast<std::size_t>(g)] = config_.kalman.p0;
-    }
-    p.stabilisation_s = config_.ptu.stabilisation_s;
-    p.verify_attempts = config_.verify.max_attempts;
-    p.max_fixations = config_.search.max_fixations;
-    return p;
-  }
+  search::SearchParams searchParams() const { return daemon::searchParams(config_); }
 
   // ---- controller thread ----
 
@@ -682,7 +662,7 @@ class HwEngine final : public SearchEngine {
     for (const auto& a : actions) {
       std::visit(Overloaded{
                      [&](const search::RequestMaps& m) {
-                       if (!grab_q_.try_enqueue(GrabJob{search_id_, m.heading_deg, m.weights, nowNs()}))
+                       if (!grab_q_.try_enqueue(GrabJob{search_id_, m.heading_deg, m.weights, nowNs(), m.evidence ? locator_ : nullptr}))
                          fault(search::Device::Cameras, "grab queue full");
                      },
                      [&](const search::MovePtu& m) {
@@ -857,7 +837,7 @@ class HwEngine final : public SearchEngine {
       l.sequence = r.sequence = ++frame_seq_;
       l.stamp_ns = r.stamp_ns = stamp;
       bump(counters_.frames_grabbed);
-      if (!saliency_q_.push(SaliencyJob{job->search, l, r, job->heading_deg, job->weights})) {
+      if (!saliency_q_.push(SaliencyJob{job->search, l, r, job->heading_deg, job->weights, job->locator})) {
         pool_->release(l);
         pool_->release(r);
         bump(counters_.frames_dropped);
@@ -891,6 +871,8 @@ class HwEngine final : public SearchEngine {
         push(job.search, search::Fault{search::Device::Cameras, "saliency: " + saliency::toString(err), false});
         continue;
       }
+      // The sample-evidence map, for the first view of each pass (RequestMaps::evidence).
+      if (job.locator) ready.evidence = job.locator->locate(view, maps->saliency.size()).votes;
       bump(counters_.maps_computed);
       ready.heading_deg = job.heading_deg;
       ready.compute_ms = std::chrono::duration<double, std::milli>(SteadyClk::now() - t0).count();
@@ -1228,6 +1210,7 @@ class HwEngine final : public SearchEngine {
   // Controller-thread state.
   std::unique_ptr<search::SearchMachine> machine_;
   std::shared_ptr<verify::Verifier> verifier_;
+  std::shared_ptr<const verify::Locator> locator_;  // null: the search runs on saliency alone
   std::uint64_t search_id_ = 0;
   json request_;
   json detections_ = json::array();

@@ -22,6 +22,7 @@
 #include <opencv2/imgproc.hpp>
 #include <spdlog/spdlog.h>
 
+#include "engine_params.h"
 #include "faults.h"
 #include "frame_pool.h"
 #include "queues.h"
@@ -30,6 +31,7 @@
 #include "search/search.h"
 #include "sim/world.h"
 #include "threads.h"
+#include "verify/locator.h"
 #include "verify/verifier.h"
 #include "workers.h"
 
@@ -52,12 +54,14 @@ struct GrabJob {
   std::uint64_t search = 0;
   double heading_deg = 0;
   saliency::Weights weights;
+  std::shared_ptr<const verify::Locator> locator;  // set: compute the sample evidence too
 };
 struct SaliencyJob {
   std::uint64_t search = 0;
   FrameHandle left, right;
   double heading_deg = 0;
   saliency::Weights weights;
+  std::shared_ptr<const verify::Locator> locator;
 };
 struct MechJob {
   enum class Kind { Move, Stop, Rotate, Halt } kind = Kind::Stop;
@@ -178,6 +182,7 @@ class SimEngine final : public SearchEngine {
     auto made = verify::Verifier::fromFile(sample, verifierParams());
     if (!made) return "sample " + sample + ": " + made.error();
     verifier_ = std::make_shared<verify::Verifier>(std::move(made).value());
+    locator_ = makeLocator(config_, sample);
     search::SearchParams params = searchParams();
     machine_ = std::make_unique<search::SearchMachine>(params, world_.stereoRig(), world_.ptuKinematics());
     ++search_id_;
@@ -324,34 +329,9 @@ class SimEngine final : public SearchEngine {
 
   double simNow() const { return config_.sim.time_scale * std::chrono::duration<double>(SteadyClk::now() - t0_).count(); }
 
-  verify::VerifierParams verifierParams() const {
-    verify::VerifierParams p;
-    p.min_inliers = config_.verify.min_inliers;
-    p.max_attempts = config_.verify.max_attempts;
-    p.ratio = config_.verify.ratio;
-    p.ransac_reproj_px = config_.verify.ransac_px;
-    p.max_frame_features = config_.verify.max_features;
-    p.max_sample_features = config_.verify.max_features;
-    return p;
-  }
+  verify::VerifierParams verifierParams() const { return daemon::verifierParams(config_); }
 
-  search::SearchParams searchParams() const {
-    search::SearchParams p;
-    p.attention.bands.clear();
-    for (const auto& b : config_.attention.bands) p.attention.bands.push_back({static_cast<double>(b.min), static_cast<double>(b.max)});
-    p.attention.min_region_px = config_.attention.min_region_px;
-    p.attention.max_candidates = config_.attention.max_candidates;
-    for (int g = 0; g < saliency::kNumGroups; ++g) {
-      const double n = saliency::groupRange(static_cast<saliency::Group>(g)).size;
-      p.attention.kalman.q[static_cast<std::size_t>(g)] = config_.kalman.q;
-      p.attention.kalman.r[static_cast<std::size_t>(g)] = config_.kalman.r / (n * n);
-      p.attention.kalman.p0[static_cast<std::size_t>(g)] = config_.kalman.p0;
-    }
-    p.stabilisation_s = config_.ptu.stabilisation_s;
-    p.verify_attempts = config_.verify.max_attempts;
-    p.max_fixations = config_.search.max_fixations;
-    return p;
-  }
+  search::SearchParams searchParams() const { return daemon::searchParams(config_); }
 
   // Controller thread: carries out the machine's actions.
   void execute(const std::vector<search::Action>& actions) {
@@ -361,7 +341,7 @@ class SimEngine final : public SearchEngine {
       if (!std::holds_alternative<search::Notice>(a) && !std::holds_alternative<search::StopPtu>(a)) stage_since_ = SteadyClk::now();
       std::visit(Overloaded{
                      [&](const search::RequestMaps& m) {
-                       if (!grab_q_.try_enqueue(GrabJob{search_id_, m.heading_deg, m.weights})) fault(search::Device::Cameras, "grab queue full");
+                       if (!grab_q_.try_enqueue(GrabJob{search_id_, m.heading_deg, m.weights, m.evidence ? locator_ : nullptr})) fault(search::Device::Cameras, "grab queue full");
                      },
                      [&](const search::MovePtu& m) {
                        bump(counters_.ptu_moves);
@@ -668,7 +648,7 @@ class SimEngine final : public SearchEngine {
       delivered = l.sequence;
       l.stamp_ns = r.stamp_ns = steadyNs();
       bump(counters_.frames_grabbed);
-      if (!saliency_q_.push(SaliencyJob{job.search, l, r, job.heading_deg, job.weights})) {
+      if (!saliency_q_.push(SaliencyJob{job.search, l, r, job.heading_deg, job.weights, job.locator})) {
         pool_.release(l);
         pool_.release(r);
         bump(counters_.frames_dropped);
@@ -705,6 +685,8 @@ class SimEngine final : public SearchEngine {
         events_.push(EngineEvent{job.search, search::Fault{search::Device::Cameras, "saliency: " + saliency::toString(err), false}, {}});
         continue;
       }
+      // The sample-evidence map, for the first view of each pass (RequestMaps::evidence).
+      if (job.locator) ready.evidence = job.locator->locate(view, maps->saliency.size()).votes;
       bump(counters_.maps_computed);
       ready.heading_deg = job.heading_deg;
       ready.compute_ms = std::chrono::duration<double, std::milli>(SteadyClk::now() - t0).count();
@@ -989,6 +971,7 @@ class SimEngine final : public SearchEngine {
   // Controller-thread state.
   std::unique_ptr<search::SearchMachine> machine_;
   std::shared_ptr<verify::Verifier> verifier_;
+  std::shared_ptr<const verify::Locator> locator_;  // null: the search runs on saliency alone
   std::uint64_t search_id_ = 0;
   json request_;
   json detections_ = json::array();

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include <opencv2/features2d.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "verify/image_prep.h"
@@ -63,6 +64,17 @@ Result<Locator, std::string> Locator::create(const cv::Mat& sample, const Locato
   }
   m.matcher = cv::BFMatcher::create(cv::NORM_L2);
   return loc;
+}
+
+Result<Locator, std::string> Locator::fromFile(const std::string& path, const LocatorParams& params) {
+  cv::Mat img;
+  try {
+    img = cv::imread(path, cv::IMREAD_COLOR);
+  } catch (const cv::Exception& e) {
+    return Result<Locator, std::string>::failure("locate: cannot read " + path + ": " + e.what());
+  }
+  if (img.empty()) return Result<Locator, std::string>::failure("locate: cannot read " + path + " as an image");
+  return create(img, params);
 }
 
 int Locator::sampleFeatures() const { return static_cast<int>(impl_->sample_kp.size()); }

@@ -40,6 +40,8 @@ class Locator {
  public:
   // Refuses an empty image, an unsupported type or one with fewer than 10 SIFT keypoints.
   static Result<Locator, std::string> create(const cv::Mat& sample, const LocatorParams& params = {});
+  // Same, reading the sample from an image file.
+  static Result<Locator, std::string> fromFile(const std::string& path, const LocatorParams& params = {});
   Locator(Locator&&) noexcept;
   Locator& operator=(Locator&&) noexcept;
   ~Locator();

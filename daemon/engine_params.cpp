@@ -1,0 +1,59 @@
+#include "engine_params.h"
+
+#include <cstddef>
+
+#include <spdlog/spdlog.h>
+
+#include "saliency/weights.h"
+
+namespace saccade::daemon {
+
+verify::VerifierParams verifierParams(const Config& c) {
+  verify::VerifierParams p;
+  p.min_inliers = c.verify.min_inliers;
+  p.max_attempts = c.verify.max_attempts;
+  p.ratio = c.verify.ratio;
+  p.ransac_reproj_px = c.verify.ransac_px;
+  p.max_frame_features = c.verify.max_features;
+  p.max_sample_features = c.verify.max_features;
+  return p;
+}
+
+verify::LocatorParams locatorParams(const Config&) {
+  // The locator's own defaults (docs/model.md, "Sample evidence"); not configurable yet.
+  return verify::LocatorParams{};
+}
+
+search::SearchParams searchParams(const Config& c) {
+  search::SearchParams p;
+  p.attention.bands.clear();
+  for (const auto& b : c.attention.bands) p.attention.bands.push_back({static_cast<double>(b.min), static_cast<double>(b.max)});
+  p.attention.min_region_px = c.attention.min_region_px;
+  p.attention.max_candidates = c.attention.max_candidates;
+  for (int g = 0; g < saliency::kNumGroups; ++g) {
+    const double n = saliency::groupRange(static_cast<saliency::Group>(g)).size;
+    p.attention.kalman.q[static_cast<std::size_t>(g)] = c.kalman.q;
+    p.attention.kalman.r[static_cast<std::size_t>(g)] = c.kalman.r / (n * n);
+    p.attention.kalman.p0[static_cast<std::size_t>(g)] = c.kalman.p0;
+  }
+  p.stabilisation_s = c.ptu.stabilisation_s;
+  p.verify_attempts = c.verify.max_attempts;
+  p.max_fixations = c.search.max_fixations;
+  p.sample_evidence = c.search.sample_evidence;
+  p.evidence_weight = c.search.evidence_weight;
+  p.evidence_full = c.search.evidence_full;
+  p.evidence_min = c.search.evidence_min;
+  return p;
+}
+
+std::shared_ptr<const verify::Locator> makeLocator(const Config& c, const std::string& sample_path) {
+  if (!c.search.sample_evidence) return nullptr;
+  auto made = verify::Locator::fromFile(sample_path, locatorParams(c));
+  if (!made) {
+    spdlog::warn("sample {}: no sample evidence ({}); the search runs on saliency alone", sample_path, made.error());
+    return nullptr;
+  }
+  return std::make_shared<const verify::Locator>(std::move(made).value());
+}
+
+}  // namespace saccade::daemon
