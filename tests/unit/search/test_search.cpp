@@ -458,3 +458,169 @@ TEST(SearchMachine, NothingToSearch) {
   EXPECT_EQ(h.m.state(), State::Done);
   EXPECT_EQ(h.m.endReason(), EndReason::ViewsExhausted);
 }
+
+// ---- Sample evidence (SearchParams::sample_evidence, docs/model.md) ----
+
+namespace {
+
+// Square i of makeMaps(variant) in wide pixels.
+cv::Point squareCentre(int i, int variant = 0) { return {80 + i * 120, 120 + ((i + variant) % 3) * 110}; }
+
+// makeMaps with votes around the given squares (strongest first: 12, 9, 6 votes...).
+MapsReady withEvidence(MapsReady m, std::vector<int> squares, int variant = 0) {
+  m.evidence = cv::Mat::zeros(m.maps->saliency.size(), CV_32F);
+  float votes = 12;
+  for (int i : squares) {
+    const cv::Point c = squareCentre(i, variant);
+    const cv::Point cell(static_cast<int>(c.x / m.maps->scaleX()), static_cast<int>(c.y / m.maps->scaleY()));
+    m.evidence(cv::Rect(cell - cv::Point(1, 1), cv::Size(3, 3)) & cv::Rect({0, 0}, m.evidence.size())).setTo(votes);
+    votes -= 3;
+  }
+  return m;
+}
+
+bool near(cv::Point2d px, cv::Point c, double tol) { return std::hypot(px.x - c.x, px.y - c.y) < tol; }
+
+}  // namespace
+
+TEST(SearchMachineEvidence, RequestedOnlyByTopDownStrategies) {
+  for (auto s : {attention::Strategy::B1T1K0, attention::Strategy::B1T1K1, attention::Strategy::B1T1K1D}) {
+    Harness h;
+    h.send(Start{request(1, s)});
+    const auto a = h.send(BaseRotated{0, 0});
+    ASSERT_NE(find<RequestMaps>(a), nullptr);
+    EXPECT_TRUE(find<RequestMaps>(a)->evidence) << attention::toString(s);
+  }
+  Harness bu;
+  bu.send(Start{request(1, attention::Strategy::B1T0K0)});
+  auto a = bu.send(BaseRotated{0, 0});
+  ASSERT_NE(find<RequestMaps>(a), nullptr);
+  EXPECT_FALSE(find<RequestMaps>(a)->evidence);
+  // Switched off: the paper's strategies exactly.
+  SearchParams p = params();
+  p.sample_evidence = false;
+  SearchMachine off(p, geometry::StereoRig{}, geometry::PanTiltKinematics{});
+  off.handle(Start{request(1)});
+  a = off.handle(BaseRotated{0, 0});
+  ASSERT_NE(find<RequestMaps>(a), nullptr);
+  EXPECT_FALSE(find<RequestMaps>(a)->evidence);
+}
+
+TEST(SearchMachineEvidence, FirstPassFixatesOnlyWhatTheSampleVotesFor) {
+  Harness h;
+  h.send(Start{request(1, attention::Strategy::B1T1K1, {0, 90})});
+  h.send(BaseRotated{0, 0});
+  // Square 4 is the least salient of the five, but the only one with evidence.
+  h.send(withEvidence(makeMaps(0), {4}));
+  ASSERT_EQ(h.m.state(), State::Saccading);
+  h.fixate(miss());
+  ASSERT_EQ(h.m.fixations().size(), 1u);
+  EXPECT_TRUE(near(h.m.fixations()[0].wide_px, squareCentre(4), 40)) << h.m.fixations()[0].wide_px;
+  // Nothing else has votes: the view is done after one fixation.
+  EXPECT_EQ(h.m.state(), State::Rotating);
+  ASSERT_NE(find<RotateBase>(h.last), nullptr);
+  EXPECT_DOUBLE_EQ(find<RotateBase>(h.last)->heading_deg, 90);
+}
+
+TEST(SearchMachineEvidence, AViewWithoutVotesIsLeftAtOnce) {
+  Harness h;
+  h.send(Start{request(1, attention::Strategy::B1T1K1, {0, 90})});
+  h.send(BaseRotated{0, 0});
+  h.send(withEvidence(makeMaps(0), {}));  // evidence computed, no votes anywhere
+  EXPECT_EQ(h.m.state(), State::Rotating);
+  EXPECT_EQ(h.m.stats().fixations, 0);
+}
+
+TEST(SearchMachineEvidence, TheVotesAFoundTargetExplainsAreCleared) {
+  Harness h;
+  h.send(Start{request(3, attention::Strategy::B1T1K1, {0})});
+  h.send(BaseRotated{0, 0});
+  h.send(withEvidence(makeMaps(0), {1, 3}));
+  ASSERT_EQ(h.m.state(), State::Saccading);
+  h.fixate(hit());
+  ASSERT_EQ(h.m.state(), State::Saccading);  // the second square with votes
+  h.fixate(miss());
+  ASSERT_EQ(h.m.fixations().size(), 2u);
+  // Both carry saturated evidence, so saliency orders them; each is fixated once.
+  const auto& f = h.m.fixations();
+  const bool order13 = near(f[0].wide_px, squareCentre(1), 40) && near(f[1].wide_px, squareCentre(3), 40);
+  const bool order31 = near(f[0].wide_px, squareCentre(3), 40) && near(f[1].wide_px, squareCentre(1), 40);
+  EXPECT_TRUE(order13 || order31) << f[0].wide_px << " " << f[1].wide_px;
+  EXPECT_FALSE(f[1].duplicate);
+  // The found target's votes are gone: after the miss nothing with votes is left, and the
+  // second pass begins (two targets are still missing).
+  EXPECT_EQ(h.m.state(), State::Rotating);
+  EXPECT_EQ(h.m.stats().fixations, 2);
+}
+
+TEST(SearchMachineEvidence, ASecondPassSearchesEveryCandidateWhileTargetsAreMissing) {
+  Harness h;
+  h.send(Start{request(1, attention::Strategy::B1T1K1, {0, 90})});
+  h.send(BaseRotated{0, 0});
+  h.send(withEvidence(makeMaps(0), {2}));
+  h.fixate(miss());
+  ASSERT_EQ(h.m.state(), State::Rotating);
+  h.send(BaseRotated{90, 5});
+  h.send(withEvidence(makeMaps(90, 1), {}));
+  // The first pass is over, a target is missing: back to the first view.
+  ASSERT_EQ(h.m.state(), State::Rotating);
+  ASSERT_NE(find<RotateBase>(h.last), nullptr);
+  EXPECT_DOUBLE_EQ(find<RotateBase>(h.last)->heading_deg, 0);
+  auto a = h.send(BaseRotated{0, 5});
+  ASSERT_NE(find<RequestMaps>(a), nullptr);
+  EXPECT_EQ(h.m.stats().passes, 2);
+  h.send(withEvidence(makeMaps(0), {2}));
+  ASSERT_EQ(h.m.state(), State::Saccading);
+  int guard = 0;
+  while (h.m.state() == State::Saccading && guard++ < 100) h.fixate(miss());
+  // Every other square of view 1 is offered now; the one fixated in the first pass is not again.
+  int at_square2 = 0;
+  for (const auto& f : h.m.fixations()) at_square2 += near(f.wide_px, squareCentre(2), 40) ? 1 : 0;
+  EXPECT_EQ(at_square2, 1);
+  EXPECT_GE(h.m.fixations().size(), 4u);
+  ASSERT_EQ(h.m.state(), State::Rotating);
+  h.send(BaseRotated{90, 5});
+  h.send(withEvidence(makeMaps(90, 1), {}));
+  guard = 0;
+  while (h.m.state() == State::Saccading && guard++ < 100) h.fixate(miss());
+  EXPECT_EQ(h.m.state(), State::Done);
+  EXPECT_EQ(h.m.endReason(), EndReason::ViewsExhausted);
+  EXPECT_EQ(h.m.stats().views_searched, 4);
+  EXPECT_EQ(h.m.stats().rotations, 3);
+}
+
+TEST(SearchMachineEvidence, WithoutEvidenceThereIsOnePass) {
+  Harness h;
+  h.startTo(request(1, attention::Strategy::B1T1K1, {0}));  // MapsReady without evidence
+  int guard = 0;
+  while (h.m.state() == State::Saccading && guard++ < 100) h.fixate(miss());
+  EXPECT_EQ(h.m.state(), State::Done);
+  EXPECT_EQ(h.m.stats().passes, 1);
+  EXPECT_GE(h.m.stats().fixations, 3);  // the paper's search: every band
+}
+
+TEST(SearchMachineEvidence, EvidenceOfTheWrongSizeIsIgnored) {
+  Harness h;
+  h.send(Start{request(1, attention::Strategy::B1T1K1, {0})});
+  h.send(BaseRotated{0, 0});
+  MapsReady m = makeMaps(0);
+  m.evidence = cv::Mat::ones(7, 5, CV_32F) * 100;
+  h.send(m);
+  ASSERT_EQ(h.m.state(), State::Saccading);  // searched on saliency alone
+  h.fixate(miss());
+  EXPECT_EQ(h.m.fixations()[0].band, 0);
+  EXPECT_EQ(h.m.fixations()[0].rank, 1);
+}
+
+TEST(SearchParams, EvidenceFieldsAreValidated) {
+  SearchParams p;
+  p.evidence_weight = 1.0;
+  ASSERT_TRUE(p.validate().has_value());
+  EXPECT_NE(p.validate()->find("search.evidence_weight"), std::string::npos);
+  p = SearchParams{};
+  p.evidence_full = 0;
+  EXPECT_NE(p.validate().value_or("").find("evidence_full"), std::string::npos);
+  p = SearchParams{};
+  p.evidence_min = -1;
+  EXPECT_NE(p.validate().value_or("").find("evidence_min"), std::string::npos);
+}
