@@ -59,6 +59,9 @@ TEST(DaemonConfig, BadConfigurationExits78WithFileLineColumn) {
       {"debug:\n  hang_thread: nosuch\n", "debug.hang_thread: 'nosuch' is not a thread"},
       {"verify:\n  ratio: 2\n", "check.yaml:2:10: verify.ratio: 2 is outside [0.1, 1]"},
       {"drivers:\n  camera: usb\n", "drivers.camera: 'usb' is not one of: sim, v4l2"},
+      {"search:\n  sample_evidence: maybe\n", "check.yaml:2:20: search.sample_evidence: expected true or false"},
+      {"search:\n  evidence_weight: 1.5\n", "search.evidence_weight: 1.5 is outside [0, 0.99]"},
+      {"search:\n  evidence_min: -2\n", "search.evidence_min: -2 is outside"},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.yaml);
@@ -585,8 +588,9 @@ TEST_F(DaemonTest, SearchPauseResumeStopAndASecondSearch) {
   ASSERT_FALSE(waitEvent(w, "state", "stopped").is_null()) << daemon_->log();
   EXPECT_EQ(c.request(req("status"))["result"]["state"], "stopped");
   EXPECT_EQ(errorCode(c.request(req("resume"))), "invalid_state");
-  // A second search after the first.
-  auto r2 = c.request(req("search", {{"sample", sample}, {"count", 1}, {"views", 1}}));
+  // A second search after the first (one view with one box: looking for two keeps it running
+  // past its first fixation, into the second pass).
+  auto r2 = c.request(req("search", {{"sample", sample}, {"count", 2}, {"views", 1}}));
   ASSERT_TRUE(r2.value("ok", false)) << r2.dump();
   ASSERT_FALSE(waitEvent(w, "fixation").is_null());
   ASSERT_TRUE(c.request(req("stop")).value("ok", false));
