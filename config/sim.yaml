@@ -70,7 +70,11 @@ verify:
   ransac_px: 3.0
 
 search:
-  strategy: B1T1K1                    # B0T0K0 | B1T0K0 | B1T1K0 | B1T1K1 (Tab. 1)
+  strategy: B1T1K1                    # B0T0K0 | B1T0K0 | B1T1K0 | B1T1K1 | B1T1K1D (Tab. 1)
+  sample_evidence: true               # top-down strategies: SIFT votes for the sample in the wide image
+  evidence_weight: 0.5                #   object map = (1 - t) S/max S + t min(1, E/evidence_full)
+  evidence_full: 6                    #   votes
+  evidence_min: 3                     #   votes a candidate needs in the first pass
   views: 4
   rotate_deg: 90
   max_fixations: 200

@@ -173,8 +173,9 @@ TEST_F(FaultTest, SlowVerifierTimesOutAndTheCandidateIsSkipped) {
 }
 
 TEST_F(FaultTest, LostHeartbeatFaultsTheSearchButKeepsTheEarlierDetection) {
-  // The first detection of the default scene is at fixation 3; the drive goes silent on move 5.
-  start("  ptu_heartbeat_lost: {at: [5]}\n  recovery: {heartbeat_loss_s: 0.1}\n");
+  // The first detection of the default scene is at fixation 1 (the box of view 1, which the
+  // sample evidence points at); the drive goes silent on move 2, in view 2.
+  start("  ptu_heartbeat_lost: {at: [2]}\n  recovery: {heartbeat_loss_s: 0.1}\n");
   ASSERT_TRUE(search().value("ok", false));
   const json det = waitFor([](const json& j) { return j.value("event", "") == "detection"; });
   ASSERT_FALSE(det.is_null()) << daemon_->log();
@@ -189,7 +190,7 @@ TEST_F(FaultTest, LostHeartbeatFaultsTheSearchButKeepsTheEarlierDetection) {
 
 TEST(FaultSummary, DetectionBeforeAFaultIsInTheExitSummary) {
   TempDir dir;
-  auto [code, out] = runWithConfig(dir, baseConfig(dir) + kFast + "faults:\n  ptu_heartbeat_lost: {at: [5]}\n",
+  auto [code, out] = runWithConfig(dir, baseConfig(dir) + kFast + "faults:\n  ptu_heartbeat_lost: {at: [2]}\n",
                                    {"--search", "scene", "--exit-when-done"});
   if (out.find("no search engine") != std::string::npos) GTEST_SKIP() << "no search engine in this build";
   EXPECT_EQ(code, 70) << out;  // EX_SOFTWARE: the search failed
@@ -201,7 +202,7 @@ TEST(FaultSummary, DetectionBeforeAFaultIsInTheExitSummary) {
   ASSERT_TRUE(summary.is_object()) << out.substr(a, b - a + 2);
   EXPECT_EQ(summary["state"], "failed");
   ASSERT_EQ(summary["search"]["detections"].size(), 1u) << summary.dump();
-  EXPECT_EQ(summary["search"]["detections"][0]["fixation"], 3);
+  EXPECT_EQ(summary["search"]["detections"][0]["fixation"], 1);
   EXPECT_NE(out.find("detection 1 at azimuth"), std::string::npos);
 }
 

@@ -364,7 +364,9 @@ TEST(HardwareEngine, ExternalBaseRotatesWhenTheControllerConfirms) {
   Client w, c;
   ASSERT_TRUE(w.connect(d.socket()) && c.connect(d.socket()));
   ASSERT_TRUE(w.request(req("watch")).value("ok", false));
-  auto r = c.request(req("search", {{"sample", std::string(SACCADE_DATA_DIR) + "/box.png"}, {"count", 4}, {"views", 3}}));
+  // Three boxes in three views: the search ends after the third view (with a fourth box asked
+  // for, the second pass would turn the base back to the first view).
+  auto r = c.request(req("search", {{"sample", std::string(SACCADE_DATA_DIR) + "/box.png"}, {"count", 3}, {"views", 3}}));
   ASSERT_TRUE(r.value("ok", false)) << r.dump();
   // The first view is where the head stands: no request. Then one request per further view.
   std::vector<double> headings;
@@ -404,7 +406,9 @@ TEST(HardwareEngine, ExternalBaseRotatesWhenTheControllerConfirms) {
   auto st = c.request(req("status"))["result"];
   EXPECT_DOUBLE_EQ(st["devices"]["base"]["heading"].get<double>(), 180.0);
   EXPECT_TRUE(st["devices"]["base"]["pending"].is_null());
-  EXPECT_EQ(st["search"]["views_searched"], 3);
+  // The third box ends the search inside the third view: two views searched to their end.
+  EXPECT_EQ(st["search"]["found"], 3) << st.dump();
+  EXPECT_EQ(st["search"]["views_searched"], 2);
 }
 
 TEST(HardwareEngine, ExternalBaseWithoutConfirmationIsAFault) {
