@@ -352,6 +352,12 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
     r.number("evidence_weight", c.search.evidence_weight, 0, 0.99);
     r.number("evidence_full", c.search.evidence_full, 0.01, 1000);
     r.number("evidence_min", c.search.evidence_min, 0, 1000);
+    r.with("evidence_weak", [&](const YAML::Node& n, const std::string& f) {
+      c.search.evidence_weak = r.toDouble(n, f, 0, 1000);
+      if (c.search.evidence_weak > c.search.evidence_min) {
+        fail(r.ctx(), n.Mark(), f, "must not exceed search.evidence_min (" + std::to_string(c.search.evidence_min) + ")");
+      }
+    });
     r.integer("views", c.search.views, 1, 64);
     r.number("rotate_deg", c.search.rotate_deg, -360, 360);
     r.integer("max_fixations", c.search.max_fixations, 1, 100000);

@@ -122,6 +122,7 @@ struct SearchConfig {
   double evidence_weight = 0.5;
   double evidence_full = 6.0;
   double evidence_min = 3.0;
+  double evidence_weak = 1.0;
   int views = 4;
   double rotate_deg = 90;
   int max_fixations = 200;

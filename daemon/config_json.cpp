@@ -111,7 +111,8 @@ nlohmann::json toJson(const Config& c) {
       {"search", {{"strategy", c.search.strategy}, {"views", c.search.views}, {"rotate_deg", c.search.rotate_deg},
                   {"max_fixations", c.search.max_fixations}, {"timeout_s", c.search.timeout_s}, {"output_dir", c.search.output_dir},
                   {"sample_evidence", c.search.sample_evidence}, {"evidence_weight", c.search.evidence_weight},
-                  {"evidence_full", c.search.evidence_full}, {"evidence_min", c.search.evidence_min}}},
+                  {"evidence_full", c.search.evidence_full}, {"evidence_min", c.search.evidence_min},
+                  {"evidence_weak", c.search.evidence_weak}}},
       {"logging", {{"level", c.logging.level}, {"sink", c.logging.sink}}},
       {"debug", {{"hang_thread", c.debug.hang_thread}, {"hang_after_s", c.debug.hang_after_s}}},
   };

@@ -43,6 +43,7 @@ search::SearchParams searchParams(const Config& c) {
   p.evidence_weight = c.search.evidence_weight;
   p.evidence_full = c.search.evidence_full;
   p.evidence_min = c.search.evidence_min;
+  p.evidence_weak = c.search.evidence_weak;
   return p;
 }
 

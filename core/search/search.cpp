@@ -91,6 +91,7 @@ std::optional<std::string> SearchParams::validate(const std::string& prefix) con
   if (!(evidence_weight >= 0 && evidence_weight < 1)) return bad("evidence_weight", "must be in [0, 1)");
   if (!(evidence_full > 0 && evidence_full <= 1000)) return bad("evidence_full", "must be in (0, 1000] votes");
   if (!(evidence_min >= 0 && evidence_min <= 1000)) return bad("evidence_min", "must be in [0, 1000] votes");
+  if (!(evidence_weak >= 0 && evidence_weak <= evidence_min)) return bad("evidence_weak", "must be in [0, evidence_min] votes");
   return std::nullopt;
 }
 
@@ -116,8 +117,14 @@ struct SearchMachine::Impl : attention::InhibitionHook {
   // for the first pass's gate. Votes explained by a verified target or a fixated region are
   // cleared, so that they neither gate nor lift another candidate.
   cv::Mat evidence;
+  // Passes over the views (docs/model.md): 1 offers candidates with evidence_min votes, 2 those
+  // with evidence_weak votes (only in views that had some left), 3 every candidate (the paper's).
+  // Without evidence there is only the paper's pass, numbered 3.
   int pass = 1;
-  bool gated_any = false;  // a view of the first pass had evidence (so it offered only some candidates)
+  std::vector<int> order;       // view indices of this pass, in visiting order
+  std::size_t order_pos = 0;
+  std::vector<double> leftover; // per view: the most votes left unexplained when it was last done
+  bool gated_any = false;       // some view had evidence (else the first pass was the paper's)
 
   int view = 0;
   int band = 0;
@@ -206,8 +213,12 @@ struct SearchMachine::Impl : attention::InhibitionHook {
     stats = SearchStats{};
     end = EndReason::None;
     last_fault.clear();
+    pass = useEvidence() ? 1 : 3;
+    order.clear();
+    for (int i = 0; i < static_cast<int>(request.views.size()); ++i) order.push_back(i);
+    order_pos = 0;
     view = 0;
-    pass = 1;
+    leftover.assign(request.views.size(), 0.0);
     gated_any = false;
     evidence.release();
     first_rotation = true;
@@ -230,10 +241,14 @@ struct SearchMachine::Impl : attention::InhibitionHook {
     band = 0;
     in_band = 0;
     found_in_pass = false;
-    if (view == 0) ++stats.passes;
+    if (order_pos == 0) ++stats.passes;
     std::string what = "view " + std::to_string(view + 1) + "/" + std::to_string(request.views.size()) + " heading " +
                        std::to_string(static_cast<int>(std::lround(heading)));
-    if (useEvidence()) what += pass == 1 ? " (first pass: sample evidence)" : " (second pass: every candidate)";
+    if (useEvidence()) {
+      what += pass == 1   ? " (first pass: sample evidence)"
+              : pass == 2 ? " (second pass: weak sample evidence)"
+                          : " (last pass: every candidate)";
+    }
     notify(out, Notice::Kind::ViewStarted, what);
     if (!attention::usesSaliency(request.strategy)) {
       buildTiles();
@@ -245,8 +260,9 @@ struct SearchMachine::Impl : attention::InhibitionHook {
   }
 
   bool useEvidence() const { return params.sample_evidence && attention::usesTopDown(request.strategy); }
-  // The first pass offers only candidates the sample's features vote for.
-  bool gated() const { return useEvidence() && pass == 1 && !evidence.empty(); }
+  // The first two passes offer only candidates the sample's features vote for.
+  bool gated() const { return useEvidence() && pass < 3 && !evidence.empty(); }
+  double gate() const { return pass == 1 ? params.evidence_min : params.evidence_weak; }
 
   // The object map of the current maps: the saliency map, plus the evidence term when there is
   // evidence (SearchParams::sample_evidence).
@@ -273,19 +289,47 @@ struct SearchMachine::Impl : attention::InhibitionHook {
 
   void viewDone(std::vector<Action>& out) {
     ++stats.views_searched;
-    ++view;
-    if (view >= static_cast<int>(request.views.size())) {
-      if (!gated_any || pass > 1) {
+    if (pass < 3) {
+      // The votes no fixation explained, for the next pass's choice of views.
+      double rest = 0;
+      if (!evidence.empty() && object_map.inhibition().size() == evidence.size()) {
+        cv::minMaxLoc(evidence, nullptr, &rest, nullptr, nullptr, object_map.inhibition() == 0);
+      }
+      leftover[static_cast<std::size_t>(view)] = rest;
+    }
+    ++order_pos;
+    while (order_pos >= order.size()) {
+      if (pass >= 3 || !gated_any) {  // without any evidence the first pass was the paper's search
         finish(EndReason::ViewsExhausted, out);
         return;
       }
-      // Targets are missing after the evidence pass: search the views again the paper's way,
-      // every candidate by saliency (the world-direction inhibition keeps what was fixated out).
-      pass = 2;
-      view = 0;
+      nextPass();
     }
+    view = order[order_pos];
     setState(State::Rotating, out);
     out.emplace_back(RotateBase{request.views[static_cast<std::size_t>(view)]});
+  }
+
+  // Targets are missing after a pass. Pass 2 visits the views with weak votes left, most votes
+  // first; pass 3 searches every view the paper's way, from the one the head is at (no turn), in
+  // order. The world-direction inhibition keeps every earlier fixation out.
+  void nextPass() {
+    const int n = static_cast<int>(request.views.size());
+    const int here = view;
+    ++pass;
+    order.clear();
+    order_pos = 0;
+    if (pass == 2) {
+      for (int i = 0; i < n; ++i) {
+        if (leftover[static_cast<std::size_t>(i)] >= params.evidence_weak && leftover[static_cast<std::size_t>(i)] > 0) order.push_back(i);
+      }
+      std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+        if ((a == here) != (b == here)) return a == here;  // no turn for the view the head is at
+        return leftover[static_cast<std::size_t>(a)] > leftover[static_cast<std::size_t>(b)];
+      });
+    } else {
+      for (int i = 0; i < n; ++i) order.push_back((here + i) % n);
+    }
   }
 
   void mapsReady(const MapsReady& m, std::vector<Action>& out) {
@@ -301,7 +345,7 @@ struct SearchMachine::Impl : attention::InhibitionHook {
         m.evidence.type() == CV_32FC1) {
       evidence = m.evidence.clone();  // cleared in places as targets are found
       cv::patchNaNs(evidence, 0);
-      if (pass == 1) gated_any = true;
+      if (pass < 3) gated_any = true;
     }
     ++stats.saliency_full;
     stats.compute_s += m.compute_ms / 1000.0;
@@ -317,9 +361,9 @@ struct SearchMachine::Impl : attention::InhibitionHook {
       return;
     }
     if (gated()) {
-      // First pass: the most salient candidate (of the combined map) with enough evidence.
+      // An evidence pass: the most salient candidate (of the combined map) with enough votes.
       for (const auto& c : object_map.allCandidates()) {
-        if (evidenceOf(c) < params.evidence_min) continue;
+        if (evidenceOf(c) < gate() || !(evidenceOf(c) > 0)) continue;
         band = c.band;
         in_band = 0;
         aimAt(c, out);

@@ -55,14 +55,15 @@ struct SearchParams {
   bool contrast_contributions = false;
   // Beyond the paper (docs/model.md, "Sample evidence"): the top-down strategies (B1T1*) also use
   // where the sample's SIFT features vote for it in the wide image (verify::Locator). The object
-  // map is cut from (1 - t) S / max S + t min(1, E / evidence_full) with t = evidence_weight, and
-  // a first pass over the views offers only candidates with at least evidence_min votes; a
-  // second pass offers every candidate (the paper's search) while targets are still missing.
-  // false: the paper's strategies exactly.
+  // map is cut from (1 - t) S / max S + t min(1, E / evidence_full) with t = evidence_weight. A
+  // first pass over the views offers only candidates with at least evidence_min votes; while
+  // targets are missing, a second pass those with evidence_weak votes (in the views that had some
+  // left), and a last pass every candidate (the paper's search). false: the paper's strategies.
   bool sample_evidence = true;
   double evidence_weight = 0.5;
   double evidence_full = 6.0;
   double evidence_min = 3.0;
+  double evidence_weak = 1.0;
 
   std::optional<std::string> validate(const std::string& prefix = "search") const;
 };
@@ -169,7 +170,7 @@ struct SearchStats {
   int recombinations = 0;   // n1: re-combinations after weight updates
   int sift_runs = 0;        // sum of n3 over candidates
   int views_searched = 0;   // views begun and finished, over both passes
-  int passes = 0;           // passes over the views (2: the sample-evidence pass found too few)
+  int passes = 0;           // passes begun over the views (sample evidence: up to 3, docs/model.md)
   int rotations = 0;
   int faults = 0;
   double compute_s = 0;     // measured computation (saliency + verification)

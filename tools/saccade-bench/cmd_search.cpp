@@ -33,6 +33,7 @@ struct CommonOptions {
   int threads = 2;
   bool contrast_contributions = false;
   bool no_evidence = false;
+  bool verify_hint = false;
   double kalman_p0 = -1;     // < 0: the configured default
   int max_candidates = -1;   // per band; < 0: the default
   double lowest_band = -1;   // > 0: add a band [this, lowest Tmin) below the default ones
@@ -48,6 +49,7 @@ void addCommon(CLI::App& sub, CommonOptions& o) {
   sub.add_option("--kalman-p0", o.kalman_p0, "initial Kalman covariance for every group (default: configured)");
   sub.add_option("--max-candidates", o.max_candidates, "candidates per band (default: configured)");
   sub.add_option("--lowest-band", o.lowest_band, "add a band from this value up to the lowest band");
+  sub.add_flag("--verify-hint", o.verify_hint, "verify on a crop around where the candidate should appear");
   sub.add_flag("--no-evidence", o.no_evidence,
                "the paper's strategies exactly: no sample-evidence map, one pass (docs/model.md)");
   sub.add_flag("--contrast-contributions", o.contrast_contributions,
@@ -63,6 +65,7 @@ RunOptions makeOptions(const CommonOptions& c, Strategy s, const std::string& ou
   o.out_dir = out;
   o.search.contrast_contributions = c.contrast_contributions;
   o.search.sample_evidence = !c.no_evidence;
+  o.search.verify_hint = c.verify_hint;
   if (c.kalman_p0 >= 0) o.search.attention.kalman.p0.fill(c.kalman_p0);
   if (c.max_candidates > 0) o.search.attention.max_candidates = c.max_candidates;
   if (c.lowest_band > 0 && !o.search.attention.bands.empty() && c.lowest_band < o.search.attention.bands.back().tmin) {
@@ -324,7 +327,7 @@ const Registrar experiment_cmd{{"", "experiment", "every strategy on every scene
 // saccade-bench locate: the sample-evidence map (verify::Locator) on every view of each scene,
 // scored against the ground truth: the evidence at each target and at each distractor, and
 // where the strongest cells are.
-int locate(const std::vector<std::string>& scenes, int map_div) {
+int locate(const std::vector<std::string>& scenes, int map_div, const verify::LocatorParams& lp) {
   int bad = 0;
   for (const auto& file : scenes) {
     sim::Scene scene;
@@ -334,7 +337,7 @@ int locate(const std::vector<std::string>& scenes, int map_div) {
       std::fprintf(stderr, "locate: %s\n", e.what());
       return 65;
     }
-    auto loc = verify::Locator::create(scene.sample);
+    auto loc = verify::Locator::create(scene.sample, lp);
     if (!loc) {
       std::fprintf(stderr, "locate: %s\n", loc.error().c_str());
       return 65;
@@ -378,9 +381,13 @@ const Registrar locate_cmd{{"", "locate", "the sample-evidence map on every view
                             [](CLI::App& sub) {
                               auto scenes = std::make_shared<std::vector<std::string>>();
                               auto div = std::make_shared<int>(16);
+                              auto lp = std::make_shared<verify::LocatorParams>();
                               sub.add_option("scenes", *scenes, "scene files")->required();
                               sub.add_option("--cell", *div, "evidence cell size in wide pixels")->check(CLI::Range(2, 64));
-                              sub.callback([=] { setExitCode(locate(*scenes, *div)); });
+                              sub.add_option("--ratio", lp->ratio, "ratio test")->check(CLI::Range(0.1, 0.99));
+                              sub.add_option("--contrast-threshold", lp->contrast_threshold, "SIFT contrast threshold")
+                                  ->check(CLI::Range(0.001, 0.5));
+                              sub.callback([=] { setExitCode(locate(*scenes, *div, *lp)); });
                             }}};
 
 }  // namespace

@@ -553,7 +553,7 @@ TEST(SearchMachineEvidence, TheVotesAFoundTargetExplainsAreCleared) {
   EXPECT_EQ(h.m.stats().fixations, 2);
 }
 
-TEST(SearchMachineEvidence, ASecondPassSearchesEveryCandidateWhileTargetsAreMissing) {
+TEST(SearchMachineEvidence, ALastPassSearchesEveryCandidateWhileTargetsAreMissing) {
   Harness h;
   h.send(Start{request(1, attention::Strategy::B1T1K1, {0, 90})});
   h.send(BaseRotated{0, 0});
@@ -562,31 +562,65 @@ TEST(SearchMachineEvidence, ASecondPassSearchesEveryCandidateWhileTargetsAreMiss
   ASSERT_EQ(h.m.state(), State::Rotating);
   h.send(BaseRotated{90, 5});
   h.send(withEvidence(makeMaps(90, 1), {}));
-  // The first pass is over, a target is missing: back to the first view.
+  // The first pass is over, a target is missing, no weak votes are left anywhere: the last pass
+  // (the paper's search) begins where the head is, without a turn, then goes on in order.
   ASSERT_EQ(h.m.state(), State::Rotating);
   ASSERT_NE(find<RotateBase>(h.last), nullptr);
-  EXPECT_DOUBLE_EQ(find<RotateBase>(h.last)->heading_deg, 0);
-  auto a = h.send(BaseRotated{0, 5});
+  EXPECT_DOUBLE_EQ(find<RotateBase>(h.last)->heading_deg, 90);
+  auto a = h.send(BaseRotated{90, 0});
   ASSERT_NE(find<RequestMaps>(a), nullptr);
   EXPECT_EQ(h.m.stats().passes, 2);
-  h.send(withEvidence(makeMaps(0), {2}));
-  ASSERT_EQ(h.m.state(), State::Saccading);
+  h.send(withEvidence(makeMaps(90, 1), {}));
+  ASSERT_EQ(h.m.state(), State::Saccading);  // no votes, but every candidate is offered now
   int guard = 0;
   while (h.m.state() == State::Saccading && guard++ < 100) h.fixate(miss());
-  // Every other square of view 1 is offered now; the one fixated in the first pass is not again.
-  int at_square2 = 0;
-  for (const auto& f : h.m.fixations()) at_square2 += near(f.wide_px, squareCentre(2), 40) ? 1 : 0;
-  EXPECT_EQ(at_square2, 1);
-  EXPECT_GE(h.m.fixations().size(), 4u);
   ASSERT_EQ(h.m.state(), State::Rotating);
-  h.send(BaseRotated{90, 5});
-  h.send(withEvidence(makeMaps(90, 1), {}));
+  EXPECT_DOUBLE_EQ(find<RotateBase>(h.last)->heading_deg, 0);
+  h.send(BaseRotated{0, 5});
+  h.send(withEvidence(makeMaps(0), {2}));
   guard = 0;
   while (h.m.state() == State::Saccading && guard++ < 100) h.fixate(miss());
+  // Every other square of view 1 was offered; the one fixated in the first pass was not again.
+  int at_square2 = 0, in_view0 = 0;
+  for (const auto& f : h.m.fixations()) {
+    if (f.view != 0) continue;
+    ++in_view0;
+    at_square2 += near(f.wide_px, squareCentre(2), 40) ? 1 : 0;
+  }
+  EXPECT_EQ(at_square2, 1);
+  EXPECT_GE(in_view0, 4);
   EXPECT_EQ(h.m.state(), State::Done);
   EXPECT_EQ(h.m.endReason(), EndReason::ViewsExhausted);
   EXPECT_EQ(h.m.stats().views_searched, 4);
-  EXPECT_EQ(h.m.stats().rotations, 3);
+}
+
+TEST(SearchMachineEvidence, WeakVotesAreTriedBeforeTheLastPass) {
+  // View 2 (heading 90) holds a square with 1.5 votes: under the first pass's gate (3), over the
+  // weak gate (1). After the first pass the second visits only that view, and only that square.
+  Harness h;
+  h.send(Start{request(1, attention::Strategy::B1T1K1, {0, 90, 180})});
+  h.send(BaseRotated{0, 0});
+  h.send(withEvidence(makeMaps(0), {}));
+  ASSERT_EQ(h.m.state(), State::Rotating);
+  h.send(BaseRotated{90, 5});
+  MapsReady weak = withEvidence(makeMaps(90, 1), {3}, 1);
+  weak.evidence *= 1.5 / 12.0;
+  h.send(weak);
+  ASSERT_EQ(h.m.state(), State::Rotating);  // below the first gate: nothing fixated
+  h.send(BaseRotated{180, 5});
+  h.send(withEvidence(makeMaps(180, 2), {}));
+  ASSERT_EQ(h.m.state(), State::Rotating);
+  ASSERT_NE(find<RotateBase>(h.last), nullptr);
+  EXPECT_DOUBLE_EQ(find<RotateBase>(h.last)->heading_deg, 90);  // the second pass: the weak view only
+  h.send(BaseRotated{90, 5});
+  h.send(weak);
+  ASSERT_EQ(h.m.state(), State::Saccading);
+  h.fixate(hit());
+  EXPECT_EQ(h.m.state(), State::Done);
+  EXPECT_EQ(h.m.endReason(), EndReason::AllFound);
+  EXPECT_EQ(h.m.stats().fixations, 1);
+  EXPECT_TRUE(near(h.m.fixations()[0].wide_px, squareCentre(3, 1), 40)) << h.m.fixations()[0].wide_px;
+  EXPECT_EQ(h.m.stats().passes, 2);
 }
 
 TEST(SearchMachineEvidence, WithoutEvidenceThereIsOnePass) {
@@ -623,4 +657,7 @@ TEST(SearchParams, EvidenceFieldsAreValidated) {
   p = SearchParams{};
   p.evidence_min = -1;
   EXPECT_NE(p.validate().value_or("").find("evidence_min"), std::string::npos);
+  p = SearchParams{};
+  p.evidence_weak = p.evidence_min + 1;
+  EXPECT_NE(p.validate().value_or("").find("evidence_weak"), std::string::npos);
 }
