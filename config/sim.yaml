@@ -75,6 +75,7 @@ search:
   evidence_weight: 0.5                #   object map = (1 - t) S/max S + t min(1, E/evidence_full)
   evidence_full: 6                    #   votes
   evidence_min: 3                     #   votes a candidate needs in the first pass
+  evidence_weak: 1                    #   votes it needs in the second pass
   views: 4
   rotate_deg: 90
   max_fixations: 200
