@@ -23,3 +23,12 @@ saccade_add_test(test_hardware_integration
   LIBS nlohmann_json::nlohmann_json Threads::Threads
   LABELS integration)
 add_dependencies(test_hardware_integration saccaded saccadectl saccade-ptu-sim)
+
+# The search targets of issue 6 through the real saccade-bench (virtual clock).
+if(TARGET saccade-bench AND TARGET saccade_search AND TARGET saccade_sim)
+  saccade_add_test(test_search_quality
+    SOURCES test_search_quality.cpp daemon_harness.cpp
+    LIBS nlohmann_json::nlohmann_json Threads::Threads
+    LABELS integration)
+  add_dependencies(test_search_quality saccade-bench)
+endif()
