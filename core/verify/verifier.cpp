@@ -22,6 +22,8 @@ std::string VerifierParams::validate() const {
   if (!(ratio > 0.0 && ratio < 1.0)) return "verify.ratio: must be in (0, 1)";
   if (!(ransac_reproj_px > 0.0)) return "verify.ransac_reproj_px: must be > 0";
   if (work_long_side < 64) return "verify.work_long_side: must be >= 64 pixels";
+  if (second_look_min_inliers < 0) return "verify.second_look_min_inliers: must be >= 0 (0: no second look)";
+  if (second_look_long_side < 64) return "verify.second_look_long_side: must be >= 64 pixels";
   if (!(hint_margin >= 0.0 && hint_margin <= 4.0)) return "verify.hint_margin: must be in [0, 4]";
   if (max_frame_features < 0) return "verify.max_frame_features: must be >= 0 (0: no cap)";
   if (max_sample_features < 0) return "verify.max_sample_features: must be >= 0 (0: no cap)";
@@ -138,7 +140,21 @@ int Verifier::sampleFeatures() const { return static_cast<int>(impl_->sample_kp.
 Verdict Verifier::verify(const cv::Mat& frame, std::optional<cv::Rect> hint) {
   // OpenCV reports impossible inputs by exception; the runtime path turns them into a verdict.
   try {
-    return verifyImpl(frame, hint);
+    Verdict v = verifyImpl(frame, hint, impl_->params.work_long_side);
+    const VerifierParams& p = impl_->params;
+    if (v.is_target || p.second_look_min_inliers <= 0 || v.reason != Reason::kTooFewInliers ||
+        v.inliers < p.second_look_min_inliers) {
+      return v;
+    }
+    // The outline the coarse homography found (sane, or the reason would differ).
+    cv::Rect2f box = cv::boundingRect(std::vector<cv::Point2f>(v.quad.begin(), v.quad.end()));
+    const cv::Rect region = cv::Rect(box) & cv::Rect(0, 0, frame.cols, frame.rows);
+    if (region.width < 16 || region.height < 16) return v;
+    Verdict closer = verifyImpl(frame, region, p.second_look_long_side);
+    closer.ms += v.ms;
+    if (closer.is_target || closer.inliers > v.inliers) return closer;
+    v.ms = closer.ms;
+    return v;
   } catch (const cv::Exception&) {
     Verdict v;
     v.reason = Reason::kBadFrame;
@@ -146,7 +162,7 @@ Verdict Verifier::verify(const cv::Mat& frame, std::optional<cv::Rect> hint) {
   }
 }
 
-Verdict Verifier::verifyImpl(const cv::Mat& frame, std::optional<cv::Rect> hint) {
+Verdict Verifier::verifyImpl(const cv::Mat& frame, std::optional<cv::Rect> hint, int work_long_side) {
   const auto t0 = std::chrono::steady_clock::now();
   Impl& m = *impl_;
   const VerifierParams& p = m.params;
@@ -173,7 +189,7 @@ Verdict Verifier::verifyImpl(const cv::Mat& frame, std::optional<cv::Rect> hint)
   // SIFT doubles its input before the first octave, so a frame downscaled to work_long_side
   // still keeps features down to about half the frame's own finest scale. The target fills much
   // of a telephoto frame, so its features lie well above that.
-  const double scale = std::min(1.0, static_cast<double>(p.work_long_side) / std::max(roi.width, roi.height));
+  const double scale = std::min(1.0, static_cast<double>(work_long_side) / std::max(roi.width, roi.height));
   if (scale < 1.0) {
     cv::resize(m.grey(roi), m.work, cv::Size(), scale, scale, cv::INTER_AREA);
   } else if (p.stretch_contrast) {

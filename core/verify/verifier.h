@@ -38,6 +38,12 @@ struct VerifierParams {
   double min_scale = 0.05;         // plausible target scale in the frame vs the sample (linear)
   double max_scale = 20.0;
   double max_aspect_change = 4.0;  // quad side ratios vs the sample's, either way
+  // A second, closer look at a promising negative: a sane homography with at least
+  // second_look_min_inliers (but fewer than min_inliers) inliers is verified again on the region
+  // its outline covers, at second_look_long_side. A small target (a fifth of the frame) has too
+  // few features at work_long_side; this costs time only on such frames. 0 switches it off.
+  int second_look_min_inliers = 6;
+  int second_look_long_side = 640;
 
   // "" when valid, otherwise "verify.<field>: <why>".
   std::string validate() const;
@@ -101,7 +107,7 @@ class Verifier {
   template <typename, typename>
   friend class saccade::Result;
   Verifier();
-  Verdict verifyImpl(const cv::Mat& frame, std::optional<cv::Rect> hint);
+  Verdict verifyImpl(const cv::Mat& frame, std::optional<cv::Rect> hint, int work_long_side);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -219,6 +219,42 @@ TEST(Verifier, HintFindsASmallTarget) {
   EXPECT_NEAR(c.y, at.y + 0.5f * 229, 25);
 }
 
+TEST(Verifier, SecondLookFindsASmallTargetWithoutAHint) {
+  // box.png at several small sizes on a real background in a telephoto-sized frame: where the
+  // whole-frame reduction leaves a sane homography with too few inliers, the second, closer look
+  // (second_look_min_inliers) verifies it; switched off, the same frames stay negative.
+  const cv::Mat sample = load("box.png", cv::IMREAD_COLOR);
+  cv::Mat bg;
+  cv::resize(load("stuff.jpg", cv::IMREAD_COLOR), bg, cv::Size(1280, 960), 0, 0, cv::INTER_AREA);
+  VerifierParams off_params;
+  off_params.second_look_min_inliers = 0;
+  auto on = Verifier::create(sample);
+  auto off = Verifier::create(sample, off_params);
+  ASSERT_TRUE(on && off);
+  int rescued = 0;
+  for (int w : {150, 180, 210, 240, 270}) {
+    cv::Mat frame = bg.clone();
+    cv::Mat small;
+    cv::resize(sample, small, cv::Size(w, w * sample.rows / sample.cols), 0, 0, cv::INTER_AREA);
+    small.copyTo(frame(cv::Rect(cv::Point(700, 400), small.size())));
+    const Verdict a = on->verify(frame);
+    const Verdict b = off->verify(frame);
+    EXPECT_GE(a.inliers, b.inliers) << w;
+    if (b.is_target) {
+      EXPECT_TRUE(a.is_target) << w;  // never worse
+    }
+    if (a.is_target && !b.is_target) {
+      ++rescued;
+      const cv::Point2f c = (a.quad[0] + a.quad[1] + a.quad[2] + a.quad[3]) * 0.25f;
+      EXPECT_NEAR(c.x, 700 + small.cols / 2.0, 10) << w;
+      EXPECT_NEAR(c.y, 400 + small.rows / 2.0, 10) << w;
+    }
+  }
+  EXPECT_GE(rescued, 1);
+  // Never a target where there is none: the background alone stays negative either way.
+  EXPECT_FALSE(on->verify(bg).is_target);
+}
+
 TEST(Verifier, NothingCarriesOverBetweenFrames) {
   // A positive frame followed by negatives: each verdict depends on its own frame only.
   Verifier v = make("box.png");
