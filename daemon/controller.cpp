@@ -197,7 +197,7 @@ void Controller::handle(ControlRequest& r) {
       }
       json files = json::object();
       const std::string err = engine_->snapshot(dir, files);
-      result(err, {{"dir", dir}, {"files", files}}, ErrorCode::NotFound);
+      result(err, {{"dir", dir}, {"files", files}}, ErrorCode::IoError);
       return;
     }
     case Command::BaseConfirm: {

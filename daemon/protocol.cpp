@@ -109,6 +109,7 @@ std::string_view toString(ErrorCode c) {
     case ErrorCode::NoEngine: return "no_engine";
     case ErrorCode::InvalidState: return "invalid_state";
     case ErrorCode::NotFound: return "not_found";
+    case ErrorCode::IoError: return "io_error";
     case ErrorCode::Internal: return "internal";
   }
   return "internal";

@@ -31,6 +31,7 @@ enum class ErrorCode {
   NoEngine,            // no search engine is built into this daemon
   InvalidState,        // e.g. resume while not paused
   NotFound,            // a file named in the request does not exist
+  IoError,             // writing a file failed (a full disk, a read-only folder)
   Internal,
 };
 

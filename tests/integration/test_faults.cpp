@@ -46,9 +46,9 @@ class FaultTest : public ::testing::Test {
   }
   // The next watch event that satisfies pred, within timeout; every event seen is kept.
   json waitFor(const std::function<bool(const json&)>& pred, Ms timeout = Ms(30000)) {
-    const auto end = Clock::now() + timeout;
+    const auto end = Clock::now() + scaled(timeout);
     while (Clock::now() < end) {
-      auto line = watch_.readLine(std::chrono::duration_cast<Ms>(end - Clock::now()) + Ms(1));
+      auto line = watch_.readLineUntil(end);
       if (!line) return nullptr;
       auto j = json::parse(*line, nullptr, false);
       seen_.push_back(j);
@@ -214,6 +214,7 @@ TEST_F(FaultTest, SnapshotOnAFullDiskFailsCleanlyAndTheSearchGoesOn) {
   const std::string snap = dir_.file("snap");
   json r = ctl_.request(req("snapshot", {{"dir", snap}}));
   ASSERT_FALSE(r.value("ok", true)) << r.dump();
+  EXPECT_EQ(r["error"]["code"], "io_error") << r.dump();
   EXPECT_NE(r["error"]["message"].get<std::string>().find("No space left on device"), std::string::npos) << r.dump();
   EXPECT_FALSE(std::filesystem::exists(snap + "/saliency.png"));
   const json f = waitFault("snapshot_enospc", "continue");

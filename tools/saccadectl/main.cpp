@@ -96,6 +96,7 @@ int exitCodeFor(const std::string& code) {
   if (code == "busy" || code == "timeout" || code == "too_many_clients") return EX_TEMPFAIL;
   if (code == "no_engine") return EX_UNAVAILABLE;
   if (code == "not_found") return EX_NOINPUT;
+  if (code == "io_error") return EX_IOERR;
   if (code == "invalid_state") return 1;
   return EX_SOFTWARE;
 }
