@@ -22,6 +22,47 @@ namespace saccade::test {
 
 std::string binDir() { return SACCADE_BIN_DIR; }
 
+namespace {
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SACCADE_TEST_ASAN 1
+#endif
+#if __has_feature(thread_sanitizer)
+#define SACCADE_TEST_TSAN 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__)
+#define SACCADE_TEST_ASAN 1
+#endif
+#if defined(__SANITIZE_THREAD__)
+#define SACCADE_TEST_TSAN 1
+#endif
+
+double defaultTimeScale() {
+#if defined(SACCADE_TEST_TSAN)
+  return 6.0;
+#elif defined(SACCADE_TEST_ASAN)
+  return 3.0;
+#else
+  return 1.0;
+#endif
+}
+}  // namespace
+
+double timeScale() {
+  static const double scale = [] {
+    if (const char* env = std::getenv("SACCADE_TEST_TIME_SCALE")) {
+      char* end = nullptr;
+      const double v = std::strtod(env, &end);
+      if (end != env && *end == '\0' && v >= 1.0 && v <= 100.0) return v;
+    }
+    return defaultTimeScale();
+  }();
+  return scale;
+}
+
+Ms scaled(Ms timeout) { return Ms(static_cast<Ms::rep>(static_cast<double>(timeout.count()) * timeScale())); }
+
 TempDir::TempDir() {
   char tmpl[] = "/tmp/saccade-it-XXXXXX";
   const char* p = ::mkdtemp(tmpl);
@@ -94,7 +135,10 @@ bool Client::sendRaw(const std::string& bytes) {
 }
 
 std::optional<std::string> Client::readLine(Ms timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  return readLineUntil(std::chrono::steady_clock::now() + scaled(timeout));
+}
+
+std::optional<std::string> Client::readLineUntil(std::chrono::steady_clock::time_point deadline) {
   for (;;) {
     const auto nl = buf_.find('\n');
     if (nl != std::string::npos) {
@@ -124,7 +168,7 @@ json Client::request(const json& req, Ms timeout) {
 }
 
 bool Client::closedByPeer(Ms timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  const auto deadline = std::chrono::steady_clock::now() + scaled(timeout);
   while (std::chrono::steady_clock::now() < deadline) {
     pollfd p{fd_, POLLIN, 0};
     if (::poll(&p, 1, 50) <= 0) continue;
@@ -185,7 +229,7 @@ Daemon::~Daemon() {
 }
 
 bool Daemon::waitReady(Ms timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  const auto deadline = std::chrono::steady_clock::now() + scaled(timeout);
   while (std::chrono::steady_clock::now() < deadline) {
     Client c;
     if (c.connect(socket_)) {
@@ -207,7 +251,7 @@ void Daemon::signal(int sig) {
 }
 
 int Daemon::waitExit(Ms timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  const auto deadline = std::chrono::steady_clock::now() + scaled(timeout);
   while (pid_ > 0) {
     int status = 0;
     const pid_t r = ::waitpid(pid_, &status, WNOHANG);

@@ -20,6 +20,14 @@ using Ms = std::chrono::milliseconds;
 
 std::string binDir();
 
+// Sanitizer builds run the daemon several times slower (TSan most), and a loaded 2-core CI machine
+// slower still, so every wait of the harness for something the test expects, and the deadlines the
+// tests assert, are multiplied by timeScale(): SACCADE_TEST_TIME_SCALE from the environment when
+// it is a number >= 1, else 3 under AddressSanitizer, 6 under ThreadSanitizer, 1 otherwise. Lower
+// bounds ("not before 250 ms") and the daemon's own configured timeouts are never scaled.
+double timeScale();
+Ms scaled(Ms timeout);
+
 // A temporary folder, world-traversable (tests switch uid), removed at destruction.
 class TempDir {
  public:
@@ -61,6 +69,8 @@ class Client {
   bool sendLine(const std::string& line) { return sendRaw(line + "\n"); }
   // Next line within timeout; nullopt on timeout or EOF (eof() tells which).
   std::optional<std::string> readLine(Ms timeout = Ms(3000));
+  // The same with an absolute deadline, used as given (callers scale it once).
+  std::optional<std::string> readLineUntil(std::chrono::steady_clock::time_point deadline);
   // Sends a request and parses the next line as JSON (null JSON on failure).
   json request(const json& req, Ms timeout = Ms(3000));
   bool eof() const { return eof_; }

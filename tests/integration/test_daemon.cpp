@@ -264,7 +264,7 @@ TEST_F(DaemonTest, ClientThatNeverReadsIsDroppedWithoutBlockingOthers) {
     const auto t1 = Clock::now();
     auto r = other.request(req("version"), Ms(1000));
     ASSERT_TRUE(r.value("ok", false));
-    EXPECT_LT(Clock::now() - t1, Ms(500));
+    EXPECT_LT(Clock::now() - t1, scaled(Ms(500)));
   }
   if (!dropped) dropped = lazy.closedByPeer(Ms(1000));
   EXPECT_TRUE(dropped);
@@ -491,7 +491,7 @@ TEST_F(DaemonTest, WatchdogStopsWhenAThreadHangs) {
   const auto ts = Clock::now();
   daemon_->signal(SIGTERM);
   EXPECT_EQ(daemon_->waitExit(Ms(2000)), 0);
-  EXPECT_LT(Clock::now() - ts, Ms(2000));
+  EXPECT_LT(Clock::now() - ts, scaled(Ms(2000)));
 }
 
 TEST_F(DaemonTest, SigtermAndSigintExitZeroWithinTwoSeconds) {
@@ -503,7 +503,7 @@ TEST_F(DaemonTest, SigtermAndSigintExitZeroWithinTwoSeconds) {
     const auto t0 = Clock::now();
     daemon_->signal(sig);
     EXPECT_EQ(daemon_->waitExit(Ms(2000)), 0) << daemon_->log();
-    EXPECT_LT(Clock::now() - t0, Ms(2000));
+    EXPECT_LT(Clock::now() - t0, scaled(Ms(2000)));
     // The watcher saw the state change before the stream ended.
     auto e = w.readLine(Ms(500));
     ASSERT_TRUE(e.has_value());
@@ -546,9 +546,9 @@ TEST_F(DaemonTest, SecondDaemonOnTheSameSocketRefusesToStart) {
 
 // Waits for a watch event of this kind (and state, for "state" events); returns it or null.
 json waitEvent(Client& w, const std::string& kind, const std::string& state = "", Ms timeout = Ms(20000)) {
-  const auto end = Clock::now() + timeout;
+  const auto end = Clock::now() + scaled(timeout);
   while (Clock::now() < end) {
-    auto line = w.readLine(std::chrono::duration_cast<Ms>(end - Clock::now()) + Ms(1));
+    auto line = w.readLineUntil(end);
     if (!line) return nullptr;
     auto j = json::parse(*line, nullptr, false);
     if (j.value("event", "") == kind && (state.empty() || j.value("state", "") == state)) return j;
@@ -672,7 +672,7 @@ TEST_F(DaemonTest, FullSearchFindsAllTargetsWithEventsInOrder) {
   std::vector<std::string> kinds;
   int detections = 0, fixations = 0, last_fixation = 0;
   json done;
-  const auto end = Clock::now() + Ms(60000);
+  const auto end = Clock::now() + scaled(Ms(60000));
   while (Clock::now() < end && done.is_null()) {
     auto line = w.readLine(Ms(1000));
     if (!line) continue;

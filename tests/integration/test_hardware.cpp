@@ -200,7 +200,7 @@ TEST(HardwareEngine, V4l2WithoutCamerasExits69NamingTheDevice) {
   EXPECT_NE(out.find("cannot open the devices"), std::string::npos) << out;
   EXPECT_NE(out.find("camera 'left'"), std::string::npos) << out;
   EXPECT_NE(out.find("/dev/v4l/by-id/usb-ELP_Stereo_Left_SN0001-video-index0"), std::string::npos) << out;
-  EXPECT_LT(Clock::now() - t0, std::chrono::seconds(10));
+  EXPECT_LT(Clock::now() - t0, scaled(Ms(10000)));
   // The same with a plain node name and the Modbus PTU: the cameras are opened first, so the PTU
   // is never powered.
   PtuSim sim(dir);
@@ -240,10 +240,9 @@ TEST(HardwareEngine, UnreachableModbusPtuExits69NamingTheLink) {
   EXPECT_NE(out.find("ptu (modbus tcp 127.0.0.1:" + std::to_string(port) + "): configure"), std::string::npos) << out;
 }
 
-json waitEvent(Client& w, const std::string& kind, Ms timeout, const std::string& state = "") {
-  const auto deadline = Clock::now() + timeout;
+json waitEventUntil(Client& w, const std::string& kind, Clock::time_point deadline, const std::string& state = "") {
   while (Clock::now() < deadline) {
-    auto line = w.readLine(std::chrono::duration_cast<Ms>(deadline - Clock::now()));
+    auto line = w.readLineUntil(deadline);
     if (!line) break;
     auto j = json::parse(*line, nullptr, false);
     if (j.value("event", "") == kind && (state.empty() || j.value("state", "") == state)) return j;
@@ -251,11 +250,15 @@ json waitEvent(Client& w, const std::string& kind, Ms timeout, const std::string
   return nullptr;
 }
 
+json waitEvent(Client& w, const std::string& kind, Ms timeout, const std::string& state = "") {
+  return waitEventUntil(w, kind, Clock::now() + scaled(timeout), state);
+}
+
 // The next `kind` event whose message contains `text`.
 json waitMessage(Client& w, const std::string& kind, const std::string& text, Ms timeout) {
-  const auto deadline = Clock::now() + timeout;
+  const auto deadline = Clock::now() + scaled(timeout);
   while (Clock::now() < deadline) {
-    json j = waitEvent(w, kind, std::chrono::duration_cast<Ms>(deadline - Clock::now()));
+    json j = waitEventUntil(w, kind, deadline);
     if (j.is_null()) break;
     if (j.value("message", "").find(text) != std::string::npos) return j;
   }
@@ -308,7 +311,7 @@ TEST(HardwareEngine, SearchOverModbusTcpAgainstSaccadePtuSimFindsTheTarget) {
   const auto t0 = Clock::now();
   d.signal(SIGTERM);
   EXPECT_EQ(d.waitExit(Ms(3000)), 0) << d.log();
-  EXPECT_LT(Clock::now() - t0, std::chrono::seconds(2));
+  EXPECT_LT(Clock::now() - t0, scaled(Ms(2000)));
   const std::string simlog = sim.stop();
   unsigned long long requests = 0;
   ASSERT_EQ(std::sscanf(simlog.c_str(), "saccade-ptu-sim: %llu requests", &requests), 1) << simlog;
