@@ -872,7 +872,10 @@ class HwEngine final : public SearchEngine {
         continue;
       }
       // The sample-evidence map, for the first view of each pass (RequestMaps::evidence).
-      if (job.locator) ready.evidence = job.locator->locate(view, maps->saliency.size()).votes;
+      if (job.locator) {
+        ready.evidence = job.locator->locate(view, maps->saliency.size()).votes;
+        releaseFreeMemory();
+      }
       bump(counters_.maps_computed);
       ready.heading_deg = job.heading_deg;
       ready.compute_ms = std::chrono::duration<double, std::milli>(SteadyClk::now() - t0).count();
@@ -1155,6 +1158,7 @@ class HwEngine final : public SearchEngine {
       };
       const verify::AttemptsVerdict v = job.verifier->verifyAttempts(source, job.attempts, job.hint);
       bump(counters_.verifications);
+      releaseFreeMemory();
       if (frames == 0) {
         push(job.search, search::Fault{search::Device::Verifier, "no telephoto frame within 2 s: " + teleError(), true});
         continue;

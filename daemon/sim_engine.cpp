@@ -686,7 +686,10 @@ class SimEngine final : public SearchEngine {
         continue;
       }
       // The sample-evidence map, for the first view of each pass (RequestMaps::evidence).
-      if (job.locator) ready.evidence = job.locator->locate(view, maps->saliency.size()).votes;
+      if (job.locator) {
+        ready.evidence = job.locator->locate(view, maps->saliency.size()).votes;
+        releaseFreeMemory();
+      }
       bump(counters_.maps_computed);
       ready.heading_deg = job.heading_deg;
       ready.compute_ms = std::chrono::duration<double, std::milli>(SteadyClk::now() - t0).count();
@@ -937,6 +940,7 @@ class SimEngine final : public SearchEngine {
         continue;
       }
       bump(counters_.verifications);
+      releaseFreeMemory();
       search::VerdictReady ready;
       ready.is_target = v.verdict.is_target;
       ready.inliers = v.verdict.inliers;

@@ -1,6 +1,7 @@
 // Named threads, scheduling and heartbeats.
 #include "workers.h"
 
+#include <malloc.h>
 #include <pthread.h>
 #include <sched.h>
 
@@ -9,6 +10,8 @@
 #include <spdlog/spdlog.h>
 
 namespace saccade::daemon {
+
+void releaseFreeMemory() { ::malloc_trim(0); }
 
 void Worker::beat() {
   const auto now = SteadyClock::now();

@@ -18,6 +18,12 @@ namespace saccade::daemon {
 
 using SteadyClock = std::chrono::steady_clock;
 
+// Hands the heap's free pages back to the kernel (glibc malloc_trim). SIFT on a wide image or a
+// closer look at a telephoto frame allocates tens of MB of scratch for a moment; each worker's
+// malloc arena would otherwise keep its high-water mark for the life of the daemon. Called after
+// such a job, at most a few times a second. Thread-safe.
+void releaseFreeMemory();
+
 class Worker {
  public:
   Worker(std::string name, int priority) : name_(std::move(name)), priority_(priority) { beat(); }
