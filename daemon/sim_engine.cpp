@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <set>
@@ -146,6 +147,8 @@ class SimEngine final : public SearchEngine {
  public:
   SimEngine(const Config& config, Counters& counters, sim::Scene scene)
       : config_(config),
+        pipeline_config_(std::make_shared<const Config>(config)),
+        time_scale_(config.sim.time_scale),
         counters_(counters),
         scene_sample_(scene.sample_path),
         scene_targets_(static_cast<int>(scene.targets.size())),
@@ -169,7 +172,7 @@ class SimEngine final : public SearchEngine {
   void startThreads(ThreadGroup& threads) override {
     threads.start("verifier", threadSpec("verifier").priority, [this](Worker& w) { verifierLoop(w); });
     threads.start("ptu", threadSpec("ptu").priority, [this](Worker& w) { mechLoop(w); });
-    for (int i = 0; i < config_.threads.saliency_workers; ++i)
+    for (int i = 0; i < pipelineConfig()->threads.saliency_workers; ++i)
       threads.start("saliency-" + std::to_string(i), threadSpec("saliency").priority, [this](Worker& w) { saliencyLoop(w); });
     threads.start("grab", threadSpec("grab").priority, [this](Worker& w) { grabLoop(w); });
   }
@@ -319,7 +322,15 @@ class SimEngine final : public SearchEngine {
     return "";
   }
 
-  void reconfigure(const Config& config) override { config_ = config; }
+  // Controller thread. The pipeline threads never read config_: they take pipelineConfig(), a
+  // snapshot swapped here (TSan: a SIGHUP reload assigned config_ while a saliency worker read it).
+  void reconfigure(const Config& config) override {
+    config_ = config;
+    auto snapshot = std::make_shared<const Config>(config);
+    time_scale_.store(config.sim.time_scale, std::memory_order_relaxed);
+    std::lock_guard lock(pipeline_config_mutex_);
+    pipeline_config_ = std::move(snapshot);
+  }
 
  private:
   bool active() const {
@@ -327,7 +338,13 @@ class SimEngine final : public SearchEngine {
     return s != search::State::Idle && s != search::State::Done && s != search::State::Fault;
   }
 
-  double simNow() const { return config_.sim.time_scale * std::chrono::duration<double>(SteadyClk::now() - t0_).count(); }
+  // Any thread.
+  std::shared_ptr<const Config> pipelineConfig() const {
+    std::lock_guard lock(pipeline_config_mutex_);
+    return pipeline_config_;
+  }
+
+  double simNow() const { return time_scale_.load(std::memory_order_relaxed) * std::chrono::duration<double>(SteadyClk::now() - t0_).count(); }
 
   verify::VerifierParams verifierParams() const { return daemon::verifierParams(config_); }
 
@@ -605,10 +622,11 @@ class SimEngine final : public SearchEngine {
   void grabLoop(Worker& w) {
     GrabJob job;
     std::uint64_t delivered = 0;  // the last sequence number handed on
-    const auto& rc = config_.faults.recovery;
     while (!w.stopping()) {
       w.beat();
       if (!grab_q_.wait_dequeue_timed(job, std::chrono::milliseconds(50))) continue;
+      const auto cfg = pipelineConfig();
+      const auto& rc = cfg->faults.recovery;
       FrameHandle l = pool_.acquire(), r = pool_.acquire();
       if (!l.valid() || !r.valid()) {
         pool_.release(l);
@@ -659,11 +677,12 @@ class SimEngine final : public SearchEngine {
 
   void saliencyLoop(Worker& w) {
     saliency::SaliencyParams sp;
-    sp.output_level = config_.saliency.output_level;
-    sp.gabor_wavelength = config_.saliency.gabor_wavelength;
-    sp.gabor_sigma = config_.saliency.gabor_sigma;
-    sp.gabor_size = config_.saliency.gabor_size;
-    sp.normalisation_iterations = config_.saliency.normalisation_iterations;
+    const auto cfg = pipelineConfig();
+    sp.output_level = cfg->saliency.output_level;
+    sp.gabor_wavelength = cfg->saliency.gabor_wavelength;
+    sp.gabor_sigma = cfg->saliency.gabor_sigma;
+    sp.gabor_size = cfg->saliency.gabor_size;
+    sp.normalisation_iterations = cfg->saliency.normalisation_iterations;
     saliency::SaliencyEngine engine(sp);
     SaliencyJob job;
     while (!w.stopping()) {
@@ -820,7 +839,7 @@ class SimEngine final : public SearchEngine {
       const double left = t_sim - simNow();
       if (left <= 0) return true;
       MechJob next;
-      if (mech_q_.wait_dequeue_timed(next, std::chrono::microseconds(static_cast<long>(std::min(left / config_.sim.time_scale, 0.02) * 1e6) + 1))) {
+      if (mech_q_.wait_dequeue_timed(next, std::chrono::microseconds(static_cast<long>(std::min(left / time_scale_.load(std::memory_order_relaxed), 0.02) * 1e6) + 1))) {
         preempt = next;
         return false;
       }
@@ -851,9 +870,10 @@ class SimEngine final : public SearchEngine {
           if (fire(FaultKind::PtuHeartbeatLost)) {
             // The drive goes silent: after heartbeat_loss_s without its heartbeat the move is
             // abandoned and the PTU is at fault (a drive that lost its heartbeat holds no pose).
-            if (!nap(w, config_.faults.recovery.heartbeat_loss_s)) break;
+            const double loss_s = pipelineConfig()->faults.recovery.heartbeat_loss_s;
+            if (!nap(w, loss_s)) break;
             char what[128];
-            std::snprintf(what, sizeof(what), "heartbeat lost: the drive was silent for %.2f s during a move", config_.faults.recovery.heartbeat_loss_s);
+            std::snprintf(what, sizeof(what), "heartbeat lost: the drive was silent for %.2f s during a move", loss_s);
             events_.push(EngineEvent{job.search, search::Fault{search::Device::Ptu, what, false}, {}, job.job, std::nullopt, "ptu_heartbeat_lost"});
             break;
           }
@@ -904,7 +924,7 @@ class SimEngine final : public SearchEngine {
       if (!verify_q_.wait_dequeue_timed(job, std::chrono::milliseconds(50))) continue;
       if (!job.verifier) continue;
       const auto t0 = SteadyClk::now();
-      if (fire(FaultKind::VerifierSlow) && !nap(w, config_.faults[FaultKind::VerifierSlow].delay_s)) break;
+      if (fire(FaultKind::VerifierSlow) && !nap(w, pipelineConfig()->faults[FaultKind::VerifierSlow].delay_s)) break;
       auto cancelled = [&] { return job.job <= verify_cancelled_.load(std::memory_order_acquire); };
       if (cancelled()) continue;
       bool throw_now = fire(FaultKind::VerifierThrows);
@@ -951,7 +971,10 @@ class SimEngine final : public SearchEngine {
     }
   }
 
-  Config config_;
+  Config config_;  // controller thread only
+  mutable std::mutex pipeline_config_mutex_;
+  std::shared_ptr<const Config> pipeline_config_;  // guarded by pipeline_config_mutex_
+  std::atomic<double> time_scale_;                 // sim.time_scale, for simNow() on any thread
   Counters& counters_;
   EngineSink sink_;
   std::string scene_sample_;

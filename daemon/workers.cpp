@@ -63,11 +63,18 @@ void ThreadGroup::start(const std::string& name, int priority, std::function<voi
     raw->beat();
     fn(*raw);
   });
+  std::lock_guard lock(mutex_);
   workers_.push_back(std::move(w));
 }
 
 void ThreadGroup::join() {
-  for (auto it = workers_.rbegin(); it != workers_.rend(); ++it) {
+  // Joined without the lock: a thread being joined may still be in ages() (a last status).
+  std::vector<Worker*> started;
+  {
+    std::lock_guard lock(mutex_);
+    for (const auto& w : workers_) started.push_back(w.get());
+  }
+  for (auto it = started.rbegin(); it != started.rend(); ++it) {
     if ((*it)->thread_.joinable()) (*it)->thread_.join();
   }
 }
@@ -75,6 +82,7 @@ void ThreadGroup::join() {
 std::vector<std::string> ThreadGroup::stale(std::chrono::nanoseconds timeout) const {
   std::vector<std::string> out;
   const auto now = SteadyClock::now();
+  std::lock_guard lock(mutex_);
   for (const auto& w : workers_) {
     if (w->age(now) > timeout) out.push_back(w->name());
   }
@@ -84,12 +92,14 @@ std::vector<std::string> ThreadGroup::stale(std::chrono::nanoseconds timeout) co
 std::vector<std::pair<std::string, double>> ThreadGroup::ages() const {
   std::vector<std::pair<std::string, double>> out;
   const auto now = SteadyClock::now();
+  std::lock_guard lock(mutex_);
   for (const auto& w : workers_) out.emplace_back(w->name(), std::chrono::duration<double, std::milli>(w->age(now)).count());
   return out;
 }
 
 std::vector<std::string> ThreadGroup::names() const {
   std::vector<std::string> out;
+  std::lock_guard lock(mutex_);
   for (const auto& w : workers_) out.push_back(w->name());
   return out;
 }

@@ -1,7 +1,8 @@
 // Named threads with heartbeats: ThreadGroup starts each thread of threads.h, applies the optional
 // SCHED_FIFO priority and CPU affinity (warning where denied) and lets the supervisor ask which
-// heartbeats are stale. ThreadGroup is driven from the main thread; Worker is thread-bound to its
-// thread except stale()/age reads, which are thread-safe (atomics).
+// heartbeats are stale. ThreadGroup is started and joined from the main thread; stale(), names()
+// and ages() are thread-safe (the controller's status calls ages() while the main thread may still
+// be starting threads). Worker is thread-bound to its thread except age reads (atomics).
 #pragma once
 
 #include <atomic>
@@ -9,6 +10,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
 #include <utility>
@@ -77,6 +79,9 @@ class ThreadGroup {
  private:
   Options options_;
   std::atomic<bool> stop_{false};
+  // Guards the vector, not the Workers (which never move: unique_ptr). start() appends while the
+  // first threads already run and may call ages() (TSan found the unguarded push_back).
+  mutable std::mutex mutex_;
   std::vector<std::unique_ptr<Worker>> workers_;
   SteadyClock::time_point started_ = SteadyClock::now();
 };

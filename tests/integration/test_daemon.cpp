@@ -225,7 +225,7 @@ TEST_F(DaemonTest, HundredConcurrentClientsAreAllServed) {
 TEST_F(DaemonTest, ClientsOverTheLimitGetTooManyClients) {
   start("control:\n  max_clients: 10\n");
   // waitReady's probe connection must be gone before the slots are counted.
-  std::this_thread::sleep_for(Ms(200));
+  std::this_thread::sleep_for(scaled(Ms(200)));
   std::vector<Client> clients(100);
   int served = 0, refused = 0;
   for (auto& c : clients) ASSERT_TRUE(c.connect(daemon_->socket()));
@@ -241,7 +241,7 @@ TEST_F(DaemonTest, ClientsOverTheLimitGetTooManyClients) {
   EXPECT_EQ(refused, 90);
   clients.clear();
   // The slots free up: the daemon is unaffected.
-  std::this_thread::sleep_for(Ms(200));
+  std::this_thread::sleep_for(scaled(Ms(200)));
   expectAlive();
 }
 
@@ -519,7 +519,7 @@ TEST_F(DaemonTest, SighupWithBadConfigurationKeepsRunning) {
   start();
   dir_.write("saccaded.yaml", "control:\n  max_clients: nope\n");
   daemon_->signal(SIGHUP);
-  std::this_thread::sleep_for(Ms(300));
+  std::this_thread::sleep_for(scaled(Ms(300)));
   expectAlive();
   EXPECT_NE(daemon_->log().find("configuration not reloaded"), std::string::npos);
 }
@@ -574,7 +574,7 @@ TEST_F(DaemonTest, SearchPauseResumeStopAndASecondSearch) {
   ASSERT_FALSE(waitEvent(w, "state", "paused").is_null());
   EXPECT_EQ(c.request(req("status"))["result"]["state"], "paused");
   const int fixations = c.request(req("status"))["result"]["search"]["fixations"].get<int>();
-  std::this_thread::sleep_for(Ms(500));
+  std::this_thread::sleep_for(scaled(Ms(500)));
   EXPECT_EQ(c.request(req("status"))["result"]["search"]["fixations"].get<int>(), fixations);
   EXPECT_EQ(errorCode(c.request(req("pause"))), "invalid_state");
   ASSERT_TRUE(c.request(req("resume")).value("ok", false));
@@ -630,7 +630,7 @@ TEST_F(DaemonTest, SaccadectlPrintsReadableOrJsonWithSysexitsCodes) {
     EXPECT_EQ(scode, 0) << sout;
     EXPECT_EQ(ctl(daemon_->socket(), "stop").first, 0);
     EXPECT_EQ(ctl(daemon_->socket(), "stop").first, 1);  // nothing left to stop: invalid_state
-    std::this_thread::sleep_for(Ms(500));               // let the stopped search's events pass
+    std::this_thread::sleep_for(scaled(Ms(500)));              // let the stopped search's events pass
   }
   auto [ucode, uout] = ctl(dir_.file("nothing.sock"), "status");
   EXPECT_EQ(ucode, 69) << uout;
@@ -644,8 +644,14 @@ TEST_F(DaemonTest, SaccadectlPrintsReadableOrJsonWithSysexitsCodes) {
     wtext = o;
     wexit = c;
   });
-  std::this_thread::sleep_for(Ms(300));
-  daemon_->signal(SIGHUP);
+  std::this_thread::sleep_for(scaled(Ms(300)));
+  // On a slow (sanitizer) build saccadectl may not be watching yet when the first reload comes, and
+  // would then wait for ever: reload again until it has seen one.
+  for (int i = 0; i < 20 && wexit.load() == -1; ++i) {
+    daemon_->signal(SIGHUP);
+    const auto until = Clock::now() + scaled(Ms(1000));
+    while (wexit.load() == -1 && Clock::now() < until) std::this_thread::sleep_for(Ms(20));
+  }
   watcher.join();
   EXPECT_EQ(wexit.load(), 0);
   EXPECT_NE(wtext.find("reload"), std::string::npos) << wtext;

@@ -1,0 +1,1 @@
+saccade_add_test(test_daemon_unit SOURCES test_workers.cpp LIBS saccade_daemon)

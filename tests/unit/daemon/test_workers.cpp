@@ -1,0 +1,51 @@
+// ThreadGroup: the heartbeat table is read (status, supervisor) while threads are still starting.
+// The race this guards against shows only under TSan or ASan (tests/sanitizers, docs/results.md).
+#include <atomic>
+#include <chrono>
+#include <string>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "workers.h"
+
+namespace saccade::daemon {
+namespace {
+
+TEST(ThreadGroup, AgesAndStaleAreSafeWhileThreadsAreStillStarting) {
+  constexpr int kThreads = 64;  // the vector reallocates several times on the way
+  ThreadGroup group({});
+  std::atomic<long> reads{0};
+  // The first thread reads the table the whole time, as the controller's status does while main()
+  // starts the engine and control threads after it.
+  group.start("reader", 0, [&](Worker& w) {
+    while (!w.stopping()) {
+      w.beat();
+      const auto ages = group.ages();
+      const auto stale = group.stale(std::chrono::hours(1));
+      // A thread runs before start() has added it to the table, so the reader may see none yet.
+      EXPECT_LE(ages.size(), static_cast<std::size_t>(kThreads + 1));
+      EXPECT_TRUE(stale.empty());
+      reads.fetch_add(1, std::memory_order_relaxed);
+    }
+  });
+  for (int i = 0; i < kThreads; ++i) {
+    group.start("w" + std::to_string(i), 0, [](Worker& w) {
+      while (!w.stopping()) {
+        w.beat();
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }
+    });
+  }
+  while (reads.load() < 10) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  const auto ages = group.ages();
+  ASSERT_EQ(ages.size(), static_cast<std::size_t>(kThreads + 1));
+  EXPECT_EQ(ages.front().first, "reader");
+  EXPECT_EQ(ages.back().first, "w" + std::to_string(kThreads - 1));
+  EXPECT_EQ(group.names().size(), ages.size());
+  group.requestStop();
+  group.join();
+}
+
+}  // namespace
+}  // namespace saccade::daemon
