@@ -29,8 +29,14 @@ TEST(ThreadGroup, AgesAndStaleAreSafeWhileThreadsAreStillStarting) {
       reads.fetch_add(1, std::memory_order_relaxed);
     }
   });
+  // Names built with +=: GCC 12 -O3 gives a false -Wrestrict on "w" + std::to_string(i).
+  auto name = [](int i) {
+    std::string n = "w";
+    n += std::to_string(i);
+    return n;
+  };
   for (int i = 0; i < kThreads; ++i) {
-    group.start("w" + std::to_string(i), 0, [](Worker& w) {
+    group.start(name(i), 0, [](Worker& w) {
       while (!w.stopping()) {
         w.beat();
         std::this_thread::sleep_for(std::chrono::milliseconds(1));
@@ -41,7 +47,7 @@ TEST(ThreadGroup, AgesAndStaleAreSafeWhileThreadsAreStillStarting) {
   const auto ages = group.ages();
   ASSERT_EQ(ages.size(), static_cast<std::size_t>(kThreads + 1));
   EXPECT_EQ(ages.front().first, "reader");
-  EXPECT_EQ(ages.back().first, "w" + std::to_string(kThreads - 1));
+  EXPECT_EQ(ages.back().first, name(kThreads - 1));
   EXPECT_EQ(group.names().size(), ages.size());
   group.requestStop();
   group.join();
