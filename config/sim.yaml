@@ -11,6 +11,7 @@ control:
   idle_timeout_s: 300
   max_output_bytes: 1048576           # unread replies/events before a client is dropped
   reply_timeout_s: 5
+  search_reply_timeout_s: 30          # search answers once the sample's SIFT features are ready
 
 threads:
   saliency_workers: 2

@@ -173,6 +173,7 @@ void readControl(MapReader& r, ControlConfig& c) {
   r.number("idle_timeout_s", c.idle_timeout_s, 0.1, 86400);
   r.integer("max_output_bytes", c.max_output_bytes, 4096, 64 << 20);
   r.number("reply_timeout_s", c.reply_timeout_s, 0.1, 600);
+  r.number("search_reply_timeout_s", c.search_reply_timeout_s, 0.1, 600);
 }
 
 void readThreads(MapReader& r, ThreadConfig& c) {

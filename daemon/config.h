@@ -30,6 +30,7 @@ struct ControlConfig {
   double idle_timeout_s = 300;       // a client without traffic for this long is dropped
   int max_output_bytes = 1 << 20;    // unsent bytes for one client before it is dropped
   double reply_timeout_s = 5;        // a command the controller does not answer in time fails
+  double search_reply_timeout_s = 30;  // the same for search, answered once its sample is prepared
 };
 
 struct ThreadConfig {

@@ -325,12 +325,14 @@ void ControlServer::handleLine(Client& c, std::string_view line) {
   }
   const std::uint64_t seq = next_seq_++;
   const json id = req.id;
+  // A search is answered once its sample is prepared (SIFT, seconds for a large image).
+  const double wait_s = req.cmd == protocol::Command::Search ? config_.search_reply_timeout_s : config_.reply_timeout_s;
   if (!controller_.push(ControlRequest{c.id, seq, std::move(req), c.privileged})) {
     bump(counters_.controller_queue_full);
     send(c, protocol::errorReply(id, ErrorCode::Busy, "the controller's queue is full; try again"));
     return;
   }
-  c.pending.emplace(seq, Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(config_.reply_timeout_s)));
+  c.pending.emplace(seq, Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(wait_s)));
   // Keep the id to answer a timeout with it.
   timeout_ids_[seq] = id;
 }

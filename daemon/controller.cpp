@@ -3,10 +3,15 @@
 
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <filesystem>
+#include <future>
+
+#include <pthread.h>
 
 #include <spdlog/spdlog.h>
 
+#include "engine_params.h"
 #include "logging.h"
 #include "notify.h"
 #include "threads.h"
@@ -24,6 +29,16 @@ Controller::Controller(const Config& config, Counters& counters, SpscQueue<Serve
     : config_(config), counters_(counters), outbox_(outbox), hooks_(std::move(hooks)), engine_(std::move(engine)),
       inbox_(static_cast<unsigned>(threadSpec("controller").queue_depth)), started_(std::chrono::steady_clock::now()) {}
 
+struct Controller::PendingStart {
+  ControlRequest request;
+  SearchRequest search;
+  std::string sample;
+  std::future<PreparedSample> prepared;
+  std::chrono::steady_clock::time_point since;
+  bool stopped = false;  // a stop came while the sample was being prepared
+};
+
+// Waits for a sample still being prepared (a bounded SIFT run) before the engine goes.
 Controller::~Controller() = default;
 
 void Controller::run(Worker& w) {
@@ -34,8 +49,34 @@ void Controller::run(Worker& w) {
       std::visit([this](auto& e) { handle(e); }, ev);
       ev = ControllerEvent{};
     }
+    if (pending_ && pending_->prepared.wait_for(std::chrono::seconds(0)) == std::future_status::ready) finishStart();
     if (engine_ && !halted()) engine_->poll();
   }
+}
+
+void Controller::finishStart() {
+  std::unique_ptr<PendingStart> p = std::move(pending_);
+  PreparedSample prepared;
+  try {
+    prepared = p->prepared.get();
+  } catch (const std::exception& e) {
+    prepared.error = "sample " + p->sample + ": " + e.what();
+  }
+  const json& id = p->request.request.id;
+  if (prepared.error.empty()) spdlog::info("sample {}: prepared in {:.0f} ms", p->sample, prepared.ms);
+  if (p->stopped || halted()) {
+    reply(p->request, protocol::errorReply(id, ErrorCode::InvalidState,
+                                           std::string(halted() ? "the daemon is shutting down" : "stopped") +
+                                               " before the search started (while its sample was being prepared)"));
+    return;
+  }
+  const std::string err = engine_->start(p->search, prepared);
+  if (!err.empty()) {
+    reply(p->request, protocol::errorReply(id, ErrorCode::InvalidState, err));
+    return;
+  }
+  const SearchRequest& s = p->search;
+  reply(p->request, protocol::okReply(id, {{"started", true}, {"sample", s.sample}, {"count", s.count}, {"strategy", s.strategy}, {"views", s.views}}));
 }
 
 void Controller::reply(const ControlRequest& r, std::string line) {
@@ -116,6 +157,10 @@ json Controller::statusJson() const {
             {"engine", engine_ != nullptr},
             {"uptime_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count()},
             {"counters", counters_.toJson()}};
+  if (pending_) {
+    j["preparing"] = {{"sample", pending_->sample},
+                      {"for_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - pending_->since).count()}};
+  }
   if (engine_) {
     j["search"] = engine_->status();
     if (json d = engine_->devices(); !d.is_null()) j["devices"] = std::move(d);
@@ -169,13 +214,34 @@ void Controller::handle(ControlRequest& r) {
         reply(r, protocol::errorReply(id, ErrorCode::NotFound, "sample image not found: " + s.sample));
         return;
       }
+      if (pending_) {
+        reply(r, protocol::errorReply(id, ErrorCode::Busy, "the sample of an earlier search request (" + pending_->sample +
+                                                               ") is still being prepared; try again when it has started"));
+        return;
+      }
+      std::string sample;
+      if (std::string err = engine_->check(s, sample); !err.empty()) return result(err, nullptr);
       ended_.store(false, std::memory_order_release);
-      const std::string err = engine_->start(s);
-      result(err, {{"started", true}, {"sample", s.sample}, {"count", s.count}, {"strategy", s.strategy}, {"views", s.views}});
+      // SIFT on the sample runs on a thread of its own; the run loop answers when it is done.
+      auto p = std::make_unique<PendingStart>();
+      p->request = r;
+      p->search = s;
+      p->sample = sample;
+      p->since = std::chrono::steady_clock::now();
+      p->prepared = std::async(std::launch::async, [config = config_, sample] {
+        pthread_setname_np(pthread_self(), "sample-prep");
+        return prepareSample(config, sample);
+      });
+      pending_ = std::move(p);
       return;
     }
     case Command::Stop:
       if (!engine_) return noEngine();
+      if (pending_ && !pending_->stopped) {
+        pending_->stopped = true;
+        reply(r, protocol::okReply(id, {{"stopped", true}}));
+        return;
+      }
       result(engine_->stop(), {{"stopped", true}});
       return;
     case Command::Pause:

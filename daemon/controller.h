@@ -58,12 +58,17 @@ class Controller {
   void setState(const std::string& state, const std::string& detail);
   nlohmann::json statusJson() const;
   nlohmann::json weightsJson() const;
+  // A search request whose sample is being prepared on a thread of its own (the SIFT features of
+  // a large sample take seconds, during which the controller keeps serving requests and beating).
+  struct PendingStart;
+  void finishStart();
 
   Config config_;
   Counters& counters_;
   SpscQueue<ServerMessage>& outbox_;
   Hooks hooks_;
   std::unique_ptr<SearchEngine> engine_;
+  std::unique_ptr<PendingStart> pending_;
   MpscInbox<ControllerEvent> inbox_;
   saccade::saliency::Weights weights_;
   std::string state_ = "idle";

@@ -1,5 +1,6 @@
 #include "engine_params.h"
 
+#include <chrono>
 #include <cstddef>
 
 #include <spdlog/spdlog.h>
@@ -55,6 +56,21 @@ std::shared_ptr<const verify::Locator> makeLocator(const Config& c, const std::s
     return nullptr;
   }
   return std::make_shared<const verify::Locator>(std::move(made).value());
+}
+
+PreparedSample prepareSample(const Config& c, const std::string& sample_path) {
+  const auto t0 = std::chrono::steady_clock::now();
+  PreparedSample p;
+  p.path = sample_path;
+  auto made = verify::Verifier::fromFile(sample_path, verifierParams(c));
+  if (!made) {
+    p.error = "sample " + sample_path + ": " + made.error();
+  } else {
+    p.verifier = std::make_shared<verify::Verifier>(std::move(made).value());
+    p.locator = makeLocator(c, sample_path);
+  }
+  p.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return p;
 }
 
 }  // namespace saccade::daemon

@@ -21,4 +21,16 @@ search::SearchParams searchParams(const Config& c);
 // which is logged as a warning.
 std::shared_ptr<const verify::Locator> makeLocator(const Config& c, const std::string& sample_path);
 
+// Everything a search needs from its sample image: the verifier's SIFT features and the
+// locator's. Takes from tens of milliseconds to seconds (it grows with the image), so the
+// controller runs it on a thread of its own and hands the result to SearchEngine::start().
+struct PreparedSample {
+  std::string path;
+  std::string error;  // not empty: the sample cannot be used (it says why, naming the file)
+  std::shared_ptr<verify::Verifier> verifier;
+  std::shared_ptr<const verify::Locator> locator;  // null: the search runs on saliency alone
+  double ms = 0;                                   // how long preparing it took
+};
+PreparedSample prepareSample(const Config& c, const std::string& sample_path);
+
 }  // namespace saccade::daemon

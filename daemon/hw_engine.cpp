@@ -442,16 +442,22 @@ class HwEngine final : public SearchEngine {
     threads.start("grab", threadSpec("grab").priority, [this](Worker& w) { grabLoop(w); });
   }
 
-  std::string start(const SearchRequest& r) override {
+  std::string check(const SearchRequest& r, std::string& sample) const override {
     if (machine_ && active()) return "a search is running; stop it first";
-    const auto strategy = attention::parseStrategy(r.strategy.empty() ? config_.search.strategy : r.strategy);
-    if (!strategy) return "unknown strategy " + r.strategy;
-    const std::string sample = r.sample.empty() ? scene_sample_ : r.sample;
+    if (!attention::parseStrategy(r.strategy.empty() ? config_.search.strategy : r.strategy)) return "unknown strategy " + r.strategy;
+    sample = r.sample.empty() ? scene_sample_ : r.sample;
     if (sample.empty()) return "no sample image given (real cameras have no scene sample)";
-    auto made = verify::Verifier::fromFile(sample, verifierParams());
-    if (!made) return "sample " + sample + ": " + made.error();
-    verifier_ = std::make_shared<verify::Verifier>(std::move(made).value());
-    locator_ = makeLocator(config_, sample);
+    return "";
+  }
+
+  std::string start(const SearchRequest& r, const PreparedSample& prepared) override {
+    std::string sample;
+    if (std::string err = check(r, sample); !err.empty()) return err;
+    if (!prepared.error.empty()) return prepared.error;
+    if (prepared.path != sample || !prepared.verifier) return "internal: the prepared sample is not " + sample;
+    const auto strategy = attention::parseStrategy(r.strategy.empty() ? config_.search.strategy : r.strategy);
+    verifier_ = prepared.verifier;
+    locator_ = prepared.locator;
     machine_ = std::make_unique<search::SearchMachine>(searchParams(), rig_, kinematics_);
     ++search_id_;
     found_truth_.clear();

@@ -16,6 +16,7 @@
 namespace saccade::daemon {
 
 class ThreadGroup;
+struct PreparedSample;  // engine_params.h
 
 struct SearchRequest {
   std::string sample;    // path of the sample image
@@ -40,7 +41,11 @@ class SearchEngine {
   // the names and priorities of threads.h. Called after the controller thread has started.
   virtual void startThreads(ThreadGroup& threads) = 0;
   // Each returns "" on success or a message for the client.
-  virtual std::string start(const SearchRequest& request) = 0;
+  // check() tests a search request as start() will, without reading the sample image, and sets
+  // sample to the image to prepare (the scene's own sample where the request names none).
+  virtual std::string check(const SearchRequest& request, std::string& sample) const = 0;
+  // Starts the search on the sample prepareSample() (engine_params.h) made from check()'s path.
+  virtual std::string start(const SearchRequest& request, const PreparedSample& sample) = 0;
   virtual std::string stop() = 0;
   virtual std::string pause() = 0;
   virtual std::string resume() = 0;

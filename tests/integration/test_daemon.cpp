@@ -18,6 +18,8 @@
 #include <thread>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "daemon_harness.h"
 
@@ -596,6 +598,73 @@ TEST_F(DaemonTest, SearchPauseResumeStopAndASecondSearch) {
   ASSERT_TRUE(c.request(req("stop")).value("ok", false));
   ASSERT_FALSE(waitEvent(w, "state", "stopped").is_null());
   EXPECT_EQ(errorCode(c.request(req("search", {{"sample", "/nonexistent.png"}, {"count", 1}}))), "not_found");
+}
+
+// SIFT on a large sample takes seconds (9 s for 3072 x 2304 on the 2-core development machine). The controller prepares it on a thread of
+// its own and keeps answering and beating meanwhile; a second search waits its turn, and a stop in
+// that time cancels the search before it starts.
+TEST_F(DaemonTest, LargeSampleIsPreparedWhileTheControllerKeepsServing) {
+  start();
+  Client probe = connect();
+  if (probe.request(req("status"))["result"].value("engine", false) == false) GTEST_SKIP() << "no search engine in this build";
+  cv::Mat scene = cv::imread(std::string(SACCADE_DATA_DIR) + "/box_in_scene.png", cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(scene.empty());
+  cv::Mat large;
+  cv::resize(scene, large, cv::Size(), 2, 2, cv::INTER_CUBIC);  // 1024 x 768: about a second here (3072 x 2304: 9 s)
+  const std::string sample = dir_.file("large.png");
+  ASSERT_TRUE(cv::imwrite(sample, large));
+  Client w = connect();
+  ASSERT_TRUE(w.request(req("watch")).value("ok", false));
+  Client s = connect();
+  Client c = connect();
+  // Until status shows the sample being prepared (the server may forward c's status before s's
+  // search): each status is answered while SIFT runs, with the controller's heartbeat fresh.
+  auto waitPreparing = [&] {
+    json st;
+    const auto deadline = Clock::now() + scaled(Ms(10000));
+    while (Clock::now() < deadline) {
+      st = c.request(req("status"), Ms(1000));
+      if (st.is_object() && st["result"].contains("preparing")) break;
+    }
+    return st;
+  };
+  ASSERT_TRUE(s.sendLine(req("search", {{"sample", sample}, {"count", 1}, {"views", 1}}).dump()));
+  json st = waitPreparing();
+  ASSERT_TRUE(st.is_object() && st["result"].contains("preparing")) << st.dump() << daemon_->log();
+  EXPECT_EQ(st["result"]["preparing"]["sample"], sample);
+  EXPECT_LT(st["result"]["threads"]["controller"]["heartbeat_age_ms"].get<double>(), 1000.0 * timeScale()) << st.dump();
+  EXPECT_EQ(errorCode(c.request(req("search", {{"sample", sample}, {"count", 1}}))), "busy");
+  // The search is answered once its features are ready, and runs.
+  auto line = s.readLine(Ms(30000));
+  ASSERT_TRUE(line) << daemon_->log();
+  json r = json::parse(*line);
+  ASSERT_TRUE(r.value("ok", false)) << *line;
+  EXPECT_TRUE(r["result"].value("started", false)) << *line;
+  ASSERT_FALSE(waitEvent(w, "state", "searching").is_null()) << daemon_->log();
+  EXPECT_NE(daemon_->log().find("sample " + sample + ": prepared in"), std::string::npos);
+  ASSERT_TRUE(c.request(req("stop")).value("ok", false));
+  ASSERT_FALSE(waitEvent(w, "state", "stopped").is_null()) << daemon_->log();
+  // A stop while the next sample is prepared: answered at once, and that search never starts.
+  ASSERT_TRUE(s.sendLine(req("search", {{"sample", sample}, {"count", 1}, {"views", 1}}).dump()));
+  st = waitPreparing();
+  ASSERT_TRUE(st.is_object() && st["result"].contains("preparing")) << st.dump();
+  auto stopped = c.request(req("stop"));
+  EXPECT_TRUE(stopped.value("ok", false)) << stopped.dump();
+  line = s.readLine(Ms(30000));
+  ASSERT_TRUE(line) << daemon_->log();
+  r = json::parse(*line);
+  EXPECT_EQ(errorCode(r), "invalid_state") << *line;
+  EXPECT_NE(r["error"].value("message", "").find("stopped before the search started"), std::string::npos) << *line;
+  st = c.request(req("status"))["result"];
+  EXPECT_FALSE(st.contains("preparing")) << st.dump();
+  EXPECT_EQ(st["state"], "stopped");
+  // An unreadable sample fails when it is prepared, naming the file.
+  const std::string junk = dir_.file("junk.png");
+  dir_.write("junk.png", "not a png");
+  r = c.request(req("search", {{"sample", junk}, {"count", 1}}), Ms(10000));
+  EXPECT_EQ(errorCode(r), "invalid_state") << r.dump();
+  EXPECT_NE(r["error"].value("message", "").find(junk), std::string::npos) << r.dump();
+  expectAlive();
 }
 
 // ---------------------------------------------------------------- saccadectl

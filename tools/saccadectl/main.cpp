@@ -266,7 +266,7 @@ int main(int argc, char** argv) {
   if (const char* env = std::getenv("SACCADE_SOCKET")) o.socket = env;
   app.add_option("-s,--socket", o.socket, "control socket (env SACCADE_SOCKET)");
   app.add_flag("--json", o.json_out, "print the daemon's JSON reply");
-  app.add_option("--timeout", o.timeout_s, "seconds to wait for a reply")->check(CLI::PositiveNumber);
+  auto* timeout = app.add_option("--timeout", o.timeout_s, "seconds to wait for a reply (search: 35, others: 10)")->check(CLI::PositiveNumber);
   app.require_subcommand(1);
 
   json req = json::object();
@@ -289,6 +289,8 @@ int main(int argc, char** argv) {
   search->add_option("--views", views, "robot base views to search")->check(CLI::Range(1, 64));
   search->callback([&] {
     cmd = "search";
+    // Answered once the daemon has the sample's SIFT features (control.search_reply_timeout_s).
+    if (timeout->count() == 0) o.timeout_s = 35;
     std::error_code ec;
     auto abs = std::filesystem::absolute(sample, ec);
     req["sample"] = ec ? sample : abs.string();
