@@ -289,6 +289,11 @@ TEST_F(FaultTest, RequestStopWakesABlockedGrab) {
   ASSERT_EQ(cam.start(), 0);
   ASSERT_EQ(cam.grab(f, 1s), GrabResult::Ok);
   real.freeze(kNode);
+  // Frames the sensor finished before the freeze may still wait in the done queue (a slow
+  // build, TSan, lets several pile up behind the first grab): take them, so that the grab
+  // below is the one that blocks.
+  int drained = 0;
+  while (cam.grab(f, 100ms) == GrabResult::Ok) ASSERT_LT(++drained, 16) << "the frozen camera kept delivering";
   const auto t0 = std::chrono::steady_clock::now();
   std::thread stopper([&] {
     std::this_thread::sleep_for(50ms);
