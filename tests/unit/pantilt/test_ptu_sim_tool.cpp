@@ -42,7 +42,8 @@ class SimProcess {
     ::close(out[1]);
     fd_ = out[0];
     std::string buf;
-    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    // An upper bound: the lines come within milliseconds, but a TSan build on a shared CPU took over 5 s.
+    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
     while (std::chrono::steady_clock::now() < end && (port_ == 0 || (wants_rtu(args) && pts_.empty()))) {
       struct pollfd p{fd_, POLLIN, 0};
       if (::poll(&p, 1, 100) <= 0) continue;
