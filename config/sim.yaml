@@ -18,6 +18,7 @@ threads:
   realtime: false                     # SCHED_FIFO with threads.h priorities (needs CAP_SYS_NICE)
   cpus: []                            # CPU affinity for every thread; [] = no pinning
   heartbeat_timeout_s: 2.0            # a thread silent this long withholds WATCHDOG=1
+  malloc_arenas: 2                    # glibc malloc arenas (0: glibc default, 8 per CPU)
 
 drivers:
   camera: sim                         # sim | v4l2

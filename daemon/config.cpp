@@ -185,6 +185,7 @@ void readThreads(MapReader& r, ThreadConfig& c) {
     for (std::size_t i = 0; i < n.size(); ++i) c.cpus.push_back(r.toInt(n[i], f + "[" + std::to_string(i) + "]", 0, 1023));
   });
   r.number("heartbeat_timeout_s", c.heartbeat_timeout_s, 0.1, 600);
+  r.integer("malloc_arenas", c.malloc_arenas, 0, 64);
 }
 
 void readAttention(MapReader& r, AttentionConfig& c) {

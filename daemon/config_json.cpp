@@ -92,7 +92,7 @@ nlohmann::json toJson(const Config& c) {
                    {"reply_timeout_s", c.control.reply_timeout_s},
                    {"search_reply_timeout_s", c.control.search_reply_timeout_s}}},
       {"threads", {{"saliency_workers", c.threads.saliency_workers}, {"realtime", c.threads.realtime},
-                   {"cpus", c.threads.cpus}, {"heartbeat_timeout_s", c.threads.heartbeat_timeout_s}}},
+                   {"cpus", c.threads.cpus}, {"heartbeat_timeout_s", c.threads.heartbeat_timeout_s}, {"malloc_arenas", c.threads.malloc_arenas}}},
       {"drivers", {{"camera", c.drivers.camera}, {"ptu", c.drivers.ptu}, {"base", c.drivers.base}}},
       {"sim", {{"scene", c.sim.scene}, {"time_scale", c.sim.time_scale}, {"seed", c.sim.seed}}},
       {"camera", cameraJson(c.camera)},

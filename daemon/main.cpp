@@ -2,12 +2,14 @@
 // the control socket last, sends READY=1, then supervises heartbeats (WATCHDOG=1) and signals in
 // the main thread; shuts down in reverse. Exit codes follow sysexits.h.
 #include <grp.h>
+#include <malloc.h>
 #include <signal.h>
 #include <sysexits.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <mutex>
 #include <string>
@@ -156,6 +158,12 @@ int run(int argc, char** argv) {
     return EX_OK;
   }
 
+  // Before any thread: each thread that allocates would otherwise get a malloc arena of its own
+  // (up to 8 per CPU), each holding the high-water mark of its SIFT scratch (docs/results.md, Soak).
+  // MALLOC_ARENA_MAX in the environment wins.
+  const bool arenas_set = config.threads.malloc_arenas > 0 && std::getenv("MALLOC_ARENA_MAX") == nullptr &&
+                          ::mallopt(M_ARENA_MAX, config.threads.malloc_arenas) == 1;
+
   // Signals are taken synchronously by the main thread; every thread inherits the mask.
   sigset_t signals;
   sigemptyset(&signals);
@@ -165,6 +173,7 @@ int run(int argc, char** argv) {
 
   logging::setup(config.logging);
   spdlog::info("saccaded {} starting with {}", SACCADE_VERSION, config.path);
+  if (arenas_set) spdlog::debug("malloc: at most {} arenas (threads.malloc_arenas)", config.threads.malloc_arenas);
   ConfigStore store(config);
   const gid_t group = lookupGroup(config.control.group);
 

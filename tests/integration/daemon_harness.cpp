@@ -1,6 +1,8 @@
 // The harness around the real saccaded binary.
 #include "daemon_harness.h"
 
+#include <algorithm>
+
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -162,6 +164,8 @@ std::optional<std::string> Client::readLineUntil(std::chrono::steady_clock::time
 
 json Client::request(const json& req, Ms timeout) {
   if (!sendLine(req.dump())) return nullptr;
+  // search is answered once the daemon has the sample's SIFT features: allow it longer.
+  if (req.value("cmd", "") == "search") timeout = std::max(timeout, Ms(10000));
   auto line = readLine(timeout);
   if (!line) return nullptr;
   return json::parse(*line, nullptr, false);

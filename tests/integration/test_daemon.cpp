@@ -53,6 +53,7 @@ TEST(DaemonConfig, BadConfigurationExits78WithFileLineColumn) {
       {"control:\n  max_clients: -3\n", "check.yaml:2:16: control.max_clients: -3 is outside [1, 4096]"},
       {"control:\n  colour: blue\n", "check.yaml:2:3: control.colour: unknown key"},
       {"threads:\n  saliency_workers: many\n", "check.yaml:2:21: threads.saliency_workers: expected an integer"},
+      {"threads:\n  malloc_arenas: -1\n", "check.yaml:2:18: threads.malloc_arenas: -1 is outside [0, 64]"},
       {"search:\n  strategy: B2T2K2\n", "search.strategy: 'B2T2K2' is not one of"},
       {"control: [1, 2\n", "check.yaml:"},
       {"control:\n  socket_mode: \"0666\"\n", "control.socket_mode: other users must get no access"},
