@@ -6,6 +6,7 @@
 #include <exception>
 #include <filesystem>
 #include <future>
+#include <system_error>
 
 #include <pthread.h>
 
@@ -228,10 +229,16 @@ void Controller::handle(ControlRequest& r) {
       p->search = s;
       p->sample = sample;
       p->since = std::chrono::steady_clock::now();
-      p->prepared = std::async(std::launch::async, [config = config_, sample] {
-        pthread_setname_np(pthread_self(), "sample-prep");
-        return prepareSample(config, sample);
-      });
+      try {
+        p->prepared = std::async(std::launch::async, [config = config_, sample] {
+          pthread_setname_np(pthread_self(), "sample-prep");
+          return prepareSample(config, sample);
+        });
+      } catch (const std::system_error& e) {  // no thread to be had (TasksMax, RLIMIT_NPROC)
+        spdlog::error("cannot start a sample-prep thread: {}", e.what());
+        reply(r, protocol::errorReply(id, ErrorCode::Busy, std::string("cannot start a thread to prepare the sample: ") + e.what()));
+        return;
+      }
       pending_ = std::move(p);
       return;
     }
