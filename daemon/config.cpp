@@ -347,6 +347,10 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
     r.number("ratio", c.verify.ratio, 0.1, 1.0);
     r.integer("max_features", c.verify.max_features, 10, 100000);
     r.number("ransac_px", c.verify.ransac_px, 0.1, 100);
+    r.with("max_sample_side", [&](const YAML::Node& n, const std::string& f) {
+      c.verify.max_sample_side = r.toInt(n, f, 0, 16384);
+      if (c.verify.max_sample_side > 0 && c.verify.max_sample_side < 64) fail(r.ctx(), n.Mark(), f, "must be 0 (no limit) or at least 64");
+    });
   });
   top.section("search", [&](MapReader& r) {
     r.choice("strategy", c.search.strategy, {"B0T0K0", "B1T0K0", "B1T1K0", "B1T1K1", "B1T1K1D"});

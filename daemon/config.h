@@ -115,6 +115,7 @@ struct VerifyConfig {
   double ratio = 0.75;        // Lowe's ratio test
   int max_features = 1500;
   double ransac_px = 3.0;
+  int max_sample_side = 1024;  // a larger sample is downscaled to this long side first (0: never)
 };
 
 struct SearchConfig {

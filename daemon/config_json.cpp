@@ -108,7 +108,7 @@ nlohmann::json toJson(const Config& c) {
       {"attention", {{"bands", bands}, {"min_region_px", c.attention.min_region_px}, {"max_candidates", c.attention.max_candidates}}},
       {"kalman", {{"q", c.kalman.q}, {"r", c.kalman.r}, {"p0", c.kalman.p0}}},
       {"verify", {{"min_inliers", c.verify.min_inliers}, {"max_attempts", c.verify.max_attempts}, {"ratio", c.verify.ratio},
-                  {"max_features", c.verify.max_features}, {"ransac_px", c.verify.ransac_px}}},
+                  {"max_features", c.verify.max_features}, {"ransac_px", c.verify.ransac_px}, {"max_sample_side", c.verify.max_sample_side}}},
       {"search", {{"strategy", c.search.strategy}, {"views", c.search.views}, {"rotate_deg", c.search.rotate_deg},
                   {"max_fixations", c.search.max_fixations}, {"timeout_s", c.search.timeout_s}, {"output_dir", c.search.output_dir},
                   {"sample_evidence", c.search.sample_evidence}, {"evidence_weight", c.search.evidence_weight},

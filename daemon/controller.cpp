@@ -65,6 +65,16 @@ void Controller::finishStart() {
   }
   const json& id = p->request.request.id;
   if (prepared.error.empty()) spdlog::info("sample {}: prepared in {:.0f} ms", p->sample, prepared.ms);
+  const double waited_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - p->since).count();
+  if (waited_s > config_.control.search_reply_timeout_s) {
+    // The server has answered the client `timeout`: a search it was told had failed must not run.
+    emit("fault", {{"sample", p->sample}, {"prepare_s", waited_s}},
+         fmt::format("sample {}: prepared after {:.1f} s, past control.search_reply_timeout_s ({:g} s); the search "
+                     "was answered timeout and does not start",
+                     p->sample, waited_s, config_.control.search_reply_timeout_s),
+         true);
+    return;
+  }
   if (p->stopped || halted()) {
     reply(p->request, protocol::errorReply(id, ErrorCode::InvalidState,
                                            std::string(halted() ? "the daemon is shutting down" : "stopped") +

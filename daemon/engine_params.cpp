@@ -1,7 +1,12 @@
 #include "engine_params.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstddef>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <spdlog/spdlog.h>
 
@@ -48,9 +53,9 @@ search::SearchParams searchParams(const Config& c) {
   return p;
 }
 
-std::shared_ptr<const verify::Locator> makeLocator(const Config& c, const std::string& sample_path) {
+std::shared_ptr<const verify::Locator> makeLocator(const Config& c, const cv::Mat& sample, const std::string& sample_path) {
   if (!c.search.sample_evidence) return nullptr;
-  auto made = verify::Locator::fromFile(sample_path, locatorParams(c));
+  auto made = verify::Locator::create(sample, locatorParams(c));
   if (!made) {
     spdlog::warn("sample {}: no sample evidence ({}); the search runs on saliency alone", sample_path, made.error());
     return nullptr;
@@ -62,12 +67,36 @@ PreparedSample prepareSample(const Config& c, const std::string& sample_path) {
   const auto t0 = std::chrono::steady_clock::now();
   PreparedSample p;
   p.path = sample_path;
-  auto made = verify::Verifier::fromFile(sample_path, verifierParams(c));
+  cv::Mat img;
+  try {
+    img = cv::imread(sample_path, cv::IMREAD_COLOR);
+  } catch (const cv::Exception& e) {
+    p.error = "sample " + sample_path + ": cannot read it as an image: " + e.what();
+    return p;
+  }
+  if (img.empty()) {
+    p.error = "sample " + sample_path + ": cannot read it as an image";
+    return p;
+  }
+  // The verifier looks at frames of at most 640 px (the second look); sample features finer than
+  // that never match, and SIFT time grows with the pixels (9 s for 3072 x 2304 here).
+  const int side = std::max(img.cols, img.rows);
+  if (c.verify.max_sample_side > 0 && side > c.verify.max_sample_side) {
+    const double f = static_cast<double>(c.verify.max_sample_side) / side;
+    cv::Mat small;
+    cv::resize(img, small, cv::Size(), f, f, cv::INTER_AREA);
+    spdlog::info("sample {}: {} x {} downscaled to {} x {} (verify.max_sample_side)", sample_path, img.cols, img.rows,
+                 small.cols, small.rows);
+    img = small;
+  }
+  p.width = img.cols;
+  p.height = img.rows;
+  auto made = verify::Verifier::create(img, verifierParams(c));
   if (!made) {
     p.error = "sample " + sample_path + ": " + made.error();
   } else {
     p.verifier = std::make_shared<verify::Verifier>(std::move(made).value());
-    p.locator = makeLocator(c, sample_path);
+    p.locator = makeLocator(c, img, sample_path);
   }
   p.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return p;

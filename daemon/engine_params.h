@@ -6,6 +6,10 @@
 #include <memory>
 #include <string>
 
+namespace cv {
+class Mat;
+}
+
 #include "config.h"
 #include "search/search.h"
 #include "verify/locator.h"
@@ -19,7 +23,7 @@ search::SearchParams searchParams(const Config& c);
 // The sample-evidence locator for a search, or null when search.sample_evidence is off or the
 // sample cannot be located (too few SIFT keypoints): then the search runs on saliency alone,
 // which is logged as a warning.
-std::shared_ptr<const verify::Locator> makeLocator(const Config& c, const std::string& sample_path);
+std::shared_ptr<const verify::Locator> makeLocator(const Config& c, const cv::Mat& sample, const std::string& sample_path);
 
 // Everything a search needs from its sample image: the verifier's SIFT features and the
 // locator's. Takes from tens of milliseconds to seconds (it grows with the image), so the
@@ -29,8 +33,11 @@ struct PreparedSample {
   std::string error;  // not empty: the sample cannot be used (it says why, naming the file)
   std::shared_ptr<verify::Verifier> verifier;
   std::shared_ptr<const verify::Locator> locator;  // null: the search runs on saliency alone
+  int width = 0, height = 0;                       // the image the features came from (after
+                                                   // verify.max_sample_side)
   double ms = 0;                                   // how long preparing it took
 };
+// Reads the sample once, downscales it to verify.max_sample_side and builds both from it.
 PreparedSample prepareSample(const Config& c, const std::string& sample_path);
 
 }  // namespace saccade::daemon

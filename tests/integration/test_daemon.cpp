@@ -54,6 +54,7 @@ TEST(DaemonConfig, BadConfigurationExits78WithFileLineColumn) {
       {"control:\n  colour: blue\n", "check.yaml:2:3: control.colour: unknown key"},
       {"threads:\n  saliency_workers: many\n", "check.yaml:2:21: threads.saliency_workers: expected an integer"},
       {"threads:\n  malloc_arenas: -1\n", "check.yaml:2:18: threads.malloc_arenas: -1 is outside [0, 64]"},
+      {"verify:\n  max_sample_side: 32\n", "check.yaml:2:20: verify.max_sample_side: must be 0 (no limit) or at least 64"},
       {"search:\n  strategy: B2T2K2\n", "search.strategy: 'B2T2K2' is not one of"},
       {"control: [1, 2\n", "check.yaml:"},
       {"control:\n  socket_mode: \"0666\"\n", "control.socket_mode: other users must get no access"},
@@ -611,7 +612,7 @@ TEST_F(DaemonTest, LargeSampleIsPreparedWhileTheControllerKeepsServing) {
   cv::Mat scene = cv::imread(std::string(SACCADE_DATA_DIR) + "/box_in_scene.png", cv::IMREAD_GRAYSCALE);
   ASSERT_FALSE(scene.empty());
   cv::Mat large;
-  cv::resize(scene, large, cv::Size(), 2, 2, cv::INTER_CUBIC);  // 1024 x 768: about a second here (3072 x 2304: 9 s)
+  cv::resize(scene, large, cv::Size(), 3, 3, cv::INTER_CUBIC);  // 1536 x 1152, downscaled to 1024 x 768: about a second
   const std::string sample = dir_.file("large.png");
   ASSERT_TRUE(cv::imwrite(sample, large));
   Client w = connect();
@@ -642,6 +643,8 @@ TEST_F(DaemonTest, LargeSampleIsPreparedWhileTheControllerKeepsServing) {
   ASSERT_TRUE(r.value("ok", false)) << *line;
   EXPECT_TRUE(r["result"].value("started", false)) << *line;
   ASSERT_FALSE(waitEvent(w, "state", "searching").is_null()) << daemon_->log();
+  EXPECT_NE(daemon_->log().find("sample " + sample + ": 1536 x 1152 downscaled to 1024 x 768 (verify.max_sample_side)"), std::string::npos)
+      << daemon_->log();
   EXPECT_NE(daemon_->log().find("sample " + sample + ": prepared in"), std::string::npos);
   ASSERT_TRUE(c.request(req("stop")).value("ok", false));
   ASSERT_FALSE(waitEvent(w, "state", "stopped").is_null()) << daemon_->log();
@@ -666,6 +669,32 @@ TEST_F(DaemonTest, LargeSampleIsPreparedWhileTheControllerKeepsServing) {
   EXPECT_EQ(errorCode(r), "invalid_state") << r.dump();
   EXPECT_NE(r["error"].value("message", "").find(junk), std::string::npos) << r.dump();
   expectAlive();
+}
+
+// A sample still being prepared when the server has answered `timeout` never starts a search:
+// the client was told it failed.
+TEST_F(DaemonTest, SearchAnsweredTimeoutNeverStartsLater) {
+  start("control:\n  search_reply_timeout_s: 0.1\n");
+  Client probe = connect();
+  if (probe.request(req("status"))["result"].value("engine", false) == false) GTEST_SKIP() << "no search engine in this build";
+  cv::Mat scene = cv::imread(std::string(SACCADE_DATA_DIR) + "/box_in_scene.png", cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(scene.empty());
+  cv::Mat large;
+  cv::resize(scene, large, cv::Size(), 3, 3, cv::INTER_CUBIC);  // about a second of SIFT: well past 0.1 s
+  const std::string sample = dir_.file("large.png");
+  ASSERT_TRUE(cv::imwrite(sample, large));
+  Client w = connect();
+  ASSERT_TRUE(w.request(req("watch")).value("ok", false));
+  Client c = connect();
+  auto r = c.request(req("search", {{"sample", sample}, {"count", 1}, {"views", 1}}));
+  EXPECT_EQ(errorCode(r), "timeout") << r.dump();
+  const json fault = waitEvent(w, "fault");
+  ASSERT_FALSE(fault.is_null()) << daemon_->log();
+  EXPECT_NE(fault["message"].get<std::string>().find("past control.search_reply_timeout_s"), std::string::npos) << fault.dump();
+  const json st = c.request(req("status"))["result"];
+  EXPECT_EQ(st["state"], "idle") << st.dump();
+  EXPECT_FALSE(st.contains("preparing")) << st.dump();
+  EXPECT_EQ(daemon_->log().find("search for 1 x " + sample), std::string::npos) << daemon_->log();
 }
 
 // ---------------------------------------------------------------- saccadectl
