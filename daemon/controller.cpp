@@ -66,7 +66,8 @@ void Controller::finishStart() {
   const json& id = p->request.request.id;
   if (prepared.error.empty()) spdlog::info("sample {}: prepared in {:.0f} ms", p->sample, prepared.ms);
   const double waited_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - p->since).count();
-  if (waited_s > config_.control.search_reply_timeout_s) {
+  const bool from_server = p->request.client != ~std::uint64_t{0};  // not saccaded --search, which waits
+  if (from_server && waited_s > config_.control.search_reply_timeout_s) {
     // The server has answered the client `timeout`: a search it was told had failed must not run.
     emit("fault", {{"sample", p->sample}, {"prepare_s", waited_s}},
          fmt::format("sample {}: prepared after {:.1f} s, past control.search_reply_timeout_s ({:g} s); the search "

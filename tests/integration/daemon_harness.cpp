@@ -2,6 +2,7 @@
 #include "daemon_harness.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include <fcntl.h>
 #include <poll.h>
@@ -278,7 +279,11 @@ std::string Daemon::log() const {
 
 std::pair<int, std::string> runWithConfig(const TempDir& dir, const std::string& yaml, const std::vector<std::string>& extra_args) {
   dir.write("check.yaml", yaml);
-  std::string cmd = binDir() + "/saccaded --config " + dir.file("check.yaml") + " --socket " + dir.file("check.sock");
+  // A run that never ends (--exit-when-done waiting for ever) fails its test instead of hanging CI:
+  // coreutils timeout ends it after 120 s (scaled) with exit code 124.
+  const long limit_s = std::lround(120 * timeScale());
+  std::string cmd = "timeout -k 5 " + std::to_string(limit_s) + " " + binDir() + "/saccaded --config " + dir.file("check.yaml") +
+                    " --socket " + dir.file("check.sock");
   for (const auto& a : extra_args) cmd += " " + a;
   cmd += " 2>&1";
   FILE* p = ::popen(cmd.c_str(), "r");

@@ -697,6 +697,27 @@ TEST_F(DaemonTest, SearchAnsweredTimeoutNeverStartsLater) {
   EXPECT_EQ(daemon_->log().find("search for 1 x " + sample), std::string::npos) << daemon_->log();
 }
 
+// saccaded --search has no client whose reply could time out: its search starts however long the
+// sample takes (here longer than a search_reply_timeout_s of 0.1 s) and the run ends normally.
+TEST(DaemonSearchFlag, StartsHoweverLongTheSampleTakes) {
+  TempDir dir;
+  cv::Mat box = cv::imread(std::string(SACCADE_DATA_DIR) + "/box.png", cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(box.empty());
+  cv::Mat large;
+  cv::resize(box, large, cv::Size(), 4, 4, cv::INTER_CUBIC);  // 1296 x 892, downscaled to 1024 x 705
+  const std::string sample = dir.file("large_box.png");
+  ASSERT_TRUE(cv::imwrite(sample, large));
+  auto [code, out] = runWithConfig(dir,
+                                   baseConfig(dir) + "control:\n  search_reply_timeout_s: 0.1\nptu:\n  stabilisation_s: 0.5\n"
+                                                     "verify:\n  max_attempts: 3\n",
+                                   {"--search", sample, "--count", "1", "--exit-when-done"});
+  if (out.find("no search engine") != std::string::npos) GTEST_SKIP() << "no search engine in this build";
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("downscaled to 1024 x 705"), std::string::npos) << out;
+  EXPECT_NE(out.find("search for 1 x " + sample), std::string::npos) << out;
+  EXPECT_EQ(out.find("past control.search_reply_timeout_s"), std::string::npos) << out;
+}
+
 // ---------------------------------------------------------------- saccadectl
 
 std::pair<int, std::string> ctl(const std::string& socket, const std::string& args) {
