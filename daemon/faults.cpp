@@ -3,6 +3,9 @@
 
 #include <algorithm>
 
+#include "counters.h"
+#include "search_engine.h"
+
 namespace saccade::daemon {
 
 const char* toString(FaultKind k) {
@@ -62,6 +65,14 @@ std::uint64_t FaultInjector::injectedTotal() const {
   std::uint64_t n = 0;
   for (const auto& s : state_) n += s.injected;
   return n;
+}
+
+void FaultReporter::report(const EngineSink& sink, const FaultReport& r) {
+  bump(counters_.faults_reported);
+  if (r.action == "fault") bump(counters_.faults_fatal);
+  ++reported_[r.kind];
+  sink.event("fault", {{"device", r.device}, {"fault", r.kind}, {"action", r.action}, {"detail", r.message}},
+             "fault: " + r.device + ": " + r.message + " [" + r.action + "]");
 }
 
 }  // namespace saccade::daemon

@@ -1,17 +1,21 @@
-// Fault injection for the simulated engine (the faults: section of the configuration) and the
-// recovery policy the engine applies to every fault, injected or real. FaultsConfig is a value;
-// FaultInjector is thread-safe (one mutex; each kind draws from its own seeded generator so that
-// one kind's draws never shift another's).
+// Fault injection for the simulated engine (the faults: section of the configuration), the
+// recovery policy the engine applies to every fault, injected or real, and the one way both
+// engines report a fault. FaultsConfig is a value; FaultInjector is thread-safe (one mutex; each
+// kind draws from its own seeded generator so that one kind's draws never shift another's).
 #pragma once
 
 #include <array>
 #include <cstdint>
+#include <map>
 #include <mutex>
 #include <random>
 #include <string>
 #include <vector>
 
 namespace saccade::daemon {
+
+struct Counters;
+struct EngineSink;
 
 enum class FaultKind {
   CameraDisconnect,  // a stereo grab fails with ENODEV (the camera is gone for `count` grabs)
@@ -79,6 +83,29 @@ class FaultInjector {
   const bool any_;
   mutable std::mutex mutex_;
   std::array<State, kNumFaultKinds> state_;
+};
+
+// A fault as watchers, the journal and `status` see it (docs/config.md "faults:").
+struct FaultReport {
+  std::string device;   // cameras | ptu | verifier | base | disk | search
+  std::string kind;     // a FaultKind name, or what was detected (e.g. "verify_timeout")
+  std::string message;
+  std::string action;   // retry | skip | continue | fault | ignored
+};
+
+// Reports faults for one engine: a `fault` watch event (device, fault, action, detail), a
+// journal/stderr line "fault: <device>: <detail> [<action>]", counters.faults_reported (and
+// faults_fatal for action "fault") and a count per kind for `search.faults.reported`.
+// Controller thread only, like the status it feeds.
+class FaultReporter {
+ public:
+  explicit FaultReporter(Counters& counters) : counters_(counters) {}
+  void report(const EngineSink& sink, const FaultReport& r);
+  const std::map<std::string, std::uint64_t>& reported() const { return reported_; }
+
+ private:
+  Counters& counters_;
+  std::map<std::string, std::uint64_t> reported_;
 };
 
 }  // namespace saccade::daemon

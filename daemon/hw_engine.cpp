@@ -23,6 +23,7 @@
 #include "camera/stereo_grabber.h"
 #include "camera/v4l2_camera.h"
 #include "engine_params.h"
+#include "faults.h"
 #include "frame_pool.h"
 #include "pantilt/robot_base.h"
 #include "pantilt/stabiliser.h"
@@ -320,6 +321,7 @@ struct EngineEvent {
   std::string kind;                    // else a notice for watchers (rotate_request)
   json fields;
   std::string line;
+  const char* fault_kind = nullptr;    // a Fault's kind for its report (default "device_fault")
 };
 
 // A job that arrived while the ptu thread waited on another (a new target replaces a move).
@@ -512,13 +514,32 @@ class HwEngine final : public SearchEngine {
       if (!e.kind.empty()) sink_.event(e.kind, e.fields, e.line);
       if (!e.event || !machine_ || e.search != search_id_) continue;
       if (!e.view.empty()) last_view_ = e.view;
+      if (auto* f = std::get_if<search::Fault>(&*e.event); f && !reportFault(*f, e.fault_kind)) continue;
       execute(machine_->handle(*e.event));
     }
     if (machine_ && active() && std::chrono::duration<double>(SteadyClk::now() - started_at_).count() > config_.search.timeout_s) {
-      sink_.event("fault", {{"message", "search timeout"}}, "search exceeded search.timeout_s; stopping");
+      reporter_.report(sink_, {"search", "search_timeout", "search exceeded search.timeout_s; stopping", "fault"});
       execute(machine_->handle(search::Stop{}));
       mech_q_.try_enqueue(MechJob{MechJob::Kind::Stop, search_id_, {}, 0, 0});
     }
+  }
+
+  // Controller thread: every device fault becomes a watch event, a journal line and a counter, as
+  // in the simulated engine; the drivers have already retried what they could (link retries,
+  // re-opened cameras), so the engine retries nothing. False: the search already ended, the fault
+  // is reported as ignored and the machine does not see it.
+  bool reportFault(const search::Fault& f, const char* kind) {
+    const std::string device = search::toString(f.device);
+    const std::string k = kind ? kind : "device_fault";
+    if (!active()) {
+      reporter_.report(sink_, {device, k, f.message + " (no search running)", "ignored"});
+      return false;
+    }
+    if (f.device == search::Device::Verifier && f.recoverable)
+      reporter_.report(sink_, {device, k, f.message + "; the candidate is skipped", "skip"});
+    else
+      reporter_.report(sink_, {device, k, f.message, "fault"});
+    return true;
   }
 
   void halt() override {
@@ -542,6 +563,9 @@ class HwEngine final : public SearchEngine {
               {"modeled_time_s", st.modeledTimeS()},
               {"elapsed_s", std::chrono::duration<double>(SteadyClk::now() - started_at_).count()},
               {"detections", detections_}};
+    json reported = json::object();
+    for (const auto& [kind, n] : reporter_.reported()) reported[kind] = n;
+    j["faults"] = {{"injected", json::object()}, {"reported", reported}};  // nothing is injected here
     if (world_) {
       j["found_true"] = static_cast<int>(found_truth_.size());
       j["false_positives"] = false_positives_;
@@ -692,7 +716,7 @@ class HwEngine final : public SearchEngine {
     }
   }
 
-  void fault(search::Device d, const std::string& message) { push(search_id_, search::Fault{d, message, false}); }
+  void fault(search::Device d, const std::string& message) { pushFault(search_id_, d, message, false, "queue_full"); }
 
   void notice(const search::Notice& n) {
     using K = search::Notice::Kind;
@@ -771,6 +795,15 @@ class HwEngine final : public SearchEngine {
     if (!events_.push(std::move(ev))) bump(counters_.controller_queue_full);
   }
 
+  // Any thread -> controller: a device fault, reported by kind (docs/config.md "faults:").
+  void pushFault(std::uint64_t search, search::Device d, std::string message, bool recoverable, const char* kind) {
+    EngineEvent ev;
+    ev.search = search;
+    ev.event = search::Fault{d, std::move(message), recoverable};
+    ev.fault_kind = kind;
+    if (!events_.push(std::move(ev))) bump(counters_.controller_queue_full);
+  }
+
   // ptu thread, from ExternalBase::rotateBy(): the outside controller is asked on watch.
   void rotateRequested(const pantilt::RotateRequest& r) {
     EngineEvent ev;
@@ -821,7 +854,7 @@ class HwEngine final : public SearchEngine {
         pool_->release(l);
         pool_->release(r);
         bump(counters_.frames_dropped);
-        push(job->search, search::Fault{search::Device::Cameras, "frame pool exhausted", true});
+        pushFault(job->search, search::Device::Cameras, "frame pool exhausted", true, "frame_pool_exhausted");
         job.reset();
         continue;
       }
@@ -834,7 +867,7 @@ class HwEngine final : public SearchEngine {
         if (got == camera::GrabResult::Failed || SteadyClk::now() > job_deadline) {
           const std::string why = got == camera::GrabResult::Failed ? wide_->lastError() : "no fresh stereo pair within 3 s (" +
                                                                                                   std::string(camera::toString(got)) + ")";
-          push(job->search, search::Fault{search::Device::Cameras, why, false});
+          pushFault(job->search, search::Device::Cameras, why, false, got == camera::GrabResult::Failed ? "camera_error" : "camera_timeout");
           job.reset();
         }
         continue;
@@ -847,7 +880,7 @@ class HwEngine final : public SearchEngine {
         pool_->release(l);
         pool_->release(r);
         bump(counters_.frames_dropped);
-        push(job->search, search::Fault{search::Device::Cameras, "saliency queue full", true});
+        pushFault(job->search, search::Device::Cameras, "saliency queue full", true, "queue_full");
       }
       job.reset();
     }
@@ -874,7 +907,7 @@ class HwEngine final : public SearchEngine {
       pool_->release(job.left);
       pool_->release(job.right);
       if (!ok) {
-        push(job.search, search::Fault{search::Device::Cameras, "saliency: " + saliency::toString(err), false});
+        pushFault(job.search, search::Device::Cameras, "saliency: " + saliency::toString(err), false, "saliency_error");
         continue;
       }
       // The sample-evidence map, for the first view of each pass (RequestMaps::evidence).
@@ -991,7 +1024,7 @@ class HwEngine final : public SearchEngine {
 
   void ptuFault(std::uint64_t search, const std::string& what) {
     publishPtu();
-    push(search, search::Fault{search::Device::Ptu, what, false});
+    pushFault(search, search::Device::Ptu, what, false, "ptu_error");
   }
 
   // Waits up to 5 ms for the next job; true (and the job in preempt) when one came.
@@ -1062,14 +1095,14 @@ class HwEngine final : public SearchEngine {
   void rotateJob(Worker& w, const MechJob& job, Preempt& preempt) {
     const double t0 = clock_.now();
     if (!base_) {
-      push(job.search, search::Fault{search::Device::Base, "no robot base (drivers.base: none)", false});
+      pushFault(job.search, search::Device::Base, "no robot base (drivers.base: none)", false, "no_base");
       return;
     }
     const double delta = wrap180(job.heading_deg - base_->headingDeg());
     if (std::fabs(delta) > 1e-6) {
       rotate_search_ = job.search;
       if (auto r = base_->rotateBy(delta); !r) {
-        push(job.search, search::Fault{search::Device::Base, r.error().message(), false});
+        pushFault(job.search, search::Device::Base, r.error().message(), false, "base_error");
         return;
       }
       // The base turns whatever happens to the search: a stop does not end the wait (later jobs
@@ -1079,7 +1112,7 @@ class HwEngine final : public SearchEngine {
         if (w.stopping()) return;
         auto done = base_->done();
         if (!done) {
-          push(job.search, search::Fault{search::Device::Base, done.error().message(), false});
+          pushFault(job.search, search::Device::Base, done.error().message(), false, "base_error");
           return;
         }
         if (done.value()) break;
@@ -1166,7 +1199,7 @@ class HwEngine final : public SearchEngine {
       bump(counters_.verifications);
       releaseFreeMemory();
       if (frames == 0) {
-        push(job.search, search::Fault{search::Device::Verifier, "no telephoto frame within 2 s: " + teleError(), true});
+        pushFault(job.search, search::Device::Verifier, "no telephoto frame within 2 s: " + teleError(), true, "tele_timeout");
         continue;
       }
       search::VerdictReady ready;
@@ -1181,6 +1214,7 @@ class HwEngine final : public SearchEngine {
 
   Config config_;
   Counters& counters_;
+  FaultReporter reporter_{counters_};  // controller thread
   EngineSink sink_;
   std::unique_ptr<sim::World> world_;  // drivers.camera: sim
   std::string scene_sample_;

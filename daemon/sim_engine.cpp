@@ -79,13 +79,6 @@ struct VerifyJob {
   std::optional<cv::Rect> hint;
   std::uint64_t job = 0;  // the controller's verification number
 };
-// A fault a pipeline thread has already handled (e.g. a re-grab); the controller reports it.
-struct FaultReport {
-  std::string device;  // cameras | ptu | verifier | base | disk
-  std::string kind;    // a FaultKind name, or what was detected (e.g. "verify_timeout")
-  std::string message;
-  std::string action;  // retry | skip | fault | continue
-};
 struct EngineEvent {
   std::uint64_t search = 0;
   search::Event event;
@@ -99,16 +92,6 @@ struct EngineEvent {
 
 std::int64_t steadyNs(SteadyClk::time_point t = SteadyClk::now()) {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
-}
-
-const char* deviceName(search::Device d) {
-  switch (d) {
-    case search::Device::Cameras: return "cameras";
-    case search::Device::Ptu: return "ptu";
-    case search::Device::Verifier: return "verifier";
-    case search::Device::Base: return "base";
-  }
-  return "?";
 }
 
 // Writes bytes to path with plain POSIX calls so that a full disk (ENOSPC, EDQUOT, EIO) is seen
@@ -401,13 +384,7 @@ class SimEngine final : public SearchEngine {
   }
 
   // Controller thread: every fault becomes a watch event, a journal/stderr line and a counter.
-  void report(const FaultReport& r) {
-    bump(counters_.faults_reported);
-    if (r.action == "fault") bump(counters_.faults_fatal);
-    ++reports_[r.kind];
-    sink_.event("fault", {{"device", r.device}, {"fault", r.kind}, {"action", r.action}, {"detail", r.message}},
-                "fault: " + r.device + ": " + r.message + " [" + r.action + "]");
-  }
+  void report(const FaultReport& r) { reporter_.report(sink_, r); }
 
   json faultsJson() const {
     json injected = json::object();
@@ -416,7 +393,7 @@ class SimEngine final : public SearchEngine {
       if (n > 0) injected[toString(static_cast<FaultKind>(k))] = n;
     }
     json reported = json::object();
-    for (const auto& [kind, n] : reports_) reported[kind] = n;
+    for (const auto& [kind, n] : reporter_.reported()) reported[kind] = n;
     return {{"injected", injected}, {"reported", reported}};
   }
 
@@ -447,7 +424,7 @@ class SimEngine final : public SearchEngine {
       if (f->device == search::Device::Verifier && e.job != 0 && e.job != verify_id_) return false;
       if (!active()) {
         // The search already ended (stopped meanwhile): reported, but it ends nothing.
-        report({deviceName(f->device), e.kind ? e.kind : "device_fault", f->message + " (no search running)", "ignored"});
+        report({search::toString(f->device), e.kind ? e.kind : "device_fault", f->message + " (no search running)", "ignored"});
         return false;
       }
       if (f->device == search::Device::Ptu && f->recoverable) {
@@ -459,7 +436,7 @@ class SimEngine final : public SearchEngine {
         report({"verifier", e.kind ? e.kind : "verifier_error", f->message + "; the candidate is skipped", "skip"});
         return true;
       }
-      report({deviceName(f->device), e.kind ? e.kind : "device_fault", f->message, "fault"});
+      report({search::toString(f->device), e.kind ? e.kind : "device_fault", f->message, "fault"});
       f->recoverable = false;
       return true;
     }
@@ -1019,9 +996,9 @@ class SimEngine final : public SearchEngine {
   int ptu_retries_used_ = 0;
   search::State stage_state_ = search::State::Idle;
   SteadyClk::time_point stage_since_ = SteadyClk::now();
-  std::map<std::string, std::uint64_t> reports_;
-  std::atomic<std::uint64_t> bench_drops_{0};
-  std::atomic<std::uint64_t> verify_cancelled_{0};  // verifications up to this number are abandoned  // maps lost to a full controller queue
+  FaultReporter reporter_{counters_};
+  std::atomic<std::uint64_t> bench_drops_{0};       // maps lost to a full controller queue
+  std::atomic<std::uint64_t> verify_cancelled_{0};  // verifications up to this number are abandoned
 };
 
 }  // namespace

@@ -335,10 +335,25 @@ TEST(HardwareEngine, PtuFaultOverModbusIsReportedWithItsCounters) {
   ASSERT_TRUE(w.request(req("watch")).value("ok", false));
   auto r = c.request(req("search", {{"sample", std::string(SACCADE_DATA_DIR) + "/box.png"}, {"count", 1}, {"views", 1}}));
   ASSERT_TRUE(r.value("ok", false)) << r.dump();
-  // The machine reports the state change first, then the fault with its message.
+  // The engine reports the device fault as the simulated engine does (device, kind, action)...
+  const json report = waitEvent(w, "fault", Ms(20000));
+  ASSERT_FALSE(report.is_null()) << d.log();
+  EXPECT_EQ(report.value("device", ""), "ptu") << report.dump();
+  EXPECT_EQ(report.value("fault", ""), "ptu_error") << report.dump();
+  EXPECT_EQ(report.value("action", ""), "fault") << report.dump();
+  EXPECT_NE(report.value("detail", "").find("ptu (modbus tcp"), std::string::npos) << report.dump();
+  EXPECT_NE(report.value("message", "").find("fault: ptu: ptu (modbus tcp"), std::string::npos) << report.dump();
+  // ...then the machine reports the state change, then the fault with its message.
   ASSERT_FALSE(waitEvent(w, "state", Ms(20000), "failed").is_null()) << d.log();
   ASSERT_FALSE(waitMessage(w, "fault", "ptu (modbus tcp", Ms(5000)).is_null()) << d.log();
   auto st = c.request(req("status"))["result"];
+  // Counted where an operator looks: counters and the search's faults by kind.
+  EXPECT_EQ(st["counters"]["faults_reported"], 1) << st.dump();
+  EXPECT_EQ(st["counters"]["faults_fatal"], 1) << st.dump();
+  EXPECT_EQ(st["counters"]["faults_injected"], 0) << st.dump();
+  EXPECT_EQ(st["search"]["faults"]["reported"]["ptu_error"], 1) << st.dump();
+  EXPECT_TRUE(st["search"]["faults"]["injected"].empty()) << st.dump();
+  EXPECT_EQ(st["search"]["machine_state"], "fault") << st.dump();
   const json& ptu = st["devices"]["ptu"];
   EXPECT_TRUE(ptu["last_fault"].is_string()) << ptu.dump();
   EXPECT_GE(ptu["counters"]["faults"].get<int>() + ptu["counters"]["link_errors"].get<int>() + ptu["counters"]["timeouts"].get<int>(), 1)
@@ -427,9 +442,19 @@ TEST(HardwareEngine, ExternalBaseWithoutConfirmationIsAFault) {
   ASSERT_TRUE(r.value("ok", false)) << r.dump();
   const json rq = waitEvent(w, "rotate_request", Ms(30000));
   ASSERT_FALSE(rq.is_null()) << d.log();
-  // The machine reports the state change first, then the fault with its message.
+  // The engine's report (device, kind, action), the state change, then the machine's fault.
+  const json report = waitEvent(w, "fault", Ms(10000));
+  ASSERT_FALSE(report.is_null()) << d.log();
+  EXPECT_EQ(report.value("device", ""), "base") << report.dump();
+  EXPECT_EQ(report.value("fault", ""), "base_error") << report.dump();
+  EXPECT_EQ(report.value("action", ""), "fault") << report.dump();
+  EXPECT_NE(report.value("detail", "").find("no confirmation of rotate request"), std::string::npos) << report.dump();
   ASSERT_FALSE(waitEvent(w, "state", Ms(10000), "failed").is_null()) << d.log();
   ASSERT_FALSE(waitMessage(w, "fault", "no confirmation of rotate request", Ms(5000)).is_null()) << d.log();
+  auto st = c.request(req("status"))["result"];
+  EXPECT_EQ(st["counters"]["faults_reported"], 1) << st.dump();
+  EXPECT_EQ(st["counters"]["faults_fatal"], 1) << st.dump();
+  EXPECT_EQ(st["search"]["faults"]["reported"]["base_error"], 1) << st.dump();
   // Too late now: the request is void.
   EXPECT_EQ(errorCode(c.request(req("base_confirm", {{"request", rq["request"]}, {"ok", true}}))), "invalid_state");
   // The controller may also report failure; the next search's request is answered ok: false.
