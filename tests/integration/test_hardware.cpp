@@ -254,6 +254,16 @@ json waitEvent(Client& w, const std::string& kind, Ms timeout, const std::string
   return waitEventUntil(w, kind, Clock::now() + scaled(timeout), state);
 }
 
+// An engine's fault report (docs/config.md "faults:"): device, kind, action, and a detail that
+// contains `detail`.
+void expectReport(const json& report, const std::string& device, const std::string& kind, const std::string& action,
+                  const std::string& detail) {
+  EXPECT_EQ(report.value("device", ""), device) << report.dump();
+  EXPECT_EQ(report.value("fault", ""), kind) << report.dump();
+  EXPECT_EQ(report.value("action", ""), action) << report.dump();
+  EXPECT_NE(report.value("detail", "").find(detail), std::string::npos) << report.dump();
+}
+
 // The next `kind` event whose message contains `text`.
 json waitMessage(Client& w, const std::string& kind, const std::string& text, Ms timeout) {
   const auto deadline = Clock::now() + scaled(timeout);
@@ -338,10 +348,7 @@ TEST(HardwareEngine, PtuFaultOverModbusIsReportedWithItsCounters) {
   // The engine reports the device fault as the simulated engine does (device, kind, action)...
   const json report = waitEvent(w, "fault", Ms(20000));
   ASSERT_FALSE(report.is_null()) << d.log();
-  EXPECT_EQ(report.value("device", ""), "ptu") << report.dump();
-  EXPECT_EQ(report.value("fault", ""), "ptu_error") << report.dump();
-  EXPECT_EQ(report.value("action", ""), "fault") << report.dump();
-  EXPECT_NE(report.value("detail", "").find("ptu (modbus tcp"), std::string::npos) << report.dump();
+  expectReport(report, "ptu", "ptu_error", "fault", "ptu (modbus tcp");
   EXPECT_NE(report.value("message", "").find("fault: ptu: ptu (modbus tcp"), std::string::npos) << report.dump();
   // ...then the machine reports the state change, then the fault with its message.
   ASSERT_FALSE(waitEvent(w, "state", Ms(20000), "failed").is_null()) << d.log();
@@ -445,10 +452,7 @@ TEST(HardwareEngine, ExternalBaseWithoutConfirmationIsAFault) {
   // The engine's report (device, kind, action), the state change, then the machine's fault.
   const json report = waitEvent(w, "fault", Ms(10000));
   ASSERT_FALSE(report.is_null()) << d.log();
-  EXPECT_EQ(report.value("device", ""), "base") << report.dump();
-  EXPECT_EQ(report.value("fault", ""), "base_error") << report.dump();
-  EXPECT_EQ(report.value("action", ""), "fault") << report.dump();
-  EXPECT_NE(report.value("detail", "").find("no confirmation of rotate request"), std::string::npos) << report.dump();
+  expectReport(report, "base", "base_error", "fault", "no confirmation of rotate request");
   ASSERT_FALSE(waitEvent(w, "state", Ms(10000), "failed").is_null()) << d.log();
   ASSERT_FALSE(waitMessage(w, "fault", "no confirmation of rotate request", Ms(5000)).is_null()) << d.log();
   auto st = c.request(req("status"))["result"];
