@@ -21,6 +21,8 @@
 #include <sstream>
 #include <thread>
 
+#include <gtest/gtest.h>
+
 namespace saccade::test {
 
 std::string binDir() { return SACCADE_BIN_DIR; }
@@ -227,10 +229,22 @@ Daemon::Daemon(const TempDir& dir, DaemonOptions o) : socket_(dir.file("control.
 }
 
 Daemon::~Daemon() {
-  if (pid_ > 0) {
-    ::kill(pid_, SIGKILL);
-    ::waitpid(pid_, nullptr, 0);
+  if (pid_ <= 0) return;
+  int status = 0;
+  if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+    // It ended on its own while the test took it to be running (no waitExit() asked for it). A
+    // crash or a sanitizer report (halt_on_error exits non-zero) ends up here, also in a test
+    // whose own checks were done before it happened: that fails the test, with the log.
+    if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0)) {
+      ADD_FAILURE() << "saccaded (pid " << pid_ << ") ended during the test: "
+                    << (WIFEXITED(status) ? "exit " + std::to_string(WEXITSTATUS(status))
+                                          : "signal " + std::to_string(WTERMSIG(status)))
+                    << "\n" << log();
+    }
+    return;
   }
+  ::kill(pid_, SIGKILL);
+  ::waitpid(pid_, nullptr, 0);
 }
 
 bool Daemon::waitReady(Ms timeout) {

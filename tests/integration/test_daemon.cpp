@@ -596,9 +596,9 @@ TEST_F(DaemonTest, SearchPauseResumeStopAndASecondSearch) {
   // past its first fixation, into the second pass).
   auto r2 = c.request(req("search", {{"sample", sample}, {"count", 2}, {"views", 1}}));
   ASSERT_TRUE(r2.value("ok", false)) << r2.dump();
-  ASSERT_FALSE(waitEvent(w, "fixation").is_null());
+  ASSERT_FALSE(waitEvent(w, "fixation").is_null()) << daemon_->log();
   ASSERT_TRUE(c.request(req("stop")).value("ok", false));
-  ASSERT_FALSE(waitEvent(w, "state", "stopped").is_null());
+  ASSERT_FALSE(waitEvent(w, "state", "stopped").is_null()) << daemon_->log();
   EXPECT_EQ(errorCode(c.request(req("search", {{"sample", "/nonexistent.png"}, {"count", 1}}))), "not_found");
 }
 
