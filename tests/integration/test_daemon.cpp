@@ -120,6 +120,16 @@ class DaemonTest : public ::testing::Test {
     ASSERT_TRUE(r.is_object()) << daemon_->log();
     EXPECT_TRUE(r.value("ok", false)) << r.dump();
   }
+  // The log is written by spdlog's own thread: a line may land a moment after the event or
+  // reply that follows it on the socket.
+  bool logShows(const std::string& text) const {
+    const auto deadline = Clock::now() + scaled(Ms(5000));
+    while (daemon_->log().find(text) == std::string::npos) {
+      if (Clock::now() > deadline) return false;
+      std::this_thread::sleep_for(Ms(20));
+    }
+    return true;
+  }
   TempDir dir_;
   std::unique_ptr<Daemon> daemon_;
 };
@@ -275,7 +285,7 @@ TEST_F(DaemonTest, ClientThatNeverReadsIsDroppedWithoutBlockingOthers) {
   Client c = connect();
   auto st = c.request(req("status"));
   EXPECT_GE(st["result"]["counters"]["clients_dropped"].get<int>(), 1);
-  EXPECT_NE(daemon_->log().find("not reading its replies"), std::string::npos);
+  EXPECT_TRUE(logShows("not reading its replies"));
 }
 
 TEST_F(DaemonTest, IdleClientIsDropped) {
@@ -490,7 +500,7 @@ TEST_F(DaemonTest, WatchdogStopsWhenAThreadHangs) {
   Client c = connect();
   auto r = c.request(req("status"), Ms(8000));
   EXPECT_EQ(errorCode(r), "timeout") << r.dump();
-  EXPECT_NE(daemon_->log().find("heartbeat stale: controller"), std::string::npos);
+  EXPECT_TRUE(logShows("heartbeat stale: controller"));
   // Even with a hung thread, SIGTERM exits 0 within 2 s.
   const auto ts = Clock::now();
   daemon_->signal(SIGTERM);
@@ -525,7 +535,7 @@ TEST_F(DaemonTest, SighupWithBadConfigurationKeepsRunning) {
   daemon_->signal(SIGHUP);
   std::this_thread::sleep_for(scaled(Ms(300)));
   expectAlive();
-  EXPECT_NE(daemon_->log().find("configuration not reloaded"), std::string::npos);
+  EXPECT_TRUE(logShows("configuration not reloaded"));
 }
 
 TEST_F(DaemonTest, SecondDaemonOnTheSameSocketRefusesToStart) {
@@ -643,9 +653,8 @@ TEST_F(DaemonTest, LargeSampleIsPreparedWhileTheControllerKeepsServing) {
   ASSERT_TRUE(r.value("ok", false)) << *line;
   EXPECT_TRUE(r["result"].value("started", false)) << *line;
   ASSERT_FALSE(waitEvent(w, "state", "searching").is_null()) << daemon_->log();
-  EXPECT_NE(daemon_->log().find("sample " + sample + ": 1536 x 1152 downscaled to 1024 x 768 (verify.max_sample_side)"), std::string::npos)
-      << daemon_->log();
-  EXPECT_NE(daemon_->log().find("sample " + sample + ": prepared in"), std::string::npos);
+  EXPECT_TRUE(logShows("sample " + sample + ": 1536 x 1152 downscaled to 1024 x 768 (verify.max_sample_side)")) << daemon_->log();
+  EXPECT_TRUE(logShows("sample " + sample + ": prepared in")) << daemon_->log();
   ASSERT_TRUE(c.request(req("stop")).value("ok", false));
   ASSERT_FALSE(waitEvent(w, "state", "stopped").is_null()) << daemon_->log();
   // A stop while the next sample is prepared: answered at once, and that search never starts.
