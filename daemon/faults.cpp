@@ -10,14 +10,22 @@ namespace saccade::daemon {
 
 const char* toString(FaultKind k) {
   switch (k) {
-    case FaultKind::CameraDisconnect: return "camera_disconnect";
-    case FaultKind::CameraFrozen: return "camera_frozen";
-    case FaultKind::PtuTimeout: return "ptu_timeout";
-    case FaultKind::PtuRefused: return "ptu_refused";
-    case FaultKind::PtuHeartbeatLost: return "ptu_heartbeat_lost";
-    case FaultKind::VerifierSlow: return "verifier_slow";
-    case FaultKind::VerifierThrows: return "verifier_throws";
-    case FaultKind::SnapshotEnospc: return "snapshot_enospc";
+    case FaultKind::CameraDisconnect:
+      return "camera_disconnect";
+    case FaultKind::CameraFrozen:
+      return "camera_frozen";
+    case FaultKind::PtuTimeout:
+      return "ptu_timeout";
+    case FaultKind::PtuRefused:
+      return "ptu_refused";
+    case FaultKind::PtuHeartbeatLost:
+      return "ptu_heartbeat_lost";
+    case FaultKind::VerifierSlow:
+      return "verifier_slow";
+    case FaultKind::VerifierThrows:
+      return "verifier_throws";
+    case FaultKind::SnapshotEnospc:
+      return "snapshot_enospc";
   }
   return "?";
 }

@@ -34,23 +34,23 @@ const char* toString(FaultKind k);  // the configuration key, e.g. "camera_disco
 // move (PTU kinds), a verification (verifier kinds), a file write (snapshot_enospc), counted
 // from 1 since the daemon started.
 struct FaultSpec {
-  double probability = 0;      // per opportunity, drawn from the kind's generator
-  std::vector<int> at;         // and at these opportunities for certain (tests)
-  int count = 1;               // once fired, this many consecutive opportunities fail
-  double delay_s = 2.0;        // verifier_slow: extra time per verification (real seconds)
+  double probability = 0;  // per opportunity, drawn from the kind's generator
+  std::vector<int> at;     // and at these opportunities for certain (tests)
+  int count = 1;           // once fired, this many consecutive opportunities fail
+  double delay_s = 2.0;    // verifier_slow: extra time per verification (real seconds)
   bool active() const { return probability > 0 || !at.empty(); }
 };
 
 // How the engine answers faults (whether injected or not).
 struct RecoveryConfig {
-  int camera_retries = 3;          // re-grabs after a failed or frozen grab before Fault
+  int camera_retries = 3;  // re-grabs after a failed or frozen grab before Fault
   double camera_retry_delay_s = 0.05;
-  int ptu_retries = 1;             // re-sent moves after a timeout or a refusal before Fault
-  double move_timeout_s = 5;       // world seconds a move may take to arrive and settle (on top of
-                                   // stabilisation_s); at least 0.5 s of real time
-  double verify_timeout_s = 30;    // a verification longer than this skips the candidate
-  double maps_timeout_s = 20;      // no maps this long after a request: cameras Fault
-  double heartbeat_loss_s = 0.2;   // how long a silent drive is waited for before Fault
+  int ptu_retries = 1;            // re-sent moves after a timeout or a refusal before Fault
+  double move_timeout_s = 5;      // world seconds a move may take to arrive and settle (on top of
+                                  // stabilisation_s); at least 0.5 s of real time
+  double verify_timeout_s = 30;   // a verification longer than this skips the candidate
+  double maps_timeout_s = 20;     // no maps this long after a request: cameras Fault
+  double heartbeat_loss_s = 0.2;  // how long a silent drive is waited for before Fault
 };
 
 struct FaultsConfig {
@@ -87,10 +87,10 @@ class FaultInjector {
 
 // A fault as watchers, the journal and `status` see it (docs/config.md "faults:").
 struct FaultReport {
-  std::string device;   // cameras | ptu | verifier | base | disk | search
-  std::string kind;     // a FaultKind name, or what was detected (e.g. "verify_timeout")
+  std::string device;  // cameras | ptu | verifier | base | disk | search
+  std::string kind;    // a FaultKind name, or what was detected (e.g. "verify_timeout")
   std::string message;
-  std::string action;   // retry | skip | continue | fault | ignored
+  std::string action;  // retry | skip | continue | fault | ignored
 };
 
 // Reports faults for one engine: a `fault` watch event (device, fault, action, detail), a

@@ -69,14 +69,18 @@ TEST(FaultReporter, EveryReportIsAnEventALineAndACounter) {
   FaultReporter reporter(counters);
   std::vector<Captured> seen;
   EngineSink sink;
-  sink.event = [&](const std::string& kind, const nlohmann::json& fields, const std::string& line) { seen.push_back({kind, line, fields}); };
+  sink.event = [&](const std::string& kind, const nlohmann::json& fields, const std::string& line) {
+    seen.push_back({kind, line, fields});
+  };
   reporter.report(sink, {"ptu", "ptu_refused", "drive refused the move; re-sending", "retry"});
   reporter.report(sink, {"ptu", "ptu_refused", "drive refused the move; 1 retries spent", "fault"});
   reporter.report(sink, {"verifier", "verify_timeout", "over 1 s", "skip"});
   reporter.report(sink, {"cameras", "camera_error", "grab failed (no search running)", "ignored"});
   ASSERT_EQ(seen.size(), 4u);
   EXPECT_EQ(seen[1].kind, "fault");
-  EXPECT_EQ(seen[1].fields, (nlohmann::json{{"device", "ptu"}, {"fault", "ptu_refused"}, {"action", "fault"},
+  EXPECT_EQ(seen[1].fields, (nlohmann::json{{"device", "ptu"},
+                                            {"fault", "ptu_refused"},
+                                            {"action", "fault"},
                                             {"detail", "drive refused the move; 1 retries spent"}}));
   EXPECT_EQ(seen[1].line, "fault: ptu: drive refused the move; 1 retries spent [fault]");
   EXPECT_EQ(seen[3].line, "fault: cameras: grab failed (no search running) [ignored]");
@@ -84,7 +88,8 @@ TEST(FaultReporter, EveryReportIsAnEventALineAndACounter) {
   EXPECT_EQ(counters.faults_reported.load(), 4u);
   EXPECT_EQ(counters.faults_fatal.load(), 1u);
   EXPECT_EQ(counters.faults_injected.load(), 0u);
-  EXPECT_EQ(reporter.reported(), (std::map<std::string, std::uint64_t>{{"camera_error", 1}, {"ptu_refused", 2}, {"verify_timeout", 1}}));
+  EXPECT_EQ(reporter.reported(),
+            (std::map<std::string, std::uint64_t>{{"camera_error", 1}, {"ptu_refused", 2}, {"verify_timeout", 1}}));
 }
 
 }  // namespace
