@@ -364,6 +364,13 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
         fail(r.ctx(), n.Mark(), f, "must not exceed search.evidence_min (" + std::to_string(c.search.evidence_min) + ")");
       }
     });
+    r.boolean("cues", c.search.cues);
+    r.number("cue_min", c.search.cue_min, 0.01, 1);
+    r.number("exemplar_min", c.search.exemplar_min, 0.01, 1);
+    r.boolean("complete", c.search.complete);
+    r.number("coverage_target_fraction", c.search.coverage_target_fraction, 0, 0.8);
+    r.number("coverage_min_new", c.search.coverage_min_new, 0.01, 1);
+    r.number("max_modelled_s", c.search.max_modelled_s, 0, 1e6);
     r.integer("views", c.search.views, 1, 64);
     r.number("rotate_deg", c.search.rotate_deg, -360, 360);
     r.integer("max_fixations", c.search.max_fixations, 1, 100000);

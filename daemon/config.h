@@ -126,6 +126,14 @@ struct SearchConfig {
   double evidence_full = 6.0;
   double evidence_min = 3.0;
   double evidence_weak = 1.0;
+  // Appearance cues and the complete search (search::SearchParams, docs/model.md).
+  bool cues = true;
+  double cue_min = 0.6;
+  double exemplar_min = 0.6;
+  bool complete = true;
+  double coverage_target_fraction = 0.5;
+  double coverage_min_new = 0.1;
+  double max_modelled_s = 0;  // 0: no budget in modelled seconds
   int views = 4;
   double rotate_deg = 90;
   int max_fixations = 200;

@@ -113,7 +113,10 @@ nlohmann::json toJson(const Config& c) {
                   {"max_fixations", c.search.max_fixations}, {"timeout_s", c.search.timeout_s}, {"output_dir", c.search.output_dir},
                   {"sample_evidence", c.search.sample_evidence}, {"evidence_weight", c.search.evidence_weight},
                   {"evidence_full", c.search.evidence_full}, {"evidence_min", c.search.evidence_min},
-                  {"evidence_weak", c.search.evidence_weak}}},
+                  {"evidence_weak", c.search.evidence_weak}, {"cues", c.search.cues}, {"cue_min", c.search.cue_min},
+                  {"exemplar_min", c.search.exemplar_min}, {"complete", c.search.complete},
+                  {"coverage_target_fraction", c.search.coverage_target_fraction},
+                  {"coverage_min_new", c.search.coverage_min_new}, {"max_modelled_s", c.search.max_modelled_s}}},
       {"logging", {{"level", c.logging.level}, {"sink", c.logging.sink}}},
       {"debug", {{"hang_thread", c.debug.hang_thread}, {"hang_after_s", c.debug.hang_after_s}}},
   };

@@ -50,6 +50,13 @@ search::SearchParams searchParams(const Config& c) {
   p.evidence_full = c.search.evidence_full;
   p.evidence_min = c.search.evidence_min;
   p.evidence_weak = c.search.evidence_weak;
+  p.cues = c.search.cues;
+  p.cue_min = c.search.cue_min;
+  p.exemplar_min = c.search.exemplar_min;
+  p.complete = c.search.complete;
+  p.coverage.target_fraction = c.search.coverage_target_fraction;
+  p.coverage.min_new = c.search.coverage_min_new;
+  p.max_modelled_s = c.search.max_modelled_s;
   return p;
 }
 

@@ -738,8 +738,9 @@ class HwEngine final : public SearchEngine {
         std::string truth;
         if (world_) {
           const sim::Sighting s = world_->telephotoSees(f.pan_tilt, f.heading_deg);
-          truth_target = s.target;
-          truth = s.target >= 0 ? " [truth: target]" : s.distractor >= 0 ? " [truth: distractor]" : "";
+          truth_target = f.is_target ? world_->judgeVerified(f.pan_tilt, f.heading_deg, f.quadCentre())
+                                     : world_->targetSeen(f.pan_tilt, f.heading_deg);
+          truth = truth_target >= 0 ? " [truth: target]" : s.distractor >= 0 ? " [truth: distractor]" : "";
         }
         char line[256];
         std::snprintf(line, sizeof(line), "fixation %d: view %d band %d rank %d, pan %.2f tilt %.2f -> %s (%d inliers, %d tries)%s",
@@ -910,9 +911,11 @@ class HwEngine final : public SearchEngine {
         pushFault(job.search, search::Device::Cameras, "saliency: " + saliency::toString(err), false, "saliency_error");
         continue;
       }
-      // The sample-evidence map, for the first view of each pass (RequestMaps::evidence).
+      // The sample-evidence and appearance maps (RequestMaps::evidence).
       if (job.locator) {
-        ready.evidence = job.locator->locate(view, maps->saliency.size()).votes;
+        verify::Evidence ev = job.locator->locate(view, maps->saliency.size());
+        ready.evidence = std::move(ev.votes);
+        ready.appearance = std::move(ev.appearance);
         releaseFreeMemory();
       }
       bump(counters_.maps_computed);

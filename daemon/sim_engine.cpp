@@ -521,7 +521,10 @@ class SimEngine final : public SearchEngine {
         if (!n.fixation) return;
         const auto& f = *n.fixation;
         const sim::Sighting truth = world_.telephotoSees(f.pan_tilt, f.heading_deg);
-        const int truth_target = world_.targetSeen(f.pan_tilt, f.heading_deg);  // axis hit or mostly in frame
+        // A verified view counts as the target its outline's centre lies on; otherwise the axis
+        // hit or the target mostly in frame.
+        const int truth_target = f.is_target ? world_.judgeVerified(f.pan_tilt, f.heading_deg, f.quadCentre())
+                                             : world_.targetSeen(f.pan_tilt, f.heading_deg);
         char line[256];
         std::snprintf(line, sizeof(line), "fixation %d: view %d band %d rank %d, pan %.2f tilt %.2f -> %s (%d inliers, %d tries)%s",
                       f.number, f.view, f.band, f.rank, f.pan_tilt.pan_deg, f.pan_tilt.tilt_deg,
@@ -687,9 +690,11 @@ class SimEngine final : public SearchEngine {
         events_.push(EngineEvent{job.search, search::Fault{search::Device::Cameras, "saliency: " + saliency::toString(err), false}, {}});
         continue;
       }
-      // The sample-evidence map, for the first view of each pass (RequestMaps::evidence).
+      // The sample-evidence and appearance maps (RequestMaps::evidence).
       if (job.locator) {
-        ready.evidence = job.locator->locate(view, maps->saliency.size()).votes;
+        verify::Evidence ev = job.locator->locate(view, maps->saliency.size());
+        ready.evidence = std::move(ev.votes);
+        ready.appearance = std::move(ev.appearance);
         releaseFreeMemory();
       }
       bump(counters_.maps_computed);

@@ -9,6 +9,7 @@
 #include "attention/object_map.h"
 #include "attention/top_down.h"
 #include "geometry/stereo_match.h"
+#include "verify/appearance.h"
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -47,9 +48,21 @@ const char* toString(EndReason r) {
     case EndReason::None: return "none";
     case EndReason::AllFound: return "all_found";
     case EndReason::ViewsExhausted: return "views_exhausted";
+    case EndReason::RoomCovered: return "room_covered";
     case EndReason::BudgetSpent: return "budget_spent";
     case EndReason::Stopped: return "stopped";
     case EndReason::Fault: return "fault";
+  }
+  return "?";
+}
+
+const char* toString(Pass p) {
+  switch (p) {
+    case Pass::Evidence: return "evidence";
+    case Pass::WeakEvidence: return "weak_evidence";
+    case Pass::Cues: return "cues";
+    case Pass::Candidates: return "candidates";
+    case Pass::Coverage: return "coverage";
   }
   return "?";
 }
@@ -87,11 +100,16 @@ std::optional<std::string> SearchParams::validate(const std::string& prefix) con
   if (!(ior_radius_deg > 0 && ior_radius_deg <= 45)) return bad("ior_radius_deg", "must be in (0, 45]");
   if (!(same_target_deg > 0 && same_target_deg <= 45)) return bad("same_target_deg", "must be in (0, 45]");
   if (!(default_distance_m > 0.2 && default_distance_m <= 100)) return bad("default_distance_m", "must be in (0.2, 100] m");
-  if (!(tile_overlap >= 0 && tile_overlap < 0.9)) return bad("tile_overlap", "must be in [0, 0.9)");
   if (!(evidence_weight >= 0 && evidence_weight < 1)) return bad("evidence_weight", "must be in [0, 1)");
   if (!(evidence_full > 0 && evidence_full <= 1000)) return bad("evidence_full", "must be in (0, 1000] votes");
   if (!(evidence_min >= 0 && evidence_min <= 1000)) return bad("evidence_min", "must be in [0, 1000] votes");
   if (!(evidence_weak >= 0 && evidence_weak <= evidence_min)) return bad("evidence_weak", "must be in [0, evidence_min] votes");
+  if (!(cue_min > 0 && cue_min <= 1)) return bad("cue_min", "must be in (0, 1]");
+  if (cue_per_view < 1 || cue_per_view > 100) return bad("cue_per_view", "must be in [1, 100]");
+  if (!(exemplar_min > 0 && exemplar_min <= 1)) return bad("exemplar_min", "must be in (0, 1]");
+  if (!(exemplar_range >= 1 && exemplar_range <= 4)) return bad("exemplar_range", "must be in [1, 4]");
+  if (!(max_modelled_s >= 0 && max_modelled_s <= 1e6)) return bad("max_modelled_s", "must be in [0, 1e6] s (0 = none)");
+  if (auto e = coverage.validate(prefix + ".coverage")) return e;
   return std::nullopt;
 }
 
@@ -117,14 +135,24 @@ struct SearchMachine::Impl : attention::InhibitionHook {
   // for the first pass's gate. Votes explained by a verified target or a fixated region are
   // cleared, so that they neither gate nor lift another candidate.
   cv::Mat evidence;
-  // Passes over the views (docs/model.md): 1 offers candidates with evidence_min votes, 2 those
-  // with evidence_weak votes (only in views that had some left), 3 every candidate (the paper's).
-  // Without evidence there is only the paper's pass, numbered 3.
-  int pass = 1;
+  // The current view's appearance cues (map size, 0..1): the sample's (MapsReady::appearance) and
+  // the exemplars' (best NCC of any verified target's wide-image crop). Cleared where fixated.
+  cv::Mat appearance, exemplar;
+  struct Exemplar {
+    cv::Mat grey;    // the verified target's crop of the left wide image (CV_8U)
+  };
+  std::vector<Exemplar> exemplars;
+  std::vector<cv::Mat> view_grey;   // per view: the last left wide image seen there (for exemplars)
+  std::vector<double> cue_left;     // per view: the strongest cue no fixation explained yet
+
+  // The passes of this search, in order (Pass), and where we are.
+  std::vector<Pass> passes;
+  std::size_t pass_index = 0;
+  Pass pass = Pass::Candidates;
   std::vector<int> order;       // view indices of this pass, in visiting order
   std::size_t order_pos = 0;
   std::vector<double> leftover; // per view: the most votes left unexplained when it was last done
-  bool gated_any = false;       // some view had evidence (else the first pass was the paper's)
+  bool coverage_done = false;   // the coverage pass visited every view it had to
 
   int view = 0;
   int band = 0;
@@ -138,8 +166,9 @@ struct SearchMachine::Impl : attention::InhibitionHook {
   bool have_candidate = false;
   std::optional<Eigen::Vector3d> aim_point;  // head frame
 
-  // B0T0K0 tiles of the current view.
-  std::vector<geometry::AzEl> tiles;  // head-frame directions
+  // The coverage pass's tiles of the current view, in the order they are offered.
+  CoverageMap coverage;
+  std::vector<Tile> tiles;
   std::size_t next_tile = 0;
 
   struct Inhibited {
@@ -152,13 +181,14 @@ struct SearchMachine::Impl : attention::InhibitionHook {
   SearchStats stats;
 
   Impl(SearchParams p, geometry::StereoRig r, geometry::PanTiltKinematics k)
-      : params(std::move(p)), rig(std::move(r)), kin(std::move(k)), object_map(params.attention) {}
+      : params(std::move(p)), rig(std::move(r)), kin(std::move(k)), object_map(params.attention),
+        coverage(params.coverage, rig, kin) {}
 
   // attention::InhibitionHook: a candidate whose world direction is near an earlier fixation or
   // detection (in this view or an earlier one) is not offered again.
-  bool isInhibited(const attention::Candidate& c) const override {
-    const geometry::AzEl d =
-        geometry::worldDirectionOfWidePixel(rig, Eigen::Vector2d(c.peak_input.x, c.peak_input.y), heading);
+  bool isInhibited(const attention::Candidate& c) const override { return inhibitedAt(c.peak_input, heading); }
+  bool inhibitedAt(cv::Point2d wide_px, double at_heading) const {
+    const geometry::AzEl d = geometry::worldDirectionOfWidePixel(rig, Eigen::Vector2d(wide_px.x, wide_px.y), at_heading);
     for (const auto& i : world_ior) {
       if (geometry::angularDistanceDeg(d, i.dir) < i.radius_deg) return true;
     }
@@ -190,7 +220,13 @@ struct SearchMachine::Impl : attention::InhibitionHook {
   }
 
   int budget() const { return request.max_fixations >= 0 ? request.max_fixations : params.max_fixations; }
-  bool budgetSpent() const { return budget() > 0 && stats.fixations >= budget(); }
+  bool budgetSpent() const {
+    return (budget() > 0 && stats.fixations >= budget()) ||
+           (params.max_modelled_s > 0 && stats.modeledTimeS() >= params.max_modelled_s);
+  }
+
+  bool useEvidence() const { return params.sample_evidence && attention::usesTopDown(request.strategy); }
+  bool useCues() const { return useEvidence() && params.cues; }
 
   // ---- Start ----
   void start(const SearchRequest& req, std::vector<Action>& out) {
@@ -213,14 +249,30 @@ struct SearchMachine::Impl : attention::InhibitionHook {
     stats = SearchStats{};
     end = EndReason::None;
     last_fault.clear();
-    pass = useEvidence() ? 1 : 3;
+    passes.clear();
+    if (attention::usesSaliency(request.strategy)) {
+      if (useEvidence()) passes.insert(passes.end(), {Pass::Evidence, Pass::WeakEvidence});
+      if (useCues()) passes.push_back(Pass::Cues);
+      passes.push_back(Pass::Candidates);
+      if (params.complete) passes.push_back(Pass::Coverage);
+    } else {
+      passes.push_back(Pass::Coverage);  // B0T0K0: the exhaustive scan is the coverage pass
+    }
+    pass_index = 0;
+    pass = passes.front();
     order.clear();
     for (int i = 0; i < static_cast<int>(request.views.size()); ++i) order.push_back(i);
     order_pos = 0;
     view = 0;
     leftover.assign(request.views.size(), 0.0);
-    gated_any = false;
+    cue_left.assign(request.views.size(), 0.0);
+    view_grey.assign(request.views.size(), cv::Mat());
+    exemplars.clear();
+    coverage_done = false;
+    coverage.clear();
     evidence.release();
+    appearance.release();
+    exemplar.release();
     first_rotation = true;
     have_candidate = false;
     if (request.views.empty() || request.count < 1) {
@@ -244,25 +296,25 @@ struct SearchMachine::Impl : attention::InhibitionHook {
     if (order_pos == 0) ++stats.passes;
     std::string what = "view " + std::to_string(view + 1) + "/" + std::to_string(request.views.size()) + " heading " +
                        std::to_string(static_cast<int>(std::lround(heading)));
-    if (useEvidence()) {
-      what += pass == 1   ? " (first pass: sample evidence)"
-              : pass == 2 ? " (second pass: weak sample evidence)"
-                          : " (last pass: every candidate)";
-    }
+    static constexpr const char* kPassText[] = {"", " (pass: sample evidence)", " (pass: weak sample evidence)",
+                                                " (pass: appearance cues)", " (pass: every candidate)",
+                                                " (pass: coverage tiles)"};
+    if (passes.size() > 1) what += kPassText[static_cast<int>(pass)];
     notify(out, Notice::Kind::ViewStarted, what);
-    if (!attention::usesSaliency(request.strategy)) {
+    if (pass == Pass::Coverage && !attention::usesSaliency(request.strategy)) {
+      // B0T0K0 has no prior: its tiles go in raster order, without maps.
+      maps.reset();
       buildTiles();
-      nextTile(out);
+      nextCandidate(out);
       return;
     }
     setState(State::Predicting, out);
     out.emplace_back(RequestMaps{heading, weights, useEvidence()});
   }
 
-  bool useEvidence() const { return params.sample_evidence && attention::usesTopDown(request.strategy); }
-  // The first two passes offer only candidates the sample's features vote for.
-  bool gated() const { return useEvidence() && pass < 3 && !evidence.empty(); }
-  double gate() const { return pass == 1 ? params.evidence_min : params.evidence_weak; }
+  // The evidence passes offer only candidates the sample's features vote for.
+  bool gated() const { return pass == Pass::Evidence || pass == Pass::WeakEvidence; }
+  double gate() const { return pass == Pass::Evidence ? params.evidence_min : params.evidence_weak; }
 
   // The object map of the current maps: the saliency map, plus the evidence term when there is
   // evidence (SearchParams::sample_evidence).
@@ -289,7 +341,7 @@ struct SearchMachine::Impl : attention::InhibitionHook {
 
   void viewDone(std::vector<Action>& out) {
     ++stats.views_searched;
-    if (pass < 3) {
+    if (gated()) {
       // The votes no fixation explained, for the next pass's choice of views.
       double rest = 0;
       if (!evidence.empty() && object_map.inhibition().size() == evidence.size()) {
@@ -297,39 +349,62 @@ struct SearchMachine::Impl : attention::InhibitionHook {
       }
       leftover[static_cast<std::size_t>(view)] = rest;
     }
+    if (useCues() && maps) cue_left[static_cast<std::size_t>(view)] = bestCue(nullptr);
+    if (pass == Pass::Coverage && attention::usesSaliency(request.strategy) && maps) {
+      // A tile may have been left for later when another view took its turn (never here): none.
+    }
     ++order_pos;
     while (order_pos >= order.size()) {
-      if (pass >= 3 || !gated_any) {  // without any evidence the first pass was the paper's search
-        finish(EndReason::ViewsExhausted, out);
+      if (!nextPass()) {
+        finish(coverage_done ? EndReason::RoomCovered : EndReason::ViewsExhausted, out);
         return;
       }
-      nextPass();
     }
     view = order[order_pos];
     setState(State::Rotating, out);
     out.emplace_back(RotateBase{request.views[static_cast<std::size_t>(view)]});
   }
 
-  // Targets are missing after a pass. Pass 2 visits the views with weak votes left, most votes
-  // first; pass 3 searches every view the paper's way, from the one the head is at (no turn), in
-  // order. The world-direction inhibition keeps every earlier fixation out.
-  void nextPass() {
+  // Targets are missing after a pass: the next pass that has views to visit, or false when none
+  // has. Every pass starts at the view the head is at when it has something to do there (no turn).
+  // The world-direction inhibition keeps every earlier fixation out of later passes.
+  bool nextPass() {
     const int n = static_cast<int>(request.views.size());
     const int here = view;
-    ++pass;
-    order.clear();
-    order_pos = 0;
-    if (pass == 2) {
-      for (int i = 0; i < n; ++i) {
-        if (leftover[static_cast<std::size_t>(i)] >= params.evidence_weak && leftover[static_cast<std::size_t>(i)] > 0) order.push_back(i);
+    if (pass == Pass::Coverage) coverage_done = true;
+    while (pass_index + 1 < passes.size()) {
+      pass = passes[++pass_index];
+      order.clear();
+      order_pos = 0;
+      std::vector<double> score(static_cast<std::size_t>(n), 0.0);
+      for (int k = 0; k < n; ++k) {
+        const int i = (here + k) % n;
+        const auto ii = static_cast<std::size_t>(i);
+        switch (pass) {
+          case Pass::WeakEvidence:
+            if (leftover[ii] >= params.evidence_weak && leftover[ii] > 0) order.push_back(i), score[ii] = leftover[ii];
+            break;
+          case Pass::Cues:
+            if (cue_left[ii] > 0) order.push_back(i), score[ii] = cue_left[ii];
+            break;
+          case Pass::Coverage:
+            if (!coverage.needed(request.views[ii]).empty()) order.push_back(i);
+            break;
+          default:
+            order.push_back(i);
+        }
       }
-      std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-        if ((a == here) != (b == here)) return a == here;  // no turn for the view the head is at
-        return leftover[static_cast<std::size_t>(a)] > leftover[static_cast<std::size_t>(b)];
-      });
-    } else {
-      for (int i = 0; i < n; ++i) order.push_back((here + i) % n);
+      if (pass == Pass::WeakEvidence || pass == Pass::Cues) {
+        // Strongest first, but no turn for the view the head is at.
+        std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+          if ((a == here) != (b == here)) return a == here;
+          return score[static_cast<std::size_t>(a)] > score[static_cast<std::size_t>(b)];
+        });
+      }
+      if (!order.empty()) return true;
+      if (pass == Pass::Coverage) coverage_done = true;  // nothing left to cover
     }
+    return false;
   }
 
   void mapsReady(const MapsReady& m, std::vector<Action>& out) {
@@ -340,18 +415,141 @@ struct SearchMachine::Impl : attention::InhibitionHook {
     maps = m.maps;
     left_grey = m.left_grey;
     right_grey = m.right_grey;
+    if (!left_grey.empty()) view_grey[static_cast<std::size_t>(view)] = left_grey;
     evidence.release();
     if (useEvidence() && !m.evidence.empty() && m.evidence.size() == maps->saliency.size() &&
         m.evidence.type() == CV_32FC1) {
       evidence = m.evidence.clone();  // cleared in places as targets are found
       cv::patchNaNs(evidence, 0);
-      if (pass < 3) gated_any = true;
+    }
+    appearance.release();
+    exemplar.release();
+    if (useCues()) {
+      if (!m.appearance.empty() && m.appearance.size() == maps->saliency.size() && m.appearance.type() == CV_32FC1) {
+        appearance = m.appearance.clone();
+        cv::patchNaNs(appearance, 0);
+      }
+      exemplar = cv::Mat::zeros(maps->saliency.size(), CV_32F);
+      for (const auto& e : exemplars) addExemplar(e, exemplar);
     }
     ++stats.saliency_full;
     stats.compute_s += m.compute_ms / 1000.0;
     object_map.clearInhibition();
     updateObjectMap();
+    auto nothingHere = [&] {
+      return (gated() && evidence.empty()) || (pass == Pass::Cues && appearance.empty() && exemplars.empty());
+    };
+    if (nothingHere()) {
+      // The sample gives no evidence or appearance map (it cannot be located): those passes have
+      // nothing to offer anywhere. Go on with the next pass from this view, without a turn.
+      while (nothingHere() && pass_index + 1 < passes.size()) pass = passes[++pass_index];
+      order.clear();
+      const int n = static_cast<int>(request.views.size());
+      for (int k = 0; k < n; ++k) order.push_back((view + k) % n);
+      order_pos = 0;
+    }
+    if (pass == Pass::Coverage) buildTiles();
     nextCandidate(out);
+  }
+
+  // ---- Appearance cues ----
+  // The widths an exemplar is matched at, around its own.
+  std::vector<double> exemplarWidths(const Exemplar& e) const {
+    const double w = e.grey.cols;
+    return verify::widthsBetween(w / params.exemplar_range, w * params.exemplar_range, 1.12);
+  }
+  void addExemplar(const Exemplar& e, cv::Mat& into) const {
+    if (left_grey.empty() || left_grey.type() != CV_8UC1) return;
+    const cv::Mat score = verify::templateScoreMap(left_grey, e.grey, exemplarWidths(e), into.size());
+    if (score.empty()) return;
+    // Scaled so that exemplar_min counts as cue_min: one threshold for both cues.
+    cv::max(into, score * (params.cue_min / params.exemplar_min), into);
+  }
+  // The cue map now: appearance and exemplar scores where nothing was fixated (0..).
+  cv::Mat cueMap() const {
+    cv::Mat c = cv::Mat::zeros(maps->saliency.size(), CV_32F);
+    if (!appearance.empty()) cv::max(c, appearance, c);
+    if (!exemplar.empty()) cv::max(c, exemplar, c);
+    if (object_map.inhibition().size() == c.size()) c.setTo(0, object_map.inhibition());
+    return c;
+  }
+  // The strongest cue of at least cue_min not inhibited in world directions; 0 when none. With
+  // at: its map cell.
+  double bestCue(cv::Point* at) {
+    if (!maps) return 0;
+    cv::Mat c = cueMap();
+    for (int guard = 0; guard < 64; ++guard) {
+      double v = 0;
+      cv::Point p;
+      cv::minMaxLoc(c, nullptr, &v, nullptr, &p);
+      if (!(v >= params.cue_min)) return 0;
+      const cv::Point2d px = attention::mapToInput(p, maps->scaleX(), maps->scaleY());
+      if (!inhibitedAt(px, heading)) {
+        if (at) *at = p;
+        return v;
+      }
+      clearCue(c, p, 1);
+    }
+    return 0;
+  }
+  static void clearCue(cv::Mat& c, cv::Point p, int r) {
+    c(cv::Rect(p.x - r, p.y - r, 2 * r + 1, 2 * r + 1) & cv::Rect({0, 0}, c.size())).setTo(0);
+  }
+  // A candidate made from a cue peak: a box of the target's likely size around it.
+  attention::Candidate cueCandidate(cv::Point p, double value) const {
+    attention::Candidate c;
+    const cv::Size ms = maps->saliency.size();
+    c.band = -1;
+    c.bbox = cv::Rect(p.x - 1, p.y - 1, 3, 3) & cv::Rect({0, 0}, ms);
+    c.mask = cv::Mat::zeros(ms, CV_8U);
+    c.mask(c.bbox).setTo(255);
+    c.area = c.bbox.area();
+    c.peak = c.mean = std::min(255.0, 255.0 * value);
+    c.peak_location = p;
+    c.centroid = p;
+    c.peak_input = c.centroid_input = attention::mapToInput(p, maps->scaleX(), maps->scaleY());
+    c.bbox_input = cv::Rect2d(c.bbox.x * maps->scaleX(), c.bbox.y * maps->scaleY(), c.bbox.width * maps->scaleX(),
+                              c.bbox.height * maps->scaleY());
+    c.area_input = c.bbox_input.area();
+    return c;
+  }
+  // After a fixation: its region explains the cues there.
+  void clearCuesAround(const attention::Candidate& c) {
+    cv::Mat grown;
+    cv::dilate(c.mask, grown, cv::Mat());
+    for (cv::Mat* m : {&appearance, &exemplar}) {
+      if (!m->empty() && m->size() == grown.size()) m->setTo(0, grown);
+    }
+  }
+  // A verified target's wide-image crop becomes an exemplar: matched on this view now, and on
+  // every other view seen so far to tell the cue pass where to look.
+  void takeExemplar(const std::vector<cv::Point2f>& poly) {
+    if (!useCues() || poly.size() != 4 || left_grey.empty() || !maps) return;
+    const cv::Rect box = cv::boundingRect(poly) & cv::Rect({0, 0}, left_grey.size());
+    if (box.width < 8 || box.height < 8 || box.width > left_grey.cols / 2 || box.height > left_grey.rows / 2) return;
+    Exemplar e{left_grey(box).clone()};
+    exemplars.push_back(e);
+    ++stats.exemplars;
+    if (exemplar.empty()) exemplar = cv::Mat::zeros(maps->saliency.size(), CV_32F);
+    addExemplar(e, exemplar);
+    // Other views: their best exemplar peak outside what was fixated there, for the cue pass.
+    for (std::size_t v = 0; v < view_grey.size(); ++v) {
+      if (static_cast<int>(v) == view || view_grey[v].empty()) continue;
+      const cv::Mat score = verify::templateScoreMap(view_grey[v], e.grey, exemplarWidths(e), maps->saliency.size());
+      if (score.empty()) continue;
+      cv::Mat c = score * (params.cue_min / params.exemplar_min);
+      for (int guard = 0; guard < 64; ++guard) {
+        double val = 0;
+        cv::Point p;
+        cv::minMaxLoc(c, nullptr, &val, nullptr, &p);
+        if (!(val >= params.cue_min)) break;
+        if (!inhibitedAt(attention::mapToInput(p, maps->scaleX(), maps->scaleY()), request.views[v])) {
+          cue_left[v] = std::max(cue_left[v], val);
+          break;
+        }
+        clearCue(c, p, 1);
+      }
+    }
   }
 
   // ---- Candidates ----
@@ -360,19 +558,37 @@ struct SearchMachine::Impl : attention::InhibitionHook {
       finish(EndReason::BudgetSpent, out);
       return;
     }
-    if (gated()) {
-      // An evidence pass: the most salient candidate (of the combined map) with enough votes.
-      for (const auto& c : object_map.allCandidates()) {
-        if (evidenceOf(c) < gate() || !(evidenceOf(c) > 0)) continue;
-        band = c.band;
-        in_band = 0;
-        aimAt(c, out);
+    switch (pass) {
+      case Pass::Evidence:
+      case Pass::WeakEvidence:
+        // An evidence pass: the most salient candidate (of the combined map) with enough votes.
+        for (const auto& c : object_map.allCandidates()) {
+          if (evidenceOf(c) < gate() || !(evidenceOf(c) > 0)) continue;
+          band = c.band;
+          in_band = 0;
+          aimAt(c, out);
+          return;
+        }
+        viewDone(out);
+        return;
+      case Pass::Cues: {
+        cv::Point p;
+        if (const double v = in_band < params.cue_per_view ? bestCue(&p) : 0.0; v > 0) {
+          band = -1;
+          ++stats.cue_fixations;
+          aimAt(cueCandidate(p, v), out);
+          return;
+        }
+        viewDone(out);
         return;
       }
-      viewDone(out);
-      return;
+      case Pass::Coverage:
+        nextTile(out);
+        return;
+      case Pass::Candidates:
+        break;
     }
-    const int max_per_band = params.attention.max_candidates;
+    const int max_per_band = params.attention.max_candidates > 0 ? params.attention.max_candidates : 1 << 30;
     while (true) {
       std::vector<attention::Candidate> cands;
       if (in_band < max_per_band) cands = object_map.candidates(band);
@@ -391,7 +607,6 @@ struct SearchMachine::Impl : attention::InhibitionHook {
       return;
     }
   }
-
   void aimAt(const attention::Candidate& c, std::vector<Action>& out) {
     candidate = c;
     have_candidate = true;
@@ -429,6 +644,7 @@ struct SearchMachine::Impl : attention::InhibitionHook {
     }
     current = Fixation{};
     current.number = stats.fixations + 1;
+    current.pass = pass;
     current.view = view;
     current.heading_deg = heading;
     current.band = band;
@@ -442,53 +658,76 @@ struct SearchMachine::Impl : attention::InhibitionHook {
     out.emplace_back(MovePtu{pt, params.stabilisation_s});
   }
 
-  // ---- B0T0K0: the exhaustive scan ----
+  // ---- The coverage pass (and B0T0K0): telephoto tiles over what was never seen ----
+  // The tiles of the current view still worth a fixation, ordered by the prior: with maps, the
+  // strongest cue (sample evidence, appearance, exemplars) and, less, the saliency inside the
+  // tile's box; B0T0K0 has none and scans in raster order.
   void buildTiles() {
-    tiles.clear();
+    tiles = coverage.needed(heading);
     next_tile = 0;
-    const double wh = rig.intrinsics.horizontalFovDeg(), wv = rig.intrinsics.verticalFovDeg();
-    const double th = kin.telephoto.horizontalFovDeg(), tv = kin.telephoto.verticalFovDeg();
-    const double sx = th * (1.0 - params.tile_overlap), sy = tv * (1.0 - params.tile_overlap);
-    const int cols = std::max(1, static_cast<int>(std::ceil((wh - th) / sx - 1e-9)) + 1);
-    const int rows = std::max(1, static_cast<int>(std::ceil((wv - tv) / sy - 1e-9)) + 1);
-    // Spread evenly so that the outer tiles touch the wide field's edges.
-    for (int r = 0; r < rows; ++r) {
-      const double el = rows == 1 ? 0 : (wv - tv) / 2 - r * (wv - tv) / (rows - 1);
-      for (int col = 0; col < cols; ++col) {
-        const double az = cols == 1 ? 0 : -(wh - th) / 2 + col * (wh - th) / (cols - 1);
-        tiles.push_back({az, el});
-      }
+    if (!maps || maps->saliency.empty() || !attention::usesSaliency(request.strategy)) return;
+    cv::Mat prior;
+    double smax = 0;
+    cv::minMaxLoc(maps->saliency, nullptr, &smax);
+    maps->saliency.convertTo(prior, CV_32F, smax > 0 && std::isfinite(smax) ? 0.25 / smax : 0.0);
+    if (useCues()) prior += cueMap();
+    if (!evidence.empty()) {
+      cv::Mat e;
+      cv::min(evidence * (1.0 / params.evidence_full), 1.0, e);
+      prior += e;
     }
+    const geometry::Pose left_inv = rig.left_in_head.inverse();
+    const double half_az = kin.telephoto.horizontalFovDeg() * (1.0 - params.coverage.target_fraction) / 2;
+    const double half_el = kin.telephoto.verticalFovDeg() * (1.0 - params.coverage.target_fraction) / 2;
+    for (auto& t : tiles) {
+      // The tile's box in the wide image, from two opposite corners' projections.
+      std::vector<cv::Point> corners;
+      for (int k = 0; k < 4; ++k) {
+        const Eigen::Vector3d d = geometry::directionFromAzEl(t.head_dir.azimuth_deg + ((k & 1) ? half_az : -half_az),
+                                                              t.head_dir.elevation_deg + ((k & 2) ? half_el : -half_el));
+        if (auto px = rig.intrinsics.project(left_inv * (d * 100.0))) {
+          const cv::Point2d m = attention::inputToMap({px->x(), px->y()}, maps->scaleX(), maps->scaleY());
+          corners.emplace_back(static_cast<int>(std::lround(m.x)), static_cast<int>(std::lround(m.y)));
+        }
+      }
+      if (corners.empty()) continue;
+      const cv::Rect box = (cv::boundingRect(corners) + cv::Size(1, 1)) & cv::Rect({0, 0}, prior.size());
+      if (box.area() == 0) continue;
+      double best = 0;
+      cv::minMaxLoc(prior(box), nullptr, &best);
+      t.prior = best;
+    }
+    std::stable_sort(tiles.begin(), tiles.end(), [](const Tile& a, const Tile& b) { return a.prior > b.prior; });
   }
 
   void nextTile(std::vector<Action>& out) {
-    if (budgetSpent()) {
-      finish(EndReason::BudgetSpent, out);
+    while (next_tile < tiles.size()) {
+      Tile t = tiles[next_tile++];
+      // Fixations since the list was made may have covered it.
+      if (coverage.uncoveredShare(t.head_dir, heading) < params.coverage.min_new) continue;
+      const Eigen::Vector3d dir = geometry::directionFromAzEl(t.head_dir.azimuth_deg, t.head_dir.elevation_deg);
+      const geometry::PanTilt pt = coverage.aim(t.head_dir, params.default_distance_m);
+      have_candidate = false;
+      aim_point = dir * params.default_distance_m;
+      current = Fixation{};
+      current.number = stats.fixations + 1;
+      current.pass = Pass::Coverage;
+      current.view = view;
+      current.heading_deg = heading;
+      current.band = -1;
+      current.rank = t.index;
+      current.pan_tilt = pt;
+      current.direction = geometry::worldDirectionOfPoint(dir, heading);
+      if (auto px = rig.intrinsics.project(rig.left_in_head.inverse() * (dir * 100.0))) {
+        current.wide_px = {px->x(), px->y()};
+      }
+      current.cm_weights = {weights[0], weights[1], weights[2]};
+      ++stats.tiles;
+      setState(State::Saccading, out);
+      out.emplace_back(MovePtu{pt, params.stabilisation_s});
       return;
     }
-    if (next_tile >= tiles.size()) {
-      viewDone(out);
-      return;
-    }
-    const geometry::AzEl t = tiles[next_tile++];
-    const Eigen::Vector3d dir = geometry::directionFromAzEl(t.azimuth_deg, t.elevation_deg);
-    const geometry::PanTilt pt = kin.clamp(kin.inverseDirection(dir));
-    have_candidate = false;
-    aim_point = dir * params.default_distance_m;
-    current = Fixation{};
-    current.number = stats.fixations + 1;
-    current.view = view;
-    current.heading_deg = heading;
-    current.band = -1;
-    current.rank = static_cast<int>(next_tile);
-    current.pan_tilt = pt;
-    current.direction = geometry::worldDirectionOfPoint(dir, heading);
-    if (auto px = rig.intrinsics.project(rig.left_in_head.inverse() * (dir * 100.0))) {
-      current.wide_px = {px->x(), px->y()};
-    }
-    current.cm_weights = {weights[0], weights[1], weights[2]};
-    setState(State::Saccading, out);
-    out.emplace_back(MovePtu{pt, params.stabilisation_s});
+    viewDone(out);
   }
 
   // ---- Saccade, stabilisation, verification ----
@@ -542,8 +781,13 @@ struct SearchMachine::Impl : attention::InhibitionHook {
     current.is_target = v.is_target;
     current.inliers = v.inliers;
     current.attempts = v.attempts;
-    if (have_candidate) object_map.markFixated(candidate);
+    if (v.is_target) current.quad = v.quad;
+    if (have_candidate) {
+      object_map.markFixated(candidate);
+      clearCuesAround(candidate);
+    }
     world_ior.push_back({current.direction, params.ior_radius_deg});
+    coverage.markFixation(current.pan_tilt, heading, current.distance_m.value_or(params.default_distance_m));
     bool evidence_changed = false;
     if (!evidence.empty() && have_candidate) {
       evidence.setTo(0, candidate.mask);
@@ -586,6 +830,7 @@ struct SearchMachine::Impl : attention::InhibitionHook {
         d.quad = v.quad;
         detections.push_back(d);
         detection = d;
+        takeExemplar(quadInWide(v.quad));
         // The whole target is inhibited, not just the fixated spot.
         world_ior.push_back({dir, std::max(params.ior_radius_deg, params.same_target_deg)});
         ++stats.found;
@@ -623,7 +868,7 @@ struct SearchMachine::Impl : attention::InhibitionHook {
       // Continue with the new candidates, from the top band (the target itself is inhibited).
       band = 0;
       in_band = 0;
-    } else if (!v.is_target && attention::learnsFromDistractors(request.strategy)) {
+    } else if (!v.is_target && have_candidate && attention::learnsFromDistractors(request.strategy)) {
       adapt(false, v, out);
     }
     nextCandidate(out);
@@ -780,5 +1025,6 @@ int SearchMachine::view() const { return impl_->view; }
 std::shared_ptr<const saliency::SaliencyMaps> SearchMachine::maps() const { return impl_->maps; }
 cv::Mat SearchMachine::objectMap() const { return impl_->object_map.scaled(); }
 std::string SearchMachine::lastFault() const { return impl_->last_fault; }
+const CoverageMap& SearchMachine::coverage() const { return impl_->coverage; }
 
 }  // namespace saccade::search

@@ -20,6 +20,7 @@
 #include "geometry/camera.h"
 #include "geometry/pan_tilt.h"
 #include "saliency/saliency.h"
+#include "search/coverage.h"
 #include "saliency/weights.h"
 
 namespace saccade::search {
@@ -27,8 +28,17 @@ namespace saccade::search {
 enum class State { Idle, Predicting, Saccading, Stabilising, Verifying, Adapting, Rotating, Paused, Done, Fault };
 const char* toString(State s);
 
-enum class EndReason { None, AllFound, ViewsExhausted, BudgetSpent, Stopped, Fault };
+// ViewsExhausted: every pass over the views is done and the search was not asked to be complete
+// (SearchParams::complete false). RoomCovered: the candidate passes and the coverage pass are done:
+// every direction of every view was inside a telephoto frame (docs/model.md, "Complete search").
+// BudgetSpent: the fixation or modelled-time budget ran out first.
+enum class EndReason { None, AllFound, ViewsExhausted, RoomCovered, BudgetSpent, Stopped, Fault };
 const char* toString(EndReason r);
+
+// The passes over the views, in order (docs/model.md, "Search"): a pass a strategy does not use,
+// or that has no view left to visit, is skipped.
+enum class Pass { Evidence = 1, WeakEvidence, Cues, Candidates, Coverage };
+const char* toString(Pass p);
 
 // Everything the machine needs besides the events. Filled from the daemon configuration or the
 // bench; validate() names the first bad field.
@@ -44,8 +54,6 @@ struct SearchParams {
   double same_target_deg = 6.0;
   // When stereo matching fails, the candidate is pointed at assuming this distance.
   double default_distance_m = 3.0;
-  // B0T0K0: the telephoto tiles overlap by this fraction of the telephoto field.
-  double tile_overlap = 0.1;
   // Verify with a hint around where the candidate should appear in the telephoto frame.
   bool verify_hint = false;
   // Contributions as target-to-map contrast: each V_i of eqs. 2, 3 divided by the mean of map i
@@ -64,6 +72,21 @@ struct SearchParams {
   double evidence_full = 6.0;
   double evidence_min = 3.0;
   double evidence_weak = 1.0;
+  // Appearance cues (docs/model.md, "Appearance cues"; top-down strategies with sample_evidence):
+  // the sample's normalised cross-correlation with the wide image at the sizes a target can have
+  // there (MapsReady::appearance), and after each detection the verified target's own wide-image
+  // appearance as an exemplar for its siblings. A cue pass fixates their peaks of at least cue_min.
+  bool cues = true;
+  double cue_min = 0.6;
+  int cue_per_view = 2;          // cue peaks fixated per view and visit
+  double exemplar_min = 0.6;     // exemplar peaks (the same object in this room) of at least this
+  double exemplar_range = 1.25;  // exemplar widths from w / range to w * range
+  // Complete search (docs/model.md, "Complete search"): after the candidate passes, the views are
+  // covered with telephoto tiles ordered by the search's prior until M are found, the room is
+  // covered (end room_covered) or the budget is spent. B0T0K0 is this pass alone, in raster order.
+  bool complete = true;
+  CoverageParams coverage;
+  double max_modelled_s = 0;     // budget in modelled seconds (SearchStats::modeledTimeS); 0 = none
 
   std::optional<std::string> validate(const std::string& prefix = "search") const;
 };
@@ -87,6 +110,8 @@ struct MapsReady {
   // RequestMaps::evidence: verify::Locator's votes, CV_32F at the saliency map's size; empty when
   // not asked for or not available (the view is then searched on saliency alone).
   cv::Mat evidence;
+  // The sample's appearance score (verify::Evidence::appearance, 0..1), same size; may be empty.
+  cv::Mat appearance;
 };
 struct PtuArrived { geometry::PanTilt reached; double saccade_s = 0; };
 struct PtuSettled { double waited_s = 0; };
@@ -126,8 +151,9 @@ struct Fixation {
   int number = 0;        // 1-based within the search
   int view = 0;          // index into the request's views
   double heading_deg = 0;
-  int band = -1;         // -1 for B0T0K0 tiles
-  int rank = 0;          // candidate rank in its band (tile number for B0T0K0)
+  Pass pass = Pass::Candidates;
+  int band = -1;         // -1 for cue peaks and coverage tiles
+  int rank = 0;          // candidate rank in its band (raster index of a coverage tile)
   geometry::PanTilt pan_tilt;
   geometry::AzEl direction;      // world direction fixated
   cv::Point2d wide_px;           // candidate point in the left wide image
@@ -136,7 +162,9 @@ struct Fixation {
   bool duplicate = false;        // verified, but the same target as an earlier detection
   int inliers = 0;
   int attempts = 0;
+  std::array<cv::Point2f, 4> quad{};  // verified outline in telephoto pixels (when is_target)
   std::array<double, 3> cm_weights{1, 1, 1};  // w_CM-I, w_CM-C, w_CM-O when fixated
+  cv::Point2f quadCentre() const { return (quad[0] + quad[1] + quad[2] + quad[3]) * 0.25f; }
 };
 
 struct Detection {
@@ -170,7 +198,10 @@ struct SearchStats {
   int recombinations = 0;   // n1: re-combinations after weight updates
   int sift_runs = 0;        // sum of n3 over candidates
   int views_searched = 0;   // views begun and finished, over both passes
-  int passes = 0;           // passes begun over the views (sample evidence: up to 3, docs/model.md)
+  int passes = 0;           // passes begun over the views (up to 5, docs/model.md)
+  int tiles = 0;            // fixations of the coverage pass
+  int cue_fixations = 0;    // fixations of the cue pass
+  int exemplars = 0;        // in-room exemplars taken from verified targets
   int rotations = 0;
   int faults = 0;
   double compute_s = 0;     // measured computation (saliency + verification)
@@ -202,6 +233,8 @@ class SearchMachine {
   std::shared_ptr<const saliency::SaliencyMaps> maps() const;
   cv::Mat objectMap() const;
   std::string lastFault() const;
+  // What the telephoto has seen so far (directions covered, for reports and tests).
+  const CoverageMap& coverage() const;
 
  private:
   struct Impl;

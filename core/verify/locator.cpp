@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "verify/appearance.h"
 #include "verify/image_prep.h"
 
 namespace saccade::verify {
@@ -22,6 +23,10 @@ std::string LocatorParams::validate() const {
   if (!(max_width_frac > 0 && max_width_frac <= 4)) return "locate.max_width_frac: must be in (0, 4]";
   if (!(max_angle_deg > 0 && max_angle_deg <= 180)) return "locate.max_angle_deg: must be in (0, 180]";
   if (!(scale_bin_octaves >= 0.1 && scale_bin_octaves <= 4)) return "locate.scale_bin_octaves: must be in [0.1, 4]";
+  if (!(appearance_min_px >= 6 && appearance_min_px <= 1024)) return "locate.appearance_min_px: must be in [6, 1024]";
+  if (!(appearance_max_px >= appearance_min_px && appearance_max_px <= 2048))
+    return "locate.appearance_max_px: must be in [appearance_min_px, 2048]";
+  if (!(appearance_ratio >= 1.05 && appearance_ratio <= 2)) return "locate.appearance_ratio: must be in [1.05, 2]";
   return "";
 }
 
@@ -31,6 +36,7 @@ struct Locator::Impl {
   cv::Point2f sample_centre;
   std::vector<cv::KeyPoint> sample_kp;
   cv::Mat sample_desc;
+  cv::Mat sample_grey;  // for the appearance cue, at most 4 x appearance_max_px wide
   cv::Ptr<cv::BFMatcher> matcher;  // knnMatch is const on a matcher without a train index
 };
 
@@ -63,6 +69,12 @@ Result<Locator, std::string> Locator::create(const cv::Mat& sample, const Locato
                       " SIFT keypoints (a flat or tiny image cannot be located)");
   }
   m.matcher = cv::BFMatcher::create(cv::NORM_L2);
+  const double limit = 4 * params.appearance_max_px;
+  if (grey.cols > limit) {
+    cv::resize(grey, m.sample_grey, cv::Size(), limit / grey.cols, limit / grey.cols, cv::INTER_AREA);
+  } else {
+    m.sample_grey = grey;
+  }
   return loc;
 }
 
@@ -91,6 +103,10 @@ Evidence Locator::locate(const cv::Mat& frame, cv::Size out_size) const {
   const LocatorParams& p = m.params;
   cv::Mat work = grey.clone();
   detail::stretchContrast(work);
+  if (p.appearance) {
+    ev.appearance = templateScoreMap(work, m.sample_grey,
+                                     widthsBetween(p.appearance_min_px, p.appearance_max_px, p.appearance_ratio), out_size);
+  }
 
   std::vector<cv::KeyPoint> kp;
   cv::Mat desc;

@@ -17,6 +17,14 @@ namespace saccade::sim {
 namespace fs = std::filesystem;
 namespace {
 
+// A grey plate or sample (scene key grey / sample_grey): luminance, kept as 3-channel BGR.
+cv::Mat toGrey(const cv::Mat& bgr) {
+  cv::Mat g, out;
+  cv::cvtColor(bgr, g, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(g, out, cv::COLOR_GRAY2BGR);
+  return out;
+}
+
 std::string formatWhat(const std::string& file, int line, const std::string& key, const std::string& msg) {
   std::ostringstream o;
   o << file;
@@ -100,6 +108,17 @@ class Reader {
     return v;
   }
 
+  // An optional boolean map[key] (false when absent).
+  bool flag(const YAML::Node& map, const char* key, const std::string& path) const {
+    const YAML::Node n = map[key];
+    if (!n) return false;
+    const std::string k = join(path, key);
+    if (!n.IsScalar()) fail(n, k, "must be true or false");
+    bool v = false;
+    if (!YAML::convert<bool>::decode(n, v)) fail(n, k, "must be true or false, not '" + n.Scalar() + "'");
+    return v;
+  }
+
   // Loads an image named by map[key], relative to the scene file.
   cv::Mat image(const YAML::Node& map, const char* key, const std::string& path, std::string& resolved) const {
     const std::string rel = string(map, key, path, true);
@@ -114,7 +133,7 @@ class Reader {
 
   Plate plate(const YAML::Node& n, const std::string& path, bool allow_color) const {
     if (!n.IsMap()) fail(n, path, "must be a mapping");
-    onlyKeys(n, path, {"image", "color", "width_m", "height_m", "azimuth_deg", "elevation_deg", "distance_m", "yaw_deg"});
+    onlyKeys(n, path, {"image", "color", "grey", "width_m", "height_m", "azimuth_deg", "elevation_deg", "distance_m", "yaw_deg"});
     Plate p;
     p.line = lineOf(n);
     if (n["image"] && n["color"]) fail(n["color"], join(path, "color"), "give either image or color, not both");
@@ -126,7 +145,9 @@ class Reader {
     } else {
       if (!n["image"]) fail(n, join(path, "image"), allow_color ? "missing (give image or color)" : "missing (required)");
       p.image = image(n, "image", path, p.image_path);
+      if (flag(n, "grey", path)) p.image = toGrey(p.image);
     }
+    if (n["color"] && n["grey"]) fail(n["grey"], join(path, "grey"), "only for an image plate");
     p.width_m = number(n, "width_m", path, 0, 0.01, 20, true);
     if (!n["color"]) {
       const double aspect = static_cast<double>(p.image.rows) / p.image.cols;
@@ -283,7 +304,8 @@ Scene parseScene(const std::string& text, const fs::path& file) {
     throw SceneError(fname, e.mark.line >= 0 ? e.mark.line + 1 : 0, "", "YAML syntax error: " + e.msg);
   }
   if (!root || !root.IsMap()) throw SceneError(fname, 0, "", "a scene file must be a YAML mapping");
-  r.onlyKeys(root, "", {"name", "room", "sample", "targets", "distractors", "views", "lighting", "noise_sigma", "seed", "head"});
+  r.onlyKeys(root, "", {"name", "room", "sample", "targets", "distractors", "views", "lighting", "noise_sigma", "seed", "head",
+                     "sample_grey"});
 
   Scene s;
   s.file = file;
@@ -324,6 +346,7 @@ Scene parseScene(const std::string& text, const fs::path& file) {
   }
 
   s.sample = r.image(root, "sample", "", s.sample_path);
+  if (r.flag(root, "sample_grey", "")) s.sample = toGrey(s.sample);
 
   const YAML::Node targets = root["targets"];
   if (!targets) r.fail(root, "targets", "missing (required; may be an empty list)");

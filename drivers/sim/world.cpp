@@ -576,6 +576,15 @@ int World::targetSeen(const geometry::PanTilt& pt, double heading_deg, double mi
   return best;
 }
 
+int World::judgeVerified(const geometry::PanTilt& pt, double heading_deg, cv::Point2f telephoto_px) const {
+  const CameraView v = impl_->teleView(pt, heading_deg);
+  const Vector3d ray = v.world_from_cam.rotation() * v.k.pixelToRay({telephoto_px.x, telephoto_px.y}).normalized();
+  if (const auto hit = rayHit(v.world_from_cam.translation(), ray)) {
+    if (hit->first == PlateKind::kTarget) return hit->second;
+  }
+  return targetSeen(pt, heading_deg);
+}
+
 // ------------------------------------------------------------------------------------------------
 
 SimHead::SimHead(Scene scene)

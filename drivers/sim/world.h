@@ -75,6 +75,10 @@ class World {
   // target with the largest share (at least min_visible) of its plate inside the telephoto frame;
   // -1 when none.
   int targetSeen(const geometry::PanTilt& pt, double heading_deg, double min_visible = 0.5) const;
+  // Ground truth for a verified fixation: the target whose plate the ray through the verified
+  // outline's centre (a telephoto pixel) hits first, so that a verified partial view of a target
+  // counts as that target; else targetSeen().
+  int judgeVerified(const geometry::PanTilt& pt, double heading_deg, cv::Point2f telephoto_px) const;
   // The first plate (nearest) the world-frame ray from origin o along d hits, as (kind, index).
   std::optional<std::pair<PlateKind, int>> rayHit(const Eigen::Vector3d& o_world,
                                                   const Eigen::Vector3d& d_world) const;

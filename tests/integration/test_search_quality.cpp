@@ -46,7 +46,7 @@ TEST(SearchQuality, B1T1K1FindsEveryTargetOfEveryBuiltInSceneWithFewFixations) {
 
 TEST(SearchQuality, BottomUpNeedsFarMoreFixationsPerTarget) {
   const json td = benchSearch("config/scenes/lobby.yaml", "--strategy B1T1K1");
-  const json bu = benchSearch("config/scenes/lobby.yaml", "--strategy B1T0K0");
+  const json bu = benchSearch("config/scenes/lobby.yaml", "--strategy B1T0K0 --no-coverage");
   ASSERT_TRUE(td.is_object() && bu.is_object());
   ASSERT_GT(td["found"].get<int>(), 0);
   ASSERT_GT(bu["found"].get<int>(), 0);

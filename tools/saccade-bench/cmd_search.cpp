@@ -33,6 +33,9 @@ struct CommonOptions {
   int threads = 2;
   bool contrast_contributions = false;
   bool no_evidence = false;
+  bool no_cues = false;
+  bool no_coverage = false;
+  int seeds = 1;             // experiment: runs per scene, noise seeds scene.seed + 1000 k
   bool verify_hint = false;
   double kalman_p0 = -1;     // < 0: the configured default
   int max_candidates = -1;   // per band; < 0: the default
@@ -51,7 +54,9 @@ void addCommon(CLI::App& sub, CommonOptions& o) {
   sub.add_option("--lowest-band", o.lowest_band, "add a band from this value up to the lowest band");
   sub.add_flag("--verify-hint", o.verify_hint, "verify on a crop around where the candidate should appear");
   sub.add_flag("--no-evidence", o.no_evidence,
-               "the paper's strategies exactly: no sample-evidence map, one pass (docs/model.md)");
+               "the paper's search: no sample evidence, no appearance cues, no coverage pass (docs/model.md)");
+  sub.add_flag("--no-cues", o.no_cues, "no appearance cues (sample NCC, in-room exemplars)");
+  sub.add_flag("--no-coverage", o.no_coverage, "no coverage pass: end views_exhausted after the candidate passes");
   sub.add_flag("--contrast-contributions", o.contrast_contributions,
                "eqs. 2, 3 on target-to-view contrast instead of the plain map means (docs/model.md)");
 }
@@ -65,6 +70,8 @@ RunOptions makeOptions(const CommonOptions& c, Strategy s, const std::string& ou
   o.out_dir = out;
   o.search.contrast_contributions = c.contrast_contributions;
   o.search.sample_evidence = !c.no_evidence;
+  o.search.cues = !c.no_evidence && !c.no_cues;
+  o.search.complete = !c.no_evidence && !c.no_coverage;
   o.search.verify_hint = c.verify_hint;
   if (c.kalman_p0 >= 0) o.search.attention.kalman.p0.fill(c.kalman_p0);
   if (c.max_candidates > 0) o.search.attention.max_candidates = c.max_candidates;
@@ -83,6 +90,12 @@ std::optional<sim::Scene> loadOrReport(const std::string& path) {
   }
 }
 
+// Tab. 2's time model: T0 + T1 (6 s), T2 = 0.033 s per saliency map and SIFT run, T3 = 1 s per
+// saccade and T4 = 5 s per view turned to (20 s for the paper's 4 x 90 degrees).
+double paperTimeS(const RunResult& r) {
+  return 6.0 + 0.033 * (r.saliency_maps + r.sift_runs) + 1.0 * r.fixations + 5.0 * (r.stats.rotations + 1);
+}
+
 nlohmann::json toJson(const RunResult& r) {
   nlohmann::json j;
   j["scene"] = r.scene;
@@ -96,6 +109,10 @@ nlohmann::json toJson(const RunResult& r) {
   j["recombinations"] = r.recombinations;
   j["sift_runs"] = r.sift_runs;
   j["modeled_time_s"] = r.modeled_time_s;
+  j["paper_time_s"] = paperTimeS(r);
+  j["seed"] = r.seed;
+  j["tiles"] = r.stats.tiles;
+  j["cue_fixations"] = r.stats.cue_fixations;
   j["time"] = {{"compute_s", r.stats.compute_s}, {"saccade_s", r.stats.saccade_s},
                {"stabilise_s", r.stats.stabilise_s}, {"rotate_s", r.stats.rotate_s}};
   j["views_searched"] = r.stats.views_searched;
@@ -172,7 +189,9 @@ struct Cell {
   double fixations = 0;  // mean
   double per_target = 0; // fixations per found target, mean over scenes with a find
   double time_s = 0;     // modeled, mean
+  double paper_s = 0;    // Tab. 2's model, mean
   int runs = 0;
+  int found = 0, targets = 0, false_positives = 0;
 };
 
 void drawBars(const std::string& path, const std::vector<std::string>& names, const std::vector<Cell>& cells) {
@@ -233,29 +252,44 @@ int experiment(const std::vector<std::string>& scene_paths, const std::string& o
   cv::setNumThreads(common.threads);
   std::vector<Cell> cells(strategies.size());
   nlohmann::json runs = nlohmann::json::array();
+  // Per scene and strategy: "found/M, fixations" of each seed, for the per-scene table.
+  std::vector<std::vector<std::string>> per_scene(scenes.size(), std::vector<std::string>(strategies.size()));
   for (std::size_t si = 0; si < strategies.size(); ++si) {
     int with_find = 0;
     for (std::size_t sc = 0; sc < scenes.size(); ++sc) {
-      const std::string dir = out.empty() ? "" : (fs::path(out) / scenes[sc].name / attention::toString(strategies[si])).string();
-      const RunResult r = runSearch(scenes[sc], makeOptions(common, strategies[si], dir));
+     for (int k = 0; k < common.seeds; ++k) {
+      sim::Scene scene = scenes[sc];
+      scene.seed += 1000u * static_cast<unsigned>(k);
+      const std::string dir = out.empty() || k > 0 ? "" : (fs::path(out) / scenes[sc].name / attention::toString(strategies[si])).string();
+      const RunResult r = runSearch(scene, makeOptions(common, strategies[si], dir));
       runs.push_back(toJson(r));
       Cell& c = cells[si];
       c.detection += r.targets ? static_cast<double>(r.found) / r.targets : 0;
       c.fixations += r.fixations;
       c.time_s += r.modeled_time_s;
+      c.paper_s += paperTimeS(r);
+      c.found += r.found;
+      c.targets += r.targets;
+      c.false_positives += r.false_positives;
+      std::string& cellText = per_scene[sc][si];
+      cellText += (cellText.empty() ? "" : "; ") + std::to_string(r.found) + "/" + std::to_string(r.targets) + ", " +
+                  std::to_string(r.fixations) + (r.false_positives ? " (" + std::to_string(r.false_positives) + " false)" : "");
       if (r.found > 0) {
         c.per_target += static_cast<double>(r.fixations) / r.found;
         ++with_find;
       }
       ++c.runs;
-      std::fprintf(stderr, "experiment: %-20s %-8s found %d/%d fixations %3d modeled %.1f s wall %.1f s\n",
-                   r.scene.c_str(), r.strategy.c_str(), r.found, r.targets, r.fixations, r.modeled_time_s, r.wall_s);
+      std::fprintf(stderr, "experiment: %-20s %-8s seed %llu found %d/%d false %d fixations %3d modeled %.1f s end %s wall %.1f s\n",
+                   r.scene.c_str(), r.strategy.c_str(), static_cast<unsigned long long>(r.seed), r.found, r.targets,
+                   r.false_positives, r.fixations, r.modeled_time_s, r.end_reason.c_str(), r.wall_s);
+     }
     }
     Cell& c = cells[si];
     if (c.runs) {
       c.detection /= c.runs;
       c.fixations /= c.runs;
       c.time_s /= c.runs;
+      c.paper_s /= c.runs;
     }
     if (with_find) c.per_target /= with_find;
   }
@@ -268,16 +302,30 @@ int experiment(const std::vector<std::string>& scene_paths, const std::string& o
     for (std::size_t i = 0; i < cells.size(); ++i) {
       table.push_back({{"strategy", names[i]}, {"detection_rate", cells[i].detection},
                        {"fixations_mean", cells[i].fixations}, {"fixations_per_target", cells[i].per_target},
-                       {"modeled_time_s_mean", cells[i].time_s}});
+                       {"modeled_time_s_mean", cells[i].time_s}, {"paper_time_s_mean", cells[i].paper_s},
+                       {"found", cells[i].found}, {"targets", cells[i].targets},
+                       {"false_positives", cells[i].false_positives}, {"runs", cells[i].runs}});
     }
     j["table"] = table;
     std::cout << j.dump() << "\n";
   } else {
-    std::printf("| strategy | detection rate | fixations (mean) | fixations per found target | modeled time s (mean) |\n");
-    std::printf("|---|---|---|---|---|\n");
+    std::printf("| strategy | found | detection rate | false | fixations (mean) | fixations per found target |"
+                " modeled time s (mean) | Tab. 2 time s (mean) |\n");
+    std::printf("|---|---|---|---|---|---|---|---|\n");
     for (std::size_t i = 0; i < cells.size(); ++i) {
-      std::printf("| %s | %.2f | %.1f | %.2f | %.1f |\n", names[i].c_str(), cells[i].detection, cells[i].fixations,
-                  cells[i].per_target, cells[i].time_s);
+      std::printf("| %s | %d/%d | %.2f | %d | %.1f | %.2f | %.1f | %.1f |\n", names[i].c_str(), cells[i].found,
+                  cells[i].targets, cells[i].detection, cells[i].false_positives, cells[i].fixations, cells[i].per_target,
+                  cells[i].time_s, cells[i].paper_s);
+    }
+    std::printf("\n| scene (found / M, fixations) |");
+    for (const auto& n : names) std::printf(" %s |", n.c_str());
+    std::printf("\n|---|");
+    for (std::size_t i = 0; i < names.size(); ++i) std::printf("---|");
+    std::printf("\n");
+    for (std::size_t sc = 0; sc < scenes.size(); ++sc) {
+      std::printf("| %s |", scenes[sc].name.c_str());
+      for (const auto& t : per_scene[sc]) std::printf(" %s |", t.c_str());
+      std::printf("\n");
     }
   }
   if (!out.empty()) {
@@ -319,6 +367,8 @@ const Registrar experiment_cmd{{"", "experiment", "every strategy on every scene
                                   sub.add_option("--out", *out, "write the bar chart and per-run pictures here");
                                   sub.add_flag("--json", *json, "print one JSON object with every run");
                                   sub.add_option("--strategies", *strategies, "strategies to run");
+                                  sub.add_option("--seeds", common->seeds, "runs per scene, noise seeds seed + 1000 k")
+                                      ->check(CLI::Range(1, 100));
                                   addCommon(sub, *common);
                                   sub.callback([=] { setExitCode(experiment(*scenes, *out, *json, *common, *strategies)); });
                                 }}};
@@ -328,7 +378,9 @@ const Registrar experiment_cmd{{"", "experiment", "every strategy on every scene
 // scored against the ground truth: the evidence at each target and at each distractor, and
 // where the strongest cells are.
 int locate(const std::vector<std::string>& scenes, int map_div, const verify::LocatorParams& lp) {
-  int bad = 0;
+  // Over every scene: the targets' votes and appearance scores, and the best of any other cell.
+  int targets = 0, votes3 = 0, votes1 = 0, app50 = 0, app60 = 0, either = 0;
+  double other_votes = 0, other_app = 0;
   for (const auto& file : scenes) {
     sim::Scene scene;
     try {
@@ -350,30 +402,49 @@ int locate(const std::vector<std::string>& scenes, int map_div, const verify::Lo
       world.renderStereo(heading, v, left, right);
       const cv::Size out(left.cols / map_div, left.rows / map_div);
       const verify::Evidence ev = loc->locate(left, out);
-      double best_other = 0;
-      cv::Mat rest = ev.votes.clone();
+      const cv::Mat app = ev.appearance.empty() ? cv::Mat::zeros(out, CV_32F) : ev.appearance;
+      cv::Mat rest = ev.votes.clone(), rest_app = app.clone();
       std::string line;
       for (const auto& p : world.platesInWide(heading)) {
         if (p.visible_fraction < 0.5) continue;
         const cv::Point c(static_cast<int>(p.centre.x() / map_div), static_cast<int>(p.centre.y() / map_div));
         const cv::Rect cell = cv::Rect(c.x - 1, c.y - 1, 3, 3) & cv::Rect({0, 0}, out);
         if (cell.area() == 0) continue;
-        double e = 0;
+        double e = 0, a = 0;
         cv::minMaxLoc(ev.votes(cell), nullptr, &e);
+        cv::minMaxLoc(app(cell), nullptr, &a);
+        const bool target = p.kind == sim::PlateKind::kTarget;
         // Everything but the targets, for the best non-target cell.
-        if (p.kind == sim::PlateKind::kTarget) rest(cell).setTo(0);
+        if (target) {
+          rest(cell).setTo(0);
+          rest_app(cell).setTo(0);
+          ++targets;
+          votes3 += e >= 3;
+          votes1 += e >= 1;
+          app50 += a >= 0.5;
+          app60 += a >= 0.6;
+          either += e >= 3 || a >= 0.5;
+        }
         char buf[96];
-        std::snprintf(buf, sizeof buf, " %s%d=%.1f", p.kind == sim::PlateKind::kTarget ? "T" : "d", p.index, e);
+        std::snprintf(buf, sizeof buf, " %s%d=%.1f/%.2f", target ? "T" : "d", p.index, e, a);
         line += buf;
       }
-      cv::Point at;
+      double best_other = 0, best_app = 0;
+      cv::Point at, at_app;
       cv::minMaxLoc(rest, nullptr, &best_other, nullptr, &at);
-      std::printf("  view %zu (%.0f deg): keypoints %d votes %d peak %.1f, best non-target %.1f at (%d,%d) px, %.0f ms:%s\n",
+      cv::minMaxLoc(rest_app, nullptr, &best_app, nullptr, &at_app);
+      other_votes = std::max(other_votes, best_other);
+      other_app = std::max(other_app, best_app);
+      std::printf("  view %zu (%.0f deg): keypoints %d votes %d peak %.1f, best non-target %.1f at (%d,%d) px,"
+                  " appearance %.2f at (%d,%d) px, %.0f ms: votes/appearance%s\n",
                   v, heading, ev.frame_keypoints, ev.matches, ev.peak, best_other, at.x * map_div, at.y * map_div,
-                  ev.ms, line.c_str());
-      (void)bad;
+                  best_app, at_app.x * map_div, at_app.y * map_div, ev.ms, line.c_str());
     }
   }
+  std::printf("summary: %d targets (plates at least half in a view, counted per view): votes >= 3: %d, >= 1: %d;"
+              " appearance >= 0.5: %d, >= 0.6: %d; votes >= 3 or appearance >= 0.5: %d; best non-target cell:"
+              " votes %.1f, appearance %.2f\n",
+              targets, votes3, votes1, app50, app60, either, other_votes, other_app);
   return 0;
 }
 

@@ -73,6 +73,7 @@ RunResult runSearch(const sim::Scene& scene, const RunOptions& options, const Fi
   const auto wall0 = Clock::now();
   RunResult result;
   result.scene = scene.name;
+  result.seed = scene.seed;
   result.strategy = std::string(attention::toString(options.strategy));
   result.targets = static_cast<int>(scene.targets.size());
 
@@ -124,11 +125,12 @@ RunResult runSearch(const sim::Scene& scene, const RunOptions& options, const Fi
                        engine.compute(left, a.weights, *maps);
                        cv::cvtColor(left, left_grey, cv::COLOR_BGR2GRAY);
                        cv::cvtColor(right, right_grey, cv::COLOR_BGR2GRAY);
-                       cv::Mat evidence;
-                       if (a.evidence && locator) evidence = locator->locate(left, maps->saliency.size()).votes;
+                       verify::Evidence found;
+                       if (a.evidence && locator) found = locator->locate(left, maps->saliency.size());
                        const double ms = msSince(t0);
                        t += ms / 1000.0;
-                       events.emplace_back(search::MapsReady{maps, left_grey, right_grey, a.heading_deg, ms, evidence});
+                       events.emplace_back(
+                           search::MapsReady{maps, left_grey, right_grey, a.heading_deg, ms, found.votes, found.appearance});
                      },
                      [&](const search::MovePtu& a) {
                        head.ptu().commandTarget(a.target.pan_deg, a.target.tilt_deg, t);
@@ -191,7 +193,9 @@ RunResult runSearch(const sim::Scene& scene, const RunOptions& options, const Fi
                          FixationRecord r;
                          r.fixation = *n.fixation;
                          const sim::Sighting s = head.world().telephotoSees(n.fixation->pan_tilt, n.fixation->heading_deg);
-                         r.truth_target = head.world().targetSeen(n.fixation->pan_tilt, n.fixation->heading_deg);
+                         const auto& f = *n.fixation;
+                         r.truth_target = f.is_target ? head.world().judgeVerified(f.pan_tilt, f.heading_deg, f.quadCentre())
+                                                      : head.world().targetSeen(f.pan_tilt, f.heading_deg);
                          r.truth_distractor = s.distractor;
                          result.log.push_back(r);
                          if (print) print(r);

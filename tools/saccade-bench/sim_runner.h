@@ -38,6 +38,7 @@ struct FixationRecord {
 
 struct RunResult {
   std::string scene;
+  std::uint64_t seed = 0;     // the scene's noise seed this run used
   std::string strategy;
   int targets = 0;            // M
   int found = 0;              // distinct true targets among the verified detections

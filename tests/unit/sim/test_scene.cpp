@@ -168,3 +168,33 @@ TEST(Scene, ToneMapsHdrPanoramas) {
 
 }  // namespace
 }  // namespace saccade::sim
+
+namespace saccade::sim {
+namespace {
+
+bool isGrey(const cv::Mat& bgr) {
+  std::vector<cv::Mat> ch;
+  cv::split(bgr, ch);
+  return cv::norm(ch[0], ch[1], cv::NORM_INF) == 0 && cv::norm(ch[1], ch[2], cv::NORM_INF) == 0;
+}
+
+}  // namespace
+
+TEST(Scene, GreySampleAndGreyPlates) {
+  // fruits.jpg has colour; grey: true renders its luminance, for a plate and for the sample.
+  const std::string grey_target = "  - {image: fruits.jpg, grey: true, width_m: 0.5, azimuth_deg: 100, distance_m: 3.0}\n";
+  Scene s = parseScene(good(grey_target, "sample_grey: true\n"), kVirtual);
+  ASSERT_EQ(s.targets.size(), 2u);
+  EXPECT_TRUE(isGrey(s.targets[1].image));
+  EXPECT_TRUE(isGrey(s.sample));
+  s = parseScene(good("  - {image: fruits.jpg, width_m: 0.5, azimuth_deg: 100, distance_m: 3.0}\n"), kVirtual);
+  EXPECT_FALSE(isGrey(s.targets[1].image));
+  EXPECT_EQ(s.sample.channels(), 3);
+  // Only for image plates, and only true or false.
+  SceneError e = expectError(good("", "sample_grey: maybe\n"));
+  EXPECT_EQ(e.key(), "sample_grey");
+  e = expectError(good("  - {image: box.png, grey: 3, width_m: 0.5, azimuth_deg: 100, distance_m: 3.0}\n"));
+  EXPECT_EQ(e.key(), "targets[1].grey");
+}
+
+}  // namespace saccade::sim

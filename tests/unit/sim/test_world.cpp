@@ -231,6 +231,32 @@ TEST(WorldGroundTruth, DefaultSceneTargetsDistractorsAndEmptySpace) {
   EXPECT_EQ(none.distractor, -1);
 }
 
+TEST(WorldGroundTruth, AVerifiedPartialViewCountsAsTheTargetItsOutlineCentreIsOn) {
+  // The telephoto aimed beyond a corner of target 0: its axis misses the plate and less than half
+  // of the plate is in the frame, so an unverified look saw no target; a verified outline whose
+  // centre lies on the plate's visible corner counts as target 0 (issue 14).
+  const World w(loadScene(kScenes / "default.yaml"));
+  const Plate& p = w.scene().targets[0];
+  const double h = w.bestViewFor(p);
+  const auto corners = p.cornersWorld();
+  const Eigen::Vector3d c = p.centreWorld();
+  const Eigen::Vector3d aim = corners[0] + (corners[0] - c) * 0.45;
+  const auto pt = w.pointAt(aim, h);
+  ASSERT_TRUE(pt);
+  EXPECT_EQ(w.telephotoSees(*pt, h).target, -1);
+  EXPECT_EQ(w.targetSeen(*pt, h), -1);
+  const Eigen::Vector3d on_plate = corners[0] * 0.85 + c * 0.15;
+  const auto px = w.scene().head.ptu.projectToTelephoto(*pt, geometry::worldToHead(on_plate, h));
+  ASSERT_TRUE(px);
+  ASSERT_GT(px->x(), 0);
+  ASSERT_LT(px->x(), w.scene().head.ptu.telephoto.width);
+  ASSERT_GT(px->y(), 0);
+  ASSERT_LT(px->y(), w.scene().head.ptu.telephoto.height);
+  EXPECT_EQ(w.judgeVerified(*pt, h, cv::Point2f(static_cast<float>(px->x()), static_cast<float>(px->y()))), 0);
+  // An outline centred off every plate is judged as before.
+  EXPECT_EQ(w.judgeVerified(*pt, h, cv::Point2f(640, 480)), -1);
+}
+
 TEST(WorldRender, DeterministicFromSeedAndFrame) {
   const World a(loadScene(kScenes / "default.yaml"));
   const World b(loadScene(kScenes / "default.yaml"));

@@ -1,0 +1,135 @@
+// The coverage map of the complete search (core/search/coverage.h): what the telephoto has seen in
+// world directions, across base rotations, and tiles that leave no target straddling two frames.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "search/coverage.h"
+
+using namespace saccade;
+using namespace saccade::search;
+
+namespace {
+
+const geometry::StereoRig kRig{};
+const geometry::PanTiltKinematics kKin{};
+
+CoverageMap fresh(CoverageParams p = {}) { return CoverageMap(p, kRig, kKin); }
+
+// Fixates every tile of a view.
+void coverView(CoverageMap& m, double heading) {
+  for (const auto& t : m.tiles(heading)) m.markFixation(m.aim(t.head_dir, 3.0), heading, 3.0);
+}
+
+// Whether a vertical plate of w x h metres facing the robot, centred at head direction (az, el) and
+// distance d, lies wholly inside the telephoto frame at pose pt.
+bool wholeInFrame(const geometry::PanTilt& pt, double az, double el, double w, double h, double d) {
+  const Eigen::Vector3d c = geometry::directionFromAzEl(az, el) * d;
+  const Eigen::Vector3d right = geometry::directionFromAzEl(az + 90, 0);
+  const Eigen::Vector3d up = c.normalized().cross(right).normalized() * -1.0;
+  for (int k = 0; k < 4; ++k) {
+    const Eigen::Vector3d p = c + right * ((k & 1) ? w / 2 : -w / 2) + up * ((k & 2) ? h / 2 : -h / 2);
+    const auto px = kKin.projectToTelephoto(pt, p);
+    if (!px || px->x() < 0 || px->y() < 0 || px->x() > kKin.telephoto.width - 1 || px->y() > kKin.telephoto.height - 1) {
+      return false;
+    }
+  }
+  return true;
+}
+
+}  // namespace
+
+TEST(CoverageMap, AFreshMapNeedsEveryTile) {
+  CoverageMap m = fresh();
+  const auto tiles = m.tiles(0);
+  EXPECT_GT(tiles.size(), 200u);
+  EXPECT_EQ(m.needed(0).size(), tiles.size());
+  EXPECT_DOUBLE_EQ(m.coveredShare(0), 0.0);
+  for (const auto& t : tiles) EXPECT_DOUBLE_EQ(t.uncovered, 1.0);
+}
+
+TEST(CoverageMap, CoveringAViewLeavesTheOthersOpenAcrossRotations) {
+  CoverageMap m = fresh();
+  coverView(m, 90);
+  EXPECT_GE(m.coveredShare(90), 0.97);
+  EXPECT_TRUE(m.needed(90).empty());
+  // The same tiles seen from heading 0 lie in world azimuth 45..135: view 0 is untouched, and
+  // view 180 too; the world direction az 90 is covered, az 0 and 180 are not.
+  EXPECT_LE(m.coveredShare(0), 0.05);
+  EXPECT_LE(m.coveredShare(180), 0.05);
+  EXPECT_TRUE(m.covered({90, 0}));
+  EXPECT_FALSE(m.covered({0, 0}));
+  EXPECT_FALSE(m.covered({180, 0}));
+  // A heading half-way between: half of its field was seen.
+  EXPECT_NEAR(m.coveredShare(45), 0.5, 0.08);
+  m.clear();
+  EXPECT_DOUBLE_EQ(m.coveredShare(90), 0.0);
+}
+
+TEST(CoverageMap, OneFixationCoversItsShrunkFrameOnly) {
+  CoverageMap m = fresh();
+  m.markFixation(m.aim({0, 0}, 3.0), 0, 3.0);
+  // Target centres up to a quarter field (3 x 2.25 deg) off the axis were seen whole; beyond, not.
+  EXPECT_TRUE(m.covered({0, 0}));
+  EXPECT_TRUE(m.covered({2.5, 1.8}));
+  EXPECT_FALSE(m.covered({4.0, 0}));
+  EXPECT_FALSE(m.covered({0, 3.2}));
+  EXPECT_NEAR(m.uncoveredShare({0, 0}, 0), 0.0, 0.05);
+  EXPECT_NEAR(m.uncoveredShare({6, 0}, 0), 1.0, 1e-9);
+}
+
+TEST(CoverageMap, AStraddlingTargetLiesWhollyInsideOneTile) {
+  // Plates of half the telephoto field across (6 x 4.5 degrees: 0.31 x 0.24 m at 3 m), anywhere in
+  // the central part of the view, on a 0.7-degree grid that puts many of them across tile borders:
+  // each lies wholly inside the frame of at least one tile of the view.
+  const CoverageMap m = fresh();
+  const auto tiles = m.tiles(0);
+  const double d = 3.0;
+  const double w = 2 * d * std::tan(0.5 * kKin.telephoto.horizontalFovDeg() * 0.5 * M_PI / 180) * 0.9;
+  const double h = 2 * d * std::tan(0.5 * kKin.telephoto.verticalFovDeg() * 0.5 * M_PI / 180) * 0.9;
+  int tried = 0, straddling = 0;
+  for (double az = -30; az <= 30; az += 0.7) {
+    for (double el = -25; el <= 25; el += 0.7) {
+      bool inside = false;
+      int partly = 0;
+      for (const auto& t : tiles) {
+        const geometry::PanTilt pt = m.aim(t.head_dir, d);
+        if (wholeInFrame(pt, az, el, w, h, d)) inside = true;
+        if (std::abs(t.head_dir.azimuth_deg - az) < 9 && std::abs(t.head_dir.elevation_deg - el) < 7) ++partly;
+      }
+      ++tried;
+      straddling += partly > 1;
+      EXPECT_TRUE(inside) << "target at az " << az << " el " << el << " lies wholly in no tile";
+    }
+  }
+  EXPECT_GT(tried, 5000);
+  EXPECT_GT(straddling, tried / 2);
+}
+
+TEST(CoverageMap, TheOldTenPercentOverlapMissesStraddlingTargets) {
+  // What the test above guards against: B0T0K0's old tiles (12 x 9 degrees overlapping by 10 %,
+  // 9 x 9 over the view) leave a target of half the field between two tiles seen whole by none.
+  const double d = 3.0;
+  const double w = 2 * d * std::tan(3.0 * M_PI / 180), h = 2 * d * std::tan(2.25 * M_PI / 180);
+  int missed = 0;
+  for (double az = -30; az <= 30; az += 0.7) {
+    bool inside = false;
+    for (int col = 0; col < 9 && !inside; ++col) {
+      const double tile_az = -39 + col * 78.0 / 8;
+      inside = wholeInFrame(kKin.clamp(kKin.inverseDirection(geometry::directionFromAzEl(tile_az, 0))), az, 0, w, h, d);
+    }
+    missed += !inside;
+  }
+  EXPECT_GT(missed, 10);
+}
+
+TEST(CoverageParams, ValidationNamesTheField) {
+  CoverageParams p;
+  EXPECT_FALSE(p.validate("search.coverage").has_value());
+  p.target_fraction = 0.95;
+  ASSERT_TRUE(p.validate("search.coverage").has_value());
+  EXPECT_NE(p.validate("search.coverage")->find("search.coverage.target_fraction"), std::string::npos);
+  p = CoverageParams{};
+  p.cell_deg = 0;
+  EXPECT_NE(p.validate("x")->find("cell_deg"), std::string::npos);
+}
