@@ -52,12 +52,13 @@ saliency:
   gabor_wavelength: 4
   gabor_sigma: 1.5
   gabor_size: 5
-  normalisation_iterations: 0
+  orientation_cm: itti   # itti: N(.) per orientation; joint: one N(.) over all 24 (docs/model.md)
 
 attention:
   bands: [[200, 255], [150, 200], [100, 150], [50, 100]]   # [Tmin, Tmax), descending, disjoint
   min_region_px: 256                  # input-image pixels
-  max_candidates: 5                   # per band
+  max_candidates: 5                   # per band (the paper: every region; 1000)
+  lower_bands: true                   # a band without a target hands over to the next (false: the paper's Fig. 9)
 
 kalman:                               # eqs. 6-10: Q = q I, R = rho/n^2 per group, P0 = p0 I
   q: 0.02
@@ -79,10 +80,19 @@ search:
   evidence_full: 6                    #   votes
   evidence_min: 3                     #   votes a candidate needs in the first pass
   evidence_weak: 1                    #   votes it needs in the second pass
+  cues: true                          # appearance cues: the sample's NCC, verified targets as exemplars
+  cue_min: 0.6                        #   a cue peak worth a fixation (NCC)
+  exemplar_min: 0.6                   #   an exemplar peak worth a fixation (NCC)
+  complete: true                      # after the candidates, cover the views with telephoto tiles
+  coverage_target_fraction: 0.5       #   targets up to ~this share of the telephoto field lie inside a tile
+  coverage_min_new: 0.1               #   a tile is fixated when this share of it was never seen
+  max_modelled_s: 0                   # budget in modelled seconds (0: none)
+  contribution_region: outline        # eqs. 2, 3 over the verified outline | candidate_box (the paper's Fig. 4)
+  contribution_cms: retuned           # CMs the eq.-5 FM weights make | measured (the current CMs)
   views: 4
   rotate_deg: 90
-  max_fixations: 200
-  timeout_s: 600
+  max_fixations: 1000                 # a complete search of 4 views takes up to ~900 tiles
+  timeout_s: 3600
   output_dir: /var/lib/saccade
 
 logging:

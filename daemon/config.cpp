@@ -203,6 +203,7 @@ void readAttention(MapReader& r, AttentionConfig& c) {
   });
   r.integer("min_region_px", c.min_region_px, 1, 1 << 20);
   r.integer("max_candidates", c.max_candidates, 1, 1000);
+  r.boolean("lower_bands", c.lower_bands);
 }
 
 
@@ -333,7 +334,7 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
     r.number("gabor_wavelength", c.saliency.gabor_wavelength, 1, 64);
     r.number("gabor_sigma", c.saliency.gabor_sigma, 0.1, 32);
     r.integer("gabor_size", c.saliency.gabor_size, 3, 63);
-    r.integer("normalisation_iterations", c.saliency.normalisation_iterations, 0, 100);
+    r.choice("orientation_cm", c.saliency.orientation_cm, {"itti", "joint"});
   });
   top.section("attention", [&](MapReader& r) { readAttention(r, c.attention); });
   top.section("kalman", [&](MapReader& r) {
@@ -371,6 +372,8 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
     r.number("coverage_target_fraction", c.search.coverage_target_fraction, 0, 0.8);
     r.number("coverage_min_new", c.search.coverage_min_new, 0.01, 1);
     r.number("max_modelled_s", c.search.max_modelled_s, 0, 1e6);
+    r.choice("contribution_region", c.search.contribution_region, {"outline", "candidate_box"});
+    r.choice("contribution_cms", c.search.contribution_cms, {"retuned", "measured"});
     r.integer("views", c.search.views, 1, 64);
     r.number("rotate_deg", c.search.rotate_deg, -360, 360);
     r.integer("max_fixations", c.search.max_fixations, 1, 100000);
@@ -464,7 +467,7 @@ std::string unsafeReloadDifferences(const Config& a, const Config& b) {
   note(ja["head"] != jb["head"], "head");
   note(a.saliency.output_level != b.saliency.output_level || a.saliency.gabor_size != b.saliency.gabor_size ||
            a.saliency.gabor_sigma != b.saliency.gabor_sigma || a.saliency.gabor_wavelength != b.saliency.gabor_wavelength ||
-           a.saliency.normalisation_iterations != b.saliency.normalisation_iterations,
+           a.saliency.orientation_cm != b.saliency.orientation_cm,
        "saliency");
   note(a.debug.hang_thread != b.debug.hang_thread || a.debug.hang_after_s != b.debug.hang_after_s, "debug");
   return diff;

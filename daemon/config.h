@@ -89,7 +89,7 @@ struct SaliencyConfig {
   double gabor_wavelength = 4;
   double gabor_sigma = 1.5;
   int gabor_size = 5;
-  int normalisation_iterations = 0;
+  std::string orientation_cm = "itti";  // itti | joint (saliency::SaliencyParams::joint_orientation)
 };
 
 struct Band {
@@ -101,6 +101,7 @@ struct AttentionConfig {
   std::vector<Band> bands{{200, 255}, {150, 200}, {100, 150}, {50, 100}};  // descending, disjoint
   int min_region_px = 256;     // input-image pixels
   int max_candidates = 5;      // per band
+  bool lower_bands = true;     // a band without a target hands over to the next (false: the first band only)
 };
 
 struct KalmanConfig {
@@ -134,10 +135,12 @@ struct SearchConfig {
   double coverage_target_fraction = 0.5;
   double coverage_min_new = 0.1;
   double max_modelled_s = 0;  // 0: no budget in modelled seconds
+  std::string contribution_region = "outline";  // outline | candidate_box
+  std::string contribution_cms = "retuned";     // retuned | measured
   int views = 4;
   double rotate_deg = 90;
-  int max_fixations = 200;
-  double timeout_s = 600;
+  int max_fixations = 1000;   // a complete search of 4 views (the coverage pass) takes up to ~900
+  double timeout_s = 3600;
   std::string output_dir = "/var/lib/saccade";  // snapshots and pictures
 };
 

@@ -36,6 +36,7 @@ search::SearchParams searchParams(const Config& c) {
   for (const auto& b : c.attention.bands) p.attention.bands.push_back({static_cast<double>(b.min), static_cast<double>(b.max)});
   p.attention.min_region_px = c.attention.min_region_px;
   p.attention.max_candidates = c.attention.max_candidates;
+  p.attention.lower_bands = c.attention.lower_bands;
   for (int g = 0; g < saliency::kNumGroups; ++g) {
     const double n = saliency::groupRange(static_cast<saliency::Group>(g)).size;
     p.attention.kalman.q[static_cast<std::size_t>(g)] = c.kalman.q;
@@ -57,6 +58,8 @@ search::SearchParams searchParams(const Config& c) {
   p.coverage.target_fraction = c.search.coverage_target_fraction;
   p.coverage.min_new = c.search.coverage_min_new;
   p.max_modelled_s = c.search.max_modelled_s;
+  p.contributions_from_box = c.search.contribution_region == "candidate_box";
+  p.contributions_measured_cms = c.search.contribution_cms == "measured";
   return p;
 }
 

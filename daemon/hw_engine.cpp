@@ -369,7 +369,7 @@ class HwEngine final : public SearchEngine {
     saliency_params_.gabor_wavelength = config.saliency.gabor_wavelength;
     saliency_params_.gabor_sigma = config.saliency.gabor_sigma;
     saliency_params_.gabor_size = config.saliency.gabor_size;
-    saliency_params_.normalisation_iterations = config.saliency.normalisation_iterations;
+    saliency_params_.joint_orientation = config.saliency.orientation_cm == "joint";
     if (world_) {
       scene_sample_ = world_->scene().sample_path;
       scene_targets_ = static_cast<int>(world_->scene().targets.size());
@@ -746,7 +746,8 @@ class HwEngine final : public SearchEngine {
         std::snprintf(line, sizeof(line), "fixation %d: view %d band %d rank %d, pan %.2f tilt %.2f -> %s (%d inliers, %d tries)%s",
                       f.number, f.view, f.band, f.rank, f.pan_tilt.pan_deg, f.pan_tilt.tilt_deg,
                       f.is_target ? (f.duplicate ? "target again" : "TARGET") : "no target", f.inliers, f.attempts, truth.c_str());
-        json fields = {{"fixation", f.number}, {"view", f.view}, {"band", f.band}, {"rank", f.rank}, {"pan", f.pan_tilt.pan_deg},
+        json fields = {{"fixation", f.number}, {"pass", search::toString(f.pass)}, {"view", f.view}, {"band", f.band},
+                       {"rank", f.rank}, {"pan", f.pan_tilt.pan_deg},
                        {"tilt", f.pan_tilt.tilt_deg}, {"target", f.is_target ? 1 : 0}, {"duplicate", f.duplicate},
                        {"inliers", f.inliers}, {"attempts", f.attempts}};
         if (world_) fields["truth_target"] = truth_target;

@@ -531,7 +531,8 @@ class SimEngine final : public SearchEngine {
                       f.is_target ? (f.duplicate ? "target again" : "TARGET") : "no target", f.inliers, f.attempts,
                       truth_target >= 0 ? " [truth: target]" : truth.distractor >= 0 ? " [truth: distractor]" : "");
         sink_.event("fixation",
-                    {{"fixation", f.number}, {"view", f.view}, {"band", f.band}, {"rank", f.rank}, {"pan", f.pan_tilt.pan_deg},
+                    {{"fixation", f.number}, {"pass", search::toString(f.pass)}, {"view", f.view}, {"band", f.band},
+                     {"rank", f.rank}, {"pan", f.pan_tilt.pan_deg},
                      {"tilt", f.pan_tilt.tilt_deg}, {"target", f.is_target ? 1 : 0}, {"duplicate", f.duplicate},
                      {"inliers", f.inliers}, {"attempts", f.attempts}, {"truth_target", truth_target}},
                     line);
@@ -668,7 +669,7 @@ class SimEngine final : public SearchEngine {
     sp.gabor_wavelength = cfg->saliency.gabor_wavelength;
     sp.gabor_sigma = cfg->saliency.gabor_sigma;
     sp.gabor_size = cfg->saliency.gabor_size;
-    sp.normalisation_iterations = cfg->saliency.normalisation_iterations;
+    sp.joint_orientation = cfg->saliency.orientation_cm == "joint";
     saliency::SaliencyEngine engine(sp);
     SaliencyJob job;
     while (!w.stopping()) {

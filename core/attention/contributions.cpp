@@ -93,6 +93,7 @@ Result<Contributions, RegionError> fromRoiCoverage(const saliency::SaliencyMaps&
     retuned.input_size = maps.input_size;
     retuned.output_level = maps.output_level;
     retuned.feature = maps.feature;  // headers only: recombine reads the FMs, writes the CMs
+    retuned.joint_orientation = maps.joint_orientation;
     saliency::recombine(retuned, tuned);
     for (int i = 0; i < saliency::kNumConspicuity; ++i) {
       k.v[static_cast<std::size_t>(i)] = retuned.conspicuity[static_cast<std::size_t>(i)](roi).dot(coverage) / total;

@@ -42,6 +42,9 @@ struct AttentionParams {
   double min_region_px = 256;
   // At most this many candidates per band (after inhibition of return).
   int max_candidates = 5;
+  // Sec. 3.1: a band that yielded no target hands over to the next, lower one. false: the paper's
+  // Fig. 9 protocol, Tmin and Tmax fixed: the first band only.
+  bool lower_bands = true;
   // A fixated region grows by this many saliency-map pixels in the inhibition mask.
   int inhibition_radius = 1;
   KalmanParams kalman;

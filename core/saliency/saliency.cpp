@@ -278,6 +278,7 @@ bool SaliencyEngine::compute(const cv::Mat& bgr, const Weights& weights, Salienc
       normalise(fm);
     }
   }
+  out.joint_orientation = params_.joint_orientation;
   recombine(out, weights);
   return true;
 }
@@ -362,7 +363,8 @@ void weightedSum(const SaliencyMaps& maps, int first_fm, int count, const Weight
 void recombine(SaliencyMaps& maps, const Weights& weights) {
   constexpr int K = kScalesPerFeature;
   // CM-I = N(sum_k w N(I_k)); CM-C = N(sum_k w N(RG_k) + w N(BY_k));
-  // CM-O = N(sum_theta N(sum_k w N(O_theta,k))): Itti's orientation CM, with the FM weights inside.
+  // CM-O = N(sum_theta N(sum_k w N(O_theta,k))): Itti's orientation CM, with the FM weights inside;
+  // with joint_orientation CM-O = N(sum_theta,k w N(O_theta,k)).
   cv::Mat& cmi = maps.conspicuity[0];
   cv::Mat& cmc = maps.conspicuity[1];
   cv::Mat& cmo = maps.conspicuity[2];
@@ -374,13 +376,17 @@ void recombine(SaliencyMaps& maps, const Weights& weights) {
   const int n = sz.area();
   cmo.create(sz, CV_32F);
   cmo.setTo(0);
-  thread_local cv::Mat orient;
-  for (int t = 0; t < 4; ++t) {
-    weightedSum(maps, (3 + t) * K, K, weights, orient);
-    normalise(orient);
-    const float* s = orient.ptr<float>();
-    float* d = cmo.ptr<float>();
-    for (int i = 0; i < n; ++i) d[i] += s[i];
+  if (maps.joint_orientation) {
+    weightedSum(maps, 3 * K, 4 * K, weights, cmo);
+  } else {
+    thread_local cv::Mat orient;
+    for (int t = 0; t < 4; ++t) {
+      weightedSum(maps, (3 + t) * K, K, weights, orient);
+      normalise(orient);
+      const float* s = orient.ptr<float>();
+      float* d = cmo.ptr<float>();
+      for (int i = 0; i < n; ++i) d[i] += s[i];
+    }
   }
   normalise(cmo);
   // Eq. (1): S = (w_CM-I CM-I + w_CM-C CM-C + w_CM-O CM-O) / 3.

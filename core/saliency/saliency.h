@@ -18,7 +18,10 @@ struct SaliencyParams {
   double gabor_wavelength = 4;  // pixels at each pyramid level
   double gabor_sigma = 1.5;     // Gaussian envelope, pixels
   int gabor_size = 5;           // kernel side, odd
-  int normalisation_iterations = 0;  // 0: Itti's N(.) with local maxima; see model.md
+  // The orientation CM: false, Itti's CM-O = N(sum_theta N(sum_k w FM_theta,k)); true, the paper's
+  // eq. 1 read literally, CM-O = N(sum_theta,k w FM_theta,k), one N(.) over all 24 weighted maps, so
+  // that weights across orientations (eq. 3 normalises them jointly) are not cancelled.
+  bool joint_orientation = false;
 };
 
 // Every intermediate map of one frame, at the output level (CV_32F, single channel).
@@ -29,6 +32,7 @@ struct SaliencyMaps {
   std::array<cv::Mat, kNumConspicuity> conspicuity;  // CM after N(.), with the weights used
   cv::Mat saliency;                  // S = sum_k w_CM,k CM_k / 3 (eq. 1), >= 0
   Weights weights;                   // the weights that made conspicuity and saliency
+  bool joint_orientation = false;    // SaliencyParams::joint_orientation of the engine that made them
 
   cv::Size mapSize() const { return saliency.size(); }
   // Factor from map to input coordinates in x and y.

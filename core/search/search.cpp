@@ -595,7 +595,7 @@ struct SearchMachine::Impl : attention::InhibitionHook {
       if (cands.empty()) {
         // Sec. 3.1: a band that yielded no target hands over to the next, lower one; once a
         // target was found, the lower bands are less salient than it under the adapted weights.
-        if (found_in_pass || band + 1 >= object_map.numBands()) {
+        if (found_in_pass || band + 1 >= object_map.numBands() || !params.attention.lower_bands) {
           viewDone(out);
           return;
         }
@@ -880,11 +880,21 @@ struct SearchMachine::Impl : attention::InhibitionHook {
     setState(State::Adapting, out);
     Result<attention::Contributions, attention::RegionError> k =
         Result<attention::Contributions, attention::RegionError>::failure(attention::RegionError::Empty);
-    if (target) {
+    const attention::CmMeasurement cms = params.contributions_measured_cms ? attention::CmMeasurement::AsGiven
+                                                                           : attention::CmMeasurement::TunedFeatureWeights;
+    if (target && !params.contributions_from_box) {
       const std::vector<cv::Point2f> poly = quadInWide(v.quad);
-      if (poly.size() == 4) k = attention::contributionsFromPolygon(*maps, poly);
+      if (poly.size() == 4) k = attention::contributionsFromPolygon(*maps, poly, cms);
     }
-    if (!k && have_candidate) k = attention::contributionsFromCandidate(*maps, candidate);
+    if (!k && have_candidate) {
+      if (params.contributions_from_box) {
+        cv::Mat box = cv::Mat::zeros(maps->saliency.size(), CV_8U);
+        box(candidate.bbox & cv::Rect({0, 0}, box.size())).setTo(255);
+        k = attention::contributionsFromCoverage(*maps, box, cms);
+      } else {
+        k = attention::contributionsFromCandidate(*maps, candidate, cms);
+      }
+    }
     if (!k) return;
     if (params.contrast_contributions) {
       for (int i = 0; i < saliency::kNumWeights; ++i) {

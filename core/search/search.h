@@ -87,6 +87,11 @@ struct SearchParams {
   bool complete = true;
   CoverageParams coverage;
   double max_modelled_s = 0;     // budget in modelled seconds (SearchStats::modeledTimeS); 0 = none
+  // Eqs. 2, 3 as the paper's Fig. 4 reads (docs/model.md, "The paper's search"): the region is the
+  // candidate's rectangle instead of the verified outline projected into the wide image, and the
+  // CM values are read from the current CMs instead of the CMs the eq.-5 FM weights would make.
+  bool contributions_from_box = false;
+  bool contributions_measured_cms = false;
 
   std::optional<std::string> validate(const std::string& prefix = "search") const;
 };

@@ -1,5 +1,6 @@
 // saccade-bench search (one search in the simulated world) and experiment (every strategy on every
 // scene: the paper's Tab. 1, Fig. 9 and Tab. 2).
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -36,6 +37,8 @@ struct CommonOptions {
   bool no_cues = false;
   bool no_coverage = false;
   int seeds = 1;             // experiment: runs per scene, noise seeds scene.seed + 1000 k
+  int output_level = -1;     // saliency map level; < 0: the default (4)
+  std::vector<std::string> deviations;  // with --no-evidence: keep these deviations from the paper
   bool verify_hint = false;
   double kalman_p0 = -1;     // < 0: the configured default
   int max_candidates = -1;   // per band; < 0: the default
@@ -56,6 +59,13 @@ void addCommon(CLI::App& sub, CommonOptions& o) {
   sub.add_flag("--no-evidence", o.no_evidence,
                "the paper's search: no sample evidence, no appearance cues, no coverage pass (docs/model.md)");
   sub.add_flag("--no-cues", o.no_cues, "no appearance cues (sample NCC, in-room exemplars)");
+  sub.add_option("--output-level", o.output_level, "saliency map pyramid level (default 4: 40 x 30 for 640 x 480)")
+      ->check(CLI::Range(2, 6));
+  sub.add_option("--deviation", o.deviations,
+                 "with --no-evidence, keep one of the code's deviations from the paper's reading: p0 (P0 = 1), "
+                 "candidates (5 per band), orientation (Itti's per-orientation N), contributions (outline, "
+                 "retuned CMs), bands (lowering the bands) (docs/model.md)")
+      ->check(CLI::IsMember({"p0", "candidates", "orientation", "contributions", "bands"}));
   sub.add_flag("--no-coverage", o.no_coverage, "no coverage pass: end views_exhausted after the candidate passes");
   sub.add_flag("--contrast-contributions", o.contrast_contributions,
                "eqs. 2, 3 on target-to-view contrast instead of the plain map means (docs/model.md)");
@@ -73,6 +83,20 @@ RunOptions makeOptions(const CommonOptions& c, Strategy s, const std::string& ou
   o.search.cues = !c.no_evidence && !c.no_cues;
   o.search.complete = !c.no_evidence && !c.no_coverage;
   o.search.verify_hint = c.verify_hint;
+  if (c.no_evidence) {
+    // The paper's search as the paper reads (docs/model.md, "The paper's search"), less the
+    // deviations asked to be kept.
+    auto keep = [&](const char* d) { return std::find(c.deviations.begin(), c.deviations.end(), d) != c.deviations.end(); };
+    if (!keep("p0")) o.search.attention.kalman.p0.fill(100.0);               // P0 >> R: a first full eq.-5 step
+    if (!keep("candidates")) o.search.attention.max_candidates = 1000;       // every region of a band
+    if (!keep("orientation")) o.saliency.joint_orientation = true;           // one N(.) over 24 FM-O
+    if (!keep("contributions")) {
+      o.search.contributions_from_box = true;                                // Fig. 4's rectangle
+      o.search.contributions_measured_cms = true;                            // the current CMs
+    }
+    if (!keep("bands")) o.search.attention.lower_bands = false;              // Tmin, Tmax fixed (Fig. 9)
+  }
+  if (c.output_level > 0) o.saliency.output_level = c.output_level;
   if (c.kalman_p0 >= 0) o.search.attention.kalman.p0.fill(c.kalman_p0);
   if (c.max_candidates > 0) o.search.attention.max_candidates = c.max_candidates;
   if (c.lowest_band > 0 && !o.search.attention.bands.empty() && c.lowest_band < o.search.attention.bands.back().tmin) {

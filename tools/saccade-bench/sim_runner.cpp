@@ -88,7 +88,7 @@ RunResult runSearch(const sim::Scene& scene, const RunOptions& options, const Fi
   std::optional<verify::Locator> locator;
   if (auto loc = verify::Locator::create(scene.sample, options.locate)) locator = std::move(loc).value();
   sim::SimHead head(scene);
-  saliency::SaliencyEngine engine;
+  saliency::SaliencyEngine engine(options.saliency);
   search::SearchMachine machine(options.search, head.world().stereoRig(), head.world().ptuKinematics());
 
   double t = 0;  // the virtual clock, seconds

@@ -10,6 +10,7 @@
 #include <opencv2/core/mat.hpp>
 
 #include "attention/strategy.h"
+#include "saliency/saliency.h"
 #include "search/search.h"
 #include "sim/scene.h"
 #include "verify/locator.h"
@@ -19,6 +20,7 @@ namespace saccade::bench {
 
 struct RunOptions {
   search::SearchParams search;
+  saliency::SaliencyParams saliency;
   verify::VerifierParams verify;
   verify::LocatorParams locate;
   attention::Strategy strategy = attention::kDefaultStrategy;

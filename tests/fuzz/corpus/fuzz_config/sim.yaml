@@ -50,7 +50,7 @@ saliency:
   gabor_wavelength: 4
   gabor_sigma: 1.5
   gabor_size: 5
-  normalisation_iterations: 0
+  orientation_cm: itti   # itti: N(.) per orientation; joint: one N(.) over all 24 (docs/model.md)
 
 attention:
   bands: [[200, 255], [150, 200], [100, 150], [50, 100]]   # [Tmin, Tmax), descending, disjoint
