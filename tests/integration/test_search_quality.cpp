@@ -4,8 +4,11 @@
 // uses the virtual clock and takes about a second.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <string>
+#include <vector>
 #include <sys/wait.h>
 
 #include <nlohmann/json.hpp>
@@ -63,4 +66,66 @@ TEST(SearchQuality, ThePapersSearchStaysReproducibleWithoutEvidence) {
   EXPECT_EQ(a["fixations"], b["fixations"]);
   EXPECT_EQ(a["found"], b["found"]);
   EXPECT_GT(a["fixations"].get<int>(), 8) << a.dump();  // the paper's search is much longer here
+}
+
+namespace {
+
+// Every scene file of a folder of the source tree, sorted.
+std::vector<std::string> scenesIn(const std::string& dir) {
+  std::vector<std::string> out;
+  for (const auto& e : std::filesystem::directory_iterator(std::string(SACCADE_SOURCE_DIR) + "/" + dir)) {
+    if (e.path().extension() == ".yaml") out.push_back(dir + "/" + e.path().filename().string());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+void expectEveryTargetFound(const std::string& dir, int max_per_target) {
+  const auto scenes = scenesIn(dir);
+  ASSERT_GE(scenes.size(), 5u);
+  for (const auto& scene : scenes) {
+    SCOPED_TRACE(scene);
+    const json r = benchSearch(scene, "--strategy B1T1K1");
+    ASSERT_TRUE(r.is_object());
+    EXPECT_EQ(r["found"], r["targets"]) << r.dump();
+    EXPECT_EQ(r["false_positives"], 0) << r.dump();
+    EXPECT_EQ(r["end_reason"], "all_found");
+    EXPECT_LE(r["fixations"].get<int>(), max_per_target * r["targets"].get<int>()) << r.dump();
+  }
+}
+
+}  // namespace
+
+// docs/results.md, "Search": the held-out sets, written by other engineers before any run.
+TEST(SearchQuality, B1T1K1FindsEveryTargetOfTheFirstHeldOutSet) { expectEveryTargetFound("tests/scenes/heldout", 4); }
+
+TEST(SearchQuality, B1T1K1FindsEveryTargetOfTheSecondHeldOutSet) { expectEveryTargetFound("tests/scenes/heldout2", 2); }
+
+TEST(SearchQuality, TheCoveragePassFindsWhatBottomUpCandidatesMiss) {
+  // Bottom-up candidates find 3 of the 4 labels of this room (47 fixations); the coverage pass covers
+  // the rest of the room with telephoto tiles and finds the others (issue 14: a search must not
+  // end with targets left while part of the room was never seen).
+  const json with = benchSearch("tests/scenes/heldout2/h2_3_lobby_grey_groceries.yaml", "--strategy B1T0K0");
+  const json without = benchSearch("tests/scenes/heldout2/h2_3_lobby_grey_groceries.yaml", "--strategy B1T0K0 --no-coverage");
+  ASSERT_TRUE(with.is_object() && without.is_object());
+  EXPECT_EQ(with["found"], with["targets"]) << with.dump();
+  EXPECT_EQ(with["end_reason"], "all_found");
+  EXPECT_GT(with["tiles"].get<int>(), 0);
+  EXPECT_LT(without["found"].get<int>(), without["targets"].get<int>()) << without.dump();
+  EXPECT_EQ(without["end_reason"], "views_exhausted");
+}
+
+TEST(SearchQuality, B1T1K1FindsEveryTargetOfTheThirdHeldOutSet) {
+  // Grey, low-texture targets of 34..48 px that the sample's SIFT features barely vote for (6 of
+  // 11 have 3 votes, none in h3_3): the appearance cues and the coverage pass find them.
+  const auto scenes = scenesIn("tests/scenes/heldout3");
+  ASSERT_EQ(scenes.size(), 3u);
+  for (const auto& scene : scenes) {
+    SCOPED_TRACE(scene);
+    const json r = benchSearch(scene, "--strategy B1T1K1");
+    ASSERT_TRUE(r.is_object());
+    EXPECT_EQ(r["found"], r["targets"]) << r.dump();
+    EXPECT_EQ(r["false_positives"], 0) << r.dump();
+    EXPECT_LE(r["fixations"].get<int>(), 3 * r["targets"].get<int>()) << r.dump();
+  }
 }

@@ -145,6 +145,7 @@ nlohmann::json toJson(const RunResult& r) {
   nlohmann::json fx = nlohmann::json::array();
   for (const auto& f : r.log) {
     fx.push_back({{"n", f.fixation.number},
+                  {"pass", search::toString(f.fixation.pass)},
                   {"view", f.fixation.view + 1},
                   {"band", f.fixation.band},
                   {"rank", f.fixation.rank},
@@ -164,9 +165,9 @@ nlohmann::json toJson(const RunResult& r) {
 
 void printFixation(const FixationRecord& r) {
   const auto& f = r.fixation;
-  std::printf("fixation %3d  view %d  band %2d  rank %2d  pan %7.2f  tilt %6.2f  %-10s inliers %4d  attempts %2d"
+  std::printf("fixation %3d  %-13s view %d  band %2d  rank %3d  pan %7.2f  tilt %6.2f  %-10s inliers %4d  attempts %2d"
               "  truth %-10s  w_CM I %.2f C %.2f O %.2f\n",
-              f.number, f.view + 1, f.band, f.rank, f.pan_tilt.pan_deg, f.pan_tilt.tilt_deg,
+              f.number, search::toString(f.pass), f.view + 1, f.band, f.rank, f.pan_tilt.pan_deg, f.pan_tilt.tilt_deg,
               f.is_target ? (f.duplicate ? "duplicate" : "TARGET") : "no", f.inliers, f.attempts,
               r.truth_target >= 0 ? ("target " + std::to_string(r.truth_target)).c_str()
                                   : (r.truth_distractor >= 0 ? "distractor" : "background"),
