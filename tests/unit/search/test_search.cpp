@@ -682,10 +682,11 @@ bool turnAndSend(Harness& h, const MapsReady& m) {
   if (h.m.state() != State::Rotating) return false;
   const auto* rot = find<RotateBase>(h.last);
   if (!rot) return false;
-  h.send(BaseRotated{rot->heading_deg, 5});
+  const double heading = rot->heading_deg;  // h.last is replaced by the next send
+  h.send(BaseRotated{heading, 5});
   if (h.m.state() != State::Predicting) return true;
   MapsReady copy = m;
-  copy.heading_deg = rot->heading_deg;
+  copy.heading_deg = heading;
   h.send(copy);
   return true;
 }
