@@ -350,9 +350,6 @@ struct SearchMachine::Impl : attention::InhibitionHook {
       leftover[static_cast<std::size_t>(view)] = rest;
     }
     if (useCues() && maps) cue_left[static_cast<std::size_t>(view)] = bestCue(nullptr);
-    if (pass == Pass::Coverage && attention::usesSaliency(request.strategy) && maps) {
-      // A tile may have been left for later when another view took its turn (never here): none.
-    }
     ++order_pos;
     while (order_pos >= order.size()) {
       if (!nextPass()) {
