@@ -80,9 +80,9 @@ std::vector<std::string> scenesIn(const std::string& dir) {
   return out;
 }
 
-void expectEveryTargetFound(const std::string& dir, int max_per_target) {
+void expectEveryTargetFound(const std::string& dir, int max_per_target, std::size_t scenes_in_set) {
   const auto scenes = scenesIn(dir);
-  ASSERT_GE(scenes.size(), 5u);
+  ASSERT_EQ(scenes.size(), scenes_in_set);
   for (const auto& scene : scenes) {
     SCOPED_TRACE(scene);
     const json r = benchSearch(scene, "--strategy B1T1K1");
@@ -97,9 +97,9 @@ void expectEveryTargetFound(const std::string& dir, int max_per_target) {
 }  // namespace
 
 // docs/results.md, "Search": the held-out sets, written by other engineers before any run.
-TEST(SearchQuality, B1T1K1FindsEveryTargetOfTheFirstHeldOutSet) { expectEveryTargetFound("tests/scenes/heldout", 4); }
+TEST(SearchQuality, B1T1K1FindsEveryTargetOfTheFirstHeldOutSet) { expectEveryTargetFound("tests/scenes/heldout", 4, 8); }
 
-TEST(SearchQuality, B1T1K1FindsEveryTargetOfTheSecondHeldOutSet) { expectEveryTargetFound("tests/scenes/heldout2", 2); }
+TEST(SearchQuality, B1T1K1FindsEveryTargetOfTheSecondHeldOutSet) { expectEveryTargetFound("tests/scenes/heldout2", 2, 5); }
 
 TEST(SearchQuality, TheCoveragePassFindsWhatBottomUpCandidatesMiss) {
   // Bottom-up candidates find 3 of the 4 labels of this room (47 fixations); the coverage pass covers
@@ -118,14 +118,5 @@ TEST(SearchQuality, TheCoveragePassFindsWhatBottomUpCandidatesMiss) {
 TEST(SearchQuality, B1T1K1FindsEveryTargetOfTheThirdHeldOutSet) {
   // Grey, low-texture targets of 34..48 px that the sample's SIFT features barely vote for (6 of
   // 11 have 3 votes, none in h3_3): the appearance cues and the coverage pass find them.
-  const auto scenes = scenesIn("tests/scenes/heldout3");
-  ASSERT_EQ(scenes.size(), 3u);
-  for (const auto& scene : scenes) {
-    SCOPED_TRACE(scene);
-    const json r = benchSearch(scene, "--strategy B1T1K1");
-    ASSERT_TRUE(r.is_object());
-    EXPECT_EQ(r["found"], r["targets"]) << r.dump();
-    EXPECT_EQ(r["false_positives"], 0) << r.dump();
-    EXPECT_LE(r["fixations"].get<int>(), 3 * r["targets"].get<int>()) << r.dump();
-  }
+  expectEveryTargetFound("tests/scenes/heldout3", 3, 3);
 }
