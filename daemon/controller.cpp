@@ -222,7 +222,10 @@ void Controller::handle(ControlRequest& r) {
       s.count = b["count"].get<int>();
       s.strategy = b.value("strategy", config_.search.strategy);
       s.views = b.value("views", config_.search.views);
-      if (!s.sample.empty() && !std::filesystem::exists(s.sample)) {
+      // The error_code form: a symlink loop, a name too long or a directory the daemon may not
+      // search throws from the other (issue 18), which ended the daemon.
+      std::error_code exists_ec;
+      if (!s.sample.empty() && !std::filesystem::exists(s.sample, exists_ec)) {
         reply(r, protocol::errorReply(id, ErrorCode::NotFound, "sample image not found: " + s.sample));
         return;
       }

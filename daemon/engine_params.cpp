@@ -1,8 +1,14 @@
 #include "engine_params.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cstddef>
+#include <vector>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -73,13 +79,54 @@ std::shared_ptr<const verify::Locator> makeLocator(const Config& c, const cv::Ma
   return std::make_shared<const verify::Locator>(std::move(made).value());
 }
 
+namespace {
+
+constexpr off_t kMaxSampleBytes = off_t{256} << 20;
+
+// The sample's bytes, read so that no file can block or flood the reader (issue 18): the open does
+// not wait (O_NONBLOCK: a FIFO without a writer, a device), only a regular file of at most
+// kMaxSampleBytes is read. "" when read, else why not, in words that do not tell a missing file
+// from one the daemon may not open.
+std::string readSampleFile(const std::string& path, std::vector<uchar>& bytes) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+  if (fd < 0) return "cannot read it as an image";
+  struct stat st {};
+  std::string err;
+  if (::fstat(fd, &st) != 0) {
+    err = "cannot read it as an image";
+  } else if (!S_ISREG(st.st_mode)) {
+    err = "not a regular file";
+  } else if (st.st_size > kMaxSampleBytes) {
+    err = "larger than 256 MiB";
+  } else {
+    bytes.resize(static_cast<std::size_t>(st.st_size));
+    std::size_t got = 0;
+    while (got < bytes.size()) {
+      const ssize_t n = ::read(fd, bytes.data() + got, bytes.size() - got);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) break;
+      got += static_cast<std::size_t>(n);
+    }
+    bytes.resize(got);
+  }
+  ::close(fd);
+  return err;
+}
+
+}  // namespace
+
 PreparedSample prepareSample(const Config& c, const std::string& sample_path) {
   const auto t0 = std::chrono::steady_clock::now();
   PreparedSample p;
   p.path = sample_path;
+  std::vector<uchar> bytes;
+  if (std::string err = readSampleFile(sample_path, bytes); !err.empty()) {
+    p.error = "sample " + sample_path + ": " + err;
+    return p;
+  }
   cv::Mat img;
   try {
-    img = cv::imread(sample_path, cv::IMREAD_COLOR);
+    if (!bytes.empty()) img = cv::imdecode(bytes, cv::IMREAD_COLOR);
   } catch (const cv::Exception& e) {
     p.error = "sample " + sample_path + ": cannot read it as an image: " + e.what();
     return p;

@@ -570,6 +570,29 @@ json waitEvent(Client& w, const std::string& kind, const std::string& state = ""
   return nullptr;
 }
 
+TEST_F(DaemonTest, SamplePathsThatThrowOrBlockAreRefusedAndTheDaemonKeepsServing) {
+  // Issue 18: a symlink loop or a name too long made std::filesystem throw in the controller (the
+  // daemon ended), and a FIFO blocked the sample-prep thread for ever (every later search busy).
+  start();
+  Client probe = connect();
+  if (probe.request(req("status"))["result"].value("engine", false) == false) GTEST_SKIP() << "no search engine in this build";
+  const std::string loop = dir_.file("loop.png"), fifo = dir_.file("fifo.png");
+  ASSERT_EQ(::symlink(loop.c_str(), loop.c_str()), 0);
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  Client c = connect();
+  EXPECT_EQ(errorCode(c.request(req("search", {{"sample", loop}, {"count", 1}}))), "not_found");
+  EXPECT_EQ(errorCode(c.request(req("search", {{"sample", "/tmp/" + std::string(300, 'a') + ".png"}, {"count", 1}}))),
+            "not_found");
+  const json r = c.request(req("search", {{"sample", fifo}, {"count", 1}}));
+  EXPECT_FALSE(r.value("ok", true)) << r.dump();
+  EXPECT_NE(r.dump().find("not a regular file"), std::string::npos) << r.dump();
+  // Still serving, and free to search.
+  EXPECT_TRUE(c.request(req("status")).value("ok", false));
+  const auto ok = c.request(req("search", {{"sample", std::string(SACCADE_DATA_DIR) + "/box.png"}, {"count", 1}, {"views", 1}}));
+  EXPECT_TRUE(ok.value("ok", false)) << ok.dump() << daemon_->log();
+  c.request(req("stop"));
+}
+
 TEST_F(DaemonTest, SearchPauseResumeStopAndASecondSearch) {
   start("ptu:\n  stabilisation_s: 0.5\nverify:\n  max_attempts: 3\n");
   Client probe = connect();

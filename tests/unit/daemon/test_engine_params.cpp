@@ -2,6 +2,9 @@
 // verifier and the locator from the same image.
 #include <string>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -64,6 +67,30 @@ TEST_F(PrepareSample, UnreadableOrMissingSampleNamesTheFile) {
     EXPECT_EQ(p.error, "sample " + path + ": cannot read it as an image");
     EXPECT_FALSE(p.verifier);
   }
+}
+
+}  // namespace
+}  // namespace saccade::daemon
+
+namespace saccade::daemon {
+namespace {
+
+TEST(PrepareSampleFiles, SpecialFilesAreRefusedWithoutBlocking) {
+  // A FIFO with no writer blocked the sample-prep thread in open() for ever (issue 18); a
+  // directory and a symlink loop are no images either. Each is refused at once, naming the file.
+  Config c;
+  const std::string dir = ::testing::TempDir() + "/saccade_special_" + std::to_string(::getpid());
+  ASSERT_EQ(::mkdir(dir.c_str(), 0700), 0);
+  const std::string fifo = dir + "/fifo.png", loop = dir + "/loop.png";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  ASSERT_EQ(::symlink(loop.c_str(), loop.c_str()), 0);
+  EXPECT_EQ(prepareSample(c, fifo).error, "sample " + fifo + ": not a regular file");
+  EXPECT_EQ(prepareSample(c, dir).error, "sample " + dir + ": not a regular file");
+  EXPECT_EQ(prepareSample(c, loop).error, "sample " + loop + ": cannot read it as an image");
+  EXPECT_EQ(prepareSample(c, std::string(5000, 'a')).error.rfind("sample aaaa", 0), 0u);
+  ::unlink(fifo.c_str());
+  ::unlink(loop.c_str());
+  ::rmdir(dir.c_str());
 }
 
 }  // namespace
