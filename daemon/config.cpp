@@ -33,11 +33,16 @@ struct Ctx {
 
 std::string typeName(const YAML::Node& n) {
   switch (n.Type()) {
-    case YAML::NodeType::Map: return "a mapping";
-    case YAML::NodeType::Sequence: return "a sequence";
-    case YAML::NodeType::Scalar: return "the scalar '" + n.Scalar() + "'";
-    case YAML::NodeType::Null: return "null";
-    default: return "undefined";
+    case YAML::NodeType::Map:
+      return "a mapping";
+    case YAML::NodeType::Sequence:
+      return "a sequence";
+    case YAML::NodeType::Scalar:
+      return "the scalar '" + n.Scalar() + "'";
+    case YAML::NodeType::Null:
+      return "null";
+    default:
+      return "undefined";
   }
 }
 
@@ -68,7 +73,8 @@ class MapReader {
   void boolean(const std::string& key, bool& out) {
     with(key, [&](const YAML::Node& n, const std::string& f) {
       bool v = false;
-      if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v)) fail(ctx_, n.Mark(), f, "expected true or false, got " + typeName(n));
+      if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v))
+        fail(ctx_, n.Mark(), f, "expected true or false, got " + typeName(n));
       out = v;
     });
   }
@@ -83,7 +89,10 @@ class MapReader {
 
   void string(const std::string& key, std::string& out, bool allow_empty = true) {
     with(key, [&](const YAML::Node& n, const std::string& f) {
-      if (n.IsNull() && allow_empty) { out.clear(); return; }
+      if (n.IsNull() && allow_empty) {
+        out.clear();
+        return;
+      }
       if (!n.IsScalar()) fail(ctx_, n.Mark(), f, "expected a string, got " + typeName(n));
       if (n.Scalar().empty() && !allow_empty) fail(ctx_, n.Mark(), f, "must not be empty");
       out = n.Scalar();
@@ -94,7 +103,10 @@ class MapReader {
     with(key, [&](const YAML::Node& n, const std::string& f) {
       if (!n.IsScalar()) fail(ctx_, n.Mark(), f, "expected a string, got " + typeName(n));
       for (const auto& a : allowed) {
-        if (n.Scalar() == a) { out = a; return; }
+        if (n.Scalar() == a) {
+          out = a;
+          return;
+        }
       }
       std::string list;
       for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
@@ -107,7 +119,9 @@ class MapReader {
     with(key, [&](const YAML::Node& n, const std::string& f) {
       if (!n.IsScalar() || n.Scalar().empty()) fail(ctx_, n.Mark(), f, "expected a path, got " + typeName(n));
       std::filesystem::path p(n.Scalar());
-      out = p.is_absolute() || ctx_.base_dir.empty() ? p.string() : (std::filesystem::path(ctx_.base_dir) / p).lexically_normal().string();
+      out = p.is_absolute() || ctx_.base_dir.empty()
+                ? p.string()
+                : (std::filesystem::path(ctx_.base_dir) / p).lexically_normal().string();
     });
   }
 
@@ -128,14 +142,18 @@ class MapReader {
 
   int toInt(const YAML::Node& n, const std::string& f, long lo, long hi) const {
     long v = 0;
-    if (!n.IsScalar() || !YAML::convert<long>::decode(n, v)) fail(ctx_, n.Mark(), f, "expected an integer, got " + typeName(n));
-    if (v < lo || v > hi) fail(ctx_, n.Mark(), f, std::to_string(v) + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    if (!n.IsScalar() || !YAML::convert<long>::decode(n, v))
+      fail(ctx_, n.Mark(), f, "expected an integer, got " + typeName(n));
+    if (v < lo || v > hi)
+      fail(ctx_, n.Mark(), f,
+           std::to_string(v) + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     return static_cast<int>(v);
   }
 
   double toDouble(const YAML::Node& n, const std::string& f, double lo, double hi) const {
     double v = 0;
-    if (!n.IsScalar() || !YAML::convert<double>::decode(n, v) || v != v) fail(ctx_, n.Mark(), f, "expected a number, got " + typeName(n));
+    if (!n.IsScalar() || !YAML::convert<double>::decode(n, v) || v != v)
+      fail(ctx_, n.Mark(), f, "expected a number, got " + typeName(n));
     if (v < lo || v > hi) {
       std::ostringstream os;
       os << n.Scalar() << " is outside [" << lo << ", " << hi << "]";
@@ -162,7 +180,11 @@ void readControl(MapReader& r, ControlConfig& c) {
     if (!n.IsScalar()) fail(r.ctx(), n.Mark(), f, "expected an octal mode such as \"0660\", got " + typeName(n));
     std::size_t used = 0;
     int mode = 0;
-    try { mode = std::stoi(n.Scalar(), &used, 8); } catch (const std::exception&) { used = 0; }
+    try {
+      mode = std::stoi(n.Scalar(), &used, 8);
+    } catch (const std::exception&) {
+      used = 0;
+    }
     if (used != n.Scalar().size()) fail(r.ctx(), n.Mark(), f, "'" + n.Scalar() + "' is not an octal mode");
     if (mode & ~0770) fail(r.ctx(), n.Mark(), f, "other users must get no access (mode " + n.Scalar() + ")");
     if ((mode & 0600) != 0600) fail(r.ctx(), n.Mark(), f, "the owner needs read and write (mode " + n.Scalar() + ")");
@@ -182,7 +204,8 @@ void readThreads(MapReader& r, ThreadConfig& c) {
   r.with("cpus", [&](const YAML::Node& n, const std::string& f) {
     if (!n.IsSequence()) fail(r.ctx(), n.Mark(), f, "expected a list of CPU numbers, got " + typeName(n));
     c.cpus.clear();
-    for (std::size_t i = 0; i < n.size(); ++i) c.cpus.push_back(r.toInt(n[i], f + "[" + std::to_string(i) + "]", 0, 1023));
+    for (std::size_t i = 0; i < n.size(); ++i)
+      c.cpus.push_back(r.toInt(n[i], f + "[" + std::to_string(i) + "]", 0, 1023));
   });
   r.number("heartbeat_timeout_s", c.heartbeat_timeout_s, 0.1, 600);
   r.integer("malloc_arenas", c.malloc_arenas, 0, 64);
@@ -190,7 +213,8 @@ void readThreads(MapReader& r, ThreadConfig& c) {
 
 void readAttention(MapReader& r, AttentionConfig& c) {
   r.with("bands", [&](const YAML::Node& n, const std::string& f) {
-    if (!n.IsSequence() || n.size() == 0) fail(r.ctx(), n.Mark(), f, "expected a non-empty list of [min, max] pairs, got " + typeName(n));
+    if (!n.IsSequence() || n.size() == 0)
+      fail(r.ctx(), n.Mark(), f, "expected a non-empty list of [min, max] pairs, got " + typeName(n));
     c.bands.clear();
     for (std::size_t i = 0; i < n.size(); ++i) {
       const std::string fi = f + "[" + std::to_string(i) + "]";
@@ -205,7 +229,6 @@ void readAttention(MapReader& r, AttentionConfig& c) {
   r.integer("max_candidates", c.max_candidates, 1, 1000);
   r.boolean("lower_bands", c.lower_bands);
 }
-
 
 // Runs a driver's section parser and turns its exception into a ConfigError (the message already
 // names file:line:column and the key).
@@ -249,7 +272,8 @@ void readCamera(const Ctx& ctx, const YAML::Node& n, const std::string& f, Confi
   }
   r.integer("frame_pool", c.camera.frame_pool, 2, 256);
   bool rig = false;
-  for (const char* key : {"left", "right", "tele", "side_by_side"}) r.with(key, [&](const YAML::Node&, const std::string&) { rig = true; });
+  for (const char* key : {"left", "right", "tele", "side_by_side"})
+    r.with(key, [&](const YAML::Node&, const std::string&) { rig = true; });
   r.finish();
   if (!rig && c.drivers.camera != "v4l2") return;  // the simulated cameras come from the scene
   driverSection(ctx, [&] { c.camera.rig = camera::parseCameraRig(n, ctx.name); });
@@ -261,7 +285,8 @@ void readCamera(const Ctx& ctx, const YAML::Node& n, const std::string& f, Confi
 void readPtu(const Ctx& ctx, const YAML::Node& n, Config& c) {
   if (n && n.IsMap()) {
     for (const auto& [old_key, now] : kMovedPtuKeys) {
-      if (const YAML::Node v = n[old_key]) fail(ctx, v.Mark(), std::string("ptu.") + old_key, std::string("replaced by ") + now);
+      if (const YAML::Node v = n[old_key])
+        fail(ctx, v.Mark(), std::string("ptu.") + old_key, std::string("replaced by ") + now);
     }
   }
   driverSection(ctx, [&] { c.ptu.driver = pantilt::parsePtuConfig(n, c.drivers.ptu, ctx.name); });
@@ -270,7 +295,8 @@ void readPtu(const Ctx& ctx, const YAML::Node& n, Config& c) {
 
 void readTriple(MapReader& r, const std::string& key, std::array<double, 3>& out, double lo, double hi) {
   r.with(key, [&](const YAML::Node& n, const std::string& f) {
-    if (!n.IsSequence() || n.size() != 3) fail(r.ctx(), n.Mark(), f, "expected [x, y, z] in metres, got " + typeName(n));
+    if (!n.IsSequence() || n.size() != 3)
+      fail(r.ctx(), n.Mark(), f, "expected [x, y, z] in metres, got " + typeName(n));
     for (std::size_t i = 0; i < 3; ++i) out[i] = r.toDouble(n[i], f + "[" + std::to_string(i) + "]", lo, hi);
   });
 }
@@ -319,7 +345,8 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
   // report file:line:column; their exceptions become ConfigError here.
   top.with("camera", [&](const YAML::Node& n, const std::string& f) { readCamera(ctx, n, f, c); });
   if (c.drivers.camera == "v4l2" && !c.camera.has_rig)
-    fail(ctx, root.Mark(), "camera", "drivers.camera: v4l2 needs camera.left, camera.right (or side_by_side: true) and camera.tele");
+    fail(ctx, root.Mark(), "camera",
+         "drivers.camera: v4l2 needs camera.left, camera.right (or side_by_side: true) and camera.tele");
   {
     YAML::Node ptu;
     top.with("ptu", [&](const YAML::Node& n, const std::string&) { ptu = n; });
@@ -350,7 +377,8 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
     r.number("ransac_px", c.verify.ransac_px, 0.1, 100);
     r.with("max_sample_side", [&](const YAML::Node& n, const std::string& f) {
       c.verify.max_sample_side = r.toInt(n, f, 0, 16384);
-      if (c.verify.max_sample_side > 0 && c.verify.max_sample_side < 64) fail(r.ctx(), n.Mark(), f, "must be 0 (no limit) or at least 64");
+      if (c.verify.max_sample_side > 0 && c.verify.max_sample_side < 64)
+        fail(r.ctx(), n.Mark(), f, "must be 0 (no limit) or at least 64");
     });
   });
   top.section("search", [&](MapReader& r) {
@@ -362,7 +390,8 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
     r.with("evidence_weak", [&](const YAML::Node& n, const std::string& f) {
       c.search.evidence_weak = r.toDouble(n, f, 0, 1000);
       if (c.search.evidence_weak > c.search.evidence_min) {
-        fail(r.ctx(), n.Mark(), f, "must not exceed search.evidence_min (" + std::to_string(c.search.evidence_min) + ")");
+        fail(r.ctx(), n.Mark(), f,
+             "must not exceed search.evidence_min (" + std::to_string(c.search.evidence_min) + ")");
       }
     });
     r.boolean("cues", c.search.cues);
@@ -387,7 +416,8 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
   top.section("debug", [&](MapReader& r) {
     r.with("hang_thread", [&](const YAML::Node& n, const std::string& f) {
       if (!n.IsScalar()) fail(ctx, n.Mark(), f, "expected a thread name, got " + typeName(n));
-      if (!n.Scalar().empty() && !isThreadName(n.Scalar())) fail(ctx, n.Mark(), f, "'" + n.Scalar() + "' is not a thread of threads.h");
+      if (!n.Scalar().empty() && !isThreadName(n.Scalar()))
+        fail(ctx, n.Mark(), f, "'" + n.Scalar() + "' is not a thread of threads.h");
       c.debug.hang_thread = n.Scalar();
     });
     r.number("hang_after_s", c.debug.hang_after_s, 0, 3600);
@@ -402,7 +432,8 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
         f.with("at", [&](const YAML::Node& n, const std::string& fld) {
           if (!n.IsSequence()) fail(ctx, n.Mark(), fld, "expected a list of opportunity numbers, got " + typeName(n));
           s.at.clear();
-          for (std::size_t i = 0; i < n.size(); ++i) s.at.push_back(f.toInt(n[i], fld + "[" + std::to_string(i) + "]", 1, 1 << 30));
+          for (std::size_t i = 0; i < n.size(); ++i)
+            s.at.push_back(f.toInt(n[i], fld + "[" + std::to_string(i) + "]", 1, 1 << 30));
         });
         f.integer("count", s.count, 1, 1000);
         f.number("delay_s", s.delay_s, 0, 600);
@@ -424,7 +455,8 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
   // Cross-field checks, reported at the section they concern.
   if (c.saliency.gabor_size % 2 == 0) fail(ctx, root["saliency"].Mark(), "saliency.gabor_size", "must be odd");
   if (c.drivers.camera == "sim" && c.sim.scene.empty())
-    fail(ctx, root["sim"] ? root["sim"].Mark() : root.Mark(), "sim.scene", "the simulated cameras (drivers.camera: sim) need a scene file");
+    fail(ctx, root["sim"] ? root["sim"].Mark() : root.Mark(), "sim.scene",
+         "the simulated cameras (drivers.camera: sim) need a scene file");
   return c;
 }
 
@@ -447,17 +479,22 @@ std::string unsafeReloadDifferences(const Config& a, const Config& b) {
   auto note = [&](bool differs, const char* name) {
     if (differs) diff += (diff.empty() ? "" : ", ") + std::string(name);
   };
-  note(a.control.socket != b.control.socket || a.control.group != b.control.group || a.control.socket_mode != b.control.socket_mode, "control.socket/group/mode");
+  note(a.control.socket != b.control.socket || a.control.group != b.control.group ||
+           a.control.socket_mode != b.control.socket_mode,
+       "control.socket/group/mode");
   note(a.control.max_clients != b.control.max_clients, "control.max_clients");
-  note(a.threads.saliency_workers != b.threads.saliency_workers || a.threads.realtime != b.threads.realtime || a.threads.cpus != b.threads.cpus, "threads");
-  note(a.drivers.camera != b.drivers.camera || a.drivers.ptu != b.drivers.ptu || a.drivers.base != b.drivers.base, "drivers");
+  note(a.threads.saliency_workers != b.threads.saliency_workers || a.threads.realtime != b.threads.realtime ||
+           a.threads.cpus != b.threads.cpus,
+       "threads");
+  note(a.drivers.camera != b.drivers.camera || a.drivers.ptu != b.drivers.ptu || a.drivers.base != b.drivers.base,
+       "drivers");
   note(a.sim.scene != b.sim.scene || a.sim.time_scale != b.sim.time_scale || a.sim.seed != b.sim.seed, "sim");
   // The drivers' sections configure devices at start-up; only the stabilisation bound is read per
   // move (and so may change).
   const nlohmann::json ja = toJson(a), jb = toJson(b);
   auto devicePart = [](nlohmann::json ptu) {
-    for (const char* k : {"stabilisation_s", "stabilisation_early_exit", "stabilisation_min_s", "stabilisation_threshold",
-                          "stabilisation_steady_pairs"})
+    for (const char* k : {"stabilisation_s", "stabilisation_early_exit", "stabilisation_min_s",
+                          "stabilisation_threshold", "stabilisation_steady_pairs"})
       ptu.erase(k);
     return ptu;
   };
@@ -466,7 +503,8 @@ std::string unsafeReloadDifferences(const Config& a, const Config& b) {
   note(ja["base"] != jb["base"], "base");
   note(ja["head"] != jb["head"], "head");
   note(a.saliency.output_level != b.saliency.output_level || a.saliency.gabor_size != b.saliency.gabor_size ||
-           a.saliency.gabor_sigma != b.saliency.gabor_sigma || a.saliency.gabor_wavelength != b.saliency.gabor_wavelength ||
+           a.saliency.gabor_sigma != b.saliency.gabor_sigma ||
+           a.saliency.gabor_wavelength != b.saliency.gabor_wavelength ||
            a.saliency.orientation_cm != b.saliency.orientation_cm,
        "saliency");
   note(a.debug.hang_thread != b.debug.hang_thread || a.debug.hang_after_s != b.debug.hang_after_s, "debug");

@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "camera/camera_yaml.h"
-#include "pantilt/ptu_config.h"
 #include "faults.h"  // FaultsConfig: the faults: section (fault injection, recovery policy)
+#include "pantilt/ptu_config.h"
 
 namespace saccade::daemon {
 
@@ -23,22 +23,22 @@ inline constexpr int kExitConfig = 78;  // EX_CONFIG (sysexits.h)
 
 struct ControlConfig {
   std::string socket = "/run/saccade/control.sock";
-  std::string group = "saccade";     // peers in this group (and root) may change things
+  std::string group = "saccade";  // peers in this group (and root) may change things
   int socket_mode = 0660;
   int max_clients = 32;
-  int max_line_bytes = 4096;         // a longer request line is refused and the client dropped
-  double idle_timeout_s = 300;       // a client without traffic for this long is dropped
-  int max_output_bytes = 1 << 20;    // unsent bytes for one client before it is dropped
-  double reply_timeout_s = 5;        // a command the controller does not answer in time fails
+  int max_line_bytes = 4096;           // a longer request line is refused and the client dropped
+  double idle_timeout_s = 300;         // a client without traffic for this long is dropped
+  int max_output_bytes = 1 << 20;      // unsent bytes for one client before it is dropped
+  double reply_timeout_s = 5;          // a command the controller does not answer in time fails
   double search_reply_timeout_s = 30;  // the same for search, answered once its sample is prepared
 };
 
 struct ThreadConfig {
   int saliency_workers = 2;
-  bool realtime = false;              // SCHED_FIFO with the priorities of threads.h
-  std::vector<int> cpus;              // affinity for every thread; empty: no pinning
-  double heartbeat_timeout_s = 2.0;   // a thread silent for longer stops WATCHDOG=1
-  int malloc_arenas = 2;              // glibc malloc arenas (M_ARENA_MAX) at start; 0: glibc's default
+  bool realtime = false;             // SCHED_FIFO with the priorities of threads.h
+  std::vector<int> cpus;             // affinity for every thread; empty: no pinning
+  double heartbeat_timeout_s = 2.0;  // a thread silent for longer stops WATCHDOG=1
+  int malloc_arenas = 2;             // glibc malloc arenas (M_ARENA_MAX) at start; 0: glibc's default
 };
 
 struct DriversConfig {
@@ -58,7 +58,7 @@ struct SimConfig {
 // the scene file's head: block defines the simulated cameras and the blocks are optional (checked
 // when present).
 struct CameraConfig {
-  int frame_pool = 8;  // preallocated frames per stream
+  int frame_pool = 8;    // preallocated frames per stream
   bool has_rig = false;  // left (and right or side_by_side) were given
   camera::CameraRigConfig rig;
 };
@@ -77,9 +77,9 @@ using BaseConfig = pantilt::BaseDriverConfig;
 // The head's calibration for real cameras (drivers.camera: v4l2): the same key names as a scene
 // file's head: block; image sizes come from the cameras. The simulated world uses its scene's.
 struct HeadConfig {
-  double wide_hfov_deg = 90;                // head.wide.hfov_deg
-  double baseline_m = 0.12;                 // head.wide.baseline_m (its midpoint: head origin)
-  double tele_hfov_deg = 12;                // head.telephoto.hfov_deg
+  double wide_hfov_deg = 90;                            // head.wide.hfov_deg
+  double baseline_m = 0.12;                             // head.wide.baseline_m (its midpoint: head origin)
+  double tele_hfov_deg = 12;                            // head.telephoto.hfov_deg
   std::array<double, 3> tele_offset_m{0, -0.04, 0.05};  // head.telephoto.offset_m
   std::array<double, 3> ptu_origin_m{0, -0.10, 0};      // head.ptu.origin_m
 };
@@ -99,21 +99,21 @@ struct Band {
 
 struct AttentionConfig {
   std::vector<Band> bands{{200, 255}, {150, 200}, {100, 150}, {50, 100}};  // descending, disjoint
-  int min_region_px = 256;     // input-image pixels
-  int max_candidates = 5;      // per band
-  bool lower_bands = true;     // a band without a target hands over to the next (false: the first band only)
+  int min_region_px = 256;                                                 // input-image pixels
+  int max_candidates = 5;                                                  // per band
+  bool lower_bands = true;  // a band without a target hands over to the next (false: the first band only)
 };
 
 struct KalmanConfig {
-  double q = 0.02;   // process noise variance, Q = q I (eqs. 6-10)
-  double r = 1.0;    // rho: R = rho / n^2 per group of n weights (the same gain in every group)
-  double p0 = 1.0;   // initial covariance P0 = p0 I
+  double q = 0.02;  // process noise variance, Q = q I (eqs. 6-10)
+  double r = 1.0;   // rho: R = rho / n^2 per group of n weights (the same gain in every group)
+  double p0 = 1.0;  // initial covariance P0 = p0 I
 };
 
 struct VerifyConfig {
   int min_inliers = 15;
-  int max_attempts = 10;      // extractions and matchings per candidate (sec. 4.1)
-  double ratio = 0.75;        // Lowe's ratio test
+  int max_attempts = 10;  // extractions and matchings per candidate (sec. 4.1)
+  double ratio = 0.75;    // Lowe's ratio test
   int max_features = 1500;
   double ransac_px = 3.0;
   int max_sample_side = 1024;  // a larger sample is downscaled to this long side first (0: never)
@@ -134,24 +134,24 @@ struct SearchConfig {
   bool complete = true;
   double coverage_target_fraction = 0.5;
   double coverage_min_new = 0.1;
-  double max_modelled_s = 0;  // 0: no budget in modelled seconds
+  double max_modelled_s = 0;                    // 0: no budget in modelled seconds
   std::string contribution_region = "outline";  // outline | candidate_box
   std::string contribution_cms = "retuned";     // retuned | measured
   int views = 4;
   double rotate_deg = 90;
-  int max_fixations = 1000;   // a complete search of 4 views (the coverage pass) takes up to ~900
+  int max_fixations = 1000;  // a complete search of 4 views (the coverage pass) takes up to ~900
   double timeout_s = 3600;
   std::string output_dir = "/var/lib/saccade";  // snapshots and pictures
 };
 
 struct LoggingConfig {
-  std::string level = "info";   // trace | debug | info | warn | error
-  std::string sink = "auto";    // auto (journal under systemd) | journal | stderr
+  std::string level = "info";  // trace | debug | info | warn | error
+  std::string sink = "auto";   // auto (journal under systemd) | journal | stderr
 };
 
 // Fault knobs for the tests; never set in a shipped configuration.
 struct DebugConfig {
-  std::string hang_thread;   // a thread name from threads.h that stops its heartbeat
+  std::string hang_thread;  // a thread name from threads.h that stops its heartbeat
   double hang_after_s = 0;
 };
 

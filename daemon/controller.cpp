@@ -27,8 +27,13 @@ namespace sal = saccade::saliency;
 
 Controller::Controller(const Config& config, Counters& counters, SpscQueue<ServerMessage>& outbox, Hooks hooks,
                        std::unique_ptr<SearchEngine> engine)
-    : config_(config), counters_(counters), outbox_(outbox), hooks_(std::move(hooks)), engine_(std::move(engine)),
-      inbox_(static_cast<unsigned>(threadSpec("controller").queue_depth)), started_(std::chrono::steady_clock::now()) {}
+    : config_(config),
+      counters_(counters),
+      outbox_(outbox),
+      hooks_(std::move(hooks)),
+      engine_(std::move(engine)),
+      inbox_(static_cast<unsigned>(threadSpec("controller").queue_depth)),
+      started_(std::chrono::steady_clock::now()) {}
 
 struct Controller::PendingStart {
   ControlRequest request;
@@ -88,7 +93,11 @@ void Controller::finishStart() {
     return;
   }
   const SearchRequest& s = p->search;
-  reply(p->request, protocol::okReply(id, {{"started", true}, {"sample", s.sample}, {"count", s.count}, {"strategy", s.strategy}, {"views", s.views}}));
+  reply(
+      p->request,
+      protocol::okReply(
+          id,
+          {{"started", true}, {"sample", s.sample}, {"count", s.count}, {"strategy", s.strategy}, {"views", s.views}}));
 }
 
 void Controller::reply(const ControlRequest& r, std::string line) {
@@ -116,8 +125,10 @@ void Controller::emit(const std::string& kind, json fields, const std::string& l
   // watcher is connected.
   std::vector<logging::Field> journal;
   for (auto it = fields.begin(); it != fields.end(); ++it) {
-    if (it.value().is_string()) journal.emplace_back(it.key(), it.value().get<std::string>());
-    else if (it.value().is_primitive() && !it.value().is_null()) journal.emplace_back(it.key(), it.value().dump());
+    if (it.value().is_string())
+      journal.emplace_back(it.key(), it.value().get<std::string>());
+    else if (it.value().is_primitive() && !it.value().is_null())
+      journal.emplace_back(it.key(), it.value().dump());
   }
   logging::event(kind, line, journal, warning);
   fields["v"] = protocol::kVersion;
@@ -170,8 +181,9 @@ json Controller::statusJson() const {
             {"uptime_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count()},
             {"counters", counters_.toJson()}};
   if (pending_) {
-    j["preparing"] = {{"sample", pending_->sample},
-                      {"for_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - pending_->since).count()}};
+    j["preparing"] = {
+        {"sample", pending_->sample},
+        {"for_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - pending_->since).count()}};
   }
   if (engine_) {
     j["search"] = engine_->status();
@@ -200,11 +212,15 @@ void Controller::handle(ControlRequest& r) {
                                   "status, weights, watch, config and version work"));
   };
   auto result = [&](const std::string& err, const json& ok, ErrorCode code = ErrorCode::InvalidState) {
-    if (err.empty()) reply(r, protocol::okReply(id, ok));
-    else reply(r, protocol::errorReply(id, code, err));
+    if (err.empty())
+      reply(r, protocol::okReply(id, ok));
+    else
+      reply(r, protocol::errorReply(id, code, err));
   };
   switch (r.request.cmd) {
-    case Command::Status: reply(r, protocol::okReply(id, statusJson())); return;
+    case Command::Status:
+      reply(r, protocol::okReply(id, statusJson()));
+      return;
     case Command::Weights: {
       if (b.contains("set")) {
         for (int i = 0; i < sal::kNumWeights; ++i) weights_[i] = b["set"][static_cast<std::size_t>(i)].get<double>();
@@ -230,8 +246,9 @@ void Controller::handle(ControlRequest& r) {
         return;
       }
       if (pending_) {
-        reply(r, protocol::errorReply(id, ErrorCode::Busy, "the sample of an earlier search request (" + pending_->sample +
-                                                               ") is still being prepared; try again when it has started"));
+        reply(r, protocol::errorReply(id, ErrorCode::Busy,
+                                      "the sample of an earlier search request (" + pending_->sample +
+                                          ") is still being prepared; try again when it has started"));
         return;
       }
       std::string sample;
@@ -250,7 +267,8 @@ void Controller::handle(ControlRequest& r) {
         });
       } catch (const std::system_error& e) {  // no thread to be had (TasksMax, RLIMIT_NPROC)
         spdlog::error("cannot start a sample-prep thread: {}", e.what());
-        reply(r, protocol::errorReply(id, ErrorCode::Busy, std::string("cannot start a thread to prepare the sample: ") + e.what()));
+        reply(r, protocol::errorReply(id, ErrorCode::Busy,
+                                      std::string("cannot start a thread to prepare the sample: ") + e.what()));
         return;
       }
       pending_ = std::move(p);
@@ -315,7 +333,8 @@ void Controller::handle(Lifecycle& l) {
         config_ = *l.config;
         if (engine_) engine_->reconfigure(config_);
       }
-      emit("reload", {{"detail", l.detail}}, "configuration reloaded" + (l.detail.empty() ? std::string() : ": " + l.detail));
+      emit("reload", {{"detail", l.detail}},
+           "configuration reloaded" + (l.detail.empty() ? std::string() : ": " + l.detail));
       return;
   }
 }
@@ -323,7 +342,9 @@ void Controller::handle(Lifecycle& l) {
 void Controller::start() {
   if (engine_) {
     EngineSink sink;
-    sink.event = [this](const std::string& kind, const json& fields, const std::string& line) { emit(kind, fields, line); };
+    sink.event = [this](const std::string& kind, const json& fields, const std::string& line) {
+      emit(kind, fields, line);
+    };
     sink.state = [this](const std::string& state, const std::string& detail) { setState(state, detail); };
     engine_->attach(std::move(sink));
   }

@@ -13,7 +13,6 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-
 #include <spdlog/spdlog.h>
 
 #include "saliency/weights.h"
@@ -39,7 +38,8 @@ verify::LocatorParams locatorParams(const Config&) {
 search::SearchParams searchParams(const Config& c) {
   search::SearchParams p;
   p.attention.bands.clear();
-  for (const auto& b : c.attention.bands) p.attention.bands.push_back({static_cast<double>(b.min), static_cast<double>(b.max)});
+  for (const auto& b : c.attention.bands)
+    p.attention.bands.push_back({static_cast<double>(b.min), static_cast<double>(b.max)});
   p.attention.min_region_px = c.attention.min_region_px;
   p.attention.max_candidates = c.attention.max_candidates;
   p.attention.lower_bands = c.attention.lower_bands;
@@ -69,7 +69,8 @@ search::SearchParams searchParams(const Config& c) {
   return p;
 }
 
-std::shared_ptr<const verify::Locator> makeLocator(const Config& c, const cv::Mat& sample, const std::string& sample_path) {
+std::shared_ptr<const verify::Locator> makeLocator(const Config& c, const cv::Mat& sample,
+                                                   const std::string& sample_path) {
   if (!c.search.sample_evidence) return nullptr;
   auto made = verify::Locator::create(sample, locatorParams(c));
   if (!made) {

@@ -52,7 +52,9 @@ template <class... Ts>
 Overloaded(Ts...) -> Overloaded<Ts...>;
 
 // CLOCK_MONOTONIC in ns: V4L2 buffer timestamps, pantilt::SteadyClock and steady_clock agree.
-std::int64_t nowNs() { return std::chrono::duration_cast<std::chrono::nanoseconds>(SteadyClk::now().time_since_epoch()).count(); }
+std::int64_t nowNs() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(SteadyClk::now().time_since_epoch()).count();
+}
 
 double wrap360(double d) {
   d = std::fmod(d, 360.0);
@@ -69,9 +71,16 @@ std::string lower(std::string s) {
 }
 
 json cameraCounters(const camera::CameraCounters& c) {
-  return {{"frames", c.frames}, {"dropped", c.dropped}, {"error_buffers", c.error_buffers}, {"decode_errors", c.decode_errors},
-          {"timestamp_fallbacks", c.timestamp_fallbacks}, {"disconnects", c.disconnects}, {"frozen", c.frozen},
-          {"reopens", c.reopens}, {"failed_reopens", c.failed_reopens}, {"usb_resets", c.usb_resets}};
+  return {{"frames", c.frames},
+          {"dropped", c.dropped},
+          {"error_buffers", c.error_buffers},
+          {"decode_errors", c.decode_errors},
+          {"timestamp_fallbacks", c.timestamp_fallbacks},
+          {"disconnects", c.disconnects},
+          {"frozen", c.frozen},
+          {"reopens", c.reopens},
+          {"failed_reopens", c.failed_reopens},
+          {"usb_resets", c.usb_resets}};
 }
 
 // ---------------------------------------------------------------- image sources
@@ -87,7 +96,8 @@ class WideSource {
   // its watchdog fed); false: frames are made on demand.
   virtual bool continuous() const = 0;
   // A pair into left and right (pooled BGR frames of size()); heading_deg is where the base is.
-  virtual camera::GrabResult grab(cv::Mat& left, cv::Mat& right, std::int64_t& stamp_ns, double heading_deg, Ms timeout) = 0;
+  virtual camera::GrabResult grab(cv::Mat& left, cv::Mat& right, std::int64_t& stamp_ns, double heading_deg,
+                                  Ms timeout) = 0;
   virtual void requestStop() = 0;
   virtual std::string lastError() const = 0;
   virtual json counters() const = 0;
@@ -111,8 +121,9 @@ class V4L2Wide final : public WideSource {
     if (auto e = openOne(*right_); !e.empty()) return e;
     const auto& nr = right_->negotiated();
     if (nl.width != nr.width || nl.height != nr.height)
-      return "cameras left and right deliver different sizes (" + std::to_string(nl.width) + "x" + std::to_string(nl.height) + " and " +
-             std::to_string(nr.width) + "x" + std::to_string(nr.height) + "): the stereo pair must match";
+      return "cameras left and right deliver different sizes (" + std::to_string(nl.width) + "x" +
+             std::to_string(nl.height) + " and " + std::to_string(nr.width) + "x" + std::to_string(nr.height) +
+             "): the stereo pair must match";
     size_ = {static_cast<int>(nl.width), static_cast<int>(nl.height)};
     grabber_ = std::make_unique<camera::StereoGrabber>(*left_, *right_);
     return "";
@@ -287,7 +298,7 @@ struct GrabJob {
   std::uint64_t search = 0;
   double heading_deg = 0;
   saliency::Weights weights;
-  std::int64_t not_before_ns = 0;  // only a pair exposed after the request is fresh
+  std::int64_t not_before_ns = 0;                  // only a pair exposed after the request is fresh
   std::shared_ptr<const verify::Locator> locator;  // set: compute the sample evidence too
 };
 struct SaliencyJob {
@@ -321,7 +332,7 @@ struct EngineEvent {
   std::string kind;                    // else a notice for watchers (rotate_request)
   json fields;
   std::string line;
-  const char* fault_kind = nullptr;    // a Fault's kind for its report (default "device_fault")
+  const char* fault_kind = nullptr;  // a Fault's kind for its report (default "device_fault")
 };
 
 // A job that arrived while the ptu thread waited on another (a new target replaces a move).
@@ -419,7 +430,8 @@ class HwEngine final : public SearchEngine {
       base_ = std::make_unique<pantilt::SimulatedBase>(b.sim, clock_);
     } else if (b.driver == "external") {
       auto ext = std::make_unique<pantilt::ExternalBase>(
-          b.external_timeout_s, [this](const pantilt::RotateRequest& r) { rotateRequested(r); }, clock_, b.sim.start_heading_deg);
+          b.external_timeout_s, [this](const pantilt::RotateRequest& r) { rotateRequested(r); }, clock_,
+          b.sim.start_heading_deg);
       external_ = ext.get();
       base_ = std::move(ext);
     }
@@ -428,7 +440,8 @@ class HwEngine final : public SearchEngine {
       std::lock_guard lock(pose_slot_.mutex);
       pose_slot_.heading_deg = heading_deg_.load();
     }
-    spdlog::info("hardware engine: cameras {} ({}x{} wide), {}, base {}", world_ ? "sim" : "v4l2", s.width, s.height, where, b.driver);
+    spdlog::info("hardware engine: cameras {} ({}x{} wide), {}, base {}", world_ ? "sim" : "v4l2", s.width, s.height,
+                 where, b.driver);
     return "";
   }
 
@@ -439,14 +452,16 @@ class HwEngine final : public SearchEngine {
     threads.start("verifier", threadSpec("verifier").priority, [this](Worker& w) { verifierLoop(w); });
     threads.start("ptu", threadSpec("ptu").priority, [this](Worker& w) { mechLoop(w); });
     for (int i = 0; i < config_.threads.saliency_workers; ++i)
-      threads.start("saliency-" + std::to_string(i), threadSpec("saliency").priority, [this](Worker& w) { saliencyLoop(w); });
+      threads.start("saliency-" + std::to_string(i), threadSpec("saliency").priority,
+                    [this](Worker& w) { saliencyLoop(w); });
     threads.start("tele-grab", threadSpec("tele-grab").priority, [this](Worker& w) { teleLoop(w); });
     threads.start("grab", threadSpec("grab").priority, [this](Worker& w) { grabLoop(w); });
   }
 
   std::string check(const SearchRequest& r, std::string& sample) const override {
     if (machine_ && active()) return "a search is running; stop it first";
-    if (!attention::parseStrategy(r.strategy.empty() ? config_.search.strategy : r.strategy)) return "unknown strategy " + r.strategy;
+    if (!attention::parseStrategy(r.strategy.empty() ? config_.search.strategy : r.strategy))
+      return "unknown strategy " + r.strategy;
     sample = r.sample.empty() ? scene_sample_ : r.sample;
     if (sample.empty()) return "no sample image given (real cameras have no scene sample)";
     return "";
@@ -475,15 +490,21 @@ class HwEngine final : public SearchEngine {
     const double here = heading_deg_.load();
     for (int i = 0; i < views; ++i) {
       // The scene's headings where the world is simulated; else views around the current heading.
-      if (world_ && i < static_cast<int>(scene_views_.size())) req.views.push_back(scene_views_[static_cast<std::size_t>(i)]);
-      else req.views.push_back(wrap360(here + i * config_.search.rotate_deg));
+      if (world_ && i < static_cast<int>(scene_views_.size()))
+        req.views.push_back(scene_views_[static_cast<std::size_t>(i)]);
+      else
+        req.views.push_back(wrap360(here + i * config_.search.rotate_deg));
     }
     req.max_fixations = config_.search.max_fixations;
-    request_ = {{"sample", sample}, {"count", req.count}, {"strategy", std::string(attention::toString(*strategy))}, {"views", views}};
+    request_ = {{"sample", sample},
+                {"count", req.count},
+                {"strategy", std::string(attention::toString(*strategy))},
+                {"views", views}};
     started_at_ = SteadyClk::now();
-    sink_.event("search", request_, "search for " + std::to_string(req.count) + " x " + sample + " (" +
-                                        std::string(attention::toString(*strategy)) + ", " + std::to_string(views) + " views" +
-                                        (!base_ && r.views > 1 ? "; drivers.base: none allows one" : "") + ")");
+    sink_.event("search", request_,
+                "search for " + std::to_string(req.count) + " x " + sample + " (" +
+                    std::string(attention::toString(*strategy)) + ", " + std::to_string(views) + " views" +
+                    (!base_ && r.views > 1 ? "; drivers.base: none allows one" : "") + ")");
     execute(machine_->handle(search::Start{req}));
     return "";
   }
@@ -517,7 +538,8 @@ class HwEngine final : public SearchEngine {
       if (auto* f = std::get_if<search::Fault>(&*e.event); f && !reportFault(*f, e.fault_kind)) continue;
       execute(machine_->handle(*e.event));
     }
-    if (machine_ && active() && std::chrono::duration<double>(SteadyClk::now() - started_at_).count() > config_.search.timeout_s) {
+    if (machine_ && active() &&
+        std::chrono::duration<double>(SteadyClk::now() - started_at_).count() > config_.search.timeout_s) {
       reporter_.report(sink_, {"search", "search_timeout", "search exceeded search.timeout_s; stopping", "fault"});
       execute(machine_->handle(search::Stop{}));
       mech_q_.try_enqueue(MechJob{MechJob::Kind::Stop, search_id_, {}, 0, 0});
@@ -584,16 +606,27 @@ class HwEngine final : public SearchEngine {
              {"state", ptu_status_.state},
              {"pan", ptu_status_.pose.pan_deg},
              {"tilt", ptu_status_.pose.tilt_deg},
-             {"counters", {{"moves", c.moves}, {"rejected_moves", c.rejected_moves}, {"clamped_moves", c.clamped_moves},
-                           {"stops", c.stops}, {"faults", c.faults}, {"recoveries", c.recoveries}, {"timeouts", c.timeouts},
-                           {"retries", c.retries}, {"link_errors", c.link_errors}, {"protocol_errors", c.protocol_errors},
-                           {"emergencies", c.emergencies}}},
+             {"counters",
+              {{"moves", c.moves},
+               {"rejected_moves", c.rejected_moves},
+               {"clamped_moves", c.clamped_moves},
+               {"stops", c.stops},
+               {"faults", c.faults},
+               {"recoveries", c.recoveries},
+               {"timeouts", c.timeouts},
+               {"retries", c.retries},
+               {"link_errors", c.link_errors},
+               {"protocol_errors", c.protocol_errors},
+               {"emergencies", c.emergencies}}},
              {"last_fault", ptu_status_.last_fault ? json(*ptu_status_.last_fault) : json(nullptr)}};
     }
     json base = {{"driver", config_.base.driver}, {"heading", heading_deg_.load()}};
     if (external_) {
       const auto p = external_->pending();
-      base["pending"] = p ? json{{"request", p->id}, {"heading", p->target_heading_deg}, {"delta", p->delta_deg}, {"timeout_s", p->timeout_s}}
+      base["pending"] = p ? json{{"request", p->id},
+                                 {"heading", p->target_heading_deg},
+                                 {"delta", p->delta_deg},
+                                 {"timeout_s", p->timeout_s}}
                           : json(nullptr);
     }
     return {{"ptu", ptu},
@@ -631,7 +664,8 @@ class HwEngine final : public SearchEngine {
 
   void reconfigure(const Config& config) override { config_ = config; }
 
-  std::string baseConfirm(std::uint64_t request, bool ok, std::optional<double> heading_deg, const std::string& reason) override {
+  std::string baseConfirm(std::uint64_t request, bool ok, std::optional<double> heading_deg,
+                          const std::string& reason) override {
     if (!external_) return "this daemon's robot base is not external (drivers.base: " + config_.base.driver + ")";
     if (auto r = external_->confirm(request, ok, heading_deg, reason); !r) return r.error().context;
     return "";
@@ -649,8 +683,9 @@ class HwEngine final : public SearchEngine {
     if (d.driver == "canopen") return "ptu (canopen on " + d.canopen.interface + ")";
     if (d.driver == "modbus") {
       const auto& l = d.modbus.link;
-      return l.kind == pantilt::ModbusLinkConfig::Kind::Tcp ? "ptu (modbus tcp " + l.host + ":" + std::to_string(l.port) + ")"
-                                                            : "ptu (modbus rtu " + l.device + ")";
+      return l.kind == pantilt::ModbusLinkConfig::Kind::Tcp
+                 ? "ptu (modbus tcp " + l.host + ":" + std::to_string(l.port) + ")"
+                 : "ptu (modbus rtu " + l.device + ")";
     }
     return "ptu (sim)";
   }
@@ -675,7 +710,8 @@ class HwEngine final : public SearchEngine {
       const auto& t = *config_.camera.rig.tele;
       k.base_in_head = geometry::Pose(Eigen::Translation3d(h.ptu_origin_m[0], h.ptu_origin_m[1], h.ptu_origin_m[2]));
       k.camera_offset = {h.tele_offset_m[0], h.tele_offset_m[1], h.tele_offset_m[2]};
-      k.telephoto = geometry::Intrinsics::fromHorizontalFov(static_cast<int>(t.width), static_cast<int>(t.height), h.tele_hfov_deg);
+      k.telephoto = geometry::Intrinsics::fromHorizontalFov(static_cast<int>(t.width), static_cast<int>(t.height),
+                                                            h.tele_hfov_deg);
     }
     const auto& l = config_.ptu.driver.limits;
     k.limits = {l.pan.min_deg, l.pan.max_deg, l.tilt.min_deg, l.tilt.max_deg};
@@ -692,7 +728,8 @@ class HwEngine final : public SearchEngine {
     for (const auto& a : actions) {
       std::visit(Overloaded{
                      [&](const search::RequestMaps& m) {
-                       if (!grab_q_.try_enqueue(GrabJob{search_id_, m.heading_deg, m.weights, nowNs(), m.evidence ? locator_ : nullptr}))
+                       if (!grab_q_.try_enqueue(
+                               GrabJob{search_id_, m.heading_deg, m.weights, nowNs(), m.evidence ? locator_ : nullptr}))
                          fault(search::Device::Cameras, "grab queue full");
                      },
                      [&](const search::MovePtu& m) {
@@ -701,7 +738,9 @@ class HwEngine final : public SearchEngine {
                                                         config_.ptu.driver.stabilisation}))
                          fault(search::Device::Ptu, "PTU queue full");
                      },
-                     [&](const search::StopPtu&) { mech_q_.try_enqueue(MechJob{MechJob::Kind::Stop, search_id_, {}, 0, 0}); },
+                     [&](const search::StopPtu&) {
+                       mech_q_.try_enqueue(MechJob{MechJob::Kind::Stop, search_id_, {}, 0, 0});
+                     },
                      [&](const search::Verify& v) {
                        if (!verify_q_.try_enqueue(VerifyJob{search_id_, verifier_, v.attempts, v.hint, nowNs()}))
                          fault(search::Device::Verifier, "verifier queue full");
@@ -723,10 +762,14 @@ class HwEngine final : public SearchEngine {
     switch (n.kind) {
       case K::StateChanged: {
         std::string state = "searching";
-        if (n.state == search::State::Paused) state = "paused";
-        else if (n.state == search::State::Idle) state = "idle";
-        else if (n.state == search::State::Done) state = machine_ && machine_->endReason() == search::EndReason::Stopped ? "stopped" : "done";
-        else if (n.state == search::State::Fault) state = "failed";
+        if (n.state == search::State::Paused)
+          state = "paused";
+        else if (n.state == search::State::Idle)
+          state = "idle";
+        else if (n.state == search::State::Done)
+          state = machine_ && machine_->endReason() == search::EndReason::Stopped ? "stopped" : "done";
+        else if (n.state == search::State::Fault)
+          state = "failed";
         const std::string detail = state == "searching" ? lower(search::toString(n.state)) : n.message;
         sink_.state(state, detail);
         return;
@@ -743,48 +786,78 @@ class HwEngine final : public SearchEngine {
           truth = truth_target >= 0 ? " [truth: target]" : s.distractor >= 0 ? " [truth: distractor]" : "";
         }
         char line[256];
-        std::snprintf(line, sizeof(line), "fixation %d: view %d band %d rank %d, pan %.2f tilt %.2f -> %s (%d inliers, %d tries)%s",
+        std::snprintf(line, sizeof(line),
+                      "fixation %d: view %d band %d rank %d, pan %.2f tilt %.2f -> %s (%d inliers, %d tries)%s",
                       f.number, f.view, f.band, f.rank, f.pan_tilt.pan_deg, f.pan_tilt.tilt_deg,
-                      f.is_target ? (f.duplicate ? "target again" : "TARGET") : "no target", f.inliers, f.attempts, truth.c_str());
-        json fields = {{"fixation", f.number}, {"pass", search::toString(f.pass)}, {"view", f.view}, {"band", f.band},
-                       {"rank", f.rank}, {"pan", f.pan_tilt.pan_deg},
-                       {"tilt", f.pan_tilt.tilt_deg}, {"target", f.is_target ? 1 : 0}, {"duplicate", f.duplicate},
-                       {"inliers", f.inliers}, {"attempts", f.attempts}};
+                      f.is_target ? (f.duplicate ? "target again" : "TARGET") : "no target", f.inliers, f.attempts,
+                      truth.c_str());
+        json fields = {{"fixation", f.number},
+                       {"pass", search::toString(f.pass)},
+                       {"view", f.view},
+                       {"band", f.band},
+                       {"rank", f.rank},
+                       {"pan", f.pan_tilt.pan_deg},
+                       {"tilt", f.pan_tilt.tilt_deg},
+                       {"target", f.is_target ? 1 : 0},
+                       {"duplicate", f.duplicate},
+                       {"inliers", f.inliers},
+                       {"attempts", f.attempts}};
         if (world_) fields["truth_target"] = truth_target;
         sink_.event("fixation", fields, line);
         if (world_ && f.is_target && !f.duplicate) {
-          if (truth_target >= 0) found_truth_.insert(truth_target);
-          else ++false_positives_;
+          if (truth_target >= 0)
+            found_truth_.insert(truth_target);
+          else
+            ++false_positives_;
         }
         return;
       }
       case K::Detection: {
         if (!n.detection) return;
         const auto& d = *n.detection;
-        detections_.push_back({{"fixation", d.fixation}, {"azimuth", d.direction.azimuth_deg}, {"elevation", d.direction.elevation_deg},
-                               {"heading", d.heading_deg}, {"inliers", d.inliers}});
+        detections_.push_back({{"fixation", d.fixation},
+                               {"azimuth", d.direction.azimuth_deg},
+                               {"elevation", d.direction.elevation_deg},
+                               {"heading", d.heading_deg},
+                               {"inliers", d.inliers}});
         char line[192];
         std::snprintf(line, sizeof(line), "detection %d at azimuth %.1f elevation %.1f (fixation %d, %d inliers)",
-                      static_cast<int>(detections_.size()), d.direction.azimuth_deg, d.direction.elevation_deg, d.fixation, d.inliers);
-        sink_.event("detection", {{"target", static_cast<int>(detections_.size())}, {"fixation", d.fixation},
-                                  {"azimuth", d.direction.azimuth_deg}, {"elevation", d.direction.elevation_deg}, {"inliers", d.inliers}},
+                      static_cast<int>(detections_.size()), d.direction.azimuth_deg, d.direction.elevation_deg,
+                      d.fixation, d.inliers);
+        sink_.event("detection",
+                    {{"target", static_cast<int>(detections_.size())},
+                     {"fixation", d.fixation},
+                     {"azimuth", d.direction.azimuth_deg},
+                     {"elevation", d.direction.elevation_deg},
+                     {"inliers", d.inliers}},
                     line);
         return;
       }
-      case K::Verdict: sink_.event("verdict", {{"detail", n.message}}, n.message.empty() ? "verdict" : n.message); return;
-      case K::WeightsUpdated: sink_.event("weights", {{"detail", n.message}}, n.message.empty() ? "weights updated" : n.message); return;
-      case K::ViewStarted: sink_.event("view", {{"view", machine_ ? machine_->view() : 0}}, n.message.empty() ? "view started" : n.message); return;
+      case K::Verdict:
+        sink_.event("verdict", {{"detail", n.message}}, n.message.empty() ? "verdict" : n.message);
+        return;
+      case K::WeightsUpdated:
+        sink_.event("weights", {{"detail", n.message}}, n.message.empty() ? "weights updated" : n.message);
+        return;
+      case K::ViewStarted:
+        sink_.event("view", {{"view", machine_ ? machine_->view() : 0}},
+                    n.message.empty() ? "view started" : n.message);
+        return;
       case K::Done: {
         const auto& st = machine_->stats();
         char line[256];
         std::snprintf(line, sizeof(line), "search done (%s): %d of %d found in %d fixations, modelled %.1f s",
-                      search::toString(machine_->endReason()), st.found, request_.value("count", 0), st.fixations, st.modeledTimeS());
-        json fields = {{"found", st.found}, {"fixations", st.fixations}, {"end_reason", search::toString(machine_->endReason())}};
+                      search::toString(machine_->endReason()), st.found, request_.value("count", 0), st.fixations,
+                      st.modeledTimeS());
+        json fields = {
+            {"found", st.found}, {"fixations", st.fixations}, {"end_reason", search::toString(machine_->endReason())}};
         if (world_) fields["found_true"] = static_cast<int>(found_truth_.size());
         sink_.event("done", fields, line);
         return;
       }
-      case K::Fault: sink_.event("fault", {{"message", n.message}}, "fault: " + n.message); return;
+      case K::Fault:
+        sink_.event("fault", {{"message", n.message}}, "fault: " + n.message);
+        return;
     }
   }
 
@@ -811,10 +884,13 @@ class HwEngine final : public SearchEngine {
     EngineEvent ev;
     ev.search = rotate_search_;
     ev.kind = "rotate_request";
-    ev.fields = {{"request", r.id}, {"heading", r.target_heading_deg}, {"delta", r.delta_deg}, {"timeout_s", r.timeout_s}};
+    ev.fields = {
+        {"request", r.id}, {"heading", r.target_heading_deg}, {"delta", r.delta_deg}, {"timeout_s", r.timeout_s}};
     char line[200];
-    std::snprintf(line, sizeof(line), "rotate request %llu: turn the base by %+.1f deg to heading %.1f; confirm with base_confirm within %.0f s",
-                  static_cast<unsigned long long>(r.id), r.delta_deg, r.target_heading_deg, r.timeout_s);
+    std::snprintf(
+        line, sizeof(line),
+        "rotate request %llu: turn the base by %+.1f deg to heading %.1f; confirm with base_confirm within %.0f s",
+        static_cast<unsigned long long>(r.id), r.delta_deg, r.target_heading_deg, r.timeout_s);
     ev.line = line;
     if (!events_.push(std::move(ev))) bump(counters_.controller_queue_full);
   }
@@ -867,9 +943,11 @@ class HwEngine final : public SearchEngine {
         pool_->release(l);
         pool_->release(r);
         if (got == camera::GrabResult::Failed || SteadyClk::now() > job_deadline) {
-          const std::string why = got == camera::GrabResult::Failed ? wide_->lastError() : "no fresh stereo pair within 3 s (" +
-                                                                                                  std::string(camera::toString(got)) + ")";
-          pushFault(job->search, search::Device::Cameras, why, false, got == camera::GrabResult::Failed ? "camera_error" : "camera_timeout");
+          const std::string why = got == camera::GrabResult::Failed
+                                      ? wide_->lastError()
+                                      : "no fresh stereo pair within 3 s (" + std::string(camera::toString(got)) + ")";
+          pushFault(job->search, search::Device::Cameras, why, false,
+                    got == camera::GrabResult::Failed ? "camera_error" : "camera_timeout");
           job.reset();
         }
         continue;
@@ -967,8 +1045,8 @@ class HwEngine final : public SearchEngine {
 
   // The next telephoto frame after seq `after` exposed at or after not_before_ns, copied into out;
   // its seq, or nullopt after timeout (beating meanwhile).
-  std::optional<std::uint64_t> waitTele(Worker& w, std::uint64_t after, std::int64_t not_before_ns, cv::Mat& out, Ms timeout,
-                                        std::int64_t* stamp_ns = nullptr) {
+  std::optional<std::uint64_t> waitTele(Worker& w, std::uint64_t after, std::int64_t not_before_ns, cv::Mat& out,
+                                        Ms timeout, std::int64_t* stamp_ns = nullptr) {
     const auto deadline = SteadyClk::now() + timeout;
     std::unique_lock lock(tele_slot_.mutex);
     while (!(tele_slot_.seq > after && tele_slot_.stamp_ns >= not_before_ns)) {
@@ -1056,8 +1134,10 @@ class HwEngine final : public SearchEngine {
       if (clock_.now() > deadline) {
         ptu_->stop();
         char buf[200];
-        std::snprintf(buf, sizeof buf, "%s: move to pan %.2f tilt %.2f not reached within %.1f s (at pan %.2f tilt %.2f)", ptu_name_.c_str(),
-                      cmd.value().pan_deg, cmd.value().tilt_deg, move_timeout_s_, last_pose_.pan_deg, last_pose_.tilt_deg);
+        std::snprintf(buf, sizeof buf,
+                      "%s: move to pan %.2f tilt %.2f not reached within %.1f s (at pan %.2f tilt %.2f)",
+                      ptu_name_.c_str(), cmd.value().pan_deg, cmd.value().tilt_deg, move_timeout_s_, last_pose_.pan_deg,
+                      last_pose_.tilt_deg);
         return ptuFault(job.search, buf);
       }
       if (nextJob(preempt)) return;  // a new target or a stop replaces this move
@@ -1163,8 +1243,12 @@ class HwEngine final : public SearchEngine {
           if (ptu_->state() == pantilt::PtuState::Moving) ptu_->stop();
           publishPtu();
           break;
-        case MechJob::Kind::Move: moveJob(w, job, pending); break;
-        case MechJob::Kind::Rotate: rotateJob(w, job, pending); break;
+        case MechJob::Kind::Move:
+          moveJob(w, job, pending);
+          break;
+        case MechJob::Kind::Rotate:
+          rotateJob(w, job, pending);
+          break;
       }
     }
     // Shutdown: stop, power off (brakes engage), close the link.
@@ -1203,7 +1287,8 @@ class HwEngine final : public SearchEngine {
       bump(counters_.verifications);
       releaseFreeMemory();
       if (frames == 0) {
-        pushFault(job.search, search::Device::Verifier, "no telephoto frame within 2 s: " + teleError(), true, "tele_timeout");
+        pushFault(job.search, search::Device::Verifier, "no telephoto frame within 2 s: " + teleError(), true,
+                  "tele_timeout");
         continue;
       }
       search::VerdictReady ready;

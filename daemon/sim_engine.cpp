@@ -1,16 +1,13 @@
 // SimEngine: core/search driven by threads and queues over the simulated world.
 #include "sim_engine.h"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
-#include <cstring>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -19,16 +16,19 @@
 #include <set>
 #include <thread>
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <spdlog/spdlog.h>
 
+#include "attention/object_map.h"
 #include "engine_params.h"
 #include "faults.h"
 #include "frame_pool.h"
 #include "queues.h"
 #include "saliency/saliency.h"
-#include "attention/object_map.h"
 #include "search/search.h"
 #include "sim/world.h"
 #include "threads.h"
@@ -139,7 +139,8 @@ class SimEngine final : public SearchEngine {
         world_(std::move(scene)),
         ptu_(world_.head().ptu_limits, world_.head().ptu_ringing),
         base_(world_.head().base_rotation_dps, world_.head().base_settle_s, 0),
-        pool_(config.camera.frame_pool * 2, world_.stereoRig().intrinsics.width, world_.stereoRig().intrinsics.height, CV_8UC3),
+        pool_(config.camera.frame_pool * 2, world_.stereoRig().intrinsics.width, world_.stereoRig().intrinsics.height,
+              CV_8UC3),
         grab_q_(static_cast<std::size_t>(threadSpec("grab").queue_depth)),
         saliency_q_(static_cast<unsigned>(threadSpec("saliency").queue_depth)),
         mech_q_(static_cast<std::size_t>(threadSpec("ptu").queue_depth)),
@@ -156,13 +157,15 @@ class SimEngine final : public SearchEngine {
     threads.start("verifier", threadSpec("verifier").priority, [this](Worker& w) { verifierLoop(w); });
     threads.start("ptu", threadSpec("ptu").priority, [this](Worker& w) { mechLoop(w); });
     for (int i = 0; i < pipelineConfig()->threads.saliency_workers; ++i)
-      threads.start("saliency-" + std::to_string(i), threadSpec("saliency").priority, [this](Worker& w) { saliencyLoop(w); });
+      threads.start("saliency-" + std::to_string(i), threadSpec("saliency").priority,
+                    [this](Worker& w) { saliencyLoop(w); });
     threads.start("grab", threadSpec("grab").priority, [this](Worker& w) { grabLoop(w); });
   }
 
   std::string check(const SearchRequest& r, std::string& sample) const override {
     if (machine_ && active()) return "a search is running; stop it first";
-    if (!attention::parseStrategy(r.strategy.empty() ? config_.search.strategy : r.strategy)) return "unknown strategy " + r.strategy;
+    if (!attention::parseStrategy(r.strategy.empty() ? config_.search.strategy : r.strategy))
+      return "unknown strategy " + r.strategy;
     sample = r.sample.empty() ? scene_sample_ : r.sample;
     return "";
   }
@@ -190,13 +193,17 @@ class SimEngine final : public SearchEngine {
     const int views = std::max(1, r.views);
     for (int i = 0; i < views; ++i) {
       req.views.push_back(i < static_cast<int>(scene_views_.size()) ? scene_views_[static_cast<std::size_t>(i)]
-                                                                   : std::fmod(i * config_.search.rotate_deg, 360.0));
+                                                                    : std::fmod(i * config_.search.rotate_deg, 360.0));
     }
     req.max_fixations = config_.search.max_fixations;
-    request_ = {{"sample", sample}, {"count", req.count}, {"strategy", std::string(attention::toString(*strategy))}, {"views", views}};
+    request_ = {{"sample", sample},
+                {"count", req.count},
+                {"strategy", std::string(attention::toString(*strategy))},
+                {"views", views}};
     started_at_ = SteadyClk::now();
-    sink_.event("search", request_, "search for " + std::to_string(req.count) + " x " + sample + " (" +
-                                        std::string(attention::toString(*strategy)) + ", " + std::to_string(views) + " views)");
+    sink_.event("search", request_,
+                "search for " + std::to_string(req.count) + " x " + sample + " (" +
+                    std::string(attention::toString(*strategy)) + ", " + std::to_string(views) + " views)");
     execute(machine_->handle(search::Start{req}));
     return "";
   }
@@ -235,7 +242,8 @@ class SimEngine final : public SearchEngine {
       execute(machine_->handle(e.event));
     }
     if (machine_ && active()) checkDeadlines();
-    if (machine_ && active() && std::chrono::duration<double>(SteadyClk::now() - started_at_).count() > config_.search.timeout_s) {
+    if (machine_ && active() &&
+        std::chrono::duration<double>(SteadyClk::now() - started_at_).count() > config_.search.timeout_s) {
       report({"search", "search_timeout", "search exceeded search.timeout_s; stopping", "fault"});
       execute(machine_->handle(search::Stop{}));
     }
@@ -285,8 +293,8 @@ class SimEngine final : public SearchEngine {
         return;
       }
       failed += (failed.empty() ? "" : "; ") + name + ": " + err;
-      report({"disk", inject ? "snapshot_enospc" : "snapshot_write", "cannot write " + path + ": " + err + "; the search goes on",
-              "continue"});
+      report({"disk", inject ? "snapshot_enospc" : "snapshot_write",
+              "cannot write " + path + ": " + err + "; the search goes on", "continue"});
     };
     if (machine_) {
       if (auto maps = machine_->maps(); maps && !maps->saliency.empty()) {
@@ -333,7 +341,9 @@ class SimEngine final : public SearchEngine {
     return pipeline_config_;
   }
 
-  double simNow() const { return time_scale_.load(std::memory_order_relaxed) * std::chrono::duration<double>(SteadyClk::now() - t0_).count(); }
+  double simNow() const {
+    return time_scale_.load(std::memory_order_relaxed) * std::chrono::duration<double>(SteadyClk::now() - t0_).count();
+  }
 
   verify::VerifierParams verifierParams() const { return daemon::verifierParams(config_); }
 
@@ -344,29 +354,35 @@ class SimEngine final : public SearchEngine {
     for (const auto& a : actions) {
       // Each request to a device starts its stage's deadline afresh (the machine may pass
       // through several states between two polls and come back to the same one).
-      if (!std::holds_alternative<search::Notice>(a) && !std::holds_alternative<search::StopPtu>(a)) stage_since_ = SteadyClk::now();
-      std::visit(Overloaded{
-                     [&](const search::RequestMaps& m) {
-                       if (!grab_q_.try_enqueue(GrabJob{search_id_, m.heading_deg, m.weights, m.evidence ? locator_ : nullptr})) fault(search::Device::Cameras, "grab queue full");
-                     },
-                     [&](const search::MovePtu& m) {
-                       bump(counters_.ptu_moves);
-                       ptu_retries_used_ = 0;
-                       last_move_ = MechJob{MechJob::Kind::Move, search_id_, m.target, m.stabilisation_s, 0, ++move_id_};
-                       if (!mech_q_.try_enqueue(MechJob(last_move_))) fault(search::Device::Ptu, "PTU queue full");
-                     },
-                     [&](const search::StopPtu&) { mech_q_.try_enqueue(MechJob{MechJob::Kind::Stop, search_id_, {}, 0, 0}); },
-                     [&](const search::Verify& v) {
-                       if (!verify_q_.try_enqueue(VerifyJob{search_id_, verifier_, v.attempts, v.hint, ++verify_id_}))
-                         fault(search::Device::Verifier, "verifier queue full");
-                     },
-                     [&](const search::RotateBase& r) {
-                       if (!mech_q_.try_enqueue(MechJob{MechJob::Kind::Rotate, search_id_, {}, 0, r.heading_deg, ++move_id_}))
-                         fault(search::Device::Base, "PTU queue full");
-                     },
-                     [&](const search::Notice& n) { notice(n); },
-                 },
-                 a);
+      if (!std::holds_alternative<search::Notice>(a) && !std::holds_alternative<search::StopPtu>(a))
+        stage_since_ = SteadyClk::now();
+      std::visit(
+          Overloaded{
+              [&](const search::RequestMaps& m) {
+                if (!grab_q_.try_enqueue(
+                        GrabJob{search_id_, m.heading_deg, m.weights, m.evidence ? locator_ : nullptr}))
+                  fault(search::Device::Cameras, "grab queue full");
+              },
+              [&](const search::MovePtu& m) {
+                bump(counters_.ptu_moves);
+                ptu_retries_used_ = 0;
+                last_move_ = MechJob{MechJob::Kind::Move, search_id_, m.target, m.stabilisation_s, 0, ++move_id_};
+                if (!mech_q_.try_enqueue(MechJob(last_move_))) fault(search::Device::Ptu, "PTU queue full");
+              },
+              [&](const search::StopPtu&) {
+                mech_q_.try_enqueue(MechJob{MechJob::Kind::Stop, search_id_, {}, 0, 0});
+              },
+              [&](const search::Verify& v) {
+                if (!verify_q_.try_enqueue(VerifyJob{search_id_, verifier_, v.attempts, v.hint, ++verify_id_}))
+                  fault(search::Device::Verifier, "verifier queue full");
+              },
+              [&](const search::RotateBase& r) {
+                if (!mech_q_.try_enqueue(MechJob{MechJob::Kind::Rotate, search_id_, {}, 0, r.heading_deg, ++move_id_}))
+                  fault(search::Device::Base, "PTU queue full");
+              },
+              [&](const search::Notice& n) { notice(n); },
+          },
+          a);
     }
   }
 
@@ -406,7 +422,9 @@ class SimEngine final : public SearchEngine {
       return false;
     }
     ++ptu_retries_used_;
-    report({"ptu", kind, what + "; re-sending the move (retry " + std::to_string(ptu_retries_used_) + " of " + std::to_string(retries) + ")",
+    report({"ptu", kind,
+            what + "; re-sending the move (retry " + std::to_string(ptu_retries_used_) + " of " +
+                std::to_string(retries) + ")",
             "retry"});
     last_move_.job = ++move_id_;
     stage_since_ = SteadyClk::now();
@@ -424,7 +442,8 @@ class SimEngine final : public SearchEngine {
       if (f->device == search::Device::Verifier && e.job != 0 && e.job != verify_id_) return false;
       if (!active()) {
         // The search already ended (stopped meanwhile): reported, but it ends nothing.
-        report({search::toString(f->device), e.kind ? e.kind : "device_fault", f->message + " (no search running)", "ignored"});
+        report({search::toString(f->device), e.kind ? e.kind : "device_fault", f->message + " (no search running)",
+                "ignored"});
         return false;
       }
       if (f->device == search::Device::Ptu && f->recoverable) {
@@ -445,8 +464,10 @@ class SimEngine final : public SearchEngine {
       return e.job == move_id_;
     if (const auto* v = std::get_if<search::VerdictReady>(&e.event); v && e.job != verify_id_) {
       if (v->is_target)
-        report({"verifier", "late_verdict", "a verification that had timed out found a target (" + std::to_string(v->inliers) +
-                                                " inliers) after its candidate was skipped; not counted", "continue"});
+        report({"verifier", "late_verdict",
+                "a verification that had timed out found a target (" + std::to_string(v->inliers) +
+                    " inliers) after its candidate was skipped; not counted",
+                "continue"});
       return false;
     }
     return true;
@@ -480,7 +501,8 @@ class SimEngine final : public SearchEngine {
       case search::State::Verifying: {
         if (in_stage <= rc.verify_timeout_s) return;
         char what[160];
-        std::snprintf(what, sizeof(what), "verification took longer than %.2f s; the candidate is skipped", rc.verify_timeout_s);
+        std::snprintf(what, sizeof(what), "verification took longer than %.2f s; the candidate is skipped",
+                      rc.verify_timeout_s);
         report({"verifier", "verify_timeout", what, "skip"});
         // Cancelled: the verifier abandons it before its next frame, so nothing it verifies is
         // thrown away; a verdict already on its way is stale.
@@ -495,12 +517,14 @@ class SimEngine final : public SearchEngine {
         if (in_stage <= rc.maps_timeout_s) return;
         const bool cams = st == search::State::Predicting;
         char what[128];
-        std::snprintf(what, sizeof(what), "%s within %.2f s", cams ? "no saliency maps" : "base rotation not finished", rc.maps_timeout_s);
+        std::snprintf(what, sizeof(what), "%s within %.2f s", cams ? "no saliency maps" : "base rotation not finished",
+                      rc.maps_timeout_s);
         report({cams ? "cameras" : "base", cams ? "maps_timeout" : "base_timeout", what, "fault"});
         execute(machine_->handle(search::Timeout{cams ? search::Device::Cameras : search::Device::Base}));
         return;
       }
-      default: return;
+      default:
+        return;
     }
   }
 
@@ -509,10 +533,14 @@ class SimEngine final : public SearchEngine {
     switch (n.kind) {
       case K::StateChanged: {
         std::string state = "searching";
-        if (n.state == search::State::Paused) state = "paused";
-        else if (n.state == search::State::Idle) state = "idle";
-        else if (n.state == search::State::Done) state = machine_ && machine_->endReason() == search::EndReason::Stopped ? "stopped" : "done";
-        else if (n.state == search::State::Fault) state = "failed";
+        if (n.state == search::State::Paused)
+          state = "paused";
+        else if (n.state == search::State::Idle)
+          state = "idle";
+        else if (n.state == search::State::Done)
+          state = machine_ && machine_->endReason() == search::EndReason::Stopped ? "stopped" : "done";
+        else if (n.state == search::State::Fault)
+          state = "failed";
         const std::string detail = state == "searching" ? lower(search::toString(n.state)) : n.message;
         sink_.state(state, detail);
         return;
@@ -526,50 +554,84 @@ class SimEngine final : public SearchEngine {
         const int truth_target = f.is_target ? world_.judgeVerified(f.pan_tilt, f.heading_deg, f.quadCentre())
                                              : world_.targetSeen(f.pan_tilt, f.heading_deg);
         char line[256];
-        std::snprintf(line, sizeof(line), "fixation %d: view %d band %d rank %d, pan %.2f tilt %.2f -> %s (%d inliers, %d tries)%s",
+        std::snprintf(line, sizeof(line),
+                      "fixation %d: view %d band %d rank %d, pan %.2f tilt %.2f -> %s (%d inliers, %d tries)%s",
                       f.number, f.view, f.band, f.rank, f.pan_tilt.pan_deg, f.pan_tilt.tilt_deg,
                       f.is_target ? (f.duplicate ? "target again" : "TARGET") : "no target", f.inliers, f.attempts,
-                      truth_target >= 0 ? " [truth: target]" : truth.distractor >= 0 ? " [truth: distractor]" : "");
+                      truth_target >= 0       ? " [truth: target]"
+                      : truth.distractor >= 0 ? " [truth: distractor]"
+                                              : "");
         sink_.event("fixation",
-                    {{"fixation", f.number}, {"pass", search::toString(f.pass)}, {"view", f.view}, {"band", f.band},
-                     {"rank", f.rank}, {"pan", f.pan_tilt.pan_deg},
-                     {"tilt", f.pan_tilt.tilt_deg}, {"target", f.is_target ? 1 : 0}, {"duplicate", f.duplicate},
-                     {"inliers", f.inliers}, {"attempts", f.attempts}, {"truth_target", truth_target}},
+                    {{"fixation", f.number},
+                     {"pass", search::toString(f.pass)},
+                     {"view", f.view},
+                     {"band", f.band},
+                     {"rank", f.rank},
+                     {"pan", f.pan_tilt.pan_deg},
+                     {"tilt", f.pan_tilt.tilt_deg},
+                     {"target", f.is_target ? 1 : 0},
+                     {"duplicate", f.duplicate},
+                     {"inliers", f.inliers},
+                     {"attempts", f.attempts},
+                     {"truth_target", truth_target}},
                     line);
         if (f.is_target && !f.duplicate) {
-          if (truth_target >= 0) found_truth_.insert(truth_target);
-          else ++false_positives_;
+          if (truth_target >= 0)
+            found_truth_.insert(truth_target);
+          else
+            ++false_positives_;
         }
         return;
       }
       case K::Detection: {
         if (!n.detection) return;
         const auto& d = *n.detection;
-        detections_.push_back({{"fixation", d.fixation}, {"azimuth", d.direction.azimuth_deg}, {"elevation", d.direction.elevation_deg},
-                               {"heading", d.heading_deg}, {"inliers", d.inliers}});
+        detections_.push_back({{"fixation", d.fixation},
+                               {"azimuth", d.direction.azimuth_deg},
+                               {"elevation", d.direction.elevation_deg},
+                               {"heading", d.heading_deg},
+                               {"inliers", d.inliers}});
         char line[192];
         std::snprintf(line, sizeof(line), "detection %d at azimuth %.1f elevation %.1f (fixation %d, %d inliers)",
-                      static_cast<int>(detections_.size()), d.direction.azimuth_deg, d.direction.elevation_deg, d.fixation, d.inliers);
-        sink_.event("detection", {{"target", static_cast<int>(detections_.size())}, {"fixation", d.fixation},
-                                  {"azimuth", d.direction.azimuth_deg}, {"elevation", d.direction.elevation_deg}, {"inliers", d.inliers}},
+                      static_cast<int>(detections_.size()), d.direction.azimuth_deg, d.direction.elevation_deg,
+                      d.fixation, d.inliers);
+        sink_.event("detection",
+                    {{"target", static_cast<int>(detections_.size())},
+                     {"fixation", d.fixation},
+                     {"azimuth", d.direction.azimuth_deg},
+                     {"elevation", d.direction.elevation_deg},
+                     {"inliers", d.inliers}},
                     line);
         return;
       }
-      case K::Verdict: sink_.event("verdict", {{"detail", n.message}}, n.message.empty() ? "verdict" : n.message); return;
-      case K::WeightsUpdated: sink_.event("weights", {{"detail", n.message}}, n.message.empty() ? "weights updated" : n.message); return;
-      case K::ViewStarted: sink_.event("view", {{"view", machine_ ? machine_->view() : 0}}, n.message.empty() ? "view started" : n.message); return;
+      case K::Verdict:
+        sink_.event("verdict", {{"detail", n.message}}, n.message.empty() ? "verdict" : n.message);
+        return;
+      case K::WeightsUpdated:
+        sink_.event("weights", {{"detail", n.message}}, n.message.empty() ? "weights updated" : n.message);
+        return;
+      case K::ViewStarted:
+        sink_.event("view", {{"view", machine_ ? machine_->view() : 0}},
+                    n.message.empty() ? "view started" : n.message);
+        return;
       case K::Done: {
         const auto& st = machine_->stats();
         char line[256];
-        std::snprintf(line, sizeof(line), "search done (%s): %d of %d found (%d true, %d false) in %d fixations, modelled %.1f s",
-                      search::toString(machine_->endReason()), st.found, request_.value("count", 0), static_cast<int>(found_truth_.size()),
-                      false_positives_, st.fixations, st.modeledTimeS());
-        sink_.event("done", {{"found", st.found}, {"found_true", static_cast<int>(found_truth_.size())}, {"fixations", st.fixations},
-                             {"end_reason", search::toString(machine_->endReason())}},
+        std::snprintf(line, sizeof(line),
+                      "search done (%s): %d of %d found (%d true, %d false) in %d fixations, modelled %.1f s",
+                      search::toString(machine_->endReason()), st.found, request_.value("count", 0),
+                      static_cast<int>(found_truth_.size()), false_positives_, st.fixations, st.modeledTimeS());
+        sink_.event("done",
+                    {{"found", st.found},
+                     {"found_true", static_cast<int>(found_truth_.size())},
+                     {"fixations", st.fixations},
+                     {"end_reason", search::toString(machine_->endReason())}},
                     line);
         return;
       }
-      case K::Fault: sink_.event("fault", {{"message", n.message}}, "fault: " + n.message); return;
+      case K::Fault:
+        sink_.event("fault", {{"message", n.message}}, "fault: " + n.message);
+        return;
     }
   }
 
@@ -577,10 +639,12 @@ class SimEngine final : public SearchEngine {
 
   // Sleeps up to s seconds of real time, beating; false when the thread is stopping.
   static bool nap(Worker& w, double s) {
-    const auto until = SteadyClk::now() + std::chrono::duration_cast<SteadyClk::duration>(std::chrono::duration<double>(s));
+    const auto until =
+        SteadyClk::now() + std::chrono::duration_cast<SteadyClk::duration>(std::chrono::duration<double>(s));
     while (!w.stopping() && SteadyClk::now() < until) {
       w.beat();
-      std::this_thread::sleep_for(std::min<SteadyClk::duration>(std::chrono::milliseconds(20), until - SteadyClk::now()));
+      std::this_thread::sleep_for(
+          std::min<SteadyClk::duration>(std::chrono::milliseconds(20), until - SteadyClk::now()));
     }
     return !w.stopping();
   }
@@ -638,8 +702,13 @@ class SimEngine final : public SearchEngine {
           break;
         }
         if (attempt >= rc.camera_retries) {
-          events_.push(EngineEvent{job.search, search::Fault{search::Device::Cameras, what + " after " + std::to_string(attempt) + " re-grabs", false},
-                                   {}, 0, std::nullopt, rc_grab < 0 ? "camera_disconnect" : "camera_frozen"});
+          events_.push(EngineEvent{
+              job.search,
+              search::Fault{search::Device::Cameras, what + " after " + std::to_string(attempt) + " re-grabs", false},
+              {},
+              0,
+              std::nullopt,
+              rc_grab < 0 ? "camera_disconnect" : "camera_frozen"});
           break;
         }
         reportFrom(job.search, {"cameras", kind, what + "; re-grabbing", "retry"});
@@ -688,7 +757,8 @@ class SimEngine final : public SearchEngine {
       pool_.release(job.left);
       pool_.release(job.right);
       if (!ok) {
-        events_.push(EngineEvent{job.search, search::Fault{search::Device::Cameras, "saliency: " + saliency::toString(err), false}, {}});
+        events_.push(EngineEvent{
+            job.search, search::Fault{search::Device::Cameras, "saliency: " + saliency::toString(err), false}, {}});
         continue;
       }
       // The sample-evidence and appearance maps (RequestMaps::evidence).
@@ -722,20 +792,24 @@ class SimEngine final : public SearchEngine {
     // exposure and transfer cost the host nothing; delivery is a copy into a pool frame.
     constexpr int kFrames = 8;
     std::vector<std::pair<cv::Mat, cv::Mat>> frames(kFrames);
-    for (int i = 0; i < kFrames; ++i) world_.renderStereo(0.0, static_cast<std::uint64_t>(i + 1), frames[static_cast<std::size_t>(i)].first,
-                                                         frames[static_cast<std::size_t>(i)].second);
+    for (int i = 0; i < kFrames; ++i)
+      world_.renderStereo(0.0, static_cast<std::uint64_t>(i + 1), frames[static_cast<std::size_t>(i)].first,
+                          frames[static_cast<std::size_t>(i)].second);
     PipelineBenchResult res;
     attention::AttentionParams ap = searchParams().attention;
     attention::ObjectMap object_map(ap);
     const auto t_start = SteadyClk::now() + std::chrono::milliseconds(200);
-    const auto t_measure = t_start + std::chrono::duration_cast<SteadyClk::duration>(std::chrono::duration<double>(o.warmup_s));
-    const auto t_end = t_measure + std::chrono::duration_cast<SteadyClk::duration>(std::chrono::duration<double>(o.seconds));
+    const auto t_measure =
+        t_start + std::chrono::duration_cast<SteadyClk::duration>(std::chrono::duration<double>(o.warmup_s));
+    const auto t_end =
+        t_measure + std::chrono::duration_cast<SteadyClk::duration>(std::chrono::duration<double>(o.seconds));
     std::atomic<std::uint64_t> delivered{0}, delivered_measured{0}, drops_measured{0};
     bench_drops_.store(0);
     {
       ThreadGroup threads({config_.threads.realtime, config_.threads.cpus, "", 0});
       for (int i = 0; i < config_.threads.saliency_workers; ++i)
-        threads.start("saliency-" + std::to_string(i), threadSpec("saliency").priority, [this](Worker& w) { saliencyLoop(w); });
+        threads.start("saliency-" + std::to_string(i), threadSpec("saliency").priority,
+                      [this](Worker& w) { saliencyLoop(w); });
       threads.start("grab", threadSpec("grab").priority, [&](Worker& w) {
         const auto period = std::chrono::duration_cast<SteadyClk::duration>(std::chrono::duration<double>(1.0 / o.fps));
         std::uint64_t i = 0;
@@ -786,29 +860,29 @@ class SimEngine final : public SearchEngine {
       // latency from the frame's capture.
       std::atomic<bool> finished{false};
       threads.start("controller", threadSpec("controller").priority, [&](Worker& w) {
-      EngineEvent e;
-      const std::int64_t measure_ns = steadyNs(t_measure);
-      const auto t_drain = t_end + std::chrono::milliseconds(500);
-      while (!w.stopping() && SteadyClk::now() < t_drain) {
-        w.beat();
-        if (!events_.pop(e, std::chrono::milliseconds(20))) {
-          if (SteadyClk::now() > t_end && pool_.inUse() == 0) break;
-          continue;
+        EngineEvent e;
+        const std::int64_t measure_ns = steadyNs(t_measure);
+        const auto t_drain = t_end + std::chrono::milliseconds(500);
+        while (!w.stopping() && SteadyClk::now() < t_drain) {
+          w.beat();
+          if (!events_.pop(e, std::chrono::milliseconds(20))) {
+            if (SteadyClk::now() > t_end && pool_.inUse() == 0) break;
+            continue;
+          }
+          const auto* m = std::get_if<search::MapsReady>(&e.event);
+          if (!m || !m->maps) continue;
+          object_map.setSaliency(*m->maps);
+          const auto candidates = object_map.allCandidates();
+          const std::int64_t done_ns = steadyNs();
+          if (e.grab_ns < measure_ns) continue;
+          res.latency_ms.push_back(static_cast<double>(done_ns - e.grab_ns) * 1e-6);
+          res.queue_ms.push_back(static_cast<double>(e.saliency_start_ns - e.grab_ns) * 1e-6);
+          res.saliency_ms.push_back(static_cast<double>(e.saliency_end_ns - e.saliency_start_ns) * 1e-6);
+          res.controller_ms.push_back(static_cast<double>(done_ns - e.saliency_end_ns) * 1e-6);
+          res.candidates += static_cast<int>(candidates.size());
+          ++res.processed;
         }
-        const auto* m = std::get_if<search::MapsReady>(&e.event);
-        if (!m || !m->maps) continue;
-        object_map.setSaliency(*m->maps);
-        const auto candidates = object_map.allCandidates();
-        const std::int64_t done_ns = steadyNs();
-        if (e.grab_ns < measure_ns) continue;
-        res.latency_ms.push_back(static_cast<double>(done_ns - e.grab_ns) * 1e-6);
-        res.queue_ms.push_back(static_cast<double>(e.saliency_start_ns - e.grab_ns) * 1e-6);
-        res.saliency_ms.push_back(static_cast<double>(e.saliency_end_ns - e.saliency_start_ns) * 1e-6);
-        res.controller_ms.push_back(static_cast<double>(done_ns - e.saliency_end_ns) * 1e-6);
-        res.candidates += static_cast<int>(candidates.size());
-        ++res.processed;
-      }
-      finished.store(true, std::memory_order_release);
+        finished.store(true, std::memory_order_release);
       });
       while (!finished.load(std::memory_order_acquire)) std::this_thread::sleep_for(std::chrono::milliseconds(20));
       threads.requestStop();
@@ -820,7 +894,6 @@ class SimEngine final : public SearchEngine {
   }
 
  private:
-
   // Waits in real time until the simulated clock reaches t_sim, or a new job preempts the wait.
   bool waitUntil(Worker& w, double t_sim, std::optional<MechJob>& preempt) {
     while (!w.stopping()) {
@@ -828,7 +901,10 @@ class SimEngine final : public SearchEngine {
       const double left = t_sim - simNow();
       if (left <= 0) return true;
       MechJob next;
-      if (mech_q_.wait_dequeue_timed(next, std::chrono::microseconds(static_cast<long>(std::min(left / time_scale_.load(std::memory_order_relaxed), 0.02) * 1e6) + 1))) {
+      if (mech_q_.wait_dequeue_timed(
+              next,
+              std::chrono::microseconds(
+                  static_cast<long>(std::min(left / time_scale_.load(std::memory_order_relaxed), 0.02) * 1e6) + 1))) {
         preempt = next;
         return false;
       }
@@ -863,12 +939,21 @@ class SimEngine final : public SearchEngine {
             if (!nap(w, loss_s)) break;
             char what[128];
             std::snprintf(what, sizeof(what), "heartbeat lost: the drive was silent for %.2f s during a move", loss_s);
-            events_.push(EngineEvent{job.search, search::Fault{search::Device::Ptu, what, false}, {}, job.job, std::nullopt, "ptu_heartbeat_lost"});
+            events_.push(EngineEvent{job.search,
+                                     search::Fault{search::Device::Ptu, what, false},
+                                     {},
+                                     job.job,
+                                     std::nullopt,
+                                     "ptu_heartbeat_lost"});
             break;
           }
           if (fire(FaultKind::PtuRefused)) {
-            events_.push(EngineEvent{job.search, search::Fault{search::Device::Ptu, "the drive refused the move (NACK)", true}, {}, job.job,
-                                     std::nullopt, "ptu_refused"});
+            events_.push(EngineEvent{job.search,
+                                     search::Fault{search::Device::Ptu, "the drive refused the move (NACK)", true},
+                                     {},
+                                     job.job,
+                                     std::nullopt,
+                                     "ptu_refused"});
             break;
           }
           if (fire(FaultKind::PtuTimeout)) break;  // never acknowledged: the controller's deadline sees it
@@ -882,7 +967,8 @@ class SimEngine final : public SearchEngine {
             settled = std::max(arrive, ptu_.settledTime());
           }
           if (!waitUntil(w, arrive, pending)) break;
-          events_.push(EngineEvent{job.search, search::PtuArrived{{target.first, target.second}, arrive - now}, {}, job.job});
+          events_.push(
+              EngineEvent{job.search, search::PtuArrived{{target.first, target.second}, arrive - now}, {}, job.job});
           // The stabilisation wait is the configured upper bound, ended early once the ringing
           // has died down.
           const double until = std::min(arrive + job.stabilisation_s, settled);
@@ -944,8 +1030,13 @@ class SimEngine final : public SearchEngine {
       try {
         v = job.verifier->verifyAttempts(source, job.attempts, job.hint);
       } catch (const std::exception& ex) {
-        events_.push(EngineEvent{job.search, search::Fault{search::Device::Verifier, std::string("verifier threw: ") + ex.what(), true}, {}, job.job,
-                                 std::nullopt, "verifier_throws"});
+        events_.push(
+            EngineEvent{job.search,
+                        search::Fault{search::Device::Verifier, std::string("verifier threw: ") + ex.what(), true},
+                        {},
+                        job.job,
+                        std::nullopt,
+                        "verifier_throws"});
         continue;
       }
       bump(counters_.verifications);
@@ -978,7 +1069,7 @@ class SimEngine final : public SearchEngine {
   MpscInbox<SaliencyJob> saliency_q_;  // one producer (grab), N workers
   SpscQueue<MechJob> mech_q_;
   SpscQueue<VerifyJob> verify_q_;
-  MpscInbox<EngineEvent> events_;      // every pipeline thread -> controller
+  MpscInbox<EngineEvent> events_;  // every pipeline thread -> controller
   SteadyClk::time_point t0_;
   FaultInjector faults_;
   std::uint64_t camera_sequence_ = 0;  // grab thread: the simulated camera's frame counter
@@ -1009,7 +1100,8 @@ class SimEngine final : public SearchEngine {
 
 }  // namespace
 
-bool runPipelineBench(const Config& config, const PipelineBenchOptions& options, PipelineBenchResult& result, std::string& error) {
+bool runPipelineBench(const Config& config, const PipelineBenchOptions& options, PipelineBenchResult& result,
+                      std::string& error) {
   Counters counters;
   try {
     sim::Scene scene = sim::loadScene(config.sim.scene);

@@ -17,10 +17,14 @@ using saliency::kNumWeights;
 
 std::string toString(RegionError e) {
   switch (e) {
-    case RegionError::NoMaps: return "saliency maps missing or of different sizes";
-    case RegionError::WrongMask: return "region mask has the wrong size or type";
-    case RegionError::TooFewPoints: return "region polygon has fewer than 3 vertices";
-    case RegionError::Empty: return "region covers no part of the saliency map";
+    case RegionError::NoMaps:
+      return "saliency maps missing or of different sizes";
+    case RegionError::WrongMask:
+      return "region mask has the wrong size or type";
+    case RegionError::TooFewPoints:
+      return "region polygon has fewer than 3 vertices";
+    case RegionError::Empty:
+      return "region covers no part of the saliency map";
   }
   return "unknown region error";
 }
@@ -87,7 +91,8 @@ Result<Contributions, RegionError> fromRoiCoverage(const saliency::SaliencyMaps&
     saliency::Weights tuned;
     for (int g = 1; g < kNumGroups; ++g) {
       const auto range = groupRange(static_cast<Group>(g));
-      for (int i = range.begin; i < range.begin + range.size; ++i) tuned[i] = range.size * k.c[static_cast<std::size_t>(i)];
+      for (int i = range.begin; i < range.begin + range.size; ++i)
+        tuned[i] = range.size * k.c[static_cast<std::size_t>(i)];
     }
     saliency::SaliencyMaps retuned;
     retuned.input_size = maps.input_size;
@@ -146,8 +151,8 @@ Result<Contributions, RegionError> contributionsFromCoverage(const saliency::Sal
   return fromRoiCoverage(maps, roi, cov(roi), cm);
 }
 
-Result<Contributions, RegionError> contributionsFromMask(const saliency::SaliencyMaps& maps,
-                                                         const cv::Mat& input_mask, CmMeasurement cm) {
+Result<Contributions, RegionError> contributionsFromMask(const saliency::SaliencyMaps& maps, const cv::Mat& input_mask,
+                                                         CmMeasurement cm) {
   using R = Result<Contributions, RegionError>;
   if (!mapsUsable(maps)) return R::failure(RegionError::NoMaps);
   if (input_mask.size() != maps.input_size || input_mask.type() != CV_8UC1) {

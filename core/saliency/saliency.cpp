@@ -69,7 +69,6 @@ GaborKernels makeGabor(const SaliencyParams& p) {
   return k;
 }
 
-
 // Mirror an index into [0, n) (OpenCV's BORDER_REFLECT: the edge pixel repeats).
 inline int reflect(int i, int n) {
   if (n == 1) return 0;
@@ -121,10 +120,13 @@ void filterCols(const cv::Mat& src, const cv::Mat& kernel, cv::Mat& dst) {
 
 std::string toString(SaliencyError e) {
   switch (e) {
-    case SaliencyError::Empty: return "saliency: input image is empty";
-    case SaliencyError::WrongType: return "saliency: input must be 8-bit 3-channel BGR (CV_8UC3)";
+    case SaliencyError::Empty:
+      return "saliency: input image is empty";
+    case SaliencyError::WrongType:
+      return "saliency: input must be 8-bit 3-channel BGR (CV_8UC3)";
     case SaliencyError::TooSmall:
-      return "saliency: input is smaller than " + std::to_string(kMinInputWidth) + "x" + std::to_string(kMinInputHeight);
+      return "saliency: input is smaller than " + std::to_string(kMinInputWidth) + "x" +
+             std::to_string(kMinInputHeight);
   }
   return "saliency: unknown error";
 }

@@ -26,13 +26,13 @@ struct SaliencyParams {
 
 // Every intermediate map of one frame, at the output level (CV_32F, single channel).
 struct SaliencyMaps {
-  cv::Size input_size;               // the input image's size
-  int output_level = 4;              // maps are input_size / 2^output_level (rounded up, >= 1)
-  std::array<cv::Mat, kNumFeatureMaps> feature;     // N(FM), indexed 6 * feature + k
+  cv::Size input_size;                               // the input image's size
+  int output_level = 4;                              // maps are input_size / 2^output_level (rounded up, >= 1)
+  std::array<cv::Mat, kNumFeatureMaps> feature;      // N(FM), indexed 6 * feature + k
   std::array<cv::Mat, kNumConspicuity> conspicuity;  // CM after N(.), with the weights used
-  cv::Mat saliency;                  // S = sum_k w_CM,k CM_k / 3 (eq. 1), >= 0
-  Weights weights;                   // the weights that made conspicuity and saliency
-  bool joint_orientation = false;    // SaliencyParams::joint_orientation of the engine that made them
+  cv::Mat saliency;                                  // S = sum_k w_CM,k CM_k / 3 (eq. 1), >= 0
+  Weights weights;                                   // the weights that made conspicuity and saliency
+  bool joint_orientation = false;                    // SaliencyParams::joint_orientation of the engine that made them
 
   cv::Size mapSize() const { return saliency.size(); }
   // Factor from map to input coordinates in x and y.

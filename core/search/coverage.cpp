@@ -61,7 +61,8 @@ void CoverageMap::markFixation(const geometry::PanTilt& pt, double heading_deg, 
   const double az_half = std::min(180.0, (half_h + half_v) / cos_max);
   const double c = params_.cell_deg;
   for (double el = std::floor(el_lo / c) * c + c / 2; el <= el_hi; el += c) {
-    for (double az = std::floor((axis.azimuth_deg - az_half) / c) * c + c / 2; az <= axis.azimuth_deg + az_half; az += c) {
+    for (double az = std::floor((axis.azimuth_deg - az_half) / c) * c + c / 2; az <= axis.azimuth_deg + az_half;
+         az += c) {
       const Eigen::Vector3d p_world = geometry::directionFromAzEl(az, el) * distance_m;
       const auto px = kin_.projectToTelephoto(pt, geometry::worldToHead(p_world, heading_deg));
       if (!px || px->x() < x0 || px->x() > x1 || px->y() < y0 || px->y() > y1) continue;
@@ -79,7 +80,8 @@ double CoverageMap::uncoveredShare(const geometry::AzEl& head_dir, double headin
   for (double del = -half_el + c / 2; del < half_el; del += c) {
     for (double daz = -half_az + c / 2; daz < half_az; daz += c) {
       // The tile's box in its head frame, turned into the world by the heading.
-      const Eigen::Vector3d d_head = geometry::directionFromAzEl(head_dir.azimuth_deg + daz, head_dir.elevation_deg + del);
+      const Eigen::Vector3d d_head =
+          geometry::directionFromAzEl(head_dir.azimuth_deg + daz, head_dir.elevation_deg + del);
       const geometry::AzEl w = geometry::azElFromDirection(geometry::headToWorld(d_head, heading_deg));
       ++total;
       if (!covered(w)) ++open;
@@ -118,11 +120,13 @@ std::vector<Tile> CoverageMap::tiles(double heading_deg) const {
       // The wide image is a rectangle in pixels, not in azimuth and elevation: a tile counts when
       // any corner of its box or its centre is in the image.
       bool in = inWide(az, el);
-      for (int k = 0; k < 4 && !in; ++k) in = inWide(az + ((k & 1) ? 0.5 : -0.5) * step_x, el + ((k & 2) ? 0.5 : -0.5) * step_y);
+      for (int k = 0; k < 4 && !in; ++k)
+        in = inWide(az + ((k & 1) ? 0.5 : -0.5) * step_x, el + ((k & 2) ? 0.5 : -0.5) * step_y);
       if (!in) continue;
       const geometry::PanTilt pt = kin_.clamp(kin_.inverseDirection(geometry::directionFromAzEl(az, el)));
       const geometry::PanTilt want = kin_.inverseDirection(geometry::directionFromAzEl(az, el));
-      if (std::abs(pt.pan_deg - want.pan_deg) > step_x / 2 || std::abs(pt.tilt_deg - want.tilt_deg) > step_y / 2) continue;
+      if (std::abs(pt.pan_deg - want.pan_deg) > step_x / 2 || std::abs(pt.tilt_deg - want.tilt_deg) > step_y / 2)
+        continue;
       Tile t;
       t.head_dir = {az, el};
       t.uncovered = uncoveredShare(t.head_dir, heading_deg);

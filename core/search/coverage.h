@@ -21,19 +21,19 @@
 namespace saccade::search {
 
 struct CoverageParams {
-  double cell_deg = 0.5;          // grid resolution
-  double target_fraction = 0.5;   // largest target (share of the telephoto field) seen whole by one tile
-  double min_new = 0.1;           // a tile is worth a fixation when this share of its cells is uncovered
+  double cell_deg = 0.5;         // grid resolution
+  double target_fraction = 0.5;  // largest target (share of the telephoto field) seen whole by one tile
+  double min_new = 0.1;          // a tile is worth a fixation when this share of its cells is uncovered
 
   std::optional<std::string> validate(const std::string& prefix) const;
 };
 
 // One telephoto fixation of the coverage pass, in the head frame of its view.
 struct Tile {
-  geometry::AzEl head_dir;        // where the telephoto optical axis points (head frame)
-  double uncovered = 1;           // share of its cells not yet covered
-  double prior = 0;               // the search's ordering score (higher first)
-  int index = 0;                  // raster index in the view (row-major, from the top left)
+  geometry::AzEl head_dir;  // where the telephoto optical axis points (head frame)
+  double uncovered = 1;     // share of its cells not yet covered
+  double prior = 0;         // the search's ordering score (higher first)
+  int index = 0;            // raster index in the view (row-major, from the top left)
 };
 
 class CoverageMap {

@@ -5,14 +5,14 @@
 #include <cmath>
 #include <deque>
 
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
 #include "attention/contributions.h"
 #include "attention/object_map.h"
 #include "attention/top_down.h"
 #include "geometry/stereo_match.h"
 #include "verify/appearance.h"
-
-#include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
 
 namespace saccade::search {
 
@@ -29,64 +29,98 @@ constexpr double kRadToDeg = 180.0 / M_PI;
 
 const char* toString(State s) {
   switch (s) {
-    case State::Idle: return "idle";
-    case State::Predicting: return "predicting";
-    case State::Saccading: return "saccading";
-    case State::Stabilising: return "stabilising";
-    case State::Verifying: return "verifying";
-    case State::Adapting: return "adapting";
-    case State::Rotating: return "rotating";
-    case State::Paused: return "paused";
-    case State::Done: return "done";
-    case State::Fault: return "fault";
+    case State::Idle:
+      return "idle";
+    case State::Predicting:
+      return "predicting";
+    case State::Saccading:
+      return "saccading";
+    case State::Stabilising:
+      return "stabilising";
+    case State::Verifying:
+      return "verifying";
+    case State::Adapting:
+      return "adapting";
+    case State::Rotating:
+      return "rotating";
+    case State::Paused:
+      return "paused";
+    case State::Done:
+      return "done";
+    case State::Fault:
+      return "fault";
   }
   return "?";
 }
 
 const char* toString(EndReason r) {
   switch (r) {
-    case EndReason::None: return "none";
-    case EndReason::AllFound: return "all_found";
-    case EndReason::ViewsExhausted: return "views_exhausted";
-    case EndReason::RoomCovered: return "room_covered";
-    case EndReason::BudgetSpent: return "budget_spent";
-    case EndReason::Stopped: return "stopped";
-    case EndReason::Fault: return "fault";
+    case EndReason::None:
+      return "none";
+    case EndReason::AllFound:
+      return "all_found";
+    case EndReason::ViewsExhausted:
+      return "views_exhausted";
+    case EndReason::RoomCovered:
+      return "room_covered";
+    case EndReason::BudgetSpent:
+      return "budget_spent";
+    case EndReason::Stopped:
+      return "stopped";
+    case EndReason::Fault:
+      return "fault";
   }
   return "?";
 }
 
 const char* toString(Pass p) {
   switch (p) {
-    case Pass::Evidence: return "evidence";
-    case Pass::WeakEvidence: return "weak_evidence";
-    case Pass::Cues: return "cues";
-    case Pass::Candidates: return "candidates";
-    case Pass::Coverage: return "coverage";
+    case Pass::Evidence:
+      return "evidence";
+    case Pass::WeakEvidence:
+      return "weak_evidence";
+    case Pass::Cues:
+      return "cues";
+    case Pass::Candidates:
+      return "candidates";
+    case Pass::Coverage:
+      return "coverage";
   }
   return "?";
 }
 
 const char* toString(Device d) {
   switch (d) {
-    case Device::Cameras: return "cameras";
-    case Device::Ptu: return "ptu";
-    case Device::Verifier: return "verifier";
-    case Device::Base: return "base";
+    case Device::Cameras:
+      return "cameras";
+    case Device::Ptu:
+      return "ptu";
+    case Device::Verifier:
+      return "verifier";
+    case Device::Base:
+      return "base";
   }
   return "?";
 }
 
 const char* toString(Notice::Kind k) {
   switch (k) {
-    case Notice::Kind::StateChanged: return "state";
-    case Notice::Kind::Fixation: return "fixation";
-    case Notice::Kind::Verdict: return "verdict";
-    case Notice::Kind::Detection: return "detection";
-    case Notice::Kind::WeightsUpdated: return "weights";
-    case Notice::Kind::ViewStarted: return "view";
-    case Notice::Kind::Done: return "done";
-    case Notice::Kind::Fault: return "fault";
+    case Notice::Kind::StateChanged:
+      return "state";
+    case Notice::Kind::Fixation:
+      return "fixation";
+    case Notice::Kind::Verdict:
+      return "verdict";
+    case Notice::Kind::Detection:
+      return "detection";
+    case Notice::Kind::WeightsUpdated:
+      return "weights";
+    case Notice::Kind::ViewStarted:
+      return "view";
+    case Notice::Kind::Done:
+      return "done";
+    case Notice::Kind::Fault:
+      return "fault";
   }
   return "?";
 }
@@ -99,11 +133,13 @@ std::optional<std::string> SearchParams::validate(const std::string& prefix) con
   if (max_fixations < 0) return bad("max_fixations", "must be >= 0 (0 = unlimited)");
   if (!(ior_radius_deg > 0 && ior_radius_deg <= 45)) return bad("ior_radius_deg", "must be in (0, 45]");
   if (!(same_target_deg > 0 && same_target_deg <= 45)) return bad("same_target_deg", "must be in (0, 45]");
-  if (!(default_distance_m > 0.2 && default_distance_m <= 100)) return bad("default_distance_m", "must be in (0.2, 100] m");
+  if (!(default_distance_m > 0.2 && default_distance_m <= 100))
+    return bad("default_distance_m", "must be in (0.2, 100] m");
   if (!(evidence_weight >= 0 && evidence_weight < 1)) return bad("evidence_weight", "must be in [0, 1)");
   if (!(evidence_full > 0 && evidence_full <= 1000)) return bad("evidence_full", "must be in (0, 1000] votes");
   if (!(evidence_min >= 0 && evidence_min <= 1000)) return bad("evidence_min", "must be in [0, 1000] votes");
-  if (!(evidence_weak >= 0 && evidence_weak <= evidence_min)) return bad("evidence_weak", "must be in [0, evidence_min] votes");
+  if (!(evidence_weak >= 0 && evidence_weak <= evidence_min))
+    return bad("evidence_weak", "must be in [0, evidence_min] votes");
   if (!(cue_min > 0 && cue_min <= 1)) return bad("cue_min", "must be in (0, 1]");
   if (cue_per_view < 1 || cue_per_view > 100) return bad("cue_per_view", "must be in [1, 100]");
   if (!(exemplar_min > 0 && exemplar_min <= 1)) return bad("exemplar_min", "must be in (0, 1]");
@@ -139,25 +175,25 @@ struct SearchMachine::Impl : attention::InhibitionHook {
   // the exemplars' (best NCC of any verified target's wide-image crop). Cleared where fixated.
   cv::Mat appearance, exemplar;
   struct Exemplar {
-    cv::Mat grey;    // the verified target's crop of the left wide image (CV_8U)
+    cv::Mat grey;  // the verified target's crop of the left wide image (CV_8U)
   };
   std::vector<Exemplar> exemplars;
-  std::vector<cv::Mat> view_grey;   // per view: the last left wide image seen there (for exemplars)
-  std::vector<double> cue_left;     // per view: the strongest cue no fixation explained yet
+  std::vector<cv::Mat> view_grey;  // per view: the last left wide image seen there (for exemplars)
+  std::vector<double> cue_left;    // per view: the strongest cue no fixation explained yet
 
   // The passes of this search, in order (Pass), and where we are.
   std::vector<Pass> passes;
   std::size_t pass_index = 0;
   Pass pass = Pass::Candidates;
-  std::vector<int> order;       // view indices of this pass, in visiting order
+  std::vector<int> order;  // view indices of this pass, in visiting order
   std::size_t order_pos = 0;
-  std::vector<double> leftover; // per view: the most votes left unexplained when it was last done
-  bool coverage_done = false;   // the coverage pass visited every view it had to
+  std::vector<double> leftover;  // per view: the most votes left unexplained when it was last done
+  bool coverage_done = false;    // the coverage pass visited every view it had to
 
   int view = 0;
   int band = 0;
-  int in_band = 0;            // fixations made in the current band (at most max_per_band)
-  bool found_in_pass = false; // a target was verified since the bands were last restarted
+  int in_band = 0;             // fixations made in the current band (at most max_per_band)
+  bool found_in_pass = false;  // a target was verified since the bands were last restarted
   bool first_rotation = true;
 
   // The fixation in flight.
@@ -181,14 +217,18 @@ struct SearchMachine::Impl : attention::InhibitionHook {
   SearchStats stats;
 
   Impl(SearchParams p, geometry::StereoRig r, geometry::PanTiltKinematics k)
-      : params(std::move(p)), rig(std::move(r)), kin(std::move(k)), object_map(params.attention),
+      : params(std::move(p)),
+        rig(std::move(r)),
+        kin(std::move(k)),
+        object_map(params.attention),
         coverage(params.coverage, rig, kin) {}
 
   // attention::InhibitionHook: a candidate whose world direction is near an earlier fixation or
   // detection (in this view or an earlier one) is not offered again.
   bool isInhibited(const attention::Candidate& c) const override { return inhibitedAt(c.peak_input, heading); }
   bool inhibitedAt(cv::Point2d wide_px, double at_heading) const {
-    const geometry::AzEl d = geometry::worldDirectionOfWidePixel(rig, Eigen::Vector2d(wide_px.x, wide_px.y), at_heading);
+    const geometry::AzEl d =
+        geometry::worldDirectionOfWidePixel(rig, Eigen::Vector2d(wide_px.x, wide_px.y), at_heading);
     for (const auto& i : world_ior) {
       if (geometry::angularDistanceDeg(d, i.dir) < i.radius_deg) return true;
     }
@@ -296,8 +336,11 @@ struct SearchMachine::Impl : attention::InhibitionHook {
     if (order_pos == 0) ++stats.passes;
     std::string what = "view " + std::to_string(view + 1) + "/" + std::to_string(request.views.size()) + " heading " +
                        std::to_string(static_cast<int>(std::lround(heading)));
-    static constexpr const char* kPassText[] = {"", " (pass: sample evidence)", " (pass: weak sample evidence)",
-                                                " (pass: appearance cues)", " (pass: every candidate)",
+    static constexpr const char* kPassText[] = {"",
+                                                " (pass: sample evidence)",
+                                                " (pass: weak sample evidence)",
+                                                " (pass: appearance cues)",
+                                                " (pass: every candidate)",
                                                 " (pass: coverage tiles)"};
     if (passes.size() > 1) what += kPassText[static_cast<int>(pass)];
     notify(out, Notice::Kind::ViewStarted, what);
@@ -680,8 +723,9 @@ struct SearchMachine::Impl : attention::InhibitionHook {
       // The tile's box in the wide image, from two opposite corners' projections.
       std::vector<cv::Point> corners;
       for (int k = 0; k < 4; ++k) {
-        const Eigen::Vector3d d = geometry::directionFromAzEl(t.head_dir.azimuth_deg + ((k & 1) ? half_az : -half_az),
-                                                              t.head_dir.elevation_deg + ((k & 2) ? half_el : -half_el));
+        const Eigen::Vector3d d =
+            geometry::directionFromAzEl(t.head_dir.azimuth_deg + ((k & 1) ? half_az : -half_az),
+                                        t.head_dir.elevation_deg + ((k & 2) ? half_el : -half_el));
         if (auto px = rig.intrinsics.project(left_inv * (d * 100.0))) {
           const cv::Point2d m = attention::inputToMap({px->x(), px->y()}, maps->scaleX(), maps->scaleY());
           corners.emplace_back(static_cast<int>(std::lround(m.x)), static_cast<int>(std::lround(m.y)));
@@ -812,8 +856,8 @@ struct SearchMachine::Impl : attention::InhibitionHook {
     if (v.is_target) {
       cv::Point2f centre(0, 0);
       for (const auto& q : v.quad) centre += q * 0.25f;
-      const geometry::AzEl dir = geometry::worldDirectionOfTelephotoPixel(kin, current.pan_tilt,
-                                                                          {centre.x, centre.y}, heading);
+      const geometry::AzEl dir =
+          geometry::worldDirectionOfTelephotoPixel(kin, current.pan_tilt, {centre.x, centre.y}, heading);
       for (const auto& d : detections) {
         if (geometry::angularDistanceDeg(d.direction, dir) < params.same_target_deg) current.duplicate = true;
       }
@@ -877,8 +921,9 @@ struct SearchMachine::Impl : attention::InhibitionHook {
     setState(State::Adapting, out);
     Result<attention::Contributions, attention::RegionError> k =
         Result<attention::Contributions, attention::RegionError>::failure(attention::RegionError::Empty);
-    const attention::CmMeasurement cms = params.contributions_measured_cms ? attention::CmMeasurement::AsGiven
-                                                                           : attention::CmMeasurement::TunedFeatureWeights;
+    const attention::CmMeasurement cms = params.contributions_measured_cms
+                                             ? attention::CmMeasurement::AsGiven
+                                             : attention::CmMeasurement::TunedFeatureWeights;
     if (target && !params.contributions_from_box) {
       const std::vector<cv::Point2f> poly = quadInWide(v.quad);
       if (poly.size() == 4) k = attention::contributionsFromPolygon(*maps, poly, cms);
@@ -974,34 +1019,45 @@ void SearchMachine::Impl::dispatch(const Event& event, std::vector<Action>& out)
   std::visit(Overloaded{
                  [&](const Start& s) { start(s.request, out); },
                  [&](const MapsReady& m) {
-                   if (hold) held.emplace_back(m);
-                   else if (state == State::Predicting) mapsReady(m, out);
+                   if (hold)
+                     held.emplace_back(m);
+                   else if (state == State::Predicting)
+                     mapsReady(m, out);
                  },
                  [&](const PtuArrived& a) {
-                   if (hold) held.emplace_back(a);
-                   else if (state == State::Saccading) arrived(a, out);
+                   if (hold)
+                     held.emplace_back(a);
+                   else if (state == State::Saccading)
+                     arrived(a, out);
                  },
                  [&](const PtuSettled& s) {
-                   if (hold) held.emplace_back(s);
-                   else if (state == State::Stabilising) settled(s, out);
+                   if (hold)
+                     held.emplace_back(s);
+                   else if (state == State::Stabilising)
+                     settled(s, out);
                  },
                  [&](const VerdictReady& v) {
-                   if (hold) held.emplace_back(v);
-                   else if (state == State::Verifying) verdict(v, out);
+                   if (hold)
+                     held.emplace_back(v);
+                   else if (state == State::Verifying)
+                     verdict(v, out);
                  },
                  [&](const BaseRotated& b) {
-                   if (hold) held.emplace_back(b);
-                   else if (state == State::Rotating) beginView(b.heading_deg, b.rotate_s, out);
+                   if (hold)
+                     held.emplace_back(b);
+                   else if (state == State::Rotating)
+                     beginView(b.heading_deg, b.rotate_s, out);
                  },
                  [&](const Pause&) { pause(out); },
                  [&](const Resume&) { resume(out); },
                  [&](const Stop&) { stop(out); },
                  [&](const Timeout& t) {
                    const State now = hold ? paused_from : state;
-                   const bool waiting = (t.device == Device::Ptu && (now == State::Saccading || now == State::Stabilising)) ||
-                                        (t.device == Device::Cameras && now == State::Predicting) ||
-                                        (t.device == Device::Verifier && now == State::Verifying) ||
-                                        (t.device == Device::Base && now == State::Rotating);
+                   const bool waiting =
+                       (t.device == Device::Ptu && (now == State::Saccading || now == State::Stabilising)) ||
+                       (t.device == Device::Cameras && now == State::Predicting) ||
+                       (t.device == Device::Verifier && now == State::Verifying) ||
+                       (t.device == Device::Base && now == State::Rotating);
                    if (waiting) fault(Fault{t.device, "timed out", t.device == Device::Verifier}, out);
                  },
                  [&](const Fault& f) { fault(f, out); },

@@ -20,8 +20,8 @@
 #include "geometry/camera.h"
 #include "geometry/pan_tilt.h"
 #include "saliency/saliency.h"
-#include "search/coverage.h"
 #include "saliency/weights.h"
+#include "search/coverage.h"
 
 namespace saccade::search {
 
@@ -86,7 +86,7 @@ struct SearchParams {
   // covered (end room_covered) or the budget is spent. B0T0K0 is this pass alone, in raster order.
   bool complete = true;
   CoverageParams coverage;
-  double max_modelled_s = 0;     // budget in modelled seconds (SearchStats::modeledTimeS); 0 = none
+  double max_modelled_s = 0;  // budget in modelled seconds (SearchStats::modeledTimeS); 0 = none
   // Eqs. 2, 3 as the paper's Fig. 4 reads (docs/model.md, "The paper's search"): the region is the
   // candidate's rectangle instead of the verified outline projected into the wide image, and the
   // CM values are read from the current CMs instead of the CMs the eq.-5 FM weights would make.
@@ -98,46 +98,62 @@ struct SearchParams {
 
 // One search, as a client asks for it.
 struct SearchRequest {
-  int count = 1;                                  // M: targets to find
+  int count = 1;  // M: targets to find
   attention::Strategy strategy = attention::kDefaultStrategy;
-  std::vector<double> views{0, 90, 180, 270};     // robot headings, degrees, in order
-  int max_fixations = -1;                         // -1: SearchParams::max_fixations
+  std::vector<double> views{0, 90, 180, 270};  // robot headings, degrees, in order
+  int max_fixations = -1;                      // -1: SearchParams::max_fixations
 };
 
 // ---- Events ----
-struct Start { SearchRequest request; };
+struct Start {
+  SearchRequest request;
+};
 struct MapsReady {
   // The saliency maps of the left wide image (computed with the weights of the RequestMaps).
   std::shared_ptr<saliency::SaliencyMaps> maps;
   cv::Mat left_grey, right_grey;  // rectified wide pair, CV_8UC1, for disparity matching
   double heading_deg = 0;
-  double compute_ms = 0;          // measured, for the time model (saliency and evidence)
+  double compute_ms = 0;  // measured, for the time model (saliency and evidence)
   // RequestMaps::evidence: verify::Locator's votes, CV_32F at the saliency map's size; empty when
   // not asked for or not available (the view is then searched on saliency alone).
   cv::Mat evidence;
   // The sample's appearance score (verify::Evidence::appearance, 0..1), same size; may be empty.
   cv::Mat appearance;
 };
-struct PtuArrived { geometry::PanTilt reached; double saccade_s = 0; };
-struct PtuSettled { double waited_s = 0; };
+struct PtuArrived {
+  geometry::PanTilt reached;
+  double saccade_s = 0;
+};
+struct PtuSettled {
+  double waited_s = 0;
+};
 struct VerdictReady {
   bool is_target = false;
   int inliers = 0;
-  int attempts = 0;                    // SIFT runs made (n3 for this candidate)
-  std::array<cv::Point2f, 4> quad{};   // target outline in telephoto pixels (when is_target)
-  double compute_ms = 0;               // measured
+  int attempts = 0;                   // SIFT runs made (n3 for this candidate)
+  std::array<cv::Point2f, 4> quad{};  // target outline in telephoto pixels (when is_target)
+  double compute_ms = 0;              // measured
 };
-struct BaseRotated { double heading_deg = 0; double rotate_s = 0; };
+struct BaseRotated {
+  double heading_deg = 0;
+  double rotate_s = 0;
+};
 struct Pause {};
 struct Resume {};
 struct Stop {};
 enum class Device { Cameras, Ptu, Verifier, Base };
 const char* toString(Device d);
-struct Timeout { Device device = Device::Ptu; };
-struct Fault { Device device = Device::Ptu; std::string message; bool recoverable = false; };
+struct Timeout {
+  Device device = Device::Ptu;
+};
+struct Fault {
+  Device device = Device::Ptu;
+  std::string message;
+  bool recoverable = false;
+};
 
-using Event = std::variant<Start, MapsReady, PtuArrived, PtuSettled, VerdictReady, BaseRotated, Pause, Resume,
-                           Stop, Timeout, Fault>;
+using Event = std::variant<Start, MapsReady, PtuArrived, PtuSettled, VerdictReady, BaseRotated, Pause, Resume, Stop,
+                           Timeout, Fault>;
 
 // ---- Actions ----
 // Grab a stereo pair, compute its saliency maps with these weights and, when evidence is set, the
@@ -147,34 +163,42 @@ struct RequestMaps {
   saliency::Weights weights;
   bool evidence = false;
 };
-struct MovePtu { geometry::PanTilt target; double stabilisation_s = 1.0; };
+struct MovePtu {
+  geometry::PanTilt target;
+  double stabilisation_s = 1.0;
+};
 struct StopPtu {};
-struct Verify { int attempts = 10; std::optional<cv::Rect> hint; };        // on fresh telephoto frames
-struct RotateBase { double heading_deg = 0; };
+struct Verify {
+  int attempts = 10;
+  std::optional<cv::Rect> hint;
+};  // on fresh telephoto frames
+struct RotateBase {
+  double heading_deg = 0;
+};
 
 struct Fixation {
-  int number = 0;        // 1-based within the search
-  int view = 0;          // index into the request's views
+  int number = 0;  // 1-based within the search
+  int view = 0;    // index into the request's views
   double heading_deg = 0;
   Pass pass = Pass::Candidates;
-  int band = -1;         // -1 for cue peaks and coverage tiles
-  int rank = 0;          // candidate rank in its band (raster index of a coverage tile)
+  int band = -1;  // -1 for cue peaks and coverage tiles
+  int rank = 0;   // candidate rank in its band (raster index of a coverage tile)
   geometry::PanTilt pan_tilt;
-  geometry::AzEl direction;      // world direction fixated
-  cv::Point2d wide_px;           // candidate point in the left wide image
+  geometry::AzEl direction;          // world direction fixated
+  cv::Point2d wide_px;               // candidate point in the left wide image
   std::optional<double> distance_m;  // from stereo, when matched
   bool is_target = false;
-  bool duplicate = false;        // verified, but the same target as an earlier detection
+  bool duplicate = false;  // verified, but the same target as an earlier detection
   int inliers = 0;
   int attempts = 0;
-  std::array<cv::Point2f, 4> quad{};  // verified outline in telephoto pixels (when is_target)
+  std::array<cv::Point2f, 4> quad{};          // verified outline in telephoto pixels (when is_target)
   std::array<double, 3> cm_weights{1, 1, 1};  // w_CM-I, w_CM-C, w_CM-O when fixated
   cv::Point2f quadCentre() const { return (quad[0] + quad[1] + quad[2] + quad[3]) * 0.25f; }
 };
 
 struct Detection {
-  int fixation = 0;              // Fixation::number
-  geometry::AzEl direction;      // world direction of the target's centre
+  int fixation = 0;          // Fixation::number
+  geometry::AzEl direction;  // world direction of the target's centre
   double heading_deg = 0;
   geometry::PanTilt pan_tilt;
   int inliers = 0;
@@ -196,23 +220,23 @@ using Action = std::variant<RequestMaps, MovePtu, StopPtu, Verify, RotateBase, N
 
 // Counters of one search; the time model of Tab. 2 is built from them.
 struct SearchStats {
-  int fixations = 0;        // n2: candidates fixated (tiles for B0T0K0)
-  int found = 0;            // distinct verified targets
+  int fixations = 0;  // n2: candidates fixated (tiles for B0T0K0)
+  int found = 0;      // distinct verified targets
   int duplicates = 0;
-  int saliency_full = 0;    // full saliency computations (one per view)
-  int recombinations = 0;   // n1: re-combinations after weight updates
-  int sift_runs = 0;        // sum of n3 over candidates
-  int views_searched = 0;   // views begun and finished, over both passes
-  int passes = 0;           // passes begun over the views (up to 5, docs/model.md)
-  int tiles = 0;            // fixations of the coverage pass
-  int cue_fixations = 0;    // fixations of the cue pass
-  int exemplars = 0;        // in-room exemplars taken from verified targets
+  int saliency_full = 0;   // full saliency computations (one per view)
+  int recombinations = 0;  // n1: re-combinations after weight updates
+  int sift_runs = 0;       // sum of n3 over candidates
+  int views_searched = 0;  // views begun and finished, over both passes
+  int passes = 0;          // passes begun over the views (up to 5, docs/model.md)
+  int tiles = 0;           // fixations of the coverage pass
+  int cue_fixations = 0;   // fixations of the cue pass
+  int exemplars = 0;       // in-room exemplars taken from verified targets
   int rotations = 0;
   int faults = 0;
-  double compute_s = 0;     // measured computation (saliency + verification)
-  double saccade_s = 0;     // PTU motion
-  double stabilise_s = 0;   // stabilisation waits
-  double rotate_s = 0;      // base rotations
+  double compute_s = 0;    // measured computation (saliency + verification)
+  double saccade_s = 0;    // PTU motion
+  double stabilise_s = 0;  // stabilisation waits
+  double rotate_s = 0;     // base rotations
   double modeledTimeS() const { return compute_s + saccade_s + stabilise_s + rotate_s; }
 };
 

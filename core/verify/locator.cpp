@@ -36,7 +36,7 @@ struct Locator::Impl {
   cv::Point2f sample_centre;
   std::vector<cv::KeyPoint> sample_kp;
   cv::Mat sample_desc;
-  cv::Mat sample_grey;  // for the appearance cue, at most 4 x appearance_max_px wide
+  cv::Mat sample_grey;             // for the appearance cue, at most 4 x appearance_max_px wide
   cv::Ptr<cv::BFMatcher> matcher;  // knnMatch is const on a matcher without a train index
 };
 
@@ -104,8 +104,8 @@ Evidence Locator::locate(const cv::Mat& frame, cv::Size out_size) const {
   cv::Mat work = grey.clone();
   detail::stretchContrast(work);
   if (p.appearance) {
-    ev.appearance = templateScoreMap(work, m.sample_grey,
-                                     widthsBetween(p.appearance_min_px, p.appearance_max_px, p.appearance_ratio), out_size);
+    ev.appearance = templateScoreMap(
+        work, m.sample_grey, widthsBetween(p.appearance_min_px, p.appearance_max_px, p.appearance_ratio), out_size);
   }
 
   std::vector<cv::KeyPoint> kp;

@@ -15,15 +15,15 @@
 namespace saccade::verify {
 
 struct LocatorParams {
-  double ratio = 0.8;             // Lowe's ratio test, against the best match elsewhere in the sample
-  int max_sample_features = 0;    // strongest sample keypoints kept (0: all)
-  int max_frame_features = 4000;  // strongest wide-image keypoints kept (0: all)
+  double ratio = 0.8;                // Lowe's ratio test, against the best match elsewhere in the sample
+  int max_sample_features = 0;       // strongest sample keypoints kept (0: all)
+  int max_frame_features = 4000;     // strongest wide-image keypoints kept (0: all)
   double contrast_threshold = 0.03;  // SIFT's, on the contrast-stretched wide image
   // Plausible size of the sample in the wide image, as the width of its bounding box in pixels.
   double min_width_px = 12;
-  double max_width_frac = 0.8;    // of the wide image's width
-  double max_angle_deg = 30;      // in-plane rotation of a match vs the sample (objects upright)
-  double scale_bin_octaves = 0.5; // width of the Hough scale bins
+  double max_width_frac = 0.8;     // of the wide image's width
+  double max_angle_deg = 30;       // in-plane rotation of a match vs the sample (objects upright)
+  double scale_bin_octaves = 0.5;  // width of the Hough scale bins
   // The appearance cue (verify/appearance.h): the sample's normalised cross-correlation with the
   // wide image at widths from appearance_min_px to appearance_max_px, each appearance_ratio times
   // the previous. false: no appearance map.
@@ -32,15 +32,15 @@ struct LocatorParams {
   double appearance_max_px = 160;
   double appearance_ratio = 1.1;
 
-  std::string validate() const;   // "" or "locate.<field>: <why>"
+  std::string validate() const;  // "" or "locate.<field>: <why>"
 };
 
 struct Evidence {
-  cv::Mat votes;        // CV_32F, the requested size: the most votes of any one scale per cell
-  cv::Mat appearance;   // CV_32F, the requested size: the sample's best NCC per cell, 0..1 (empty: off)
+  cv::Mat votes;       // CV_32F, the requested size: the most votes of any one scale per cell
+  cv::Mat appearance;  // CV_32F, the requested size: the sample's best NCC per cell, 0..1 (empty: off)
   int frame_keypoints = 0;
-  int matches = 0;      // ratio-test matches of a plausible scale and rotation (the votes cast)
-  double peak = 0;      // the largest value of votes
+  int matches = 0;  // ratio-test matches of a plausible scale and rotation (the votes cast)
+  double peak = 0;  // the largest value of votes
   double ms = 0;
 };
 

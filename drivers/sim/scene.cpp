@@ -62,8 +62,8 @@ class Reader {
     return path.empty() ? key : path + "." + key;
   }
 
-  double number(const YAML::Node& map, const char* key, const std::string& path, double def, double lo,
-                double hi, bool required = false) const {
+  double number(const YAML::Node& map, const char* key, const std::string& path, double def, double lo, double hi,
+                bool required = false) const {
     const YAML::Node n = map[key];
     const std::string k = join(path, key);
     if (!n) {
@@ -100,11 +100,13 @@ class Reader {
     return n.Scalar();
   }
 
-  std::vector<double> numbers(const YAML::Node& n, const std::string& k, std::size_t count, double lo, double hi) const {
+  std::vector<double> numbers(const YAML::Node& n, const std::string& k, std::size_t count, double lo,
+                              double hi) const {
     if (!n.IsSequence() || (count > 0 && n.size() != count))
       fail(n, k, count > 0 ? "must be a list of " + std::to_string(count) + " numbers" : "must be a list of numbers");
     std::vector<double> v;
-    for (std::size_t i = 0; i < n.size(); ++i) v.push_back(checkNumber(n[i], k + "[" + std::to_string(i) + "]", lo, hi));
+    for (std::size_t i = 0; i < n.size(); ++i)
+      v.push_back(checkNumber(n[i], k + "[" + std::to_string(i) + "]", lo, hi));
     return v;
   }
 
@@ -133,7 +135,9 @@ class Reader {
 
   Plate plate(const YAML::Node& n, const std::string& path, bool allow_color) const {
     if (!n.IsMap()) fail(n, path, "must be a mapping");
-    onlyKeys(n, path, {"image", "color", "grey", "width_m", "height_m", "azimuth_deg", "elevation_deg", "distance_m", "yaw_deg"});
+    onlyKeys(
+        n, path,
+        {"image", "color", "grey", "width_m", "height_m", "azimuth_deg", "elevation_deg", "distance_m", "yaw_deg"});
     Plate p;
     p.line = lineOf(n);
     if (n["image"] && n["color"]) fail(n["color"], join(path, "color"), "give either image or color, not both");
@@ -143,7 +147,8 @@ class Reader {
       p.image = cv::Mat(1, 1, CV_8UC3, cv::Scalar(c[0], c[1], c[2]));
       p.height_m = number(n, "height_m", path, 0, 0.01, 20, true);
     } else {
-      if (!n["image"]) fail(n, join(path, "image"), allow_color ? "missing (give image or color)" : "missing (required)");
+      if (!n["image"])
+        fail(n, join(path, "image"), allow_color ? "missing (give image or color)" : "missing (required)");
       p.image = image(n, "image", path, p.image_path);
       if (flag(n, "grey", path)) p.image = toGrey(p.image);
     }
@@ -195,8 +200,9 @@ void readHead(const Reader& r, const YAML::Node& h, HeadConfig& head) {
   }
   if (const YAML::Node p = h["ptu"]) {
     const std::string k = "head.ptu";
-    r.onlyKeys(p, k, {"origin_m", "pan_min_deg", "pan_max_deg", "tilt_min_deg", "tilt_max_deg", "max_velocity_dps",
-                      "max_accel_dps2", "ringing_amplitude_deg_per_dps", "ringing_frequency_hz", "ringing_damping_per_s"});
+    r.onlyKeys(p, k,
+               {"origin_m", "pan_min_deg", "pan_max_deg", "tilt_min_deg", "tilt_max_deg", "max_velocity_dps",
+                "max_accel_dps2", "ringing_amplitude_deg_per_dps", "ringing_frequency_hz", "ringing_damping_per_s"});
     if (p["origin_m"]) {
       const auto o = r.numbers(p["origin_m"], k + ".origin_m", 3, -1, 1);
       head.ptu.base_in_head = geometry::Pose(Eigen::Translation3d(o[0], o[1], o[2]));
@@ -259,8 +265,10 @@ cv::Mat loadSceneImage(const fs::path& path) {
     ::setenv("OPENCV_IO_ENABLE_OPENEXR", "1", 0);
     cv::Mat hdr = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
     if (hdr.empty() || hdr.depth() != CV_32F) return {};
-    if (hdr.channels() == 4) cv::cvtColor(hdr, hdr, cv::COLOR_BGRA2BGR);
-    else if (hdr.channels() == 1) cv::cvtColor(hdr, hdr, cv::COLOR_GRAY2BGR);
+    if (hdr.channels() == 4)
+      cv::cvtColor(hdr, hdr, cv::COLOR_BGRA2BGR);
+    else if (hdr.channels() == 1)
+      cv::cvtColor(hdr, hdr, cv::COLOR_GRAY2BGR);
     // Tone mapping: key 0.18 on the log-average luminance, Reinhard L/(1+L), gamma 2.2.
     double log_sum = 0;
     std::size_t n = 0;
@@ -304,8 +312,9 @@ Scene parseScene(const std::string& text, const fs::path& file) {
     throw SceneError(fname, e.mark.line >= 0 ? e.mark.line + 1 : 0, "", "YAML syntax error: " + e.msg);
   }
   if (!root || !root.IsMap()) throw SceneError(fname, 0, "", "a scene file must be a YAML mapping");
-  r.onlyKeys(root, "", {"name", "room", "sample", "targets", "distractors", "views", "lighting", "noise_sigma", "seed", "head",
-                     "sample_grey"});
+  r.onlyKeys(root, "",
+             {"name", "room", "sample", "targets", "distractors", "views", "lighting", "noise_sigma", "seed", "head",
+              "sample_grey"});
 
   Scene s;
   s.file = file;
@@ -327,7 +336,8 @@ Scene parseScene(const std::string& text, const fs::path& file) {
     const char* names[4] = {"front", "right", "back", "left"};
     for (int i = 0; i < 4; ++i) {
       if (!w[names[i]]) r.fail(w, std::string("room.walls.") + names[i], "missing (all four walls are required)");
-      s.walls[static_cast<std::size_t>(i)] = r.image(w, names[i], "room.walls", s.wall_paths[static_cast<std::size_t>(i)]);
+      s.walls[static_cast<std::size_t>(i)] =
+          r.image(w, names[i], "room.walls", s.wall_paths[static_cast<std::size_t>(i)]);
     }
     if (!room["size_m"]) r.fail(room, "room.size_m", "missing (required with walls)");
     const auto sz = r.numbers(room["size_m"], "room.size_m", 3, 1.0, 100);

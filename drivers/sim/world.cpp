@@ -82,7 +82,8 @@ struct Projected {
 bool projectPlate(const Plate& p, const CameraView& v, Projected& out) {
   const auto corners = p.cornersWorld();
   const geometry::Pose cam_from_world = v.world_from_cam.inverse();
-  for (int i = 0; i < 4; ++i) out.cam[static_cast<std::size_t>(i)] = cam_from_world * corners[static_cast<std::size_t>(i)];
+  for (int i = 0; i < 4; ++i)
+    out.cam[static_cast<std::size_t>(i)] = cam_from_world * corners[static_cast<std::size_t>(i)];
   out.depth = (cam_from_world * p.centreWorld()).z();
   // Back faces are invisible: the camera must be on the front side.
   const Vector3d n_cam = cam_from_world.rotation() * p.normalWorld();
@@ -144,8 +145,8 @@ struct World::Impl {
   const Scene* scene = nullptr;
   // Background atlas: the (padded) panorama, or the four wall tiles + floor + ceiling patches.
   cv::Mat atlas;
-  int pad = 0;                            // panorama padding (columns wrap, rows replicate)
-  std::array<cv::Rect, 6> tiles;          // walls front, right, back, left, floor, ceiling
+  int pad = 0;                    // panorama padding (columns wrap, rows replicate)
+  std::array<cv::Rect, 6> tiles;  // walls front, right, back, left, floor, ceiling
   std::vector<PlateTex> target_tex, distractor_tex;
   // Per view: fixed-point remap tables for the left and right wide cameras.
   // Built on first use of the view (once, even from several threads), so that constructing a
@@ -167,7 +168,7 @@ struct World::Impl {
   // Telephoto background: rendered at 1/tele_bg_factor resolution, then upsampled.
   int tele_bg_factor = 4;
   geometry::Intrinsics tele_bg_k;
-  std::vector<Vector3d> tele_bg_rays;     // camera-frame rays of the low-resolution grid
+  std::vector<Vector3d> tele_bg_rays;  // camera-frame rays of the low-resolution grid
   NoiseBank wide_noise, tele_noise;
 
   // Maps a world ray to atlas coordinates.
@@ -199,11 +200,24 @@ struct World::Impl {
     const Vector3d p = o + t * d;
     double u = 0.5, v = 0.5;  // in [0, 1] over the face, as seen from inside the room
     switch (face) {
-      case 0: u = (p.x() + 0.5 * W) / W; v = (p.y() - ceil_y) / Hh; break;
-      case 1: u = (0.5 * D - p.z()) / D; v = (p.y() - ceil_y) / Hh; break;
-      case 2: u = (0.5 * W - p.x()) / W; v = (p.y() - ceil_y) / Hh; break;
-      case 3: u = (p.z() + 0.5 * D) / D; v = (p.y() - ceil_y) / Hh; break;
-      default: break;  // floor and ceiling are flat colours
+      case 0:
+        u = (p.x() + 0.5 * W) / W;
+        v = (p.y() - ceil_y) / Hh;
+        break;
+      case 1:
+        u = (0.5 * D - p.z()) / D;
+        v = (p.y() - ceil_y) / Hh;
+        break;
+      case 2:
+        u = (0.5 * W - p.x()) / W;
+        v = (p.y() - ceil_y) / Hh;
+        break;
+      case 3:
+        u = (p.z() + 0.5 * D) / D;
+        v = (p.y() - ceil_y) / Hh;
+        break;
+      default:
+        break;  // floor and ceiling are flat colours
     }
     const cv::Rect& r = tiles[static_cast<std::size_t>(face)];
     u = std::clamp(u, 0.0, 1.0);
@@ -228,8 +242,10 @@ struct World::Impl {
     for (std::size_t i = 0; i < 6; ++i) {
       const int w = i < 4 ? tw : cw, h = i < 4 ? th : cw;
       cv::Mat tile;
-      if (i < 4) cv::resize(scene->walls[i], tile, cv::Size(tw, th), 0, 0, cv::INTER_AREA);
-      else tile = cv::Mat(cw, cw, CV_8UC3, i == 4 ? cv::Scalar(scene->floor_bgr) : cv::Scalar(scene->ceiling_bgr));
+      if (i < 4)
+        cv::resize(scene->walls[i], tile, cv::Size(tw, th), 0, 0, cv::INTER_AREA);
+      else
+        tile = cv::Mat(cw, cw, CV_8UC3, i == 4 ? cv::Scalar(scene->floor_bgr) : cv::Scalar(scene->ceiling_bgr));
       cv::Mat bordered;
       cv::copyMakeBorder(tile, bordered, b, b, b, b, cv::BORDER_REPLICATE);
       bordered.copyTo(atlas(cv::Rect(x, 0, w + 2 * b, h + 2 * b)));
@@ -430,8 +446,7 @@ double World::bestViewFor(const Plate& p) const {
   return best;
 }
 
-RenderStats World::renderStereo(double heading_deg, std::uint64_t frame_index, cv::Mat& left,
-                                cv::Mat& right) const {
+RenderStats World::renderStereo(double heading_deg, std::uint64_t frame_index, cv::Mat& left, cv::Mat& right) const {
   const Impl& m = *impl_;
   const auto& k = scene_.head.wide.intrinsics;
   left.create(k.height, k.width, CV_8UC3);
@@ -443,8 +458,10 @@ RenderStats World::renderStereo(double heading_deg, std::uint64_t frame_index, c
   const CameraView lv = m.wideView(h, false), rv = m.wideView(h, true);
   if (vm) {
     cv::remap(m.atlas, left, vm->l1, vm->l2, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-    if (vm->r1.empty()) left.copyTo(right);
-    else cv::remap(m.atlas, right, vm->r1, vm->r2, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    if (vm->r1.empty())
+      left.copyTo(right);
+    else
+      cv::remap(m.atlas, right, vm->r1, vm->r2, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
   } else {
     cv::Mat a, b;
     m.buildMaps(lv, a, b);
@@ -479,8 +496,10 @@ RenderStats World::renderTelephoto(const PtuSample& pose, double heading_deg, st
   }
   cv::Mat small;
   cv::remap(m.atlas, small, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
-  if (small.size() == out.size()) small.copyTo(out);
-  else cv::resize(small, out, out.size(), 0, 0, cv::INTER_LINEAR);
+  if (small.size() == out.size())
+    small.copyTo(out);
+  else
+    cv::resize(small, out, out.size(), 0, 0, cv::INTER_LINEAR);
   RenderStats st;
   st.plates_drawn = m.drawPlates(v, out);
   // Motion blur over the exposure: a box along the image motion (pan moves x, tilt moves y).
@@ -556,8 +575,10 @@ Sighting World::telephotoSees(const geometry::PanTilt& pt, double heading_deg) c
   s.plates = platesIn(scene_, v);
   const Vector3d axis = v.world_from_cam.rotation() * Vector3d(0, 0, 1);
   if (const auto hit = rayHit(v.world_from_cam.translation(), axis)) {
-    if (hit->first == PlateKind::kTarget) s.target = hit->second;
-    else s.distractor = hit->second;
+    if (hit->first == PlateKind::kTarget)
+      s.target = hit->second;
+    else
+      s.distractor = hit->second;
   }
   return s;
 }

@@ -24,17 +24,17 @@ enum class PlateKind { kTarget, kDistractor };
 // A plate's footprint in one camera image.
 struct PlateInImage {
   PlateKind kind;
-  int index;                 // into Scene::targets or Scene::distractors
-  Eigen::Vector2d centre;    // projection of the plate centre (pixels)
-  cv::Rect2d bbox;           // bounding box of the projected corners, clipped to the image
-  double visible_fraction;   // projected area inside the image / whole projected area, in [0, 1]
-  double depth_m;            // plate centre's depth in this camera
+  int index;                // into Scene::targets or Scene::distractors
+  Eigen::Vector2d centre;   // projection of the plate centre (pixels)
+  cv::Rect2d bbox;          // bounding box of the projected corners, clipped to the image
+  double visible_fraction;  // projected area inside the image / whole projected area, in [0, 1]
+  double depth_m;           // plate centre's depth in this camera
 };
 
 // What a telephoto fixation sees, for scoring.
 struct Sighting {
-  int target = -1;       // target index whose plate the optical axis hits first, or -1
-  int distractor = -1;   // distractor index hit first, or -1 (at most one of the two is >= 0)
+  int target = -1;                   // target index whose plate the optical axis hits first, or -1
+  int distractor = -1;               // distractor index hit first, or -1 (at most one of the two is >= 0)
   std::vector<PlateInImage> plates;  // every plate at least partly in the telephoto frame
 };
 
@@ -61,12 +61,10 @@ class World {
   // frame_index selects the sensor noise deterministically (same seed + index = same pixels).
   // Lighting is that of the nearest view heading. Headings that are not views are rendered
   // correctly but more slowly (no precomputed maps).
-  RenderStats renderStereo(double heading_deg, std::uint64_t frame_index, cv::Mat& left,
-                           cv::Mat& right) const;
+  RenderStats renderStereo(double heading_deg, std::uint64_t frame_index, cv::Mat& left, cv::Mat& right) const;
   // Renders the telephoto frame (CV_8UC3) at a PTU pose. The pose is sampled as given (it should
   // include the ringing); a velocity blurs the frame along the motion by |velocity| * exposure.
-  RenderStats renderTelephoto(const PtuSample& pose, double heading_deg, std::uint64_t frame_index,
-                              cv::Mat& out) const;
+  RenderStats renderTelephoto(const PtuSample& pose, double heading_deg, std::uint64_t frame_index, cv::Mat& out) const;
 
   // Ground truth.
   std::vector<PlateInImage> platesInWide(double heading_deg, bool right_camera = false) const;
@@ -80,8 +78,7 @@ class World {
   // counts as that target; else targetSeen().
   int judgeVerified(const geometry::PanTilt& pt, double heading_deg, cv::Point2f telephoto_px) const;
   // The first plate (nearest) the world-frame ray from origin o along d hits, as (kind, index).
-  std::optional<std::pair<PlateKind, int>> rayHit(const Eigen::Vector3d& o_world,
-                                                  const Eigen::Vector3d& d_world) const;
+  std::optional<std::pair<PlateKind, int>> rayHit(const Eigen::Vector3d& o_world, const Eigen::Vector3d& d_world) const;
   const Plate& plate(PlateKind kind, int index) const;
 
   // Index of the view whose heading is nearest (for lighting).

@@ -1,5 +1,13 @@
 // The real saccaded binary, driven over its control socket: configuration errors, the protocol and
 // its limits, peer credentials, sd_notify and the watchdog, signals.
+#include <atomic>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <thread>
+
 #include <grp.h>
 #include <pwd.h>
 #include <signal.h>
@@ -8,14 +16,6 @@
 #include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
-
-#include <atomic>
-#include <filesystem>
-#include <cstring>
-#include <fstream>
-#include <functional>
-#include <sstream>
-#include <thread>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -54,7 +54,8 @@ TEST(DaemonConfig, BadConfigurationExits78WithFileLineColumn) {
       {"control:\n  colour: blue\n", "check.yaml:2:3: control.colour: unknown key"},
       {"threads:\n  saliency_workers: many\n", "check.yaml:2:21: threads.saliency_workers: expected an integer"},
       {"threads:\n  malloc_arenas: -1\n", "check.yaml:2:18: threads.malloc_arenas: -1 is outside [0, 64]"},
-      {"verify:\n  max_sample_side: 32\n", "check.yaml:2:20: verify.max_sample_side: must be 0 (no limit) or at least 64"},
+      {"verify:\n  max_sample_side: 32\n",
+       "check.yaml:2:20: verify.max_sample_side: must be 0 (no limit) or at least 64"},
       {"search:\n  strategy: B2T2K2\n", "search.strategy: 'B2T2K2' is not one of"},
       {"control: [1, 2\n", "check.yaml:"},
       {"control:\n  socket_mode: \"0666\"\n", "control.socket_mode: other users must get no access"},
@@ -248,8 +249,10 @@ TEST_F(DaemonTest, ClientsOverTheLimitGetTooManyClients) {
     auto line = c.readLine(Ms(3000));
     ASSERT_TRUE(line.has_value());
     auto j = json::parse(*line);
-    if (j.value("ok", false)) ++served;
-    else if (errorCode(j) == "too_many_clients") ++refused;
+    if (j.value("ok", false))
+      ++served;
+    else if (errorCode(j) == "too_many_clients")
+      ++refused;
   }
   EXPECT_EQ(served, 10);
   EXPECT_EQ(refused, 90);
@@ -341,7 +344,8 @@ int asNobody(const std::vector<gid_t>& groups, const std::function<int()>& fn) {
   if (!pw) return 200;
   const pid_t pid = ::fork();
   if (pid == 0) {
-    if (::setgroups(groups.size(), groups.data()) != 0 || ::setgid(pw->pw_gid) != 0 || ::setuid(pw->pw_uid) != 0) ::_exit(201);
+    if (::setgroups(groups.size(), groups.data()) != 0 || ::setgid(pw->pw_gid) != 0 || ::setuid(pw->pw_uid) != 0)
+      ::_exit(201);
     ::_exit(fn());
   }
   int status = 0;
@@ -374,7 +378,7 @@ class DaemonPeerTest : public DaemonTest {
     // Another uid reaches the socket only through directories it may search (some chroots have a
     // root directory of mode 0700).
     for (const char* dir : {"/", "/tmp"}) {
-      struct stat st{};
+      struct stat st {};
       if (::stat(dir, &st) != 0 || !(st.st_mode & S_IXOTH)) {
         GTEST_SKIP() << dir << " is not searchable by other users (mode " << std::oct << (st.st_mode & 07777)
                      << "): a peer with another uid cannot reach any socket here";
@@ -399,16 +403,20 @@ TEST_F(DaemonPeerTest, PeerOutsideTheGroupCannotStartOrStopASearch) {
       auto s = c.request(req("status"));
       if (!s.value("ok", false)) return 11;
       for (const char* cmd : {"search", "stop", "pause", "resume"}) {
-        json r = std::string(cmd) == "search" ? c.request(req(cmd, {{"sample", sample}, {"count", 1}})) : c.request(req(cmd));
+        json r = std::string(cmd) == "search" ? c.request(req(cmd, {{"sample", sample}, {"count", 1}}))
+                                              : c.request(req(cmd));
         const bool denied = errorCode(r) == "permission_denied";
         if (denied == expect_privileged) return 12;
       }
       json w = json::array();
       for (int i = 0; i < 45; ++i) w.push_back(1.0);
       if ((errorCode(c.request(req("weights", {{"set", w}}))) == "permission_denied") == expect_privileged) return 13;
-      if ((errorCode(c.request(req("snapshot", {{"dir", "/tmp"}}))) == "permission_denied") == expect_privileged) return 14;
+      if ((errorCode(c.request(req("snapshot", {{"dir", "/tmp"}}))) == "permission_denied") == expect_privileged)
+        return 14;
       // Answering the external robot base moves the robot: as privileged as search.
-      if ((errorCode(c.request(req("base_confirm", {{"request", 1}, {"ok", true}}))) == "permission_denied") == expect_privileged) return 15;
+      if ((errorCode(c.request(req("base_confirm", {{"request", 1}, {"ok", true}}))) == "permission_denied") ==
+          expect_privileged)
+        return 15;
       return 0;
     };
   };
@@ -422,20 +430,22 @@ TEST_F(DaemonPeerTest, PeerOutsideTheGroupCannotStartOrStopASearch) {
 
 TEST_F(DaemonPeerTest, BoundSocketIsClosedToOtherUsers) {
   start("control:\n  group: daemon\n");
-  struct stat st{};
+  struct stat st {};
   ASSERT_EQ(::stat(daemon_->socket().c_str(), &st), 0);
   EXPECT_EQ(st.st_mode & 0777, 0660u);
   EXPECT_EQ(st.st_gid, control_gid_);
   const std::string path = daemon_->socket();
-  EXPECT_EQ(asNobody({}, [&] {
-              Client c;
-              return c.connect(path) ? 1 : (errno == EACCES ? 0 : 2);
-            }),
+  EXPECT_EQ(asNobody({},
+                     [&] {
+                       Client c;
+                       return c.connect(path) ? 1 : (errno == EACCES ? 0 : 2);
+                     }),
             0);
-  EXPECT_EQ(asNobody({control_gid_}, [&] {
-              Client c;
-              return c.connect(path) && c.request(req("status")).value("ok", false) ? 0 : 1;
-            }),
+  EXPECT_EQ(asNobody({control_gid_},
+                     [&] {
+                       Client c;
+                       return c.connect(path) && c.request(req("status")).value("ok", false) ? 0 : 1;
+                     }),
             0);
 }
 
@@ -523,7 +533,7 @@ TEST_F(DaemonTest, SigtermAndSigintExitZeroWithinTwoSeconds) {
     ASSERT_TRUE(e.has_value());
     EXPECT_EQ(json::parse(*e)["state"], "stopping");
     EXPECT_NE(daemon_->log().find("saccaded stopped"), std::string::npos);  // the log was flushed
-    struct stat st{};
+    struct stat st {};
     EXPECT_NE(::stat(daemon_->socket().c_str(), &st), 0) << "socket file left behind";
     daemon_.reset();
   }
@@ -575,7 +585,8 @@ TEST_F(DaemonTest, SamplePathsThatThrowOrBlockAreRefusedAndTheDaemonKeepsServing
   // daemon ended), and a FIFO blocked the sample-prep thread for ever (every later search busy).
   start();
   Client probe = connect();
-  if (probe.request(req("status"))["result"].value("engine", false) == false) GTEST_SKIP() << "no search engine in this build";
+  if (probe.request(req("status"))["result"].value("engine", false) == false)
+    GTEST_SKIP() << "no search engine in this build";
   const std::string loop = dir_.file("loop.png"), fifo = dir_.file("fifo.png");
   ASSERT_EQ(::symlink(loop.c_str(), loop.c_str()), 0);
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
@@ -588,7 +599,8 @@ TEST_F(DaemonTest, SamplePathsThatThrowOrBlockAreRefusedAndTheDaemonKeepsServing
   EXPECT_NE(r.dump().find("not a regular file"), std::string::npos) << r.dump();
   // Still serving, and free to search.
   EXPECT_TRUE(c.request(req("status")).value("ok", false));
-  const auto ok = c.request(req("search", {{"sample", std::string(SACCADE_DATA_DIR) + "/box.png"}, {"count", 1}, {"views", 1}}));
+  const auto ok =
+      c.request(req("search", {{"sample", std::string(SACCADE_DATA_DIR) + "/box.png"}, {"count", 1}, {"views", 1}}));
   EXPECT_TRUE(ok.value("ok", false)) << ok.dump() << daemon_->log();
   c.request(req("stop"));
 }
@@ -596,7 +608,8 @@ TEST_F(DaemonTest, SamplePathsThatThrowOrBlockAreRefusedAndTheDaemonKeepsServing
 TEST_F(DaemonTest, SearchPauseResumeStopAndASecondSearch) {
   start("ptu:\n  stabilisation_s: 0.5\nverify:\n  max_attempts: 3\n");
   Client probe = connect();
-  if (probe.request(req("status"))["result"].value("engine", false) == false) GTEST_SKIP() << "no search engine in this build";
+  if (probe.request(req("status"))["result"].value("engine", false) == false)
+    GTEST_SKIP() << "no search engine in this build";
   Client w = connect();
   ASSERT_TRUE(w.request(req("watch")).value("ok", false));
   Client c = connect();
@@ -635,13 +648,14 @@ TEST_F(DaemonTest, SearchPauseResumeStopAndASecondSearch) {
   EXPECT_EQ(errorCode(c.request(req("search", {{"sample", "/nonexistent.png"}, {"count", 1}}))), "not_found");
 }
 
-// SIFT on a large sample takes seconds (9 s for 3072 x 2304 on the 2-core development machine). The controller prepares it on a thread of
-// its own and keeps answering and beating meanwhile; a second search waits its turn, and a stop in
+// SIFT on a large sample takes seconds (9 s for 3072 x 2304 on the 2-core development machine). The controller prepares
+// it on a thread of its own and keeps answering and beating meanwhile; a second search waits its turn, and a stop in
 // that time cancels the search before it starts.
 TEST_F(DaemonTest, LargeSampleIsPreparedWhileTheControllerKeepsServing) {
   start();
   Client probe = connect();
-  if (probe.request(req("status"))["result"].value("engine", false) == false) GTEST_SKIP() << "no search engine in this build";
+  if (probe.request(req("status"))["result"].value("engine", false) == false)
+    GTEST_SKIP() << "no search engine in this build";
   cv::Mat scene = cv::imread(std::string(SACCADE_DATA_DIR) + "/box_in_scene.png", cv::IMREAD_GRAYSCALE);
   ASSERT_FALSE(scene.empty());
   cv::Mat large;
@@ -676,7 +690,8 @@ TEST_F(DaemonTest, LargeSampleIsPreparedWhileTheControllerKeepsServing) {
   ASSERT_TRUE(r.value("ok", false)) << *line;
   EXPECT_TRUE(r["result"].value("started", false)) << *line;
   ASSERT_FALSE(waitEvent(w, "state", "searching").is_null()) << daemon_->log();
-  EXPECT_TRUE(logShows("sample " + sample + ": 1536 x 1152 downscaled to 1024 x 768 (verify.max_sample_side)")) << daemon_->log();
+  EXPECT_TRUE(logShows("sample " + sample + ": 1536 x 1152 downscaled to 1024 x 768 (verify.max_sample_side)"))
+      << daemon_->log();
   EXPECT_TRUE(logShows("sample " + sample + ": prepared in")) << daemon_->log();
   ASSERT_TRUE(c.request(req("stop")).value("ok", false));
   ASSERT_FALSE(waitEvent(w, "state", "stopped").is_null()) << daemon_->log();
@@ -708,7 +723,8 @@ TEST_F(DaemonTest, LargeSampleIsPreparedWhileTheControllerKeepsServing) {
 TEST_F(DaemonTest, SearchAnsweredTimeoutNeverStartsLater) {
   start("control:\n  search_reply_timeout_s: 0.1\n");
   Client probe = connect();
-  if (probe.request(req("status"))["result"].value("engine", false) == false) GTEST_SKIP() << "no search engine in this build";
+  if (probe.request(req("status"))["result"].value("engine", false) == false)
+    GTEST_SKIP() << "no search engine in this build";
   cv::Mat scene = cv::imread(std::string(SACCADE_DATA_DIR) + "/box_in_scene.png", cv::IMREAD_GRAYSCALE);
   ASSERT_FALSE(scene.empty());
   cv::Mat large;
@@ -722,7 +738,8 @@ TEST_F(DaemonTest, SearchAnsweredTimeoutNeverStartsLater) {
   EXPECT_EQ(errorCode(r), "timeout") << r.dump();
   const json fault = waitEvent(w, "fault");
   ASSERT_FALSE(fault.is_null()) << daemon_->log();
-  EXPECT_NE(fault["message"].get<std::string>().find("past control.search_reply_timeout_s"), std::string::npos) << fault.dump();
+  EXPECT_NE(fault["message"].get<std::string>().find("past control.search_reply_timeout_s"), std::string::npos)
+      << fault.dump();
   const json st = c.request(req("status"))["result"];
   EXPECT_EQ(st["state"], "idle") << st.dump();
   EXPECT_FALSE(st.contains("preparing")) << st.dump();
@@ -740,8 +757,9 @@ TEST(DaemonSearchFlag, StartsHoweverLongTheSampleTakes) {
   const std::string sample = dir.file("large_box.png");
   ASSERT_TRUE(cv::imwrite(sample, large));
   auto [code, out] = runWithConfig(dir,
-                                   baseConfig(dir) + "control:\n  search_reply_timeout_s: 0.1\nptu:\n  stabilisation_s: 0.5\n"
-                                                     "verify:\n  max_attempts: 3\n",
+                                   baseConfig(dir) +
+                                       "control:\n  search_reply_timeout_s: 0.1\nptu:\n  stabilisation_s: 0.5\n"
+                                       "verify:\n  max_attempts: 3\n",
                                    {"--search", sample, "--count", "1", "--exit-when-done"});
   if (out.find("no search engine") != std::string::npos) GTEST_SKIP() << "no search engine in this build";
   EXPECT_EQ(code, 0) << out;
@@ -782,7 +800,7 @@ TEST_F(DaemonTest, SaccadectlPrintsReadableOrJsonWithSysexitsCodes) {
     EXPECT_EQ(scode, 0) << sout;
     EXPECT_EQ(ctl(daemon_->socket(), "stop").first, 0);
     EXPECT_EQ(ctl(daemon_->socket(), "stop").first, 1);  // nothing left to stop: invalid_state
-    std::this_thread::sleep_for(scaled(Ms(500)));              // let the stopped search's events pass
+    std::this_thread::sleep_for(scaled(Ms(500)));        // let the stopped search's events pass
   }
   auto [ucode, uout] = ctl(dir_.file("nothing.sock"), "status");
   EXPECT_EQ(ucode, 69) << uout;
@@ -813,13 +831,15 @@ TEST_F(DaemonTest, SaccadectlPrintsReadableOrJsonWithSysexitsCodes) {
 
 TEST_F(DaemonTest, FullSearchFindsAllTargetsWithEventsInOrder) {
   DaemonOptions o;
-  o.config_yaml = "sim:\n  scene: " + std::string(SACCADE_SOURCE_DIR) +
-                  "/tests/integration/scenes/two_signs.yaml\n  time_scale: 50\n"
-                  "logging:\n  sink: stderr\n  level: debug\nptu:\n  stabilisation_s: 0.5\nverify:\n  max_attempts: 3\n";
+  o.config_yaml =
+      "sim:\n  scene: " + std::string(SACCADE_SOURCE_DIR) +
+      "/tests/integration/scenes/two_signs.yaml\n  time_scale: 50\n"
+      "logging:\n  sink: stderr\n  level: debug\nptu:\n  stabilisation_s: 0.5\nverify:\n  max_attempts: 3\n";
   daemon_ = std::make_unique<Daemon>(dir_, o);
   ASSERT_TRUE(daemon_->waitReady()) << daemon_->log();
   Client probe = connect();
-  if (probe.request(req("status"))["result"].value("engine", false) == false) GTEST_SKIP() << "no search engine in this build";
+  if (probe.request(req("status"))["result"].value("engine", false) == false)
+    GTEST_SKIP() << "no search engine in this build";
   Client w = connect();
   ASSERT_TRUE(w.request(req("watch")).value("ok", false));
   Client c = connect();

@@ -2,15 +2,15 @@
 // saccade-bench search, on every built-in scene, under the default strategy B1T1K1, finds every
 // target, with few fixations; the paper's search (--no-evidence) stays reproducible. Each run
 // uses the virtual clock and takes about a second.
-#include <gtest/gtest.h>
-
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <string>
 #include <vector>
+
 #include <sys/wait.h>
 
+#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "daemon_harness.h"
@@ -97,16 +97,21 @@ void expectEveryTargetFound(const std::string& dir, int max_per_target, std::siz
 }  // namespace
 
 // docs/results.md, "Search": the held-out sets, written by other engineers before any run.
-TEST(SearchQuality, B1T1K1FindsEveryTargetOfTheFirstHeldOutSet) { expectEveryTargetFound("tests/scenes/heldout", 4, 8); }
+TEST(SearchQuality, B1T1K1FindsEveryTargetOfTheFirstHeldOutSet) {
+  expectEveryTargetFound("tests/scenes/heldout", 4, 8);
+}
 
-TEST(SearchQuality, B1T1K1FindsEveryTargetOfTheSecondHeldOutSet) { expectEveryTargetFound("tests/scenes/heldout2", 2, 5); }
+TEST(SearchQuality, B1T1K1FindsEveryTargetOfTheSecondHeldOutSet) {
+  expectEveryTargetFound("tests/scenes/heldout2", 2, 5);
+}
 
 TEST(SearchQuality, TheCoveragePassFindsWhatBottomUpCandidatesMiss) {
   // Bottom-up candidates find 3 of the 4 labels of this room (47 fixations); the coverage pass covers
   // the rest of the room with telephoto tiles and finds the others (issue 14: a search must not
   // end with targets left while part of the room was never seen).
   const json with = benchSearch("tests/scenes/heldout2/h2_3_lobby_grey_groceries.yaml", "--strategy B1T0K0");
-  const json without = benchSearch("tests/scenes/heldout2/h2_3_lobby_grey_groceries.yaml", "--strategy B1T0K0 --no-coverage");
+  const json without =
+      benchSearch("tests/scenes/heldout2/h2_3_lobby_grey_groceries.yaml", "--strategy B1T0K0 --no-coverage");
   ASSERT_TRUE(with.is_object() && without.is_object());
   EXPECT_EQ(with["found"], with["targets"]) << with.dump();
   EXPECT_EQ(with["end_reason"], "all_found");

@@ -18,8 +18,8 @@
 #include "registry.h"
 #include "sim/scene.h"
 #include "sim/world.h"
-#include "verify/locator.h"
 #include "sim_runner.h"
+#include "verify/locator.h"
 
 namespace saccade::bench {
 namespace {
@@ -36,17 +36,18 @@ struct CommonOptions {
   bool no_evidence = false;
   bool no_cues = false;
   bool no_coverage = false;
-  int seeds = 1;             // experiment: runs per scene, noise seeds scene.seed + 1000 k
-  int output_level = -1;     // saliency map level; < 0: the default (4)
+  int seeds = 1;                        // experiment: runs per scene, noise seeds scene.seed + 1000 k
+  int output_level = -1;                // saliency map level; < 0: the default (4)
   std::vector<std::string> deviations;  // with --no-evidence: keep these deviations from the paper
   bool verify_hint = false;
-  double kalman_p0 = -1;     // < 0: the configured default
-  int max_candidates = -1;   // per band; < 0: the default
-  double lowest_band = -1;   // > 0: add a band [this, lowest Tmin) below the default ones
+  double kalman_p0 = -1;    // < 0: the configured default
+  int max_candidates = -1;  // per band; < 0: the default
+  double lowest_band = -1;  // > 0: add a band [this, lowest Tmin) below the default ones
 };
 
 void addCommon(CLI::App& sub, CommonOptions& o) {
-  sub.add_option("--attempts", o.attempts, "SIFT attempts per candidate (the paper: up to 10)")->check(CLI::Range(1, 100));
+  sub.add_option("--attempts", o.attempts, "SIFT attempts per candidate (the paper: up to 10)")
+      ->check(CLI::Range(1, 100));
   sub.add_option("--early-negative", o.early_negative,
                  "stop retrying after a sharp frame with fewer ratio-test matches than this (0: never)")
       ->check(CLI::Range(0, 1000));
@@ -86,15 +87,17 @@ RunOptions makeOptions(const CommonOptions& c, Strategy s, const std::string& ou
   if (c.no_evidence) {
     // The paper's search as the paper reads (docs/model.md, "The paper's search"), less the
     // deviations asked to be kept.
-    auto keep = [&](const char* d) { return std::find(c.deviations.begin(), c.deviations.end(), d) != c.deviations.end(); };
-    if (!keep("p0")) o.search.attention.kalman.p0.fill(100.0);               // P0 >> R: a first full eq.-5 step
-    if (!keep("candidates")) o.search.attention.max_candidates = 1000;       // every region of a band
-    if (!keep("orientation")) o.saliency.joint_orientation = true;           // one N(.) over 24 FM-O
+    auto keep = [&](const char* d) {
+      return std::find(c.deviations.begin(), c.deviations.end(), d) != c.deviations.end();
+    };
+    if (!keep("p0")) o.search.attention.kalman.p0.fill(100.0);          // P0 >> R: a first full eq.-5 step
+    if (!keep("candidates")) o.search.attention.max_candidates = 1000;  // every region of a band
+    if (!keep("orientation")) o.saliency.joint_orientation = true;      // one N(.) over 24 FM-O
     if (!keep("contributions")) {
-      o.search.contributions_from_box = true;                                // Fig. 4's rectangle
-      o.search.contributions_measured_cms = true;                            // the current CMs
+      o.search.contributions_from_box = true;      // Fig. 4's rectangle
+      o.search.contributions_measured_cms = true;  // the current CMs
     }
-    if (!keep("bands")) o.search.attention.lower_bands = false;              // Tmin, Tmax fixed (Fig. 9)
+    if (!keep("bands")) o.search.attention.lower_bands = false;  // Tmin, Tmax fixed (Fig. 9)
   }
   if (c.output_level > 0) o.saliency.output_level = c.output_level;
   if (c.kalman_p0 >= 0) o.search.attention.kalman.p0.fill(c.kalman_p0);
@@ -137,8 +140,10 @@ nlohmann::json toJson(const RunResult& r) {
   j["seed"] = r.seed;
   j["tiles"] = r.stats.tiles;
   j["cue_fixations"] = r.stats.cue_fixations;
-  j["time"] = {{"compute_s", r.stats.compute_s}, {"saccade_s", r.stats.saccade_s},
-               {"stabilise_s", r.stats.stabilise_s}, {"rotate_s", r.stats.rotate_s}};
+  j["time"] = {{"compute_s", r.stats.compute_s},
+               {"saccade_s", r.stats.saccade_s},
+               {"stabilise_s", r.stats.stabilise_s},
+               {"rotate_s", r.stats.rotate_s}};
   j["views_searched"] = r.stats.views_searched;
   j["end_reason"] = r.end_reason;
   j["wall_s"] = r.wall_s;
@@ -165,13 +170,14 @@ nlohmann::json toJson(const RunResult& r) {
 
 void printFixation(const FixationRecord& r) {
   const auto& f = r.fixation;
-  std::printf("fixation %3d  %-13s view %d  band %2d  rank %3d  pan %7.2f  tilt %6.2f  %-10s inliers %4d  attempts %2d"
-              "  truth %-10s  w_CM I %.2f C %.2f O %.2f\n",
-              f.number, search::toString(f.pass), f.view + 1, f.band, f.rank, f.pan_tilt.pan_deg, f.pan_tilt.tilt_deg,
-              f.is_target ? (f.duplicate ? "duplicate" : "TARGET") : "no", f.inliers, f.attempts,
-              r.truth_target >= 0 ? ("target " + std::to_string(r.truth_target)).c_str()
-                                  : (r.truth_distractor >= 0 ? "distractor" : "background"),
-              f.cm_weights[0], f.cm_weights[1], f.cm_weights[2]);
+  std::printf(
+      "fixation %3d  %-13s view %d  band %2d  rank %3d  pan %7.2f  tilt %6.2f  %-10s inliers %4d  attempts %2d"
+      "  truth %-10s  w_CM I %.2f C %.2f O %.2f\n",
+      f.number, search::toString(f.pass), f.view + 1, f.band, f.rank, f.pan_tilt.pan_deg, f.pan_tilt.tilt_deg,
+      f.is_target ? (f.duplicate ? "duplicate" : "TARGET") : "no", f.inliers, f.attempts,
+      r.truth_target >= 0 ? ("target " + std::to_string(r.truth_target)).c_str()
+                          : (r.truth_distractor >= 0 ? "distractor" : "background"),
+      f.cm_weights[0], f.cm_weights[1], f.cm_weights[2]);
   std::fflush(stdout);
 }
 
@@ -196,12 +202,13 @@ int runOne(const std::string& scene_path, const std::string& strategy_name, bool
     j["scene_file"] = scene_path;
     std::cout << j.dump() << "\n";
   } else {
-    std::printf("summary: scene %s  strategy %s  found %d/%d  false positives %d  fixations %d  saliency maps %d"
-                "  SIFT runs %d  modeled time %.1f s (compute %.1f, saccades %.1f, stabilisation %.1f, rotation %.1f)"
-                "  end %s  wall %.1f s\n",
-                r.scene.c_str(), r.strategy.c_str(), r.found, r.targets, r.false_positives, r.fixations,
-                r.saliency_maps, r.sift_runs, r.modeled_time_s, r.stats.compute_s, r.stats.saccade_s,
-                r.stats.stabilise_s, r.stats.rotate_s, r.end_reason.c_str(), r.wall_s);
+    std::printf(
+        "summary: scene %s  strategy %s  found %d/%d  false positives %d  fixations %d  saliency maps %d"
+        "  SIFT runs %d  modeled time %.1f s (compute %.1f, saccades %.1f, stabilisation %.1f, rotation %.1f)"
+        "  end %s  wall %.1f s\n",
+        r.scene.c_str(), r.strategy.c_str(), r.found, r.targets, r.false_positives, r.fixations, r.saliency_maps,
+        r.sift_runs, r.modeled_time_s, r.stats.compute_s, r.stats.saccade_s, r.stats.stabilise_s, r.stats.rotate_s,
+        r.end_reason.c_str(), r.wall_s);
     for (const auto& p : r.pictures) std::printf("wrote %s\n", p.c_str());
   }
   return 0;
@@ -210,11 +217,11 @@ int runOne(const std::string& scene_path, const std::string& strategy_name, bool
 // ---- experiment ----
 
 struct Cell {
-  double detection = 0;  // found / targets, mean over scenes
-  double fixations = 0;  // mean
-  double per_target = 0; // fixations per found target, mean over scenes with a find
-  double time_s = 0;     // modeled, mean
-  double paper_s = 0;    // Tab. 2's model, mean
+  double detection = 0;   // found / targets, mean over scenes
+  double fixations = 0;   // mean
+  double per_target = 0;  // fixations per found target, mean over scenes with a find
+  double time_s = 0;      // modeled, mean
+  double paper_s = 0;     // Tab. 2's model, mean
   int runs = 0;
   int found = 0, targets = 0, false_positives = 0;
 };
@@ -242,8 +249,9 @@ void drawBars(const std::string& path, const std::vector<std::string>& names, co
     const int n = static_cast<int>(cells.size());
     const int bw = (x1 - x0) / (n + 1);
     for (int i = 0; i < n; ++i) {
-      const double v = p == 0 ? cells[static_cast<std::size_t>(i)].detection
-                              : p == 1 ? cells[static_cast<std::size_t>(i)].fixations : cells[static_cast<std::size_t>(i)].time_s;
+      const double v = p == 0   ? cells[static_cast<std::size_t>(i)].detection
+                       : p == 1 ? cells[static_cast<std::size_t>(i)].fixations
+                                : cells[static_cast<std::size_t>(i)].time_s;
       const int bx = x0 + bw / 2 + i * bw;
       const int by = y1 - static_cast<int>((y1 - y0) * v / vmax);
       cv::rectangle(img, {bx + 4, by}, {bx + bw - 4, y1}, colours[i % 5], cv::FILLED);
@@ -282,32 +290,37 @@ int experiment(const std::vector<std::string>& scene_paths, const std::string& o
   for (std::size_t si = 0; si < strategies.size(); ++si) {
     int with_find = 0;
     for (std::size_t sc = 0; sc < scenes.size(); ++sc) {
-     for (int k = 0; k < common.seeds; ++k) {
-      sim::Scene scene = scenes[sc];
-      scene.seed += 1000u * static_cast<unsigned>(k);
-      const std::string dir = out.empty() || k > 0 ? "" : (fs::path(out) / scenes[sc].name / attention::toString(strategies[si])).string();
-      const RunResult r = runSearch(scene, makeOptions(common, strategies[si], dir));
-      runs.push_back(toJson(r));
-      Cell& c = cells[si];
-      c.detection += r.targets ? static_cast<double>(r.found) / r.targets : 0;
-      c.fixations += r.fixations;
-      c.time_s += r.modeled_time_s;
-      c.paper_s += paperTimeS(r);
-      c.found += r.found;
-      c.targets += r.targets;
-      c.false_positives += r.false_positives;
-      std::string& cellText = per_scene[sc][si];
-      cellText += (cellText.empty() ? "" : "; ") + std::to_string(r.found) + "/" + std::to_string(r.targets) + ", " +
-                  std::to_string(r.fixations) + (r.false_positives ? " (" + std::to_string(r.false_positives) + " false)" : "");
-      if (r.found > 0) {
-        c.per_target += static_cast<double>(r.fixations) / r.found;
-        ++with_find;
+      for (int k = 0; k < common.seeds; ++k) {
+        sim::Scene scene = scenes[sc];
+        scene.seed += 1000u * static_cast<unsigned>(k);
+        const std::string dir = out.empty() || k > 0
+                                    ? ""
+                                    : (fs::path(out) / scenes[sc].name / attention::toString(strategies[si])).string();
+        const RunResult r = runSearch(scene, makeOptions(common, strategies[si], dir));
+        runs.push_back(toJson(r));
+        Cell& c = cells[si];
+        c.detection += r.targets ? static_cast<double>(r.found) / r.targets : 0;
+        c.fixations += r.fixations;
+        c.time_s += r.modeled_time_s;
+        c.paper_s += paperTimeS(r);
+        c.found += r.found;
+        c.targets += r.targets;
+        c.false_positives += r.false_positives;
+        std::string& cellText = per_scene[sc][si];
+        cellText += (cellText.empty() ? "" : "; ") + std::to_string(r.found) + "/" + std::to_string(r.targets) + ", " +
+                    std::to_string(r.fixations) +
+                    (r.false_positives ? " (" + std::to_string(r.false_positives) + " false)" : "");
+        if (r.found > 0) {
+          c.per_target += static_cast<double>(r.fixations) / r.found;
+          ++with_find;
+        }
+        ++c.runs;
+        std::fprintf(
+            stderr,
+            "experiment: %-20s %-8s seed %llu found %d/%d false %d fixations %3d modeled %.1f s end %s wall %.1f s\n",
+            r.scene.c_str(), r.strategy.c_str(), static_cast<unsigned long long>(r.seed), r.found, r.targets,
+            r.false_positives, r.fixations, r.modeled_time_s, r.end_reason.c_str(), r.wall_s);
       }
-      ++c.runs;
-      std::fprintf(stderr, "experiment: %-20s %-8s seed %llu found %d/%d false %d fixations %3d modeled %.1f s end %s wall %.1f s\n",
-                   r.scene.c_str(), r.strategy.c_str(), static_cast<unsigned long long>(r.seed), r.found, r.targets,
-                   r.false_positives, r.fixations, r.modeled_time_s, r.end_reason.c_str(), r.wall_s);
-     }
     }
     Cell& c = cells[si];
     if (c.runs) {
@@ -325,22 +338,28 @@ int experiment(const std::vector<std::string>& scene_paths, const std::string& o
     j["runs"] = runs;
     nlohmann::json table = nlohmann::json::array();
     for (std::size_t i = 0; i < cells.size(); ++i) {
-      table.push_back({{"strategy", names[i]}, {"detection_rate", cells[i].detection},
-                       {"fixations_mean", cells[i].fixations}, {"fixations_per_target", cells[i].per_target},
-                       {"modeled_time_s_mean", cells[i].time_s}, {"paper_time_s_mean", cells[i].paper_s},
-                       {"found", cells[i].found}, {"targets", cells[i].targets},
-                       {"false_positives", cells[i].false_positives}, {"runs", cells[i].runs}});
+      table.push_back({{"strategy", names[i]},
+                       {"detection_rate", cells[i].detection},
+                       {"fixations_mean", cells[i].fixations},
+                       {"fixations_per_target", cells[i].per_target},
+                       {"modeled_time_s_mean", cells[i].time_s},
+                       {"paper_time_s_mean", cells[i].paper_s},
+                       {"found", cells[i].found},
+                       {"targets", cells[i].targets},
+                       {"false_positives", cells[i].false_positives},
+                       {"runs", cells[i].runs}});
     }
     j["table"] = table;
     std::cout << j.dump() << "\n";
   } else {
-    std::printf("| strategy | found | detection rate | false | fixations (mean) | fixations per found target |"
-                " modeled time s (mean) | Tab. 2 time s (mean) |\n");
+    std::printf(
+        "| strategy | found | detection rate | false | fixations (mean) | fixations per found target |"
+        " modeled time s (mean) | Tab. 2 time s (mean) |\n");
     std::printf("|---|---|---|---|---|---|---|---|\n");
     for (std::size_t i = 0; i < cells.size(); ++i) {
       std::printf("| %s | %d/%d | %.2f | %d | %.1f | %.2f | %.1f | %.1f |\n", names[i].c_str(), cells[i].found,
-                  cells[i].targets, cells[i].detection, cells[i].false_positives, cells[i].fixations, cells[i].per_target,
-                  cells[i].time_s, cells[i].paper_s);
+                  cells[i].targets, cells[i].detection, cells[i].false_positives, cells[i].fixations,
+                  cells[i].per_target, cells[i].time_s, cells[i].paper_s);
     }
     std::printf("\n| scene (found / M, fixations) |");
     for (const auto& n : names) std::printf(" %s |", n.c_str());
@@ -365,39 +384,37 @@ int experiment(const std::vector<std::string>& scene_paths, const std::string& o
 
 std::string defaultScene() { return std::string(SACCADE_SOURCE_DIR) + "/config/scenes/default.yaml"; }
 
-const Registrar search_cmd{{"", "search", "one search in the simulated world (virtual clock, one thread)",
-                            [](CLI::App& sub) {
-                              auto scene = std::make_shared<std::string>(defaultScene());
-                              auto strategy = std::make_shared<std::string>("B1T1K1");
-                              auto json = std::make_shared<bool>(false);
-                              auto out = std::make_shared<std::string>();
-                              auto common = std::make_shared<CommonOptions>();
-                              sub.add_option("--scene", *scene, "scene file (YAML)");
-                              sub.add_option("--strategy", *strategy, "B0T0K0, B1T0K0, B1T1K0, B1T1K1 or B1T1K1D");
-                              sub.add_flag("--json", *json, "print one JSON object");
-                              sub.add_option("--out", *out, "write per-view pictures (Fig. 5) here");
-                              addCommon(sub, *common);
-                              sub.callback([=] { setExitCode(runOne(*scene, *strategy, *json, *out, *common)); });
-                            }}};
+const Registrar search_cmd{
+    {"", "search", "one search in the simulated world (virtual clock, one thread)", [](CLI::App& sub) {
+       auto scene = std::make_shared<std::string>(defaultScene());
+       auto strategy = std::make_shared<std::string>("B1T1K1");
+       auto json = std::make_shared<bool>(false);
+       auto out = std::make_shared<std::string>();
+       auto common = std::make_shared<CommonOptions>();
+       sub.add_option("--scene", *scene, "scene file (YAML)");
+       sub.add_option("--strategy", *strategy, "B0T0K0, B1T0K0, B1T1K0, B1T1K1 or B1T1K1D");
+       sub.add_flag("--json", *json, "print one JSON object");
+       sub.add_option("--out", *out, "write per-view pictures (Fig. 5) here");
+       addCommon(sub, *common);
+       sub.callback([=] { setExitCode(runOne(*scene, *strategy, *json, *out, *common)); });
+     }}};
 
-const Registrar experiment_cmd{{"", "experiment", "every strategy on every scene: a table like Fig. 9 and a bar chart",
-                                [](CLI::App& sub) {
-                                  auto scenes = std::make_shared<std::vector<std::string>>();
-                                  auto out = std::make_shared<std::string>();
-                                  auto json = std::make_shared<bool>(false);
-                                  auto common = std::make_shared<CommonOptions>();
-                                  auto strategies = std::make_shared<std::vector<std::string>>(
-                                      std::vector<std::string>{"B0T0K0", "B1T0K0", "B1T1K0", "B1T1K1", "B1T1K1D"});
-                                  sub.add_option("scenes", *scenes, "scene files")->required();
-                                  sub.add_option("--out", *out, "write the bar chart and per-run pictures here");
-                                  sub.add_flag("--json", *json, "print one JSON object with every run");
-                                  sub.add_option("--strategies", *strategies, "strategies to run");
-                                  sub.add_option("--seeds", common->seeds, "runs per scene, noise seeds seed + 1000 k")
-                                      ->check(CLI::Range(1, 100));
-                                  addCommon(sub, *common);
-                                  sub.callback([=] { setExitCode(experiment(*scenes, *out, *json, *common, *strategies)); });
-                                }}};
-
+const Registrar experiment_cmd{
+    {"", "experiment", "every strategy on every scene: a table like Fig. 9 and a bar chart", [](CLI::App& sub) {
+       auto scenes = std::make_shared<std::vector<std::string>>();
+       auto out = std::make_shared<std::string>();
+       auto json = std::make_shared<bool>(false);
+       auto common = std::make_shared<CommonOptions>();
+       auto strategies = std::make_shared<std::vector<std::string>>(
+           std::vector<std::string>{"B0T0K0", "B1T0K0", "B1T1K0", "B1T1K1", "B1T1K1D"});
+       sub.add_option("scenes", *scenes, "scene files")->required();
+       sub.add_option("--out", *out, "write the bar chart and per-run pictures here");
+       sub.add_flag("--json", *json, "print one JSON object with every run");
+       sub.add_option("--strategies", *strategies, "strategies to run");
+       sub.add_option("--seeds", common->seeds, "runs per scene, noise seeds seed + 1000 k")->check(CLI::Range(1, 100));
+       addCommon(sub, *common);
+       sub.callback([=] { setExitCode(experiment(*scenes, *out, *json, *common, *strategies)); });
+     }}};
 
 // saccade-bench locate: the sample-evidence map (verify::Locator) on every view of each scene,
 // scored against the ground truth: the evidence at each target and at each distractor, and
@@ -460,31 +477,33 @@ int locate(const std::vector<std::string>& scenes, int map_div, const verify::Lo
       cv::minMaxLoc(rest_app, nullptr, &best_app, nullptr, &at_app);
       other_votes = std::max(other_votes, best_other);
       other_app = std::max(other_app, best_app);
-      std::printf("  view %zu (%.0f deg): keypoints %d votes %d peak %.1f, best non-target %.1f at (%d,%d) px,"
-                  " appearance %.2f at (%d,%d) px, %.0f ms: votes/appearance%s\n",
-                  v, heading, ev.frame_keypoints, ev.matches, ev.peak, best_other, at.x * map_div, at.y * map_div,
-                  best_app, at_app.x * map_div, at_app.y * map_div, ev.ms, line.c_str());
+      std::printf(
+          "  view %zu (%.0f deg): keypoints %d votes %d peak %.1f, best non-target %.1f at (%d,%d) px,"
+          " appearance %.2f at (%d,%d) px, %.0f ms: votes/appearance%s\n",
+          v, heading, ev.frame_keypoints, ev.matches, ev.peak, best_other, at.x * map_div, at.y * map_div, best_app,
+          at_app.x * map_div, at_app.y * map_div, ev.ms, line.c_str());
     }
   }
-  std::printf("summary: %d targets (plates at least half in a view, counted per view): votes >= 3: %d, >= 1: %d;"
-              " appearance >= 0.5: %d, >= 0.6: %d; votes >= 3 or appearance >= 0.5: %d; best non-target cell:"
-              " votes %.1f, appearance %.2f\n",
-              targets, votes3, votes1, app50, app60, either, other_votes, other_app);
+  std::printf(
+      "summary: %d targets (plates at least half in a view, counted per view): votes >= 3: %d, >= 1: %d;"
+      " appearance >= 0.5: %d, >= 0.6: %d; votes >= 3 or appearance >= 0.5: %d; best non-target cell:"
+      " votes %.1f, appearance %.2f\n",
+      targets, votes3, votes1, app50, app60, either, other_votes, other_app);
   return 0;
 }
 
-const Registrar locate_cmd{{"", "locate", "the sample-evidence map on every view of scenes, against ground truth",
-                            [](CLI::App& sub) {
-                              auto scenes = std::make_shared<std::vector<std::string>>();
-                              auto div = std::make_shared<int>(16);
-                              auto lp = std::make_shared<verify::LocatorParams>();
-                              sub.add_option("scenes", *scenes, "scene files")->required();
-                              sub.add_option("--cell", *div, "evidence cell size in wide pixels")->check(CLI::Range(2, 64));
-                              sub.add_option("--ratio", lp->ratio, "ratio test")->check(CLI::Range(0.1, 0.99));
-                              sub.add_option("--contrast-threshold", lp->contrast_threshold, "SIFT contrast threshold")
-                                  ->check(CLI::Range(0.001, 0.5));
-                              sub.callback([=] { setExitCode(locate(*scenes, *div, *lp)); });
-                            }}};
+const Registrar locate_cmd{
+    {"", "locate", "the sample-evidence map on every view of scenes, against ground truth", [](CLI::App& sub) {
+       auto scenes = std::make_shared<std::vector<std::string>>();
+       auto div = std::make_shared<int>(16);
+       auto lp = std::make_shared<verify::LocatorParams>();
+       sub.add_option("scenes", *scenes, "scene files")->required();
+       sub.add_option("--cell", *div, "evidence cell size in wide pixels")->check(CLI::Range(2, 64));
+       sub.add_option("--ratio", lp->ratio, "ratio test")->check(CLI::Range(0.1, 0.99));
+       sub.add_option("--contrast-threshold", lp->contrast_threshold, "SIFT contrast threshold")
+           ->check(CLI::Range(0.001, 0.5));
+       sub.callback([=] { setExitCode(locate(*scenes, *div, *lp)); });
+     }}};
 
 }  // namespace
 }  // namespace saccade::bench

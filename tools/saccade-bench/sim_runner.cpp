@@ -55,7 +55,8 @@ std::vector<std::string> drawView(const std::string& dir, int view, const cv::Ma
     const std::string text = std::to_string(r.fixation.number) + (r.fixation.is_target ? " yes" : "");
     for (cv::Mat* img : {&overlay, &heat}) {
       cv::circle(*img, p, 5, r.fixation.is_target ? cv::Scalar(0, 255, 0) : cv::Scalar(0, 0, 255), 2);
-      cv::putText(*img, text, p + cv::Point(7, -7), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
+      cv::putText(*img, text, p + cv::Point(7, -7), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 3,
+                  cv::LINE_AA);
       cv::putText(*img, text, p + cv::Point(7, -7), cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(255, 255, 255), 1,
                   cv::LINE_AA);
     }
@@ -115,96 +116,97 @@ RunResult runSearch(const sim::Scene& scene, const RunOptions& options, const Fi
     const search::Event ev = std::move(events.front());
     events.pop_front();
     for (auto& action : machine.handle(ev)) {
-      std::visit(Overloaded{
-                     [&](const search::RequestMaps& a) {
-                       head.grabStereo(t, left, right);
-                       view_left = left.clone();
-                       maps_view = machine.view();
-                       const auto t0 = Clock::now();
-                       auto maps = std::make_shared<saliency::SaliencyMaps>();
-                       engine.compute(left, a.weights, *maps);
-                       cv::cvtColor(left, left_grey, cv::COLOR_BGR2GRAY);
-                       cv::cvtColor(right, right_grey, cv::COLOR_BGR2GRAY);
-                       verify::Evidence found;
-                       if (a.evidence && locator) found = locator->locate(left, maps->saliency.size());
-                       const double ms = msSince(t0);
-                       t += ms / 1000.0;
-                       events.emplace_back(
-                           search::MapsReady{maps, left_grey, right_grey, a.heading_deg, ms, found.votes, found.appearance});
-                     },
-                     [&](const search::MovePtu& a) {
-                       head.ptu().commandTarget(a.target.pan_deg, a.target.tilt_deg, t);
-                       const double arrive = std::max(t, head.ptu().arrivalTime());
-                       const double saccade = arrive - t;
-                       t = arrive;
-                       const auto target = head.ptu().target();
-                       events.emplace_back(search::PtuArrived{{target.first, target.second}, saccade});
-                       t += a.stabilisation_s;
-                       events.emplace_back(search::PtuSettled{a.stabilisation_s});
-                     },
-                     [&](const search::StopPtu&) { head.ptu().stop(t); },
-                     [&](const search::Verify& a) {
-                       search::VerdictReady v;
-                       double ms_total = 0;
-                       for (int i = 0; i < a.attempts; ++i) {
-                         head.grabTelephoto(t, tele);
-                         const auto t0 = Clock::now();
-                         const verify::Verdict verdict = verifier.verify(tele, a.hint);
-                         const double ms = msSince(t0);
-                         ms_total += ms;
-                         t += ms / 1000.0;
-                         ++v.attempts;
-                         if (verdict.is_target || i == 0 || verdict.inliers > v.inliers) {
-                           v.is_target = verdict.is_target;
-                           v.inliers = verdict.inliers;
-                           v.quad = verdict.quad;
-                         }
-                         if (verdict.is_target) break;
-                         // After the stabilisation wait a fresh frame differs from this one by
-                         // sensor noise: with almost no descriptor matches it would fail too.
-                         if (options.early_negative_matches > 0 &&
-                             verdict.good_matches < options.early_negative_matches) {
-                           break;
-                         }
-                       }
-                       v.compute_ms = ms_total;
-                       if (!options.out_dir.empty()) {
-                         // The last telephoto frame of each fixation, half size, for a person to check.
-                         std::error_code ec;
-                         fs::create_directories(options.out_dir, ec);
-                         cv::Mat small;
-                         cv::resize(tele, small, cv::Size(), 0.5, 0.5, cv::INTER_AREA);
-                         const std::string path = (fs::path(options.out_dir) /
-                                                   ("fixation" + std::to_string(machine.stats().fixations + 1) + "_telephoto.png"))
-                                                      .string();
-                         if (cv::imwrite(path, small)) result.pictures.push_back(path);
-                       }
-                       events.emplace_back(v);
-                     },
-                     [&](const search::RotateBase& a) {
-                       drawCurrent();
-                       const double arrive = head.base().rotateTo(a.heading_deg, t);
-                       const double dt = std::max(0.0, arrive - t);
-                       t = std::max(t, arrive);
-                       events.emplace_back(search::BaseRotated{a.heading_deg, dt});
-                     },
-                     [&](const search::Notice& n) {
-                       if (n.kind == search::Notice::Kind::Fixation && n.fixation) {
-                         FixationRecord r;
-                         r.fixation = *n.fixation;
-                         const sim::Sighting s = head.world().telephotoSees(n.fixation->pan_tilt, n.fixation->heading_deg);
-                         const auto& f = *n.fixation;
-                         r.truth_target = f.is_target ? head.world().judgeVerified(f.pan_tilt, f.heading_deg, f.quadCentre())
-                                                      : head.world().targetSeen(f.pan_tilt, f.heading_deg);
-                         r.truth_distractor = s.distractor;
-                         result.log.push_back(r);
-                         if (print) print(r);
-                       } else if (n.kind == search::Notice::Kind::Done || n.kind == search::Notice::Kind::Fault) {
-                         drawCurrent();
-                       }
-                     },
-                 },
-                 action);
+      std::visit(
+          Overloaded{
+              [&](const search::RequestMaps& a) {
+                head.grabStereo(t, left, right);
+                view_left = left.clone();
+                maps_view = machine.view();
+                const auto t0 = Clock::now();
+                auto maps = std::make_shared<saliency::SaliencyMaps>();
+                engine.compute(left, a.weights, *maps);
+                cv::cvtColor(left, left_grey, cv::COLOR_BGR2GRAY);
+                cv::cvtColor(right, right_grey, cv::COLOR_BGR2GRAY);
+                verify::Evidence found;
+                if (a.evidence && locator) found = locator->locate(left, maps->saliency.size());
+                const double ms = msSince(t0);
+                t += ms / 1000.0;
+                events.emplace_back(
+                    search::MapsReady{maps, left_grey, right_grey, a.heading_deg, ms, found.votes, found.appearance});
+              },
+              [&](const search::MovePtu& a) {
+                head.ptu().commandTarget(a.target.pan_deg, a.target.tilt_deg, t);
+                const double arrive = std::max(t, head.ptu().arrivalTime());
+                const double saccade = arrive - t;
+                t = arrive;
+                const auto target = head.ptu().target();
+                events.emplace_back(search::PtuArrived{{target.first, target.second}, saccade});
+                t += a.stabilisation_s;
+                events.emplace_back(search::PtuSettled{a.stabilisation_s});
+              },
+              [&](const search::StopPtu&) { head.ptu().stop(t); },
+              [&](const search::Verify& a) {
+                search::VerdictReady v;
+                double ms_total = 0;
+                for (int i = 0; i < a.attempts; ++i) {
+                  head.grabTelephoto(t, tele);
+                  const auto t0 = Clock::now();
+                  const verify::Verdict verdict = verifier.verify(tele, a.hint);
+                  const double ms = msSince(t0);
+                  ms_total += ms;
+                  t += ms / 1000.0;
+                  ++v.attempts;
+                  if (verdict.is_target || i == 0 || verdict.inliers > v.inliers) {
+                    v.is_target = verdict.is_target;
+                    v.inliers = verdict.inliers;
+                    v.quad = verdict.quad;
+                  }
+                  if (verdict.is_target) break;
+                  // After the stabilisation wait a fresh frame differs from this one by
+                  // sensor noise: with almost no descriptor matches it would fail too.
+                  if (options.early_negative_matches > 0 && verdict.good_matches < options.early_negative_matches) {
+                    break;
+                  }
+                }
+                v.compute_ms = ms_total;
+                if (!options.out_dir.empty()) {
+                  // The last telephoto frame of each fixation, half size, for a person to check.
+                  std::error_code ec;
+                  fs::create_directories(options.out_dir, ec);
+                  cv::Mat small;
+                  cv::resize(tele, small, cv::Size(), 0.5, 0.5, cv::INTER_AREA);
+                  const std::string path =
+                      (fs::path(options.out_dir) /
+                       ("fixation" + std::to_string(machine.stats().fixations + 1) + "_telephoto.png"))
+                          .string();
+                  if (cv::imwrite(path, small)) result.pictures.push_back(path);
+                }
+                events.emplace_back(v);
+              },
+              [&](const search::RotateBase& a) {
+                drawCurrent();
+                const double arrive = head.base().rotateTo(a.heading_deg, t);
+                const double dt = std::max(0.0, arrive - t);
+                t = std::max(t, arrive);
+                events.emplace_back(search::BaseRotated{a.heading_deg, dt});
+              },
+              [&](const search::Notice& n) {
+                if (n.kind == search::Notice::Kind::Fixation && n.fixation) {
+                  FixationRecord r;
+                  r.fixation = *n.fixation;
+                  const sim::Sighting s = head.world().telephotoSees(n.fixation->pan_tilt, n.fixation->heading_deg);
+                  const auto& f = *n.fixation;
+                  r.truth_target = f.is_target ? head.world().judgeVerified(f.pan_tilt, f.heading_deg, f.quadCentre())
+                                               : head.world().targetSeen(f.pan_tilt, f.heading_deg);
+                  r.truth_distractor = s.distractor;
+                  result.log.push_back(r);
+                  if (print) print(r);
+                } else if (n.kind == search::Notice::Kind::Done || n.kind == search::Notice::Kind::Fault) {
+                  drawCurrent();
+                }
+              },
+          },
+          action);
     }
   }
 

@@ -1,8 +1,8 @@
 // The coverage map of the complete search (core/search/coverage.h): what the telephoto has seen in
 // world directions, across base rotations, and tiles that leave no target straddling two frames.
-#include <gtest/gtest.h>
-
 #include <cmath>
+
+#include <gtest/gtest.h>
 
 #include "search/coverage.h"
 
@@ -30,7 +30,8 @@ bool wholeInFrame(const geometry::PanTilt& pt, double az, double el, double w, d
   for (int k = 0; k < 4; ++k) {
     const Eigen::Vector3d p = c + right * ((k & 1) ? w / 2 : -w / 2) + up * ((k & 2) ? h / 2 : -h / 2);
     const auto px = kKin.projectToTelephoto(pt, p);
-    if (!px || px->x() < 0 || px->y() < 0 || px->x() > kKin.telephoto.width - 1 || px->y() > kKin.telephoto.height - 1) {
+    if (!px || px->x() < 0 || px->y() < 0 || px->x() > kKin.telephoto.width - 1 ||
+        px->y() > kKin.telephoto.height - 1) {
       return false;
     }
   }

@@ -1,9 +1,8 @@
 // The search state machine, transition by transition, driven with hand-made events.
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <set>
 
+#include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -113,7 +112,8 @@ struct Harness {
   }
 };
 
-SearchRequest request(int count, attention::Strategy s = attention::Strategy::B1T1K1, std::vector<double> views = {0, 90, 180, 270}) {
+SearchRequest request(int count, attention::Strategy s = attention::Strategy::B1T1K1,
+                      std::vector<double> views = {0, 90, 180, 270}) {
   SearchRequest r;
   r.count = count;
   r.strategy = s;
@@ -169,7 +169,7 @@ TEST(SearchMachine, RunsOutOfBandsThenRotatesThenEnds) {
     h.fixate(miss());
     bands.push_back(h.m.fixations().back().band);
   }
-  ASSERT_EQ(h.m.state(), State::Rotating);  // out of candidates in every band of view 1
+  ASSERT_EQ(h.m.state(), State::Rotating);                  // out of candidates in every band of view 1
   EXPECT_TRUE(std::is_sorted(bands.begin(), bands.end()));  // bands are lowered, never raised
   EXPECT_GE(bands.size(), 3u);
   const auto* rot = find<RotateBase>(h.last);
@@ -407,7 +407,8 @@ TEST(SearchMachine, ExhaustiveScanCoversTheViewWithTiles) {
   while (h.m.state() == State::Saccading && n < 1000) {
     const auto* move = find<MovePtu>(h.last);
     ASSERT_NE(move, nullptr);
-    poses.insert({static_cast<int>(std::lround(move->target.pan_deg * 10)), static_cast<int>(std::lround(move->target.tilt_deg * 10))});
+    poses.insert({static_cast<int>(std::lround(move->target.pan_deg * 10)),
+                  static_cast<int>(std::lround(move->target.tilt_deg * 10))});
     EXPECT_EQ(h.m.fixations().size(), static_cast<std::size_t>(n));
     h.fixate(miss());
     EXPECT_EQ(h.m.fixations().back().pass, Pass::Coverage);
@@ -748,7 +749,8 @@ TEST(SearchMachineCoverage, TilesAreOrderedByThePrior) {
   const geometry::StereoRig rig;
   bool over_square = false;
   for (int i = 1; i < 5; ++i) {
-    const geometry::AzEl sq = geometry::worldDirectionOfWidePixel(rig, Eigen::Vector2d(squareCentre(i).x, squareCentre(i).y), 0);
+    const geometry::AzEl sq =
+        geometry::worldDirectionOfWidePixel(rig, Eigen::Vector2d(squareCentre(i).x, squareCentre(i).y), 0);
     const geometry::AzEl pt{move->target.pan_deg, move->target.tilt_deg};
     over_square |= geometry::angularDistanceDeg(sq, pt) < 7;
   }
@@ -782,7 +784,8 @@ TEST(SearchMachineCues, AnAppearancePeakIsFixatedInTheCuePass) {
   MapsReady m = withEvidence(makeMaps(0), {});
   m.appearance = cv::Mat::zeros(m.maps->saliency.size(), CV_32F);
   const cv::Point spot(560, 420);
-  m.appearance.at<float>(static_cast<int>(spot.y / m.maps->scaleY()), static_cast<int>(spot.x / m.maps->scaleX())) = 0.9f;
+  m.appearance.at<float>(static_cast<int>(spot.y / m.maps->scaleY()), static_cast<int>(spot.x / m.maps->scaleX())) =
+      0.9f;
   h.send(Start{request(1, attention::Strategy::B1T1K1, {0})});
   h.send(BaseRotated{0, 0});
   h.send(m);
@@ -836,9 +839,11 @@ TEST(SearchMachineCues, AVerifiedTargetIsAnExemplarForItsSibling) {
   const geometry::StereoRig rig;
   const geometry::PanTiltKinematics kin;
   VerdictReady outline = hit();
-  const cv::Point corners[4] = {a + cv::Point(-36, -27), a + cv::Point(36, -27), a + cv::Point(36, 27), a + cv::Point(-36, 27)};
+  const cv::Point corners[4] = {a + cv::Point(-36, -27), a + cv::Point(36, -27), a + cv::Point(36, 27),
+                                a + cv::Point(-36, 27)};
   for (int k = 0; k < 4; ++k) {
-    const Eigen::Vector3d ray = rig.left_in_head.linear() * rig.intrinsics.pixelToRay({corners[k].x, corners[k].y}).normalized();
+    const Eigen::Vector3d ray =
+        rig.left_in_head.linear() * rig.intrinsics.pixelToRay({corners[k].x, corners[k].y}).normalized();
     const auto px = kin.projectToTelephoto(move->target, rig.left_in_head.translation() + ray * 3.0);
     ASSERT_TRUE(px.has_value());
     outline.quad[static_cast<std::size_t>(k)] = cv::Point2f(static_cast<float>(px->x()), static_cast<float>(px->y()));

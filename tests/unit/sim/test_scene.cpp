@@ -13,13 +13,13 @@ const std::filesystem::path kVirtual = std::filesystem::path(SACCADE_DATA_DIR) /
 
 // A valid scene; images resolve against tests/data because the "file" lives there.
 std::string good(const std::string& extra_target_line = "", const std::string& tail = "") {
-  return "name: test\n"                                                                  // 1
-         "room:\n"                                                                       // 2
-         "  panorama: pmndrs_hall.exr\n"                                                 // 3
-         "sample: box.png\n"                                                             // 4
-         "targets:\n"                                                                    // 5
-         "  - {image: box.png, width_m: 0.5, azimuth_deg: 10, distance_m: 3.0}\n"        // 6
-         + extra_target_line +                                                           // 7
+  return "name: test\n"                                                            // 1
+         "room:\n"                                                                 // 2
+         "  panorama: pmndrs_hall.exr\n"                                           // 3
+         "sample: box.png\n"                                                       // 4
+         "targets:\n"                                                              // 5
+         "  - {image: box.png, width_m: 0.5, azimuth_deg: 10, distance_m: 3.0}\n"  // 6
+         + extra_target_line +                                                     // 7
          "distractors:\n"
          "  - {color: [0, 0, 255], width_m: 0.4, height_m: 0.3, azimuth_deg: -20, distance_m: 2.5}\n" +
          tail;
@@ -67,9 +67,10 @@ TEST(Scene, ParsesKeysAndDefaults) {
 }
 
 TEST(Scene, HeadBlockOverridesCameras) {
-  const Scene s = parseScene(good("", "head:\n  wide: {width: 320, height: 240, hfov_deg: 80, baseline_m: 0.2}\n"
-                                      "  telephoto: {hfov_deg: 8, offset_m: [0, -0.05, 0.06]}\n"
-                                      "  ptu: {max_velocity_dps: 90, pan_max_deg: 120}\n"),
+  const Scene s = parseScene(good("",
+                                  "head:\n  wide: {width: 320, height: 240, hfov_deg: 80, baseline_m: 0.2}\n"
+                                  "  telephoto: {hfov_deg: 8, offset_m: [0, -0.05, 0.06]}\n"
+                                  "  ptu: {max_velocity_dps: 90, pan_max_deg: 120}\n"),
                              kVirtual);
   EXPECT_EQ(s.head.wide.intrinsics.width, 320);
   EXPECT_NEAR(s.head.wide.intrinsics.horizontalFovDeg(), 80, 1e-9);
@@ -81,7 +82,8 @@ TEST(Scene, HeadBlockOverridesCameras) {
 }
 
 TEST(Scene, MissingImageNamesFileKeyAndLine) {
-  const SceneError e = expectError(good("  - {image: no_such_poster.png, width_m: 0.5, azimuth_deg: 0, distance_m: 3}\n"));
+  const SceneError e =
+      expectError(good("  - {image: no_such_poster.png, width_m: 0.5, azimuth_deg: 0, distance_m: 3}\n"));
   EXPECT_EQ(e.file(), kVirtual.string());
   EXPECT_EQ(e.key(), "targets[1].image");
   EXPECT_EQ(e.line(), 7);
@@ -100,7 +102,8 @@ TEST(Scene, UnknownKeyIsRefused) {
 }
 
 TEST(Scene, OutOfRangeValuesAreRefused) {
-  const SceneError angle = expectError(good("  - {image: box.png, width_m: 0.5, azimuth_deg: 5, elevation_deg: 95, distance_m: 3}\n"));
+  const SceneError angle =
+      expectError(good("  - {image: box.png, width_m: 0.5, azimuth_deg: 5, elevation_deg: 95, distance_m: 3}\n"));
   EXPECT_EQ(angle.key(), "targets[1].elevation_deg");
   EXPECT_EQ(angle.line(), 7);
   EXPECT_NE(std::string(angle.what()).find("out of range"), std::string::npos);
@@ -111,7 +114,8 @@ TEST(Scene, OutOfRangeValuesAreRefused) {
   const SceneError noise = expectError(good("", "noise_sigma: 500\n"));
   EXPECT_EQ(noise.key(), "noise_sigma");
   EXPECT_EQ(noise.line(), 9);
-  const SceneError colour = expectError(good("", "") + "  - {color: [0, 300, 0], width_m: 0.4, height_m: 0.3, azimuth_deg: 0, distance_m: 2}\n");
+  const SceneError colour = expectError(
+      good("", "") + "  - {color: [0, 300, 0], width_m: 0.4, height_m: 0.3, azimuth_deg: 0, distance_m: 2}\n");
   EXPECT_EQ(colour.key(), "distractors[1].color[1]");
 }
 
@@ -122,7 +126,8 @@ TEST(Scene, WrongTypesAndStructure) {
   const SceneError missing = expectError(good("  - {image: box.png, azimuth_deg: 5, distance_m: 3}\n"));
   EXPECT_EQ(missing.key(), "targets[1].width_m");
   EXPECT_EQ(missing.line(), 7);
-  const SceneError target_colour = expectError(good("  - {color: [1, 2, 3], width_m: 0.4, height_m: 0.4, azimuth_deg: 5, distance_m: 3}\n"));
+  const SceneError target_colour =
+      expectError(good("  - {color: [1, 2, 3], width_m: 0.4, height_m: 0.4, azimuth_deg: 5, distance_m: 3}\n"));
   EXPECT_EQ(target_colour.key(), "targets[1].color");
   const SceneError light = expectError(good("", "lighting: [{gain: 1}]\n"));
   EXPECT_EQ(light.key(), "lighting");
@@ -153,7 +158,8 @@ TEST(Scene, WallsRoomChecksPlatesAreInside) {
   const SceneError out = expectError(walls + "  - {image: box.png, width_m: 0.5, azimuth_deg: 90, distance_m: 3}\n");
   EXPECT_EQ(out.key(), "targets[1]");
   EXPECT_EQ(out.line(), 8);
-  EXPECT_EQ(expectError("name: w\nroom:\n  walls: {front: aloeL.jpg}\n  size_m: [4, 4, 2.5]\n").key(), "room.walls.right");
+  EXPECT_EQ(expectError("name: w\nroom:\n  walls: {front: aloeL.jpg}\n  size_m: [4, 4, 2.5]\n").key(),
+            "room.walls.right");
 }
 
 TEST(Scene, ToneMapsHdrPanoramas) {
@@ -182,7 +188,8 @@ bool isGrey(const cv::Mat& bgr) {
 
 TEST(Scene, GreySampleAndGreyPlates) {
   // fruits.jpg has colour; grey: true renders its luminance, for a plate and for the sample.
-  const std::string grey_target = "  - {image: fruits.jpg, grey: true, width_m: 0.5, azimuth_deg: 100, distance_m: 3.0}\n";
+  const std::string grey_target =
+      "  - {image: fruits.jpg, grey: true, width_m: 0.5, azimuth_deg: 100, distance_m: 3.0}\n";
   Scene s = parseScene(good(grey_target, "sample_grey: true\n"), kVirtual);
   ASSERT_EQ(s.targets.size(), 2u);
   EXPECT_TRUE(isGrey(s.targets[1].image));

@@ -87,11 +87,12 @@ struct Case {
 
 TEST(WorldRender, PlateAppearsAtThePredictedPixelInBothImages) {
   const World empty(parseScene(plateScene("  []\n"), kVirtual));
-  for (const Case& c : {Case{0, 0, 3, 0}, Case{20, 10, 2.5, 0}, Case{-30, -15, 4, 0}, Case{100, 5, 3, 90},
-                       Case{-100, 12, 2.2, 270}}) {
-    const std::string yaml = plateScene("  []\ndistractors:\n  - {color: [255, 0, 255], width_m: 0.3, height_m: 0.3, azimuth_deg: " +
-                                        std::to_string(c.az) + ", elevation_deg: " + std::to_string(c.el) +
-                                        ", distance_m: " + std::to_string(c.dist) + "}\n");
+  for (const Case& c :
+       {Case{0, 0, 3, 0}, Case{20, 10, 2.5, 0}, Case{-30, -15, 4, 0}, Case{100, 5, 3, 90}, Case{-100, 12, 2.2, 270}}) {
+    const std::string yaml =
+        plateScene("  []\ndistractors:\n  - {color: [255, 0, 255], width_m: 0.3, height_m: 0.3, azimuth_deg: " +
+                   std::to_string(c.az) + ", elevation_deg: " + std::to_string(c.el) +
+                   ", distance_m: " + std::to_string(c.dist) + "}\n");
     const World w(parseScene(yaml, kVirtual));
     cv::Mat l0, r0, l1, r1;
     empty.renderStereo(c.heading, 0, l0, r0);
@@ -136,7 +137,8 @@ TEST(WorldRender, PanoramaIsAtInfinity) {
 }
 
 TEST(WorldRender, TelephotoAimedByStereoAndInverseKinematicsIsCentred) {
-  const std::string target = "  - {image: box.png, width_m: 0.45, azimuth_deg: 15, elevation_deg: -5, distance_m: 2.8}\n";
+  const std::string target =
+      "  - {image: box.png, width_m: 0.45, azimuth_deg: 15, elevation_deg: -5, distance_m: 2.8}\n";
   const World w(parseScene(plateScene(target, 2.0), kVirtual));
   const World empty(parseScene(plateScene("  []\n", 2.0), kVirtual));
   cv::Mat left, right, lg, rg;
@@ -172,8 +174,9 @@ TEST(WorldRender, TelephotoAimedByStereoAndInverseKinematicsIsCentred) {
 }
 
 TEST(WorldRender, BlurDecaysAfterTheStop) {
-  SimHead head(parseScene(plateScene("  - {image: box.png, width_m: 0.45, azimuth_deg: 25, elevation_deg: 5, distance_m: 3}\n", 0),
-                          kVirtual));
+  SimHead head(parseScene(
+      plateScene("  - {image: box.png, width_m: 0.45, azimuth_deg: 25, elevation_deg: 5, distance_m: 3}\n", 0),
+      kVirtual));
   const auto pt = head.world().pointAt(head.world().scene().targets[0].centreWorld(), 0);
   ASSERT_TRUE(pt);
   head.ptu().commandTarget(pt->pan_deg, pt->tilt_deg, 0);
@@ -217,7 +220,8 @@ TEST(WorldGroundTruth, DefaultSceneTargetsDistractorsAndEmptySpace) {
     EXPECT_TRUE(listed) << i;
     // Every target is in its view's wide image.
     bool in_wide = false;
-    for (const auto& pi : w.platesInWide(h)) in_wide |= pi.kind == PlateKind::kTarget && pi.index == static_cast<int>(i);
+    for (const auto& pi : w.platesInWide(h))
+      in_wide |= pi.kind == PlateKind::kTarget && pi.index == static_cast<int>(i);
     EXPECT_TRUE(in_wide);
   }
   const Plate& d = w.scene().distractors[2];
@@ -282,7 +286,8 @@ TEST(WorldRender, DeterministicFromSeedAndFrame) {
 TEST(WorldRender, LightingPerView) {
   const std::string base = "views: [0, 180]\n";
   const World bright(parseScene(plateScene("  []\n", 0, base + "lighting: [{gain: 1}, {gain: 1}]\n"), kVirtual));
-  const World dim(parseScene(plateScene("  []\n", 0, base + "lighting: [{gain: 1}, {gain: 0.5, offset: 4}]\n"), kVirtual));
+  const World dim(
+      parseScene(plateScene("  []\n", 0, base + "lighting: [{gain: 1}, {gain: 0.5, offset: 4}]\n"), kVirtual));
   cv::Mat l1, r1, l2, r2;
   bright.renderStereo(180, 0, l1, r1);
   dim.renderStereo(180, 0, l2, r2);

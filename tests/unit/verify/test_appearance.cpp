@@ -2,7 +2,6 @@
 // the wide image, on real photos: a small, dim, grey copy of the sample is the peak, though SIFT
 // gives it too few features to vote for it.
 #include <gtest/gtest.h>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -60,27 +59,28 @@ TEST(Appearance, ASmallDimCopyOfTheSampleIsThePeak) {
   // templates correlate with much of any photo; that, not the target, bounds what else scores.
   const cv::Mat sample = grey("box.png");
   for (const int w : {36, 44, 52, 64})
-  for (const char* bg : {"stuff.jpg", "home.jpg", "building.jpg"}) {
-    SCOPED_TRACE(std::string(bg) + " at " + std::to_string(w) + " px");
-    const cv::Point c(420, 300);
-    const cv::Mat frame = frameWith(sample, c, w, 0.55, 12, bg);  // dim
-    const cv::Size out(40, 30);
-    const cv::Mat score = templateScoreMap(frame, sample, widthsBetween(20, 160, 1.1), out);
-    ASSERT_EQ(score.size(), out);
-    double best = 0;
-    cv::Point at;
-    cv::minMaxLoc(score, nullptr, &best, nullptr, &at);
-    EXPECT_NEAR(at.x, c.x / 16, 1);
-    EXPECT_NEAR(at.y, c.y / 16, 1);
-    EXPECT_GT(best, 0.8);
-    // Everything else in the real photo scores clearly lower.
-    cv::Mat rest = score.clone();
-    rest(cv::Rect(at.x - 2, at.y - 2, 5, 5) & cv::Rect({0, 0}, out)).setTo(0);
-    double other = 0;
-    cv::Point oat;
-    cv::minMaxLoc(rest, nullptr, &other, nullptr, &oat);
-    EXPECT_LT(other, best - 0.05) << "background peak " << other << " at " << oat << " vs target " << best << " at " << at;
-  }
+    for (const char* bg : {"stuff.jpg", "home.jpg", "building.jpg"}) {
+      SCOPED_TRACE(std::string(bg) + " at " + std::to_string(w) + " px");
+      const cv::Point c(420, 300);
+      const cv::Mat frame = frameWith(sample, c, w, 0.55, 12, bg);  // dim
+      const cv::Size out(40, 30);
+      const cv::Mat score = templateScoreMap(frame, sample, widthsBetween(20, 160, 1.1), out);
+      ASSERT_EQ(score.size(), out);
+      double best = 0;
+      cv::Point at;
+      cv::minMaxLoc(score, nullptr, &best, nullptr, &at);
+      EXPECT_NEAR(at.x, c.x / 16, 1);
+      EXPECT_NEAR(at.y, c.y / 16, 1);
+      EXPECT_GT(best, 0.8);
+      // Everything else in the real photo scores clearly lower.
+      cv::Mat rest = score.clone();
+      rest(cv::Rect(at.x - 2, at.y - 2, 5, 5) & cv::Rect({0, 0}, out)).setTo(0);
+      double other = 0;
+      cv::Point oat;
+      cv::minMaxLoc(rest, nullptr, &other, nullptr, &oat);
+      EXPECT_LT(other, best - 0.05) << "background peak " << other << " at " << oat << " vs target " << best << " at "
+                                    << at;
+    }
 }
 
 TEST(Appearance, TheLocatorGivesTheAppearanceMapWithTheVotes) {
