@@ -196,6 +196,8 @@ void readControl(MapReader& r, ControlConfig& c) {
   r.integer("max_output_bytes", c.max_output_bytes, 4096, 64 << 20);
   r.number("reply_timeout_s", c.reply_timeout_s, 0.1, 600);
   r.number("search_reply_timeout_s", c.search_reply_timeout_s, 0.1, 600);
+  r.integer("max_requests_per_client", c.max_requests_per_client, 1, 64);
+  r.number("max_connects_per_uid_s", c.max_connects_per_uid_s, 1, 100000);
 }
 
 void readThreads(MapReader& r, ThreadConfig& c) {

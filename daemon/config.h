@@ -31,6 +31,9 @@ struct ControlConfig {
   int max_output_bytes = 1 << 20;      // unsent bytes for one client before it is dropped
   double reply_timeout_s = 5;          // a command the controller does not answer in time fails
   double search_reply_timeout_s = 30;  // the same for search, answered once its sample is prepared
+  int max_requests_per_client = 4;     // requests of one client read and not yet answered; the
+                                       // rest wait in its socket (replies stay in order)
+  double max_connects_per_uid_s = 100;  // new connections a second per uid (a burst of twice that)
 };
 
 struct ThreadConfig {

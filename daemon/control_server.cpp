@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <vector>
@@ -78,10 +79,16 @@ saccade::Result<Listener, std::string> openListener(const ControlConfig& config,
       ::close(fd);
       return R::failure(config.socket + " exists and is not a socket");
     }
-    // A live daemon answers a connect; a stale socket file does not and is replaced.
-    const int probe = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
-    const bool live = probe >= 0 && ::connect(probe, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0;
-    if (probe >= 0) ::close(probe);
+    // A live daemon's socket takes a connect; a stale socket file refuses it and is replaced. The
+    // probe never waits: a daemon that is stopped (SIGSTOP) with a full backlog made a blocking
+    // connect wait for minutes, deaf to SIGTERM (issue 18). EAGAIN is a full backlog: live.
+    const int probe = ::socket(AF_UNIX, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+    bool live = false;
+    if (probe >= 0) {
+      live = ::connect(probe, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) == 0 || errno == EAGAIN ||
+             errno == EINPROGRESS;
+      ::close(probe);
+    }
     if (live) {
       ::close(fd);
       return R::failure(config.socket + " is in use by another running daemon");
@@ -138,12 +145,11 @@ void ControlServer::wake() {
   [[maybe_unused]] ssize_t n = ::write(wake_fd_, &one, sizeof(one));
 }
 
-bool ControlServer::privileged(int fd, uid_t uid, gid_t gid) const {
-  if (uid == 0 || uid == ::geteuid()) return true;
-  if (group_ == static_cast<gid_t>(-1)) return false;
-  if (gid == group_) return true;
-  // Supplementary groups as the kernel has them for the peer (SO_PEERGROUPS, Linux 4.13),
-  // once per connection; the NSS group database only where the kernel cannot say.
+namespace {
+
+// The peer's supplementary groups as the kernel has them (SO_PEERGROUPS, Linux 4.13); the NSS
+// group database only where the kernel cannot say.
+std::vector<gid_t> peerGroups(int fd, uid_t uid, gid_t gid) {
   std::vector<gid_t> groups(64);
   socklen_t len = static_cast<socklen_t>(groups.size() * sizeof(gid_t));
   int rc = getsockopt(fd, SOL_SOCKET, SO_PEERGROUPS, groups.data(), &len);
@@ -153,24 +159,30 @@ bool ControlServer::privileged(int fd, uid_t uid, gid_t gid) const {
     rc = getsockopt(fd, SOL_SOCKET, SO_PEERGROUPS, groups.data(), &len);
   }
   if (rc == 0) {
-    for (std::size_t i = 0; i < len / sizeof(gid_t); ++i) {
-      if (groups[i] == group_) return true;
-    }
-    return false;
+    groups.resize(len / sizeof(gid_t));
+    return groups;
   }
   std::vector<char> buf(16384);
   passwd pw{};
   passwd* found = nullptr;
-  if (getpwuid_r(uid, &pw, buf.data(), buf.size(), &found) != 0 || !found) return false;
+  if (getpwuid_r(uid, &pw, buf.data(), buf.size(), &found) != 0 || !found) return {};
   int n = static_cast<int>(groups.size());
   if (getgrouplist(pw.pw_name, gid, groups.data(), &n) < 0) {
     groups.resize(static_cast<std::size_t>(n));
-    if (getgrouplist(pw.pw_name, gid, groups.data(), &n) < 0) return false;
+    if (getgrouplist(pw.pw_name, gid, groups.data(), &n) < 0) return {};
   }
-  for (int i = 0; i < n; ++i) {
-    if (groups[static_cast<std::size_t>(i)] == group_) return true;
-  }
-  return false;
+  groups.resize(static_cast<std::size_t>(n));
+  return groups;
+}
+
+constexpr std::size_t kMaxPendingFds = 4;  // descriptors a client may send ahead of its requests
+
+}  // namespace
+
+bool ControlServer::privileged(const Client& c) const {
+  if (c.uid == 0 || c.uid == ::geteuid()) return true;
+  if (group_ == static_cast<gid_t>(-1)) return false;
+  return c.gid == group_ || std::find(c.groups.begin(), c.groups.end(), group_) != c.groups.end();
 }
 
 void ControlServer::run(Worker& w) {
@@ -192,7 +204,19 @@ void ControlServer::run(Worker& w) {
         [[maybe_unused]] ssize_t r = ::read(wake_fd_, &v, sizeof(v));
       } else if (auto it = clients_.find(tag); it != clients_.end() && !it->second->dead) {
         Client& c = *it->second;
-        if (what & (EPOLLIN | EPOLLHUP | EPOLLERR)) readFrom(c);
+        if (what & (EPOLLHUP | EPOLLERR)) {
+          // Gone both ways: what it sent is still handled, but it is taken out of the poll set
+          // (EPOLLHUP cannot be masked, and a paused client would spin the loop).
+          if (!c.read_paused && !c.read_closed) readFrom(c);
+          if (!c.dead) {
+            c.hung_up = true;
+            c.read_closed = true;
+            epoll_ctl(epoll_fd_, EPOLL_CTL_DEL, c.fd, nullptr);
+            finishIfDone(c);
+          }
+          continue;
+        }
+        if (what & EPOLLIN) readFrom(c);
         if (!c.dead && (what & EPOLLOUT)) flush(c);
       }
     }
@@ -209,13 +233,6 @@ void ControlServer::accept() {
         spdlog::warn("control: accept: {}", std::strerror(errno));
       return;
     }
-    if (clients_.size() >= static_cast<std::size_t>(config_.max_clients)) {
-      bump(counters_.clients_rejected);
-      writeNow(fd, protocol::errorReply(nullptr, ErrorCode::TooManyClients,
-                                        "the daemon serves at most " + std::to_string(config_.max_clients) + " clients at once"));
-      ::close(fd);
-      continue;
-    }
     ucred cred{};
     socklen_t len = sizeof(cred);
     if (getsockopt(fd, SOL_SOCKET, SO_PEERCRED, &cred, &len) < 0) {
@@ -223,14 +240,73 @@ void ControlServer::accept() {
       ::close(fd);
       continue;
     }
+    // Connection churn from one uid must not lock out the others (issue 18): each uid has a rate
+    // of new connections, and when every slot is taken, a newcomer takes the slot of the idlest
+    // connection of the uid that holds the most, where that uid holds more than the newcomer's.
+    const auto refuse = [&](const std::string& why) {
+      bump(counters_.clients_rejected);
+      writeNow(fd, protocol::errorReply(nullptr, ErrorCode::TooManyClients, why));
+      ::close(fd);
+    };
+    // The uid's bucket of new connections.
+    const auto now = Clock::now();
+    const double rate = config_.max_connects_per_uid_s;
+    Bucket& bucket = buckets_.try_emplace(cred.uid, Bucket{2 * rate, now}).first->second;
+    bucket.tokens = std::min(2 * rate, bucket.tokens + rate * std::chrono::duration<double>(now - bucket.at).count());
+    bucket.at = now;
+    if (bucket.tokens < 1) {
+      refuse("uid " + std::to_string(cred.uid) + " opens connections faster than control.max_connects_per_uid_s (" +
+             fmt::format("{:g}", rate) + " a second); try again");
+      continue;
+    }
+    bucket.tokens -= 1;
+    if (buckets_.size() > 4096) {  // forget full buckets: they hold nothing
+      for (auto it = buckets_.begin(); it != buckets_.end();)
+        it = it->second.tokens >= 2 * rate - 1 && it->first != cred.uid ? buckets_.erase(it) : std::next(it);
+    }
+    // Every slot taken: the uid holding the most gives up its idlest connection to another uid.
+    std::map<uid_t, int> held;
+    std::size_t live = 0;
+    for (const auto& [id, c] : clients_) {
+      if (c->dead) continue;
+      ++live;
+      ++held[c->uid];
+    }
+    if (live >= static_cast<std::size_t>(config_.max_clients)) {
+      uid_t top = cred.uid;
+      int most = 0;
+      for (const auto& [u, n] : held) {
+        if (n > most) most = n, top = u;
+      }
+      Client* victim = nullptr;
+      if (top != cred.uid && most > held[cred.uid] + 1) {
+        for (auto& [id, c] : clients_) {
+          if (c->dead || c->uid != top || !c->slots.empty()) continue;
+          // Idle connections first, watchers last.
+          if (!victim || (victim->watching && !c->watching) || (victim->watching == c->watching && c->last < victim->last))
+            victim = c.get();
+        }
+      }
+      if (!victim) {
+        refuse("the daemon serves at most " + std::to_string(config_.max_clients) + " clients at once");
+        continue;
+      }
+      bump(counters_.clients_rejected);
+      writeNow(victim->fd, protocol::errorReply(nullptr, ErrorCode::TooManyClients,
+                                                "closed to make room for another user: uid " + std::to_string(top) + " holds " +
+                                                    std::to_string(most) + " of the " + std::to_string(config_.max_clients) +
+                                                    " connections"));
+      drop(victim->id, "evicted for another uid (max_clients)");
+    }
     auto c = std::make_unique<Client>();
     c->fd = fd;
     c->id = next_client_++;
     c->uid = cred.uid;
     c->gid = cred.gid;
     c->pid = cred.pid;
-    c->privileged = privileged(fd, cred.uid, cred.gid);
-    c->last = Clock::now();
+    c->groups = peerGroups(fd, cred.uid, cred.gid);
+    c->privileged = privileged(*c);
+    c->last = now;
     epoll_event ev{};
     ev.events = EPOLLIN | EPOLLRDHUP;
     ev.data.u64 = c->id;
@@ -246,80 +322,130 @@ void ControlServer::accept() {
 
 void ControlServer::readFrom(Client& c) {
   char buf[16384];
-  for (;;) {
-    const ssize_t n = ::recv(c.fd, buf, sizeof(buf), 0);
-    if (n == 0) {
-      c.read_closed = true;  // half-closed: answer what is pending, then close
-      epoll_event ev{};
-      ev.events = c.want_write ? static_cast<unsigned>(EPOLLOUT) : 0u;
-      ev.data.u64 = c.id;
-      epoll_ctl(epoll_fd_, EPOLL_CTL_MOD, c.fd, &ev);
-      break;
-    }
+  alignas(cmsghdr) char control[CMSG_SPACE(sizeof(int) * kMaxPendingFds)];
+  while (!c.dead && !c.read_closed) {
+    // Its quota in flight: the rest stays in the socket (backpressure), read when replies go out.
+    if (c.slots.size() >= static_cast<std::size_t>(config_.max_requests_per_client)) break;
+    iovec iov{buf, sizeof(buf)};
+    msghdr msg{};
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    msg.msg_control = control;
+    msg.msg_controllen = sizeof(control);
+    const ssize_t n = ::recvmsg(c.fd, &msg, MSG_CMSG_CLOEXEC);
     if (n < 0) {
       if (errno == EINTR) continue;
       if (errno != EAGAIN && errno != EWOULDBLOCK) drop(c.id, "read error");
       break;
     }
+    bool too_many = (msg.msg_flags & MSG_CTRUNC) != 0;
+    for (cmsghdr* h = CMSG_FIRSTHDR(&msg); h; h = CMSG_NXTHDR(&msg, h)) {
+      if (h->cmsg_level != SOL_SOCKET || h->cmsg_type != SCM_RIGHTS) continue;
+      const std::size_t count = (h->cmsg_len - CMSG_LEN(0)) / sizeof(int);
+      for (std::size_t i = 0; i < count; ++i) {
+        int fd = -1;
+        std::memcpy(&fd, CMSG_DATA(h) + i * sizeof(int), sizeof(int));
+        UniqueFd owned(fd);
+        if (c.fds.size() < kMaxPendingFds) c.fds.push_back(std::move(owned));
+        else too_many = true;
+      }
+    }
+    if (too_many) {
+      bump(counters_.bad_requests);
+      writeNow(c.fd, protocol::errorReply(nullptr, ErrorCode::BadRequest,
+                                          "more descriptors than requests that use them (at most " +
+                                              std::to_string(kMaxPendingFds) + " ahead)"));
+      drop(c.id, "too many descriptors");
+      return;
+    }
+    if (n == 0) {
+      c.read_closed = true;  // half-closed: answer what is pending, then close
+      break;
+    }
     c.last = Clock::now();
     c.in.append(buf, static_cast<std::size_t>(n));
-    std::size_t start = 0;
-    for (;;) {
-      const auto nl = c.in.find('\n', start);
-      if (nl == std::string::npos) break;
-      std::string_view line(c.in.data() + start, nl - start);
-      start = nl + 1;
-      if (line.size() > static_cast<std::size_t>(config_.max_line_bytes)) {
-        c.in.clear();
-        start = 0;
-        bump(counters_.bad_requests);
-        writeNow(c.fd, protocol::errorReply(nullptr, ErrorCode::LineTooLong,
-                                            "a request line may have at most " + std::to_string(config_.max_line_bytes) + " bytes"));
-        drop(c.id, "oversized line");
-        return;
-      }
-      if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-      if (!line.empty()) handleLine(c, line);
-      if (c.dead) return;
-    }
-    c.in.erase(0, start);
-    // The length is checked before parsing: a line that never ends cannot grow the buffer.
-    if (c.in.size() > static_cast<std::size_t>(config_.max_line_bytes)) {
+    processInput(c);
+  }
+  if (c.dead) return;
+  updateEvents(c);
+  finishIfDone(c);
+}
+
+void ControlServer::processInput(Client& c) {
+  // Not re-entered: answering a line releases slots, and release() comes back here.
+  if (c.processing) return;
+  c.processing = true;
+  struct Done {
+    bool& flag;
+    ~Done() { flag = false; }
+  } done{c.processing};
+  std::size_t start = 0;
+  while (!c.dead && c.slots.size() < static_cast<std::size_t>(config_.max_requests_per_client)) {
+    const auto nl = c.in.find('\n', start);
+    if (nl == std::string::npos) break;
+    std::string_view line(c.in.data() + start, nl - start);
+    start = nl + 1;
+    if (line.size() > static_cast<std::size_t>(config_.max_line_bytes)) {
       bump(counters_.bad_requests);
       writeNow(c.fd, protocol::errorReply(nullptr, ErrorCode::LineTooLong,
                                           "a request line may have at most " + std::to_string(config_.max_line_bytes) + " bytes"));
       drop(c.id, "oversized line");
       return;
     }
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (!line.empty()) handleLine(c, line);
   }
-  if (c.read_closed && c.pending.empty() && !c.want_write) drop(c.id, "closed by peer");
+  if (c.dead) return;
+  c.in.erase(0, start);
+  // The length is checked before parsing: a line that never ends cannot grow the buffer. Lines
+  // held back by the quota are complete and were read in bounded chunks.
+  const auto nl = c.in.find('\n');
+  if ((nl == std::string::npos ? c.in.size() : nl) > static_cast<std::size_t>(config_.max_line_bytes)) {
+    bump(counters_.bad_requests);
+    writeNow(c.fd, protocol::errorReply(nullptr, ErrorCode::LineTooLong,
+                                        "a request line may have at most " + std::to_string(config_.max_line_bytes) + " bytes"));
+    drop(c.id, "oversized line");
+  }
 }
 
 void ControlServer::handleLine(Client& c, std::string_view line) {
   auto parsed = protocol::parseRequest(line);
   if (!parsed) {
     bump(counters_.bad_requests);
-    send(c, protocol::errorReply(parsed.error().id, parsed.error().code, parsed.error().message));
+    answer(c, protocol::errorReply(parsed.error().id, parsed.error().code, parsed.error().message));
     return;
   }
   protocol::Request& req = parsed.value();
+  // A descriptor announced with the request is claimed even when the request is refused, so the
+  // next one cannot take it.
+  std::shared_ptr<const UniqueFd> fd;
+  if (req.body.is_object() && req.body.value("fd", false)) {
+    if (c.fds.empty()) {
+      bump(counters_.bad_requests);
+      answer(c, protocol::errorReply(req.id, ErrorCode::BadRequest,
+                                     "\"fd\": true, but no descriptor came with the request (SCM_RIGHTS)"));
+      return;
+    }
+    fd = std::make_shared<const UniqueFd>(std::move(c.fds.front()));
+    c.fds.pop_front();
+  }
   if (protocol::isMutating(req.cmd, req.body) && !c.privileged) {
     bump(counters_.permission_denied);
     spdlog::warn("control: refused '{}' from uid {} (pid {}): not root and not in the control group", protocol::toString(req.cmd), c.uid, c.pid);
-    send(c, protocol::errorReply(req.id, ErrorCode::PermissionDenied,
-                                 std::string(protocol::toString(req.cmd)) + " needs root or membership of the control group"));
+    answer(c, protocol::errorReply(req.id, ErrorCode::PermissionDenied,
+                                   std::string(protocol::toString(req.cmd)) + " needs root or membership of the control group"));
     return;
   }
   switch (req.cmd) {
     case protocol::Command::Version:
-      send(c, protocol::okReply(req.id, {{"daemon", "saccaded"}, {"version", SACCADE_VERSION}, {"protocol", protocol::kVersion}}));
+      answer(c, protocol::okReply(req.id, {{"daemon", "saccaded"}, {"version", SACCADE_VERSION}, {"protocol", protocol::kVersion}}));
       return;
     case protocol::Command::Config:
-      send(c, protocol::okReply(req.id, effective_config_()));
+      answer(c, protocol::okReply(req.id, effective_config_()));
       return;
     case protocol::Command::Watch:
       c.watching = true;
-      send(c, protocol::okReply(req.id, {{"watching", true}}));
+      answer(c, protocol::okReply(req.id, {{"watching", true}}));
       return;
     default: break;
   }
@@ -327,20 +453,66 @@ void ControlServer::handleLine(Client& c, std::string_view line) {
   const json id = req.id;
   // A search is answered once its sample is prepared (SIFT, seconds for a large image).
   const double wait_s = req.cmd == protocol::Command::Search ? config_.search_reply_timeout_s : config_.reply_timeout_s;
-  if (!controller_.push(ControlRequest{c.id, seq, std::move(req), c.privileged})) {
+  ControlRequest cr{c.id, seq, std::move(req), c.privileged};
+  cr.uid = c.uid;
+  cr.gid = c.gid;
+  cr.groups = c.groups;
+  cr.fd = std::move(fd);
+  if (!controller_.push(std::move(cr))) {
     bump(counters_.controller_queue_full);
-    send(c, protocol::errorReply(id, ErrorCode::Busy, "the controller's queue is full; try again"));
+    answer(c, protocol::errorReply(id, ErrorCode::Busy, "the controller's queue is full; try again"));
     return;
   }
-  c.pending.emplace(seq, Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(wait_s)));
-  // Keep the id to answer a timeout with it.
-  timeout_ids_[seq] = id;
+  Slot slot;
+  slot.seq = seq;
+  slot.deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(wait_s));
+  slot.id = id;
+  c.slots.push_back(std::move(slot));
+}
+
+void ControlServer::answer(Client& c, std::string line) {
+  Slot slot;
+  slot.ready = true;
+  slot.line = std::move(line);
+  c.slots.push_back(std::move(slot));
+  release(c);
+}
+
+void ControlServer::release(Client& c) {
+  const std::size_t before = c.slots.size();
+  while (!c.dead && !c.slots.empty() && c.slots.front().ready) {
+    const std::string line = std::move(c.slots.front().line);
+    c.slots.pop_front();
+    send(c, line);
+  }
+  if (c.dead || c.slots.size() == before) return;
+  // Room in the quota again: the lines already read first, then the socket.
+  if (c.slots.size() < static_cast<std::size_t>(config_.max_requests_per_client) && c.in.find('\n') != std::string::npos)
+    processInput(c);
+  if (!c.dead) updateEvents(c);
 }
 
 void ControlServer::send(Client& c, const std::string& line) {
   if (c.dead) return;
   c.out.append(line);
   flush(c);
+}
+
+void ControlServer::updateEvents(Client& c) {
+  if (c.dead || c.hung_up) return;
+  c.read_paused = c.slots.size() >= static_cast<std::size_t>(config_.max_requests_per_client);
+  const bool want = c.out.size() > c.out_off;
+  c.want_write = want;
+  epoll_event ev{};
+  ev.events = (c.read_closed || c.read_paused ? 0u : static_cast<unsigned>(EPOLLIN | EPOLLRDHUP)) |
+              (want ? static_cast<unsigned>(EPOLLOUT) : 0u);
+  ev.data.u64 = c.id;
+  epoll_ctl(epoll_fd_, EPOLL_CTL_MOD, c.fd, &ev);
+}
+
+void ControlServer::finishIfDone(Client& c) {
+  if (!c.dead && c.read_closed && c.slots.empty() && c.out.size() == c.out_off && c.in.find('\n') == std::string::npos)
+    drop(c.id, "closed by peer");
 }
 
 void ControlServer::flush(Client& c) {
@@ -368,15 +540,8 @@ void ControlServer::flush(Client& c) {
     drop(c.id, "not reading its replies");
     return;
   }
-  const bool want = unsent > 0;
-  if (want != c.want_write) {
-    c.want_write = want;
-    epoll_event ev{};
-    ev.events = (c.read_closed ? 0u : static_cast<unsigned>(EPOLLIN | EPOLLRDHUP)) | (want ? static_cast<unsigned>(EPOLLOUT) : 0u);
-    ev.data.u64 = c.id;
-    epoll_ctl(epoll_fd_, EPOLL_CTL_MOD, c.fd, &ev);
-  }
-  if (!want && c.read_closed && c.pending.empty()) drop(c.id, "closed by peer");
+  if ((unsent > 0) != c.want_write) updateEvents(c);
+  finishIfDone(c);
 }
 
 void ControlServer::drop(std::uint64_t id, const char* why) {
@@ -402,13 +567,14 @@ void ControlServer::drainOutbox() {
       }
       continue;
     }
-    timeout_ids_.erase(m.seq);
     auto it = clients_.find(m.client);
     if (it == clients_.end() || it->second->dead) continue;
     Client& c = *it->second;
-    if (c.pending.erase(m.seq) == 0) continue;  // already answered with a timeout
-    send(c, m.line);
-    if (!c.dead && c.read_closed && c.pending.empty() && !c.want_write) drop(c.id, "closed by peer");
+    auto slot = std::find_if(c.slots.begin(), c.slots.end(), [&](const Slot& s) { return s.seq == m.seq && !s.ready; });
+    if (slot == c.slots.end()) continue;  // already answered with a timeout
+    slot->ready = true;
+    slot->line = std::move(m.line);
+    release(c);
   }
 }
 
@@ -418,26 +584,21 @@ void ControlServer::housekeeping() {
   for (auto& [id, cp] : clients_) {
     Client& c = *cp;
     if (c.dead) continue;
-    for (auto p = c.pending.begin(); p != c.pending.end();) {
-      if (now > p->second) {
-        auto tid = timeout_ids_.find(p->first);
-        const json rid = tid == timeout_ids_.end() ? json(nullptr) : tid->second;
-        if (tid != timeout_ids_.end()) timeout_ids_.erase(tid);
-        p = c.pending.erase(p);
-        send(c, protocol::errorReply(rid, ErrorCode::Timeout, "the controller did not answer in time"));
-        if (c.dead) break;
-      } else {
-        ++p;
-      }
+    bool expired = false;
+    for (Slot& s : c.slots) {
+      if (s.ready || now <= s.deadline) continue;
+      s.ready = true;
+      s.line = protocol::errorReply(s.id, ErrorCode::Timeout, "the controller did not answer in time");
+      expired = true;
     }
-    if (!c.dead && !c.watching && c.pending.empty() && now - c.last > idle) drop(c.id, "idle");
+    if (expired) release(c);
+    if (!c.dead && !c.watching && c.slots.empty() && now - c.last > idle) drop(c.id, "idle");
   }
   for (auto id : doomed_) {
     auto it = clients_.find(id);
     if (it == clients_.end()) continue;
     epoll_ctl(epoll_fd_, EPOLL_CTL_DEL, it->second->fd, nullptr);
     ::close(it->second->fd);
-    for (const auto& [seq, deadline] : it->second->pending) timeout_ids_.erase(seq);
     clients_.erase(it);
   }
   doomed_.clear();

@@ -13,12 +13,14 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "common/result.h"
 #include "config.h"
 #include "counters.h"
 #include "messages.h"
 #include "queues.h"
+#include "unique_fd.h"
 
 namespace saccade::daemon {
 
@@ -48,33 +50,56 @@ class ControlServer {
   void wake();
 
  private:
+  // One reply owed to a client, in the order of its requests: replies are sent only from the
+  // front, so they come out in order however the controller and the server answer them.
+  struct Slot {
+    std::uint64_t seq = 0;  // 0: answered by the server itself
+    bool ready = false;
+    std::string line;
+    std::chrono::steady_clock::time_point deadline;
+    nlohmann::json id;  // the request's id, for a timeout reply
+  };
   struct Client {
     int fd = -1;
     std::uint64_t id = 0;
     uid_t uid = 0;
     gid_t gid = 0;
     pid_t pid = 0;
+    std::vector<gid_t> groups;  // supplementary groups (SO_PEERGROUPS)
     bool privileged = false;
     bool watching = false;
     bool read_closed = false;
+    bool read_paused = false;  // its quota of requests is in flight; lines wait in the socket
+    bool processing = false;   // in processInput()
+    bool hung_up = false;      // the peer closed both ways; out of the poll set
     bool dead = false;
     std::string in;
     std::string out;
     std::size_t out_off = 0;
     bool want_write = false;
     std::chrono::steady_clock::time_point last;
-    std::map<std::uint64_t, std::chrono::steady_clock::time_point> pending;  // seq -> deadline
+    std::deque<Slot> slots;
+    std::deque<UniqueFd> fds;  // descriptors received (SCM_RIGHTS), claimed by "fd": true requests
+  };
+  struct Bucket {  // new connections of one uid: a token bucket
+    double tokens = 0;
+    std::chrono::steady_clock::time_point at;
   };
 
   void accept();
   void readFrom(Client& c);
+  void processInput(Client& c);
   void handleLine(Client& c, std::string_view line);
+  void answer(Client& c, std::string line);
+  void release(Client& c);
   void send(Client& c, const std::string& line);
   void flush(Client& c);
+  void updateEvents(Client& c);
+  void finishIfDone(Client& c);
   void drop(std::uint64_t id, const char* why);
   void drainOutbox();
   void housekeeping();
-  bool privileged(int fd, uid_t uid, gid_t gid) const;
+  bool privileged(const Client& c) const;
 
   ControlConfig config_;
   Listener listener_;
@@ -88,7 +113,7 @@ class ControlServer {
   std::uint64_t next_client_ = 1;
   std::uint64_t next_seq_ = 1;
   std::map<std::uint64_t, std::unique_ptr<Client>> clients_;
-  std::map<std::uint64_t, nlohmann::json> timeout_ids_;  // seq -> request id, for timeout replies
+  std::map<uid_t, Bucket> buckets_;
   std::deque<std::uint64_t> doomed_;
 };
 

@@ -1,6 +1,7 @@
 // The controller thread.
 #include "controller.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -9,9 +10,11 @@
 #include <system_error>
 
 #include <pthread.h>
+#include <unistd.h>
 
 #include <spdlog/spdlog.h>
 
+#include "common/printable.h"
 #include "engine_params.h"
 #include "logging.h"
 #include "notify.h"
@@ -32,7 +35,10 @@ Controller::Controller(const Config& config, Counters& counters, SpscQueue<Serve
       outbox_(outbox),
       hooks_(std::move(hooks)),
       engine_(std::move(engine)),
-      inbox_(static_cast<unsigned>(threadSpec("controller").queue_depth)),
+      // Room for every client's quota of requests and the lifecycle messages: a full inbox can
+      // only come from a stalled controller, never from one client's burst (issue 18).
+      inbox_(static_cast<unsigned>(std::max(threadSpec("controller").queue_depth,
+                                            config.control.max_clients * config.control.max_requests_per_client + 16))),
       started_(std::chrono::steady_clock::now()) {}
 
 struct Controller::PendingStart {
@@ -135,7 +141,9 @@ void Controller::emit(const std::string& kind, json fields, const std::string& l
   fields["event"] = kind;
   fields["seq"] = ++event_seq_;
   fields["t"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
-  fields["message"] = line;
+  // The human line is printable for raw watchers too; structured fields stay exact (JSON
+  // escapes their control characters, saccadectl escapes what it shows).
+  fields["message"] = printable(line);
   if (!outbox_.try_enqueue(ServerMessage{0, 0, protocol::eventLine(fields)})) {
     bump(counters_.outbox_full);
     return;
@@ -151,14 +159,23 @@ void Controller::setState(const std::string& state, const std::string& detail) {
   notify::status(status);
   emit("state", {{"state", state}, {"detail", detail}}, "state " + status);
   if (state == "done" || state == "stopped" || state == "failed") {
+    // The pictures first: a file that could not be written is a fault the summary must count.
+    json files = json::object();
+    std::string pictures_error;
+    if (engine_ && !pictures_dir_.empty()) {
+      UniqueFd dirfd;
+      pictures_error = openOwnDir(pictures_dir_, dirfd);
+      if (pictures_error.empty()) pictures_error = engine_->snapshot(OutputDir{dirfd.get(), pictures_dir_, Peer::self()}, files);
+      if (!pictures_error.empty()) {
+        bump(counters_.faults_reported);
+        emit("fault", {{"device", "disk"}, {"fault", "pictures_write"}, {"action", "continue"}, {"detail", pictures_error}},
+             "fault: disk: pictures not written to " + pictures_dir_ + ": " + pictures_error + " [continue]", true);
+      }
+    }
     json result = statusJson();
     if (engine_ && !pictures_dir_.empty()) {
-      std::error_code ec;
-      std::filesystem::create_directories(pictures_dir_, ec);
-      json files = json::object();
-      const std::string err = engine_->snapshot(pictures_dir_, files);
-      if (!err.empty()) spdlog::warn("pictures not written to {}: {}", pictures_dir_, err);
       result["pictures"] = files;
+      if (!pictures_error.empty()) result["pictures_error"] = pictures_error;
     }
     {
       std::lock_guard lock(result_mutex_);
@@ -203,6 +220,18 @@ json Controller::weightsJson() const {
   return {{"names", names}, {"values", values}};
 }
 
+// A path a client names is opened by the daemon only for a client whose rights include the
+// daemon's (root, or the daemon's own user): for anyone else the daemon would read or write with
+// rights the client may not have (issue 18). They pass the descriptor, as saccadectl does.
+bool Controller::daemonMayOpenFor(const ControlRequest& r) { return r.uid == 0 || r.uid == ::geteuid(); }
+
+void Controller::refusePath(const ControlRequest& r, const char* what) {
+  reply(r, protocol::errorReply(r.request.id, ErrorCode::PermissionDenied,
+                                std::string("the daemon opens a ") + what +
+                                    " by its path only for root and its own user; send its descriptor with the "
+                                    "request (\"fd\": true and SCM_RIGHTS), as saccadectl does"));
+}
+
 void Controller::handle(ControlRequest& r) {
   const json& b = r.request.body;
   const json& id = r.request.id;
@@ -238,12 +267,20 @@ void Controller::handle(ControlRequest& r) {
       s.count = b["count"].get<int>();
       s.strategy = b.value("strategy", config_.search.strategy);
       s.views = b.value("views", config_.search.views);
-      // The error_code form: a symlink loop, a name too long or a directory the daemon may not
-      // search throws from the other (issue 18), which ended the daemon.
-      std::error_code exists_ec;
-      if (!s.sample.empty() && !std::filesystem::exists(s.sample, exists_ec)) {
-        reply(r, protocol::errorReply(id, ErrorCode::NotFound, "sample image not found: " + s.sample));
+      const bool by_fd = b.value("fd", false);
+      if (by_fd && !r.fd) {
+        reply(r, protocol::errorReply(id, ErrorCode::BadRequest, "\"fd\": true, but no descriptor came with the request"));
         return;
+      }
+      if (!by_fd && !s.sample.empty()) {
+        if (!daemonMayOpenFor(r)) return refusePath(r, "sample");
+        // The error_code form: a symlink loop, a name too long or a directory the daemon may not
+        // search throws from the other (issue 18), which ended the daemon.
+        std::error_code exists_ec;
+        if (!std::filesystem::exists(s.sample, exists_ec)) {
+          reply(r, protocol::errorReply(id, ErrorCode::NotFound, "sample image not found: " + s.sample));
+          return;
+        }
       }
       if (pending_) {
         reply(r, protocol::errorReply(id, ErrorCode::Busy,
@@ -261,9 +298,11 @@ void Controller::handle(ControlRequest& r) {
       p->sample = sample;
       p->since = std::chrono::steady_clock::now();
       try {
-        p->prepared = std::async(std::launch::async, [config = config_, sample] {
+        // The descriptor lives as long as the thread that reads through it.
+        std::shared_ptr<const UniqueFd> fd = by_fd ? r.fd : nullptr;
+        p->prepared = std::async(std::launch::async, [config = config_, sample, fd] {
           pthread_setname_np(pthread_self(), "sample-prep");
-          return prepareSample(config, sample);
+          return prepareSample(config, sample, fd ? fd->get() : -1);
         });
       } catch (const std::system_error& e) {  // no thread to be had (TasksMax, RLIMIT_NPROC)
         spdlog::error("cannot start a sample-prep thread: {}", e.what());
@@ -294,14 +333,29 @@ void Controller::handle(ControlRequest& r) {
     case Command::Snapshot: {
       if (!engine_) return noEngine();
       const std::string dir = b["dir"].get<std::string>();
-      std::error_code ec;
-      std::filesystem::create_directories(dir, ec);
-      if (ec) {
-        reply(r, protocol::errorReply(id, ErrorCode::NotFound, "cannot create " + dir + ": " + ec.message()));
+      UniqueFd own;
+      int dirfd = -1;
+      if (b.value("fd", false)) {
+        if (!r.fd) {
+          reply(r, protocol::errorReply(id, ErrorCode::BadRequest, "\"fd\": true, but no descriptor came with the request"));
+          return;
+        }
+        dirfd = r.fd->get();
+      } else {
+        if (!daemonMayOpenFor(r)) return refusePath(r, "folder");
+        if (std::string err = openOwnDir(dir, own); !err.empty()) {
+          reply(r, protocol::errorReply(id, ErrorCode::NotFound, err));
+          return;
+        }
+        dirfd = own.get();
+      }
+      const OutputDir out{dirfd, dir, Peer{r.uid, r.gid, r.groups}};
+      if (std::string err = peerMayWrite(dirfd, out.peer, dir); !err.empty()) {
+        reply(r, protocol::errorReply(id, ErrorCode::PermissionDenied, err));
         return;
       }
       json files = json::object();
-      const std::string err = engine_->snapshot(dir, files);
+      const std::string err = engine_->snapshot(out, files);
       result(err, {{"dir", dir}, {"files", files}}, ErrorCode::IoError);
       return;
     }

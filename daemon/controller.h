@@ -15,6 +15,7 @@
 #include "config.h"
 #include "counters.h"
 #include "messages.h"
+#include "output_dir.h"
 #include "queues.h"
 #include "saliency/weights.h"
 #include "search_engine.h"
@@ -54,6 +55,8 @@ class Controller {
   void handle(ControlRequest& r);
   void handle(Lifecycle& l);
   void reply(const ControlRequest& r, std::string line);
+  static bool daemonMayOpenFor(const ControlRequest& r);
+  void refusePath(const ControlRequest& r, const char* what);
   void emit(const std::string& kind, nlohmann::json fields, const std::string& line, bool warning = false);
   void setState(const std::string& state, const std::string& detail);
   nlohmann::json statusJson() const;

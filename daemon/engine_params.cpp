@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cstddef>
+#include <filesystem>
 #include <vector>
 
 #include <fcntl.h>
@@ -86,42 +87,41 @@ constexpr off_t kMaxSampleBytes = off_t{256} << 20;
 
 // The sample's bytes, read so that no file can block or flood the reader (issue 18): the open does
 // not wait (O_NONBLOCK: a FIFO without a writer, a device), only a regular file of at most
-// kMaxSampleBytes is read. "" when read, else why not, in words that do not tell a missing file
-// from one the daemon may not open.
+// kMaxSampleBytes is read, from offset 0 whatever the descriptor's position. "" when read, else
+// why not, in words that do not tell a missing file from one the daemon may not open.
+std::string readSampleFd(int fd, std::vector<uchar>& bytes) {
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) return "cannot read it as an image";
+  if (!S_ISREG(st.st_mode)) return "not a regular file";
+  if (st.st_size > kMaxSampleBytes) return "larger than 256 MiB";
+  bytes.resize(static_cast<std::size_t>(st.st_size));
+  std::size_t got = 0;
+  while (got < bytes.size()) {
+    const ssize_t n = ::pread(fd, bytes.data() + got, bytes.size() - got, static_cast<off_t>(got));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    got += static_cast<std::size_t>(n);
+  }
+  bytes.resize(got);
+  return "";
+}
+
 std::string readSampleFile(const std::string& path, std::vector<uchar>& bytes) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
   if (fd < 0) return "cannot read it as an image";
-  struct stat st {};
-  std::string err;
-  if (::fstat(fd, &st) != 0) {
-    err = "cannot read it as an image";
-  } else if (!S_ISREG(st.st_mode)) {
-    err = "not a regular file";
-  } else if (st.st_size > kMaxSampleBytes) {
-    err = "larger than 256 MiB";
-  } else {
-    bytes.resize(static_cast<std::size_t>(st.st_size));
-    std::size_t got = 0;
-    while (got < bytes.size()) {
-      const ssize_t n = ::read(fd, bytes.data() + got, bytes.size() - got);
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) break;
-      got += static_cast<std::size_t>(n);
-    }
-    bytes.resize(got);
-  }
+  std::string err = readSampleFd(fd, bytes);
   ::close(fd);
   return err;
 }
 
 }  // namespace
 
-PreparedSample prepareSample(const Config& c, const std::string& sample_path) {
+PreparedSample prepareSample(const Config& c, const std::string& sample_path, int fd) {
   const auto t0 = std::chrono::steady_clock::now();
   PreparedSample p;
   p.path = sample_path;
   std::vector<uchar> bytes;
-  if (std::string err = readSampleFile(sample_path, bytes); !err.empty()) {
+  if (std::string err = fd >= 0 ? readSampleFd(fd, bytes) : readSampleFile(sample_path, bytes); !err.empty()) {
     p.error = "sample " + sample_path + ": " + err;
     return p;
   }
@@ -158,6 +158,55 @@ PreparedSample prepareSample(const Config& c, const std::string& sample_path) {
   }
   p.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return p;
+}
+
+std::vector<std::pair<std::string, cv::Mat>> snapshotImages(const search::SearchMachine* machine, const cv::Mat& view,
+                                                            const cv::Mat& tele) {
+  std::vector<std::pair<std::string, cv::Mat>> images;
+  if (machine) {
+    if (auto maps = machine->maps(); maps && !maps->saliency.empty()) {
+      cv::Mat s;
+      cv::normalize(maps->saliency, s, 0, 255, cv::NORM_MINMAX, CV_8U);
+      images.emplace_back("saliency.png", s);
+    }
+    if (cv::Mat om = machine->objectMap(); !om.empty()) {
+      cv::Mat o;
+      om.convertTo(o, CV_8U);
+      images.emplace_back("object_map.png", o);
+    }
+  }
+  if (!view.empty()) images.emplace_back("wide_left.png", view);
+  if (!tele.empty()) images.emplace_back("telephoto.png", tele);
+  return images;
+}
+
+std::string writeSnapshot(const OutputDir& dir, const std::vector<std::pair<std::string, cv::Mat>>& images,
+                          nlohmann::json& files, const std::function<bool()>& inject,
+                          const std::function<void(const std::string& name, const std::string& error, bool injected)>& failed) {
+  std::string problems;
+  for (const auto& [name, img] : images) {
+    std::vector<unsigned char> png;
+    std::string err;
+    bool injected = false;
+    try {
+      if (!cv::imencode(".png", img, png)) err = "PNG encoding failed";
+    } catch (const cv::Exception& e) {
+      err = std::string("PNG encoding failed: ") + e.what();
+    }
+    if (err.empty()) {
+      injected = inject && inject();
+      err = writeFileAt(dir, name, png, injected);
+    }
+    if (err.empty()) {
+      files[name] = (std::filesystem::path(dir.shown) / name).string();
+      continue;
+    }
+    problems += (problems.empty() ? "" : "; ") + name + ": " + err;
+    if (failed) failed(name, err, injected);
+  }
+  if (!problems.empty()) return "snapshot incomplete: " + problems;
+  if (files.empty()) return "nothing to write yet: no search has produced maps or frames";
+  return "";
 }
 
 }  // namespace saccade::daemon

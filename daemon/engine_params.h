@@ -3,14 +3,17 @@
 // of a Config; thread-safe.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
-namespace cv {
-class Mat;
-}
+#include <nlohmann/json.hpp>
+#include <opencv2/core/mat.hpp>
 
 #include "config.h"
+#include "output_dir.h"
 #include "search/search.h"
 #include "verify/locator.h"
 #include "verify/verifier.h"
@@ -37,7 +40,20 @@ struct PreparedSample {
                                                    // verify.max_sample_side)
   double ms = 0;                                   // how long preparing it took
 };
-// Reads the sample once, downscales it to verify.max_sample_side and builds both from it.
-PreparedSample prepareSample(const Config& c, const std::string& sample_path);
+// Reads the sample once, downscales it to verify.max_sample_side and builds both from it. With
+// fd (the descriptor a client passed), the file is read through it and sample_path only names it;
+// without, the daemon opens sample_path itself.
+PreparedSample prepareSample(const Config& c, const std::string& sample_path, int fd = -1);
+
+// The pictures of a snapshot, by file name: the saliency map and the object map of the search
+// (machine may be null), the last wide view and the last telephoto frame (either may be empty).
+std::vector<std::pair<std::string, cv::Mat>> snapshotImages(const search::SearchMachine* machine, const cv::Mat& view,
+                                                            const cv::Mat& tele);
+// Encodes each as PNG and writes it into dir (writeFileAt); files gets name -> the path as the
+// client named it. inject() asks fault injection before each file; failed(name, error, injected)
+// hears of each file that could not be written. "" or what was not written.
+std::string writeSnapshot(const OutputDir& dir, const std::vector<std::pair<std::string, cv::Mat>>& images,
+                          nlohmann::json& files, const std::function<bool()>& inject,
+                          const std::function<void(const std::string& name, const std::string& error, bool injected)>& failed);
 
 }  // namespace saccade::daemon

@@ -634,32 +634,19 @@ class HwEngine final : public SearchEngine {
             {"base", base}};
   }
 
-  std::string snapshot(const std::string& dir, json& files) override {
-    auto write = [&](const std::string& name, const cv::Mat& img) {
-      if (img.empty()) return;
-      const std::string path = (std::filesystem::path(dir) / name).string();
-      if (cv::imwrite(path, img)) files[name] = path;
-    };
-    if (machine_) {
-      if (auto maps = machine_->maps(); maps && !maps->saliency.empty()) {
-        cv::Mat s;
-        cv::normalize(maps->saliency, s, 0, 255, cv::NORM_MINMAX, CV_8U);
-        write("saliency.png", s);
-      }
-      cv::Mat om = machine_->objectMap();
-      if (!om.empty()) {
-        cv::Mat o;
-        om.convertTo(o, CV_8U);
-        write("object_map.png", o);
-      }
-    }
-    write("wide_left.png", last_view_);
+  std::string snapshot(const OutputDir& dir, json& files) override {
+    cv::Mat tele;
     {
       std::lock_guard lock(tele_mutex_);
-      write("telephoto.png", last_tele_);
+      tele = last_tele_.clone();
     }
-    if (files.empty()) return "nothing to write yet: no search has produced maps or frames";
-    return "";
+    return writeSnapshot(dir, snapshotImages(machine_.get(), last_view_, tele), files, nullptr,
+                         [&](const std::string& name, const std::string& err, bool) {
+                           reporter_.report(sink_, {"disk", "snapshot_write",
+                                                    "cannot write " + (std::filesystem::path(dir.shown) / name).string() +
+                                                        ": " + err + "; the search goes on",
+                                                    "continue"});
+                         });
   }
 
   void reconfigure(const Config& config) override { config_ = config; }

@@ -189,7 +189,9 @@ int run(int argc, char** argv) {
   }
   if (!engine) spdlog::warn("no search engine built in: `search` will answer no_engine");
 
-  SpscQueue<ServerMessage> outbox(static_cast<std::size_t>(threadSpec("control").queue_depth));
+  // Replies to every client's quota of requests fit beside the events.
+  SpscQueue<ServerMessage> outbox(static_cast<std::size_t>(
+      threadSpec("control").queue_depth + config.control.max_clients * config.control.max_requests_per_client));
   ThreadGroup threads({config.threads.realtime, config.threads.cpus, config.debug.hang_thread, config.debug.hang_after_s});
   ControlServer* server_ptr = nullptr;
   Controller controller(config, counters, outbox,
@@ -228,7 +230,10 @@ int run(int argc, char** argv) {
     body["sample"] = search_sample == "scene" ? std::string() : std::filesystem::absolute(search_sample).string();
     if (!search_strategy.empty()) body["strategy"] = search_strategy;
     protocol::Request r{protocol::Command::Search, nullptr, body};
-    if (!controller.inbox().push(ControlRequest{~std::uint64_t{0}, 0, std::move(r), true})) spdlog::error("--search: controller queue full");
+    ControlRequest cr{~std::uint64_t{0}, 0, std::move(r), true};
+    cr.uid = ::geteuid();
+    cr.gid = ::getegid();
+    if (!controller.inbox().push(std::move(cr))) spdlog::error("--search: controller queue full");
   }
 
   // Supervisor: WATCHDOG=1 only while every heartbeat is fresh.
@@ -252,6 +257,9 @@ int run(int argc, char** argv) {
       std::printf("%s\n", result.dump(2).c_str());
       spdlog::info("search ended ({}); exiting (--exit-when-done)", state);
       if (state == "failed") exit_code = EX_SOFTWARE;
+      // --output asked for the pictures: a run that could not write them did not do its job
+      // (a full disk once exited 0 here, issue 18).
+      else if (result.contains("pictures_error")) exit_code = EX_CANTCREAT;
       break;
     }
 

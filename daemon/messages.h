@@ -1,13 +1,17 @@
 // The messages between saccaded's threads. Values; moved through the queues of queues.h.
 #pragma once
 
+#include <sys/types.h>
+
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <variant>
+#include <vector>
 
 #include "config.h"
 #include "protocol.h"
+#include "unique_fd.h"
 
 namespace saccade::daemon {
 
@@ -17,6 +21,12 @@ struct ControlRequest {
   std::uint64_t seq = 0;    // the server's number for this request; echoed in the reply
   protocol::Request request;
   bool privileged = false;  // root or the configured group (already checked for mutating ones)
+  uid_t uid = 0;            // the peer's credentials (SO_PEERCRED, SO_PEERGROUPS)
+  gid_t gid = 0;
+  std::vector<gid_t> groups;
+  // The descriptor that came with the request ("fd": true): the sample or the snapshot folder,
+  // opened by the client with its own rights.
+  std::shared_ptr<const UniqueFd> fd;
 };
 
 // main thread -> controller: lifecycle.

@@ -3,7 +3,9 @@
 
 #include <array>
 #include <cmath>
+#include <set>
 #include <utility>
+#include <vector>
 
 namespace saccade::daemon::protocol {
 
@@ -41,7 +43,8 @@ std::string checkFields(Command cmd, const json& j) {
   };
   switch (cmd) {
     case Command::Search: {
-      if (auto m = allowOnly({"sample", "count", "strategy", "views"}); !m.empty()) return m;
+      if (auto m = allowOnly({"sample", "count", "strategy", "views", "fd"}); !m.empty()) return m;
+      if (j.contains("fd") && !j["fd"].is_boolean()) return "\"fd\" must be true (the sample's descriptor comes with the line) or false";
       if (!j.contains("sample") || !j["sample"].is_string() || j["sample"].get<std::string>().empty())
         return "search needs \"sample\": the path of the sample image";
       if (!j.contains("count") || !j["count"].is_number_integer()) return "search needs \"count\": the number of objects, an integer";
@@ -62,14 +65,17 @@ std::string checkFields(Command cmd, const json& j) {
       if (j.contains("set")) {
         const json& s = j["set"];
         if (!s.is_array() || s.size() != 45) return "\"set\" must be an array of the 45 weights of eq. (1)";
+        // Bounded so that no sum of a group overflows and no weight prints as null (issue 18).
         for (const auto& w : s) {
-          if (!w.is_number() || w.get<double>() < 0) return "\"set\": every weight must be a number >= 0";
+          if (!w.is_number() || !std::isfinite(w.get<double>()) || w.get<double>() < 0 || w.get<double>() > kMaxWeight)
+            return "\"set\": every weight must be a number in [0, 1e6]";
         }
       }
       return "";
     }
     case Command::Snapshot: {
-      if (auto m = allowOnly({"dir"}); !m.empty()) return m;
+      if (auto m = allowOnly({"dir", "fd"}); !m.empty()) return m;
+      if (j.contains("fd") && !j["fd"].is_boolean()) return "\"fd\" must be true (the folder's descriptor comes with the line) or false";
       if (!j.contains("dir") || !j["dir"].is_string() || j["dir"].get<std::string>().empty() || j["dir"].get<std::string>()[0] != '/')
         return "snapshot needs \"dir\": an absolute folder path";
       return "";
@@ -143,7 +149,49 @@ bool isMutating(Command c, const json& request) {
 }
 
 saccade::Result<Request, Error> parseRequest(std::string_view line) {
-  json j = json::parse(line.begin(), line.end(), nullptr, /*allow_exceptions=*/false);
+  // The parser is iterative, but copying, comparing and printing a json value recurse: nesting is
+  // bounded while parsing, before any of those (70 000 levels in an id overflowed the control
+  // thread's stack). Duplicate keys and NUL characters are refused, not resolved: with the last
+  // key winning, {"cmd":"status","cmd":"stop"} stopped the search a reader took for a status.
+  std::string problem;
+  std::vector<std::set<std::string>> keys;
+  const json::parser_callback_t check = [&](int depth, json::parse_event_t event, json& parsed) {
+    if (!problem.empty()) return false;
+    switch (event) {
+      case json::parse_event_t::object_start:
+      case json::parse_event_t::array_start:
+        if (depth >= kMaxDepth) {
+          problem = "the request is nested deeper than " + std::to_string(kMaxDepth) + " levels";
+          return false;
+        }
+        if (event == json::parse_event_t::object_start) keys.emplace_back();
+        return true;
+      case json::parse_event_t::object_end:
+        if (!keys.empty()) keys.pop_back();
+        return true;
+      case json::parse_event_t::key: {
+        const auto& k = parsed.get_ref<const std::string&>();
+        if (k.find('\0') != std::string::npos) {
+          problem = "a key contains a NUL character";
+          return false;
+        }
+        if (!keys.empty() && !keys.back().insert(k).second) {
+          problem = "the key \"" + k + "\" appears twice in one object";
+          return false;
+        }
+        return true;
+      }
+      case json::parse_event_t::value:
+        if (parsed.is_string() && parsed.get_ref<const std::string&>().find('\0') != std::string::npos) {
+          problem = "a string contains a NUL character";
+          return false;
+        }
+        return true;
+      default: return true;
+    }
+  };
+  json j = json::parse(line.begin(), line.end(), check, /*allow_exceptions=*/false);
+  if (!problem.empty()) return bad(nullptr, ErrorCode::BadRequest, problem);
   if (j.is_discarded()) return bad(nullptr, ErrorCode::BadJson, "the request is not valid JSON");
   if (!j.is_object()) return bad(nullptr, ErrorCode::BadRequest, "a request is a JSON object");
   json id = j.contains("id") ? j["id"] : json(nullptr);

@@ -15,6 +15,10 @@ namespace saccade::daemon::protocol {
 using nlohmann::json;
 
 inline constexpr int kVersion = 1;
+// Deepest nesting of objects and arrays a request may have (a request needs 2).
+inline constexpr int kMaxDepth = 16;
+// Largest weight `weights --set` takes.
+inline constexpr double kMaxWeight = 1e6;
 
 enum class Command { Status, Search, Stop, Pause, Resume, Weights, Snapshot, Watch, Config, Version, BaseConfirm };
 

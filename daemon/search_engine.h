@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "config.h"
+#include "output_dir.h"
 
 namespace saccade::daemon {
 
@@ -54,8 +55,9 @@ class SearchEngine {
   // Stops the search and the PTU now (shutdown path); must return within a few hundred ms.
   virtual void halt() = 0;
   virtual nlohmann::json status() const = 0;
-  // Writes the current saliency map, object map and telephoto frame as PNGs; "" or an error.
-  virtual std::string snapshot(const std::string& dir, nlohmann::json& files) = 0;
+  // Writes the current saliency map, object map, wide view and telephoto frame as PNGs into dir
+  // (through its descriptor, with its peer's rights: output_dir.h); "" or an error.
+  virtual std::string snapshot(const OutputDir& dir, nlohmann::json& files) = 0;
   virtual void reconfigure(const Config& config) = 0;
   // The outside controller's answer to a rotate_request event (drivers.base: external): "" or an
   // error for the client. Engines without an external base refuse it.

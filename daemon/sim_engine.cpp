@@ -94,33 +94,6 @@ std::int64_t steadyNs(SteadyClk::time_point t = SteadyClk::now()) {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(t.time_since_epoch()).count();
 }
 
-// Writes bytes to path with plain POSIX calls so that a full disk (ENOSPC, EDQUOT, EIO) is seen
-// where it happens; a partial file is removed. "" or the error.
-std::string writeFile(const std::string& path, const std::vector<unsigned char>& bytes, bool inject_enospc) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) return std::strerror(errno);
-  // An injected full disk takes the first half, as a real one fills up part way through a file.
-  const std::size_t limit = inject_enospc ? bytes.size() / 2 : bytes.size();
-  std::size_t done = 0;
-  int err = 0;
-  while (done < limit) {
-    const ssize_t n = ::write(fd, bytes.data() + done, limit - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      err = errno;
-      break;
-    }
-    done += static_cast<std::size_t>(n);
-  }
-  if (err == 0 && inject_enospc) err = ENOSPC;
-  if (::close(fd) != 0 && err == 0) err = errno;
-  if (err != 0) {
-    ::unlink(path.c_str());
-    return std::strerror(err) + std::string(inject_enospc ? " (injected)" : "");
-  }
-  return "";
-}
-
 std::string lower(std::string s) {
   for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return s;
@@ -276,47 +249,19 @@ class SimEngine final : public SearchEngine {
             {"faults", faultsJson()}};
   }
 
-  std::string snapshot(const std::string& dir, json& files) override {
-    std::string failed;
-    auto write = [&](const std::string& name, const cv::Mat& img) {
-      if (img.empty()) return;
-      const std::string path = (std::filesystem::path(dir) / name).string();
-      std::vector<unsigned char> png;
-      if (!cv::imencode(".png", img, png)) {
-        failed += (failed.empty() ? "" : "; ") + name + ": PNG encoding failed";
-        return;
-      }
-      const bool inject = fire(FaultKind::SnapshotEnospc);
-      const std::string err = writeFile(path, png, inject);
-      if (err.empty()) {
-        files[name] = path;
-        return;
-      }
-      failed += (failed.empty() ? "" : "; ") + name + ": " + err;
-      report({"disk", inject ? "snapshot_enospc" : "snapshot_write",
-              "cannot write " + path + ": " + err + "; the search goes on", "continue"});
-    };
-    if (machine_) {
-      if (auto maps = machine_->maps(); maps && !maps->saliency.empty()) {
-        cv::Mat s;
-        cv::normalize(maps->saliency, s, 0, 255, cv::NORM_MINMAX, CV_8U);
-        write("saliency.png", s);
-      }
-      cv::Mat om = machine_->objectMap();
-      if (!om.empty()) {
-        cv::Mat o;
-        om.convertTo(o, CV_8U);
-        write("object_map.png", o);
-      }
-    }
-    write("wide_left.png", last_view_);
+  std::string snapshot(const OutputDir& dir, json& files) override {
+    cv::Mat tele;
     {
       std::lock_guard lock(tele_mutex_);
-      write("telephoto.png", last_tele_);
+      tele = last_tele_.clone();
     }
-    if (!failed.empty()) return "snapshot incomplete: " + failed;
-    if (files.empty()) return "nothing to write yet: no search has produced maps or frames";
-    return "";
+    return writeSnapshot(
+        dir, snapshotImages(machine_.get(), last_view_, tele), files, [this] { return fire(FaultKind::SnapshotEnospc); },
+        [&](const std::string& name, const std::string& err, bool injected) {
+          report({"disk", injected ? "snapshot_enospc" : "snapshot_write",
+                  "cannot write " + (std::filesystem::path(dir.shown) / name).string() + ": " + err + "; the search goes on",
+                  "continue"});
+        });
   }
 
   // Controller thread. The pipeline threads never read config_: they take pipelineConfig(), a

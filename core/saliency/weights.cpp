@@ -37,8 +37,11 @@ void Weights::enforceGroupSums() {
   for (Group g : kGroups) {
     const GroupRange r = groupRange(g);
     const double sum = groupSum(g);
-    const double scale = sum > 0.0 ? r.size / sum : 0.0;
-    for (int i = r.begin; i < r.begin + r.size; ++i) (*this)[i] = sum > 0.0 ? (*this)[i] * scale : 1.0;
+    // A group that sums to zero, to a subnormal or to infinity has no direction to keep: it is
+    // reset to equal weights (1e-320 once gave inf and then null weights).
+    const bool usable = std::isnormal(sum) && std::isnormal(r.size / sum);
+    const double scale = usable ? r.size / sum : 0.0;
+    for (int i = r.begin; i < r.begin + r.size; ++i) (*this)[i] = usable ? (*this)[i] * scale : 1.0;
   }
 }
 

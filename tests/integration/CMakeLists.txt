@@ -32,3 +32,10 @@ if(TARGET saccade-bench AND TARGET saccade_search AND TARGET saccade_sim)
     LABELS integration)
   add_dependencies(test_search_quality saccade-bench)
 endif()
+
+# The harness passes descriptors as saccadectl does (daemon/fd_passing.h, header-only).
+foreach(t test_daemon_integration test_faults_integration test_hardware_integration test_search_quality)
+  if(TARGET ${t})
+    target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/daemon)
+  endif()
+endforeach()

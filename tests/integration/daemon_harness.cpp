@@ -23,6 +23,8 @@
 
 #include <gtest/gtest.h>
 
+#include "fd_passing.h"
+
 namespace saccade::test {
 
 std::string binDir() { return SACCADE_BIN_DIR; }
@@ -168,6 +170,20 @@ std::optional<std::string> Client::readLineUntil(std::chrono::steady_clock::time
 json Client::request(const json& req, Ms timeout) {
   if (!sendLine(req.dump())) return nullptr;
   // search is answered once the daemon has the sample's SIFT features: allow it longer.
+  if (req.value("cmd", "") == "search") timeout = std::max(timeout, Ms(10000));
+  auto line = readLine(timeout);
+  if (!line) return nullptr;
+  return json::parse(*line, nullptr, false);
+}
+
+bool Client::sendLineWithFd(const std::string& line, int fd) {
+  const std::string bytes = line + "\n";
+  return saccade::daemon::sendWithFd(fd_, bytes.data(), bytes.size(), fd);
+}
+
+json Client::requestWithFd(json req, int fd, Ms timeout) {
+  req["fd"] = true;
+  if (!sendLineWithFd(req.dump(), fd)) return nullptr;
   if (req.value("cmd", "") == "search") timeout = std::max(timeout, Ms(10000));
   auto line = readLine(timeout);
   if (!line) return nullptr;

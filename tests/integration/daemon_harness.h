@@ -73,6 +73,9 @@ class Client {
   std::optional<std::string> readLineUntil(std::chrono::steady_clock::time_point deadline);
   // Sends a request and parses the next line as JSON (null JSON on failure).
   json request(const json& req, Ms timeout = Ms(3000));
+  // The same with a descriptor passed beside the line (SCM_RIGHTS) and "fd": true in req.
+  json requestWithFd(json req, int fd, Ms timeout = Ms(3000));
+  bool sendLineWithFd(const std::string& line, int fd);
   bool eof() const { return eof_; }
   // True once the daemon has closed the connection (reads EOF or reset within timeout).
   bool closedByPeer(Ms timeout);

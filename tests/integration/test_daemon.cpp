@@ -8,6 +8,7 @@
 #include <sstream>
 #include <thread>
 
+#include <fcntl.h>
 #include <grp.h>
 #include <pwd.h>
 #include <signal.h>
@@ -402,8 +403,13 @@ TEST_F(DaemonPeerTest, PeerOutsideTheGroupCannotStartOrStopASearch) {
       if (!c.connect(path)) return 10;
       auto s = c.request(req("status"));
       if (!s.value("ok", false)) return 11;
+      // Another uid passes what it opened (a path would be refused: the daemon does not open
+      // files for other users).
+      const int sample_fd = ::open(sample.c_str(), O_RDONLY | O_CLOEXEC);
+      const int tmp_fd = ::open("/tmp", O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+      if (sample_fd < 0 || tmp_fd < 0) return 16;
       for (const char* cmd : {"search", "stop", "pause", "resume"}) {
-        json r = std::string(cmd) == "search" ? c.request(req(cmd, {{"sample", sample}, {"count", 1}}))
+        json r = std::string(cmd) == "search" ? c.requestWithFd(req(cmd, {{"sample", sample}, {"count", 1}}), sample_fd)
                                               : c.request(req(cmd));
         const bool denied = errorCode(r) == "permission_denied";
         if (denied == expect_privileged) return 12;
@@ -411,7 +417,7 @@ TEST_F(DaemonPeerTest, PeerOutsideTheGroupCannotStartOrStopASearch) {
       json w = json::array();
       for (int i = 0; i < 45; ++i) w.push_back(1.0);
       if ((errorCode(c.request(req("weights", {{"set", w}}))) == "permission_denied") == expect_privileged) return 13;
-      if ((errorCode(c.request(req("snapshot", {{"dir", "/tmp"}}))) == "permission_denied") == expect_privileged)
+      if ((errorCode(c.requestWithFd(req("snapshot", {{"dir", "/tmp"}}), tmp_fd)) == "permission_denied") == expect_privileged)
         return 14;
       // Answering the external robot base moves the robot: as privileged as search.
       if ((errorCode(c.request(req("base_confirm", {{"request", 1}, {"ok", true}}))) == "permission_denied") ==

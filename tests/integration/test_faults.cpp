@@ -1,8 +1,13 @@
 // Fault injection through the real saccaded (the faults: section): each fault is reported (a watch
 // event, a line on stderr, a counter in status), the search recovers or goes to Fault as
 // docs/config.md says, and a detection made before a fault stays in status and in the summary.
+#include <sys/mount.h>
 #include <sys/stat.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 
 #include <filesystem>
 #include <functional>
@@ -220,14 +225,28 @@ TEST_F(FaultTest, SnapshotOnAFullDiskFailsCleanlyAndTheSearchGoesOn) {
   const json f = waitFault("snapshot_enospc", "continue");
   ASSERT_FALSE(f.is_null());
   EXPECT_EQ(f["device"], "disk");
-  // A real ENOSPC from the kernel: the file is a link to /dev/full.
+  // A link planted under a snapshot name (here to /dev/full, which once gave a real ENOSPC) is
+  // replaced, never written through (issue 18).
   const std::string full = dir_.file("full");
   std::filesystem::create_directories(full);
   ASSERT_EQ(::symlink("/dev/full", (full + "/saliency.png").c_str()), 0);
   r = ctl_.request(req("snapshot", {{"dir", full}}));
-  ASSERT_FALSE(r.value("ok", true)) << r.dump();
-  EXPECT_NE(r["error"]["message"].get<std::string>().find("saliency.png: No space left on device"), std::string::npos) << r.dump();
-  ASSERT_FALSE(waitFault("snapshot_write", "continue").is_null());
+  ASSERT_TRUE(r.value("ok", false)) << r.dump();
+  EXPECT_TRUE(std::filesystem::is_regular_file(std::filesystem::symlink_status(full + "/saliency.png")));
+  EXPECT_TRUE(std::filesystem::is_character_file("/dev/full"));
+  // A real ENOSPC from the kernel: a folder on a full file system (a 16 KiB tmpfs; needs the
+  // right to mount).
+  const std::string tiny = dir_.file("tiny");
+  std::filesystem::create_directories(tiny);
+  if (::mount("tmpfs", tiny.c_str(), "tmpfs", 0, "size=16k") == 0) {
+    r = ctl_.request(req("snapshot", {{"dir", tiny}}));
+    ::umount2(tiny.c_str(), MNT_DETACH);
+    ASSERT_FALSE(r.value("ok", true)) << r.dump();
+    EXPECT_NE(r["error"]["message"].get<std::string>().find("No space left on device"), std::string::npos) << r.dump();
+    ASSERT_FALSE(waitFault("snapshot_write", "continue").is_null());
+  } else {
+    std::printf("[   NOTE   ] no real ENOSPC checked: mount tmpfs: %s\n", std::strerror(errno));
+  }
   // The disk has room again: the next snapshot is whole, and the search never stopped.
   r = ctl_.request(req("snapshot", {{"dir", snap}}));
   ASSERT_TRUE(r.value("ok", false)) << r.dump();

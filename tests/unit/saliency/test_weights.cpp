@@ -1,4 +1,5 @@
 #include <gtest/gtest.h>
+#include <cmath>
 
 #include "saliency/weights.h"
 
@@ -55,4 +56,21 @@ TEST(Weights, EnforceGroupSumsRescalesAndClamps) {
   EXPECT_DOUBLE_EQ(w.cm(Channel::Orientation), 0.0);
   EXPECT_DOUBLE_EQ(w.fm(Feature::I, 0), 7.0 * 6.0 / 12.0);
   EXPECT_DOUBLE_EQ(w.fm(Feature::RG, 0), 2.0);  // RG keeps its share of the colour group
+}
+
+// Issue 18: a group of subnormal weights (1e-320) gave an infinite scale, then NaN, printed as
+// null; a group summing past the largest double gave zeros. Both are reset to equal weights.
+TEST(Weights, EnforceGroupSumsResetsGroupsWithNoUsableSum) {
+  Weights w;
+  for (int i = 0; i < kNumWeights; ++i) w[i] = 0.0;
+  w.cm(Channel::Intensity) = 1e-320;
+  for (int k = 0; k < kScalesPerFeature; ++k) w.fm(Feature::I, k) = 1e308;
+  w.enforceGroupSums();
+  EXPECT_TRUE(w.satisfiesGroupSums());
+  for (int i = 0; i < kNumWeights; ++i) {
+    EXPECT_TRUE(std::isfinite(w[i])) << Weights::name(i);
+    EXPECT_GT(w[i], 0.0) << Weights::name(i);
+  }
+  EXPECT_DOUBLE_EQ(w.cm(Channel::Intensity), 1.0);
+  EXPECT_DOUBLE_EQ(w.fm(Feature::I, 0), 1.0);
 }
