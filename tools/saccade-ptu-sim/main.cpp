@@ -1,6 +1,7 @@
 // saccade-ptu-sim: a simulated pan-tilt drive speaking Modbus TCP on 127.0.0.1:PORT and Modbus
 // RTU on a pseudo-terminal, with the register map of pantilt/modbus_registers.h and fault
-// injection. Prints "tcp HOST:PORT" and "rtu /dev/pts/N" on stdout, then serves until SIGINT or
+// injection; a conforming Modbus server (exception codes 1-4, MBAP and unit id checks, every client
+// framed on its own; see ptu_sim_server.h). Prints "tcp HOST:PORT" and "rtu /dev/pts/N" on stdout, then serves until SIGINT or
 // SIGTERM.
 #include <CLI/CLI.hpp>
 #include <csignal>
@@ -45,6 +46,11 @@ int main(int argc, char** argv) {
   app.add_option("--exception-every", o.faults.exception_every, "...every Nth request")->check(CLI::Range(1, 1000000));
   app.add_option("--corrupt-percent", o.faults.corrupt_percent, "corrupt this % of replies (RTU: CRC, TCP: transaction id)")
       ->check(CLI::Range(0.0, 100.0));
+  app.add_option("--max-clients", o.max_clients, "TCP connections served at once (one more is closed)")
+      ->capture_default_str()->check(CLI::Range(1, 1024));
+  app.add_option("--frame-timeout-ms", o.frame_timeout_ms,
+                 "a TCP client whose request is not complete this long after its first byte is dropped")
+      ->capture_default_str()->check(CLI::Range(1, 3600000));
   app.add_option("--seed", o.seed, "random seed for the fault injection")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   o.map.pan.counts_per_degree = o.map.tilt.counts_per_degree = counts_per_degree;
@@ -81,9 +87,11 @@ int main(int argc, char** argv) {
   std::signal(SIGPIPE, SIG_IGN);
   server.run(g_stop);
   const auto s = server.stats();
-  std::fprintf(stderr, "saccade-ptu-sim: %llu requests, %llu replies, %llu dropped, %llu exceptions, %llu corrupted\n",
-               static_cast<unsigned long long>(s.requests), static_cast<unsigned long long>(s.replies),
-               static_cast<unsigned long long>(s.dropped), static_cast<unsigned long long>(s.exceptions),
-               static_cast<unsigned long long>(s.corrupted));
+  auto u = [](uint64_t v) { return static_cast<unsigned long long>(v); };
+  std::fprintf(stderr,
+               "saccade-ptu-sim: %llu requests, %llu replies, %llu dropped, %llu exceptions, %llu corrupted, "
+               "%llu refused, %llu bad frames, %llu not Modbus, %llu for other units, %llu clients dropped\n",
+               u(s.requests), u(s.replies), u(s.dropped), u(s.exceptions), u(s.corrupted), u(s.refused),
+               u(s.bad_frames), u(s.not_modbus), u(s.other_unit), u(s.clients_dropped));
   return 0;
 }

@@ -1,13 +1,28 @@
 // saccade-ptu-sim's server: a simulated pan-tilt drive (dynamics from saccade::sim::PtuModel)
-// behind a Modbus register map, served over Modbus TCP and Modbus RTU on a pseudo-terminal with
-// libmodbus, with fault injection (dropped replies, delays, exception codes, corrupted bytes).
-// run() is thread-bound (one serving thread); setFaults(), injectDriveFault() and stats() are
-// thread-safe.
+// behind a Modbus register map, served over Modbus TCP and Modbus RTU on a pseudo-terminal, with
+// fault injection (dropped replies, delays, exception codes, corrupted bytes).
+//
+// A conforming Modbus server: every connection (each TCP client, the RTU line) has its own bounded
+// receive buffer and is framed by the server itself from one poll loop, so a client that sends a
+// request a byte at a time, or half a request, delays nobody else. TCP frames are checked (MBAP
+// protocol identifier 0, length 2..254, unit identifier); requests get exception 1 (illegal
+// function: any function code but 1-6, 15, 16, 23, exception codes 0x80.. included), 2 (illegal data
+// address), 3 (illegal data value: a quantity out of range, a byte count or MBAP length that does
+// not match the data, a coil value other than 0x0000 / 0xFF00, a target outside the limits, which
+// also raises the axis' drive fault) or 4 (server device failure: a target written to an axis in
+// fault). docs/results.md, "saccade-ptu-sim conformance", has the table.
+//
+// run() / serveOnce() are thread-bound (one serving thread); listenTcp(), openRtu() and adopt()
+// belong to that thread too (call them before start()). setFaults(), injectDriveFault(), stats()
+// and sample() are thread-safe.
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
+#include <memory>
 #include <mutex>
+#include <optional>
 #include <random>
 #include <string>
 #include <thread>
@@ -18,14 +33,13 @@
 #include "pantilt/modbus_registers.h"
 #include "sim/ptu_model.h"
 
-typedef struct _modbus modbus_t;                  // NOLINT(modernize-use-using)
-typedef struct _modbus_mapping_t modbus_mapping_t;  // NOLINT(modernize-use-using)
+typedef struct _modbus modbus_t;  // NOLINT(modernize-use-using)
 
 namespace saccade::ptusim {
 
 struct SimFaults {
   double drop_percent = 0;     // requests answered with nothing
-  int delay_ms = 0;            // added before every reply
+  int delay_ms = 0;            // added before every reply (per connection: others are not delayed)
   int exception_code = 0;      // 1..11: answer with this Modbus exception...
   int exception_every = 1;     // ...every Nth request (1 = all)
   double corrupt_percent = 0;  // replies with a flipped bit: RTU in the CRC, TCP in the MBAP transaction id
@@ -35,26 +49,35 @@ struct SimOptions {
   pantilt::modbus::RegisterMap map = pantilt::modbus::defaultRegisterMap();
   sim::PtuLimits limits;
   sim::PtuRinging ringing;
-  int slave_id = 1;
+  int slave_id = 1;  // RTU address; on TCP the unit identifier (0 and 0xFF are answered too)
   SimFaults faults;
   uint32_t seed = 1;
   double start_pan_deg = 0, start_tilt_deg = 0;
+  int max_clients = 16;         // TCP connections served at once; one more is accepted and closed
+  int frame_timeout_ms = 5000;  // a TCP request must be complete this long after its first byte
+  int rtu_gap_ms = 20;          // RTU: the silence that ends a frame (t3.5, generous for a pty)
 };
 
 struct SimStats {
-  uint64_t requests = 0;   // well-formed requests for this slave
+  uint64_t requests = 0;  // well-formed requests for this slave / unit
   uint64_t replies = 0;
-  uint64_t dropped = 0;
-  uint64_t exceptions = 0;
+  uint64_t dropped = 0;     // fault injection: answered with nothing
+  uint64_t exceptions = 0;  // fault injection: answered with the injected exception
+  uint64_t refused = 0;     // answered with an exception of the drive's own (codes 1-4)
   uint64_t corrupted = 0;
-  uint64_t bad_frames = 0;  // CRC errors and broken requests received
-  uint64_t set_points = 0;  // target writes that commanded a move
-  int32_t max_abs_target = 0;  // largest |target| ever written, counts
-  uint64_t tcp_clients = 0;
+  uint64_t bad_frames = 0;       // RTU CRC errors and garbage; TCP frames with an MBAP length out of range
+  uint64_t not_modbus = 0;       // TCP frames whose protocol identifier is not 0: dropped unanswered
+  uint64_t other_unit = 0;       // requests for another unit id / slave address: not answered
+  uint64_t set_points = 0;       // target writes that commanded a move
+  int32_t max_abs_target = 0;    // largest |target| ever accepted, counts
+  uint64_t tcp_clients = 0;      // TCP connections accepted
+  uint64_t clients_dropped = 0;  // closed by the server: bad MBAP length, frame timeout, max_clients
 };
 
 class PtuSimServer {
  public:
+  enum class Link { Tcp, Rtu };
+
   PtuSimServer(SimOptions options, const pantilt::Clock& clock);
   ~PtuSimServer();
   PtuSimServer(const PtuSimServer&) = delete;
@@ -64,9 +87,15 @@ class PtuSimServer {
   Result<int, std::string> listenTcp(const std::string& host, int port);
   // Creates a pseudo-terminal; returns the slave's path (/dev/pts/N) for the Modbus master.
   Result<std::string, std::string> openRtu();
+  // Serves a connected stream socket as one more Modbus TCP client, or as an RTU line; the server
+  // closes it when the peer does or when it must drop the client (tests and the fuzzer).
+  void adopt(int fd, Link link);
 
   // Serves until `stop` becomes true (checked every 20 ms).
   void run(const std::atomic<bool>& stop);
+  // One round of run(): waits at most timeout_ms for I/O or a timer of its own, then serves what
+  // is ready. Returns whether anything was read, written, framed or closed.
+  bool serveOnce(int timeout_ms);
   // run() on an own thread, for tests.
   void start();
   void stop();
@@ -75,24 +104,37 @@ class PtuSimServer {
   void injectDriveFault(bool pan, bool tilt);  // sets the status fault bits; the axes stop dead
   SimStats stats() const;
   sim::PtuSample sample() const;  // the simulated pose now
+  size_t connections() const;     // served connections (the RTU line included); serving thread only
 
  private:
-  void serveOne(modbus_t* ctx, int fd, bool* closed);
+  struct Connection;
+  using IoClock = std::chrono::steady_clock;
+
+  void accept();
+  void receive(Connection& c, IoClock::time_point now);
+  void send(Connection& c);
+  bool serveBuffered(Connection& c, IoClock::time_point now);
+  void serveFrame(Connection& c, size_t length);
+  // A request PDU for this drive: the reply PDU, or nothing (no reply: fault injection).
+  std::optional<std::vector<uint8_t>> handleLocked(const uint8_t* pdu, size_t n, bool broadcast, bool* corrupt);
+  std::vector<uint8_t> executeLocked(const uint8_t* pdu, size_t n, bool broadcast, double now);
+  uint8_t checkTargetsLocked(const std::vector<uint16_t>& regs, int addr, int count, double now);
+  void applyWritesLocked(pantilt::modbus::Table table, int addr, int count, double now);
+  void faultLocked(bool pan, bool tilt, double now);
   void refreshLocked(double now);
-  void applyWritesLocked(const uint8_t* query, int header, double now);
-  bool replyLocked(modbus_t* ctx, const uint8_t* query, int length, int fd);
-  double degrees(const pantilt::modbus::AxisRegisters& a, bool pan) const;
+  double degrees(const pantilt::modbus::AxisRegisters& a) const;
 
   SimOptions options_;
   const pantilt::Clock& clock_;
   mutable std::mutex mutex_;
   sim::PtuModel model_;
-  modbus_mapping_t* mapping_ = nullptr;
-  modbus_t* tcp_ = nullptr;
-  modbus_t* rtu_ = nullptr;
+  // The four data tables (guarded by mutex_).
+  std::vector<uint8_t> coils_, discrete_;
+  std::vector<uint16_t> holding_, input_;
+  modbus_t* tcp_ = nullptr;  // for modbus_tcp_listen() only: the server frames and answers itself
   int listen_fd_ = -1;
   int pty_master_ = -1, pty_slave_ = -1;
-  std::vector<int> clients_;
+  std::vector<std::unique_ptr<Connection>> conns_;  // serving thread only
   bool enabled_[2] = {false, false};
   bool halted_[2] = {false, false};
   bool fault_[2] = {false, false};

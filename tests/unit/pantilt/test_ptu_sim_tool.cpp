@@ -199,5 +199,27 @@ TEST(PtuSimTool, MbpollSeesInjectedExceptions) {
   EXPECT_NE(r.output.find("Illegal data address"), std::string::npos) << r.output;
 }
 
+TEST(PtuSimTool, MbpollTargetOutsideTheLimitsIsRefusedAndFaultsTheAxis) {
+  if (!haveMbpoll()) {
+    std::printf("skipped: mbpoll is not installed\n");
+    GTEST_SKIP() << "mbpoll not installed";
+  }
+  SimProcess sim({"--port", "0", "--pan-max", "30"});
+  ASSERT_GT(sim.port(), 0);
+  const std::string tcp = "mbpoll -m tcp -p " + std::to_string(sim.port()) + " -a 1 -0 -1 -o 1";
+  CmdResult r = run(tcp + " -t 0 -r 0 127.0.0.1 1 1");  // enable both axes
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = run(tcp + " -t 4:int -B -r 0 127.0.0.1 -- 4000");  // pan 40 degrees, beyond --pan-max 30
+  EXPECT_NE(r.output.find("Illegal data value"), std::string::npos) << r.output;
+  r = run(tcp + " -t 3 -r 4 -c 2 127.0.0.1");
+  ASSERT_EQ(r.status, 0) << r.output;
+  auto v = values(r.output);
+  EXPECT_EQ(v[4], 0b1000) << "pan status: fault (and so not enabled)";
+  EXPECT_EQ(v[5], 0b0101) << "tilt status: enabled + reached";
+  r = run(tcp + " -t 4:int -B -r 0 -c 1 127.0.0.1");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(values(r.output)[0], 0) << "the refused target was not written";
+}
+
 }  // namespace
 }  // namespace saccade::pantilt
