@@ -1,6 +1,8 @@
 // YAML -> Config with validation. Exceptions are used here only (ConfigError).
 #include "config.h"
 
+#include <sys/un.h>
+
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -173,7 +175,13 @@ class MapReader {
 };
 
 void readControl(MapReader& r, ControlConfig& c) {
-  r.path("socket", c.socket);
+  r.with("socket", [&](const YAML::Node& n, const std::string& f) {
+    r.path("socket", c.socket);
+    // sun_path holds 108 bytes with the terminating NUL; start-up cannot bind a longer one.
+    if (c.socket.size() >= sizeof(sockaddr_un{}.sun_path))
+      fail(r.ctx(), n.Mark(), f, "the path has " + std::to_string(c.socket.size()) + " bytes; a UNIX socket path may have at most " +
+                                     std::to_string(sizeof(sockaddr_un{}.sun_path) - 1));
+  });
   r.string("group", c.group);
   r.with("socket_mode", [&](const YAML::Node& n, const std::string& f) {
     // Written as an octal string ("0660") or a number; only owner and group bits make sense.
@@ -224,6 +232,13 @@ void readAttention(MapReader& r, AttentionConfig& c) {
       if (!b.IsSequence() || b.size() != 2) fail(r.ctx(), b.Mark(), fi, "expected [min, max], got " + typeName(b));
       Band band{r.toInt(b[0], fi + ".min", 0, 255), r.toInt(b[1], fi + ".max", 0, 255)};
       if (band.min > band.max) fail(r.ctx(), b.Mark(), fi, "min is above max");
+      // Descending and disjoint (touching ends allowed): a region in two bands would be fixated
+      // twice, and the bands hand over in order.
+      if (!c.bands.empty() && band.max > c.bands.back().min)
+        fail(r.ctx(), b.Mark(), fi,
+             "[" + std::to_string(band.min) + ", " + std::to_string(band.max) + "] overlaps or comes above the band before it [" +
+                 std::to_string(c.bands.back().min) + ", " + std::to_string(c.bands.back().max) +
+                 "]; bands go from the most salient down and do not overlap");
       c.bands.push_back(band);
     }
   });
@@ -328,7 +343,9 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
   }
   Config c;
   c.path = name;
-  if (root.IsNull()) return c;  // an empty file means every default
+  // An empty file is more often a truncated or unwritten one than a wish for every default, and
+  // start-up refuses it; `{}` asks for the defaults.
+  if (root.IsNull()) fail(ctx, root.Mark(), "", "the file is empty: nothing is configured (a truncated or unwritten file?)");
 
   MapReader top(ctx, root, "");
   top.section("control", [&](MapReader& r) { readControl(r, c.control); });

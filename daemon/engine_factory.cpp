@@ -26,4 +26,13 @@ std::unique_ptr<SearchEngine> makeEngine(const Config& config, Counters& counter
 #endif
 }
 
+std::string checkEngine(const Config& config) {
+  const auto& d = config.drivers;
+  if (d.camera != "sim" || d.ptu != "sim" || d.base != "sim") return "";  // devices: opened at start only
+  Counters counters;
+  std::string error;
+  auto engine = makeEngine(config, counters, error);
+  return error;
+}
+
 }  // namespace saccade::daemon

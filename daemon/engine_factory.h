@@ -14,4 +14,10 @@ namespace saccade::daemon {
 // nullptr and error "" when no engine is built in; nullptr and an error when devices failed.
 std::unique_ptr<SearchEngine> makeEngine(const Config& config, Counters& counters, std::string& error);
 
+// What start-up checks beyond the configuration's own parse, without opening a device (saccaded
+// --check-config): the simulated world's engine is built and dropped (its scene file parsed, its
+// images read, the head fitted); real drivers are checked as far as their sections go, which
+// parseConfig has done. "" or the error start-up would report.
+std::string checkEngine(const Config& config);
+
 }  // namespace saccade::daemon

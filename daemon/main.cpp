@@ -154,6 +154,12 @@ int run(int argc, char** argv) {
   }
   if (!socket_override.empty()) config.control.socket = socket_override;
   if (check_only) {
+    // Every check start-up runs before it opens a device (issue 18: an empty file, a socket path
+    // too long to bind and a scene that is no scene passed here, then start-up refused them).
+    if (const std::string err = checkEngine(config); !err.empty()) {
+      std::fprintf(stderr, "saccaded: bad configuration: %s\n", err.c_str());
+      return kExitConfig;
+    }
     std::printf("%s: configuration is valid\n", config_path.c_str());
     return EX_OK;
   }

@@ -1,6 +1,7 @@
 #include "sim/scene.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -53,6 +54,14 @@ class Reader {
       if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return k == a; })) {
         std::string list;
         for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
+        // A key is shown only where it looks like one: a file that is no scene at all (sim.scene
+        // naming /etc/shadow) must not have its lines copied into the log (issue 18).
+        const bool plain = !k.empty() && k.size() <= 40 && std::all_of(k.begin(), k.end(), [](char ch) {
+          return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-';
+        });
+        if (!plain)
+          fail(kv.first, path, "a key that is no scene key (" + std::to_string(k.size()) +
+                                   " characters, not shown): is this a scene file? (expected one of: " + list + ")");
         fail(kv.first, join(path, k), "unknown key (expected one of: " + list + ")");
       }
     }

@@ -27,7 +27,12 @@
 
 namespace saccade::test {
 
-std::string binDir() { return SACCADE_BIN_DIR; }
+// SACCADE_TEST_BIN_DIR runs the tests against other binaries (e.g. an older build, to show that a
+// regression test fails there).
+std::string binDir() {
+  const char* env = std::getenv("SACCADE_TEST_BIN_DIR");
+  return env && *env ? env : SACCADE_BIN_DIR;
+}
 
 namespace {
 #if defined(__has_feature)
@@ -212,7 +217,8 @@ std::string baseConfig(const TempDir& dir) {
 Daemon::Daemon(const TempDir& dir, DaemonOptions o) : socket_(dir.file("control.sock")), log_path_(dir.file("saccaded.log")) {
   dir.write("saccaded.yaml", o.config_yaml);
   const std::string config = dir.file("saccaded.yaml");
-  const std::string bound = socket_;
+  // Without a passed listener, socket_path is also where the daemon binds.
+  const std::string bound = o.listen_fd < 0 && !o.socket_path.empty() ? o.socket_path : socket_;
   if (!o.socket_path.empty()) socket_ = o.socket_path;
   pid_ = ::fork();
   if (pid_ == 0) {

@@ -93,7 +93,8 @@ struct DaemonOptions {
   std::map<std::string, std::string> env;
   int listen_fd = -1;                    // pass as LISTEN_FDS=1 (socket activation)
   std::vector<std::string> args;         // extra command-line arguments
-  std::string socket_path;               // where clients connect (default: <dir>/control.sock)
+  std::string socket_path;               // where clients connect, and the daemon binds without
+                                         // listen_fd (default: <dir>/control.sock)
 };
 
 class Daemon {

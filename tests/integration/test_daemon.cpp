@@ -22,23 +22,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "daemon_harness.h"
+#include "daemon_fixture.h"
 
 namespace saccade::test {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-json req(const std::string& cmd, json extra = json::object()) {
-  extra["v"] = 1;
-  extra["cmd"] = cmd;
-  return extra;
-}
-
-std::string errorCode(const json& reply) {
-  if (!reply.is_object() || !reply.contains("error")) return "";
-  return reply["error"].value("code", "");
-}
 
 // ---------------------------------------------------------------- configuration
 
@@ -92,49 +79,19 @@ TEST(DaemonConfig, ShippedSimConfigurationParses) {
   std::string text = ss.str();
   const auto pos = text.find("scene: scenes/default.yaml");
   ASSERT_NE(pos, std::string::npos);
-  text.replace(pos, std::strlen("scene: scenes/default.yaml"), "scene: " + dir.file("scene.yaml"));
+  std::string placeholder = text;
+  text.replace(pos, std::strlen("scene: scenes/default.yaml"), "scene: " + std::string(SACCADE_SOURCE_DIR) + "/config/scenes/default.yaml");
   auto [code2, out2] = runWithConfig(dir, text, {"--check-config"});
   EXPECT_EQ(code2, 0) << out2;
+  // --check-config loads the scene as start-up does: a file that is no scene fails it.
+  placeholder.replace(pos, std::strlen("scene: scenes/default.yaml"), "scene: " + dir.file("scene.yaml"));
+  auto [code3, out3] = runWithConfig(dir, placeholder, {"--check-config"});
+  EXPECT_EQ(code3, 78) << out3;
+  EXPECT_NE(out3.find("scene.yaml"), std::string::npos) << out3;
 }
 
 // ---------------------------------------------------------------- protocol
 
-class DaemonTest : public ::testing::Test {
- protected:
-  void start(const std::string& extra_yaml = "", std::map<std::string, std::string> env = {}, int listen_fd = -1,
-             const std::string& socket_path = "") {
-    DaemonOptions o;
-    o.socket_path = socket_path;
-    o.config_yaml = baseConfig(dir_) + extra_yaml;
-    o.env = std::move(env);
-    o.listen_fd = listen_fd;
-    daemon_ = std::make_unique<Daemon>(dir_, o);
-    ASSERT_TRUE(daemon_->waitReady()) << daemon_->log();
-  }
-  Client connect() {
-    Client c;
-    EXPECT_TRUE(c.connect(daemon_->socket())) << std::strerror(errno);
-    return c;
-  }
-  void expectAlive() {
-    Client c = connect();
-    auto r = c.request(req("status"));
-    ASSERT_TRUE(r.is_object()) << daemon_->log();
-    EXPECT_TRUE(r.value("ok", false)) << r.dump();
-  }
-  // The log is written by spdlog's own thread: a line may land a moment after the event or
-  // reply that follows it on the socket.
-  bool logShows(const std::string& text) const {
-    const auto deadline = Clock::now() + scaled(Ms(5000));
-    while (daemon_->log().find(text) == std::string::npos) {
-      if (Clock::now() > deadline) return false;
-      std::this_thread::sleep_for(Ms(20));
-    }
-    return true;
-  }
-  TempDir dir_;
-  std::unique_ptr<Daemon> daemon_;
-};
 
 TEST_F(DaemonTest, AnswersVersionStatusConfigAndEchoesIds) {
   start();
@@ -339,55 +296,6 @@ TEST_F(DaemonTest, WatchStreamsEventsInOrder) {
 
 // ---------------------------------------------------------------- peer credentials
 
-// Runs fn in a child with uid nobody (and extra supplementary groups); returns its exit code.
-int asNobody(const std::vector<gid_t>& groups, const std::function<int()>& fn) {
-  passwd* pw = ::getpwnam("nobody");
-  if (!pw) return 200;
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    if (::setgroups(groups.size(), groups.data()) != 0 || ::setgid(pw->pw_gid) != 0 || ::setuid(pw->pw_uid) != 0)
-      ::_exit(201);
-    ::_exit(fn());
-  }
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 202;
-}
-
-// A listening socket as systemd's saccaded.socket would pass it, but open to every user so that
-// only the daemon's SO_PEERCRED check stands between a stranger and the search.
-int openListenSocket(const std::string& path) {
-  const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
-  sockaddr_un a{};
-  a.sun_family = AF_UNIX;
-  std::strncpy(a.sun_path, path.c_str(), sizeof(a.sun_path) - 1);
-  ::unlink(path.c_str());
-  if (::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a)) != 0) return -1;
-  ::chmod(path.c_str(), 0666);
-  ::listen(fd, 64);
-  return fd;
-}
-
-class DaemonPeerTest : public DaemonTest {
- protected:
-  void SetUp() override {
-    if (::geteuid() != 0) GTEST_SKIP() << "needs root to switch to uid nobody";
-    if (!::getpwnam("nobody")) GTEST_SKIP() << "no user nobody";
-    group* g = ::getgrnam("daemon");
-    if (!g) GTEST_SKIP() << "no group daemon to stand for the control group";
-    control_gid_ = g->gr_gid;
-    // Another uid reaches the socket only through directories it may search (some chroots have a
-    // root directory of mode 0700).
-    for (const char* dir : {"/", "/tmp"}) {
-      struct stat st {};
-      if (::stat(dir, &st) != 0 || !(st.st_mode & S_IXOTH)) {
-        GTEST_SKIP() << dir << " is not searchable by other users (mode " << std::oct << (st.st_mode & 07777)
-                     << "): a peer with another uid cannot reach any socket here";
-      }
-    }
-  }
-  gid_t control_gid_ = 0;
-};
 
 TEST_F(DaemonPeerTest, PeerOutsideTheGroupCannotStartOrStopASearch) {
   const std::string path = dir_.file("activated.sock");

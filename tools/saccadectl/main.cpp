@@ -1,7 +1,9 @@
 // saccadectl: sends one command to saccaded over its UNIX socket and prints the reply, readable by
 // default or as JSON (--json); `watch` prints one line per event. Exit codes follow sysexits.h.
+#include <fcntl.h>
 #include <poll.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/un.h>
 #include <sysexits.h>
 #include <unistd.h>
@@ -19,6 +21,9 @@
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+
+#include "common/printable.h"
+#include "fd_passing.h"
 
 namespace {
 
@@ -47,16 +52,10 @@ class Connection {
       return "cannot connect to " + path + ": " + std::strerror(errno) + " (is saccaded running? --socket or SACCADE_SOCKET)";
     return "";
   }
-  bool sendLine(const std::string& line) {
-    std::string s = line + "\n";
-    std::size_t off = 0;
-    while (off < s.size()) {
-      const ssize_t n = ::send(fd_, s.data() + off, s.size() - off, MSG_NOSIGNAL);
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) return false;
-      off += static_cast<std::size_t>(n);
-    }
-    return true;
+  // Sends one line, with fd beside it (SCM_RIGHTS) when fd >= 0.
+  bool sendLine(const std::string& line, int fd = -1) {
+    const std::string s = line + "\n";
+    return saccade::daemon::sendWithFd(fd_, s.data(), s.size(), fd);
   }
   // Reads one line; timeout_ms < 0 waits forever. Returns false on EOF, error or timeout.
   bool readLine(std::string& out, int timeout_ms) {
@@ -101,8 +100,12 @@ int exitCodeFor(const std::string& code) {
   return EX_SOFTWARE;
 }
 
+// Everything shown comes from the daemon, and names of files from anyone: control characters and
+// escape sequences are shown as escapes, never sent to the terminal (issue 18).
+using saccade::printable;
+
 std::string scalar(const json& v) {
-  if (v.is_string()) return v.get<std::string>();
+  if (v.is_string()) return printable(v.get<std::string>());
   if (v.is_number_float()) {
     std::ostringstream os;
     os.precision(4);
@@ -110,6 +113,12 @@ std::string scalar(const json& v) {
     return os.str();
   }
   return v.dump();
+}
+
+std::string fmt(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.4f", v);
+  return buf;
 }
 
 // Readable form of a result: nested objects indented, arrays of scalars on one line.
@@ -122,21 +131,21 @@ void printHuman(const json& j, int indent = 0) {
   for (auto it = j.begin(); it != j.end(); ++it) {
     const json& v = it.value();
     if (v.is_object() && !v.empty()) {
-      std::cout << pad << it.key() << ":\n";
+      std::cout << pad << printable(it.key()) << ":\n";
       printHuman(v, indent + 2);
     } else if (v.is_array()) {
       std::string line;
       for (const auto& e : v) line += (line.empty() ? "" : " ") + (e.is_array() ? e.dump() : scalar(e));
-      std::cout << pad << it.key() << ": " << line << "\n";
+      std::cout << pad << printable(it.key()) << ": " << line << "\n";
     } else {
-      std::cout << pad << it.key() << ": " << scalar(v) << "\n";
+      std::cout << pad << printable(it.key()) << ": " << scalar(v) << "\n";
     }
   }
 }
 
 void printStatus(const json& r) {
-  std::cout << "state:   " << r.value("state", "?");
-  if (!r.value("detail", std::string()).empty()) std::cout << " (" << r["detail"].get<std::string>() << ")";
+  std::cout << "state:   " << printable(r.value("state", "?"));
+  if (!r.value("detail", std::string()).empty()) std::cout << " (" << printable(r["detail"].get<std::string>()) << ")";
   std::cout << "\nengine:  " << (r.value("engine", false) ? "yes" : "none built in") << "\n";
   if (r.contains("uptime_s")) std::cout << "uptime:  " << scalar(r["uptime_s"]) << " s\n";
   if (r.contains("search") && !r["search"].is_null()) {
@@ -152,7 +161,7 @@ void printStatus(const json& r) {
                 << " tilt " << scalar(p.value("tilt", json(0.0))) << "\n  counters:";
       if (p.contains("counters"))
         for (auto it = p["counters"].begin(); it != p["counters"].end(); ++it) std::cout << " " << it.key() << "=" << scalar(it.value());
-      std::cout << "\n  last fault: " << (p.contains("last_fault") && p["last_fault"].is_string() ? p["last_fault"].get<std::string>() : "none")
+      std::cout << "\n  last fault: " << (p.contains("last_fault") && p["last_fault"].is_string() ? printable(p["last_fault"].get<std::string>()) : "none")
                 << "\n";
     }
     if (d.contains("base")) {
@@ -184,12 +193,19 @@ void printStatus(const json& r) {
 void printWeights(const json& r) {
   const auto& names = r["names"];
   const auto& values = r["values"];
+  if (!names.is_array() || !values.is_array()) {
+    std::fprintf(stderr, "saccadectl: malformed weights reply\n");
+    return;
+  }
   for (std::size_t i = 0; i < names.size() && i < values.size(); ++i) {
-    std::printf("%-14s %7.4f%s", names[i].get<std::string>().c_str(), values[i].get<double>(), (i % 3 == 2 || i + 1 == names.size()) ? "\n" : "   ");
+    const std::string name = names[i].is_string() ? printable(names[i].get<std::string>()) : "?";
+    // A value that is not a number (null from an older daemon) is shown, not fatal.
+    const std::string value = values[i].is_number() ? fmt(values[i].get<double>()) : scalar(values[i]);
+    std::printf("%-14s %7s%s", name.c_str(), value.c_str(), (i % 3 == 2 || i + 1 == names.size()) ? "\n" : "   ");
   }
 }
 
-int request(const Options& o, json req, const std::string& cmd) {
+int request(const Options& o, json req, const std::string& cmd, int fd) {
   Connection c;
   if (auto err = c.open(o.socket); !err.empty()) {
     std::fprintf(stderr, "saccadectl: %s\n", err.c_str());
@@ -198,31 +214,38 @@ int request(const Options& o, json req, const std::string& cmd) {
   req["v"] = 1;
   req["cmd"] = cmd;
   req["id"] = 1;
-  if (!c.sendLine(req.dump())) {
-    std::fprintf(stderr, "saccadectl: the daemon closed the connection\n");
-    return EX_UNAVAILABLE;
-  }
+  if (fd >= 0) req["fd"] = true;
+  // A daemon that refuses the connection (too_many_clients) says why before it closes: the
+  // reason is read even when the send fails.
+  const bool sent = c.sendLine(req.dump(), fd);
   std::string line;
-  if (!c.readLine(line, static_cast<int>(o.timeout_s * 1000))) {
+  if (!c.readLine(line, sent ? static_cast<int>(o.timeout_s * 1000) : 1000)) {
+    if (!sent) {
+      std::fprintf(stderr, "saccadectl: the daemon closed the connection\n");
+      return EX_UNAVAILABLE;
+    }
     std::fprintf(stderr, "saccadectl: %s\n", c.timedOut() ? "no reply in time" : "the daemon closed the connection without a reply");
     return c.timedOut() ? EX_TEMPFAIL : EX_UNAVAILABLE;
   }
   json reply = json::parse(line, nullptr, false);
   if (reply.is_discarded() || !reply.is_object() || !reply.contains("ok")) {
-    std::fprintf(stderr, "saccadectl: malformed reply: %s\n", line.c_str());
+    std::fprintf(stderr, "saccadectl: malformed reply: %s\n", printable(line).c_str());
     return EX_PROTOCOL;
   }
-  if (o.json_out) std::cout << reply.dump() << "\n";
-  if (!reply["ok"].get<bool>()) {
-    const std::string code = reply["error"].value("code", "internal");
-    if (!o.json_out) std::fprintf(stderr, "saccadectl: %s: %s\n", code.c_str(), reply["error"].value("message", "").c_str());
+  // ensure_ascii: no byte of a file name reaches the terminal unescaped.
+  if (o.json_out) std::cout << reply.dump(-1, ' ', true, json::error_handler_t::replace) << "\n";
+  if (!reply["ok"].is_boolean() || !reply["ok"].get<bool>()) {
+    const json err = reply.contains("error") && reply["error"].is_object() ? reply["error"] : json::object();
+    const std::string code = err.value("code", "internal");
+    if (!o.json_out)
+      std::fprintf(stderr, "saccadectl: %s: %s\n", printable(code).c_str(), printable(err.value("message", "")).c_str());
     return exitCodeFor(code);
   }
   if (!o.json_out) {
     const json& r = reply["result"];
     if (cmd == "status") printStatus(r);
     else if (cmd == "weights") printWeights(r);
-    else if (cmd == "version") std::cout << r.value("daemon", "saccaded") << " " << r.value("version", "?") << " (protocol " << scalar(r["protocol"]) << ")\n";
+    else if (cmd == "version") std::cout << scalar(r.value("daemon", json("saccaded"))) << " " << scalar(r.value("version", json("?"))) << " (protocol " << scalar(r["protocol"]) << ")\n";
     else printHuman(r);
   }
   return EX_OK;
@@ -239,20 +262,21 @@ int watch(const Options& o, int max_events) {
   if (!c.readLine(line, static_cast<int>(o.timeout_s * 1000))) return EX_UNAVAILABLE;
   json ack = json::parse(line, nullptr, false);
   if (ack.is_discarded() || !ack.value("ok", false)) {
-    std::fprintf(stderr, "saccadectl: watch refused: %s\n", line.c_str());
+    std::fprintf(stderr, "saccadectl: watch refused: %s\n", printable(line).c_str());
     return EX_PROTOCOL;
   }
   int seen = 0;
   while (max_events <= 0 || seen < max_events) {
     if (!c.readLine(line, -1)) return EX_OK;  // the daemon went away: the stream ends
     ++seen;
+    json e = json::parse(line, nullptr, false);
+    if (e.is_discarded() || !e.is_object()) continue;
     if (o.json_out) {
-      std::cout << line << std::endl;
+      std::cout << e.dump(-1, ' ', true, json::error_handler_t::replace) << std::endl;
       continue;
     }
-    json e = json::parse(line, nullptr, false);
-    if (e.is_discarded()) continue;
-    std::printf("%9.3f  %-10s %s\n", e.value("t", 0.0), e.value("event", "?").c_str(), e.value("message", "").c_str());
+    const double t = e.contains("t") && e["t"].is_number() ? e["t"].get<double>() : 0.0;
+    std::printf("%9.3f  %-10s %s\n", t, scalar(e.value("event", json("?"))).c_str(), scalar(e.value("message", json(""))).c_str());
     std::fflush(stdout);
   }
   return EX_OK;
@@ -282,7 +306,7 @@ int main(int argc, char** argv) {
   auto* search = app.add_subcommand("search", "search for COUNT objects like the SAMPLE image");
   std::string sample, strategy;
   int count = 1, views = 0;
-  search->add_option("sample", sample, "sample image (path readable by the daemon)")->required();
+  search->add_option("sample", sample, "sample image (saccadectl opens it and passes it to the daemon)")->required();
   search->add_option("-n,--count", count, "number of objects to find")->check(CLI::Range(1, 1000));
   search->add_option("--strategy", strategy, "B0T0K0 | B1T0K0 | B1T1K0 | B1T1K1 | B1T1K1D")
       ->check(CLI::IsMember({"B0T0K0", "B1T0K0", "B1T1K0", "B1T1K1", "B1T1K1D"}));
@@ -309,7 +333,7 @@ int main(int argc, char** argv) {
 
   auto* snapshot = app.add_subcommand("snapshot", "write saliency map, object map and telephoto frame as PNGs");
   std::string dir;
-  snapshot->add_option("dir", dir, "output folder (absolute on the daemon's side)")->required();
+  snapshot->add_option("dir", dir, "output folder (created where missing; saccadectl opens it and passes it to the daemon)")->required();
   snapshot->callback([&] {
     cmd = "snapshot";
     std::error_code ec;
@@ -345,5 +369,32 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? EX_OK : EX_USAGE;
   }
   if (cmd == "watch") return watch(o, max_events);
-  return request(o, req, cmd);
+  // Files are opened here, with the user's own rights, and passed to the daemon (SCM_RIGHTS): the
+  // daemon reads and writes only through them (docs/protocol.md, "Descriptors").
+  int fd = -1;
+  if (cmd == "search") {
+    fd = ::open(sample.c_str(), O_RDONLY | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+    struct stat st {};
+    if (fd < 0) {
+      std::fprintf(stderr, "saccadectl: sample %s: %s\n", printable(sample).c_str(), std::strerror(errno));
+      return EX_NOINPUT;
+    }
+    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+      std::fprintf(stderr, "saccadectl: sample %s: not a regular file\n", printable(sample).c_str());
+      return EX_NOINPUT;
+    }
+  } else if (cmd == "snapshot") {
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec) {
+      std::fprintf(stderr, "saccadectl: cannot create %s: %s\n", printable(dir).c_str(), ec.message().c_str());
+      return EX_CANTCREAT;
+    }
+    fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd < 0) {
+      std::fprintf(stderr, "saccadectl: cannot open %s: %s\n", printable(dir).c_str(), std::strerror(errno));
+      return EX_CANTCREAT;
+    }
+  }
+  return request(o, req, cmd, fd);
 }
