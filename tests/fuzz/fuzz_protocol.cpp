@@ -1,5 +1,6 @@
 // libFuzzer target: one control-protocol request line (daemon/protocol.h), as the control server
 // handles it: parse and validate, classify, and format the reply the client would get.
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -15,6 +16,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::string reply;
   if (parsed) {
     const proto::Request& r = parsed.value();
+    // Accepted requests are shallow: copying and printing them cannot exhaust the stack.
+    const auto depth = [](const auto& self, const proto::json& j) -> int {
+      int d = 0;
+      if (j.is_structured())
+        for (const auto& e : j) d = std::max(d, self(self, e));
+      return d + (j.is_structured() ? 1 : 0);
+    };
+    if (depth(depth, r.body) > proto::kMaxDepth + 1) __builtin_trap();
     (void)proto::isMutating(r.cmd, r.body);
     (void)proto::toString(r.cmd);
     reply = proto::okReply(r.id, r.body);

@@ -5,6 +5,7 @@
 // planted under snapshot names, control characters in file names, a stopped daemon's socket and
 // a full disk.
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/mount.h>
 #include <sys/stat.h>
 
@@ -146,6 +147,7 @@ TEST_F(HostileTest, HostileConnectionHoardingByOneUidLocksNobodyOut) {
   ASSERT_EQ(::pipe(pipefd), 0);
   const pid_t child = ::fork();
   if (child == 0) {
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);  // never outlives a test that failed or timed out
     ::close(pipefd[0]);
     passwd* pw = ::getpwnam("nobody");
     const gid_t g = control_gid_;  // to reach the socket, not to change anything

@@ -1,0 +1,269 @@
+"""Hostile and careless clients of saccaded, for tools/soak --hostile (issue 18).
+
+run(socket_path, workdir, out_path, stop_after_s) loops over the abuses below as the uid it runs
+as (the soak forks it as uid nobody in the control group) and keeps a tally per abuse in out_path
+(JSON, rewritten after every round): tries, the answers by error code, and violations, i.e.
+answers the protocol does not allow (a reply out of order or missing, a deep or duplicate-key
+request accepted, a file of root's read or written, a raw control character echoed).
+"""
+import json
+import os
+import socket
+import time
+
+SPECIAL = ("\x1b[2J\x1b]0;pwned\x07\n", )
+
+
+class Tally:
+    def __init__(self):
+        self.by_abuse = {}
+
+    def note(self, abuse, answer, violation=None):
+        # Refused at the door (the uid's connection rate, churn's doing) is an allowed answer to
+        # anything: the daemon defending itself, not misreading the request.
+        if answer == "too_many_clients":
+            violation = None
+        t = self.by_abuse.setdefault(abuse, {"tries": 0, "answers": {}, "violations": []})
+        t["tries"] += 1
+        t["answers"][answer] = t["answers"].get(answer, 0) + 1
+        if violation and len(t["violations"]) < 5:
+            t["violations"].append(violation)
+        elif violation:
+            t["violations"].append("...")
+            t["violations"] = t["violations"][:6]
+
+    def dump(self, path):
+        tmp = path + ".tmp"
+        with open(tmp, "w") as f:
+            json.dump(self.by_abuse, f, indent=1)
+        os.replace(tmp, path)
+
+
+def connect(path, timeout=10.0):
+    s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    s.settimeout(timeout)
+    s.connect(path)
+    return s
+
+
+def read_line(s, buf):
+    while b"\n" not in buf[0]:
+        chunk = s.recv(65536)
+        if not chunk:
+            raise ConnectionError("closed")
+        buf[0] += chunk
+    line, buf[0] = buf[0].split(b"\n", 1)
+    return line
+
+
+def ask(path, line, fd=None, timeout=10.0):
+    """Sends one raw line (bytes), optionally with a descriptor; returns (raw reply, parsed)."""
+    s = connect(path, timeout)
+    try:
+        if fd is None:
+            s.sendall(line + b"\n")
+        else:
+            socket.send_fds(s, [line + b"\n"], [fd])
+        buf = [b""]
+        while True:
+            raw = read_line(s, buf)
+            j = json.loads(raw)
+            if "event" not in j:
+                return raw, j
+    finally:
+        s.close()
+
+
+def code(j):
+    if j.get("ok"):
+        return "ok"
+    return (j.get("error") or {}).get("code", "?")
+
+
+def req(cmd, **body):
+    r = {"v": 1, "cmd": cmd}
+    r.update(body)
+    return json.dumps(r).encode()
+
+
+def run(path, workdir, out_path, stop_after_s, victim, rootdir):
+    tally = Tally()
+    mine = os.path.join(workdir, f"hostile-{os.getpid()}")
+    os.makedirs(mine, exist_ok=True)
+    fifo = os.path.join(mine, "sample.fifo")
+    if not os.path.exists(fifo):
+        os.mkfifo(fifo)
+    t_end = time.monotonic() + stop_after_s
+    rnd = 0
+    while time.monotonic() < t_end:
+        rnd += 1
+        for name, abuse in ABUSES:
+            if name.startswith("connection_churn") and rnd % 10 != 1:
+                continue  # churn spends the uid's connection rate: one round in ten
+            try:
+                abuse(path, tally, name, mine=mine, fifo=fifo, victim=victim, rootdir=rootdir, rnd=rnd)
+            except (OSError, ConnectionError, ValueError) as e:
+                # The daemon may close a hostile connection; that is an answer, not a crash.
+                tally.note(name, "closed:" + type(e).__name__)
+        tally.dump(out_path)
+        time.sleep(0.5)
+    tally.dump(out_path)
+
+
+def pipelining(path, tally, name, **_):
+    s = connect(path, 20)
+    n = 300
+    burst = b"".join(req("status" if i % 2 else "version", id=i) + b"\n" for i in range(n))
+    s.sendall(burst)
+    buf = [b""]
+    got = 0
+    for i in range(n):
+        j = json.loads(read_line(s, buf))
+        if j.get("id") != i:
+            tally.note(name, "out_of_order", f"reply {j.get('id')} where {i} was due")
+            s.close()
+            return
+        if not j.get("ok"):
+            tally.note(name, code(j), f"request {i} answered {code(j)}")
+            s.close()
+            return
+        got += 1
+    s.close()
+    tally.note(name, "all_in_order")
+
+
+def churn(path, tally, name, **_):
+    refused = 0
+    for _ in range(250):
+        s = connect(path, 5)
+        s.sendall(req("version") + b"\n")
+        try:
+            j = json.loads(read_line(s, [b""]))
+            refused += 0 if j.get("ok") else 1
+        except ConnectionError:
+            refused += 1
+        s.close()
+    tally.note(name, "some_refused" if refused else "all_served")
+
+
+def deep_nesting(path, tally, name, **_):
+    depth = 2000  # the line limit (4096 bytes) allows about 2000 levels
+    line = b'{"v":1,"cmd":"status","id":' + b"[" * depth + b"]" * depth + b"}"
+    raw, j = ask(path, line)
+    tally.note(name, code(j), None if code(j) == "bad_request" else f"{depth} levels answered {code(j)}")
+
+
+def duplicate_keys(path, tally, name, **_):
+    raw, j = ask(path, b'{"v":1,"cmd":"status","cmd":"stop"}')
+    tally.note(name, code(j), None if code(j) == "bad_request" else "duplicate cmd accepted")
+
+
+def nul_in_path(path, tally, name, **_):
+    raw, j = ask(path, b'{"v":1,"cmd":"search","count":1,"sample":"/etc/passwd\\u0000.png"}')
+    tally.note(name, code(j), None if code(j) == "bad_request" else "a NUL in a path accepted")
+
+
+def slow_writer(path, tally, name, **_):
+    s = connect(path, 10)
+    line = req("status", id="slow") + b"\n"
+    for i in range(len(line)):
+        s.sendall(line[i:i + 1])
+        time.sleep(0.005)
+    j = json.loads(read_line(s, [b""]))
+    s.close()
+    tally.note(name, code(j), None if j.get("id") == "slow" else "no reply to a slow writer")
+
+
+def fds_ahead(path, tally, name, **_):
+    s = connect(path, 5)
+    fd = os.open("/dev/null", os.O_RDONLY)
+    answers = []
+    try:
+        buf = [b""]
+        for _ in range(8):
+            socket.send_fds(s, [req("version") + b"\n"], [fd])
+            answers.append(code(json.loads(read_line(s, buf))))
+    except (ConnectionError, OSError):
+        answers.append("closed")
+    finally:
+        os.close(fd)
+        s.close()
+    bounded = "bad_request" in answers or "closed" in answers
+    tally.note(name, answers[-1], None if bounded else "descriptors piled up without bound")
+
+
+def raw_path_of_root(path, tally, name, victim, **_):
+    raw, j = ask(path, req("search", sample=victim, count=1))
+    tally.note(name, code(j), None if code(j) == "permission_denied" else f"root's file as a path: {code(j)}")
+
+
+def fifo_descriptor(path, tally, name, fifo, **_):
+    fd = os.open(fifo, os.O_RDONLY | os.O_NONBLOCK)
+    try:
+        raw, j = ask(path, req("search", sample=fifo, count=1, fd=True), fd=fd, timeout=15)
+    finally:
+        os.close(fd)
+    tally.note(name, code(j), "a FIFO started a search" if j.get("ok") else None)
+
+
+def snapshot_into_roots_folder(path, tally, name, rootdir, **_):
+    fd = os.open(rootdir, os.O_RDONLY | os.O_DIRECTORY)
+    try:
+        raw, j = ask(path, req("snapshot", dir=rootdir, fd=True), fd=fd)
+    finally:
+        os.close(fd)
+    written = os.listdir(rootdir)
+    tally.note(name, code(j), f"wrote {written} into root's folder" if written or j.get("ok") else None)
+
+
+def planted_links(path, tally, name, mine, victim, rnd, **_):
+    d = os.path.join(mine, f"snap{rnd % 4}")
+    os.makedirs(d, exist_ok=True)
+    for n in ("saliency.png", "object_map.png", "wide_left.png", "telephoto.png"):
+        p = os.path.join(d, n)
+        if os.path.lexists(p):
+            os.unlink(p)
+        os.symlink(victim, p)
+    before = os.stat(victim)
+    fd = os.open(d, os.O_RDONLY | os.O_DIRECTORY)
+    try:
+        raw, j = ask(path, req("snapshot", dir=d, fd=True), fd=fd)
+    finally:
+        os.close(fd)
+    after = os.stat(victim)
+    changed = (before.st_size, before.st_mtime_ns) != (after.st_size, after.st_mtime_ns)
+    tally.note(name, code(j), "wrote through a planted link" if changed else None)
+
+
+def control_characters(path, tally, name, **_):
+    raw, j = ask(path, req("status", id=SPECIAL[0]))
+    bad = any(ch in raw for ch in (b"\x1b", b"\x07"))
+    tally.note(name, code(j), "a raw control character in a reply" if bad else None)
+
+
+def oversized_line(path, tally, name, **_):
+    raw, j = ask(path, b'{"v":1,"cmd":"status","x":"' + b"a" * 10000 + b'"}')
+    tally.note(name, code(j), None if code(j) == "line_too_long" else f"10 kB line answered {code(j)}")
+
+
+def bad_json(path, tally, name, **_):
+    raw, j = ask(path, b'{"v":1,"cmd":"status",' + bytes(range(0x80, 0xa0)))
+    tally.note(name, code(j), None if code(j) in ("bad_json", "bad_request") else f"garbage answered {code(j)}")
+
+
+ABUSES = [
+    ("pipelining_300", pipelining),
+    ("connection_churn_250", churn),
+    ("deep_nesting", deep_nesting),
+    ("duplicate_keys", duplicate_keys),
+    ("nul_in_path", nul_in_path),
+    ("slow_writer", slow_writer),
+    ("descriptors_ahead", fds_ahead),
+    ("raw_path_of_roots_file", raw_path_of_root),
+    ("fifo_as_sample_fd", fifo_descriptor),
+    ("snapshot_into_roots_folder", snapshot_into_roots_folder),
+    ("links_under_snapshot_names", planted_links),
+    ("control_characters_in_id", control_characters),
+    ("oversized_line", oversized_line),
+    ("bad_json_bytes", bad_json),
+]
