@@ -6,6 +6,7 @@
 #include <sched.h>
 
 #include <cstring>
+#include <exception>
 
 #include <spdlog/spdlog.h>
 
@@ -61,7 +62,15 @@ void ThreadGroup::start(const std::string& name, int priority, std::function<voi
   w->thread_ = std::thread([raw, &opts, fn = std::move(fn)] {
     applyScheduling(*raw, opts);
     raw->beat();
-    fn(*raw);
+    // No exception ends the process (issue 18): the thread ends, its heartbeat stops, and the
+    // supervisor reports it stale and withholds WATCHDOG=1, so systemd restarts the daemon.
+    try {
+      fn(*raw);
+    } catch (const std::exception& e) {
+      spdlog::error("fault: thread {} ended by an exception: {}; its heartbeat stops", raw->name(), e.what());
+    } catch (...) {
+      spdlog::error("fault: thread {} ended by an exception of unknown type; its heartbeat stops", raw->name());
+    }
   });
   std::lock_guard lock(mutex_);
   workers_.push_back(std::move(w));

@@ -74,6 +74,15 @@ def ask(path, line, fd=None, timeout=10.0):
         s.close()
 
 
+def ask_opened(path, target, flags, line, timeout=10.0):
+    """Opens target with flags (this uid's rights) and asks line with its descriptor."""
+    fd = os.open(target, flags)
+    try:
+        return ask(path, line, fd=fd, timeout=timeout)
+    finally:
+        os.close(fd)
+
+
 def code(j):
     if j.get("ok"):
         return "ok"
@@ -198,20 +207,12 @@ def raw_path_of_root(path, tally, name, victim, **_):
 
 
 def fifo_descriptor(path, tally, name, fifo, **_):
-    fd = os.open(fifo, os.O_RDONLY | os.O_NONBLOCK)
-    try:
-        raw, j = ask(path, req("search", sample=fifo, count=1, fd=True), fd=fd, timeout=15)
-    finally:
-        os.close(fd)
+    raw, j = ask_opened(path, fifo, os.O_RDONLY | os.O_NONBLOCK, req("search", sample=fifo, count=1, fd=True), 15)
     tally.note(name, code(j), "a FIFO started a search" if j.get("ok") else None)
 
 
 def snapshot_into_roots_folder(path, tally, name, rootdir, **_):
-    fd = os.open(rootdir, os.O_RDONLY | os.O_DIRECTORY)
-    try:
-        raw, j = ask(path, req("snapshot", dir=rootdir, fd=True), fd=fd)
-    finally:
-        os.close(fd)
+    raw, j = ask_opened(path, rootdir, os.O_RDONLY | os.O_DIRECTORY, req("snapshot", dir=rootdir, fd=True))
     written = os.listdir(rootdir)
     tally.note(name, code(j), f"wrote {written} into root's folder" if written or j.get("ok") else None)
 
@@ -225,11 +226,7 @@ def planted_links(path, tally, name, mine, victim, rnd, **_):
             os.unlink(p)
         os.symlink(victim, p)
     before = os.stat(victim)
-    fd = os.open(d, os.O_RDONLY | os.O_DIRECTORY)
-    try:
-        raw, j = ask(path, req("snapshot", dir=d, fd=True), fd=fd)
-    finally:
-        os.close(fd)
+    raw, j = ask_opened(path, d, os.O_RDONLY | os.O_DIRECTORY, req("snapshot", dir=d, fd=True))
     after = os.stat(victim)
     changed = (before.st_size, before.st_mtime_ns) != (after.st_size, after.st_mtime_ns)
     tally.note(name, code(j), "wrote through a planted link" if changed else None)

@@ -243,6 +243,36 @@ TEST_F(DaemonTest, HostileDescriptorsSentAheadAreBoundedAndFdWithoutOneIsRefused
   expectAlive();
 }
 
+TEST_F(HostileTest, SaccadectlSaysWhatWentWrong) {
+  start("control:\n  group: daemon\n");
+  // A user outside the control group: the socket refuses it; saccadectl says so.
+  const std::string sock = daemon_->socket();
+  const std::string out = "/tmp/saccade-perm-" + std::to_string(::getpid()) + ".out";  // nobody may write it
+  const int rc = asNobody({}, [&]() -> int {
+    std::string cmd = binDir();
+    cmd += "/saccadectl --socket ";
+    cmd += sock;
+    cmd += " status >";
+    cmd += out;
+    cmd += " 2>&1";
+    const int r = std::system(cmd.c_str());
+    return WIFEXITED(r) ? WEXITSTATUS(r) : 99;
+  });
+  std::ifstream f(out);
+  const std::string text((std::istreambuf_iterator<char>(f)), {});
+  EXPECT_EQ(rc, 69) << text;
+  EXPECT_NE(text.find("permission denied"), std::string::npos) << text;
+  EXPECT_EQ(text.find("is saccaded running"), std::string::npos) << text;
+  ::unlink(out.c_str());
+  // A misspelt command gets a suggestion; options may follow the subcommand.
+  auto [rc2, text2] = saccadectl(sock, "statsu", dir_);
+  EXPECT_EQ(rc2, 64) << text2;
+  EXPECT_NE(text2.find("did you mean 'status'"), std::string::npos) << text2;
+  auto [rc3, text3] = saccadectl(sock, "status --json", dir_);
+  EXPECT_EQ(rc3, 0) << text3;
+  EXPECT_EQ(json::parse(text3, nullptr, false).value("ok", false), true) << text3;
+}
+
 // ------------------------------------------------------------------------------ rights
 
 TEST_F(HostileTest, HostileOtherUsersPathsAreRefusedAndTheirDescriptorsUsed) {
@@ -353,6 +383,15 @@ TEST_F(DaemonTest, HostileControlCharactersInFileNamesNeverReachTheLogOrTheTermi
 
 // ------------------------------------------------------------------------------ configuration
 
+// Built with += : GCC 12 -O3 gives a false -Wrestrict on a chain of + here.
+std::string deepYaml() {
+  std::string y = "x: ";
+  y.append(100000, '[');
+  y.append(100000, ']');
+  y += "\n";
+  return y;
+}
+
 TEST(HostileConfig, CheckConfigRunsEveryCheckStartUpRuns) {
   // Each passed --check-config and was then refused by start-up (or should have been).
   TempDir dir;
@@ -364,6 +403,8 @@ TEST(HostileConfig, CheckConfigRunsEveryCheckStartUpRuns) {
        "control.socket: the path has"},
       {"sim:\n  scene: " + scene + "\nattention:\n  bands: [[150, 255], [100, 200]]\n", "attention.bands[1]"},
       {"sim:\n  scene: " + dir.file("secret") + "\n", "is this a scene file?"},
+      // yaml-cpp bounds its own recursion (DeepRecursion, a ParserException).
+      {deepYaml(), "YAML syntax"},
   };
   for (const auto& [yaml, expect] : cases) {
     auto [code, out] = runWithConfig(dir, yaml, {"--check-config"});

@@ -8,6 +8,7 @@
 #include <sysexits.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdint>
 #include <cstdio>
@@ -48,8 +49,12 @@ class Connection {
     std::memcpy(addr.sun_path, path.c_str(), path.size() + 1);
     fd_ = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
     if (fd_ < 0) return std::string("socket: ") + std::strerror(errno);
-    if (::connect(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) < 0)
+    if (::connect(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) < 0) {
+      // Say what the errno means for the user: a permission problem is not a daemon that is down.
+      if (errno == EACCES || errno == EPERM)
+        return "permission denied on " + path + ": only root and members of the control group (control.group, usually saccade) may connect";
       return "cannot connect to " + path + ": " + std::strerror(errno) + " (is saccaded running? --socket or SACCADE_SOCKET)";
+    }
     return "";
   }
   // Sends one line, with fd beside it (SCM_RIGHTS) when fd >= 0.
@@ -282,6 +287,22 @@ int watch(const Options& o, int max_events) {
   return EX_OK;
 }
 
+// Levenshtein distance, for suggesting a command.
+std::size_t editDistance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -292,6 +313,10 @@ int main(int argc, char** argv) {
   app.add_flag("--json", o.json_out, "print the daemon's JSON reply");
   auto* timeout = app.add_option("--timeout", o.timeout_s, "seconds to wait for a reply (search: 35, others: 10)")->check(CLI::PositiveNumber);
   app.require_subcommand(1);
+  // The global options may also come after the subcommand: `saccadectl status --json`.
+  app.fallthrough();
+  bool print_version = false;
+  app.add_flag("--version", print_version, "print saccadectl's version and exit");
 
   json req = json::object();
   std::string cmd;
@@ -364,8 +389,42 @@ int main(int argc, char** argv) {
   w->callback([&] { cmd = "watch"; });
 
   try {
+    if (argc == 2 && std::string(argv[1]) == "--version") {
+      std::printf("saccadectl %s (protocol 1)\n", SACCADE_VERSION);
+      return EX_OK;
+    }
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    // A misspelt command: name the closest one (as git and systemctl do).
+    std::string typed;  // the first word that is neither an option nor an option's value
+    for (int i = 1; i < argc; ++i) {
+      const std::string a = argv[i];
+      if (a == "-s" || a == "--socket" || a == "--timeout") {
+        ++i;
+        continue;
+      }
+      if (!a.empty() && a[0] != '-') {
+        typed = a;
+        break;
+      }
+    }
+    if (!typed.empty()) {
+      std::string best;
+      std::size_t best_d = 3;  // suggest within two edits
+      for (const auto* sc : app.get_subcommands([](const CLI::App*) { return true; })) {
+        const std::string& n = sc->get_name();
+        if (n == typed) {
+          best.clear();
+          break;
+        }
+        const std::size_t d = editDistance(typed, n);
+        if (d < best_d) best_d = d, best = n;
+      }
+      if (!best.empty()) {
+        std::fprintf(stderr, "saccadectl: unknown command '%s'; did you mean '%s'?\n", printable(typed).c_str(), best.c_str());
+        return EX_USAGE;
+      }
+    }
     return app.exit(e) == 0 ? EX_OK : EX_USAGE;
   }
   if (cmd == "watch") return watch(o, max_events);

@@ -2,6 +2,7 @@
 // The race this guards against shows only under TSan or ASan (tests/sanitizers, docs/results.md).
 #include <atomic>
 #include <chrono>
+#include <stdexcept>
 #include <string>
 #include <thread>
 
@@ -49,6 +50,31 @@ TEST(ThreadGroup, AgesAndStaleAreSafeWhileThreadsAreStillStarting) {
   EXPECT_EQ(ages.front().first, "reader");
   EXPECT_EQ(ages.back().first, name(kThreads - 1));
   EXPECT_EQ(group.names().size(), ages.size());
+  group.requestStop();
+  group.join();
+}
+
+// Issue 18: an exception escaping a thread's body called std::terminate and ended the daemon.
+// Now the thread ends, the process goes on, and the thread shows as stale (the supervisor then
+// withholds WATCHDOG=1).
+TEST(ThreadGroup, AThreadThatThrowsEndsAloneAndGoesStale) {
+  ThreadGroup group({});
+  std::atomic<bool> thrown{false};
+  group.start("thrower", 0, [&](Worker&) {
+    thrown = true;
+    throw std::runtime_error("boom");
+  });
+  group.start("steady", 0, [](Worker& w) {
+    while (!w.stopping()) {
+      w.beat();
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  });
+  while (!thrown) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  const auto stale = group.stale(std::chrono::milliseconds(50));
+  ASSERT_EQ(stale.size(), 1u);
+  EXPECT_EQ(stale[0], "thrower");
   group.requestStop();
   group.join();
 }
