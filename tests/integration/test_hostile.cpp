@@ -447,7 +447,7 @@ TEST_F(DaemonTest, HostileSecondDaemonOnAStoppedOwnersSocketExitsAtOnce) {
   daemon_->signal(SIGCONT);
   for (int fd : fill) ::close(fd);
   EXPECT_EQ(code, 73) << second.log();  // EX_CANTCREAT
-  EXPECT_LT(s, 5.0);
+  EXPECT_LT(s, 5.0 * timeScale());  // the engine starts first (a scene load): seconds under ASan
   EXPECT_NE(second.log().find("in use by another running daemon"), std::string::npos) << second.log();
   // The owner goes on once continued (after its uid's connection rate has refilled: the backlog
   // above spent it).

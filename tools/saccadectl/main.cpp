@@ -26,6 +26,10 @@
 #include "common/printable.h"
 #include "fd_passing.h"
 
+#ifndef SACCADE_VERSION
+#define SACCADE_VERSION "0"
+#endif
+
 namespace {
 
 using nlohmann::json;
