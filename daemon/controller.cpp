@@ -356,6 +356,12 @@ void Controller::handle(ControlRequest& r) {
       }
       json files = json::object();
       const std::string err = engine_->snapshot(out, files);
+      if (err.empty() && files.empty()) {
+        // Not a write that failed: there is nothing to write before the first maps.
+        reply(r, protocol::errorReply(id, ErrorCode::InvalidState,
+                                      "nothing to write yet: no search has produced maps or frames"));
+        return;
+      }
       result(err, {{"dir", dir}, {"files", files}}, ErrorCode::IoError);
       return;
     }

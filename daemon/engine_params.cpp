@@ -205,8 +205,7 @@ std::string writeSnapshot(const OutputDir& dir, const std::vector<std::pair<std:
     if (failed) failed(name, err, injected);
   }
   if (!problems.empty()) return "snapshot incomplete: " + problems;
-  if (files.empty()) return "nothing to write yet: no search has produced maps or frames";
-  return "";
+  return "";  // files empty: nothing to write yet (the controller says so)
 }
 
 }  // namespace saccade::daemon

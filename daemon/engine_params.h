@@ -51,7 +51,8 @@ std::vector<std::pair<std::string, cv::Mat>> snapshotImages(const search::Search
                                                             const cv::Mat& tele);
 // Encodes each as PNG and writes it into dir (writeFileAt); files gets name -> the path as the
 // client named it. inject() asks fault injection before each file; failed(name, error, injected)
-// hears of each file that could not be written. "" or what was not written.
+// hears of each file that could not be written. "" (files empty: there was nothing to write) or
+// what was not written.
 std::string writeSnapshot(const OutputDir& dir, const std::vector<std::pair<std::string, cv::Mat>>& images,
                           nlohmann::json& files, const std::function<bool()>& inject,
                           const std::function<void(const std::string& name, const std::string& error, bool injected)>& failed);

@@ -319,6 +319,8 @@ TEST_F(HostileTest, HostileOtherUsersPathsAreRefusedAndTheirDescriptorsUsed) {
 TEST_F(DaemonTest, HostileLinksPlantedUnderSnapshotNamesAreReplacedNotFollowed) {
   start();
   Client c = connect();
+  // Before any search there is nothing to write: a state, not a failed write.
+  EXPECT_EQ(errorCode(c.request(req("snapshot", {{"dir", dir_.file("early")}}))), "invalid_state");
   ASSERT_TRUE(c.request(req("search", {{"sample", sampleImage()}, {"count", 1}})).value("ok", false));
   // Until the first maps exist.
   const auto until = Clock::now() + scaled(Ms(10000));
