@@ -1,6 +1,12 @@
 // The control server's epoll loop.
 #include "control_server.h"
 
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <vector>
+
 #include <fcntl.h>
 #include <grp.h>
 #include <pwd.h>
@@ -9,16 +15,10 @@
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/un.h>
-#include <systemd/sd-daemon.h>
 #include <unistd.h>
 
-#include <cerrno>
-#include <algorithm>
-#include <cstring>
-#include <filesystem>
-#include <vector>
-
 #include <spdlog/spdlog.h>
+#include <systemd/sd-daemon.h>
 
 #include "workers.h"
 
@@ -61,7 +61,8 @@ saccade::Result<Listener, std::string> openListener(const ControlConfig& config,
 
   sockaddr_un addr{};
   addr.sun_family = AF_UNIX;
-  if (config.socket.size() >= sizeof(addr.sun_path)) return R::failure("control.socket: path too long for a UNIX socket: " + config.socket);
+  if (config.socket.size() >= sizeof(addr.sun_path))
+    return R::failure("control.socket: path too long for a UNIX socket: " + config.socket);
   std::memcpy(addr.sun_path, config.socket.c_str(), config.socket.size() + 1);
 
   std::error_code ec;
@@ -73,7 +74,7 @@ saccade::Result<Listener, std::string> openListener(const ControlConfig& config,
 
   const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
   if (fd < 0) return R::failure(errnoText("socket", errno));
-  struct stat st{};
+  struct stat st {};
   if (::lstat(config.socket.c_str(), &st) == 0) {
     if (!S_ISSOCK(st.st_mode)) {
       ::close(fd);
@@ -105,7 +106,8 @@ saccade::Result<Listener, std::string> openListener(const ControlConfig& config,
     return R::failure(errnoText(("bind " + config.socket).c_str(), bind_errno));
   }
   if (gid != static_cast<gid_t>(-1) && ::chown(config.socket.c_str(), static_cast<uid_t>(-1), gid) < 0)
-    spdlog::warn("control socket {}: cannot give it to group {} ({}); only its owner and root can connect", config.socket, gid, std::strerror(errno));
+    spdlog::warn("control socket {}: cannot give it to group {} ({}); only its owner and root can connect",
+                 config.socket, gid, std::strerror(errno));
   if (::chmod(config.socket.c_str(), static_cast<mode_t>(config.socket_mode)) < 0) {
     ::close(fd);
     return R::failure(errnoText(("chmod " + config.socket).c_str(), errno));
@@ -120,7 +122,12 @@ saccade::Result<Listener, std::string> openListener(const ControlConfig& config,
 ControlServer::ControlServer(const ControlConfig& config, Listener listener, gid_t group, Counters& counters,
                              MpscInbox<ControllerEvent>& controller, SpscQueue<ServerMessage>& outbox,
                              std::function<json()> effective_config)
-    : config_(config), listener_(listener), group_(group), counters_(counters), controller_(controller), outbox_(outbox),
+    : config_(config),
+      listener_(listener),
+      group_(group),
+      counters_(counters),
+      controller_(controller),
+      outbox_(outbox),
       effective_config_(std::move(effective_config)) {
   epoll_fd_ = epoll_create1(EPOLL_CLOEXEC);
   wake_fd_ = eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC);
@@ -283,7 +290,8 @@ void ControlServer::accept() {
         for (auto& [id, c] : clients_) {
           if (c->dead || c->uid != top || !c->slots.empty()) continue;
           // Idle connections first, watchers last.
-          if (!victim || (victim->watching && !c->watching) || (victim->watching == c->watching && c->last < victim->last))
+          if (!victim || (victim->watching && !c->watching) ||
+              (victim->watching == c->watching && c->last < victim->last))
             victim = c.get();
         }
       }
@@ -293,9 +301,9 @@ void ControlServer::accept() {
       }
       bump(counters_.clients_rejected);
       writeNow(victim->fd, protocol::errorReply(nullptr, ErrorCode::TooManyClients,
-                                                "closed to make room for another user: uid " + std::to_string(top) + " holds " +
-                                                    std::to_string(most) + " of the " + std::to_string(config_.max_clients) +
-                                                    " connections"));
+                                                "closed to make room for another user: uid " + std::to_string(top) +
+                                                    " holds " + std::to_string(most) + " of the " +
+                                                    std::to_string(config_.max_clients) + " connections"));
       drop(victim->id, "evicted for another uid (max_clients)");
     }
     auto c = std::make_unique<Client>();
@@ -315,7 +323,8 @@ void ControlServer::accept() {
       continue;
     }
     bump(counters_.clients_accepted);
-    spdlog::debug("control: client {} connected (pid {}, uid {}, {})", c->id, c->pid, c->uid, c->privileged ? "privileged" : "read-only");
+    spdlog::debug("control: client {} connected (pid {}, uid {}, {})", c->id, c->pid, c->uid,
+                  c->privileged ? "privileged" : "read-only");
     clients_.emplace(c->id, std::move(c));
   }
 }
@@ -346,8 +355,10 @@ void ControlServer::readFrom(Client& c) {
         int fd = -1;
         std::memcpy(&fd, CMSG_DATA(h) + i * sizeof(int), sizeof(int));
         UniqueFd owned(fd);
-        if (c.fds.size() < kMaxPendingFds) c.fds.push_back(std::move(owned));
-        else too_many = true;
+        if (c.fds.size() < kMaxPendingFds)
+          c.fds.push_back(std::move(owned));
+        else
+          too_many = true;
       }
     }
     if (too_many) {
@@ -387,8 +398,9 @@ void ControlServer::processInput(Client& c) {
     start = nl + 1;
     if (line.size() > static_cast<std::size_t>(config_.max_line_bytes)) {
       bump(counters_.bad_requests);
-      writeNow(c.fd, protocol::errorReply(nullptr, ErrorCode::LineTooLong,
-                                          "a request line may have at most " + std::to_string(config_.max_line_bytes) + " bytes"));
+      writeNow(c.fd, protocol::errorReply(
+                         nullptr, ErrorCode::LineTooLong,
+                         "a request line may have at most " + std::to_string(config_.max_line_bytes) + " bytes"));
       drop(c.id, "oversized line");
       return;
     }
@@ -402,8 +414,9 @@ void ControlServer::processInput(Client& c) {
   const auto nl = c.in.find('\n');
   if ((nl == std::string::npos ? c.in.size() : nl) > static_cast<std::size_t>(config_.max_line_bytes)) {
     bump(counters_.bad_requests);
-    writeNow(c.fd, protocol::errorReply(nullptr, ErrorCode::LineTooLong,
-                                        "a request line may have at most " + std::to_string(config_.max_line_bytes) + " bytes"));
+    writeNow(c.fd, protocol::errorReply(
+                       nullptr, ErrorCode::LineTooLong,
+                       "a request line may have at most " + std::to_string(config_.max_line_bytes) + " bytes"));
     drop(c.id, "oversized line");
   }
 }
@@ -431,14 +444,17 @@ void ControlServer::handleLine(Client& c, std::string_view line) {
   }
   if (protocol::isMutating(req.cmd, req.body) && !c.privileged) {
     bump(counters_.permission_denied);
-    spdlog::warn("control: refused '{}' from uid {} (pid {}): not root and not in the control group", protocol::toString(req.cmd), c.uid, c.pid);
-    answer(c, protocol::errorReply(req.id, ErrorCode::PermissionDenied,
-                                   std::string(protocol::toString(req.cmd)) + " needs root or membership of the control group"));
+    spdlog::warn("control: refused '{}' from uid {} (pid {}): not root and not in the control group",
+                 protocol::toString(req.cmd), c.uid, c.pid);
+    answer(c, protocol::errorReply(
+                  req.id, ErrorCode::PermissionDenied,
+                  std::string(protocol::toString(req.cmd)) + " needs root or membership of the control group"));
     return;
   }
   switch (req.cmd) {
     case protocol::Command::Version:
-      answer(c, protocol::okReply(req.id, {{"daemon", "saccaded"}, {"version", SACCADE_VERSION}, {"protocol", protocol::kVersion}}));
+      answer(c, protocol::okReply(
+                    req.id, {{"daemon", "saccaded"}, {"version", SACCADE_VERSION}, {"protocol", protocol::kVersion}}));
       return;
     case protocol::Command::Config:
       answer(c, protocol::okReply(req.id, effective_config_()));
@@ -447,7 +463,8 @@ void ControlServer::handleLine(Client& c, std::string_view line) {
       c.watching = true;
       answer(c, protocol::okReply(req.id, {{"watching", true}}));
       return;
-    default: break;
+    default:
+      break;
   }
   const std::uint64_t seq = next_seq_++;
   const json id = req.id;
@@ -487,7 +504,8 @@ void ControlServer::release(Client& c) {
   }
   if (c.dead || c.slots.size() == before) return;
   // Room in the quota again: the lines already read first, then the socket.
-  if (c.slots.size() < static_cast<std::size_t>(config_.max_requests_per_client) && c.in.find('\n') != std::string::npos)
+  if (c.slots.size() < static_cast<std::size_t>(config_.max_requests_per_client) &&
+      c.in.find('\n') != std::string::npos)
     processInput(c);
   if (!c.dead) updateEvents(c);
 }

@@ -4,8 +4,6 @@
 // Thread-bound to the control thread, except wake(), which any thread may call.
 #pragma once
 
-#include <sys/types.h>
-
 #include <chrono>
 #include <cstdint>
 #include <deque>
@@ -14,6 +12,8 @@
 #include <memory>
 #include <string>
 #include <vector>
+
+#include <sys/types.h>
 
 #include "common/result.h"
 #include "config.h"

@@ -165,10 +165,12 @@ void Controller::setState(const std::string& state, const std::string& detail) {
     if (engine_ && !pictures_dir_.empty()) {
       UniqueFd dirfd;
       pictures_error = openOwnDir(pictures_dir_, dirfd);
-      if (pictures_error.empty()) pictures_error = engine_->snapshot(OutputDir{dirfd.get(), pictures_dir_, Peer::self()}, files);
+      if (pictures_error.empty())
+        pictures_error = engine_->snapshot(OutputDir{dirfd.get(), pictures_dir_, Peer::self()}, files);
       if (!pictures_error.empty()) {
         bump(counters_.faults_reported);
-        emit("fault", {{"device", "disk"}, {"fault", "pictures_write"}, {"action", "continue"}, {"detail", pictures_error}},
+        emit("fault",
+             {{"device", "disk"}, {"fault", "pictures_write"}, {"action", "continue"}, {"detail", pictures_error}},
              "fault: disk: pictures not written to " + pictures_dir_ + ": " + pictures_error + " [continue]", true);
       }
     }
@@ -269,7 +271,8 @@ void Controller::handle(ControlRequest& r) {
       s.views = b.value("views", config_.search.views);
       const bool by_fd = b.value("fd", false);
       if (by_fd && !r.fd) {
-        reply(r, protocol::errorReply(id, ErrorCode::BadRequest, "\"fd\": true, but no descriptor came with the request"));
+        reply(r,
+              protocol::errorReply(id, ErrorCode::BadRequest, "\"fd\": true, but no descriptor came with the request"));
         return;
       }
       if (!by_fd && !s.sample.empty()) {
@@ -337,7 +340,8 @@ void Controller::handle(ControlRequest& r) {
       int dirfd = -1;
       if (b.value("fd", false)) {
         if (!r.fd) {
-          reply(r, protocol::errorReply(id, ErrorCode::BadRequest, "\"fd\": true, but no descriptor came with the request"));
+          reply(r, protocol::errorReply(id, ErrorCode::BadRequest,
+                                        "\"fd\": true, but no descriptor came with the request"));
           return;
         }
         dirfd = r.fd->get();

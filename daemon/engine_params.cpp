@@ -180,9 +180,10 @@ std::vector<std::pair<std::string, cv::Mat>> snapshotImages(const search::Search
   return images;
 }
 
-std::string writeSnapshot(const OutputDir& dir, const std::vector<std::pair<std::string, cv::Mat>>& images,
-                          nlohmann::json& files, const std::function<bool()>& inject,
-                          const std::function<void(const std::string& name, const std::string& error, bool injected)>& failed) {
+std::string writeSnapshot(
+    const OutputDir& dir, const std::vector<std::pair<std::string, cv::Mat>>& images, nlohmann::json& files,
+    const std::function<bool()>& inject,
+    const std::function<void(const std::string& name, const std::string& error, bool injected)>& failed) {
   std::string problems;
   for (const auto& [name, img] : images) {
     std::vector<unsigned char> png;

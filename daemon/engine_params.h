@@ -26,7 +26,8 @@ search::SearchParams searchParams(const Config& c);
 // The sample-evidence locator for a search, or null when search.sample_evidence is off or the
 // sample cannot be located (too few SIFT keypoints): then the search runs on saliency alone,
 // which is logged as a warning.
-std::shared_ptr<const verify::Locator> makeLocator(const Config& c, const cv::Mat& sample, const std::string& sample_path);
+std::shared_ptr<const verify::Locator> makeLocator(const Config& c, const cv::Mat& sample,
+                                                   const std::string& sample_path);
 
 // Everything a search needs from its sample image: the verifier's SIFT features and the
 // locator's. Takes from tens of milliseconds to seconds (it grows with the image), so the
@@ -53,8 +54,9 @@ std::vector<std::pair<std::string, cv::Mat>> snapshotImages(const search::Search
 // client named it. inject() asks fault injection before each file; failed(name, error, injected)
 // hears of each file that could not be written. "" (files empty: there was nothing to write) or
 // what was not written.
-std::string writeSnapshot(const OutputDir& dir, const std::vector<std::pair<std::string, cv::Mat>>& images,
-                          nlohmann::json& files, const std::function<bool()>& inject,
-                          const std::function<void(const std::string& name, const std::string& error, bool injected)>& failed);
+std::string writeSnapshot(
+    const OutputDir& dir, const std::vector<std::pair<std::string, cv::Mat>>& images, nlohmann::json& files,
+    const std::function<bool()>& inject,
+    const std::function<void(const std::string& name, const std::string& error, bool injected)>& failed);
 
 }  // namespace saccade::daemon

@@ -3,11 +3,11 @@
 // descriptor rides on the first byte of the line. Header-only so that clients need no library.
 #pragma once
 
-#include <sys/socket.h>
-
 #include <cerrno>
 #include <cstddef>
 #include <cstring>
+
+#include <sys/socket.h>
 
 namespace saccade::daemon {
 

@@ -2,20 +2,20 @@
 #include "logging.h"
 
 #define SD_JOURNAL_SUPPRESS_LOCATION
-#include <sys/uio.h>
-#include <systemd/sd-journal.h>
-
 #include <cctype>
 #include <cstdlib>
 #include <vector>
 
-#include "common/printable.h"
+#include <sys/uio.h>
 
 #include <spdlog/async.h>
 #include <spdlog/sinks/sink.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/sinks/systemd_sink.h>
 #include <spdlog/spdlog.h>
+#include <systemd/sd-journal.h>
+
+#include "common/printable.h"
 
 namespace saccade::daemon::logging {
 namespace {
@@ -53,8 +53,9 @@ Sink setup(const LoggingConfig& config) {
     inner = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
     inner->set_pattern("%Y-%m-%d %H:%M:%S.%e %^%-5l%$ [%t] %v");
   }
-  auto logger = std::make_shared<spdlog::async_logger>("saccaded", std::make_shared<PrintableSink>(inner), spdlog::thread_pool(),
-                                                       spdlog::async_overflow_policy::overrun_oldest);
+  auto logger =
+      std::make_shared<spdlog::async_logger>("saccaded", std::make_shared<PrintableSink>(inner), spdlog::thread_pool(),
+                                             spdlog::async_overflow_policy::overrun_oldest);
   spdlog::set_default_logger(logger);
   setLevel(config.level);
   spdlog::flush_on(spdlog::level::warn);
@@ -72,8 +73,10 @@ void shutdown() {
 
 void event(std::string_view kind, const std::string& message, const std::vector<Field>& fields, bool warning) {
   if (g_sink == Sink::Stderr) {
-    if (warning) spdlog::warn("{}", message);
-    else spdlog::info("{}", message);
+    if (warning)
+      spdlog::warn("{}", message);
+    else
+      spdlog::info("{}", message);
     return;
   }
   // The spdlog journal sink sends MESSAGE and PRIORITY only; structured fields go directly,
@@ -86,7 +89,9 @@ void event(std::string_view kind, const std::string& message, const std::vector<
   parts.push_back("SACCADE_EVENT=" + std::string(kind));
   for (const auto& [key, value] : fields) {
     std::string k = "SACCADE_";
-    for (char ch : key) k += static_cast<char>(std::isalnum(static_cast<unsigned char>(ch)) ? std::toupper(static_cast<unsigned char>(ch)) : '_');
+    for (char ch : key)
+      k += static_cast<char>(std::isalnum(static_cast<unsigned char>(ch)) ? std::toupper(static_cast<unsigned char>(ch))
+                                                                          : '_');
     parts.push_back(k + "=" + printable(value));
   }
   std::vector<iovec> iov(parts.size());

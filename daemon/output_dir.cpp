@@ -1,18 +1,18 @@
 // Writing a client's files through a folder descriptor.
 #include "output_dir.h"
 
-#include <fcntl.h>
-#include <grp.h>
-#include <stdio.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
 #include <system_error>
+
+#include <fcntl.h>
+#include <grp.h>
+#include <stdio.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 namespace saccade::daemon {
 
@@ -79,7 +79,8 @@ std::string writeFileAt(const OutputDir& dir, const std::string& name, const std
     if ((dst.st_mode & S_ISVTX) && dir.peer.uid != 0 && old.st_uid != dir.peer.uid && dst.st_uid != dir.peer.uid)
       return name + " exists and belongs to another user";
   }
-  const std::string tmp = ".saccade-" + std::to_string(::getpid()) + "-" + std::to_string(g_serial.fetch_add(1)) + ".tmp";
+  const std::string tmp =
+      ".saccade-" + std::to_string(::getpid()) + "-" + std::to_string(g_serial.fetch_add(1)) + ".tmp";
   const int fd = ::openat(dir.fd, tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
   if (fd < 0) return std::strerror(errno);
   // An injected full disk takes the first half, as a real one fills up part way through a file.

@@ -5,10 +5,10 @@
 // Pure functions over descriptors; thread-safe.
 #pragma once
 
-#include <sys/types.h>
-
 #include <string>
 #include <vector>
+
+#include <sys/types.h>
 
 #include "unique_fd.h"
 

@@ -27,7 +27,9 @@ constexpr std::array<std::pair<Command, std::string_view>, 11> kCommands{{
 
 using Parsed = saccade::Result<Request, Error>;
 
-Parsed bad(const json& id, ErrorCode code, std::string message) { return Parsed::failure(Error{code, std::move(message), id}); }
+Parsed bad(const json& id, ErrorCode code, std::string message) {
+  return Parsed::failure(Error{code, std::move(message), id});
+}
 
 // Checks the fields a command allows; returns "" or a message.
 std::string checkFields(Command cmd, const json& j) {
@@ -44,11 +46,14 @@ std::string checkFields(Command cmd, const json& j) {
   switch (cmd) {
     case Command::Search: {
       if (auto m = allowOnly({"sample", "count", "strategy", "views", "fd"}); !m.empty()) return m;
-      if (j.contains("fd") && !j["fd"].is_boolean()) return "\"fd\" must be true (the sample's descriptor comes with the line) or false";
+      if (j.contains("fd") && !j["fd"].is_boolean())
+        return "\"fd\" must be true (the sample's descriptor comes with the line) or false";
       if (!j.contains("sample") || !j["sample"].is_string() || j["sample"].get<std::string>().empty())
         return "search needs \"sample\": the path of the sample image";
-      if (!j.contains("count") || !j["count"].is_number_integer()) return "search needs \"count\": the number of objects, an integer";
-      if (j["count"].get<long long>() < 1 || j["count"].get<long long>() > 1000) return "\"count\" must be in [1, 1000]";
+      if (!j.contains("count") || !j["count"].is_number_integer())
+        return "search needs \"count\": the number of objects, an integer";
+      if (j["count"].get<long long>() < 1 || j["count"].get<long long>() > 1000)
+        return "\"count\" must be in [1, 1000]";
       if (j.contains("strategy")) {
         const json& s = j["strategy"];
         if (!s.is_string() || (s != "B0T0K0" && s != "B1T0K0" && s != "B1T1K0" && s != "B1T1K1"))
@@ -75,8 +80,10 @@ std::string checkFields(Command cmd, const json& j) {
     }
     case Command::Snapshot: {
       if (auto m = allowOnly({"dir", "fd"}); !m.empty()) return m;
-      if (j.contains("fd") && !j["fd"].is_boolean()) return "\"fd\" must be true (the folder's descriptor comes with the line) or false";
-      if (!j.contains("dir") || !j["dir"].is_string() || j["dir"].get<std::string>().empty() || j["dir"].get<std::string>()[0] != '/')
+      if (j.contains("fd") && !j["fd"].is_boolean())
+        return "\"fd\" must be true (the folder's descriptor comes with the line) or false";
+      if (!j.contains("dir") || !j["dir"].is_string() || j["dir"].get<std::string>().empty() ||
+          j["dir"].get<std::string>()[0] != '/')
         return "snapshot needs \"dir\": an absolute folder path";
       return "";
     }
@@ -86,7 +93,8 @@ std::string checkFields(Command cmd, const json& j) {
       if (auto m = allowOnly({"request", "ok", "heading", "reason"}); !m.empty()) return m;
       if (!j.contains("request") || !j["request"].is_number_integer() || j["request"].get<long long>() < 1)
         return "base_confirm needs \"request\": the number of the rotate_request event, an integer >= 1";
-      if (!j.contains("ok") || !j["ok"].is_boolean()) return "base_confirm needs \"ok\": true (rotated) or false (failed)";
+      if (!j.contains("ok") || !j["ok"].is_boolean())
+        return "base_confirm needs \"ok\": true (rotated) or false (failed)";
       if (j.contains("heading")) {
         const json& h = j["heading"];
         if (!h.is_number() || !std::isfinite(h.get<double>()) || h.get<double>() < -360 || h.get<double>() > 360)
@@ -95,7 +103,8 @@ std::string checkFields(Command cmd, const json& j) {
       if (j.contains("reason") && !j["reason"].is_string()) return "\"reason\" must be a string";
       return "";
     }
-    default: return allowOnly({});
+    default:
+      return allowOnly({});
   }
 }
 
@@ -103,20 +112,34 @@ std::string checkFields(Command cmd, const json& j) {
 
 std::string_view toString(ErrorCode c) {
   switch (c) {
-    case ErrorCode::BadJson: return "bad_json";
-    case ErrorCode::BadRequest: return "bad_request";
-    case ErrorCode::UnsupportedVersion: return "unsupported_version";
-    case ErrorCode::UnknownCommand: return "unknown_command";
-    case ErrorCode::LineTooLong: return "line_too_long";
-    case ErrorCode::PermissionDenied: return "permission_denied";
-    case ErrorCode::TooManyClients: return "too_many_clients";
-    case ErrorCode::Timeout: return "timeout";
-    case ErrorCode::Busy: return "busy";
-    case ErrorCode::NoEngine: return "no_engine";
-    case ErrorCode::InvalidState: return "invalid_state";
-    case ErrorCode::NotFound: return "not_found";
-    case ErrorCode::IoError: return "io_error";
-    case ErrorCode::Internal: return "internal";
+    case ErrorCode::BadJson:
+      return "bad_json";
+    case ErrorCode::BadRequest:
+      return "bad_request";
+    case ErrorCode::UnsupportedVersion:
+      return "unsupported_version";
+    case ErrorCode::UnknownCommand:
+      return "unknown_command";
+    case ErrorCode::LineTooLong:
+      return "line_too_long";
+    case ErrorCode::PermissionDenied:
+      return "permission_denied";
+    case ErrorCode::TooManyClients:
+      return "too_many_clients";
+    case ErrorCode::Timeout:
+      return "timeout";
+    case ErrorCode::Busy:
+      return "busy";
+    case ErrorCode::NoEngine:
+      return "no_engine";
+    case ErrorCode::InvalidState:
+      return "invalid_state";
+    case ErrorCode::NotFound:
+      return "not_found";
+    case ErrorCode::IoError:
+      return "io_error";
+    case ErrorCode::Internal:
+      return "internal";
   }
   return "internal";
 }
@@ -142,9 +165,12 @@ bool isMutating(Command c, const json& request) {
     case Command::Pause:
     case Command::Resume:
     case Command::Snapshot:
-    case Command::BaseConfirm: return true;
-    case Command::Weights: return request.contains("set");
-    default: return false;
+    case Command::BaseConfirm:
+      return true;
+    case Command::Weights:
+      return request.contains("set");
+    default:
+      return false;
   }
 }
 
@@ -187,7 +213,8 @@ saccade::Result<Request, Error> parseRequest(std::string_view line) {
           return false;
         }
         return true;
-      default: return true;
+      default:
+        return true;
     }
   };
   json j = json::parse(line.begin(), line.end(), check, /*allow_exceptions=*/false);
@@ -195,11 +222,15 @@ saccade::Result<Request, Error> parseRequest(std::string_view line) {
   if (j.is_discarded()) return bad(nullptr, ErrorCode::BadJson, "the request is not valid JSON");
   if (!j.is_object()) return bad(nullptr, ErrorCode::BadRequest, "a request is a JSON object");
   json id = j.contains("id") ? j["id"] : json(nullptr);
-  if (!id.is_null() && !id.is_string() && !id.is_number_integer()) return bad(nullptr, ErrorCode::BadRequest, "\"id\" must be a string or an integer");
-  if (!j.contains("v") || !j["v"].is_number_integer()) return bad(id, ErrorCode::BadRequest, "\"v\" (the protocol version, 1) is missing");
+  if (!id.is_null() && !id.is_string() && !id.is_number_integer())
+    return bad(nullptr, ErrorCode::BadRequest, "\"id\" must be a string or an integer");
+  if (!j.contains("v") || !j["v"].is_number_integer())
+    return bad(id, ErrorCode::BadRequest, "\"v\" (the protocol version, 1) is missing");
   if (j["v"].get<long long>() != kVersion)
-    return bad(id, ErrorCode::UnsupportedVersion, "protocol version " + j["v"].dump() + " is not supported; this daemon speaks 1");
-  if (!j.contains("cmd") || !j["cmd"].is_string()) return bad(id, ErrorCode::BadRequest, "\"cmd\" is missing or not a string");
+    return bad(id, ErrorCode::UnsupportedVersion,
+               "protocol version " + j["v"].dump() + " is not supported; this daemon speaks 1");
+  if (!j.contains("cmd") || !j["cmd"].is_string())
+    return bad(id, ErrorCode::BadRequest, "\"cmd\" is missing or not a string");
   const auto cmd = commandFromString(j["cmd"].get<std::string>());
   if (!cmd) return bad(id, ErrorCode::UnknownCommand, "unknown command '" + j["cmd"].get<std::string>() + "'");
   if (auto m = checkFields(*cmd, j); !m.empty()) return bad(id, ErrorCode::BadRequest, m);

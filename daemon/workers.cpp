@@ -1,12 +1,12 @@
 // Named threads, scheduling and heartbeats.
 #include "workers.h"
 
+#include <cstring>
+#include <exception>
+
 #include <malloc.h>
 #include <pthread.h>
 #include <sched.h>
-
-#include <cstring>
-#include <exception>
 
 #include <spdlog/spdlog.h>
 
@@ -46,7 +46,8 @@ void applyScheduling(const Worker& w, const ThreadGroup::Options& o) {
     sched_param sp{};
     sp.sched_priority = w.priority();
     if (int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp); rc != 0)
-      spdlog::warn("thread {}: SCHED_FIFO priority {} denied ({}); running SCHED_OTHER", w.name(), w.priority(), std::strerror(rc));
+      spdlog::warn("thread {}: SCHED_FIFO priority {} denied ({}); running SCHED_OTHER", w.name(), w.priority(),
+                   std::strerror(rc));
   }
 }
 
@@ -56,7 +57,8 @@ void ThreadGroup::start(const std::string& name, int priority, std::function<voi
   auto w = std::make_unique<Worker>(name, priority);
   w->stop_ = &stop_;
   if (!options_.hang_thread.empty() && options_.hang_thread == name)
-    w->hang_at_ = started_ + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(options_.hang_after_s));
+    w->hang_at_ = started_ + std::chrono::duration_cast<SteadyClock::duration>(
+                                 std::chrono::duration<double>(options_.hang_after_s));
   Worker* raw = w.get();
   const Options& opts = options_;
   w->thread_ = std::thread([raw, &opts, fn = std::move(fn)] {
@@ -102,7 +104,8 @@ std::vector<std::pair<std::string, double>> ThreadGroup::ages() const {
   std::vector<std::pair<std::string, double>> out;
   const auto now = SteadyClock::now();
   std::lock_guard lock(mutex_);
-  for (const auto& w : workers_) out.emplace_back(w->name(), std::chrono::duration<double, std::milli>(w->age(now)).count());
+  for (const auto& w : workers_)
+    out.emplace_back(w->name(), std::chrono::duration<double, std::milli>(w->age(now)).count());
   return out;
 }
 

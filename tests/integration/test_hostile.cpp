@@ -4,16 +4,16 @@
 // pipelining, connection churn, slow writers, descriptors sent ahead, paths of other users, links
 // planted under snapshot names, control characters in file names, a stopped daemon's socket and
 // a full disk.
-#include <signal.h>
-#include <sys/prctl.h>
-#include <sys/mount.h>
-#include <sys/stat.h>
-
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+
+#include <signal.h>
+#include <sys/mount.h>
+#include <sys/prctl.h>
+#include <sys/stat.h>
 
 #include "daemon_fixture.h"
 
@@ -299,7 +299,8 @@ TEST_F(HostileTest, HostileOtherUsersPathsAreRefusedAndTheirDescriptorsUsed) {
     const int dfd = ::open(rootdir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
     if (dfd < 0) return 14;
     const json s = c.requestWithFd(req("snapshot", {{"dir", rootdir}}), dfd);
-    if (errorCode(s) != "permission_denied" || s["error"]["message"].get<std::string>().find("may not write") == std::string::npos)
+    if (errorCode(s) != "permission_denied" ||
+        s["error"]["message"].get<std::string>().find("may not write") == std::string::npos)
       return 15;
     // Its own file, passed: the search starts.
     const std::string mine = "/tmp/saccade-hostile-" + std::to_string(::getpid()) + ".png";
@@ -356,7 +357,8 @@ TEST_F(DaemonTest, HostileControlCharactersInFileNamesNeverReachTheLogOrTheTermi
   const std::string name = dir_.file("evil\nfault: FORGED\x1b[2J.png");
   fs::copy_file(sampleImage(), name);
   const std::string out = dir_.file("watch.out");
-  const std::string cmd = binDir() + "/saccadectl --socket " + daemon_->socket() + " watch --count 3 >" + out + " 2>&1 &";
+  const std::string cmd =
+      binDir() + "/saccadectl --socket " + daemon_->socket() + " watch --count 3 >" + out + " 2>&1 &";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   std::this_thread::sleep_for(scaled(Ms(500)));
   auto [rc, text] = saccadectl(daemon_->socket(), "search -n 1 '" + name + "'", dir_);
@@ -449,7 +451,7 @@ TEST_F(DaemonTest, HostileSecondDaemonOnAStoppedOwnersSocketExitsAtOnce) {
   daemon_->signal(SIGCONT);
   for (int fd : fill) ::close(fd);
   EXPECT_EQ(code, 73) << second.log();  // EX_CANTCREAT
-  EXPECT_LT(s, 5.0 * timeScale());  // the engine starts first (a scene load): seconds under ASan
+  EXPECT_LT(s, 5.0 * timeScale());      // the engine starts first (a scene load): seconds under ASan
   EXPECT_NE(second.log().find("in use by another running daemon"), std::string::npos) << second.log();
   // The owner goes on once continued (after its uid's connection rate has refilled: the backlog
   // above spent it).

@@ -1,13 +1,5 @@
 // saccadectl: sends one command to saccaded over its UNIX socket and prints the reply, readable by
 // default or as JSON (--json); `watch` prints one line per event. Exit codes follow sysexits.h.
-#include <fcntl.h>
-#include <poll.h>
-#include <sys/socket.h>
-#include <sys/stat.h>
-#include <sys/un.h>
-#include <sysexits.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cerrno>
 #include <cstdint>
@@ -19,6 +11,14 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <fcntl.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/un.h>
+#include <sysexits.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -56,8 +56,10 @@ class Connection {
     if (::connect(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) < 0) {
       // Say what the errno means for the user: a permission problem is not a daemon that is down.
       if (errno == EACCES || errno == EPERM)
-        return "permission denied on " + path + ": only root and members of the control group (control.group, usually saccade) may connect";
-      return "cannot connect to " + path + ": " + std::strerror(errno) + " (is saccaded running? --socket or SACCADE_SOCKET)";
+        return "permission denied on " + path +
+               ": only root and members of the control group (control.group, usually saccade) may connect";
+      return "cannot connect to " + path + ": " + std::strerror(errno) +
+             " (is saccaded running? --socket or SACCADE_SOCKET)";
     }
     return "";
   }
@@ -99,7 +101,8 @@ class Connection {
 
 int exitCodeFor(const std::string& code) {
   if (code == "permission_denied") return EX_NOPERM;
-  if (code == "bad_json" || code == "bad_request" || code == "unknown_command" || code == "line_too_long") return EX_DATAERR;
+  if (code == "bad_json" || code == "bad_request" || code == "unknown_command" || code == "line_too_long")
+    return EX_DATAERR;
   if (code == "unsupported_version") return EX_PROTOCOL;
   if (code == "busy" || code == "timeout" || code == "too_many_clients") return EX_TEMPFAIL;
   if (code == "no_engine") return EX_UNAVAILABLE;
@@ -166,11 +169,16 @@ void printStatus(const json& r) {
     const json& d = r["devices"];
     if (d.contains("ptu")) {
       const json& p = d["ptu"];
-      std::cout << "ptu:     " << p.value("driver", "?") << " " << p.value("state", "?") << ", pan " << scalar(p.value("pan", json(0.0)))
-                << " tilt " << scalar(p.value("tilt", json(0.0))) << "\n  counters:";
+      std::cout << "ptu:     " << p.value("driver", "?") << " " << p.value("state", "?") << ", pan "
+                << scalar(p.value("pan", json(0.0))) << " tilt " << scalar(p.value("tilt", json(0.0)))
+                << "\n  counters:";
       if (p.contains("counters"))
-        for (auto it = p["counters"].begin(); it != p["counters"].end(); ++it) std::cout << " " << it.key() << "=" << scalar(it.value());
-      std::cout << "\n  last fault: " << (p.contains("last_fault") && p["last_fault"].is_string() ? printable(p["last_fault"].get<std::string>()) : "none")
+        for (auto it = p["counters"].begin(); it != p["counters"].end(); ++it)
+          std::cout << " " << it.key() << "=" << scalar(it.value());
+      std::cout << "\n  last fault: "
+                << (p.contains("last_fault") && p["last_fault"].is_string()
+                        ? printable(p["last_fault"].get<std::string>())
+                        : "none")
                 << "\n";
     }
     if (d.contains("base")) {
@@ -194,7 +202,8 @@ void printStatus(const json& r) {
   }
   if (r.contains("counters")) {
     std::cout << "counters:";
-    for (auto it = r["counters"].begin(); it != r["counters"].end(); ++it) std::cout << " " << it.key() << "=" << scalar(it.value());
+    for (auto it = r["counters"].begin(); it != r["counters"].end(); ++it)
+      std::cout << " " << it.key() << "=" << scalar(it.value());
     std::cout << "\n";
   }
 }
@@ -233,7 +242,8 @@ int request(const Options& o, json req, const std::string& cmd, int fd) {
       std::fprintf(stderr, "saccadectl: the daemon closed the connection\n");
       return EX_UNAVAILABLE;
     }
-    std::fprintf(stderr, "saccadectl: %s\n", c.timedOut() ? "no reply in time" : "the daemon closed the connection without a reply");
+    std::fprintf(stderr, "saccadectl: %s\n",
+                 c.timedOut() ? "no reply in time" : "the daemon closed the connection without a reply");
     return c.timedOut() ? EX_TEMPFAIL : EX_UNAVAILABLE;
   }
   json reply = json::parse(line, nullptr, false);
@@ -247,15 +257,21 @@ int request(const Options& o, json req, const std::string& cmd, int fd) {
     const json err = reply.contains("error") && reply["error"].is_object() ? reply["error"] : json::object();
     const std::string code = err.value("code", "internal");
     if (!o.json_out)
-      std::fprintf(stderr, "saccadectl: %s: %s\n", printable(code).c_str(), printable(err.value("message", "")).c_str());
+      std::fprintf(stderr, "saccadectl: %s: %s\n", printable(code).c_str(),
+                   printable(err.value("message", "")).c_str());
     return exitCodeFor(code);
   }
   if (!o.json_out) {
     const json& r = reply["result"];
-    if (cmd == "status") printStatus(r);
-    else if (cmd == "weights") printWeights(r);
-    else if (cmd == "version") std::cout << scalar(r.value("daemon", json("saccaded"))) << " " << scalar(r.value("version", json("?"))) << " (protocol " << scalar(r["protocol"]) << ")\n";
-    else printHuman(r);
+    if (cmd == "status")
+      printStatus(r);
+    else if (cmd == "weights")
+      printWeights(r);
+    else if (cmd == "version")
+      std::cout << scalar(r.value("daemon", json("saccaded"))) << " " << scalar(r.value("version", json("?")))
+                << " (protocol " << scalar(r["protocol"]) << ")\n";
+    else
+      printHuman(r);
   }
   return EX_OK;
 }
@@ -285,7 +301,8 @@ int watch(const Options& o, int max_events) {
       continue;
     }
     const double t = e.contains("t") && e["t"].is_number() ? e["t"].get<double>() : 0.0;
-    std::printf("%9.3f  %-10s %s\n", t, scalar(e.value("event", json("?"))).c_str(), scalar(e.value("message", json(""))).c_str());
+    std::printf("%9.3f  %-10s %s\n", t, scalar(e.value("event", json("?"))).c_str(),
+                scalar(e.value("message", json(""))).c_str());
     std::fflush(stdout);
   }
   return EX_OK;
@@ -315,7 +332,8 @@ int main(int argc, char** argv) {
   if (const char* env = std::getenv("SACCADE_SOCKET")) o.socket = env;
   app.add_option("-s,--socket", o.socket, "control socket (env SACCADE_SOCKET)");
   app.add_flag("--json", o.json_out, "print the daemon's JSON reply");
-  auto* timeout = app.add_option("--timeout", o.timeout_s, "seconds to wait for a reply (search: 35, others: 10)")->check(CLI::PositiveNumber);
+  auto* timeout = app.add_option("--timeout", o.timeout_s, "seconds to wait for a reply (search: 35, others: 10)")
+                      ->check(CLI::PositiveNumber);
   app.require_subcommand(1);
   // The global options may also come after the subcommand: `saccadectl status --json`.
   app.fallthrough();
@@ -324,7 +342,9 @@ int main(int argc, char** argv) {
 
   json req = json::object();
   std::string cmd;
-  auto simple = [&](const char* name, const char* help) { app.add_subcommand(name, help)->callback([&cmd, name] { cmd = name; }); };
+  auto simple = [&](const char* name, const char* help) {
+    app.add_subcommand(name, help)->callback([&cmd, name] { cmd = name; });
+  };
   simple("status", "state, search progress, thread heartbeats and counters");
   simple("stop", "stop the search (and the PTU)");
   simple("pause", "pause the search");
@@ -362,7 +382,9 @@ int main(int argc, char** argv) {
 
   auto* snapshot = app.add_subcommand("snapshot", "write saliency map, object map and telephoto frame as PNGs");
   std::string dir;
-  snapshot->add_option("dir", dir, "output folder (created where missing; saccadectl opens it and passes it to the daemon)")->required();
+  snapshot
+      ->add_option("dir", dir, "output folder (created where missing; saccadectl opens it and passes it to the daemon)")
+      ->required();
   snapshot->callback([&] {
     cmd = "snapshot";
     std::error_code ec;
@@ -375,8 +397,11 @@ int main(int argc, char** argv) {
   bool confirm_failed = false;
   double confirm_heading = 0;
   std::string confirm_reason;
-  confirm->add_option("request", confirm_request, "the request number of the rotate_request event")->required()->check(CLI::PositiveNumber);
-  auto* heading_opt = confirm->add_option("--heading", confirm_heading, "where the base really is now, degrees")->check(CLI::Range(-360.0, 360.0));
+  confirm->add_option("request", confirm_request, "the request number of the rotate_request event")
+      ->required()
+      ->check(CLI::PositiveNumber);
+  auto* heading_opt = confirm->add_option("--heading", confirm_heading, "where the base really is now, degrees")
+                          ->check(CLI::Range(-360.0, 360.0));
   confirm->add_flag("--failed", confirm_failed, "the base could not turn (fails the search)");
   confirm->add_option("--reason", confirm_reason, "why, with --failed");
   confirm->callback([&] {
@@ -425,7 +450,8 @@ int main(int argc, char** argv) {
         if (d < best_d) best_d = d, best = n;
       }
       if (!best.empty()) {
-        std::fprintf(stderr, "saccadectl: unknown command '%s'; did you mean '%s'?\n", printable(typed).c_str(), best.c_str());
+        std::fprintf(stderr, "saccadectl: unknown command '%s'; did you mean '%s'?\n", printable(typed).c_str(),
+                     best.c_str());
         return EX_USAGE;
       }
     }

@@ -1,15 +1,15 @@
 // The snapshot writer's rules (daemon/output_dir.h) and printable() (core/common/printable.h):
 // files only through the folder's descriptor, links replaced and never followed, the peer's
 // rights checked as the kernel would for it, control characters shown as escapes.
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -98,10 +98,12 @@ TEST(Printable, ControlCharactersAndBrokenUtf8BecomeEscapes) {
   EXPECT_EQ(printable("\x1b[2J\x07\x7f"), "\\x1b[2J\\x07\\x7f");
   EXPECT_EQ(printable(std::string("nul\0x", 5)), "nul\\x00x");
   EXPECT_EQ(printable("Gr\xc3\xbc\xc3\x9f"), "Gr\xc3\xbc\xc3\x9f");  // UTF-8 is kept
-  EXPECT_EQ(printable("\xc2\x9b" "31m"), "\\u009b31m");             // C1 CSI
-  EXPECT_EQ(printable("\xff\xc3"), "\\xff\\xc3");                   // not UTF-8
-  EXPECT_EQ(printable("\xe0\x80\xaf"), "\\xe0\\x80\\xaf");           // overlong
-  EXPECT_EQ(printable("\xed\xa0\x80"), "\\xed\\xa0\\x80");           // a surrogate
+  EXPECT_EQ(printable("\xc2\x9b"
+                      "31m"),
+            "\\u009b31m");                                  // C1 CSI
+  EXPECT_EQ(printable("\xff\xc3"), "\\xff\\xc3");           // not UTF-8
+  EXPECT_EQ(printable("\xe0\x80\xaf"), "\\xe0\\x80\\xaf");  // overlong
+  EXPECT_EQ(printable("\xed\xa0\x80"), "\\xed\\xa0\\x80");  // a surrogate
 }
 
 }  // namespace
