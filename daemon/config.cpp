@@ -1,8 +1,6 @@
 // YAML -> Config with validation. Exceptions are used here only (ConfigError).
 #include "config.h"
 
-#include <sys/un.h>
-
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -10,6 +8,8 @@
 #include <functional>
 #include <set>
 #include <sstream>
+
+#include <sys/un.h>
 
 #include <yaml-cpp/yaml.h>
 
@@ -179,8 +179,9 @@ void readControl(MapReader& r, ControlConfig& c) {
     r.path("socket", c.socket);
     // sun_path holds 108 bytes with the terminating NUL; start-up cannot bind a longer one.
     if (c.socket.size() >= sizeof(sockaddr_un{}.sun_path))
-      fail(r.ctx(), n.Mark(), f, "the path has " + std::to_string(c.socket.size()) + " bytes; a UNIX socket path may have at most " +
-                                     std::to_string(sizeof(sockaddr_un{}.sun_path) - 1));
+      fail(r.ctx(), n.Mark(), f,
+           "the path has " + std::to_string(c.socket.size()) + " bytes; a UNIX socket path may have at most " +
+               std::to_string(sizeof(sockaddr_un{}.sun_path) - 1));
   });
   r.string("group", c.group);
   r.with("socket_mode", [&](const YAML::Node& n, const std::string& f) {
@@ -236,9 +237,9 @@ void readAttention(MapReader& r, AttentionConfig& c) {
       // twice, and the bands hand over in order.
       if (!c.bands.empty() && band.max > c.bands.back().min)
         fail(r.ctx(), b.Mark(), fi,
-             "[" + std::to_string(band.min) + ", " + std::to_string(band.max) + "] overlaps or comes above the band before it [" +
-                 std::to_string(c.bands.back().min) + ", " + std::to_string(c.bands.back().max) +
-                 "]; bands go from the most salient down and do not overlap");
+             "[" + std::to_string(band.min) + ", " + std::to_string(band.max) +
+                 "] overlaps or comes above the band before it [" + std::to_string(c.bands.back().min) + ", " +
+                 std::to_string(c.bands.back().max) + "]; bands go from the most salient down and do not overlap");
       c.bands.push_back(band);
     }
   });
@@ -345,7 +346,8 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
   c.path = name;
   // An empty file is more often a truncated or unwritten one than a wish for every default, and
   // start-up refuses it; `{}` asks for the defaults.
-  if (root.IsNull()) fail(ctx, root.Mark(), "", "the file is empty: nothing is configured (a truncated or unwritten file?)");
+  if (root.IsNull())
+    fail(ctx, root.Mark(), "", "the file is empty: nothing is configured (a truncated or unwritten file?)");
 
   MapReader top(ctx, root, "");
   top.section("control", [&](MapReader& r) { readControl(r, c.control); });

@@ -26,13 +26,13 @@ struct ControlConfig {
   std::string group = "saccade";  // peers in this group (and root) may change things
   int socket_mode = 0660;
   int max_clients = 32;
-  int max_line_bytes = 4096;           // a longer request line is refused and the client dropped
-  double idle_timeout_s = 300;         // a client without traffic for this long is dropped
-  int max_output_bytes = 1 << 20;      // unsent bytes for one client before it is dropped
-  double reply_timeout_s = 5;          // a command the controller does not answer in time fails
-  double search_reply_timeout_s = 30;  // the same for search, answered once its sample is prepared
-  int max_requests_per_client = 4;     // requests of one client read and not yet answered; the
-                                       // rest wait in its socket (replies stay in order)
+  int max_line_bytes = 4096;            // a longer request line is refused and the client dropped
+  double idle_timeout_s = 300;          // a client without traffic for this long is dropped
+  int max_output_bytes = 1 << 20;       // unsent bytes for one client before it is dropped
+  double reply_timeout_s = 5;           // a command the controller does not answer in time fails
+  double search_reply_timeout_s = 30;   // the same for search, answered once its sample is prepared
+  int max_requests_per_client = 4;      // requests of one client read and not yet answered; the
+                                        // rest wait in its socket (replies stay in order)
   double max_connects_per_uid_s = 100;  // new connections a second per uid (a burst of twice that)
 };
 

@@ -7,8 +7,8 @@
 #include <functional>
 #include <memory>
 #include <mutex>
-#include <utility>
 #include <string>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -28,8 +28,8 @@ class ThreadGroup;
 class Controller {
  public:
   struct Hooks {
-    std::function<void()> wake_server;          // after pushing to the outbox
-    std::function<nlohmann::json()> threads;    // heartbeat ages for status
+    std::function<void()> wake_server;        // after pushing to the outbox
+    std::function<nlohmann::json()> threads;  // heartbeat ages for status
   };
 
   Controller(const Config& config, Counters& counters, SpscQueue<ServerMessage>& outbox, Hooks hooks,

@@ -642,10 +642,11 @@ class HwEngine final : public SearchEngine {
     }
     return writeSnapshot(dir, snapshotImages(machine_.get(), last_view_, tele), files, nullptr,
                          [&](const std::string& name, const std::string& err, bool) {
-                           reporter_.report(sink_, {"disk", "snapshot_write",
-                                                    "cannot write " + (std::filesystem::path(dir.shown) / name).string() +
-                                                        ": " + err + "; the search goes on",
-                                                    "continue"});
+                           reporter_.report(
+                               sink_, {"disk", "snapshot_write",
+                                       "cannot write " + (std::filesystem::path(dir.shown) / name).string() + ": " +
+                                           err + "; the search goes on",
+                                       "continue"});
                          });
   }
 

@@ -1,18 +1,18 @@
 // saccaded: loads the configuration, starts the threads of threads.h in dependency order, opens
 // the control socket last, sends READY=1, then supervises heartbeats (WATCHDOG=1) and signals in
 // the main thread; shuts down in reverse. Exit codes follow sysexits.h.
-#include <grp.h>
-#include <malloc.h>
-#include <signal.h>
-#include <sysexits.h>
-#include <unistd.h>
-
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <mutex>
 #include <string>
+
+#include <grp.h>
+#include <malloc.h>
+#include <signal.h>
+#include <sysexits.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
@@ -108,7 +108,8 @@ void reload(const std::string& path, ConfigStore& store, Controller& controller)
   logging::setLevel(applied.logging.level);
   auto shared = std::make_shared<const Config>(applied);
   store.set(shared);
-  if (!controller.inbox().push(Lifecycle{Lifecycle::Kind::Reloaded, unsafe.empty() ? "" : "restart needed for " + unsafe, shared}))
+  if (!controller.inbox().push(
+          Lifecycle{Lifecycle::Kind::Reloaded, unsafe.empty() ? "" : "restart needed for " + unsafe, shared}))
     spdlog::warn("SIGHUP: controller queue full; it keeps the old configuration");
   spdlog::info("configuration reloaded from {}", path);
   notify::reloaded("running; configuration reloaded");
@@ -129,8 +130,10 @@ int run(int argc, char** argv) {
   app.add_option("--socket", socket_override, "control socket path (overrides control.socket)");
   app.add_flag("--check-config", check_only, "validate the configuration and exit (0 good, 78 bad)");
   app.add_flag("--version", print_version, "print the version and exit");
-  app.add_option("--search", search_sample, "start a search at once for this sample image ('scene': the scene's sample)");
-  app.add_option("--count", search_count, "objects to find with --search (default: the scene's targets)")->check(CLI::Range(0, 1000));
+  app.add_option("--search", search_sample,
+                 "start a search at once for this sample image ('scene': the scene's sample)");
+  app.add_option("--count", search_count, "objects to find with --search (default: the scene's targets)")
+      ->check(CLI::Range(0, 1000));
   app.add_option("--strategy", search_strategy, "strategy for --search (default search.strategy)")
       ->check(CLI::IsMember({"B0T0K0", "B1T0K0", "B1T1K0", "B1T1K1"}));
   app.add_flag("--exit-when-done", exit_when_done, "exit with a summary when the search ends");
@@ -198,13 +201,17 @@ int run(int argc, char** argv) {
   // Replies to every client's quota of requests fit beside the events.
   SpscQueue<ServerMessage> outbox(static_cast<std::size_t>(
       threadSpec("control").queue_depth + config.control.max_clients * config.control.max_requests_per_client));
-  ThreadGroup threads({config.threads.realtime, config.threads.cpus, config.debug.hang_thread, config.debug.hang_after_s});
+  ThreadGroup threads(
+      {config.threads.realtime, config.threads.cpus, config.debug.hang_thread, config.debug.hang_after_s});
   ControlServer* server_ptr = nullptr;
   Controller controller(config, counters, outbox,
-                        Controller::Hooks{[&server_ptr] { if (server_ptr) server_ptr->wake(); },
+                        Controller::Hooks{[&server_ptr] {
+                                            if (server_ptr) server_ptr->wake();
+                                          },
                                           [&threads] {
                                             nlohmann::json j = nlohmann::json::object();
-                                            for (const auto& [name, age_ms] : threads.ages()) j[name] = {{"heartbeat_age_ms", age_ms}};
+                                            for (const auto& [name, age_ms] : threads.ages())
+                                              j[name] = {{"heartbeat_age_ms", age_ms}};
                                             return j;
                                           }},
                         std::move(engine));
@@ -244,7 +251,8 @@ int run(int argc, char** argv) {
 
   // Supervisor: WATCHDOG=1 only while every heartbeat is fresh.
   const auto wd = notify::watchdogInterval();
-  const auto heartbeat_timeout = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(config.threads.heartbeat_timeout_s));
+  const auto heartbeat_timeout = std::chrono::duration_cast<std::chrono::nanoseconds>(
+      std::chrono::duration<double>(config.threads.heartbeat_timeout_s));
   auto tick = std::chrono::milliseconds(200);
   if (wd.count() > 0) tick = std::min(tick, std::chrono::duration_cast<std::chrono::milliseconds>(wd / 4));
   if (tick.count() < 10) tick = std::chrono::milliseconds(10);
@@ -265,7 +273,8 @@ int run(int argc, char** argv) {
       if (state == "failed") exit_code = EX_SOFTWARE;
       // --output asked for the pictures: a run that could not write them did not do its job
       // (a full disk once exited 0 here, issue 18).
-      else if (result.contains("pictures_error")) exit_code = EX_CANTCREAT;
+      else if (result.contains("pictures_error"))
+        exit_code = EX_CANTCREAT;
       break;
     }
 
@@ -277,7 +286,8 @@ int run(int argc, char** argv) {
     } else if (!stale_reported) {
       std::string names;
       for (const auto& n : stale) names += (names.empty() ? "" : ", ") + n;
-      logging::event("fault", "thread heartbeat stale: " + names + "; withholding WATCHDOG=1", {{"threads", names}}, true);
+      logging::event("fault", "thread heartbeat stale: " + names + "; withholding WATCHDOG=1", {{"threads", names}},
+                     true);
       stale_reported = true;
     }
   }

@@ -1,13 +1,13 @@
 // The messages between saccaded's threads. Values; moved through the queues of queues.h.
 #pragma once
 
-#include <sys/types.h>
-
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <variant>
 #include <vector>
+
+#include <sys/types.h>
 
 #include "config.h"
 #include "protocol.h"
@@ -18,7 +18,7 @@ namespace saccade::daemon {
 // control server -> controller: one validated request from one client.
 struct ControlRequest {
   std::uint64_t client = 0;
-  std::uint64_t seq = 0;    // the server's number for this request; echoed in the reply
+  std::uint64_t seq = 0;  // the server's number for this request; echoed in the reply
   protocol::Request request;
   bool privileged = false;  // root or the configured group (already checked for mutating ones)
   uid_t uid = 0;            // the peer's credentials (SO_PEERCRED, SO_PEERGROUPS)
@@ -43,8 +43,8 @@ using ControllerEvent = std::variant<ControlRequest, Lifecycle>;
 // controller -> control server: a reply for one client, or an event for every watcher (client 0).
 struct ServerMessage {
   std::uint64_t client = 0;
-  std::uint64_t seq = 0;    // ControlRequest::seq of the request answered; 0 for events
-  std::string line;  // newline-terminated JSON
+  std::uint64_t seq = 0;  // ControlRequest::seq of the request answered; 0 for events
+  std::string line;       // newline-terminated JSON
 };
 
 }  // namespace saccade::daemon

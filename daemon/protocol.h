@@ -28,14 +28,14 @@ enum class ErrorCode {
   UnsupportedVersion,  // "v" other than kVersion
   UnknownCommand,
   LineTooLong,
-  PermissionDenied,    // a command that changes something, from outside root and the group
+  PermissionDenied,  // a command that changes something, from outside root and the group
   TooManyClients,
-  Timeout,             // the controller did not answer in time
-  Busy,                // a queue was full
-  NoEngine,            // no search engine is built into this daemon
-  InvalidState,        // e.g. resume while not paused
-  NotFound,            // a file named in the request does not exist
-  IoError,             // writing a file failed (a full disk, a read-only folder)
+  Timeout,       // the controller did not answer in time
+  Busy,          // a queue was full
+  NoEngine,      // no search engine is built into this daemon
+  InvalidState,  // e.g. resume while not paused
+  NotFound,      // a file named in the request does not exist
+  IoError,       // writing a file failed (a full disk, a read-only folder)
   Internal,
 };
 
@@ -48,14 +48,14 @@ bool isMutating(Command c, const json& request);
 
 struct Request {
   Command cmd = Command::Status;
-  json id;       // echoed in the reply (null when absent)
-  json body;     // the whole request object, fields validated for cmd
+  json id;    // echoed in the reply (null when absent)
+  json body;  // the whole request object, fields validated for cmd
 };
 
 struct Error {
   ErrorCode code = ErrorCode::Internal;
   std::string message;
-  json id;       // the request's id where it could be read
+  json id;  // the request's id where it could be read
 };
 
 // Parses and validates one line (without the newline).

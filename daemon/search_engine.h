@@ -61,7 +61,8 @@ class SearchEngine {
   virtual void reconfigure(const Config& config) = 0;
   // The outside controller's answer to a rotate_request event (drivers.base: external): "" or an
   // error for the client. Engines without an external base refuse it.
-  virtual std::string baseConfirm(std::uint64_t request, bool ok, std::optional<double> heading_deg, const std::string& reason) {
+  virtual std::string baseConfirm(std::uint64_t request, bool ok, std::optional<double> heading_deg,
+                                  const std::string& reason) {
     (void)request, (void)ok, (void)heading_deg, (void)reason;
     return "this daemon's robot base is not external (drivers.base)";
   }

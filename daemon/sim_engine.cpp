@@ -256,10 +256,12 @@ class SimEngine final : public SearchEngine {
       tele = last_tele_.clone();
     }
     return writeSnapshot(
-        dir, snapshotImages(machine_.get(), last_view_, tele), files, [this] { return fire(FaultKind::SnapshotEnospc); },
+        dir, snapshotImages(machine_.get(), last_view_, tele), files,
+        [this] { return fire(FaultKind::SnapshotEnospc); },
         [&](const std::string& name, const std::string& err, bool injected) {
           report({"disk", injected ? "snapshot_enospc" : "snapshot_write",
-                  "cannot write " + (std::filesystem::path(dir.shown) / name).string() + ": " + err + "; the search goes on",
+                  "cannot write " + (std::filesystem::path(dir.shown) / name).string() + ": " + err +
+                      "; the search goes on",
                   "continue"});
         });
   }

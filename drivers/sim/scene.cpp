@@ -60,8 +60,9 @@ class Reader {
           return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-';
         });
         if (!plain)
-          fail(kv.first, path, "a key that is no scene key (" + std::to_string(k.size()) +
-                                   " characters, not shown): is this a scene file? (expected one of: " + list + ")");
+          fail(kv.first, path,
+               "a key that is no scene key (" + std::to_string(k.size()) +
+                   " characters, not shown): is this a scene file? (expected one of: " + list + ")");
         fail(kv.first, join(path, k), "unknown key (expected one of: " + list + ")");
       }
     }

@@ -2,7 +2,14 @@
 #include "daemon_harness.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
 
 #include <fcntl.h>
 #include <poll.h>
@@ -12,14 +19,6 @@
 #include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
-
-#include <cerrno>
-#include <cstdlib>
-#include <cstring>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
-#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -87,9 +86,7 @@ TempDir::~TempDir() {
   if (path_ != "/tmp") std::filesystem::remove_all(path_, ec);
 }
 
-void TempDir::write(const std::string& name, const std::string& text) const {
-  std::ofstream(file(name)) << text;
-}
+void TempDir::write(const std::string& name, const std::string& text) const { std::ofstream(file(name)) << text; }
 
 NotifySocket::NotifySocket(const std::string& path) : path_(path) {
   fd_ = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
@@ -210,11 +207,13 @@ bool Client::closedByPeer(Ms timeout) {
 std::string baseConfig(const TempDir& dir) {
   // An existing file for --check-config runs; started daemons load the real default scene.
   dir.write("scene.yaml", "# placeholder scene file\n");
-  return "sim:\n  scene: " + std::string(SACCADE_SOURCE_DIR) + "/config/scenes/default.yaml\n  time_scale: 50\n"
+  return "sim:\n  scene: " + std::string(SACCADE_SOURCE_DIR) +
+         "/config/scenes/default.yaml\n  time_scale: 50\n"
          "logging:\n  sink: stderr\n  level: debug\n";
 }
 
-Daemon::Daemon(const TempDir& dir, DaemonOptions o) : socket_(dir.file("control.sock")), log_path_(dir.file("saccaded.log")) {
+Daemon::Daemon(const TempDir& dir, DaemonOptions o)
+    : socket_(dir.file("control.sock")), log_path_(dir.file("saccaded.log")) {
   dir.write("saccaded.yaml", o.config_yaml);
   const std::string config = dir.file("saccaded.yaml");
   // Without a passed listener, socket_path is also where the daemon binds.
@@ -261,7 +260,8 @@ Daemon::~Daemon() {
       ADD_FAILURE() << "saccaded (pid " << pid_ << ") ended during the test: "
                     << (WIFEXITED(status) ? "exit " + std::to_string(WEXITSTATUS(status))
                                           : "signal " + std::to_string(WTERMSIG(status)))
-                    << "\n" << log();
+                    << "\n"
+                    << log();
     }
     return;
   }
@@ -313,13 +313,14 @@ std::string Daemon::log() const {
   return ss.str();
 }
 
-std::pair<int, std::string> runWithConfig(const TempDir& dir, const std::string& yaml, const std::vector<std::string>& extra_args) {
+std::pair<int, std::string> runWithConfig(const TempDir& dir, const std::string& yaml,
+                                          const std::vector<std::string>& extra_args) {
   dir.write("check.yaml", yaml);
   // A run that never ends (--exit-when-done waiting for ever) fails its test instead of hanging CI:
   // coreutils timeout ends it after 120 s (scaled) with exit code 124.
   const long limit_s = std::lround(120 * timeScale());
-  std::string cmd = "timeout -k 5 " + std::to_string(limit_s) + " " + binDir() + "/saccaded --config " + dir.file("check.yaml") +
-                    " --socket " + dir.file("check.sock");
+  std::string cmd = "timeout -k 5 " + std::to_string(limit_s) + " " + binDir() + "/saccaded --config " +
+                    dir.file("check.yaml") + " --socket " + dir.file("check.sock");
   for (const auto& a : extra_args) cmd += " " + a;
   cmd += " 2>&1";
   FILE* p = ::popen(cmd.c_str(), "r");

@@ -3,13 +3,13 @@
 // line-oriented socket clients. Thread-compatible; one harness per test.
 #pragma once
 
-#include <sys/types.h>
-
 #include <chrono>
 #include <map>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include <sys/types.h>
 
 #include <nlohmann/json.hpp>
 
@@ -89,12 +89,12 @@ class Client {
 };
 
 struct DaemonOptions {
-  std::string config_yaml;               // the configuration text (socket and scene are added)
+  std::string config_yaml;  // the configuration text (socket and scene are added)
   std::map<std::string, std::string> env;
-  int listen_fd = -1;                    // pass as LISTEN_FDS=1 (socket activation)
-  std::vector<std::string> args;         // extra command-line arguments
-  std::string socket_path;               // where clients connect, and the daemon binds without
-                                         // listen_fd (default: <dir>/control.sock)
+  int listen_fd = -1;             // pass as LISTEN_FDS=1 (socket activation)
+  std::vector<std::string> args;  // extra command-line arguments
+  std::string socket_path;        // where clients connect, and the daemon binds without
+                                  // listen_fd (default: <dir>/control.sock)
 };
 
 class Daemon {
@@ -118,7 +118,8 @@ class Daemon {
 };
 
 // Runs saccaded with a configuration file and returns (exit code, stderr).
-std::pair<int, std::string> runWithConfig(const TempDir& dir, const std::string& yaml, const std::vector<std::string>& extra_args = {});
+std::pair<int, std::string> runWithConfig(const TempDir& dir, const std::string& yaml,
+                                          const std::vector<std::string>& extra_args = {});
 
 // A default test configuration body: a temp socket is added by Daemon.
 std::string baseConfig(const TempDir& dir);

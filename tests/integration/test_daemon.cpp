@@ -79,19 +79,19 @@ TEST(DaemonConfig, ShippedSimConfigurationParses) {
   std::string text = ss.str();
   const auto pos = text.find("scene: scenes/default.yaml");
   ASSERT_NE(pos, std::string::npos);
-  std::string placeholder = text;
-  text.replace(pos, std::strlen("scene: scenes/default.yaml"), "scene: " + std::string(SACCADE_SOURCE_DIR) + "/config/scenes/default.yaml");
+  std::string not_a_scene = text;
+  text.replace(pos, std::strlen("scene: scenes/default.yaml"),
+               "scene: " + std::string(SACCADE_SOURCE_DIR) + "/config/scenes/default.yaml");
   auto [code2, out2] = runWithConfig(dir, text, {"--check-config"});
   EXPECT_EQ(code2, 0) << out2;
   // --check-config loads the scene as start-up does: a file that is no scene fails it.
-  placeholder.replace(pos, std::strlen("scene: scenes/default.yaml"), "scene: " + dir.file("scene.yaml"));
-  auto [code3, out3] = runWithConfig(dir, placeholder, {"--check-config"});
+  not_a_scene.replace(pos, std::strlen("scene: scenes/default.yaml"), "scene: " + dir.file("scene.yaml"));
+  auto [code3, out3] = runWithConfig(dir, not_a_scene, {"--check-config"});
   EXPECT_EQ(code3, 78) << out3;
   EXPECT_NE(out3.find("scene.yaml"), std::string::npos) << out3;
 }
 
 // ---------------------------------------------------------------- protocol
-
 
 TEST_F(DaemonTest, AnswersVersionStatusConfigAndEchoesIds) {
   start();
@@ -296,7 +296,6 @@ TEST_F(DaemonTest, WatchStreamsEventsInOrder) {
 
 // ---------------------------------------------------------------- peer credentials
 
-
 TEST_F(DaemonPeerTest, PeerOutsideTheGroupCannotStartOrStopASearch) {
   const std::string path = dir_.file("activated.sock");
   const int lfd = openListenSocket(path);
@@ -325,7 +324,8 @@ TEST_F(DaemonPeerTest, PeerOutsideTheGroupCannotStartOrStopASearch) {
       json w = json::array();
       for (int i = 0; i < 45; ++i) w.push_back(1.0);
       if ((errorCode(c.request(req("weights", {{"set", w}}))) == "permission_denied") == expect_privileged) return 13;
-      if ((errorCode(c.requestWithFd(req("snapshot", {{"dir", "/tmp"}}), tmp_fd)) == "permission_denied") == expect_privileged)
+      if ((errorCode(c.requestWithFd(req("snapshot", {{"dir", "/tmp"}}), tmp_fd)) == "permission_denied") ==
+          expect_privileged)
         return 14;
       // Answering the external robot base moves the robot: as privileged as search.
       if ((errorCode(c.request(req("base_confirm", {{"request", 1}, {"ok", true}}))) == "permission_denied") ==

@@ -1,19 +1,18 @@
 // Fault injection through the real saccaded (the faults: section): each fault is reported (a watch
 // event, a line on stderr, a counter in status), the search recovers or goes to Fault as
 // docs/config.md says, and a detection made before a fault stays in status and in the summary.
-#include <sys/mount.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
-
 #include <filesystem>
 #include <functional>
 #include <memory>
 #include <string>
 #include <thread>
+
+#include <sys/mount.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -42,12 +41,14 @@ class FaultTest : public ::testing::Test {
     daemon_ = std::make_unique<Daemon>(dir_, o);
     ASSERT_TRUE(daemon_->waitReady()) << daemon_->log();
     ASSERT_TRUE(ctl_.connect(daemon_->socket()));
-    if (ctl_.request(req("status"))["result"].value("engine", false) == false) GTEST_SKIP() << "no search engine in this build";
+    if (ctl_.request(req("status"))["result"].value("engine", false) == false)
+      GTEST_SKIP() << "no search engine in this build";
     ASSERT_TRUE(watch_.connect(daemon_->socket()));
     ASSERT_TRUE(watch_.request(req("watch")).value("ok", false));
   }
   json search(int count = 4, int views = 4) {
-    return ctl_.request(req("search", {{"sample", std::string(SACCADE_DATA_DIR) + "/box.png"}, {"count", count}, {"views", views}}));
+    return ctl_.request(
+        req("search", {{"sample", std::string(SACCADE_DATA_DIR) + "/box.png"}, {"count", count}, {"views", views}}));
   }
   // The next watch event that satisfies pred, within timeout; every event seen is kept.
   json waitFor(const std::function<bool(const json&)>& pred, Ms timeout = Ms(30000)) {
@@ -62,13 +63,16 @@ class FaultTest : public ::testing::Test {
     return nullptr;
   }
   json waitFault(const std::string& fault, const std::string& action) {
-    return waitFor([&](const json& j) { return j.value("event", "") == "fault" && j.value("fault", "") == fault && j.value("action", "") == action; });
+    return waitFor([&](const json& j) {
+      return j.value("event", "") == "fault" && j.value("fault", "") == fault && j.value("action", "") == action;
+    });
   }
   json waitState(const std::string& state) {
     return waitFor([&](const json& j) { return j.value("event", "") == "state" && j.value("state", "") == state; });
   }
   json waitFixation(int at_least) {
-    return waitFor([&](const json& j) { return j.value("event", "") == "fixation" && j.value("fixation", 0) >= at_least; });
+    return waitFor(
+        [&](const json& j) { return j.value("event", "") == "fixation" && j.value("fixation", 0) >= at_least; });
   }
   json status() { return ctl_.request(req("status"))["result"]; }
 
@@ -81,9 +85,13 @@ class FaultTest : public ::testing::Test {
 TEST(FaultConfig, BadFaultsSectionExits78WithFileLineColumn) {
   TempDir dir;
   const std::string base = baseConfig(dir);
-  struct Case { const char* yaml; const char* expect; };
+  struct Case {
+    const char* yaml;
+    const char* expect;
+  };
   const Case cases[] = {
-      {"faults:\n  camera_disconnect: {probability: 2}\n", "check.yaml:2:36: faults.camera_disconnect.probability: 2 is outside [0, 1]"},
+      {"faults:\n  camera_disconnect: {probability: 2}\n",
+       "check.yaml:2:36: faults.camera_disconnect.probability: 2 is outside [0, 1]"},
       {"faults:\n  camera_melts: {probability: 0.1}\n", "check.yaml:2:3: faults.camera_melts: unknown key"},
       {"faults:\n  ptu_timeout: {at: 3}\n", "faults.ptu_timeout.at: expected a list of opportunity numbers"},
       {"faults:\n  recovery:\n    ptu_retries: -1\n", "faults.recovery.ptu_retries: -1 is outside [0, 100]"},
@@ -94,7 +102,8 @@ TEST(FaultConfig, BadFaultsSectionExits78WithFileLineColumn) {
     EXPECT_EQ(code, 78) << out;
     EXPECT_NE(out.find(c.expect), std::string::npos) << out;
   }
-  auto [code, out] = runWithConfig(dir, base + "faults:\n  seed: 3\n  verifier_slow: {at: [1, 4], delay_s: 0.5}\n", {"--check-config"});
+  auto [code, out] = runWithConfig(dir, base + "faults:\n  seed: 3\n  verifier_slow: {at: [1, 4], delay_s: 0.5}\n",
+                                   {"--check-config"});
   EXPECT_EQ(code, 0) << out;
 }
 

@@ -1,12 +1,13 @@
 // saccade-ptu-sim: a simulated pan-tilt drive speaking Modbus TCP on 127.0.0.1:PORT and Modbus
 // RTU on a pseudo-terminal, with the register map of pantilt/modbus_registers.h and fault
 // injection; a conforming Modbus server (exception codes 1-4, MBAP and unit id checks, every client
-// framed on its own; see ptu_sim_server.h). Prints "tcp HOST:PORT" and "rtu /dev/pts/N" on stdout, then serves until SIGINT or
-// SIGTERM.
-#include <CLI/CLI.hpp>
+// framed on its own; see ptu_sim_server.h). Prints "tcp HOST:PORT" and "rtu /dev/pts/N" on stdout, then serves until
+// SIGINT or SIGTERM.
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+
+#include <CLI/CLI.hpp>
 
 #include "ptu_sim_server.h"
 
@@ -37,20 +38,24 @@ int main(int argc, char** argv) {
   app.add_option("--max-accel", o.limits.max_accel_dps2, "deg/s^2 per axis")->capture_default_str();
   app.add_option("--ringing", o.ringing.amplitude_deg_per_dps,
                  "ringing amplitude after a stop, deg per deg/s of approach speed (0: none)")
-      ->capture_default_str()->check(CLI::NonNegativeNumber);
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--drop-percent", o.faults.drop_percent, "answer this % of requests with nothing")
       ->check(CLI::Range(0.0, 100.0));
   app.add_option("--delay-ms", o.faults.delay_ms, "delay before every reply")->check(CLI::Range(0, 60000));
   app.add_option("--exception", o.faults.exception_code, "answer with this Modbus exception code (1-11)")
       ->check(CLI::Range(1, 11));
   app.add_option("--exception-every", o.faults.exception_every, "...every Nth request")->check(CLI::Range(1, 1000000));
-  app.add_option("--corrupt-percent", o.faults.corrupt_percent, "corrupt this % of replies (RTU: CRC, TCP: transaction id)")
+  app.add_option("--corrupt-percent", o.faults.corrupt_percent,
+                 "corrupt this % of replies (RTU: CRC, TCP: transaction id)")
       ->check(CLI::Range(0.0, 100.0));
   app.add_option("--max-clients", o.max_clients, "TCP connections served at once (one more is closed)")
-      ->capture_default_str()->check(CLI::Range(1, 1024));
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1024));
   app.add_option("--frame-timeout-ms", o.frame_timeout_ms,
                  "a TCP client whose request is not complete this long after its first byte is dropped")
-      ->capture_default_str()->check(CLI::Range(1, 3600000));
+      ->capture_default_str()
+      ->check(CLI::Range(1, 3600000));
   app.add_option("--seed", o.seed, "random seed for the fault injection")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   o.map.pan.counts_per_degree = o.map.tilt.counts_per_degree = counts_per_degree;

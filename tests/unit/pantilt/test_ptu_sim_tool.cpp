@@ -1,11 +1,5 @@
 // The saccade-ptu-sim executable: it prints its endpoints, the Modbus driver works against it,
 // and the real Modbus master mbpoll (Debian) reads and writes its registers over TCP and RTU.
-#include <gtest/gtest.h>
-#include <poll.h>
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -14,6 +8,13 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
 
 #include "pantilt/modbus_ptu.h"
 
@@ -45,7 +46,9 @@ class SimProcess {
     // An upper bound: the lines come within milliseconds, but a TSan build on a shared CPU took over 5 s.
     const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
     while (std::chrono::steady_clock::now() < end && (port_ == 0 || (wants_rtu(args) && pts_.empty()))) {
-      struct pollfd p{fd_, POLLIN, 0};
+      struct pollfd p {
+        fd_, POLLIN, 0
+      };
       if (::poll(&p, 1, 100) <= 0) continue;
       char c[256];
       const ssize_t n = ::read(fd_, c, sizeof c);
@@ -70,9 +73,7 @@ class SimProcess {
   pid_t pid() const { return pid_; }
 
  private:
-  static bool wants_rtu(const std::vector<std::string>& a) {
-    return std::find(a.begin(), a.end(), "--rtu") != a.end();
-  }
+  static bool wants_rtu(const std::vector<std::string>& a) { return std::find(a.begin(), a.end(), "--rtu") != a.end(); }
   static bool wants_tcp(const std::vector<std::string>& a) {
     return std::find(a.begin(), a.end(), "--no-tcp") == a.end();
   }

@@ -1,5 +1,6 @@
-#include <gtest/gtest.h>
 #include <cmath>
+
+#include <gtest/gtest.h>
 
 #include "saliency/weights.h"
 
