@@ -1,5 +1,6 @@
 // prepareSample(): one read of the sample, downscaled to verify.max_sample_side, features for the
 // verifier and the locator from the same image.
+#include <cstdio>
 #include <string>
 
 #include <sys/stat.h>
@@ -23,11 +24,14 @@ class PrepareSample : public ::testing::Test {
     ASSERT_FALSE(box.empty());
     cv::Mat large;
     cv::resize(box, large, cv::Size(), 6, 6, cv::INTER_CUBIC);  // 1944 x 1338
-    path_ = ::testing::TempDir() + "/saccade_large_box.png";
+    // One file per process: ctest runs each test as its own process, two at a time, and a shared
+    // name let one test read the other's half-written PNG (CI, stop 20: "IDAT: CRC error").
+    path_ = ::testing::TempDir() + "/saccade_large_box_" + std::to_string(::getpid()) + ".png";
     ASSERT_TRUE(cv::imwrite(path_, large));
     scene_ = cv::imread(data("box_in_scene.png"), cv::IMREAD_COLOR);
     ASSERT_FALSE(scene_.empty());
   }
+  void TearDown() override { ::unlink(path_.c_str()); }
   std::string path_;
   cv::Mat scene_;
 };
@@ -57,7 +61,7 @@ TEST_F(PrepareSample, ZeroKeepsTheSampleAsItIs) {
 
 TEST_F(PrepareSample, UnreadableOrMissingSampleNamesTheFile) {
   Config c;
-  const std::string junk = ::testing::TempDir() + "/saccade_junk.png";
+  const std::string junk = ::testing::TempDir() + "/saccade_junk_" + std::to_string(::getpid()) + ".png";
   FILE* f = std::fopen(junk.c_str(), "w");
   ASSERT_NE(f, nullptr);
   std::fputs("not a png", f);
@@ -67,6 +71,7 @@ TEST_F(PrepareSample, UnreadableOrMissingSampleNamesTheFile) {
     EXPECT_EQ(p.error, "sample " + path + ": cannot read it as an image");
     EXPECT_FALSE(p.verifier);
   }
+  ::unlink(junk.c_str());
 }
 
 }  // namespace
