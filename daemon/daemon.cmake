@@ -22,10 +22,12 @@ if(NOT TARGET saccade_camera OR NOT TARGET saccade_pantilt)
   message(FATAL_ERROR "saccaded needs drivers/camera and drivers/pantilt (with SACCADE_ONLY, add camera;pantilt;can;usb;sim)")
 endif()
 target_link_libraries(saccade_daemon PUBLIC saccade_camera saccade_pantilt)
-# The search engine over the simulated world, where core/search, core/verify and drivers/sim are
-# in the tree; without them saccaded still runs and answers `search` with no_engine.
+# The search engine (one, over the device interfaces of devices.h, whether the world is simulated
+# or a robot's), where core/search, core/verify and drivers/sim are in the tree; without them
+# saccaded still runs and answers `search` with no_engine.
 if(TARGET saccade_search AND TARGET saccade_verify AND TARGET saccade_sim)
-  target_sources(saccade_daemon PRIVATE ${CMAKE_CURRENT_LIST_DIR}/sim_engine.cpp ${CMAKE_CURRENT_LIST_DIR}/hw_engine.cpp
+  target_sources(saccade_daemon PRIVATE ${CMAKE_CURRENT_LIST_DIR}/engine.cpp ${CMAKE_CURRENT_LIST_DIR}/engine_threads.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/devices.cpp ${CMAKE_CURRENT_LIST_DIR}/recovery.cpp ${CMAKE_CURRENT_LIST_DIR}/search_log.cpp
     ${CMAKE_CURRENT_LIST_DIR}/engine_params.cpp)
   target_link_libraries(saccade_daemon PUBLIC saccade_search saccade_verify saccade_sim opencv_imgproc opencv_imgcodecs)
   target_compile_definitions(saccade_daemon PRIVATE SACCADE_HAVE_SIM_ENGINE=1)

@@ -1,10 +1,9 @@
-// The engine factory: the simulated world (time-scaled) when every driver is "sim", the hardware
-// engine (real time, over the configured drivers) otherwise.
+// The engine factory: one engine over the configured devices (the simulated world's, time-scaled,
+// when every driver is "sim").
 #include "engine_factory.h"
 
 #ifdef SACCADE_HAVE_SIM_ENGINE
-#include "hw_engine.h"
-#include "sim_engine.h"
+#include "engine.h"
 #endif
 
 namespace saccade::daemon {
@@ -13,10 +12,8 @@ std::unique_ptr<SearchEngine> makeEngine(const Config& config, Counters& counter
   error.clear();
   const auto& d = config.drivers;
 #ifdef SACCADE_HAVE_SIM_ENGINE
-  if (d.camera == "sim" && d.ptu == "sim" && d.base == "sim") return makeSimEngine(config, counters, error);
-  // Any real driver, or an external or absent base: the hardware engine. It runs in real time, so
-  // sim.time_scale does not apply to it.
-  return makeHwEngine(config, counters, error);
+  (void)d;
+  return makeSearchEngine(config, counters, error);
 #else
   (void)counters;
   if (d.camera == "sim" && d.ptu == "sim" && d.base == "sim") return nullptr;  // no engine built in

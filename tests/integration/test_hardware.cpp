@@ -2,15 +2,15 @@
 // pass --check-config and broken variants of robot.yaml exit 78 naming file:line; V4L2 without
 // cameras exits 69 with the device named; a search over a real Modbus TCP link to the real
 // saccade-ptu-sim (simulated cameras); the external robot base answered over the socket.
-#include <fcntl.h>
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <cstring>
 #include <fstream>
 #include <sstream>
 #include <thread>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -87,21 +87,25 @@ TEST(HardwareConfig, BrokenRobotYamlExits78NamingFileAndLine) {
   };
   const Case cases[] = {
       // An unknown key inside a camera block (camera/camera_yaml.cpp).
-      {"    format: mjpeg                     # mjpeg | yuyv\n", "    format: mjpeg\n    colour: red\n", "    colour: red",
-       "camera.left.colour: unknown key"},
+      {"    format: mjpeg                     # mjpeg | yuyv\n", "    format: mjpeg\n    colour: red\n",
+       "    colour: red", "camera.left.colour: unknown key"},
       // A bad range in the ptu: section (pantilt/ptu_config.cpp).
-      {"  tilt_max_deg: 60\n", "  tilt_max_deg: 600\n", "  tilt_max_deg: 600", "ptu.tilt_max_deg: must be in [-180, 180]"},
+      {"  tilt_max_deg: 60\n", "  tilt_max_deg: 600\n", "  tilt_max_deg: 600",
+       "ptu.tilt_max_deg: must be in [-180, 180]"},
       // An unknown key in the Modbus block.
-      {"    slave_id: 1\n", "    slave_id: 1\n    parity_bits: 2\n", "    parity_bits: 2", "ptu.modbus.parity_bits: unknown key"},
+      {"    slave_id: 1\n", "    slave_id: 1\n    parity_bits: 2\n", "    parity_bits: 2",
+       "ptu.modbus.parity_bits: unknown key"},
       // The base: section.
-      {"  external_timeout_s: 60 ", "  external_timeout_s: 0 ", "  external_timeout_s: 0", "base.external_timeout_s: must be in"},
+      {"  external_timeout_s: 60 ", "  external_timeout_s: 0 ", "  external_timeout_s: 0",
+       "base.external_timeout_s: must be in"},
       // A camera value of the wrong kind.
       {"    fps: 30\n", "    fps: fast\n", "    fps: fast", "camera.left.fps: 'fast' is not a valid value"},
       // The daemon's own keys in the same file.
       {"drivers:\n", "drivers:\n  gripper: none\n", "  gripper: none", "drivers.gripper: unknown key"},
       {"  base: external ", "  base: tank ", "  base: tank", "drivers.base: 'tank' is not one of: sim, external, none"},
       // A key the daemon used to read gets the key that replaced it.
-      {"  frame_pool: 8 ", "  wide_width: 640\n  frame_pool: 8 ", "  wide_width: 640", "camera.wide_width: replaced by camera.left.width"},
+      {"  frame_pool: 8 ", "  wide_width: 640\n  frame_pool: 8 ", "  wide_width: 640",
+       "camera.wide_width: replaced by camera.left.width"},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.to);
@@ -110,7 +114,8 @@ TEST(HardwareConfig, BrokenRobotYamlExits78NamingFileAndLine) {
     ASSERT_GT(line, 0);
     auto [code, out] = runWithConfig(dir, text, {"--check-config"});
     EXPECT_EQ(code, 78) << out;
-    EXPECT_NE(out.find("check.yaml:" + std::to_string(line) + ":"), std::string::npos) << "expected line " << line << ": " << out;
+    EXPECT_NE(out.find("check.yaml:" + std::to_string(line) + ":"), std::string::npos)
+        << "expected line " << line << ": " << out;
     EXPECT_NE(out.find(c.expect), std::string::npos) << out;
   }
 }
@@ -118,7 +123,8 @@ TEST(HardwareConfig, BrokenRobotYamlExits78NamingFileAndLine) {
 TEST(HardwareConfig, EffectiveConfigurationShowsTheDriverSections) {
   TempDir dir;
   DaemonOptions o;
-  o.config_yaml = baseConfig(dir) + "ptu:\n  stabilisation_s: 0.4\n  modbus:\n    port: 1600\nbase:\n  external_timeout_s: 12\n";
+  o.config_yaml =
+      baseConfig(dir) + "ptu:\n  stabilisation_s: 0.4\n  modbus:\n    port: 1600\nbase:\n  external_timeout_s: 12\n";
   Daemon d(dir, o);
   ASSERT_TRUE(d.waitReady()) << d.log();
   Client c;
@@ -134,7 +140,8 @@ TEST(HardwareConfig, EffectiveConfigurationShowsTheDriverSections) {
   // base_confirm needs an external base.
   EXPECT_EQ(errorCode(c.request(req("base_confirm", {{"request", 1}, {"ok", true}}))), "invalid_state");
   EXPECT_EQ(errorCode(c.request(req("base_confirm", {{"ok", true}}))), "bad_request");
-  EXPECT_EQ(errorCode(c.request(req("base_confirm", {{"request", 1}, {"ok", true}, {"heading", "north"}}))), "bad_request");
+  EXPECT_EQ(errorCode(c.request(req("base_confirm", {{"request", 1}, {"ok", true}, {"heading", "north"}}))),
+            "bad_request");
 }
 
 // ---------------------------------------------------------------- devices
@@ -188,7 +195,8 @@ class PtuSim {
 
 std::string modbusPtu(int port) {
   return "ptu:\n  stabilisation_s: 0.3\n  tilt_min_deg: -30\n  tilt_max_deg: 30\n  max_speed_deg_s: 180\n"
-         "  modbus:\n    transport: tcp\n    host: 127.0.0.1\n    port: " + std::to_string(port) + "\n";
+         "  modbus:\n    transport: tcp\n    host: 127.0.0.1\n    port: " +
+         std::to_string(port) + "\n";
 }
 
 TEST(HardwareEngine, V4l2WithoutCamerasExits69NamingTheDevice) {
@@ -207,7 +215,8 @@ TEST(HardwareEngine, V4l2WithoutCamerasExits69NamingTheDevice) {
   ASSERT_GT(sim.port(), 0);
   std::string robot = readFile(kRobot);
   robot = replaced(robot, "  ptu: canopen ", "  ptu: modbus ");
-  robot = replaced(robot, "    device: /dev/v4l/by-id/usb-ELP_Stereo_Left_SN0001-video-index0", "    device: /dev/video-nonexistent");
+  robot = replaced(robot, "    device: /dev/v4l/by-id/usb-ELP_Stereo_Left_SN0001-video-index0",
+                   "    device: /dev/video-nonexistent");
   robot = replaced(robot, "    transport: rtu ", "    transport: tcp ");
   robot = replaced(robot, "    host: 192.168.10.20 ", "    host: 127.0.0.1 ");
   robot = replaced(robot, "    port: 502\n", "    port: " + std::to_string(sim.port()) + "\n");
@@ -219,7 +228,8 @@ TEST(HardwareEngine, V4l2WithoutCamerasExits69NamingTheDevice) {
 }
 
 TEST(HardwareEngine, CanopenWithoutTheBusExits69NamingTheInterface) {
-  if (::access("/sys/class/net/can0", F_OK) == 0) GTEST_SKIP() << "this machine has a can0 interface: a real PTU might answer";
+  if (::access("/sys/class/net/can0", F_OK) == 0)
+    GTEST_SKIP() << "this machine has a can0 interface: a real PTU might answer";
   TempDir dir;
   auto [code, out] = runWithConfig(dir, baseConfig(dir) + "drivers:\n  camera: sim\n  ptu: canopen\n");
   EXPECT_EQ(code, 69) << out;
@@ -343,27 +353,36 @@ TEST(HardwareEngine, PtuFaultOverModbusIsReportedWithItsCounters) {
   Client w, c;
   ASSERT_TRUE(w.connect(d.socket()) && c.connect(d.socket()));
   ASSERT_TRUE(w.request(req("watch")).value("ok", false));
-  auto r = c.request(req("search", {{"sample", std::string(SACCADE_DATA_DIR) + "/box.png"}, {"count", 1}, {"views", 1}}));
+  auto r =
+      c.request(req("search", {{"sample", std::string(SACCADE_DATA_DIR) + "/box.png"}, {"count", 1}, {"views", 1}}));
   ASSERT_TRUE(r.value("ok", false)) << r.dump();
-  // The engine reports the device fault as the simulated engine does (device, kind, action)...
+  // The one recovery policy (recovery.h) answers a lost link as any recoverable PTU fault: the
+  // move is re-sent once (faults.recovery.ptu_retries), the driver tries to reconnect, and with the
+  // drive still gone the search fails with the link's words.
+  const json retry = waitEvent(w, "fault", Ms(20000));
+  ASSERT_FALSE(retry.is_null()) << d.log();
+  expectReport(retry, "ptu", "ptu_link", "retry", "ptu (modbus tcp");
   const json report = waitEvent(w, "fault", Ms(20000));
   ASSERT_FALSE(report.is_null()) << d.log();
-  expectReport(report, "ptu", "ptu_error", "fault", "ptu (modbus tcp");
+  expectReport(report, "ptu", "ptu_link", "fault", "ptu (modbus tcp");
   EXPECT_NE(report.value("message", "").find("fault: ptu: ptu (modbus tcp"), std::string::npos) << report.dump();
+  EXPECT_NE(report.value("detail", "").find("reconnect"), std::string::npos) << report.dump();
   // ...then the machine reports the state change, then the fault with its message.
   ASSERT_FALSE(waitEvent(w, "state", Ms(20000), "failed").is_null()) << d.log();
   ASSERT_FALSE(waitMessage(w, "fault", "ptu (modbus tcp", Ms(5000)).is_null()) << d.log();
   auto st = c.request(req("status"))["result"];
   // Counted where an operator looks: counters and the search's faults by kind.
-  EXPECT_EQ(st["counters"]["faults_reported"], 1) << st.dump();
+  EXPECT_EQ(st["counters"]["faults_reported"], 2) << st.dump();
   EXPECT_EQ(st["counters"]["faults_fatal"], 1) << st.dump();
   EXPECT_EQ(st["counters"]["faults_injected"], 0) << st.dump();
-  EXPECT_EQ(st["search"]["faults"]["reported"]["ptu_error"], 1) << st.dump();
+  EXPECT_EQ(st["search"]["faults"]["reported"]["ptu_link"], 2) << st.dump();
   EXPECT_TRUE(st["search"]["faults"]["injected"].empty()) << st.dump();
   EXPECT_EQ(st["search"]["machine_state"], "fault") << st.dump();
   const json& ptu = st["devices"]["ptu"];
   EXPECT_TRUE(ptu["last_fault"].is_string()) << ptu.dump();
-  EXPECT_GE(ptu["counters"]["faults"].get<int>() + ptu["counters"]["link_errors"].get<int>() + ptu["counters"]["timeouts"].get<int>(), 1)
+  EXPECT_GE(ptu["counters"]["faults"].get<int>() + ptu["counters"]["link_errors"].get<int>() +
+                ptu["counters"]["timeouts"].get<int>(),
+            1)
       << ptu.dump();
   auto [code, out] = shell(binDir() + "/saccadectl --socket " + d.socket() + " status");
   EXPECT_EQ(code, 0) << out;
@@ -375,7 +394,8 @@ TEST(HardwareEngine, PtuFaultOverModbusIsReportedWithItsCounters) {
 std::string externalBase(double timeout_s) {
   // Simulated cameras and PTU in real time; the base turns when the test says so. Few candidates
   // per view keep each view short.
-  return "drivers:\n  camera: sim\n  ptu: sim\n  base: external\nbase:\n  external_timeout_s: " + std::to_string(timeout_s) +
+  return "drivers:\n  camera: sim\n  ptu: sim\n  base: external\nbase:\n  external_timeout_s: " +
+         std::to_string(timeout_s) +
          "\nptu:\n  stabilisation_s: 0.2\n  max_speed_deg_s: 360\n  accel_deg_s2: 3600\n"
          "attention:\n  bands: [[200, 255]]\n  max_candidates: 2\nverify:\n  max_attempts: 2\n";
 }
@@ -391,7 +411,8 @@ TEST(HardwareEngine, ExternalBaseRotatesWhenTheControllerConfirms) {
   ASSERT_TRUE(w.request(req("watch")).value("ok", false));
   // Three boxes in three views: the search ends after the third view (with a fourth box asked
   // for, the second pass would turn the base back to the first view).
-  auto r = c.request(req("search", {{"sample", std::string(SACCADE_DATA_DIR) + "/box.png"}, {"count", 3}, {"views", 3}}));
+  auto r =
+      c.request(req("search", {{"sample", std::string(SACCADE_DATA_DIR) + "/box.png"}, {"count", 3}, {"views", 3}}));
   ASSERT_TRUE(r.value("ok", false)) << r.dump();
   // The first view is where the head stands: no request. Then one request per further view.
   std::vector<double> headings;
@@ -416,14 +437,16 @@ TEST(HardwareEngine, ExternalBaseRotatesWhenTheControllerConfirms) {
       auto ok = c.request(req("base_confirm", {{"request", id}, {"ok", true}, {"heading", rq["heading"]}}));
       EXPECT_TRUE(ok.value("ok", false)) << ok.dump();
     } else {  // the operator's way
-      auto [code, out] = shell(binDir() + "/saccadectl --socket " + d.socket() + " base-confirm " + std::to_string(id) + " --heading 180");
+      auto [code, out] = shell(binDir() + "/saccadectl --socket " + d.socket() + " base-confirm " + std::to_string(id) +
+                               " --heading 180");
       EXPECT_EQ(code, 0) << out;
     }
     // Answered once only.
     EXPECT_EQ(errorCode(c.request(req("base_confirm", {{"request", id}, {"ok", true}}))), "invalid_state");
     const json v = waitEvent(w, "view", Ms(10000));
     ASSERT_FALSE(v.is_null()) << d.log();
-    EXPECT_NE(v["message"].get<std::string>().find("heading " + std::to_string(90 * view)), std::string::npos) << v.dump();
+    EXPECT_NE(v["message"].get<std::string>().find("heading " + std::to_string(90 * view)), std::string::npos)
+        << v.dump();
   }
   EXPECT_EQ(headings, (std::vector<double>{90.0, 180.0}));
   const json done = waitEvent(w, "done", Ms(30000));
@@ -445,7 +468,8 @@ TEST(HardwareEngine, ExternalBaseWithoutConfirmationIsAFault) {
   Client w, c;
   ASSERT_TRUE(w.connect(d.socket()) && c.connect(d.socket()));
   ASSERT_TRUE(w.request(req("watch")).value("ok", false));
-  auto r = c.request(req("search", {{"sample", std::string(SACCADE_DATA_DIR) + "/box.png"}, {"count", 4}, {"views", 2}}));
+  auto r =
+      c.request(req("search", {{"sample", std::string(SACCADE_DATA_DIR) + "/box.png"}, {"count", 4}, {"views", 2}}));
   ASSERT_TRUE(r.value("ok", false)) << r.dump();
   const json rq = waitEvent(w, "rotate_request", Ms(30000));
   ASSERT_FALSE(rq.is_null()) << d.log();
@@ -462,7 +486,8 @@ TEST(HardwareEngine, ExternalBaseWithoutConfirmationIsAFault) {
   // Too late now: the request is void.
   EXPECT_EQ(errorCode(c.request(req("base_confirm", {{"request", rq["request"]}, {"ok", true}}))), "invalid_state");
   // The controller may also report failure; the next search's request is answered ok: false.
-  auto r2 = c.request(req("search", {{"sample", std::string(SACCADE_DATA_DIR) + "/box.png"}, {"count", 4}, {"views", 2}}));
+  auto r2 =
+      c.request(req("search", {{"sample", std::string(SACCADE_DATA_DIR) + "/box.png"}, {"count", 4}, {"views", 2}}));
   ASSERT_TRUE(r2.value("ok", false)) << r2.dump();
   const json rq2 = waitEvent(w, "rotate_request", Ms(30000));
   ASSERT_FALSE(rq2.is_null()) << d.log();

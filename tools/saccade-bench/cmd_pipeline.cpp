@@ -1,19 +1,19 @@
 // saccade-bench perf pipeline: the daemon's grabber -> saliency pool -> controller pipeline (its
-// frame pool, queues and threads, daemon/sim_engine.cpp) with the simulated stereo camera
+// frame pool, queues and threads, daemon/engine_threads.cpp) with the simulated stereo camera
 // delivering 2 x 640x480 at 60 frames per second; latency from a frame's capture to the object
 // map's candidates on the controller thread.
-#include <time.h>
-
 #include <cstdio>
 #include <fstream>
 #include <memory>
+
+#include <time.h>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "config.h"
+#include "engine.h"
 #include "registry.h"
-#include "sim_engine.h"
 #include "timing.h"
 
 namespace saccade::bench {
@@ -51,8 +51,10 @@ const Registrar perf_pipeline{
        sub.add_option("--config", o->config, "saccaded configuration (its sim.scene, saliency:, attention:, threads:)");
        sub.add_option("--seconds", o->seconds, "measured seconds")->check(CLI::Range(0.5, 3600.0));
        sub.add_option("--warmup", o->warmup_s, "seconds before the measured window")->check(CLI::Range(0.0, 60.0));
-       sub.add_option("--fps", o->fps, "stereo frames per second from the simulated cameras")->check(CLI::Range(1.0, 1000.0));
-       sub.add_option("--workers", o->workers, "saliency workers (default: threads.saliency_workers)")->check(CLI::Range(0, 16));
+       sub.add_option("--fps", o->fps, "stereo frames per second from the simulated cameras")
+           ->check(CLI::Range(1.0, 1000.0));
+       sub.add_option("--workers", o->workers, "saliency workers (default: threads.saliency_workers)")
+           ->check(CLI::Range(0, 16));
        sub.add_flag("--realtime", o->realtime, "threads.realtime: SCHED_FIFO with the priorities of daemon/threads.h");
        sub.add_flag("--json", o->json, "print one JSON object");
        sub.callback([o] {
@@ -80,7 +82,8 @@ const Registrar perf_pipeline{
            return;
          }
          const double cpu_s = processCpuS() - cpu0;
-         const double lost = static_cast<double>(r.delivered) - static_cast<double>(r.drops) - static_cast<double>(r.processed);
+         const double lost =
+             static_cast<double>(r.delivered) - static_cast<double>(r.drops) - static_cast<double>(r.processed);
          json j = {{"fps_offered", o->fps},
                    {"fps", static_cast<double>(r.processed) / r.seconds},
                    {"seconds", r.seconds},
@@ -96,7 +99,8 @@ const Registrar perf_pipeline{
                    {"saliency_p99_ms", percentile(r.saliency_ms, 0.99)},
                    {"controller_p50_ms", percentile(r.controller_ms, 0.5)},
                    {"controller_p99_ms", percentile(r.controller_ms, 0.99)},
-                   {"candidates_per_frame", r.processed ? static_cast<double>(r.candidates) / static_cast<double>(r.processed) : 0.0},
+                   {"candidates_per_frame",
+                    r.processed ? static_cast<double>(r.candidates) / static_cast<double>(r.processed) : 0.0},
                    {"saliency_workers", config.threads.saliency_workers},
                    {"realtime", config.threads.realtime},
                    {"image", "2 x 640x480 BGR (scene's wide stereo pair)"},
@@ -106,12 +110,16 @@ const Registrar perf_pipeline{
          if (o->json) {
            std::printf("%s\n", j.dump(2).c_str());
          } else {
-           std::printf("pipeline at %.0f fps for %.1f s: %llu delivered, %llu processed, %llu drops, %.1f fps\n", o->fps, r.seconds,
-                       static_cast<unsigned long long>(r.delivered), static_cast<unsigned long long>(r.processed),
+           std::printf("pipeline at %.0f fps for %.1f s: %llu delivered, %llu processed, %llu drops, %.1f fps\n",
+                       o->fps, r.seconds, static_cast<unsigned long long>(r.delivered),
+                       static_cast<unsigned long long>(r.processed),
                        static_cast<unsigned long long>(j["drops"].get<std::uint64_t>()), j["fps"].get<double>());
-           std::printf("grab -> candidates: p50 %.2f ms, p99 %.2f ms, max %.2f ms (queue p50 %.2f, saliency p50 %.2f, controller p50 %.2f)\n",
-                       j["latency_p50_ms"].get<double>(), j["latency_p99_ms"].get<double>(), j["latency_max_ms"].get<double>(),
-                       j["queue_wait_p50_ms"].get<double>(), j["saliency_p50_ms"].get<double>(), j["controller_p50_ms"].get<double>());
+           std::printf(
+               "grab -> candidates: p50 %.2f ms, p99 %.2f ms, max %.2f ms (queue p50 %.2f, saliency p50 %.2f, "
+               "controller p50 %.2f)\n",
+               j["latency_p50_ms"].get<double>(), j["latency_p99_ms"].get<double>(), j["latency_max_ms"].get<double>(),
+               j["queue_wait_p50_ms"].get<double>(), j["saliency_p50_ms"].get<double>(),
+               j["controller_p50_ms"].get<double>());
            std::printf("load average %.2f -> %.2f, process CPU %.2f s\n", load_before, loadAverage1(), cpu_s);
          }
          setExitCode(0);

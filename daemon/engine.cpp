@@ -1,0 +1,536 @@
+// The one engine, controller side: requests in, the machine's actions out to the pipeline
+// threads, their events filtered by the recovery policy (recovery.h) into the machine, notices
+// to watchers (search_log.h). The pipeline threads are in engine_threads.cpp.
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include <spdlog/spdlog.h>
+
+#include "engine_impl.h"
+#include "engine_params.h"
+#include "pantilt/robot_base.h"
+#include "sim/world.h"
+#include "threads.h"
+#include "workers.h"
+
+namespace saccade::daemon::engine {
+
+using nlohmann::json;
+
+namespace {
+
+template <class... Ts>
+struct Overloaded : Ts... {
+  using Ts::operator()...;
+};
+template <class... Ts>
+Overloaded(Ts...) -> Overloaded<Ts...>;
+
+double wrap360(double d) {
+  d = std::fmod(d, 360.0);
+  return d < 0 ? d + 360.0 : d;
+}
+
+}  // namespace
+
+Engine::Engine(const Config& config, Counters& counters)
+    : config_(config),
+      pipeline_config_(std::make_shared<const Config>(config)),
+      counters_(counters),
+      faults_(config.faults),
+      recovery_(config.faults.recovery),
+      grab_q_(static_cast<std::size_t>(threadSpec("grab").queue_depth)),
+      saliency_q_(static_cast<unsigned>(threadSpec("saliency").queue_depth)),
+      mech_q_(static_cast<std::size_t>(threadSpec("ptu").queue_depth)),
+      verify_q_(static_cast<std::size_t>(threadSpec("verifier").queue_depth)),
+      events_(256),
+      log_(nullptr) {
+  saliency_params_.output_level = config.saliency.output_level;
+  saliency_params_.gabor_wavelength = config.saliency.gabor_wavelength;
+  saliency_params_.gabor_sigma = config.saliency.gabor_sigma;
+  saliency_params_.gabor_size = config.saliency.gabor_size;
+  saliency_params_.joint_orientation = config.saliency.orientation_cm == "joint";
+}
+
+Engine::~Engine() {
+  // The threads are joined by then (ThreadGroup lives in main); power off if they never ran.
+  if (dev_.ptu && !ptu_thread_ran_) {
+    dev_.ptu->stop();
+    dev_.ptu->deactivate();
+    dev_.ptu->cleanup();
+  }
+}
+
+std::string Engine::open() {
+  if (auto e = makeDevices(config_, dev_, [this](const pantilt::RotateRequest& r) { rotateRequested(r); }); !e.empty())
+    return e;
+  if (dev_.world) {
+    const auto& scene = dev_.world->scene();
+    scene_sample_ = scene.sample_path;
+    scene_targets_ = static_cast<int>(scene.targets.size());
+    scene_views_ = scene.views;
+    log_ = SearchLog(dev_.world.get());
+  }
+  // Fault injection wraps the devices themselves, so that every fault takes the robot's path.
+  const auto& f = config_.faults;
+  auto fire = [this](FaultKind k) { return this->fire(k); };
+  if (f[FaultKind::CameraDisconnect].active() || f[FaultKind::CameraFrozen].active())
+    dev_.wide = withFaults(std::move(dev_.wide), fire);
+  if (f[FaultKind::PtuTimeout].active() || f[FaultKind::PtuRefused].active() || f[FaultKind::PtuHeartbeatLost].active())
+    dev_.ptu = withFaults(std::move(dev_.ptu), fire, *dev_.clock, f.recovery.heartbeat_loss_s);
+
+  if (auto e = dev_.wide->open(); !e.empty()) return e;
+  if (auto e = dev_.tele->open(); !e.empty()) return e;
+  const cv::Size s = dev_.wide->size();
+  pool_ = std::make_unique<FramePool>(config_.camera.frame_pool * 2, s.width, s.height, CV_8UC3);
+
+  ptu_name_ = describePtu();
+  move_timeout_s_ = config_.ptu.driver.move_timeout_s;
+  if (auto r = dev_.ptu->configure(); !r) return ptu_name_ + ": configure: " + r.error().message();
+  if (auto r = dev_.ptu->activate(); !r) {
+    dev_.ptu->cleanup();
+    return ptu_name_ + ": activate: " + r.error().message();
+  }
+  rig_ = stereoRig(s);
+  kinematics_ = ptuKinematics();
+  samplePose();
+  publishPtu();
+  heading_deg_.store(dev_.base ? dev_.base->headingDeg() : 0.0);
+  if (dev_.pose) {
+    std::lock_guard lock(dev_.pose->mutex);
+    dev_.pose->heading_deg = heading_deg_.load();
+  }
+  spdlog::info("engine: cameras {} ({}x{} wide), {}, base {}{}", dev_.world ? "sim" : "v4l2", s.width, s.height,
+               ptu_name_, config_.base.driver,
+               dev_.clock->scale() != 1.0 ? ", world time x" + std::to_string(dev_.clock->scale()) : "");
+  return "";
+}
+
+void Engine::startThreads(ThreadGroup& threads) {
+  ptu_thread_ran_ = true;
+  threads.start("verifier", threadSpec("verifier").priority, [this](Worker& w) { verifierLoop(w); });
+  threads.start("ptu", threadSpec("ptu").priority, [this](Worker& w) { mechLoop(w); });
+  for (int i = 0; i < config_.threads.saliency_workers; ++i)
+    threads.start("saliency-" + std::to_string(i), threadSpec("saliency").priority,
+                  [this](Worker& w) { saliencyLoop(w); });
+  threads.start("tele-grab", threadSpec("tele-grab").priority, [this](Worker& w) { teleLoop(w); });
+  threads.start("grab", threadSpec("grab").priority, [this](Worker& w) { grabLoop(w); });
+}
+
+std::string Engine::check(const SearchRequest& r, std::string& sample) const {
+  if (machine_ && active()) return "a search is running; stop it first";
+  if (!attention::parseStrategy(r.strategy.empty() ? config_.search.strategy : r.strategy))
+    return "unknown strategy " + r.strategy;
+  sample = r.sample.empty() ? scene_sample_ : r.sample;
+  if (sample.empty()) return "no sample image given (real cameras have no scene sample)";
+  return "";
+}
+
+std::string Engine::start(const SearchRequest& r, const PreparedSample& prepared) {
+  std::string sample;
+  if (std::string err = check(r, sample); !err.empty()) return err;
+  if (!prepared.error.empty()) return prepared.error;
+  if (prepared.path != sample || !prepared.verifier) return "internal: the prepared sample is not " + sample;
+  const auto strategy = attention::parseStrategy(r.strategy.empty() ? config_.search.strategy : r.strategy);
+  verifier_ = prepared.verifier;
+  locator_ = prepared.locator;
+  machine_ = std::make_unique<search::SearchMachine>(daemon::searchParams(config_), rig_, kinematics_);
+  ++search_id_;
+  recovery_.newMove();
+  stage_since_ = SteadyClk::now();
+  search::SearchRequest req;
+  req.count = r.count > 0 ? r.count : std::max(1, scene_targets_);
+  req.strategy = *strategy;
+  // Without a base the head cannot turn: one view, where it looks now.
+  int views = std::max(1, r.views);
+  if (!dev_.base) views = 1;
+  req.views.clear();
+  const double here = heading_deg_.load();
+  for (int i = 0; i < views; ++i) {
+    // The scene's headings where the world is simulated; else views around the current heading.
+    if (dev_.world && i < static_cast<int>(scene_views_.size()))
+      req.views.push_back(scene_views_[static_cast<std::size_t>(i)]);
+    else if (dev_.world)
+      req.views.push_back(std::fmod(i * config_.search.rotate_deg, 360.0));
+    else
+      req.views.push_back(wrap360(here + i * config_.search.rotate_deg));
+  }
+  req.max_fixations = config_.search.max_fixations;
+  log_.begin({{"sample", sample},
+              {"count", req.count},
+              {"strategy", std::string(attention::toString(*strategy))},
+              {"views", views}});
+  started_at_ = SteadyClk::now();
+  sink_.event("search", log_.request(),
+              "search for " + std::to_string(req.count) + " x " + sample + " (" +
+                  std::string(attention::toString(*strategy)) + ", " + std::to_string(views) + " views" +
+                  (!dev_.base && r.views > 1 ? "; drivers.base: none allows one" : "") + ")");
+  execute(machine_->handle(search::Start{req}));
+  return "";
+}
+
+std::string Engine::stop() {
+  if (!machine_ || !active()) return "no search is running";
+  execute(machine_->handle(search::Stop{}));
+  mech_q_.try_enqueue(MechJob{MechJob::Kind::Stop, search_id_, {}, 0, 0});
+  return "";
+}
+
+std::string Engine::pause() {
+  if (!machine_ || !active()) return "no search is running";
+  if (machine_->state() == search::State::Paused) return "already paused";
+  execute(machine_->handle(search::Pause{}));
+  return "";
+}
+
+std::string Engine::resume() {
+  if (!machine_ || machine_->state() != search::State::Paused) return "the search is not paused";
+  execute(machine_->handle(search::Resume{}));
+  return "";
+}
+
+void Engine::poll() {
+  EngineEvent e;
+  // Bounded work per call so that control requests are served between events.
+  for (int i = 0; i < 16 && events_.pop(e, Ms(0)); ++i) {
+    if (e.report) {
+      reporter_.report(sink_, *e.report);
+      continue;
+    }
+    if (!e.kind.empty()) sink_.event(e.kind, e.fields, e.line);
+    if (!e.event || !machine_ || e.search != search_id_) continue;
+    if (!e.view.empty()) last_view_ = e.view;
+    if (!accept(e)) continue;
+    execute(machine_->handle(*e.event));
+  }
+  if (machine_ && active()) checkDeadlines();
+  if (machine_ && active() &&
+      std::chrono::duration<double>(SteadyClk::now() - started_at_).count() > config_.search.timeout_s) {
+    reporter_.report(sink_, {"search", "search_timeout", "search exceeded search.timeout_s; stopping", "fault"});
+    execute(machine_->handle(search::Stop{}));
+    mech_q_.try_enqueue(MechJob{MechJob::Kind::Stop, search_id_, {}, 0, 0});
+  }
+}
+
+void Engine::halt() {
+  if (machine_ && active()) execute(machine_->handle(search::Stop{}));
+  ++search_id_;  // whatever is in flight is void now
+  mech_q_.try_enqueue(MechJob{MechJob::Kind::Halt, search_id_, {}, 0, 0});
+}
+
+json Engine::status() const {
+  if (!machine_) return nullptr;
+  const auto& st = machine_->stats();
+  json j = {{"request", log_.request()},
+            {"machine_state", search::toString(machine_->state())},
+            {"end_reason", search::toString(machine_->endReason())},
+            {"view", machine_->view()},
+            {"fixations", st.fixations},
+            {"found", st.found},
+            {"sift_runs", st.sift_runs},
+            {"recombinations", st.recombinations},
+            {"views_searched", st.views_searched},
+            {"modeled_time_s", st.modeledTimeS()},
+            {"elapsed_s", std::chrono::duration<double>(SteadyClk::now() - started_at_).count()},
+            {"detections", log_.detections()},
+            {"faults", faultsJson()}};
+  if (dev_.world) {
+    j["found_true"] = log_.foundTrue();
+    j["false_positives"] = log_.falsePositives();
+    j["scene_targets"] = scene_targets_;
+  }
+  if (!machine_->lastFault().empty()) j["last_fault"] = machine_->lastFault();
+  return j;
+}
+
+json Engine::devices() const {
+  json ptu;
+  {
+    std::lock_guard lock(ptu_status_mutex_);
+    const auto& c = ptu_status_.counters;
+    ptu = {{"driver", config_.ptu.driver.driver},
+           {"state", ptu_status_.state},
+           {"pan", ptu_status_.pose.pan_deg},
+           {"tilt", ptu_status_.pose.tilt_deg},
+           {"counters",
+            {{"moves", c.moves},
+             {"rejected_moves", c.rejected_moves},
+             {"clamped_moves", c.clamped_moves},
+             {"stops", c.stops},
+             {"faults", c.faults},
+             {"recoveries", c.recoveries},
+             {"timeouts", c.timeouts},
+             {"retries", c.retries},
+             {"link_errors", c.link_errors},
+             {"protocol_errors", c.protocol_errors},
+             {"emergencies", c.emergencies}}},
+           {"last_fault", ptu_status_.last_fault ? json(*ptu_status_.last_fault) : json(nullptr)}};
+  }
+  json base = {{"driver", config_.base.driver}, {"heading", heading_deg_.load()}};
+  if (dev_.external) {
+    const auto p = dev_.external->pending();
+    base["pending"] = p ? json{{"request", p->id},
+                               {"heading", p->target_heading_deg},
+                               {"delta", p->delta_deg},
+                               {"timeout_s", p->timeout_s}}
+                        : json(nullptr);
+  }
+  return {{"ptu", ptu},
+          {"cameras",
+           {{"driver", config_.drivers.camera}, {"wide", dev_.wide->counters()}, {"tele", dev_.tele->counters()}}},
+          {"base", base}};
+}
+
+std::string Engine::snapshot(const OutputDir& dir, json& files) {
+  cv::Mat tele;
+  {
+    std::lock_guard lock(tele_mutex_);
+    tele = last_tele_.clone();
+  }
+  return writeSnapshot(
+      dir, snapshotImages(machine_.get(), last_view_, tele), files, [this] { return fire(FaultKind::SnapshotEnospc); },
+      [&](const std::string& name, const std::string& err, bool injected) {
+        reporter_.report(sink_, {"disk", injected ? "snapshot_enospc" : "snapshot_write",
+                                 "cannot write " + (std::filesystem::path(dir.shown) / name).string() + ": " + err +
+                                     "; the search goes on",
+                                 "continue"});
+      });
+}
+
+// The pipeline threads never read config_: they take pipelineConfig(), a snapshot swapped here
+// (TSan: a SIGHUP reload assigned config_ while a saliency worker read it).
+void Engine::reconfigure(const Config& config) {
+  config_ = config;
+  recovery_.reconfigure(config.faults.recovery);
+  auto snapshot = std::make_shared<const Config>(config);
+  std::lock_guard lock(pipeline_config_mutex_);
+  pipeline_config_ = std::move(snapshot);
+}
+
+std::shared_ptr<const Config> Engine::pipelineConfig() const {
+  std::lock_guard lock(pipeline_config_mutex_);
+  return pipeline_config_;
+}
+
+std::string Engine::baseConfirm(std::uint64_t request, bool ok, std::optional<double> heading_deg,
+                                const std::string& reason) {
+  if (!dev_.external) return "this daemon's robot base is not external (drivers.base: " + config_.base.driver + ")";
+  if (auto r = dev_.external->confirm(request, ok, heading_deg, reason); !r) return r.error().context;
+  return "";
+}
+
+bool Engine::active() const {
+  const auto s = machine_->state();
+  return s != search::State::Idle && s != search::State::Done && s != search::State::Fault;
+}
+
+// Set once in open(): the pipeline threads must not read config_ (SIGHUP replaces it).
+std::string Engine::describePtu() const {
+  const auto& d = config_.ptu.driver;
+  if (config_.drivers.ptu == "canopen") return "ptu (canopen on " + d.canopen.interface + ")";
+  if (config_.drivers.ptu == "modbus") {
+    const auto& l = d.modbus.link;
+    return l.kind == pantilt::ModbusLinkConfig::Kind::Tcp
+               ? "ptu (modbus tcp " + l.host + ":" + std::to_string(l.port) + ")"
+               : "ptu (modbus rtu " + l.device + ")";
+  }
+  return "ptu (sim)";
+}
+
+// The head's calibration: the scene's for simulated cameras, the head: section for real ones
+// (sizes from what the cameras negotiated).
+geometry::StereoRig Engine::stereoRig(cv::Size s) const {
+  if (dev_.world) return dev_.world->stereoRig();
+  geometry::StereoRig rig;
+  rig.intrinsics = geometry::Intrinsics::fromHorizontalFov(s.width, s.height, config_.head.wide_hfov_deg);
+  rig.baseline_m = config_.head.baseline_m;
+  rig.left_in_head = geometry::Pose(Eigen::Translation3d(-0.5 * rig.baseline_m, 0, 0));
+  return rig;
+}
+
+// The machine clamps its targets to the PTU's own limits, so it never asks for a pose the driver
+// would refuse.
+geometry::PanTiltKinematics Engine::ptuKinematics() const {
+  geometry::PanTiltKinematics k;
+  if (dev_.world) {
+    k = dev_.world->ptuKinematics();
+  } else {
+    const auto& h = config_.head;
+    const auto& t = *config_.camera.rig.tele;
+    k.base_in_head = geometry::Pose(Eigen::Translation3d(h.ptu_origin_m[0], h.ptu_origin_m[1], h.ptu_origin_m[2]));
+    k.camera_offset = {h.tele_offset_m[0], h.tele_offset_m[1], h.tele_offset_m[2]};
+    k.telephoto =
+        geometry::Intrinsics::fromHorizontalFov(static_cast<int>(t.width), static_cast<int>(t.height), h.tele_hfov_deg);
+  }
+  const auto& l = dev_.ptu->limits();
+  k.limits = {l.pan.min_deg, l.pan.max_deg, l.tilt.min_deg, l.tilt.max_deg};
+  return k;
+}
+
+void Engine::execute(const std::vector<search::Action>& actions) {
+  for (const auto& a : actions) {
+    // Each request to a device starts its stage's deadline afresh (the machine may pass through
+    // several states between two polls and come back to the same one).
+    if (!std::holds_alternative<search::Notice>(a) && !std::holds_alternative<search::StopPtu>(a))
+      stage_since_ = SteadyClk::now();
+    std::visit(
+        Overloaded{
+            [&](const search::RequestMaps& m) {
+              if (!grab_q_.try_enqueue(
+                      GrabJob{search_id_, m.heading_deg, m.weights, steadyNowNs(), m.evidence ? locator_ : nullptr}))
+                fault(search::Device::Cameras, "grab queue full");
+            },
+            [&](const search::MovePtu& m) {
+              bump(counters_.ptu_moves);
+              recovery_.newMove();
+              last_move_ = MechJob{MechJob::Kind::Move,
+                                   search_id_,
+                                   m.target,
+                                   m.stabilisation_s,
+                                   0,
+                                   ++move_id_,
+                                   config_.ptu.driver.stabilisation};
+              if (!mech_q_.try_enqueue(MechJob(last_move_))) fault(search::Device::Ptu, "PTU queue full");
+            },
+            [&](const search::StopPtu&) {
+              mech_q_.try_enqueue(MechJob{MechJob::Kind::Stop, search_id_, {}, 0, 0});
+            },
+            [&](const search::Verify& v) {
+              if (!verify_q_.try_enqueue(
+                      VerifyJob{search_id_, verifier_, v.attempts, v.hint, steadyNowNs(), ++verify_id_}))
+                fault(search::Device::Verifier, "verifier queue full");
+            },
+            [&](const search::RotateBase& r) {
+              if (!mech_q_.try_enqueue(MechJob{MechJob::Kind::Rotate, search_id_, {}, 0, r.heading_deg, ++move_id_}))
+                fault(search::Device::Base, "PTU queue full");
+            },
+            [&](const search::Notice& n) { log_.notice(n, *machine_, sink_); },
+        },
+        a);
+  }
+}
+
+void Engine::fault(search::Device d, const std::string& message) {
+  pushFault(search_id_, d, message, false, "queue_full");
+}
+
+// One opportunity of kind k (any thread).
+bool Engine::fire(FaultKind k) {
+  if (!faults_.fire(k)) return false;
+  bump(counters_.faults_injected);
+  return true;
+}
+
+json Engine::faultsJson() const {
+  json injected = json::object();
+  for (int k = 0; k < kNumFaultKinds; ++k) {
+    const auto n = faults_.injected(static_cast<FaultKind>(k));
+    if (n > 0) injected[toString(static_cast<FaultKind>(k))] = n;
+  }
+  json reported = json::object();
+  for (const auto& [kind, n] : reporter_.reported()) reported[kind] = n;
+  return {{"injected", injected}, {"reported", reported}};
+}
+
+// Re-sends the current move under a new number (replies to the old one are stale now).
+bool Engine::resendMove() {
+  last_move_.job = ++move_id_;
+  stage_since_ = SteadyClk::now();
+  return mech_q_.try_enqueue(MechJob(last_move_));
+}
+
+// Carries out the policy's decision; true to hand the event to the machine.
+bool Engine::carryOut(const RecoveryPolicy::Decision& d) {
+  if (d.report) reporter_.report(sink_, *d.report);
+  switch (d.act) {
+    case RecoveryPolicy::Act::Drop:
+      return false;
+    case RecoveryPolicy::Act::RetryMove:
+      if (resendMove()) return false;
+      execute(machine_->handle(search::Fault{search::Device::Ptu, "PTU queue full", false}));
+      return false;
+    case RecoveryPolicy::Act::Timeout:
+      if (d.cancel_verification) {
+        // Cancelled: the verifier abandons it before its next frame; a verdict already on its
+        // way is stale.
+        verify_cancelled_.store(verify_id_, std::memory_order_release);
+        ++verify_id_;
+      }
+      stage_since_ = SteadyClk::now();
+      execute(machine_->handle(search::Timeout{d.device}));
+      return false;
+    case RecoveryPolicy::Act::Pass:
+    case RecoveryPolicy::Act::Fatal:
+      return true;
+  }
+  return true;
+}
+
+// Filters one pipeline event before the machine sees it: replies to an older move or
+// verification are stale; device faults go through the recovery policy.
+bool Engine::accept(EngineEvent& e) {
+  if (auto* f = std::get_if<search::Fault>(&*e.event)) {
+    const bool ptu = f->device == search::Device::Ptu || f->device == search::Device::Base;
+    if (ptu && e.job != 0 && e.job != move_id_) return false;
+    if (f->device == search::Device::Verifier && e.job != 0 && e.job != verify_id_) return false;
+    const auto d = recovery_.onFault(*f, e.fault_kind ? e.fault_kind : "device_fault", active());
+    if (d.act == RecoveryPolicy::Act::Fatal) f->recoverable = false;
+    return carryOut(d);
+  }
+  if (std::holds_alternative<search::PtuArrived>(*e.event) || std::holds_alternative<search::PtuSettled>(*e.event) ||
+      std::holds_alternative<search::BaseRotated>(*e.event))
+    return e.job == move_id_;
+  if (const auto* v = std::get_if<search::VerdictReady>(&*e.event); v && e.job != verify_id_) {
+    if (v->is_target)
+      reporter_.report(sink_, {"verifier", "late_verdict",
+                               "a verification that had timed out found a target (" + std::to_string(v->inliers) +
+                                   " inliers) after its candidate was skipped; not counted",
+                               "continue"});
+    return false;
+  }
+  return true;
+}
+
+// The per-stage deadlines; a stage that overruns is a device timeout. An external base bounds
+// its own rotations (base.external_timeout_s).
+void Engine::checkDeadlines() {
+  const auto now = SteadyClk::now();
+  const search::State st = machine_->state();
+  if (st != stage_state_) {
+    stage_state_ = st;
+    stage_since_ = now;
+    return;
+  }
+  if (st == search::State::Rotating && dev_.external) return;
+  const double in_stage = std::chrono::duration<double>(now - stage_since_).count();
+  const auto d = recovery_.onStage(st, in_stage, config_.ptu.stabilisation_s, dev_.clock->scale());
+  if (d) carryOut(*d);
+}
+
+}  // namespace saccade::daemon::engine
+
+namespace saccade::daemon {
+
+std::unique_ptr<SearchEngine> makeSearchEngine(const Config& config, Counters& counters, std::string& error) {
+  auto engine = std::make_unique<engine::Engine>(config, counters);
+  error = engine->open();
+  if (!error.empty()) return nullptr;
+  return engine;
+}
+
+bool runPipelineBench(const Config& config, const PipelineBenchOptions& options, PipelineBenchResult& result,
+                      std::string& error) {
+  if (config.drivers.camera != "sim") {
+    error = "perf pipeline runs the simulated stereo camera (drivers.camera: sim)";
+    return false;
+  }
+  Counters counters;
+  engine::Engine engine(config, counters);
+  error = engine.open();
+  if (!error.empty()) return false;
+  result = engine.runPipeline(options);
+  return true;
+}
+
+}  // namespace saccade::daemon

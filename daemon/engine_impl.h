@@ -1,0 +1,250 @@
+// The one engine (issue 15): core/search driven by threads and queues over the device interfaces
+// of devices.h, whether the world behind them is the simulated one or a robot's. Private to
+// engine.cpp (the controller side) and engine_threads.cpp (the pipeline threads).
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include "counters.h"
+#include "devices.h"
+#include "engine.h"
+#include "faults.h"
+#include "frame_pool.h"
+#include "pantilt/stabiliser.h"
+#include "queues.h"
+#include "recovery.h"
+#include "saliency/saliency.h"
+#include "search/search.h"
+#include "search_engine.h"
+#include "search_log.h"
+#include "verify/locator.h"
+#include "verify/verifier.h"
+
+namespace saccade::daemon {
+
+class Worker;
+
+namespace engine {
+
+using SteadyClk = std::chrono::steady_clock;
+
+// Work for the pipeline threads; `search` tags every job and event so that the leftovers of a
+// stopped search are dropped, and `job` numbers moves and verifications so that a reply to one
+// that a retry or a timeout replaced is stale.
+struct GrabJob {
+  std::uint64_t search = 0;
+  double heading_deg = 0;
+  saliency::Weights weights;
+  std::int64_t not_before_ns = 0;                  // only a pair exposed after the request is fresh
+  std::shared_ptr<const verify::Locator> locator;  // set: compute the sample evidence too
+};
+struct SaliencyJob {
+  std::uint64_t search = 0;
+  FrameHandle left, right;
+  double heading_deg = 0;
+  saliency::Weights weights;
+  std::shared_ptr<const verify::Locator> locator;
+};
+struct MechJob {
+  enum class Kind { Move, Stop, Rotate, Halt } kind = Kind::Stop;
+  std::uint64_t search = 0;
+  geometry::PanTilt target;
+  double stabilisation_s = 0;
+  double heading_deg = 0;
+  std::uint64_t job = 0;
+  // Move: ptu.stabilisation_* as configured when the move was sent (reloadable on SIGHUP, so the
+  // ptu thread never reads the controller's Config).
+  pantilt::StabilisationConfig stabilisation;
+};
+struct VerifyJob {
+  std::uint64_t search = 0;
+  std::shared_ptr<verify::Verifier> verifier;
+  int attempts = 10;
+  std::optional<cv::Rect> hint;
+  std::int64_t not_before_ns = 0;  // frames after the PTU settled
+  std::uint64_t job = 0;
+};
+struct EngineEvent {
+  std::uint64_t search = 0;
+  std::optional<search::Event> event;  // for the machine
+  cv::Mat view;                        // MapsReady: the left wide image, for pictures
+  std::string kind;                    // else a notice for watchers (rotate_request)
+  nlohmann::json fields;
+  std::string line;
+  const char* fault_kind = nullptr;   // a Fault's kind for its report (default "device_fault")
+  std::uint64_t job = 0;              // the move or verification this answers
+  std::optional<FaultReport> report;  // set: only a report (a retry inside a pipeline thread)
+  // MapsReady: steady-clock ns at grab (the frame's capture), saliency start and end.
+  std::int64_t grab_ns = 0, saliency_start_ns = 0, saliency_end_ns = 0;
+};
+
+// A job that arrived while the ptu thread waited on another (a new target replaces a move).
+// Not std::optional: GCC 12 warns maybe-uninitialized through it.
+struct Preempt {
+  bool has = false;
+  MechJob job;
+};
+
+// What `status` shows of the PTU; written by the ptu thread.
+struct PtuSnapshot {
+  std::string state = "unconfigured";
+  pantilt::PtuCounters counters;
+  std::optional<std::string> last_fault;
+  pantilt::PtuPose pose;
+};
+
+// The latest telephoto frame (tele-grab thread -> ptu and verifier threads).
+struct TeleSlot {
+  std::mutex mutex;
+  std::condition_variable changed;
+  cv::Mat image;
+  std::int64_t stamp_ns = 0;
+  std::uint64_t seq = 0;
+  std::string error;  // why the camera gives nothing, while it does not
+};
+
+// Counts a consumer of telephoto frames while it lives (sim cameras render only on demand).
+class Demand {
+ public:
+  explicit Demand(std::atomic<int>& d) : d_(d) { d_.fetch_add(1); }
+  ~Demand() { d_.fetch_sub(1); }
+  Demand(const Demand&) = delete;
+  Demand& operator=(const Demand&) = delete;
+
+ private:
+  std::atomic<int>& d_;
+};
+
+class Engine final : public SearchEngine {
+ public:
+  Engine(const Config& config, Counters& counters);
+  ~Engine() override;
+
+  // Builds and opens every device; "" or the first failure. Cameras first: they do not move.
+  std::string open();
+
+  void attach(EngineSink sink) override { sink_ = std::move(sink); }
+  void startThreads(ThreadGroup& threads) override;
+  std::string check(const SearchRequest& r, std::string& sample) const override;
+  std::string start(const SearchRequest& r, const PreparedSample& prepared) override;
+  std::string stop() override;
+  std::string pause() override;
+  std::string resume() override;
+  void poll() override;
+  void halt() override;
+  nlohmann::json status() const override;
+  nlohmann::json devices() const override;
+  std::string snapshot(const OutputDir& dir, nlohmann::json& files) override;
+  void reconfigure(const Config& config) override;
+  std::string baseConfirm(std::uint64_t request, bool ok, std::optional<double> heading_deg,
+                          const std::string& reason) override;
+
+  PipelineBenchResult runPipeline(const PipelineBenchOptions& o);
+
+ private:
+  // ---- controller thread (engine.cpp) ----
+  bool active() const;
+  std::string describePtu() const;
+  geometry::StereoRig stereoRig(cv::Size s) const;
+  geometry::PanTiltKinematics ptuKinematics() const;
+  void execute(const std::vector<search::Action>& actions);
+  void fault(search::Device d, const std::string& message);
+  bool accept(EngineEvent& e);
+  bool carryOut(const RecoveryPolicy::Decision& d);
+  bool resendMove();
+  void checkDeadlines();
+  bool fire(FaultKind k);
+  nlohmann::json faultsJson() const;
+  std::shared_ptr<const Config> pipelineConfig() const;
+
+  // ---- any thread -> controller (engine_threads.cpp) ----
+  void push(std::uint64_t search, search::Event e, std::uint64_t job = 0, cv::Mat view = {});
+  void pushFault(std::uint64_t search, search::Device d, std::string message, bool recoverable, const char* kind,
+                 std::uint64_t job = 0);
+  void pushReport(std::uint64_t search, FaultReport r);
+  void rotateRequested(const pantilt::RotateRequest& r);
+
+  // ---- pipeline threads (engine_threads.cpp) ----
+  void grabLoop(Worker& w);
+  bool grabFor(Worker& w, const GrabJob& job, std::int64_t& delivered_stamp);
+  void saliencyLoop(Worker& w);
+  void teleLoop(Worker& w);
+  std::optional<std::uint64_t> waitTele(Worker& w, std::uint64_t after, std::int64_t not_before_ns, cv::Mat& out,
+                                        Ms timeout, std::int64_t* stamp_ns = nullptr);
+  std::string teleError();
+  void samplePose();
+  void publishPtu();
+  std::string ensureActive();
+  void ptuFault(const MechJob& job, const pantilt::PtuError& e, const std::string& what);
+  bool nextJob(Preempt& preempt);
+  void moveJob(Worker& w, const MechJob& job, Preempt& preempt);
+  void rotateJob(Worker& w, const MechJob& job, Preempt& preempt);
+  void mechLoop(Worker& w);
+  void verifierLoop(Worker& w);
+  bool verifyOne(Worker& w, const VerifyJob& job, cv::Mat& tele);
+
+  Config config_;  // controller thread only
+  mutable std::mutex pipeline_config_mutex_;
+  std::shared_ptr<const Config> pipeline_config_;  // guarded by pipeline_config_mutex_
+  Counters& counters_;
+  FaultInjector faults_;
+  FaultReporter reporter_{counters_};  // controller thread
+  RecoveryPolicy recovery_;            // controller thread
+  EngineSink sink_;
+  Devices dev_;
+  std::string scene_sample_;
+  int scene_targets_ = 0;
+  std::vector<double> scene_views_;
+  saliency::SaliencyParams saliency_params_;  // read by the saliency workers
+  std::string ptu_name_;                      // "ptu (modbus tcp host:port)", for messages
+  double move_timeout_s_ = 5;                 // the ptu thread's bound on reaching a target (world s)
+  std::unique_ptr<FramePool> pool_;
+  geometry::StereoRig rig_;
+  geometry::PanTiltKinematics kinematics_;
+  // ptu thread (opened in open(), before the thread starts).
+  bool ptu_thread_ran_ = false;
+  pantilt::PtuPose last_pose_;
+  double last_pose_t_ = 0;
+  std::uint64_t rotate_search_ = 0;
+  mutable std::mutex ptu_status_mutex_;
+  PtuSnapshot ptu_status_;
+  std::atomic<double> heading_deg_{0};
+  TeleSlot tele_slot_;
+  std::atomic<int> tele_demand_{0};
+  std::uint64_t frame_seq_ = 0;  // grab thread
+  SpscQueue<GrabJob> grab_q_;
+  MpscInbox<SaliencyJob> saliency_q_;  // one producer (grab), N workers
+  SpscQueue<MechJob> mech_q_;
+  SpscQueue<VerifyJob> verify_q_;
+  MpscInbox<EngineEvent> events_;  // every pipeline thread -> controller
+  std::mutex tele_mutex_;
+  cv::Mat last_tele_;
+  std::atomic<std::uint64_t> bench_drops_{0};       // maps lost to a full controller queue
+  std::atomic<std::uint64_t> verify_cancelled_{0};  // verifications up to this number are abandoned
+  // Controller-thread state.
+  std::unique_ptr<search::SearchMachine> machine_;
+  std::shared_ptr<verify::Verifier> verifier_;
+  std::shared_ptr<const verify::Locator> locator_;  // null: the search runs on saliency alone
+  std::uint64_t search_id_ = 0;
+  SearchLog log_;
+  cv::Mat last_view_;
+  SteadyClk::time_point started_at_ = SteadyClk::now();
+  // The move and verification numbers (replies carry them), the move to re-send, and the current
+  // stage's start for its deadline.
+  std::uint64_t move_id_ = 0, verify_id_ = 0;
+  MechJob last_move_;
+  search::State stage_state_ = search::State::Idle;
+  SteadyClk::time_point stage_since_ = SteadyClk::now();
+};
+
+}  // namespace engine
+}  // namespace saccade::daemon

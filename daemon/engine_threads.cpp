@@ -1,0 +1,728 @@
+// The one engine's pipeline threads: grab, saliency pool, tele-grab, ptu (PTU and base), verifier;
+// and the pipeline benchmark. Each talks to its device through devices.h only, bounds every wait,
+// and turns every failure into a search::Fault naming the device (the controller's recovery
+// policy decides what follows).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <thread>
+
+#include <opencv2/imgproc.hpp>
+#include <spdlog/spdlog.h>
+
+#include "attention/object_map.h"
+#include "engine_impl.h"
+#include "engine_params.h"
+#include "sim/world.h"
+#include "threads.h"
+#include "workers.h"
+
+namespace saccade::daemon::engine {
+
+using nlohmann::json;
+
+namespace {
+
+std::string lower(std::string s) {
+  for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+double wrap360(double d) {
+  d = std::fmod(d, 360.0);
+  return d < 0 ? d + 360.0 : d;
+}
+double wrap180(double d) {
+  d = wrap360(d);
+  return d > 180.0 ? d - 360.0 : d;
+}
+
+// Sleeps up to s seconds of real time, beating; false when the thread is stopping.
+bool nap(Worker& w, double s) {
+  const auto until =
+      SteadyClk::now() + std::chrono::duration_cast<SteadyClk::duration>(std::chrono::duration<double>(s));
+  while (!w.stopping() && SteadyClk::now() < until) {
+    w.beat();
+    std::this_thread::sleep_for(std::min<SteadyClk::duration>(Ms(20), until - SteadyClk::now()));
+  }
+  return !w.stopping();
+}
+
+}  // namespace
+
+// ---- any thread -> controller ----
+
+void Engine::push(std::uint64_t search, search::Event e, std::uint64_t job, cv::Mat view) {
+  EngineEvent ev;
+  ev.search = search;
+  ev.event = std::move(e);
+  ev.job = job;
+  ev.view = std::move(view);
+  if (!events_.push(std::move(ev))) bump(counters_.controller_queue_full);
+}
+
+void Engine::pushFault(std::uint64_t search, search::Device d, std::string message, bool recoverable, const char* kind,
+                       std::uint64_t job) {
+  EngineEvent ev;
+  ev.search = search;
+  ev.event = search::Fault{d, std::move(message), recoverable};
+  ev.fault_kind = kind;
+  ev.job = job;
+  if (!events_.push(std::move(ev))) bump(counters_.controller_queue_full);
+}
+
+void Engine::pushReport(std::uint64_t search, FaultReport r) {
+  EngineEvent ev;
+  ev.search = search;
+  ev.report = std::move(r);
+  if (!events_.push(std::move(ev))) bump(counters_.controller_queue_full);
+}
+
+// ptu thread, from ExternalBase::rotateBy(): the outside controller is asked on watch.
+void Engine::rotateRequested(const pantilt::RotateRequest& r) {
+  EngineEvent ev;
+  ev.search = rotate_search_;
+  ev.kind = "rotate_request";
+  ev.fields = {
+      {"request", r.id}, {"heading", r.target_heading_deg}, {"delta", r.delta_deg}, {"timeout_s", r.timeout_s}};
+  char line[200];
+  std::snprintf(
+      line, sizeof(line),
+      "rotate request %llu: turn the base by %+.1f deg to heading %.1f; confirm with base_confirm within %.0f s",
+      static_cast<unsigned long long>(r.id), r.delta_deg, r.target_heading_deg, r.timeout_s);
+  ev.line = line;
+  if (!events_.push(std::move(ev))) bump(counters_.controller_queue_full);
+}
+
+// ---- grab thread ----
+
+void Engine::grabLoop(Worker& w) {
+  cv::Mat scratch_l, scratch_r;
+  std::int64_t delivered = 0;  // the stamp of the last pair read: a pair that repeats it is frozen
+  bool reported = false;
+  auto& wide = *dev_.wide;
+  while (!w.stopping()) {
+    w.beat();
+    GrabJob job;
+    if (grab_q_.wait_dequeue_timed(job, wide.continuous() ? Ms(0) : Ms(50))) {
+      grabFor(w, job, delivered);
+      continue;
+    }
+    if (!wide.continuous()) continue;
+    // Keep the stream moving between requests; these frames are nobody's.
+    if (scratch_l.empty()) {
+      scratch_l.create(wide.size(), CV_8UC3);
+      scratch_r.create(wide.size(), CV_8UC3);
+    }
+    std::int64_t stamp = 0;
+    const auto r = wide.grab(scratch_l, scratch_r, stamp, heading_deg_.load(), Ms(100));
+    if (r == camera::GrabResult::Ok) {
+      delivered = std::max(delivered, stamp);
+      reported = false;
+    } else if (r == camera::GrabResult::Failed) {
+      if (!reported) spdlog::error("wide cameras failed: {}", wide.lastError());
+      reported = true;
+      std::this_thread::sleep_for(Ms(100));
+    }
+  }
+  wide.requestStop();
+}
+
+// One requested pair. A disconnected or frozen grab is re-tried faults.recovery.camera_retries
+// times, then the cameras are at fault; a source that gave up is at fault at once; pairs exposed
+// before the request are skipped for up to 3 s.
+bool Engine::grabFor(Worker& w, const GrabJob& job, std::int64_t& delivered) {
+  const auto cfg = pipelineConfig();
+  const auto& rc = cfg->faults.recovery;
+  auto& wide = *dev_.wide;
+  FrameHandle l = pool_->acquire(), r = pool_->acquire();
+  auto release = [&] {
+    pool_->release(l);
+    pool_->release(r);
+  };
+  if (!l.valid() || !r.valid()) {
+    release();
+    bump(counters_.frames_dropped);
+    pushFault(job.search, search::Device::Cameras, "frame pool exhausted", true, "frame_pool_exhausted");
+    return false;
+  }
+  const auto deadline = SteadyClk::now() + Ms(3000);
+  std::int64_t stamp = 0;
+  for (int failures = 0;;) {
+    w.beat();
+    if (w.stopping()) {
+      release();
+      return false;
+    }
+    const auto got = wide.grab(pool_->at(l), pool_->at(r), stamp, heading_deg_.load(), Ms(100));
+    std::string kind, what;
+    if (got == camera::GrabResult::Ok && stamp > delivered) {
+      delivered = stamp;
+      if (stamp >= job.not_before_ns) break;  // fresh
+    } else if (got == camera::GrabResult::Ok) {
+      kind = "camera_frozen";
+      what = "frozen stream: the frame stamp did not advance";
+    } else if (got == camera::GrabResult::Disconnected) {
+      kind = "camera_disconnect";
+      what = wide.lastError().empty() ? std::string("the camera disconnected") : wide.lastError();
+    } else if (got == camera::GrabResult::Failed) {
+      release();
+      pushFault(job.search, search::Device::Cameras, wide.lastError(), false, "camera_error");
+      return false;
+    } else if (got == camera::GrabResult::Stopped) {
+      release();
+      return false;
+    }
+    if (kind.empty()) {  // a stale pair or a timeout: wait for a fresh one
+      if (SteadyClk::now() <= deadline) continue;
+      release();
+      pushFault(job.search, search::Device::Cameras,
+                "no fresh stereo pair within 3 s (" + std::string(camera::toString(got)) + ")", false,
+                "camera_timeout");
+      return false;
+    }
+    if (failures >= rc.camera_retries) {
+      release();
+      pushFault(job.search, search::Device::Cameras, what + " after " + std::to_string(failures) + " re-grabs", false,
+                kind == "camera_frozen" ? "camera_frozen" : "camera_disconnect");
+      return false;
+    }
+    ++failures;
+    pushReport(job.search, {"cameras", kind, what + "; re-grabbing", "retry"});
+    if (!nap(w, rc.camera_retry_delay_s)) {
+      release();
+      return false;
+    }
+  }
+  l.sequence = r.sequence = ++frame_seq_;
+  l.stamp_ns = r.stamp_ns = stamp;
+  bump(counters_.frames_grabbed);
+  if (!saliency_q_.push(SaliencyJob{job.search, l, r, job.heading_deg, job.weights, job.locator})) {
+    release();
+    bump(counters_.frames_dropped);
+    pushFault(job.search, search::Device::Cameras, "saliency queue full", true, "queue_full");
+    return false;
+  }
+  return true;
+}
+
+// ---- saliency-N threads ----
+
+void Engine::saliencyLoop(Worker& w) {
+  saliency::SaliencyEngine engine(saliency_params_);
+  SaliencyJob job;
+  while (!w.stopping()) {
+    w.beat();
+    if (!saliency_q_.pop(job, Ms(50))) continue;
+    const auto t0 = SteadyClk::now();
+    const std::int64_t grab_ns = job.left.stamp_ns;
+    auto maps = std::make_shared<saliency::SaliencyMaps>();
+    saliency::SaliencyError err{};
+    const bool ok = engine.compute(pool_->at(job.left), job.weights, *maps, &err);
+    search::MapsReady ready;
+    ready.maps = maps;
+    cv::cvtColor(pool_->at(job.left), ready.left_grey, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(pool_->at(job.right), ready.right_grey, cv::COLOR_BGR2GRAY);
+    cv::Mat view = pool_->at(job.left).clone();
+    pool_->release(job.left);
+    pool_->release(job.right);
+    if (!ok) {
+      pushFault(job.search, search::Device::Cameras, "saliency: " + saliency::toString(err), false, "saliency_error");
+      continue;
+    }
+    // The sample-evidence and appearance maps (RequestMaps::evidence).
+    if (job.locator) {
+      verify::Evidence ev = job.locator->locate(view, maps->saliency.size());
+      ready.evidence = std::move(ev.votes);
+      ready.appearance = std::move(ev.appearance);
+      releaseFreeMemory();
+    }
+    bump(counters_.maps_computed);
+    ready.heading_deg = job.heading_deg;
+    ready.compute_ms = std::chrono::duration<double, std::milli>(SteadyClk::now() - t0).count();
+    EngineEvent out;
+    out.search = job.search;
+    out.event = std::move(ready);
+    out.view = std::move(view);
+    out.grab_ns = grab_ns;
+    out.saliency_start_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(t0.time_since_epoch()).count();
+    out.saliency_end_ns = steadyNowNs();
+    if (!events_.push(std::move(out))) {
+      bump(counters_.controller_queue_full);
+      bench_drops_.fetch_add(1, std::memory_order_relaxed);
+    }
+  }
+}
+
+// ---- tele-grab thread ----
+
+void Engine::teleLoop(Worker& w) {
+  cv::Mat buf;
+  bool reported = false;
+  auto& tele = *dev_.tele;
+  while (!w.stopping()) {
+    w.beat();
+    if (!tele.continuous() && tele_demand_.load() == 0) {
+      std::this_thread::sleep_for(Ms(5));
+      continue;
+    }
+    std::int64_t stamp = 0;
+    const auto r = tele.grab(buf, stamp, Ms(100));
+    if (r == camera::GrabResult::Ok) {
+      {
+        std::lock_guard lock(tele_slot_.mutex);
+        std::swap(tele_slot_.image, buf);  // the old slot buffer is grabbed into next: no copy
+        tele_slot_.stamp_ns = stamp;
+        ++tele_slot_.seq;
+        tele_slot_.error.clear();
+      }
+      tele_slot_.changed.notify_all();
+      reported = false;
+      continue;
+    }
+    if (r == camera::GrabResult::Timeout || r == camera::GrabResult::Stopped) continue;
+    {
+      std::lock_guard lock(tele_slot_.mutex);
+      tele_slot_.error = tele.lastError().empty() ? std::string(camera::toString(r)) : tele.lastError();
+    }
+    if (r == camera::GrabResult::Failed) {
+      if (!reported) spdlog::error("telephoto camera failed: {}", tele.lastError());
+      reported = true;
+      std::this_thread::sleep_for(Ms(100));
+    }
+  }
+  tele.requestStop();
+}
+
+// The next telephoto frame after seq `after` exposed at or after not_before_ns, copied into out;
+// its seq, or nullopt after timeout (beating meanwhile).
+std::optional<std::uint64_t> Engine::waitTele(Worker& w, std::uint64_t after, std::int64_t not_before_ns, cv::Mat& out,
+                                              Ms timeout, std::int64_t* stamp_ns) {
+  const auto deadline = SteadyClk::now() + timeout;
+  std::unique_lock lock(tele_slot_.mutex);
+  while (!(tele_slot_.seq > after && tele_slot_.stamp_ns >= not_before_ns)) {
+    if (w.stopping() || SteadyClk::now() > deadline) return std::nullopt;
+    tele_slot_.changed.wait_for(lock, Ms(50));
+    w.beat();
+  }
+  tele_slot_.image.copyTo(out);
+  if (stamp_ns) *stamp_ns = tele_slot_.stamp_ns;
+  return tele_slot_.seq;
+}
+
+std::string Engine::teleError() {
+  std::lock_guard lock(tele_slot_.mutex);
+  return tele_slot_.error.empty() ? "no frame arrived" : tele_slot_.error;
+}
+
+// ---- ptu thread: the Ptu and the base belong to it ----
+
+void Engine::samplePose() {
+  auto& ptu = *dev_.ptu;
+  auto p = ptu.position();
+  if (!p) return;
+  const double now = dev_.clock->now();
+  const double dt = now - last_pose_t_;
+  sim::PtuSample s{p.value().pan_deg, p.value().tilt_deg, 0, 0, ptu.state() == pantilt::PtuState::Moving, false};
+  if (last_pose_t_ > 0 && dt > 1e-4 && dt < 0.5) {
+    s.pan_velocity_dps = (s.pan_deg - last_pose_.pan_deg) / dt;
+    s.tilt_velocity_dps = (s.tilt_deg - last_pose_.tilt_deg) / dt;
+  }
+  last_pose_ = p.value();
+  last_pose_t_ = now;
+  if (!dev_.pose) return;
+  // The simulated telephoto sees the simulated drive as it is, ringing included.
+  if (dev_.sim_pose) s = dev_.sim_pose();
+  std::lock_guard lock(dev_.pose->mutex);
+  dev_.pose->sample = s;
+}
+
+void Engine::publishPtu() {
+  std::lock_guard lock(ptu_status_mutex_);
+  ptu_status_.state = lower(pantilt::toString(dev_.ptu->state()));
+  ptu_status_.counters = dev_.ptu->counters();
+  if (auto f = dev_.ptu->lastFault()) ptu_status_.last_fault = f->message();
+  ptu_status_.pose = last_pose_;
+}
+
+// Brings a faulted or powered-off PTU back to Active; "" or why not.
+std::string Engine::ensureActive() {
+  using S = pantilt::PtuState;
+  auto& ptu = *dev_.ptu;
+  if (ptu.state() == S::Fault) {
+    if (auto r = ptu.recover(); !r) return "recover: " + r.error().message();
+    spdlog::warn("{}: recovered from fault", ptu_name_);
+  }
+  if (ptu.state() == S::Inactive) {
+    if (auto r = ptu.activate(); !r) return "activate: " + r.error().message();
+  }
+  if (ptu.state() == S::Unconfigured) return "not configured";
+  return "";
+}
+
+// A PTU error during job: a link, timeout, refusal or drive fault may clear on a retry (the policy
+// decides); a lost heartbeat, a bad target or a wrong state ends the search.
+void Engine::ptuFault(const MechJob& job, const pantilt::PtuError& e, const std::string& what) {
+  publishPtu();
+  using C = pantilt::PtuErrorCode;
+  const char* kind = "ptu_error";
+  bool recoverable = false;
+  switch (e.code) {
+    case C::HeartbeatLost:
+      kind = "ptu_heartbeat_lost";
+      break;
+    case C::Protocol:
+      kind = "ptu_refused";
+      recoverable = true;
+      break;
+    case C::Timeout:
+      kind = "ptu_timeout";
+      recoverable = true;
+      break;
+    case C::Link:
+      kind = "ptu_link";
+      recoverable = true;
+      break;
+    case C::DriveFault:
+      kind = "ptu_drive_fault";
+      recoverable = true;
+      break;
+    default:
+      break;
+  }
+  pushFault(job.search, search::Device::Ptu, what, recoverable, kind, job.job);
+}
+
+// Waits up to 5 ms for the next job; true (and the job in preempt) when one came.
+bool Engine::nextJob(Preempt& preempt) {
+  if (mech_q_.wait_dequeue_timed(preempt.job, Ms(5))) {
+    preempt.has = true;
+    return true;
+  }
+  return false;
+}
+
+void Engine::moveJob(Worker& w, const MechJob& job, Preempt& preempt) {
+  auto& ptu = *dev_.ptu;
+  const auto& clock = *dev_.clock;
+  if (auto e = ensureActive(); !e.empty())
+    return ptuFault(job, ptu.lastFault().value_or(pantilt::PtuError{pantilt::PtuErrorCode::WrongState, e}),
+                    ptu_name_ + ": " + e);
+  const double t0 = clock.now();
+  auto cmd = ptu.moveTo(job.target.pan_deg, job.target.tilt_deg);
+  if (!cmd) return ptuFault(job, cmd.error(), ptu_name_ + ": " + cmd.error().message());
+  const double deadline = t0 + move_timeout_s_;
+  for (;;) {
+    w.beat();
+    if (w.stopping()) return;
+    auto reached = ptu.targetReached();
+    samplePose();
+    if (!reached) return ptuFault(job, reached.error(), ptu_name_ + ": " + reached.error().message());
+    if (reached.value()) break;
+    if (clock.now() > deadline) {
+      ptu.stop();
+      char buf[220];
+      std::snprintf(buf, sizeof buf,
+                    "%s: move to pan %.2f tilt %.2f not acknowledged as reached within %.1f s (at pan %.2f tilt %.2f)",
+                    ptu_name_.c_str(), cmd.value().pan_deg, cmd.value().tilt_deg, move_timeout_s_, last_pose_.pan_deg,
+                    last_pose_.tilt_deg);
+      return ptuFault(job, {pantilt::PtuErrorCode::Timeout, buf}, buf);
+    }
+    if (nextJob(preempt)) return;  // a new target or a stop replaces this move
+  }
+  const double arrived = clock.now();
+  publishPtu();
+  push(job.search, search::PtuArrived{{last_pose_.pan_deg, last_pose_.tilt_deg}, arrived - t0}, job.job);
+
+  // Stabilisation: the configured upper bound, ended early on steady telephoto frames when
+  // ptu.stabilisation_early_exit is on.
+  pantilt::StabilisationConfig sc = job.stabilisation;
+  sc.max_wait_s = job.stabilisation_s;
+  sc.min_wait_s = std::min(sc.min_wait_s, sc.max_wait_s);
+  pantilt::Stabiliser st(sc);
+  st.start(arrived);
+  std::optional<Demand> demand;
+  if (sc.early_exit) demand.emplace(tele_demand_);
+  std::uint64_t seq = 0;
+  cv::Mat frame, grey;
+  while (st.poll(clock.now()) == pantilt::Stabiliser::Outcome::Waiting) {
+    w.beat();
+    if (w.stopping()) return;
+    samplePose();
+    if (sc.early_exit) {
+      std::int64_t stamp = 0;
+      if (auto s = waitTele(w, seq, 0, frame, Ms(5), &stamp)) {
+        seq = *s;
+        cv::cvtColor(frame, grey, cv::COLOR_BGR2GRAY);
+        st.feed({grey.data, grey.cols, grey.rows, grey.step[0]}, clock.fromSteadyNs(stamp));
+        continue;
+      }
+    }
+    if (nextJob(preempt)) return;
+  }
+  samplePose();
+  const double ended = st.endedAt().value_or(clock.now());
+  push(job.search, search::PtuSettled{ended - arrived}, job.job);
+}
+
+void Engine::rotateJob(Worker& w, const MechJob& job, Preempt& preempt) {
+  const double t0 = dev_.clock->now();
+  auto* base = dev_.base.get();
+  if (!base) {
+    pushFault(job.search, search::Device::Base, "no robot base (drivers.base: none)", false, "no_base", job.job);
+    return;
+  }
+  const double delta = wrap180(job.heading_deg - base->headingDeg());
+  if (std::fabs(delta) > 1e-6) {
+    rotate_search_ = job.search;
+    if (auto r = base->rotateBy(delta); !r) {
+      pushFault(job.search, search::Device::Base, r.error().message(), false, "base_error", job.job);
+      return;
+    }
+    // The base turns whatever happens to the search: a stop does not end the wait (later jobs
+    // queue behind it); shutdown does.
+    for (;;) {
+      w.beat();
+      if (w.stopping()) return;
+      auto done = base->done();
+      if (!done) {
+        pushFault(job.search, search::Device::Base, done.error().message(), false, "base_error", job.job);
+        return;
+      }
+      if (done.value()) break;
+      if (!preempt.has && mech_q_.wait_dequeue_timed(preempt.job, Ms(2))) {
+        preempt.has = true;
+        if (preempt.job.kind == MechJob::Kind::Halt) return;
+      } else if (preempt.has) {
+        std::this_thread::sleep_for(Ms(2));
+      }
+    }
+  }
+  heading_deg_.store(base->headingDeg());
+  if (dev_.pose) {
+    std::lock_guard lock(dev_.pose->mutex);
+    dev_.pose->heading_deg = heading_deg_.load();
+  }
+  push(job.search, search::BaseRotated{base->headingDeg(), dev_.clock->now() - t0}, job.job);
+}
+
+void Engine::mechLoop(Worker& w) {
+  Preempt pending;
+  SteadyClk::time_point last_update{};
+  auto& ptu = *dev_.ptu;
+  while (!w.stopping()) {
+    w.beat();
+    MechJob job;
+    if (pending.has) {
+      job = pending.job;
+      pending.has = false;
+    } else if (!mech_q_.wait_dequeue_timed(job, Ms(20))) {
+      // Idle: keep the link and the heartbeats serviced, and the pose current.
+      if (SteadyClk::now() - last_update > Ms(50)) {
+        last_update = SteadyClk::now();
+        if (ptu.state() != pantilt::PtuState::Unconfigured && ptu.state() != pantilt::PtuState::Fault) {
+          ptu.update();
+          samplePose();
+        }
+        publishPtu();
+      }
+      continue;
+    }
+    switch (job.kind) {
+      case MechJob::Kind::Stop:
+      case MechJob::Kind::Halt:
+        if (ptu.state() == pantilt::PtuState::Moving) ptu.stop();
+        publishPtu();
+        break;
+      case MechJob::Kind::Move:
+        moveJob(w, job, pending);
+        break;
+      case MechJob::Kind::Rotate:
+        rotateJob(w, job, pending);
+        break;
+    }
+  }
+  // Shutdown: stop, power off (brakes engage), close the link.
+  ptu.stop();
+  ptu.deactivate();
+  ptu.cleanup();
+  publishPtu();
+}
+
+// ---- verifier thread ----
+
+void Engine::verifierLoop(Worker& w) {
+  VerifyJob job;
+  cv::Mat tele;
+  while (!w.stopping()) {
+    w.beat();
+    if (!verify_q_.wait_dequeue_timed(job, Ms(50))) continue;
+    if (!job.verifier) continue;
+    if (fire(FaultKind::VerifierSlow) && !nap(w, pipelineConfig()->faults[FaultKind::VerifierSlow].delay_s)) break;
+    verifyOne(w, job, tele);
+  }
+}
+
+// Up to job.attempts fresh telephoto frames, each exposed after the PTU settled.
+bool Engine::verifyOne(Worker& w, const VerifyJob& job, cv::Mat& tele) {
+  const auto t0 = SteadyClk::now();
+  auto cancelled = [&] { return job.job <= verify_cancelled_.load(std::memory_order_acquire); };
+  if (cancelled()) return false;
+  bool throw_now = fire(FaultKind::VerifierThrows);
+  Demand demand(tele_demand_);
+  std::uint64_t seq = 0;
+  int frames = 0;
+  auto source = [&](cv::Mat& out) {
+    w.beat();
+    // Thrown from inside the SIFT code's frame source, so it unwinds through the verifier.
+    if (throw_now) {
+      throw_now = false;
+      throw std::runtime_error("injected fault: the verifier threw");
+    }
+    if (cancelled()) return false;  // no more frames: the attempts stop
+    auto s = waitTele(w, seq, job.not_before_ns, tele, Ms(2000));
+    if (!s) return false;
+    seq = *s;
+    ++frames;
+    out = tele;
+    std::lock_guard lock(tele_mutex_);
+    tele.copyTo(last_tele_);
+    return true;
+  };
+  verify::AttemptsVerdict v;
+  try {
+    v = job.verifier->verifyAttempts(source, job.attempts, job.hint);
+  } catch (const std::exception& ex) {
+    pushFault(job.search, search::Device::Verifier, std::string("verifier threw: ") + ex.what(), true,
+              "verifier_throws", job.job);
+    return false;
+  }
+  bump(counters_.verifications);
+  releaseFreeMemory();
+  if (frames == 0) {
+    if (!cancelled())
+      pushFault(job.search, search::Device::Verifier, "no telephoto frame within 2 s: " + teleError(), true,
+                "tele_timeout", job.job);
+    return false;
+  }
+  search::VerdictReady ready;
+  ready.is_target = v.verdict.is_target;
+  ready.inliers = v.verdict.inliers;
+  ready.attempts = v.attempts;
+  ready.quad = v.verdict.quad;
+  ready.compute_ms = std::chrono::duration<double, std::milli>(SteadyClk::now() - t0).count();
+  push(job.search, ready, job.job);
+  return true;
+}
+
+// ---- the pipeline benchmark (saccade-bench perf pipeline) ----
+// The engine's grab -> saliency pool -> controller edge with the stereo camera free-running at
+// o.fps: the same frame pool, queues, saliency workers (saliencyLoop) and threads; the calling
+// thread is the controller and computes the object map's candidates from every MapsReady.
+PipelineBenchResult Engine::runPipeline(const PipelineBenchOptions& o) {
+  // The simulated camera's frames are rendered before the clock starts: a real camera's
+  // exposure and transfer cost the host nothing; delivery is a copy into a pool frame.
+  constexpr int kFrames = 8;
+  std::vector<std::pair<cv::Mat, cv::Mat>> frames(kFrames);
+  for (int i = 0; i < kFrames; ++i)
+    dev_.world->renderStereo(0.0, static_cast<std::uint64_t>(i + 1), frames[static_cast<std::size_t>(i)].first,
+                             frames[static_cast<std::size_t>(i)].second);
+  PipelineBenchResult res;
+  attention::ObjectMap object_map(daemon::searchParams(config_).attention);
+  const auto t_start = SteadyClk::now() + Ms(200);
+  const auto t_measure =
+      t_start + std::chrono::duration_cast<SteadyClk::duration>(std::chrono::duration<double>(o.warmup_s));
+  const auto t_end =
+      t_measure + std::chrono::duration_cast<SteadyClk::duration>(std::chrono::duration<double>(o.seconds));
+  std::atomic<std::uint64_t> delivered{0}, delivered_measured{0}, drops_measured{0};
+  bench_drops_.store(0);
+  {
+    ThreadGroup threads({config_.threads.realtime, config_.threads.cpus, "", 0});
+    for (int i = 0; i < config_.threads.saliency_workers; ++i)
+      threads.start("saliency-" + std::to_string(i), threadSpec("saliency").priority,
+                    [this](Worker& w) { saliencyLoop(w); });
+    threads.start("grab", threadSpec("grab").priority, [&](Worker& w) {
+      const auto period = std::chrono::duration_cast<SteadyClk::duration>(std::chrono::duration<double>(1.0 / o.fps));
+      std::uint64_t i = 0;
+      while (!w.stopping()) {
+        auto due = t_start + period * static_cast<long>(i);
+        if (due >= t_end) break;
+        while (!w.stopping() && SteadyClk::now() < due) {
+          w.beat();
+          std::this_thread::sleep_until(std::min(due, SteadyClk::now() + Ms(20)));
+        }
+        const auto now = SteadyClk::now();
+        const bool measured = due >= t_measure;
+        // Late by a whole period or more: the camera's newer frames replaced the ones not taken.
+        const auto latest = static_cast<std::uint64_t>((now - t_start) / period);
+        if (latest > i) {
+          if (measured) drops_measured.fetch_add(latest - i, std::memory_order_relaxed);
+          delivered.fetch_add(latest - i, std::memory_order_relaxed);
+          if (measured) delivered_measured.fetch_add(latest - i, std::memory_order_relaxed);
+          i = latest;
+          due = t_start + period * static_cast<long>(i);
+        }
+        delivered.fetch_add(1, std::memory_order_relaxed);
+        if (measured) delivered_measured.fetch_add(1, std::memory_order_relaxed);
+        const auto& f = frames[i % kFrames];
+        ++i;
+        FrameHandle l = pool_->acquire(), r = pool_->acquire();
+        if (!l.valid() || !r.valid()) {
+          pool_->release(l);
+          pool_->release(r);
+          bump(counters_.frames_dropped);
+          if (measured) drops_measured.fetch_add(1, std::memory_order_relaxed);
+          continue;
+        }
+        f.first.copyTo(pool_->at(l));
+        f.second.copyTo(pool_->at(r));
+        l.sequence = r.sequence = i;
+        l.stamp_ns = r.stamp_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(due.time_since_epoch()).count();
+        bump(counters_.frames_grabbed);
+        if (!saliency_q_.push(SaliencyJob{search_id_, l, r, 0.0, saliency::Weights{}, nullptr})) {
+          pool_->release(l);
+          pool_->release(r);
+          bump(counters_.frames_dropped);
+          if (measured) drops_measured.fetch_add(1, std::memory_order_relaxed);
+        }
+      }
+    });
+    // The controller (its own thread, with the table's priority): candidates from every map,
+    // latency from the frame's capture.
+    std::atomic<bool> finished{false};
+    threads.start("controller", threadSpec("controller").priority, [&](Worker& w) {
+      EngineEvent e;
+      const std::int64_t measure_ns =
+          std::chrono::duration_cast<std::chrono::nanoseconds>(t_measure.time_since_epoch()).count();
+      const auto t_drain = t_end + Ms(500);
+      while (!w.stopping() && SteadyClk::now() < t_drain) {
+        w.beat();
+        if (!events_.pop(e, Ms(20))) {
+          if (SteadyClk::now() > t_end && pool_->inUse() == 0) break;
+          continue;
+        }
+        const auto* m = e.event ? std::get_if<search::MapsReady>(&*e.event) : nullptr;
+        if (!m || !m->maps) continue;
+        object_map.setSaliency(*m->maps);
+        const auto candidates = object_map.allCandidates();
+        const std::int64_t done_ns = steadyNowNs();
+        if (e.grab_ns < measure_ns) continue;
+        res.latency_ms.push_back(static_cast<double>(done_ns - e.grab_ns) * 1e-6);
+        res.queue_ms.push_back(static_cast<double>(e.saliency_start_ns - e.grab_ns) * 1e-6);
+        res.saliency_ms.push_back(static_cast<double>(e.saliency_end_ns - e.saliency_start_ns) * 1e-6);
+        res.controller_ms.push_back(static_cast<double>(done_ns - e.saliency_end_ns) * 1e-6);
+        res.candidates += static_cast<int>(candidates.size());
+        ++res.processed;
+      }
+      finished.store(true, std::memory_order_release);
+    });
+    while (!finished.load(std::memory_order_acquire)) std::this_thread::sleep_for(Ms(20));
+    threads.requestStop();
+  }
+  res.delivered = delivered_measured.load();
+  res.drops = drops_measured.load() + bench_drops_.load();
+  res.seconds = o.seconds;
+  return res;
+}
+
+}  // namespace saccade::daemon::engine

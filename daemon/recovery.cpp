@@ -1,0 +1,92 @@
+#include "recovery.h"
+
+#include <algorithm>
+#include <cstdio>
+
+namespace saccade::daemon {
+
+RecoveryPolicy::Decision RecoveryPolicy::retryOrGiveUp(const std::string& kind, const std::string& what,
+                                                       search::Device device) {
+  const int retries = config_.ptu_retries;
+  Decision d;
+  d.device = device;
+  if (retries_used_ >= retries) {
+    d.act = Act::Fatal;
+    d.report = FaultReport{"ptu", kind, what + "; " + std::to_string(retries) + " retries spent", "fault"};
+    return d;
+  }
+  ++retries_used_;
+  d.act = Act::RetryMove;
+  d.report = FaultReport{
+      "ptu", kind,
+      what + "; re-sending the move (retry " + std::to_string(retries_used_) + " of " + std::to_string(retries) + ")",
+      "retry"};
+  return d;
+}
+
+RecoveryPolicy::Decision RecoveryPolicy::onFault(const search::Fault& f, const std::string& kind, bool active) {
+  const std::string device = search::toString(f.device);
+  Decision d;
+  if (!active) {
+    // The search already ended (stopped meanwhile): reported, but it ends nothing.
+    d.act = Act::Drop;
+    d.report = FaultReport{device, kind, f.message + " (no search running)", "ignored"};
+    return d;
+  }
+  if (f.device == search::Device::Ptu && f.recoverable) return retryOrGiveUp(kind, f.message, f.device);
+  if (f.device == search::Device::Verifier && f.recoverable) {
+    d.act = Act::Pass;
+    d.report = FaultReport{device, kind, f.message + "; the candidate is skipped", "skip"};
+    return d;
+  }
+  d.act = Act::Fatal;
+  d.report = FaultReport{device, kind, f.message, "fault"};
+  return d;
+}
+
+double RecoveryPolicy::moveDeadlineS(double stabilisation_s, double time_scale) const {
+  return std::max(0.5, (config_.move_timeout_s + stabilisation_s) / std::max(time_scale, 1e-9));
+}
+
+std::optional<RecoveryPolicy::Decision> RecoveryPolicy::onStage(search::State st, double in_stage_s,
+                                                                double stabilisation_s, double time_scale) {
+  char what[160];
+  switch (st) {
+    case search::State::Saccading:
+    case search::State::Stabilising: {
+      const double limit = moveDeadlineS(stabilisation_s, time_scale);
+      if (in_stage_s <= limit) return std::nullopt;
+      std::snprintf(what, sizeof(what), "move not acknowledged within %.2f s", limit);
+      Decision d = retryOrGiveUp("ptu_timeout", what, search::Device::Ptu);
+      if (d.act == Act::Fatal) d.act = Act::Timeout;
+      return d;
+    }
+    case search::State::Verifying: {
+      if (in_stage_s <= config_.verify_timeout_s) return std::nullopt;
+      std::snprintf(what, sizeof(what), "verification took longer than %.2f s; the candidate is skipped",
+                    config_.verify_timeout_s);
+      Decision d;
+      d.act = Act::Timeout;
+      d.device = search::Device::Verifier;
+      d.cancel_verification = true;
+      d.report = FaultReport{"verifier", "verify_timeout", what, "skip"};
+      return d;
+    }
+    case search::State::Predicting:
+    case search::State::Rotating: {
+      if (in_stage_s <= config_.maps_timeout_s) return std::nullopt;
+      const bool cams = st == search::State::Predicting;
+      std::snprintf(what, sizeof(what), "%s within %.2f s", cams ? "no saliency maps" : "base rotation not finished",
+                    config_.maps_timeout_s);
+      Decision d;
+      d.act = Act::Timeout;
+      d.device = cams ? search::Device::Cameras : search::Device::Base;
+      d.report = FaultReport{cams ? "cameras" : "base", cams ? "maps_timeout" : "base_timeout", what, "fault"};
+      return d;
+    }
+    default:
+      return std::nullopt;
+  }
+}
+
+}  // namespace saccade::daemon

@@ -1,0 +1,42 @@
+// What a search tells its watchers: the machine's notices as watch events and journal lines
+// (state, fixation, detection, verdict, weights, view, done, fault), the detections for status,
+// and, where the world is simulated, each fixation judged against its ground truth. Controller
+// thread only.
+#pragma once
+
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "search/search.h"
+#include "search_engine.h"
+
+namespace saccade::sim {
+class World;
+}
+
+namespace saccade::daemon {
+
+class SearchLog {
+ public:
+  explicit SearchLog(const sim::World* truth) : truth_(truth) {}
+  // A new search with this request (sample, count, strategy, views).
+  void begin(nlohmann::json request);
+  void notice(const search::Notice& n, const search::SearchMachine& machine, const EngineSink& sink);
+
+  const nlohmann::json& request() const { return request_; }
+  const nlohmann::json& detections() const { return detections_; }
+  int foundTrue() const { return static_cast<int>(found_truth_.size()); }
+  int falsePositives() const { return false_positives_; }
+
+ private:
+  void fixation(const search::Fixation& f, const EngineSink& sink);
+
+  const sim::World* truth_;  // null: real cameras, no ground truth
+  nlohmann::json request_;
+  nlohmann::json detections_ = nlohmann::json::array();
+  std::set<int> found_truth_;
+  int false_positives_ = 0;
+};
+
+}  // namespace saccade::daemon
