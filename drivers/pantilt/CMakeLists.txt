@@ -4,7 +4,7 @@ set(pantilt_sources ptu.cpp ptu_base.cpp canopen_master.cpp cia402_drive.cpp can
   modbus_registers.cpp modbus_ptu.cpp stabiliser.cpp sim_ptu.cpp robot_base.cpp ptu_config.cpp)
 add_library(saccade_pantilt STATIC ${pantilt_sources})
 target_include_directories(saccade_pantilt PUBLIC ${PROJECT_SOURCE_DIR}/drivers ${PROJECT_SOURCE_DIR}/core)
-target_link_libraries(saccade_pantilt PUBLIC saccade_can saccade_sim PRIVATE PkgConfig::MODBUS yaml-cpp)
+target_link_libraries(saccade_pantilt PUBLIC saccade_can saccade_sim PRIVATE PkgConfig::MODBUS yaml-cpp spdlog::spdlog)
 saccade_warnings(saccade_pantilt)
 
 add_library(saccade_cia402_sim STATIC cia402_node_sim.cpp)

@@ -84,6 +84,8 @@ class CanOpenMaster {
   // Monitors for node ids 1..127 (index 0 unused).
   const NodeMonitor& monitor(uint8_t node) const { return monitors_[node & kNodeMask]; }
   void resetMonitor(uint8_t node) { monitors_[node & kNodeMask] = NodeMonitor{}; }
+  // The last TPDO1 is stale (the node rebooted since): read by SDO until a new one arrives.
+  void forgetTpdo(uint8_t node) { monitors_[node & kNodeMask].tpdo_seen = false; }
   const MasterCounters& counters() const { return counters_; }
   const Clock& clock() const { return clock_; }
 

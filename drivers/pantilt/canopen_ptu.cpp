@@ -127,6 +127,9 @@ void CanOpenPtu::doCleanup() {
 }
 
 PtuStatus CanOpenPtu::doRecover() {
+  // A node that was reset (boot-up seen) lost NMT operational, its heartbeat producer, mode and
+  // profile: the NMT start and configureNodes() below give it all back, as configure() did.
+  for (Cia402Drive* d : {&*pan_, &*tilt_}) d->beginRecovery();
   for (Cia402Drive* d : {&*pan_, &*tilt_}) {
     if (const int rc = master_->sendNmt(NmtCommand::Start, d->node()); rc < 0) {
       return PtuStatus::failure({PtuErrorCode::Link, d->name() + ": sending NMT start", -rc});
@@ -175,8 +178,9 @@ PtuStatus CanOpenPtu::doUpdate() {
   counters_.emergencies += emcy - emcy_counted_;
   emcy_counted_ = emcy;
   if (state() == PtuState::Fault) return ok();  // already reported; recover() re-checks
-  if (auto r = pan_->supervise(); !r) return r;
-  return tilt_->supervise();
+  const bool powered = state() == PtuState::Active || state() == PtuState::Moving;
+  if (auto r = pan_->supervise(powered); !r) return r;
+  return tilt_->supervise(powered);
 }
 
 }  // namespace saccade::pantilt

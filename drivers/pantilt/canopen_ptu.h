@@ -10,8 +10,10 @@
 //                stop() sets halt (controlword bit 8): the drives decelerate at the profile
 //                deceleration and report target reached at standstill.
 //  Fault         EMCY with an error code, statusword fault bit, heartbeat lost, node left NMT
-//                operational, or bus/timeout errors while powered. recover() sends fault reset
-//                (controlword bit 7), re-configures the nodes and returns to Inactive.
+//                operational, node reset (boot-up seen after configure), a powered drive that
+//                left operation enabled, or bus/timeout errors while powered. recover() sends
+//                NMT start and fault reset (controlword bit 7), re-configures the nodes as
+//                configure() did and returns to Inactive.
 #pragma once
 
 #include <functional>

@@ -85,6 +85,10 @@ Result<uint16_t, PtuError> Cia402Drive::statusword() {
     if (const int rc = master_.poll(0); rc < 0) {
       return R::failure({PtuErrorCode::Link, name_ + ": receiving from the bus", -rc});
     }
+  }
+  // A node that rebooted answers with its boot defaults, and the last TPDO1 is from before.
+  if (rebooted()) return R::failure(resetError());
+  if (timing_.use_tpdo) {
     const NodeMonitor& m = master_.monitor(cfg_.node_id);
     if (m.tpdo_seen) return m.statusword;
   }
@@ -235,10 +239,31 @@ Result<double, PtuError> Cia402Drive::positionDeg() {
 void Cia402Drive::startSupervision() {
   supervise_since_s_ = master_.clock().now();
   emcy_seen_ = master_.monitor(cfg_.node_id).emergencies;
+  boot_ups_seen_ = master_.monitor(cfg_.node_id).boot_ups;
+  supervising_ = true;
 }
 
-PtuStatus Cia402Drive::supervise() {
+void Cia402Drive::beginRecovery() {
+  if (rebooted()) master_.forgetTpdo(cfg_.node_id);
+  boot_ups_seen_ = master_.monitor(cfg_.node_id).boot_ups;
+  supervising_ = false;
+}
+
+bool Cia402Drive::rebooted() const { return supervising_ && master_.monitor(cfg_.node_id).boot_ups != boot_ups_seen_; }
+
+PtuError Cia402Drive::resetError() const {
+  return {PtuErrorCode::DriveFault,
+          name_ +
+              ": node reset (boot-up message received): NMT pre-operational, drive switched off "
+              "and its configuration lost",
+          0};
+}
+
+PtuStatus Cia402Drive::supervise(bool powered) {
   const NodeMonitor& m = master_.monitor(cfg_.node_id);
+  // First: after a reset the heartbeat stops (0x1017 back to its default) and the NMT state says
+  // pre-operational; the boot-up says why.
+  if (rebooted()) return PtuStatus::failure(resetError());
   const double now = master_.clock().now();
   const double limit_s = timing_.heartbeat_consumer_ms / 1000.0;
   if (timing_.heartbeat_consumer_ms > 0) {
@@ -271,6 +296,14 @@ PtuStatus Cia402Drive::supervise() {
   }
   if (timing_.use_tpdo && m.tpdo_seen && (m.statusword & kSwFault)) {
     return PtuStatus::failure(driveFault(m.statusword));
+  }
+  if (powered && timing_.use_tpdo && m.tpdo_seen && m.last_tpdo_s > supervise_since_s_ &&
+      decodeDriveState(m.statusword) != DriveState::OperationEnabled) {
+    // Nobody here switched it off: a reset whose boot-up was lost, or another master.
+    return PtuStatus::failure({PtuErrorCode::DriveFault,
+                               name_ + ": drive left operation enabled unasked, statusword " +
+                                   hex("0x%04X", m.statusword) + " (" + toString(decodeDriveState(m.statusword)) + ")",
+                               0});
   }
   return ok();
 }

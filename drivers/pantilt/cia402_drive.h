@@ -42,9 +42,14 @@ class Cia402Drive {
   PtuStatus faultReset();        // rising edge of bit 7, then back to ready to switch on
   Result<bool, PtuError> targetReached();
   Result<double, PtuError> positionDeg();
-  // Heartbeat, EMCY, NMT state and statusword fault bit seen in background traffic.
-  PtuStatus supervise();
-  void startSupervision();  // heartbeat clock starts now (after NMT start)
+  // Boot-up, heartbeat, EMCY, NMT state and statusword fault bit seen in background traffic;
+  // with `powered`, a drive that left "operation enabled" too (it lost its state).
+  PtuStatus supervise(bool powered = false);
+  // Heartbeat clock starts now (after NMT start); a boot-up from now on is a node reset.
+  void startSupervision();
+  // Before recover() re-configures the node: a reset seen is acknowledged (and the TPDO1 it made
+  // stale forgotten), supervision pauses until startSupervision().
+  void beginRecovery();
 
   const std::string& name() const { return name_; }
   uint8_t node() const { return cfg_.node_id; }
@@ -60,6 +65,8 @@ class Cia402Drive {
   // Waits until (statusword & mask) == want; a fault bit ends the wait with DriveFault.
   PtuStatus waitStatus(uint16_t mask, uint16_t want, const char* what, bool fault_ok = false);
   PtuError driveFault(uint16_t sw) const;
+  bool rebooted() const;  // a boot-up since startSupervision()
+  PtuError resetError() const;
 
   canopen::CanOpenMaster& master_;
   std::string name_;  // "pan (node 1)"
@@ -68,6 +75,8 @@ class Cia402Drive {
   const CanOpenTiming& timing_;
   double supervise_since_s_ = 0.0;
   uint64_t emcy_seen_ = 0;
+  bool supervising_ = false;
+  uint64_t boot_ups_seen_ = 0;
 };
 
 }  // namespace saccade::pantilt

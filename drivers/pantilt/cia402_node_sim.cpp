@@ -28,7 +28,7 @@ struct Cia402NodeSimulator::Node {
   double last_hb = 0, last_tpdo = 0, last_step = 0;
   uint16_t last_tpdo_sw = 0xFFFF;
   int64_t last_tpdo_pos = INT64_MIN;
-  uint64_t set_points = 0, sdo_requests = 0;
+  uint64_t set_points = 0, sdo_requests = 0, resets = 0;
   int32_t max_abs_target = 0;
 
   bool powered() const {
@@ -156,6 +156,8 @@ void Cia402NodeSimulator::handle(const can_frame& f, double now) {
         case NmtCommand::Stop: n->nmt = NmtState::Stopped; break;
         case NmtCommand::EnterPreOperational: n->nmt = NmtState::PreOperational; break;
         case NmtCommand::ResetNode:
+          rebootLocked(*n, now);
+          break;
         case NmtCommand::ResetCommunication: {
           n->nmt = NmtState::PreOperational;
           n->state = DriveState::SwitchOnDisabled;
@@ -406,6 +408,35 @@ void Cia402NodeSimulator::emit(Node& n, double now) {
   n.last_tpdo = now;
 }
 
+void Cia402NodeSimulator::rebootLocked(Node& n, double now) {
+  // Everything but what survives a reboot: the configuration, the position (absolute encoder),
+  // the fault-injection settings and the counters the tests read.
+  Node fresh;
+  fresh.cfg = n.cfg;
+  fresh.pos = std::round(n.pos);
+  fresh.target = fresh.target_obj = static_cast<int32_t>(fresh.pos);
+  fresh.hb_ms = n.cfg.heartbeat_ms;
+  fresh.hb_enabled = n.hb_enabled;
+  fresh.sdo_silent = n.sdo_silent;
+  fresh.aborts = n.aborts;
+  fresh.set_points = n.set_points;
+  fresh.sdo_requests = n.sdo_requests;
+  fresh.max_abs_target = n.max_abs_target;
+  fresh.resets = n.resets + 1;
+  fresh.last_step = fresh.last_hb = now;
+  n = std::move(fresh);
+  can_frame boot{};
+  boot.can_id = kCobHeartbeatBase + n.cfg.node_id;
+  boot.can_dlc = 1;
+  boot.data[0] = static_cast<uint8_t>(NmtState::BootUp);
+  sendLocked(boot);
+}
+
+void Cia402NodeSimulator::reset(uint8_t node) {
+  std::lock_guard lock(mutex_);
+  if (Node* n = find(node)) rebootLocked(*n, steadyNow());
+}
+
 void Cia402NodeSimulator::injectFault(uint8_t node, uint16_t emcy_code) {
   std::lock_guard lock(mutex_);
   Node* n = find(node);
@@ -462,6 +493,7 @@ SimNodeSnapshot Cia402NodeSimulator::snapshot(uint8_t node) const {
   s.set_points = n->set_points;
   s.max_abs_target = n->max_abs_target;
   s.sdo_requests = n->sdo_requests;
+  s.resets = n->resets;
   return s;
 }
 

@@ -42,6 +42,7 @@ struct SimNodeSnapshot {
   uint64_t set_points = 0;     // set-points accepted (new-set-point rising edges)
   int32_t max_abs_target = 0;  // largest |0x607A| ever written
   uint64_t sdo_requests = 0;
+  uint64_t resets = 0;  // reset() and NMT reset node
 };
 
 class Cia402NodeSimulator {
@@ -61,6 +62,11 @@ class Cia402NodeSimulator {
   void setSdoAbort(uint8_t node, uint16_t index, uint32_t abort_code);
   void setHeartbeat(uint8_t node, bool enabled);
   void setSdoSilent(uint8_t node, bool silent);  // SDO requests get no reply at all
+  // Reboots the node (a power glitch, a watchdog reset, NMT reset node): it sends its boot-up
+  // (0x700+id, 0x00) and comes back with its boot defaults: NMT pre-operational, drive switch on
+  // disabled, mode 0, default profile, heartbeat 0x1017 = SimNodeConfig::heartbeat_ms, motion
+  // stopped where it was (absolute encoder). Fault-injection settings are kept.
+  void reset(uint8_t node);
   // Sends an arbitrary frame from the node side (e.g. a malformed one).
   void sendRaw(const struct can_frame& f);
 
@@ -77,6 +83,7 @@ class Cia402NodeSimulator {
   void emit(Node& n, double now);
   void sendLocked(const struct can_frame& f);
   void sendEmcy(Node& n, uint16_t code);
+  void rebootLocked(Node& n, double now);
   uint16_t statusword(const Node& n) const;
   Node* find(uint8_t node);
   const Node* find(uint8_t node) const;

@@ -1,12 +1,14 @@
 #include "pantilt/modbus_ptu.h"
 
-#include <modbus.h>
-
 #include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <thread>
+
+#include <modbus.h>
+#include <spdlog/spdlog.h>
 
 namespace saccade::pantilt {
 
@@ -15,6 +17,14 @@ using modbus::Table;
 namespace {
 
 PtuStatus ok() { return Done{}; }
+
+// The link itself is gone (not a garbled or late reply): the connection or the serial device must
+// be opened again before it can carry a request.
+bool linkLost(int err) {
+  return err == ECONNRESET || err == EPIPE || err == EBADF || err == ENOTCONN || err == ECONNREFUSED ||
+         err == ECONNABORTED || err == EHOSTUNREACH || err == ENETUNREACH || err == ENETDOWN || err == ENODEV ||
+         err == ENXIO || err == EIO;
+}
 
 bool retryable(int err) {
   return err == ETIMEDOUT || err == EMBBADCRC || err == EMBBADDATA || err == EMBBADSLAVE ||
@@ -32,13 +42,26 @@ double toDeg(const modbus::AxisRegisters& a, int32_t counts) {
 }  // namespace
 
 ModbusPtu::ModbusPtu(ModbusPtuConfig config, PtuLimits limits, const Clock& clock)
-    : PtuBase(limits), config_(std::move(config)), clock_(clock) {}
+    : PtuBase(limits),
+      config_(std::move(config)),
+      clock_(clock),
+      where_(config_.link.kind == ModbusLinkConfig::Kind::Rtu
+                 ? "Modbus RTU " + config_.link.device
+                 : "Modbus TCP " + config_.link.host + ":" + std::to_string(config_.link.port)) {}
 
 ModbusPtu::~ModbusPtu() { cleanup(); }
 
 template <typename Op>
 PtuStatus ModbusPtu::transact(const char* axis, const char* function, uint16_t address, int count,
                               Op op) {
+  char head[160];
+  std::snprintf(head, sizeof head, "%s: %s %u x%d (slave %d)", axis, function, address, count, config_.link.slave_id);
+  if (link_lost_ || !ctx_) {
+    // Not sent: the link failed before and has not been re-opened (recover() or activate() do).
+    return PtuStatus::failure(
+        {PtuErrorCode::Link,
+         where_ + ": link lost: " + head + ": not sent (" + link_lost_why_ + "; recover() re-opens the link)", 0});
+  }
   const int tries = 1 + std::max(0, config_.link.retries);
   if (dirty_) {
     // Replies that came too late for an earlier request have arrived by now: discard them.
@@ -46,6 +69,7 @@ PtuStatus ModbusPtu::transact(const char* axis, const char* function, uint16_t a
     dirty_ = false;
   }
   int err = 0;
+  int reconnect_err = 0;
   bool timed_out = false;
   int attempt = 1;
   for (;; ++attempt) {
@@ -63,11 +87,17 @@ PtuStatus ModbusPtu::transact(const char* axis, const char* function, uint16_t a
     if (!retryable(err) || attempt == tries) break;
     modbus_flush(ctx_);
     if (err == ECONNRESET || err == EPIPE) {
+      // The peer closed or reset the connection: one new connection, within the retries. If
+      // nobody accepts it, retrying would only report EBADF on the closed socket.
       modbus_close(ctx_);
-      (void)modbus_connect(ctx_);
+      errno = 0;
+      if (modbus_connect(ctx_) == -1) {
+        reconnect_err = errno != 0 ? errno : ECONNREFUSED;
+        break;
+      }
     }
   }
-  if (retryable(err)) {
+  if (retryable(err) && reconnect_err == 0) {
     modbus_flush(ctx_);
     dirty_ = true;
   }
@@ -77,18 +107,25 @@ PtuStatus ModbusPtu::transact(const char* axis, const char* function, uint16_t a
   PtuErrorCode code = exception ? PtuErrorCode::Protocol : PtuErrorCode::Link;
   // A slow device shows first as a timeout, then as late replies to earlier requests.
   if (timed_out) code = PtuErrorCode::Timeout;
-  char buf[320];
-  int n = std::snprintf(buf, sizeof buf, "%s: %s %u x%d (slave %d): %s", axis, function, address,
-                        count, config_.link.slave_id, modbus_strerror(err));
-  if (timed_out && err != ETIMEDOUT && n > 0 && n < static_cast<int>(sizeof buf)) {
-    n += std::snprintf(buf + n, sizeof buf - static_cast<size_t>(n), " (after timeouts)");
+  const bool lost = reconnect_err != 0 || linkLost(err);
+  std::string ctx;
+  if (lost) {
+    ctx = where_ + ": link lost: ";
+  } else if (code != PtuErrorCode::Protocol) {
+    ctx = where_ + ": ";
   }
-  if (attempt > 1 && n > 0 && n < static_cast<int>(sizeof buf)) {
-    std::snprintf(buf + n, sizeof buf - static_cast<size_t>(n), " after %d tries", attempt);
+  ctx += std::string(head) + ": " + modbus_strerror(err);
+  if (timed_out && err != ETIMEDOUT) ctx += " (after timeouts)";
+  if (attempt > 1) ctx += " after " + std::to_string(attempt) + " tries";
+  if (reconnect_err != 0) ctx += std::string("; reconnect: ") + modbus_strerror(reconnect_err);
+  if (lost) {
+    link_lost_ = true;
+    link_lost_why_ = modbus_strerror(reconnect_err != 0 ? reconnect_err : err);
   }
   // Timeouts were counted per try above; fail() counts the error once more by its kind.
   if (code == PtuErrorCode::Timeout && counters_.timeouts > 0) --counters_.timeouts;
-  return PtuStatus::failure({code, buf, err < MODBUS_ENOBASE ? err : 0});
+  const int e = reconnect_err != 0 ? reconnect_err : err;
+  return PtuStatus::failure({code, ctx, e < MODBUS_ENOBASE ? e : 0});
 }
 
 PtuStatus ModbusPtu::writeBit(const char* axis, modbus::BitOutput out, bool value) {
@@ -187,25 +224,19 @@ PtuStatus ModbusPtu::waitStatus(const char* what, Pred want, bool fault_ok) {
   return PtuStatus::failure({PtuErrorCode::Timeout, buf, ETIMEDOUT});
 }
 
-PtuStatus ModbusPtu::doConfigure() {
+PtuStatus ModbusPtu::openLink(const char* what) {
   const auto& l = config_.link;
-  if (config_.registers.pan.counts_per_degree == 0 || config_.registers.tilt.counts_per_degree == 0) {
-    return PtuStatus::failure({PtuErrorCode::Config, "modbus counts_per_degree must not be 0", 0});
-  }
   if (l.kind == ModbusLinkConfig::Kind::Rtu) {
     ctx_ = modbus_new_rtu(l.device.c_str(), l.baud, l.parity, l.data_bits, l.stop_bits);
   } else {
     ctx_ = modbus_new_tcp(l.host.c_str(), l.port);
   }
-  const std::string where = l.kind == ModbusLinkConfig::Kind::Rtu
-                                ? "Modbus RTU " + l.device
-                                : "Modbus TCP " + l.host + ":" + std::to_string(l.port);
   if (!ctx_) {
-    return PtuStatus::failure({PtuErrorCode::Config, where + ": invalid link parameters", errno});
+    return PtuStatus::failure({PtuErrorCode::Config, where_ + ": invalid link parameters", errno});
   }
   if (modbus_set_slave(ctx_, l.slave_id) == -1) {
-    return PtuStatus::failure(
-        {PtuErrorCode::Config, where + ": invalid slave id " + std::to_string(l.slave_id), 0});
+    closeLink();
+    return PtuStatus::failure({PtuErrorCode::Config, where_ + ": invalid slave id " + std::to_string(l.slave_id), 0});
   }
   const int ms = std::max(1, l.response_timeout_ms);
   modbus_set_response_timeout(ctx_, static_cast<uint32_t>(ms / 1000),
@@ -215,10 +246,24 @@ PtuStatus ModbusPtu::doConfigure() {
   modbus_set_byte_timeout(ctx_, static_cast<uint32_t>(ms / 1000), static_cast<uint32_t>((ms % 1000) * 1000));
   if (modbus_connect(ctx_) == -1) {
     const int err = errno;
-    return PtuStatus::failure({PtuErrorCode::Link, where + ": connect: " + modbus_strerror(err), err});
+    closeLink();
+    return PtuStatus::failure({PtuErrorCode::Link, where_ + ": " + what + ": " + modbus_strerror(err), err});
   }
-  auto s = readStatus();
-  if (!s) return PtuStatus::failure(s.error());
+  link_lost_ = false;
+  link_lost_why_.clear();
+  dirty_ = false;
+  last_status_s_ = -1e9;
+  return ok();
+}
+
+void ModbusPtu::closeLink() {
+  if (!ctx_) return;
+  modbus_close(ctx_);
+  modbus_free(ctx_);
+  ctx_ = nullptr;
+}
+
+PtuStatus ModbusPtu::writeProfile() {
   const auto& m = config_.registers;
   for (const auto* a : {&m.pan, &m.tilt}) {
     if (!a->velocity) continue;
@@ -226,12 +271,42 @@ PtuStatus ModbusPtu::doConfigure() {
     const auto v = static_cast<int32_t>(std::lround(lim.max_velocity_dps * std::fabs(a->counts_per_degree)));
     if (auto r = writeInt32(a == &m.pan ? "pan" : "tilt", *a->velocity, v); !r) return r;
   }
-  const int fb = m.bits.fault;
+  return ok();
+}
+
+PtuStatus ModbusPtu::reopenLink() {
+  spdlog::warn("{}: re-opening the link ({})", where_, link_lost_why_.empty() ? "after a fault" : link_lost_why_);
+  closeLink();
+  const bool tcp = config_.link.kind == ModbusLinkConfig::Kind::Tcp;
+  if (auto r = openLink(tcp ? "reconnect" : "re-open"); !r) {
+    // Requests fail at once until the next try; the old context is freed (no descriptor left).
+    link_lost_ = true;
+    link_lost_why_ = r.error().errno_value != 0 ? std::strerror(r.error().errno_value) : "re-open failed";
+    return r;
+  }
+  // What configure() set up on the drive (a drive that restarted has its defaults again).
+  if (auto s = readStatus(); !s) return PtuStatus::failure(s.error());
+  return writeProfile();
+}
+
+PtuStatus ModbusPtu::doConfigure() {
+  if (config_.registers.pan.counts_per_degree == 0 || config_.registers.tilt.counts_per_degree == 0) {
+    return PtuStatus::failure({PtuErrorCode::Config, "modbus counts_per_degree must not be 0", 0});
+  }
+  if (auto r = openLink("connect"); !r) return r;
+  auto s = readStatus();
+  if (!s) return PtuStatus::failure(s.error());
+  if (auto r = writeProfile(); !r) return r;
+  const int fb = config_.registers.bits.fault;
   if (bit(s.value().pan, fb) || bit(s.value().tilt, fb)) return PtuStatus::failure(faultError(s.value()));
   return doDeactivate();
 }
 
 PtuStatus ModbusPtu::doActivate() {
+  // Inactive with a lost link (it failed while unpowered): re-open it rather than fail forever.
+  if (link_lost_ || !ctx_) {
+    if (auto r = reopenLink(); !r) return r;
+  }
   const auto& m = config_.registers;
   // Hold where we are: the target registers may still hold an old set-point.
   for (const auto* a : {&m.pan, &m.tilt}) {
@@ -260,15 +335,22 @@ PtuStatus ModbusPtu::doDeactivate() {
 }
 
 void ModbusPtu::doCleanup() {
-  if (!ctx_) return;
-  (void)writeBit("pan", config_.registers.pan.enable, false);
-  (void)writeBit("tilt", config_.registers.tilt.enable, false);
-  modbus_close(ctx_);
-  modbus_free(ctx_);
-  ctx_ = nullptr;
+  if (ctx_ && !link_lost_) {
+    (void)writeBit("pan", config_.registers.pan.enable, false);
+    (void)writeBit("tilt", config_.registers.tilt.enable, false);
+  }
+  closeLink();
+  link_lost_ = false;
+  link_lost_why_.clear();
 }
 
 PtuStatus ModbusPtu::doRecover() {
+  // A fault of the link (lost, or timeouts and garbled replies past the retries): a new context,
+  // so a peer that restarted (or a half-open connection, a serial adapter re-plugged) is usable.
+  const auto f = lastFault();
+  if (link_lost_ || !ctx_ || (f && (f->code == PtuErrorCode::Link || f->code == PtuErrorCode::Timeout))) {
+    if (auto r = reopenLink(); !r) return r;
+  }
   if (auto r = writeBit("pan+tilt", config_.registers.fault_reset, true); !r) return r;
   const int fb = config_.registers.bits.fault;
   if (auto r = waitStatus("faults cleared",
@@ -330,6 +412,7 @@ Result<bool, PtuError> ModbusPtu::doTargetReached() {
   if (!s) return R::failure(s.error());
   const auto& b = config_.registers.bits;
   if (bit(s.value().pan, b.fault) || bit(s.value().tilt, b.fault)) return R::failure(faultError(s.value()));
+  if (auto e = poweredMismatch(s.value())) return R::failure(*e);
   return bit(s.value().pan, b.reached) && bit(s.value().tilt, b.reached) &&
          !bit(s.value().pan, b.moving) && !bit(s.value().tilt, b.moving);
 }
@@ -341,7 +424,22 @@ PtuStatus ModbusPtu::doUpdate() {
   if (!s) return PtuStatus::failure(s.error());
   const int fb = config_.registers.bits.fault;
   if (bit(s.value().pan, fb) || bit(s.value().tilt, fb)) return PtuStatus::failure(faultError(s.value()));
+  if (auto e = poweredMismatch(s.value())) return PtuStatus::failure(*e);
   return ok();
+}
+
+std::optional<PtuError> ModbusPtu::poweredMismatch(const Status& s) const {
+  if (state() != PtuState::Active && state() != PtuState::Moving) return std::nullopt;
+  const int eb = config_.registers.bits.enabled;
+  if (bit(s.pan, eb) && bit(s.tilt, eb)) return std::nullopt;
+  // Nobody here switched it off: the drive restarted (and a reconnect within the retries hid it),
+  // or another master wrote the enable outputs. Its set-points would be stored, never moved to.
+  char buf[200];
+  std::snprintf(buf, sizeof buf,
+                "%s: drive not enabled while active: status pan 0x%04X, tilt 0x%04X (enabled bit %d); "
+                "restarted or switched off by someone else?",
+                where_.c_str(), s.pan, s.tilt, eb);
+  return PtuError{PtuErrorCode::DriveFault, buf, 0};
 }
 
 }  // namespace saccade::pantilt

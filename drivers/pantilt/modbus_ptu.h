@@ -8,14 +8,20 @@
 //  Active        enable outputs 1 and both status "enabled" bits set: powered, holding position.
 //  Moving        target registers written; "reached" not yet set on both axes. stop() writes the
 //                halt outputs (or, without them, re-targets the actual position).
-//  Fault         a status "fault" bit, or timeouts / I/O errors (after the retries) while
-//                powered. recover() writes the fault-reset output, waits for the fault bits to
-//                clear and powers off (Inactive).
+//  Fault         a status "fault" bit, an "enabled" bit clear while powered (the drive restarted),
+//                or timeouts / I/O errors (after the retries) while powered. recover() re-opens the link if it was lost
+//                (a new libmodbus context: TCP connect to host:port, RTU re-opens the serial device, then the profile
+//                velocities configure() wrote), writes the fault-reset output, waits for the
+//                fault bits to clear and powers off (Inactive); activate() then powers up.
 // Every failed request is reported with the function, the address, the slave and libmodbus's
-// words ("pan: read input registers 4 x1 (slave 1): Response timed out after 3 tries").
+// words ("pan: read input registers 4 x1 (slave 1): Response timed out after 3 tries"); link
+// errors and timeouts are prefixed with the link ("Modbus TCP 10.0.0.5:502: link lost: ...").
+// A lost link (connection reset or refused, EPIPE, EBADF, peer closed, timeouts past the retries)
+// is not used again: later requests fail at once until recover() or activate() re-opens it.
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "pantilt/clock.h"
@@ -80,12 +86,23 @@ class ModbusPtu : public PtuBase {
   // Waits until both status words satisfy `want`; a fault bit ends it unless fault_ok.
   template <typename Pred>
   PtuStatus waitStatus(const char* what, Pred want, bool fault_ok = false);
+  // A new libmodbus context for the configured link, connected; on failure nothing stays open.
+  PtuStatus openLink(const char* what);
+  void closeLink();
+  // closeLink(), openLink() and the profile configure() wrote: a link lost is usable again.
+  PtuStatus reopenLink();
+  PtuStatus writeProfile();
   PtuError faultError(const Status& s) const;
+  // Active or Moving, but a drive's "enabled" bit is clear: DriveFault.
+  std::optional<PtuError> poweredMismatch(const Status& s) const;
   bool bit(uint16_t word, int n) const { return n >= 0 && n < 16 && ((word >> n) & 1u); }
 
   ModbusPtuConfig config_;
   const Clock& clock_;
+  std::string where_;  // "Modbus TCP host:port" or "Modbus RTU /dev/ttyUSB0"
   modbus_t* ctx_ = nullptr;
+  bool link_lost_ = false;  // a request failed on the link itself: re-open before the next one
+  std::string link_lost_why_;
   double last_status_s_ = -1e9;
   bool dirty_ = false;  // a request failed: late replies may still come; flush before the next
 };

@@ -2,6 +2,8 @@
 
 #include <string>
 
+#include <spdlog/spdlog.h>
+
 namespace saccade::pantilt {
 
 namespace {
@@ -29,6 +31,8 @@ PtuError PtuBase::fail(PtuError e) {
     state_ = PtuState::Fault;
     ++counters_.faults;
     last_fault_ = e;
+    // Once per fault, not per failed request (those are counted).
+    spdlog::error("PTU fault: {}", e.message());
   }
   return e;
 }
@@ -83,10 +87,12 @@ PtuStatus PtuBase::recover() {
   auto r = doRecover();
   if (!r) {
     fail(r.error());
+    spdlog::warn("PTU recover failed, still in fault: {}", r.error().message());
     return r;
   }
   state_ = PtuState::Inactive;
   ++counters_.recoveries;
+  spdlog::warn("PTU recovered (inactive) from: {}", last_fault_ ? last_fault_->message() : "?");
   return ok();
 }
 

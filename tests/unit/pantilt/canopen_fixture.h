@@ -37,11 +37,12 @@ inline CanOpenPtuConfig testCanConfig() {
 
 class CanOpenPtuTest : public ::testing::Test {
  protected:
-  void build(CanOpenPtuConfig cfg = testCanConfig(), PtuLimits limits = testLimits()) {
+  // boot_heartbeat_ms: the nodes' 0x1017 at boot (and after a reset), before the master's.
+  void build(CanOpenPtuConfig cfg = testCanConfig(), PtuLimits limits = testLimits(), uint16_t boot_heartbeat_ms = 0) {
     auto bus = can::makeSocketPairBus();
     ASSERT_TRUE(bus) << "socketpair: " << bus.error();
-    canopen::SimNodeConfig pan{1, -20000, 20000, 0, 0, 5};
-    canopen::SimNodeConfig tilt{2, -20000, 20000, 500, 0, 5};
+    canopen::SimNodeConfig pan{1, -20000, 20000, 0, boot_heartbeat_ms, 5};
+    canopen::SimNodeConfig tilt{2, -20000, 20000, 500, boot_heartbeat_ms, 5};
     sim_ = std::make_unique<canopen::Cia402NodeSimulator>(std::move(bus.value().nodes),
                                                           std::vector{pan, tilt});
     sim_->start();
