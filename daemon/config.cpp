@@ -361,6 +361,7 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
     r.path("scene", c.sim.scene);
     r.number("time_scale", c.sim.time_scale, 0.01, 1000);
     r.integer("seed", c.sim.seed, 0, 1 << 30);
+    r.boolean("mock_hardware", c.sim.mock_hardware);
   });
   // camera:, ptu: and base: are the drivers' own sections: their parsers check every key and
   // report file:line:column; their exceptions become ConfigError here.
@@ -464,6 +465,7 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
       f.integer("camera_retries", c.faults.recovery.camera_retries, 0, 100);
       f.number("camera_retry_delay_s", c.faults.recovery.camera_retry_delay_s, 0, 10);
       f.integer("ptu_retries", c.faults.recovery.ptu_retries, 0, 100);
+      f.integer("verifier_retries", c.faults.recovery.verifier_retries, 0, 100);
       f.number("move_timeout_s", c.faults.recovery.move_timeout_s, 0.01, 3600);
       f.number("verify_timeout_s", c.faults.recovery.verify_timeout_s, 0.01, 3600);
       f.number("maps_timeout_s", c.faults.recovery.maps_timeout_s, 0.01, 3600);
@@ -478,6 +480,13 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
   if (c.drivers.camera == "sim" && c.sim.scene.empty())
     fail(ctx, root["sim"] ? root["sim"].Mark() : root.Mark(), "sim.scene",
          "the simulated cameras (drivers.camera: sim) need a scene file");
+  if (c.sim.mock_hardware) {
+    const auto mark = root["sim"] ? root["sim"].Mark() : root.Mark();
+    if (c.sim.scene.empty()) fail(ctx, mark, "sim.mock_hardware", "needs sim.scene (the world the mock hardware sees)");
+    if (c.drivers.camera != "v4l2" && c.drivers.ptu != "canopen")
+      fail(ctx, mark, "sim.mock_hardware",
+           "mocks the V4L2 cameras and the CANopen PTU: set drivers.camera: v4l2 or drivers.ptu: canopen");
+  }
   return c;
 }
 
@@ -488,7 +497,8 @@ Config loadConfig(const std::string& path) {
   ss << in.rdbuf();
   const std::string base = std::filesystem::absolute(path).parent_path().string();
   Config c = parseConfig(ss.str(), path, base);
-  if (!c.sim.scene.empty() && c.drivers.camera == "sim" && !std::filesystem::exists(c.sim.scene))
+  if (!c.sim.scene.empty() && (c.drivers.camera == "sim" || c.sim.mock_hardware) &&
+      !std::filesystem::exists(c.sim.scene))
     throw ConfigError(path + ": sim.scene: no such file: " + c.sim.scene);
   return c;
 }
@@ -509,7 +519,9 @@ std::string unsafeReloadDifferences(const Config& a, const Config& b) {
        "threads");
   note(a.drivers.camera != b.drivers.camera || a.drivers.ptu != b.drivers.ptu || a.drivers.base != b.drivers.base,
        "drivers");
-  note(a.sim.scene != b.sim.scene || a.sim.time_scale != b.sim.time_scale || a.sim.seed != b.sim.seed, "sim");
+  note(a.sim.scene != b.sim.scene || a.sim.time_scale != b.sim.time_scale || a.sim.seed != b.sim.seed ||
+           a.sim.mock_hardware != b.sim.mock_hardware,
+       "sim");
   // The drivers' sections configure devices at start-up; only the stabilisation bound is read per
   // move (and so may change).
   const nlohmann::json ja = toJson(a), jb = toJson(b);

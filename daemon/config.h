@@ -54,6 +54,11 @@ struct SimConfig {
   std::string scene;        // resolved against the config file's folder
   double time_scale = 1.0;  // > 1 runs the simulated world faster than real time
   int seed = 1;
+  // The simulated world as mock hardware behind the real drivers (daemon/mock_hardware.h): with
+  // drivers.camera: v4l2 the V4L2 driver runs over a simulated kernel whose cameras see the
+  // scene; with drivers.ptu: canopen the CiA 402 master talks over a socketpair CAN bus to
+  // simulated drives whose position moves the scene's telephoto camera. For CI and bring-up.
+  bool mock_hardware = false;
 };
 
 // The camera: section. left/right/tele (and side_by_side) are the camera driver's own blocks,

@@ -12,33 +12,32 @@ namespace saccade::daemon {
 struct Counters {
   using C = std::atomic<std::uint64_t>;
   C frames_grabbed{0};
-  C frames_dropped{0};        // no free frame or a full queue at the grabber
+  C frames_dropped{0};  // no free frame or a full queue at the grabber
   C maps_computed{0};
   C ptu_moves{0};
   C verifications{0};
   C controller_queue_full{0};
-  C outbox_full{0};           // controller -> server messages dropped
+  C outbox_full{0};  // controller -> server messages dropped
   C clients_accepted{0};
-  C clients_rejected{0};      // over control.max_clients
-  C clients_dropped{0};       // idle, oversized line or unread output
+  C clients_rejected{0};  // over control.max_clients
+  C clients_dropped{0};   // idle, oversized line or unread output
   C bad_requests{0};
   C permission_denied{0};
   C events_sent{0};
-  C faults_injected{0};       // fired by the faults: section
-  C faults_reported{0};       // fault events (injected or real)
-  C faults_fatal{0};          // of those, the ones that ended a search in Fault
+  C faults_injected{0};  // fired by the faults: section
+  C faults_reported{0};  // fault events (injected or real)
+  C faults_fatal{0};     // of those, the ones that ended a search in Fault
 
   nlohmann::json toJson() const {
     auto v = [](const C& c) { return c.load(std::memory_order_relaxed); };
-    return {{"frames_grabbed", v(frames_grabbed)}, {"frames_dropped", v(frames_dropped)},
-            {"maps_computed", v(maps_computed)}, {"ptu_moves", v(ptu_moves)},
-            {"verifications", v(verifications)}, {"controller_queue_full", v(controller_queue_full)},
-            {"outbox_full", v(outbox_full)}, {"clients_accepted", v(clients_accepted)},
+    return {{"frames_grabbed", v(frames_grabbed)},     {"frames_dropped", v(frames_dropped)},
+            {"maps_computed", v(maps_computed)},       {"ptu_moves", v(ptu_moves)},
+            {"verifications", v(verifications)},       {"controller_queue_full", v(controller_queue_full)},
+            {"outbox_full", v(outbox_full)},           {"clients_accepted", v(clients_accepted)},
             {"clients_rejected", v(clients_rejected)}, {"clients_dropped", v(clients_dropped)},
-            {"bad_requests", v(bad_requests)}, {"permission_denied", v(permission_denied)},
-            {"events_sent", v(events_sent)},
-            {"faults_injected", v(faults_injected)}, {"faults_reported", v(faults_reported)},
-            {"faults_fatal", v(faults_fatal)}};
+            {"bad_requests", v(bad_requests)},         {"permission_denied", v(permission_denied)},
+            {"events_sent", v(events_sent)},           {"faults_injected", v(faults_injected)},
+            {"faults_reported", v(faults_reported)},   {"faults_fatal", v(faults_fatal)}};
   }
 };
 

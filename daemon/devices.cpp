@@ -11,9 +11,11 @@
 #include <nlohmann/json.hpp>
 
 #include "camera/stereo_grabber.h"
+#include "camera/syscalls.h"
 #include "camera/v4l2_camera.h"
 #include "config.h"
 #include "faults.h"
+#include "mock_hardware.h"
 #include "pantilt/ptu_config.h"
 #include "pantilt/sim_ptu.h"
 #include "sim/world.h"
@@ -57,10 +59,11 @@ json cameraCounters(const camera::CameraCounters& c) {
 
 class V4L2Wide final : public WideSource {
  public:
-  explicit V4L2Wide(const camera::CameraRigConfig& rig) : rig_(rig) {}
+  V4L2Wide(const camera::CameraRigConfig& rig, camera::Syscalls& sys, bool usb_reset)
+      : rig_(rig), sys_(sys), usb_reset_(usb_reset) {}
 
   std::string open() override {
-    left_ = std::make_unique<camera::V4L2Camera>(rig_.left, camera::linuxSyscalls(), &usb_left_);
+    left_ = std::make_unique<camera::V4L2Camera>(rig_.left, sys_, usb_reset_ ? &usb_left_ : nullptr);
     if (auto e = openOne(*left_); !e.empty()) return e;
     const auto& nl = left_->negotiated();
     if (rig_.side_by_side) {
@@ -69,7 +72,7 @@ class V4L2Wide final : public WideSource {
       grabber_ = std::make_unique<camera::StereoGrabber>(*left_);
       return "";
     }
-    right_ = std::make_unique<camera::V4L2Camera>(*rig_.right, camera::linuxSyscalls(), &usb_right_);
+    right_ = std::make_unique<camera::V4L2Camera>(*rig_.right, sys_, usb_reset_ ? &usb_right_ : nullptr);
     if (auto e = openOne(*right_); !e.empty()) return e;
     const auto& nr = right_->negotiated();
     if (nl.width != nr.width || nl.height != nr.height)
@@ -117,6 +120,8 @@ class V4L2Wide final : public WideSource {
     return "";
   }
   camera::CameraRigConfig rig_;
+  camera::Syscalls& sys_;
+  bool usb_reset_;
   usb::LibusbResetter usb_left_, usb_right_;
   std::unique_ptr<camera::V4L2Camera> left_, right_;
   std::unique_ptr<camera::StereoGrabber> grabber_;
@@ -126,9 +131,10 @@ class V4L2Wide final : public WideSource {
 
 class V4L2Tele final : public TeleSource {
  public:
-  explicit V4L2Tele(const camera::CameraConfig& c) : config_(c) {}
+  V4L2Tele(const camera::CameraConfig& c, camera::Syscalls& sys, bool usb_reset)
+      : config_(c), sys_(sys), usb_reset_(usb_reset) {}
   std::string open() override {
-    cam_ = std::make_unique<camera::V4L2Camera>(config_, camera::linuxSyscalls(), &usb_);
+    cam_ = std::make_unique<camera::V4L2Camera>(config_, sys_, usb_reset_ ? &usb_ : nullptr);
     if (cam_->open() < 0 || cam_->start() < 0) return cam_->lastError();
     return "";
   }
@@ -154,6 +160,8 @@ class V4L2Tele final : public TeleSource {
 
  private:
   camera::CameraConfig config_;
+  camera::Syscalls& sys_;
+  bool usb_reset_;
   usb::LibusbResetter usb_;
   std::unique_ptr<camera::V4L2Camera> cam_;
   camera::Frame frame_;
@@ -281,14 +289,18 @@ class FaultyWide final : public WideSource {
   std::int64_t last_stamp_ = 0;
 };
 
-// ptu_refused: moveTo is refused (Protocol, as a NACK or an SDO abort); ptu_timeout: the move is
-// never acknowledged (never reached); ptu_heartbeat_lost: the drive goes silent, and after
-// heartbeat_loss_s the move ends in HeartbeatLost and the PTU is at fault until recover().
+// ptu_node_reset: the drive reboots as the move is sent (reset_drive); ptu_refused: moveTo is refused (Protocol, as a
+// NACK or an SDO abort); ptu_timeout: the move is never acknowledged (never reached); ptu_heartbeat_lost: the drive
+// goes silent, and after heartbeat_loss_s the move ends in HeartbeatLost and the PTU is at fault until recover().
 class FaultyPtu final : public pantilt::Ptu {
  public:
   FaultyPtu(std::unique_ptr<pantilt::Ptu> inner, std::function<bool(FaultKind)> fire, const pantilt::Clock& clock,
-            double heartbeat_loss_s)
-      : inner_(std::move(inner)), fire_(std::move(fire)), clock_(clock), loss_s_(heartbeat_loss_s) {}
+            double heartbeat_loss_s, std::function<void()> reset_drive)
+      : inner_(std::move(inner)),
+        fire_(std::move(fire)),
+        clock_(clock),
+        loss_s_(heartbeat_loss_s),
+        reset_drive_(std::move(reset_drive)) {}
 
   pantilt::PtuStatus configure() override { return inner_->configure(); }
   pantilt::PtuStatus activate() override { return inner_->activate(); }
@@ -313,6 +325,8 @@ class FaultyPtu final : public pantilt::Ptu {
     using R = Result<pantilt::PtuPose, pantilt::PtuError>;
     if (fault_) return R::failure({pantilt::PtuErrorCode::WrongState, "moveTo in state Fault"});
     mode_ = Mode::None;
+    // The drive itself reboots; the driver below has to notice (boot-up) and recover.
+    if (reset_drive_ && fire_(FaultKind::PtuNodeReset)) reset_drive_();
     if (fire_(FaultKind::PtuHeartbeatLost)) {
       mode_ = Mode::Silent;
       silent_since_ = clock_.now();
@@ -364,6 +378,7 @@ class FaultyPtu final : public pantilt::Ptu {
   std::function<bool(FaultKind)> fire_;
   const pantilt::Clock& clock_;
   double loss_s_;
+  std::function<void()> reset_drive_;
   Mode mode_ = Mode::None;
   double silent_since_ = 0;
   std::optional<pantilt::PtuError> fault_;
@@ -371,13 +386,23 @@ class FaultyPtu final : public pantilt::Ptu {
 
 }  // namespace
 
+std::unique_ptr<WideSource> makeV4L2Wide(const Config& config, camera::Syscalls& sys, bool usb_reset) {
+  return std::make_unique<V4L2Wide>(config.camera.rig, sys, usb_reset);
+}
+
+std::unique_ptr<TeleSource> makeV4L2Tele(const Config& config, camera::Syscalls& sys, bool usb_reset) {
+  return std::make_unique<V4L2Tele>(*config.camera.rig.tele, sys, usb_reset);
+}
+
 std::unique_ptr<WideSource> withFaults(std::unique_ptr<WideSource> inner, std::function<bool(FaultKind)> fire) {
   return std::make_unique<FaultyWide>(std::move(inner), std::move(fire));
 }
 
 std::unique_ptr<pantilt::Ptu> withFaults(std::unique_ptr<pantilt::Ptu> inner, std::function<bool(FaultKind)> fire,
-                                         const pantilt::Clock& clock, double heartbeat_loss_s) {
-  return std::make_unique<FaultyPtu>(std::move(inner), std::move(fire), clock, heartbeat_loss_s);
+                                         const pantilt::Clock& clock, double heartbeat_loss_s,
+                                         std::function<void()> reset_drive) {
+  return std::make_unique<FaultyPtu>(std::move(inner), std::move(fire), clock, heartbeat_loss_s,
+                                     std::move(reset_drive));
 }
 
 std::string makeDevices(const Config& config, Devices& out, std::function<void(const pantilt::RotateRequest&)> rotate) {
@@ -398,17 +423,30 @@ std::string makeDevices(const Config& config, Devices& out, std::function<void(c
   } else {
     if (!config.camera.has_rig || !config.camera.rig.tele)
       return "drivers.camera: v4l2 needs camera.left, camera.right (or side_by_side) and camera.tele";
-    out.wide = std::make_unique<V4L2Wide>(config.camera.rig);
-    out.tele = std::make_unique<V4L2Tele>(*config.camera.rig.tele);
+    if (config.sim.mock_hardware) {
+      try {
+        out.world = std::make_unique<sim::World>(sim::loadScene(config.sim.scene));
+      } catch (const sim::SceneError& e) {
+        return e.what();
+      } catch (const std::exception& e) {
+        return "scene " + config.sim.scene + ": " + e.what();
+      }
+      out.pose = std::make_unique<PoseSlot>();
+    } else {
+      out.wide = makeV4L2Wide(config, camera::linuxSyscalls(), true);
+      out.tele = makeV4L2Tele(config, camera::linuxSyscalls(), true);
+    }
   }
 
   const sim::HeadConfig* head = all_sim ? &out.world->scene().head : nullptr;
   if (head) {
     // The scene's head gives the simulated drive its limits, speed and ringing.
     out.ptu = std::make_unique<pantilt::SimPtu>(fromModelLimits(head->ptu_limits), *out.clock, head->ptu_ringing);
-  } else {
+  } else if (!(config.sim.mock_hardware && d.ptu == "canopen")) {
     out.ptu = pantilt::makePtu(config.ptu.driver, *out.clock);
   }
+  if (config.sim.mock_hardware)
+    if (auto e = makeMockHardware(config, out); !e.empty()) return e;
   if (auto* sim_ptu = dynamic_cast<pantilt::SimPtu*>(out.ptu.get()))
     out.sim_pose = [sim_ptu] { return sim_ptu->sample(); };
 

@@ -25,10 +25,14 @@
 namespace saccade::sim {
 class World;
 }
+namespace saccade::camera {
+class Syscalls;
+}
 
 namespace saccade::daemon {
 
 struct Config;
+struct MockHardware;
 enum class FaultKind;
 using Ms = std::chrono::milliseconds;
 
@@ -93,6 +97,7 @@ struct PoseSlot {
 
 // Every device of one head. The simulated ones share the world, the clock and the pose slot.
 struct Devices {
+  std::shared_ptr<MockHardware> mock;  // sim.mock_hardware: outlives the drivers over it
   std::unique_ptr<WorldClock> clock;
   // Set: the cameras (and maybe the PTU and base) are simulated. The engine reads its ground
   // truth beside the devices, never through them.
@@ -106,6 +111,8 @@ struct Devices {
   // The simulated drive's model sample now (ringing included), when the PTU is simulated; the
   // ptu thread calls it.
   std::function<sim::PtuSample()> sim_pose;
+  // Reboots the PTU's (pan) drive, as a CANopen node reset does; set by the mock CAN drives.
+  std::function<void()> reset_drive;
 };
 
 // Builds the configured devices (not yet opened): the simulated world's when drivers.camera is
@@ -114,11 +121,18 @@ struct Devices {
 // otherwise. rotate: where an external base asks for a turn. "" or what failed.
 std::string makeDevices(const Config& config, Devices& out, std::function<void(const pantilt::RotateRequest&)> rotate);
 
+// The V4L2 cameras of the camera: section over a kernel (the real one: camera::linuxSyscalls();
+// a simulated one: mock_hardware.h). usb_reset: a frozen camera may be reset through libusb.
+std::unique_ptr<WideSource> makeV4L2Wide(const Config& config, camera::Syscalls& sys, bool usb_reset);
+std::unique_ptr<TeleSource> makeV4L2Tele(const Config& config, camera::Syscalls& sys, bool usb_reset);
+
 // Fault injection (the faults: section) as wrappers around any device: fire(kind) is one
 // opportunity of that kind (FaultInjector::fire, counted). heartbeat_loss_s: how long a silent
 // drive stays silent before its heartbeat is missed (world seconds).
 std::unique_ptr<WideSource> withFaults(std::unique_ptr<WideSource> inner, std::function<bool(FaultKind)> fire);
+// reset_drive: how ptu_node_reset reboots the drive (Devices::reset_drive), or empty.
 std::unique_ptr<pantilt::Ptu> withFaults(std::unique_ptr<pantilt::Ptu> inner, std::function<bool(FaultKind)> fire,
-                                         const pantilt::Clock& clock, double heartbeat_loss_s);
+                                         const pantilt::Clock& clock, double heartbeat_loss_s,
+                                         std::function<void()> reset_drive = {});
 
 }  // namespace saccade::daemon

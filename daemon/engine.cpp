@@ -77,8 +77,11 @@ std::string Engine::open() {
   auto fire = [this](FaultKind k) { return this->fire(k); };
   if (f[FaultKind::CameraDisconnect].active() || f[FaultKind::CameraFrozen].active())
     dev_.wide = withFaults(std::move(dev_.wide), fire);
-  if (f[FaultKind::PtuTimeout].active() || f[FaultKind::PtuRefused].active() || f[FaultKind::PtuHeartbeatLost].active())
-    dev_.ptu = withFaults(std::move(dev_.ptu), fire, *dev_.clock, f.recovery.heartbeat_loss_s);
+  if (f[FaultKind::PtuNodeReset].active() && !dev_.reset_drive)
+    return "faults.ptu_node_reset: only the mock CAN drives can be reset (sim.mock_hardware with drivers.ptu: canopen)";
+  if (f[FaultKind::PtuTimeout].active() || f[FaultKind::PtuRefused].active() ||
+      f[FaultKind::PtuHeartbeatLost].active() || f[FaultKind::PtuNodeReset].active())
+    dev_.ptu = withFaults(std::move(dev_.ptu), fire, *dev_.clock, f.recovery.heartbeat_loss_s, dev_.reset_drive);
 
   if (auto e = dev_.wide->open(); !e.empty()) return e;
   if (auto e = dev_.tele->open(); !e.empty()) return e;
@@ -101,8 +104,11 @@ std::string Engine::open() {
     std::lock_guard lock(dev_.pose->mutex);
     dev_.pose->heading_deg = heading_deg_.load();
   }
-  spdlog::info("engine: cameras {} ({}x{} wide), {}, base {}{}", dev_.world ? "sim" : "v4l2", s.width, s.height,
-               ptu_name_, config_.base.driver,
+  spdlog::info("engine: cameras {} ({}x{} wide), {}, base {}{}",
+               config_.drivers.camera == "sim" ? "sim"
+               : config_.sim.mock_hardware     ? "v4l2 (mock hardware)"
+                                               : "v4l2",
+               s.width, s.height, ptu_name_, config_.base.driver,
                dev_.clock->scale() != 1.0 ? ", world time x" + std::to_string(dev_.clock->scale()) : "");
   return "";
 }
@@ -397,8 +403,9 @@ void Engine::execute(const std::vector<search::Action>& actions) {
               mech_q_.try_enqueue(MechJob{MechJob::Kind::Stop, search_id_, {}, 0, 0});
             },
             [&](const search::Verify& v) {
-              if (!verify_q_.try_enqueue(
-                      VerifyJob{search_id_, verifier_, v.attempts, v.hint, steadyNowNs(), ++verify_id_}))
+              recovery_.newVerification();
+              last_verify_ = VerifyJob{search_id_, verifier_, v.attempts, v.hint, steadyNowNs(), ++verify_id_};
+              if (!verify_q_.try_enqueue(VerifyJob(last_verify_)))
                 fault(search::Device::Verifier, "verifier queue full");
             },
             [&](const search::RotateBase& r) {
@@ -449,6 +456,12 @@ bool Engine::carryOut(const RecoveryPolicy::Decision& d) {
     case RecoveryPolicy::Act::RetryMove:
       if (resendMove()) return false;
       execute(machine_->handle(search::Fault{search::Device::Ptu, "PTU queue full", false}));
+      return false;
+    case RecoveryPolicy::Act::RetryVerify:
+      last_verify_.job = ++verify_id_;
+      stage_since_ = SteadyClk::now();
+      if (verify_q_.try_enqueue(VerifyJob(last_verify_))) return false;
+      execute(machine_->handle(search::Fault{search::Device::Verifier, "verifier queue full", false}));
       return false;
     case RecoveryPolicy::Act::Timeout:
       if (d.cancel_verification) {

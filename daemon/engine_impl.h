@@ -242,6 +242,7 @@ class Engine final : public SearchEngine {
   // stage's start for its deadline.
   std::uint64_t move_id_ = 0, verify_id_ = 0;
   MechJob last_move_;
+  VerifyJob last_verify_;
   search::State stage_state_ = search::State::Idle;
   SteadyClk::time_point stage_since_ = SteadyClk::now();
 };

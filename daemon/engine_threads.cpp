@@ -99,7 +99,7 @@ void Engine::rotateRequested(const pantilt::RotateRequest& r) {
 void Engine::grabLoop(Worker& w) {
   cv::Mat scratch_l, scratch_r;
   std::int64_t delivered = 0;  // the stamp of the last pair read: a pair that repeats it is frozen
-  bool reported = false;
+  bool reported = false, disconnected = false;
   auto& wide = *dev_.wide;
   while (!w.stopping()) {
     w.beat();
@@ -118,7 +118,12 @@ void Engine::grabLoop(Worker& w) {
     const auto r = wide.grab(scratch_l, scratch_r, stamp, heading_deg_.load(), Ms(100));
     if (r == camera::GrabResult::Ok) {
       delivered = std::max(delivered, stamp);
-      reported = false;
+      reported = disconnected = false;
+    } else if (r == camera::GrabResult::Disconnected && !disconnected) {
+      // Between requests: nobody's frame is lost, but the operator sees it (once per outage);
+      // the driver recovers.
+      disconnected = true;
+      pushReport(0, {"cameras", "camera_disconnect", wide.lastError() + " (between requests)", "continue"});
     } else if (r == camera::GrabResult::Failed) {
       if (!reported) spdlog::error("wide cameras failed: {}", wide.lastError());
       reported = true;

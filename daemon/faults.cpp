@@ -26,6 +26,8 @@ const char* toString(FaultKind k) {
       return "verifier_throws";
     case FaultKind::SnapshotEnospc:
       return "snapshot_enospc";
+    case FaultKind::PtuNodeReset:
+      return "ptu_node_reset";
   }
   return "?";
 }

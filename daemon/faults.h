@@ -26,8 +26,9 @@ enum class FaultKind {
   VerifierSlow,      // a verification takes delay_s longer
   VerifierThrows,    // the verifier throws (an exception out of the SIFT code)
   SnapshotEnospc,    // a snapshot or picture file write fails with ENOSPC
+  PtuNodeReset,      // a CANopen drive reboots during a move (mock hardware only: boot-up, state lost)
 };
-inline constexpr int kNumFaultKinds = 8;
+inline constexpr int kNumFaultKinds = 9;
 const char* toString(FaultKind k);  // the configuration key, e.g. "camera_disconnect"
 
 // When one kind fires. An "opportunity" is one chance for the fault: a grab (camera kinds), a
@@ -48,6 +49,7 @@ struct RecoveryConfig {
   int ptu_retries = 1;            // re-sent moves after a timeout or a refusal before Fault
   double move_timeout_s = 5;      // world seconds a move may take to arrive and settle (on top of
                                   // stabilisation_s); at least 0.5 s of real time
+  int verifier_retries = 1;       // re-sent verifications after a verifier error before the skip
   double verify_timeout_s = 30;   // a verification longer than this skips the candidate
   double maps_timeout_s = 20;     // no maps this long after a request: cameras Fault
   double heartbeat_loss_s = 0.2;  // how long a silent drive is waited for before Fault

@@ -25,6 +25,7 @@ using Field = std::pair<std::string_view, std::string>;
 
 // One readable line (message) plus, in the journal, SACCADE_EVENT=<kind> and SACCADE_<KEY>=value
 // for each field (keys upper-cased), e.g. event("fixation", "fixation 3 at ...", {{"fixation", "3"}}).
-void event(std::string_view kind, const std::string& message, const std::vector<Field>& fields = {}, bool warning = false);
+void event(std::string_view kind, const std::string& message, const std::vector<Field>& fields = {},
+           bool warning = false);
 
 }  // namespace saccade::daemon::logging

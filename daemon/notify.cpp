@@ -1,9 +1,9 @@
 // sd_notify through libsystemd.
 #include "notify.h"
 
-#include <systemd/sd-daemon.h>
-
 #include <cstdint>
+
+#include <systemd/sd-daemon.h>
 
 namespace saccade::daemon::notify {
 

@@ -35,6 +35,17 @@ RecoveryPolicy::Decision RecoveryPolicy::onFault(const search::Fault& f, const s
   }
   if (f.device == search::Device::Ptu && f.recoverable) return retryOrGiveUp(kind, f.message, f.device);
   if (f.device == search::Device::Verifier && f.recoverable) {
+    // A verifier error (an exception, no telephoto frame) says nothing about the candidate: it is
+    // verified again before it is given up, so that one transient error costs no target.
+    if (verify_retries_used_ < config_.verifier_retries) {
+      ++verify_retries_used_;
+      d.act = Act::RetryVerify;
+      d.report = FaultReport{device, kind,
+                             f.message + "; verifying again (retry " + std::to_string(verify_retries_used_) + " of " +
+                                 std::to_string(config_.verifier_retries) + ")",
+                             "retry"};
+      return d;
+    }
     d.act = Act::Pass;
     d.report = FaultReport{device, kind, f.message + "; the candidate is skipped", "skip"};
     return d;

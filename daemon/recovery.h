@@ -19,11 +19,12 @@ class RecoveryPolicy {
   const RecoveryConfig& config() const { return config_; }
 
   enum class Act {
-    Drop,       // the machine never sees it (stale, or no search to end)
-    Pass,       // hand the event to the machine as it is (a recoverable verifier fault: skip)
-    Fatal,      // hand it to the machine as unrecoverable: the search ends in Fault
-    RetryMove,  // re-send the current move (a new move number); the machine does not see it
-    Timeout,    // hand the machine search::Timeout{device}
+    Drop,         // the machine never sees it (stale, or no search to end)
+    Pass,         // hand the event to the machine as it is (a recoverable verifier fault: skip)
+    Fatal,        // hand it to the machine as unrecoverable: the search ends in Fault
+    RetryMove,    // re-send the current move (a new move number); the machine does not see it
+    RetryVerify,  // re-send the current verification (a new number); the machine does not see it
+    Timeout,      // hand the machine search::Timeout{device}
   };
   struct Decision {
     Act act = Act::Pass;
@@ -32,8 +33,9 @@ class RecoveryPolicy {
     bool cancel_verification = false;             // Timeout of the verifier: abandon it
   };
 
-  // The machine sent a new move: its retries start afresh.
+  // The machine sent a new move or verification: its retries start afresh.
   void newMove() { retries_used_ = 0; }
+  void newVerification() { verify_retries_used_ = 0; }
   int retriesUsed() const { return retries_used_; }
 
   // A device fault from a pipeline thread. kind: the report's kind ("ptu_refused", ...); active:
@@ -53,6 +55,7 @@ class RecoveryPolicy {
 
   RecoveryConfig config_;
   int retries_used_ = 0;
+  int verify_retries_used_ = 0;
 };
 
 }  // namespace saccade::daemon

@@ -55,7 +55,7 @@ class ThreadGroup {
   struct Options {
     bool realtime = false;
     std::vector<int> cpus;
-    std::string hang_thread;   // debug fault knob
+    std::string hang_thread;  // debug fault knob
     double hang_after_s = 0;
   };
   explicit ThreadGroup(Options options);

@@ -1,8 +1,6 @@
 // The fake V4L2 kernel: vb2-like buffer states, UVC-like format and control rules, faults.
 #include "camera/fake_kernel.h"
 
-#include <time.h>
-
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -10,6 +8,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <deque>
+
+#include <time.h>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -318,6 +318,19 @@ FakeKernel::Device* FakeKernel::live(int fd, int& err) const {
   return d;
 }
 
+void FakeKernel::encode(Device& d, const cv::Mat& scene) {
+  cv::Mat sized;
+  if (scene.cols == static_cast<int>(d.width) && scene.rows == static_cast<int>(d.height))
+    sized = scene;
+  else
+    cv::resize(scene, sized, cv::Size(static_cast<int>(d.width), static_cast<int>(d.height)), 0, 0, cv::INTER_AREA);
+  if (d.fourcc == V4L2_PIX_FMT_YUYV) {
+    d.payload = toYuyv(sized, d.bpl);
+  } else {
+    cv::imencode(".jpg", sized, d.payload, {cv::IMWRITE_JPEG_QUALITY, d.spec.jpeg_quality});
+  }
+}
+
 void FakeKernel::pump(Device& d) {
   if (!d.streaming || !d.present) return;
   const std::int64_t now = nowLocked();
@@ -335,6 +348,11 @@ void FakeKernel::pump(Device& d) {
     const std::uint32_t idx = d.queued.front();
     d.queued.pop_front();
     Buffer& b = *d.bufs[idx];
+    if (d.spec.render) {
+      cv::Mat bgr;
+      d.spec.render(t, bgr);
+      if (!bgr.empty()) encode(d, bgr);
+    }
     const std::size_t n = std::min(b.mem.size(), d.payload.size());
     std::memcpy(b.mem.data(), d.payload.data(), n);
     std::uint32_t used = static_cast<std::uint32_t>(n);
@@ -352,12 +370,17 @@ void FakeKernel::pump(Device& d) {
     }
     std::int64_t ts = t;
     switch (d.clock) {
-      case ClockFault::None: break;
-      case ClockFault::RealtimeValues: ts = t + kRealtimeOffsetNs; break;
+      case ClockFault::None:
+        break;
+      case ClockFault::RealtimeValues:
+        ts = t + kRealtimeOffsetNs;
+        break;
       case ClockFault::UnknownClock:
         flags = (flags & ~V4L2_BUF_FLAG_TIMESTAMP_MASK) | V4L2_BUF_FLAG_TIMESTAMP_UNKNOWN;
         break;
-      case ClockFault::Zero: ts = 0; break;
+      case ClockFault::Zero:
+        ts = 0;
+        break;
     }
     b.meta.bytesused = used;
     b.meta.flags = flags;
@@ -384,9 +407,9 @@ short FakeKernel::revents(const pollfd& p) {
   if (!d.present || it->second.generation != d.generation) return POLLERR | POLLHUP | POLLPRI;
   pump(d);
   if (d.io_error) return POLLERR;
-  if (!d.streaming) return POLLERR;                          // vb2: polling a queue that is off
+  if (!d.streaming) return POLLERR;  // vb2: polling a queue that is off
   if (!d.done.empty()) return (POLLIN | POLLRDNORM) & p.events ? (POLLIN | POLLRDNORM) : 0;
-  if (d.queued.empty()) return POLLERR;                      // nothing queued: nothing will come
+  if (d.queued.empty()) return POLLERR;  // nothing queued: nothing will come
   return 0;
 }
 
@@ -506,7 +529,8 @@ int FakeKernel::ioctlLocked(int fd, unsigned long request, void* arg) {
         if (request == VIDIOC_S_FMT && !d.bufs.empty()) return -EBUSY;  // vb2: format fixed by buffers
         auto& p = f->fmt.pix;
         // Like UVC: an unknown format becomes the first one, the size the nearest supported.
-        const bool known = std::find(d.spec.formats.begin(), d.spec.formats.end(), p.pixelformat) != d.spec.formats.end();
+        const bool known =
+            std::find(d.spec.formats.begin(), d.spec.formats.end(), p.pixelformat) != d.spec.formats.end();
         const std::uint32_t fmt = known ? p.pixelformat : d.spec.formats.front();
         auto best = d.spec.sizes.front();
         std::int64_t best_dist = INT64_MAX;
@@ -676,6 +700,7 @@ int FakeKernel::ioctlLocked(int fd, unsigned long request, void* arg) {
       if (!d.frozen_sticky) d.frozen = false;  // STREAMOFF/ON unsticks most frozen UVC cameras
       d.next_frame_ns = nowLocked() + d.spec.phase_ns + static_cast<std::int64_t>(std::llround(kNs / d.fps));
       cv::Mat scene = d.spec.scene;
+      if (d.spec.render) return 0;  // encoded frame by frame in pump()
       if (scene.empty()) {
         scene.create(static_cast<int>(d.height), static_cast<int>(d.width), CV_8UC3);
         for (int y = 0; y < scene.rows; ++y) {
@@ -685,13 +710,7 @@ int FakeKernel::ioctlLocked(int fd, unsigned long request, void* arg) {
           }
         }
       }
-      cv::Mat sized;
-      cv::resize(scene, sized, cv::Size(static_cast<int>(d.width), static_cast<int>(d.height)), 0, 0, cv::INTER_AREA);
-      if (d.fourcc == V4L2_PIX_FMT_YUYV) {
-        d.payload = toYuyv(sized, d.bpl);
-      } else {
-        cv::imencode(".jpg", sized, d.payload, {cv::IMWRITE_JPEG_QUALITY, d.spec.jpeg_quality});
-      }
+      encode(d, scene);
       return 0;
     }
     default:

@@ -5,15 +5,16 @@
 // from any thread.
 #pragma once
 
-#include <linux/videodev2.h>
-
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include <linux/videodev2.h>
 
 #include <opencv2/core/mat.hpp>
 
@@ -37,6 +38,10 @@ struct FakeDeviceSpec {
   std::uint32_t capabilities = V4L2_CAP_VIDEO_CAPTURE | V4L2_CAP_STREAMING;
   bool timeperframe = true;
   cv::Mat scene;  // BGR picture the sensor sees (resized to the format); empty: a gradient
+  // A moving scene instead: called (under the kernel's lock) for every frame delivered into a
+  // buffer, with the frame's exposure time (the buffer's timestamp); it fills a BGR picture of
+  // any size, which is resized and encoded as `scene` is. Mock hardware behind the real driver.
+  std::function<void(std::int64_t exposure_ns, cv::Mat& bgr)> render;
   int jpeg_quality = 90;
   // UVC-like controls: exposure auto (menu, 3 = aperture priority), absolute exposure, gain,
   // auto gain, auto white balance, white balance temperature. Replace to test other ranges.
@@ -63,17 +68,17 @@ class FakeKernel final : public Syscalls {
   void link(const std::string& stable, const std::string& node);
 
   // Faults, by the node the device currently has.
-  void unplug(const std::string& node);                          // open fds answer ENODEV
+  void unplug(const std::string& node);  // open fds answer ENODEV
   void replug(const std::string& node, const std::string& new_node = "");
-  int usbReset(const std::string& node);                         // re-enumerates; -ENODEV if unplugged
-  void failIo(const std::string& node);                          // DQBUF -> EIO until STREAMOFF
-  void errorBuffers(const std::string& node, int n);             // next n frames: V4L2_BUF_FLAG_ERROR
-  void dropFrames(const std::string& node, int n);               // next n frames lost: sequence jumps
-  void truncateFrames(const std::string& node, int n);           // next n frames: half the bytes
-  void oversizeFrames(const std::string& node, int n);           // next n frames: bytesused > length
+  int usbReset(const std::string& node);                               // re-enumerates; -ENODEV if unplugged
+  void failIo(const std::string& node);                                // DQBUF -> EIO until STREAMOFF
+  void errorBuffers(const std::string& node, int n);                   // next n frames: V4L2_BUF_FLAG_ERROR
+  void dropFrames(const std::string& node, int n);                     // next n frames lost: sequence jumps
+  void truncateFrames(const std::string& node, int n);                 // next n frames: half the bytes
+  void oversizeFrames(const std::string& node, int n);                 // next n frames: bytesused > length
   void freeze(const std::string& node, bool survives_reopen = false);  // no frames until reopened
   void clockFault(const std::string& node, ClockFault fault);
-  void eagainOnDqbuf(int n);   // next n DQBUF: EAGAIN although poll said readable
+  void eagainOnDqbuf(int n);  // next n DQBUF: EAGAIN although poll said readable
   void eintrOnPoll(int n);
   void eintrOnIoctl(int n);
   void advance(std::int64_t ns);  // virtual time only
@@ -114,6 +119,7 @@ class FakeKernel final : public Syscalls {
   Device* live(int fd, int& err) const;  // the device of a fresh fd, or null and -errno
   std::int64_t nowLocked() const;
   void pump(Device& d);
+  static void encode(Device& d, const cv::Mat& scene);
   short revents(const pollfd& p);
   std::int64_t nextFrameAt(const pollfd* fds, std::size_t n) const;
   int ioctlLocked(int fd, unsigned long request, void* arg);

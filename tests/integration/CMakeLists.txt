@@ -19,7 +19,7 @@ add_dependencies(test_faults_integration saccaded)
 # The hardware engine: robot.yaml, V4L2 without cameras, Modbus TCP against saccade-ptu-sim, the
 # external robot base.
 saccade_add_test(test_hardware_integration
-  SOURCES test_hardware.cpp daemon_harness.cpp
+  SOURCES test_hardware.cpp test_robot_path.cpp daemon_harness.cpp
   LIBS nlohmann_json::nlohmann_json Threads::Threads
   LABELS integration)
 add_dependencies(test_hardware_integration saccaded saccadectl saccade-ptu-sim)

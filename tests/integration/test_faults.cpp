@@ -163,9 +163,25 @@ TEST_F(FaultTest, RefusedMovesBeyondTheRetriesFaultTheSearch) {
   EXPECT_EQ(status()["search"]["end_reason"], "fault");
 }
 
-TEST_F(FaultTest, VerifierThatThrowsSkipsTheCandidate) {
+TEST_F(FaultTest, VerifierThatThrowsOnceIsRetriedAndTheTargetIsFound) {
+  // One exception says nothing about the candidate: it is verified again (verifier_retries: 1)
+  // and the default scene's first target (fixation 1) is still found there.
   start("  verifier_throws: {at: [1]}\n");
   ASSERT_TRUE(search().value("ok", false));
+  const json f = waitFault("verifier_throws", "retry");
+  ASSERT_FALSE(f.is_null()) << daemon_->log();
+  EXPECT_NE(f["detail"].get<std::string>().find("verifying again (retry 1 of 1)"), std::string::npos) << f.dump();
+  const json det = waitFor([](const json& j) { return j.value("event", "") == "detection"; });
+  ASSERT_FALSE(det.is_null()) << daemon_->log();
+  EXPECT_EQ(det["fixation"], 1) << det.dump();
+  EXPECT_EQ(status()["counters"]["faults_fatal"], 0);
+  ASSERT_TRUE(ctl_.request(req("stop")).value("ok", false));
+}
+
+TEST_F(FaultTest, VerifierThatThrowsBeyondTheRetriesSkipsTheCandidate) {
+  start("  verifier_throws: {at: [1], count: 2}\n");
+  ASSERT_TRUE(search().value("ok", false));
+  ASSERT_FALSE(waitFault("verifier_throws", "retry").is_null()) << daemon_->log();
   const json f = waitFault("verifier_throws", "skip");
   ASSERT_FALSE(f.is_null()) << daemon_->log();
   EXPECT_NE(f["detail"].get<std::string>().find("verifier threw"), std::string::npos);
