@@ -13,6 +13,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "attention/strategy.h"
 #include "config_json.h"
 #include "threads.h"
 
@@ -404,7 +405,7 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
     });
   });
   top.section("search", [&](MapReader& r) {
-    r.choice("strategy", c.search.strategy, {"B0T0K0", "B1T0K0", "B1T1K0", "B1T1K1", "B1T1K1D"});
+    r.choice("strategy", c.search.strategy, attention::strategyNames());
     r.boolean("sample_evidence", c.search.sample_evidence);
     r.number("evidence_weight", c.search.evidence_weight, 0, 0.99);
     r.number("evidence_full", c.search.evidence_full, 0.01, 1000);

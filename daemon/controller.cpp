@@ -51,8 +51,13 @@ struct Controller::PendingStart {
 };
 
 // Waits for a sample still being prepared (a bounded SIFT run) before the engine goes.
-Controller::~Controller() = default;
+Controller::~Controller() {
+  // First: its thread pushes a Wake into inbox_, which is destroyed before pending_ would be.
+  pending_.reset();
+}
 
+// One inbox: control requests, lifecycle, and wakes from the engine's threads and the sample
+// preparation. The timeout is only the tick of the engine's stage deadlines and the heartbeat.
 void Controller::run(Worker& w) {
   ControllerEvent ev;
   while (!w.stopping()) {
@@ -303,9 +308,11 @@ void Controller::handle(ControlRequest& r) {
       try {
         // The descriptor lives as long as the thread that reads through it.
         std::shared_ptr<const UniqueFd> fd = by_fd ? r.fd : nullptr;
-        p->prepared = std::async(std::launch::async, [config = config_, sample, fd] {
+        p->prepared = std::async(std::launch::async, [this, config = config_, sample, fd] {
           pthread_setname_np(pthread_self(), "sample-prep");
-          return prepareSample(config, sample, fd ? fd->get() : -1);
+          PreparedSample prepared = prepareSample(config, sample, fd ? fd->get() : -1);
+          inbox_.push(Wake{});  // the controller outlives this thread: ~PendingStart waits for it
+          return prepared;
         });
       } catch (const std::system_error& e) {  // no thread to be had (TasksMax, RLIMIT_NPROC)
         spdlog::error("cannot start a sample-prep thread: {}", e.what());
@@ -410,6 +417,8 @@ void Controller::start() {
       emit(kind, fields, line);
     };
     sink.state = [this](const std::string& state, const std::string& detail) { setState(state, detail); };
+    // A full inbox already wakes the controller: a lost Wake loses nothing.
+    sink.wake = [this] { inbox_.push(Wake{}); };
     engine_->attach(std::move(sink));
   }
 }

@@ -54,6 +54,7 @@ class Controller {
  private:
   void handle(ControlRequest& r);
   void handle(Lifecycle& l);
+  void handle(Wake&) {}  // the loop polls the engine and the pending start after every event
   void reply(const ControlRequest& r, std::string line);
   static bool daemonMayOpenFor(const ControlRequest& r);
   void refusePath(const ControlRequest& r, const char* what);

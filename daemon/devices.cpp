@@ -249,18 +249,13 @@ class FaultyWide final : public WideSource {
   bool continuous() const override { return inner_->continuous(); }
   camera::GrabResult grab(cv::Mat& left, cv::Mat& right, std::int64_t& stamp_ns, double heading_deg,
                           Ms timeout) override {
-    injected_ = false;
-    if (fire_(FaultKind::CameraDisconnect)) {
-      injected_ = true;
-      return camera::GrabResult::Disconnected;
-    }
-    if (fire_(FaultKind::CameraFrozen)) {
-      if (last_left_.empty()) {
-        // Frozen from the first grab: a pair whose stamp never advances.
-        const auto r = inner_->grab(left, right, stamp_ns, heading_deg, timeout);
-        stamp_ns = last_stamp_;
-        return r;
-      }
+    // Every kind gets its opportunity on every grab (a kind's `at:` counts grabs), then the first
+    // that fired applies.
+    const bool disconnect = fire_(FaultKind::CameraDisconnect);
+    const bool frozen = fire_(FaultKind::CameraFrozen);
+    injected_ = disconnect;
+    if (disconnect) return camera::GrabResult::Disconnected;
+    if (frozen && !last_left_.empty()) {
       last_left_.copyTo(left);
       last_right_.copyTo(right);
       stamp_ns = last_stamp_;
@@ -268,9 +263,11 @@ class FaultyWide final : public WideSource {
     }
     const auto r = inner_->grab(left, right, stamp_ns, heading_deg, timeout);
     if (r == camera::GrabResult::Ok) {
+      // Frozen from the first grab: this pair is the one that repeats, its stamp never advances.
+      if (!frozen) last_stamp_ = stamp_ns;
+      stamp_ns = frozen ? last_stamp_ : stamp_ns;
       left.copyTo(last_left_);
       right.copyTo(last_right_);
-      last_stamp_ = stamp_ns;
     }
     return r;
   }
@@ -325,16 +322,21 @@ class FaultyPtu final : public pantilt::Ptu {
     using R = Result<pantilt::PtuPose, pantilt::PtuError>;
     if (fault_) return R::failure({pantilt::PtuErrorCode::WrongState, "moveTo in state Fault"});
     mode_ = Mode::None;
+    // Every kind gets its opportunity on every move (a kind's `at:` counts moves), then the first
+    // that fired applies.
+    const bool reset = reset_drive_ && fire_(FaultKind::PtuNodeReset);
+    const bool silent = fire_(FaultKind::PtuHeartbeatLost);
+    const bool refused = fire_(FaultKind::PtuRefused);
+    const bool never = fire_(FaultKind::PtuTimeout);
     // The drive itself reboots; the driver below has to notice (boot-up) and recover.
-    if (reset_drive_ && fire_(FaultKind::PtuNodeReset)) reset_drive_();
-    if (fire_(FaultKind::PtuHeartbeatLost)) {
+    if (reset) reset_drive_();
+    if (silent) {
       mode_ = Mode::Silent;
       silent_since_ = clock_.now();
       return commanded(pan_deg, tilt_deg);
     }
-    if (fire_(FaultKind::PtuRefused))
-      return R::failure({pantilt::PtuErrorCode::Protocol, "the drive refused the move (NACK)"});
-    if (fire_(FaultKind::PtuTimeout)) {
+    if (refused) return R::failure({pantilt::PtuErrorCode::Protocol, "the drive refused the move (NACK)"});
+    if (never) {
       mode_ = Mode::NeverAcknowledged;
       return commanded(pan_deg, tilt_deg);
     }

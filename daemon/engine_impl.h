@@ -167,6 +167,7 @@ class Engine final : public SearchEngine {
   std::shared_ptr<const Config> pipelineConfig() const;
 
   // ---- any thread -> controller (engine_threads.cpp) ----
+  bool post(EngineEvent&& ev);  // into events_, then wakes the controller; false when full
   void push(std::uint64_t search, search::Event e, std::uint64_t job = 0, cv::Mat view = {});
   void pushFault(std::uint64_t search, search::Device d, std::string message, bool recoverable, const char* kind,
                  std::uint64_t job = 0);

@@ -52,13 +52,22 @@ bool nap(Worker& w, double s) {
 
 // ---- any thread -> controller ----
 
+bool Engine::post(EngineEvent&& ev) {
+  if (!events_.push(std::move(ev))) {
+    bump(counters_.controller_queue_full);
+    return false;
+  }
+  if (sink_.wake) sink_.wake();
+  return true;
+}
+
 void Engine::push(std::uint64_t search, search::Event e, std::uint64_t job, cv::Mat view) {
   EngineEvent ev;
   ev.search = search;
   ev.event = std::move(e);
   ev.job = job;
   ev.view = std::move(view);
-  if (!events_.push(std::move(ev))) bump(counters_.controller_queue_full);
+  post(std::move(ev));
 }
 
 void Engine::pushFault(std::uint64_t search, search::Device d, std::string message, bool recoverable, const char* kind,
@@ -68,14 +77,14 @@ void Engine::pushFault(std::uint64_t search, search::Device d, std::string messa
   ev.event = search::Fault{d, std::move(message), recoverable};
   ev.fault_kind = kind;
   ev.job = job;
-  if (!events_.push(std::move(ev))) bump(counters_.controller_queue_full);
+  post(std::move(ev));
 }
 
 void Engine::pushReport(std::uint64_t search, FaultReport r) {
   EngineEvent ev;
   ev.search = search;
   ev.report = std::move(r);
-  if (!events_.push(std::move(ev))) bump(counters_.controller_queue_full);
+  post(std::move(ev));
 }
 
 // ptu thread, from ExternalBase::rotateBy(): the outside controller is asked on watch.
@@ -91,7 +100,7 @@ void Engine::rotateRequested(const pantilt::RotateRequest& r) {
       "rotate request %llu: turn the base by %+.1f deg to heading %.1f; confirm with base_confirm within %.0f s",
       static_cast<unsigned long long>(r.id), r.delta_deg, r.target_heading_deg, r.timeout_s);
   ev.line = line;
-  if (!events_.push(std::move(ev))) bump(counters_.controller_queue_full);
+  post(std::move(ev));
 }
 
 // ---- grab thread ----
@@ -252,10 +261,7 @@ void Engine::saliencyLoop(Worker& w) {
     out.grab_ns = grab_ns;
     out.saliency_start_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(t0.time_since_epoch()).count();
     out.saliency_end_ns = steadyNowNs();
-    if (!events_.push(std::move(out))) {
-      bump(counters_.controller_queue_full);
-      bench_drops_.fetch_add(1, std::memory_order_relaxed);
-    }
+    if (!post(std::move(out))) bench_drops_.fetch_add(1, std::memory_order_relaxed);
   }
 }
 

@@ -17,6 +17,7 @@
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
+#include "attention/strategy.h"
 #include "config.h"
 #include "config_json.h"
 #include "control_server.h"
@@ -135,7 +136,7 @@ int run(int argc, char** argv) {
   app.add_option("--count", search_count, "objects to find with --search (default: the scene's targets)")
       ->check(CLI::Range(0, 1000));
   app.add_option("--strategy", search_strategy, "strategy for --search (default search.strategy)")
-      ->check(CLI::IsMember({"B0T0K0", "B1T0K0", "B1T1K0", "B1T1K1"}));
+      ->check(CLI::IsMember(attention::strategyNames()));
   app.add_flag("--exit-when-done", exit_when_done, "exit with a summary when the search ends");
   app.add_option("--output", output_dir, "write the pictures of the search here when it ends");
   try {

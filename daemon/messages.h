@@ -36,9 +36,12 @@ struct Lifecycle {
   std::shared_ptr<const Config> config;  // Reloaded: the new configuration
 };
 
-// Events into the controller's inbox (several producers). The pipeline threads add their
-// alternatives here as they are wired (maps ready, PTU settled, verdict, fault).
-using ControllerEvent = std::variant<ControlRequest, Lifecycle>;
+// A pipeline thread (through EngineSink::wake) or the sample-prep thread has something for the
+// controller: it drains the engine's events (or finishes the start) at once, not at its next tick.
+struct Wake {};
+
+// Events into the controller's inbox (several producers): the one inbox it waits on.
+using ControllerEvent = std::variant<ControlRequest, Lifecycle, Wake>;
 
 // controller -> control server: a reply for one client, or an event for every watcher (client 0).
 struct ServerMessage {

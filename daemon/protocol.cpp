@@ -1,11 +1,14 @@
 // Control protocol parsing and validation.
 #include "protocol.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <set>
 #include <utility>
 #include <vector>
+
+#include "attention/strategy.h"
 
 namespace saccade::daemon::protocol {
 
@@ -56,8 +59,9 @@ std::string checkFields(Command cmd, const json& j) {
         return "\"count\" must be in [1, 1000]";
       if (j.contains("strategy")) {
         const json& s = j["strategy"];
-        if (!s.is_string() || (s != "B0T0K0" && s != "B1T0K0" && s != "B1T1K0" && s != "B1T1K1"))
-          return "\"strategy\" must be one of B0T0K0, B1T0K0, B1T1K0, B1T1K1";
+        const auto& names = attention::kStrategyNames;
+        if (!s.is_string() || std::find(names.begin(), names.end(), s.get<std::string>()) == names.end())
+          return "\"strategy\" must be one of " + attention::strategyList();
       }
       if (j.contains("views")) {
         if (!j["views"].is_number_integer() || j["views"].get<long long>() < 1 || j["views"].get<long long>() > 64)

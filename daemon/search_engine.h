@@ -31,6 +31,8 @@ struct SearchRequest {
 struct EngineSink {
   std::function<void(const std::string& kind, const nlohmann::json& fields, const std::string& line)> event;
   std::function<void(const std::string& state, const std::string& detail)> state;
+  // Any thread: the engine has events for poll() (the controller wakes at once). Thread-safe.
+  std::function<void()> wake;
 };
 
 class SearchEngine {

@@ -7,11 +7,11 @@
 namespace saccade::attention {
 namespace {
 constexpr std::array<std::pair<Strategy, std::string_view>, 5> kNames{{
-    {Strategy::B0T0K0, "B0T0K0"},
-    {Strategy::B1T0K0, "B1T0K0"},
-    {Strategy::B1T1K0, "B1T1K0"},
-    {Strategy::B1T1K1, "B1T1K1"},
-    {Strategy::B1T1K1D, "B1T1K1D"},
+    {Strategy::B0T0K0, kStrategyNames[0]},
+    {Strategy::B1T0K0, kStrategyNames[1]},
+    {Strategy::B1T1K0, kStrategyNames[2]},
+    {Strategy::B1T1K1, kStrategyNames[3]},
+    {Strategy::B1T1K1D, kStrategyNames[4]},
 }};
 
 bool equalsIgnoreCase(std::string_view a, std::string_view b) {

@@ -2,8 +2,11 @@
 // value that the search and the bench switch on. Free functions; thread-safe.
 #pragma once
 
+#include <array>
 #include <optional>
+#include <string>
 #include <string_view>
+#include <vector>
 
 namespace saccade::attention {
 
@@ -17,6 +20,17 @@ enum class Strategy {
 };
 
 inline constexpr Strategy kDefaultStrategy = Strategy::B1T1K1;
+
+// Every strategy's name, in the order of the enum: the one list that the protocol, the
+// configuration, saccaded's --strategy and saccadectl accept (header-only for saccadectl).
+inline constexpr std::array<std::string_view, 5> kStrategyNames{"B0T0K0", "B1T0K0", "B1T1K0", "B1T1K1", "B1T1K1D"};
+inline std::vector<std::string> strategyNames() { return {kStrategyNames.begin(), kStrategyNames.end()}; }
+// "B0T0K0, B1T0K0, ..." for messages; sep " | " for help texts.
+inline std::string strategyList(std::string_view sep = ", ") {
+  std::string s;
+  for (const auto n : kStrategyNames) s += (s.empty() ? "" : std::string(sep)) + std::string(n);
+  return s;
+}
 
 std::string_view toString(Strategy s);
 // Inverse of toString(), case-insensitive; nullopt for anything else.

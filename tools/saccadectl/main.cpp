@@ -23,6 +23,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "attention/strategy.h"
 #include "common/printable.h"
 #include "fd_passing.h"
 
@@ -357,8 +358,8 @@ int main(int argc, char** argv) {
   int count = 1, views = 0;
   search->add_option("sample", sample, "sample image (saccadectl opens it and passes it to the daemon)")->required();
   search->add_option("-n,--count", count, "number of objects to find")->check(CLI::Range(1, 1000));
-  search->add_option("--strategy", strategy, "B0T0K0 | B1T0K0 | B1T1K0 | B1T1K1 | B1T1K1D")
-      ->check(CLI::IsMember({"B0T0K0", "B1T0K0", "B1T1K0", "B1T1K1", "B1T1K1D"}));
+  search->add_option("--strategy", strategy, saccade::attention::strategyList(" | "))
+      ->check(CLI::IsMember(saccade::attention::strategyNames()));
   search->add_option("--views", views, "robot base views to search")->check(CLI::Range(1, 64));
   search->callback([&] {
     cmd = "search";
