@@ -31,6 +31,9 @@ struct PipelineBenchResult {
   int candidates = 0;
   // Per processed frame, ms: capture -> candidates, and its parts.
   std::vector<double> latency_ms, queue_ms, saliency_ms, controller_ms;
+  // Per event: its hop from the pipeline thread's post to the controller's hand, ms (the wake
+  // through the controller's inbox, as in saccaded).
+  std::vector<double> hop_ms;
 };
 // saccade-bench perf pipeline: the engine's grab -> saliency pool -> controller edge with the
 // simulated stereo camera free-running at options.fps (drivers.camera: sim).

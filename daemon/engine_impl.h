@@ -85,6 +85,7 @@ struct EngineEvent {
   std::optional<FaultReport> report;  // set: only a report (a retry inside a pipeline thread)
   // MapsReady: steady-clock ns at grab (the frame's capture), saliency start and end.
   std::int64_t grab_ns = 0, saliency_start_ns = 0, saliency_end_ns = 0;
+  std::int64_t posted_ns = 0;  // when post() queued it (the hop to the controller starts)
 };
 
 // A job that arrived while the ptu thread waited on another (a new target replaces a move).

@@ -53,6 +53,7 @@ bool nap(Worker& w, double s) {
 // ---- any thread -> controller ----
 
 bool Engine::post(EngineEvent&& ev) {
+  ev.posted_ns = steadyNowNs();
   if (!events_.push(std::move(ev))) {
     bump(counters_.controller_queue_full);
     return false;
@@ -647,6 +648,8 @@ PipelineBenchResult Engine::runPipeline(const PipelineBenchOptions& o) {
       t_measure + std::chrono::duration_cast<SteadyClk::duration>(std::chrono::duration<double>(o.seconds));
   std::atomic<std::uint64_t> delivered{0}, delivered_measured{0}, drops_measured{0};
   bench_drops_.store(0);
+  MpscInbox<int> wakes(256);  // outlives the threads that push into it
+  sink_.wake = [&wakes] { wakes.push(1); };
   {
     ThreadGroup threads({config_.threads.realtime, config_.threads.cpus, "", 0});
     for (int i = 0; i < config_.threads.saliency_workers; ++i)
@@ -698,26 +701,31 @@ PipelineBenchResult Engine::runPipeline(const PipelineBenchOptions& o) {
         }
       }
     });
-    // The controller (its own thread, with the table's priority): candidates from every map,
-    // latency from the frame's capture.
+    // The controller (its own thread, with the table's priority): woken through an inbox of its
+    // own as saccaded's controller is (EngineSink::wake), it drains the events, computes the
+    // candidates from every map, and measures latency from the frame's capture.
     std::atomic<bool> finished{false};
     threads.start("controller", threadSpec("controller").priority, [&](Worker& w) {
       EngineEvent e;
       const std::int64_t measure_ns =
           std::chrono::duration_cast<std::chrono::nanoseconds>(t_measure.time_since_epoch()).count();
       const auto t_drain = t_end + Ms(500);
+      int wake = 0;
       while (!w.stopping() && SteadyClk::now() < t_drain) {
         w.beat();
-        if (!events_.pop(e, Ms(20))) {
+        if (!events_.pop(e, Ms(0))) {
           if (SteadyClk::now() > t_end && pool_->inUse() == 0) break;
+          wakes.pop(wake, Ms(20));
           continue;
         }
+        const std::int64_t hand_ns = steadyNowNs();
         const auto* m = e.event ? std::get_if<search::MapsReady>(&*e.event) : nullptr;
         if (!m || !m->maps) continue;
         object_map.setSaliency(*m->maps);
         const auto candidates = object_map.allCandidates();
         const std::int64_t done_ns = steadyNowNs();
         if (e.grab_ns < measure_ns) continue;
+        res.hop_ms.push_back(static_cast<double>(hand_ns - e.posted_ns) * 1e-6);
         res.latency_ms.push_back(static_cast<double>(done_ns - e.grab_ns) * 1e-6);
         res.queue_ms.push_back(static_cast<double>(e.saliency_start_ns - e.grab_ns) * 1e-6);
         res.saliency_ms.push_back(static_cast<double>(e.saliency_end_ns - e.saliency_start_ns) * 1e-6);
@@ -730,6 +738,7 @@ PipelineBenchResult Engine::runPipeline(const PipelineBenchOptions& o) {
     while (!finished.load(std::memory_order_acquire)) std::this_thread::sleep_for(Ms(20));
     threads.requestStop();
   }
+  sink_.wake = nullptr;
   res.delivered = delivered_measured.load();
   res.drops = drops_measured.load() + bench_drops_.load();
   res.seconds = o.seconds;

@@ -99,6 +99,9 @@ const Registrar perf_pipeline{
                    {"saliency_p99_ms", percentile(r.saliency_ms, 0.99)},
                    {"controller_p50_ms", percentile(r.controller_ms, 0.5)},
                    {"controller_p99_ms", percentile(r.controller_ms, 0.99)},
+                   {"event_hop_p50_ms", percentile(r.hop_ms, 0.5)},
+                   {"event_hop_p99_ms", percentile(r.hop_ms, 0.99)},
+                   {"event_hop_max_ms", percentile(r.hop_ms, 1.0)},
                    {"candidates_per_frame",
                     r.processed ? static_cast<double>(r.candidates) / static_cast<double>(r.processed) : 0.0},
                    {"saliency_workers", config.threads.saliency_workers},
@@ -116,10 +119,10 @@ const Registrar perf_pipeline{
                        static_cast<unsigned long long>(j["drops"].get<std::uint64_t>()), j["fps"].get<double>());
            std::printf(
                "grab -> candidates: p50 %.2f ms, p99 %.2f ms, max %.2f ms (queue p50 %.2f, saliency p50 %.2f, "
-               "controller p50 %.2f)\n",
+               "controller p50 %.2f, event hop p99 %.3f)\n",
                j["latency_p50_ms"].get<double>(), j["latency_p99_ms"].get<double>(), j["latency_max_ms"].get<double>(),
                j["queue_wait_p50_ms"].get<double>(), j["saliency_p50_ms"].get<double>(),
-               j["controller_p50_ms"].get<double>());
+               j["controller_p50_ms"].get<double>(), j["event_hop_p99_ms"].get<double>());
            std::printf("load average %.2f -> %.2f, process CPU %.2f s\n", load_before, loadAverage1(), cpu_s);
          }
          setExitCode(0);
