@@ -152,6 +152,11 @@ class Engine final : public SearchEngine {
   PipelineBenchResult runPipeline(const PipelineBenchOptions& o);
 
  private:
+  // ---- the pipeline benchmark (engine_bench.cpp) ----
+  struct BenchRun;
+  void benchGrab(Worker& w, BenchRun& b);
+  void benchController(Worker& w, BenchRun& b, PipelineBenchResult& res);
+
   // ---- controller thread (engine.cpp) ----
   bool active() const;
   std::string describePtu() const;

@@ -10,7 +10,6 @@
 #include <opencv2/imgproc.hpp>
 #include <spdlog/spdlog.h>
 
-#include "attention/object_map.h"
 #include "engine_impl.h"
 #include "engine_params.h"
 #include "sim/world.h"
@@ -625,124 +624,6 @@ bool Engine::verifyOne(Worker& w, const VerifyJob& job, cv::Mat& tele) {
   ready.compute_ms = std::chrono::duration<double, std::milli>(SteadyClk::now() - t0).count();
   push(job.search, ready, job.job);
   return true;
-}
-
-// ---- the pipeline benchmark (saccade-bench perf pipeline) ----
-// The engine's grab -> saliency pool -> controller edge with the stereo camera free-running at
-// o.fps: the same frame pool, queues, saliency workers (saliencyLoop) and threads; the calling
-// thread is the controller and computes the object map's candidates from every MapsReady.
-PipelineBenchResult Engine::runPipeline(const PipelineBenchOptions& o) {
-  // The simulated camera's frames are rendered before the clock starts: a real camera's
-  // exposure and transfer cost the host nothing; delivery is a copy into a pool frame.
-  constexpr int kFrames = 8;
-  std::vector<std::pair<cv::Mat, cv::Mat>> frames(kFrames);
-  for (int i = 0; i < kFrames; ++i)
-    dev_.world->renderStereo(0.0, static_cast<std::uint64_t>(i + 1), frames[static_cast<std::size_t>(i)].first,
-                             frames[static_cast<std::size_t>(i)].second);
-  PipelineBenchResult res;
-  attention::ObjectMap object_map(daemon::searchParams(config_).attention);
-  const auto t_start = SteadyClk::now() + Ms(200);
-  const auto t_measure =
-      t_start + std::chrono::duration_cast<SteadyClk::duration>(std::chrono::duration<double>(o.warmup_s));
-  const auto t_end =
-      t_measure + std::chrono::duration_cast<SteadyClk::duration>(std::chrono::duration<double>(o.seconds));
-  std::atomic<std::uint64_t> delivered{0}, delivered_measured{0}, drops_measured{0};
-  bench_drops_.store(0);
-  MpscInbox<int> wakes(256);  // outlives the threads that push into it
-  sink_.wake = [&wakes] { wakes.push(1); };
-  {
-    ThreadGroup threads({config_.threads.realtime, config_.threads.cpus, "", 0});
-    for (int i = 0; i < config_.threads.saliency_workers; ++i)
-      threads.start("saliency-" + std::to_string(i), threadSpec("saliency").priority,
-                    [this](Worker& w) { saliencyLoop(w); });
-    threads.start("grab", threadSpec("grab").priority, [&](Worker& w) {
-      const auto period = std::chrono::duration_cast<SteadyClk::duration>(std::chrono::duration<double>(1.0 / o.fps));
-      std::uint64_t i = 0;
-      while (!w.stopping()) {
-        auto due = t_start + period * static_cast<long>(i);
-        if (due >= t_end) break;
-        while (!w.stopping() && SteadyClk::now() < due) {
-          w.beat();
-          std::this_thread::sleep_until(std::min(due, SteadyClk::now() + Ms(20)));
-        }
-        const auto now = SteadyClk::now();
-        const bool measured = due >= t_measure;
-        // Late by a whole period or more: the camera's newer frames replaced the ones not taken.
-        const auto latest = static_cast<std::uint64_t>((now - t_start) / period);
-        if (latest > i) {
-          if (measured) drops_measured.fetch_add(latest - i, std::memory_order_relaxed);
-          delivered.fetch_add(latest - i, std::memory_order_relaxed);
-          if (measured) delivered_measured.fetch_add(latest - i, std::memory_order_relaxed);
-          i = latest;
-          due = t_start + period * static_cast<long>(i);
-        }
-        delivered.fetch_add(1, std::memory_order_relaxed);
-        if (measured) delivered_measured.fetch_add(1, std::memory_order_relaxed);
-        const auto& f = frames[i % kFrames];
-        ++i;
-        FrameHandle l = pool_->acquire(), r = pool_->acquire();
-        if (!l.valid() || !r.valid()) {
-          pool_->release(l);
-          pool_->release(r);
-          bump(counters_.frames_dropped);
-          if (measured) drops_measured.fetch_add(1, std::memory_order_relaxed);
-          continue;
-        }
-        f.first.copyTo(pool_->at(l));
-        f.second.copyTo(pool_->at(r));
-        l.sequence = r.sequence = i;
-        l.stamp_ns = r.stamp_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(due.time_since_epoch()).count();
-        bump(counters_.frames_grabbed);
-        if (!saliency_q_.push(SaliencyJob{search_id_, l, r, 0.0, saliency::Weights{}, nullptr})) {
-          pool_->release(l);
-          pool_->release(r);
-          bump(counters_.frames_dropped);
-          if (measured) drops_measured.fetch_add(1, std::memory_order_relaxed);
-        }
-      }
-    });
-    // The controller (its own thread, with the table's priority): woken through an inbox of its
-    // own as saccaded's controller is (EngineSink::wake), it drains the events, computes the
-    // candidates from every map, and measures latency from the frame's capture.
-    std::atomic<bool> finished{false};
-    threads.start("controller", threadSpec("controller").priority, [&](Worker& w) {
-      EngineEvent e;
-      const std::int64_t measure_ns =
-          std::chrono::duration_cast<std::chrono::nanoseconds>(t_measure.time_since_epoch()).count();
-      const auto t_drain = t_end + Ms(500);
-      int wake = 0;
-      while (!w.stopping() && SteadyClk::now() < t_drain) {
-        w.beat();
-        if (!events_.pop(e, Ms(0))) {
-          if (SteadyClk::now() > t_end && pool_->inUse() == 0) break;
-          wakes.pop(wake, Ms(20));
-          continue;
-        }
-        const std::int64_t hand_ns = steadyNowNs();
-        const auto* m = e.event ? std::get_if<search::MapsReady>(&*e.event) : nullptr;
-        if (!m || !m->maps) continue;
-        object_map.setSaliency(*m->maps);
-        const auto candidates = object_map.allCandidates();
-        const std::int64_t done_ns = steadyNowNs();
-        if (e.grab_ns < measure_ns) continue;
-        res.hop_ms.push_back(static_cast<double>(hand_ns - e.posted_ns) * 1e-6);
-        res.latency_ms.push_back(static_cast<double>(done_ns - e.grab_ns) * 1e-6);
-        res.queue_ms.push_back(static_cast<double>(e.saliency_start_ns - e.grab_ns) * 1e-6);
-        res.saliency_ms.push_back(static_cast<double>(e.saliency_end_ns - e.saliency_start_ns) * 1e-6);
-        res.controller_ms.push_back(static_cast<double>(done_ns - e.saliency_end_ns) * 1e-6);
-        res.candidates += static_cast<int>(candidates.size());
-        ++res.processed;
-      }
-      finished.store(true, std::memory_order_release);
-    });
-    while (!finished.load(std::memory_order_acquire)) std::this_thread::sleep_for(Ms(20));
-    threads.requestStop();
-  }
-  sink_.wake = nullptr;
-  res.delivered = delivered_measured.load();
-  res.drops = drops_measured.load() + bench_drops_.load();
-  res.seconds = o.seconds;
-  return res;
 }
 
 }  // namespace saccade::daemon::engine

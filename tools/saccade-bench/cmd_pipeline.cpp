@@ -10,6 +10,8 @@
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+#include <spdlog/sinks/stdout_sinks.h>
+#include <spdlog/spdlog.h>
 
 #include "config.h"
 #include "engine.h"
@@ -72,6 +74,8 @@ const Registrar perf_pipeline{
          bo.seconds = o->seconds;
          bo.warmup_s = o->warmup_s;
          bo.fps = o->fps;
+         // The engine logs through spdlog; stdout is this command's (its --json).
+         spdlog::set_default_logger(spdlog::stderr_logger_mt("perf-pipeline"));
          const double load_before = loadAverage1();
          const double cpu0 = processCpuS();
          daemon::PipelineBenchResult r;
