@@ -1,1 +1,1 @@
-saccade_add_test(test_daemon_unit SOURCES test_workers.cpp test_engine_params.cpp test_faults.cpp test_output_dir.cpp test_recovery.cpp LIBS saccade_daemon opencv_imgcodecs opencv_imgproc)
+saccade_add_test(test_daemon_unit SOURCES test_workers.cpp test_engine_params.cpp test_faults.cpp test_output_dir.cpp test_recovery.cpp test_strategy_names.cpp LIBS saccade_daemon opencv_imgcodecs opencv_imgproc)
