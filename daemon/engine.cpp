@@ -231,7 +231,7 @@ json Engine::status() const {
   json j = {{"request", log_.request()},
             {"machine_state", search::toString(machine_->state())},
             {"end_reason", search::toString(machine_->endReason())},
-            {"view", machine_->view()},
+            {"view", machine_->view() + 1},
             {"fixations", st.fixations},
             {"found", st.found},
             {"sift_runs", st.sift_runs},

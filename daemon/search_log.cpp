@@ -39,11 +39,11 @@ void SearchLog::fixation(const search::Fixation& f, const EngineSink& sink) {
   char line[256];
   std::snprintf(
       line, sizeof(line), "fixation %d: view %d band %d rank %d, pan %.2f tilt %.2f -> %s (%d inliers, %d tries)%s",
-      f.number, f.view, f.band, f.rank, f.pan_tilt.pan_deg, f.pan_tilt.tilt_deg,
+      f.number, f.view + 1, f.band, f.rank, f.pan_tilt.pan_deg, f.pan_tilt.tilt_deg,
       f.is_target ? (f.duplicate ? "target again" : "TARGET") : "no target", f.inliers, f.attempts, truth.c_str());
   json fields = {{"fixation", f.number},
                  {"pass", search::toString(f.pass)},
-                 {"view", f.view},
+                 {"view", f.view + 1},  // views count from 1 for people, everywhere
                  {"band", f.band},
                  {"rank", f.rank},
                  {"pan", f.pan_tilt.pan_deg},
@@ -110,7 +110,7 @@ void SearchLog::notice(const search::Notice& n, const search::SearchMachine& mac
       sink.event("weights", {{"detail", n.message}}, n.message.empty() ? "weights updated" : n.message);
       return;
     case K::ViewStarted:
-      sink.event("view", {{"view", machine.view()}}, n.message.empty() ? "view started" : n.message);
+      sink.event("view", {{"view", machine.view() + 1}}, n.message.empty() ? "view started" : n.message);
       return;
     case K::Done: {
       const auto& st = machine.stats();

@@ -29,17 +29,6 @@ namespace saccade::test {
 
 using Clock = std::chrono::steady_clock;
 
-inline json req(const std::string& cmd, json extra = json::object()) {
-  extra["v"] = 1;
-  extra["cmd"] = cmd;
-  return extra;
-}
-
-inline std::string errorCode(const json& reply) {
-  if (!reply.is_object() || !reply.contains("error")) return "";
-  return reply["error"].value("code", "");
-}
-
 class DaemonTest : public ::testing::Test {
  protected:
   void start(const std::string& extra_yaml = "", std::map<std::string, std::string> env = {}, int listen_fd = -1,

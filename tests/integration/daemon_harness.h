@@ -124,4 +124,16 @@ std::pair<int, std::string> runWithConfig(const TempDir& dir, const std::string&
 // A default test configuration body: a temp socket is added by Daemon.
 std::string baseConfig(const TempDir& dir);
 
+// A protocol request (docs/protocol.md) and the error code of a reply ("" for none).
+inline json req(const std::string& cmd, json extra = json::object()) {
+  extra["v"] = 1;
+  extra["cmd"] = cmd;
+  return extra;
+}
+
+inline std::string errorCode(const json& reply) {
+  if (!reply.is_object() || !reply.contains("error")) return "";
+  return reply["error"].value("code", "");
+}
+
 }  // namespace saccade::test

@@ -22,17 +22,6 @@ namespace saccade::test::hw {
 
 using Clock = std::chrono::steady_clock;
 
-inline json req(const std::string& cmd, json extra = json::object()) {
-  extra["v"] = 1;
-  extra["cmd"] = cmd;
-  return extra;
-}
-
-inline std::string errorCode(const json& reply) {
-  if (!reply.is_object() || !reply.contains("error")) return "";
-  return reply["error"].value("code", "");
-}
-
 inline std::string readFile(const std::string& path) {
   std::ifstream in(path);
   std::stringstream ss;

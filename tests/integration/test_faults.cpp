@@ -23,12 +23,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-json req(const std::string& cmd, json extra = json::object()) {
-  extra["v"] = 1;
-  extra["cmd"] = cmd;
-  return extra;
-}
-
 // The default scene with fast settings: its first detection is at fixation 3 (docs/results.md).
 const char* kFast = "ptu:\n  stabilisation_s: 0.5\nverify:\n  max_attempts: 3\n";
 

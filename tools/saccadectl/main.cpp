@@ -277,36 +277,137 @@ int request(const Options& o, json req, const std::string& cmd, int fd) {
   return EX_OK;
 }
 
-int watch(const Options& o, int max_events) {
-  Connection c;
-  if (auto err = c.open(o.socket); !err.empty()) {
-    std::fprintf(stderr, "saccadectl: %s\n", err.c_str());
-    return EX_UNAVAILABLE;
+// A search's progress as the watch stream tells it: found k of M, fixations, view v of V, time.
+struct Progress {
+  int count = 0, views = 0, found = 0, fixations = 0, view = 0;
+  double started = -1, t = 0;
+  bool take(const json& e) {  // true when the event moved the search on
+    const std::string kind = e.value("event", "");
+    auto num = [&](const char* k) { return e.contains(k) && e[k].is_number_integer() ? e[k].get<int>() : 0; };
+    if (e.contains("t") && e["t"].is_number()) t = e["t"].get<double>();
+    if (kind == "search") {
+      *this = Progress{};
+      count = num("count");
+      views = num("views");
+      started = e.contains("t") && e["t"].is_number() ? e["t"].get<double>() : 0;
+      return false;
+    }
+    if (kind == "fixation")
+      fixations = std::max(fixations, num("fixation"));
+    else if (kind == "detection")
+      found = std::max(found, num("target"));
+    else if (kind == "view")
+      view = num("view");
+    else
+      return false;
+    return count > 0;
   }
-  if (!c.sendLine(R"({"v":1,"cmd":"watch","id":1})")) return EX_UNAVAILABLE;
+  std::string line() const {
+    char buf[160];
+    std::snprintf(buf, sizeof(buf), "[found %d/%d, %d fixation%s, view %d/%d, %.1f s]", found, count, fixations,
+                  fixations == 1 ? "" : "s", std::max(view, 1), views, started >= 0 ? t - started : 0.0);
+    return buf;
+  }
+};
+
+// A watch connection, acknowledged; "" or why not (and the exit code in code).
+std::string openWatch(const Options& o, Connection& c, int& code) {
+  code = EX_UNAVAILABLE;
+  if (auto err = c.open(o.socket); !err.empty()) return err;
+  if (!c.sendLine(R"({"v":1,"cmd":"watch","id":1})")) return "the daemon closed the connection";
   std::string line;
-  if (!c.readLine(line, static_cast<int>(o.timeout_s * 1000))) return EX_UNAVAILABLE;
+  if (!c.readLine(line, static_cast<int>(o.timeout_s * 1000))) return "no answer to watch";
   json ack = json::parse(line, nullptr, false);
   if (ack.is_discarded() || !ack.value("ok", false)) {
-    std::fprintf(stderr, "saccadectl: watch refused: %s\n", printable(line).c_str());
-    return EX_PROTOCOL;
+    code = EX_PROTOCOL;
+    return "watch refused: " + printable(line);
   }
+  return "";
+}
+
+void printEvent(const Options& o, const json& e, Progress& p) {
+  const bool moved = p.take(e);
+  if (o.json_out) {
+    std::cout << e.dump(-1, ' ', true, json::error_handler_t::replace) << std::endl;
+    return;
+  }
+  const double t = e.contains("t") && e["t"].is_number() ? e["t"].get<double>() : 0.0;
+  std::printf("%9.3f  %-10s %s%s%s\n", t, scalar(e.value("event", json("?"))).c_str(),
+              scalar(e.value("message", json(""))).c_str(), moved ? "  " : "", moved ? p.line().c_str() : "");
+  std::fflush(stdout);
+}
+
+int watch(const Options& o, int max_events) {
+  Connection c;
+  int code = EX_OK;
+  if (auto err = openWatch(o, c, code); !err.empty()) {
+    std::fprintf(stderr, "saccadectl: %s\n", err.c_str());
+    return code;
+  }
+  std::string line;
+  Progress p;
   int seen = 0;
   while (max_events <= 0 || seen < max_events) {
     if (!c.readLine(line, -1)) return EX_OK;  // the daemon went away: the stream ends
     ++seen;
     json e = json::parse(line, nullptr, false);
     if (e.is_discarded() || !e.is_object()) continue;
-    if (o.json_out) {
-      std::cout << e.dump(-1, ' ', true, json::error_handler_t::replace) << std::endl;
-      continue;
-    }
-    const double t = e.contains("t") && e["t"].is_number() ? e["t"].get<double>() : 0.0;
-    std::printf("%9.3f  %-10s %s\n", t, scalar(e.value("event", json("?"))).c_str(),
-                scalar(e.value("message", json(""))).c_str());
-    std::fflush(stdout);
+    printEvent(o, e, p);
   }
   return EX_OK;
+}
+
+// search --wait: watch first (no event is missed), start the search, follow it to its end, then
+// print the result. Exit 0: every object found; 1: the search ended with objects left; 70
+// (EX_SOFTWARE): it failed; 75 (EX_TEMPFAIL): someone stopped it; 69: the daemon went away.
+int searchAndWait(const Options& o, const json& req, int fd) {
+  Connection w;
+  int code = EX_OK;
+  if (auto err = openWatch(o, w, code); !err.empty()) {
+    std::fprintf(stderr, "saccadectl: %s\n", err.c_str());
+    return code;
+  }
+  if (int rc = request(o, req, "search", fd); rc != EX_OK) return rc;
+  std::string line, end;
+  Progress p;
+  while (end.empty()) {
+    if (!w.readLine(line, -1)) {
+      std::fprintf(stderr, "saccadectl: the daemon went away during the search\n");
+      return EX_UNAVAILABLE;
+    }
+    json e = json::parse(line, nullptr, false);
+    if (e.is_discarded() || !e.is_object()) continue;
+    printEvent(o, e, p);
+    const std::string state = e.value("event", "") == "state" ? e.value("state", "") : "";
+    if (state == "done" || state == "failed" || state == "stopped") end = state;
+  }
+  {
+    // The search's result from status (json, parsed here).
+    Connection c;
+    if (c.open(o.socket).empty() && c.sendLine(R"({"v":1,"cmd":"status","id":1})") &&
+        c.readLine(line, static_cast<int>(o.timeout_s * 1000))) {
+      const json st = json::parse(line, nullptr, false);
+      const json s = st.is_object() && st.contains("result") ? st["result"].value("search", json()) : json();
+      if (s.is_object()) {
+        const int found = s.value("found", 0), count = s.contains("request") ? s["request"].value("count", 0) : 0;
+        if (o.json_out) {
+          std::cout << s.dump(-1, ' ', true, json::error_handler_t::replace) << std::endl;
+        } else {
+          std::printf("search %s (%s): found %d of %d in %d fixations, %d views, modelled %.1f s, %.1f s\n",
+                      end.c_str(), scalar(s.value("end_reason", json("?"))).c_str(), found, count,
+                      s.value("fixations", 0), s.value("views_searched", 0), s.value("modeled_time_s", 0.0),
+                      s.value("elapsed_s", 0.0));
+          if (s.contains("detections") && s["detections"].is_array())
+            for (const auto& d : s["detections"])
+              std::printf("  at azimuth %.1f elevation %.1f (fixation %s, %s inliers)\n", d.value("azimuth", 0.0),
+                          d.value("elevation", 0.0), scalar(d.value("fixation", json(0))).c_str(),
+                          scalar(d.value("inliers", json(0))).c_str());
+        }
+        if (end == "done") return found >= count ? EX_OK : 1;
+      }
+    }
+  }
+  return end == "failed" ? EX_SOFTWARE : end == "stopped" ? EX_TEMPFAIL : EX_OK;
 }
 
 // Levenshtein distance, for suggesting a command.
@@ -361,6 +462,10 @@ int main(int argc, char** argv) {
   search->add_option("--strategy", strategy, saccade::attention::strategyList(" | "))
       ->check(CLI::IsMember(saccade::attention::strategyNames()));
   search->add_option("--views", views, "robot base views to search")->check(CLI::Range(1, 64));
+  bool wait = false;
+  search->add_flag("--wait", wait,
+                   "follow the search to its end and print its result (exit 0: all found, 1: objects left, "
+                   "70: failed, 75: stopped)");
   search->callback([&] {
     cmd = "search";
     // Answered once the daemon has the sample's SIFT features (control.search_reply_timeout_s).
@@ -486,5 +591,6 @@ int main(int argc, char** argv) {
       return EX_CANTCREAT;
     }
   }
+  if (cmd == "search" && wait) return searchAndWait(o, req, fd);
   return request(o, req, cmd, fd);
 }
