@@ -322,8 +322,11 @@ std::pair<int, std::string> runWithConfig(const TempDir& dir, const std::string&
   std::string cmd = "timeout -k 5 " + std::to_string(limit_s) + " " + binDir() + "/saccaded --config " +
                     dir.file("check.yaml") + " --socket " + dir.file("check.sock");
   for (const auto& a : extra_args) cmd += " " + a;
-  cmd += " 2>&1";
-  FILE* p = ::popen(cmd.c_str(), "r");
+  return shell(cmd);
+}
+
+std::pair<int, std::string> shell(const std::string& cmd) {
+  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
   std::string out;
   char buf[4096];
   while (p && std::fgets(buf, sizeof(buf), p)) out += buf;

@@ -118,6 +118,9 @@ class Daemon {
 };
 
 // Runs saccaded with a configuration file and returns (exit code, stderr).
+// Runs a shell command; (exit code, stdout + stderr).
+std::pair<int, std::string> shell(const std::string& cmd);
+
 std::pair<int, std::string> runWithConfig(const TempDir& dir, const std::string& yaml,
                                           const std::vector<std::string>& extra_args = {});
 

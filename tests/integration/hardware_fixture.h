@@ -29,16 +29,6 @@ inline std::string readFile(const std::string& path) {
   return ss.str();
 }
 
-// Runs a command and returns (exit code, stdout + stderr).
-inline std::pair<int, std::string> shell(const std::string& cmd) {
-  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (p && std::fgets(buf, sizeof(buf), p)) out += buf;
-  const int status = p ? ::pclose(p) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
 class PtuSim {
  public:
   // port 0: any free port (port() says which); else that one (a restarted drive).

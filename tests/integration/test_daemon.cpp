@@ -469,13 +469,8 @@ TEST_F(DaemonTest, SecondDaemonOnTheSameSocketRefusesToStart) {
   o.config_yaml = baseConfig(other) + "control:\n  socket: " + daemon_->socket() + "\n";
   // Same socket path as the first daemon.
   other.write("saccaded.yaml", o.config_yaml);
-  const std::string cmd = binDir() + "/saccaded --config " + other.file("saccaded.yaml") + " 2>&1";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[1024];
-  while (p && std::fgets(buf, sizeof(buf), p)) out += buf;
-  const int status = ::pclose(p);
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) != 0) << out;
+  const auto [code, out] = shell(binDir() + "/saccaded --config " + other.file("saccaded.yaml"));
+  EXPECT_TRUE(code > 0) << out;
   EXPECT_NE(out.find("in use by another running daemon"), std::string::npos) << out;
   expectAlive();
 }
@@ -685,13 +680,7 @@ TEST(DaemonSearchFlag, StartsHoweverLongTheSampleTakes) {
 // ---------------------------------------------------------------- saccadectl
 
 std::pair<int, std::string> ctl(const std::string& socket, const std::string& args) {
-  const std::string cmd = binDir() + "/saccadectl --socket " + socket + " " + args + " 2>&1";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (p && std::fgets(buf, sizeof(buf), p)) out += buf;
-  const int status = p ? ::pclose(p) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  return shell(binDir() + "/saccadectl --socket " + socket + " " + args);
 }
 
 TEST_F(DaemonTest, SaccadectlPrintsReadableOrJsonWithSysexitsCodes) {

@@ -14,13 +14,7 @@ namespace saccade::test {
 namespace {
 
 std::pair<int, std::string> saccadectl(const std::string& socket, const std::string& args) {
-  const std::string cmd = binDir() + "/saccadectl --socket " + socket + " " + args + " 2>&1";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (p && std::fgets(buf, sizeof(buf), p)) out += buf;
-  const int status = p ? ::pclose(p) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+  return shell(binDir() + "/saccadectl --socket " + socket + " " + args);
 }
 
 const std::string kBox = std::string(SACCADE_DATA_DIR) + "/box.png";
