@@ -35,6 +35,26 @@ TEST_F(DaemonTest, SearchWaitReturnsWithTheResultAndExitZeroWhenAllAreFound) {
   EXPECT_EQ(st["search"]["view"], 4) << st.dump();
 }
 
+TEST_F(DaemonTest, ResultsShowsTheLastSearchWithTheExitCodeOfWait) {
+  start();
+  auto [none, out0] = saccadectl(daemon_->socket(), "results");
+  EXPECT_EQ(none, 1) << out0;
+  EXPECT_NE(out0.find("no search yet"), std::string::npos) << out0;
+  // Without --count saccadectl says what it searches for.
+  auto [code, out] = saccadectl(daemon_->socket(), "search " + kBox + " --wait");
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("no --count given: searching for 1 object"), std::string::npos) << out;
+  auto [rc, res] = saccadectl(daemon_->socket(), "results");
+  EXPECT_EQ(rc, 0) << res;
+  EXPECT_NE(res.find("search done (all_found): found 1 of 1 in 1 fixations"), std::string::npos) << res;
+  EXPECT_NE(res.find("  at azimuth "), std::string::npos) << res;
+  auto [rj, js] = saccadectl(daemon_->socket(), "results --json");
+  EXPECT_EQ(rj, 0) << js;
+  const json j = json::parse(js, nullptr, false);
+  ASSERT_TRUE(j.is_object()) << js;
+  EXPECT_EQ(j["detections"].size(), 1u) << js;
+}
+
 TEST_F(DaemonTest, SearchWaitExitsOneWhenObjectsAreLeftAndJsonIsOneObjectPerLine) {
   // More objects than the room has, on a fixation budget: the search ends with objects left.
   start("search:\n  max_fixations: 3\n");

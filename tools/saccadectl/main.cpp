@@ -224,6 +224,34 @@ void printWeights(const json& r) {
   }
 }
 
+// A search's result (status.search; state: the daemon's state) for people, and the exit code of
+// `results` and `search --wait`: 0 every object found, 1 objects left (or no search yet), 70 the
+// search failed, 75 it was stopped.
+int printResult(const Options& o, const json& s, const std::string& state) {
+  if (!s.is_object()) {
+    if (!o.json_out) std::printf("no search yet\n");
+    return 1;
+  }
+  const int found = s.value("found", 0), count = s.contains("request") ? s["request"].value("count", 0) : 0;
+  if (o.json_out) {
+    std::cout << s.dump(-1, ' ', true, json::error_handler_t::replace) << std::endl;
+  } else {
+    std::printf("search %s (%s): found %d of %d in %d fixations, %d views, modelled %.1f s, %.1f s\n",
+                printable(state).c_str(), scalar(s.value("end_reason", json("?"))).c_str(), found, count,
+                s.value("fixations", 0), s.value("views_searched", 0), s.value("modeled_time_s", 0.0),
+                s.value("elapsed_s", 0.0));
+    if (s.contains("detections") && s["detections"].is_array())
+      for (const auto& d : s["detections"])
+        std::printf("  at azimuth %.1f elevation %.1f (fixation %s, %s inliers)\n", d.value("azimuth", 0.0),
+                    d.value("elevation", 0.0), scalar(d.value("fixation", json(0))).c_str(),
+                    scalar(d.value("inliers", json(0))).c_str());
+  }
+  if (state == "failed") return EX_SOFTWARE;
+  if (state == "stopped") return EX_TEMPFAIL;
+  if (state == "done") return found >= count ? EX_OK : 1;
+  return 1;  // still running or idle: no result yet
+}
+
 int request(const Options& o, json req, const std::string& cmd, int fd) {
   Connection c;
   if (auto err = c.open(o.socket); !err.empty()) {
@@ -231,7 +259,7 @@ int request(const Options& o, json req, const std::string& cmd, int fd) {
     return EX_UNAVAILABLE;
   }
   req["v"] = 1;
-  req["cmd"] = cmd;
+  req["cmd"] = cmd == "results" ? "status" : cmd;  // results: the last search's, from status
   req["id"] = 1;
   if (fd >= 0) req["fd"] = true;
   // A daemon that refuses the connection (too_many_clients) says why before it closes: the
@@ -252,6 +280,8 @@ int request(const Options& o, json req, const std::string& cmd, int fd) {
     std::fprintf(stderr, "saccadectl: malformed reply: %s\n", printable(line).c_str());
     return EX_PROTOCOL;
   }
+  if (cmd == "results" && reply.value("ok", false) && reply.contains("result") && reply["result"].is_object())
+    return printResult(o, reply["result"].value("search", json()), reply["result"].value("state", ""));
   // ensure_ascii: no byte of a file name reaches the terminal unescaped.
   if (o.json_out) std::cout << reply.dump(-1, ' ', true, json::error_handler_t::replace) << "\n";
   if (!reply["ok"].is_boolean() || !reply["ok"].get<bool>()) {
@@ -381,31 +411,13 @@ int searchAndWait(const Options& o, const json& req, int fd) {
     const std::string state = e.value("event", "") == "state" ? e.value("state", "") : "";
     if (state == "done" || state == "failed" || state == "stopped") end = state;
   }
-  {
-    // The search's result from status (json, parsed here).
-    Connection c;
-    if (c.open(o.socket).empty() && c.sendLine(R"({"v":1,"cmd":"status","id":1})") &&
-        c.readLine(line, static_cast<int>(o.timeout_s * 1000))) {
-      const json st = json::parse(line, nullptr, false);
-      const json s = st.is_object() && st.contains("result") ? st["result"].value("search", json()) : json();
-      if (s.is_object()) {
-        const int found = s.value("found", 0), count = s.contains("request") ? s["request"].value("count", 0) : 0;
-        if (o.json_out) {
-          std::cout << s.dump(-1, ' ', true, json::error_handler_t::replace) << std::endl;
-        } else {
-          std::printf("search %s (%s): found %d of %d in %d fixations, %d views, modelled %.1f s, %.1f s\n",
-                      end.c_str(), scalar(s.value("end_reason", json("?"))).c_str(), found, count,
-                      s.value("fixations", 0), s.value("views_searched", 0), s.value("modeled_time_s", 0.0),
-                      s.value("elapsed_s", 0.0));
-          if (s.contains("detections") && s["detections"].is_array())
-            for (const auto& d : s["detections"])
-              std::printf("  at azimuth %.1f elevation %.1f (fixation %s, %s inliers)\n", d.value("azimuth", 0.0),
-                          d.value("elevation", 0.0), scalar(d.value("fixation", json(0))).c_str(),
-                          scalar(d.value("inliers", json(0))).c_str());
-        }
-        if (end == "done") return found >= count ? EX_OK : 1;
-      }
-    }
+  // The search's result, from status.
+  Connection c;
+  if (c.open(o.socket).empty() && c.sendLine(R"({"v":1,"cmd":"status","id":1})") &&
+      c.readLine(line, static_cast<int>(o.timeout_s * 1000))) {
+    const json st = json::parse(line, nullptr, false);
+    if (st.is_object() && st.contains("result") && st["result"].is_object())
+      return printResult(o, st["result"].value("search", json()), end);
   }
   return end == "failed" ? EX_SOFTWARE : end == "stopped" ? EX_TEMPFAIL : EX_OK;
 }
@@ -453,12 +465,14 @@ int main(int argc, char** argv) {
   simple("resume", "resume a paused search");
   simple("config", "the daemon's effective configuration");
   simple("version", "daemon and protocol version");
+  simple("results", "the last search's result: found k of M, why it ended, each detection (exit as search --wait)");
 
   auto* search = app.add_subcommand("search", "search for COUNT objects like the SAMPLE image");
   std::string sample, strategy;
   int count = 1, views = 0;
   search->add_option("sample", sample, "sample image (saccadectl opens it and passes it to the daemon)")->required();
-  search->add_option("-n,--count", count, "number of objects to find")->check(CLI::Range(1, 1000));
+  auto* count_opt =
+      search->add_option("-n,--count", count, "number of objects to find (default 1)")->check(CLI::Range(1, 1000));
   search->add_option("--strategy", strategy, saccade::attention::strategyList(" | "))
       ->check(CLI::IsMember(saccade::attention::strategyNames()));
   search->add_option("--views", views, "robot base views to search")->check(CLI::Range(1, 64));
@@ -470,6 +484,7 @@ int main(int argc, char** argv) {
     cmd = "search";
     // Answered once the daemon has the sample's SIFT features (control.search_reply_timeout_s).
     if (timeout->count() == 0) o.timeout_s = 35;
+    if (count_opt->count() == 0) std::fprintf(stderr, "saccadectl: no --count given: searching for 1 object\n");
     std::error_code ec;
     auto abs = std::filesystem::absolute(sample, ec);
     req["sample"] = ec ? sample : abs.string();
