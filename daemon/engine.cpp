@@ -200,6 +200,7 @@ void Engine::poll() {
   EngineEvent e;
   // Bounded work per call so that control requests are served between events.
   for (int i = 0; i < 16 && events_.pop(e, Ms(0)); ++i) {
+    hops_ms_[hops_++ % hops_ms_.size()] = static_cast<double>(steadyNowNs() - e.posted_ns) * 1e-6;
     if (e.report) {
       reporter_.report(sink_, *e.report);
       continue;
@@ -240,7 +241,8 @@ json Engine::status() const {
             {"modeled_time_s", st.modeledTimeS()},
             {"elapsed_s", std::chrono::duration<double>(SteadyClk::now() - started_at_).count()},
             {"detections", log_.detections()},
-            {"faults", faultsJson()}};
+            {"faults", faultsJson()},
+            {"event_hop_ms", hopsJson()}};
   if (dev_.world) {
     j["found_true"] = log_.foundTrue();
     j["false_positives"] = log_.falsePositives();
@@ -427,6 +429,18 @@ bool Engine::fire(FaultKind k) {
   if (!faults_.fire(k)) return false;
   bump(counters_.faults_injected);
   return true;
+}
+
+// The hop of the last (up to 1024) engine events to the controller: p50, p99, max, how many.
+json Engine::hopsJson() const {
+  const std::size_t n = std::min(hops_, hops_ms_.size());
+  if (n == 0) return {{"events", 0}};
+  std::vector<double> v(hops_ms_.begin(), hops_ms_.begin() + static_cast<std::ptrdiff_t>(n));
+  std::sort(v.begin(), v.end());
+  auto at = [&](double q) {
+    return v[std::min(n - 1, static_cast<std::size_t>(q * static_cast<double>(n - 1) + 0.5))];
+  };
+  return {{"p50", at(0.5)}, {"p99", at(0.99)}, {"max", v.back()}, {"events", n}};
 }
 
 json Engine::faultsJson() const {

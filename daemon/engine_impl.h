@@ -11,6 +11,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -170,6 +171,7 @@ class Engine final : public SearchEngine {
   void checkDeadlines();
   bool fire(FaultKind k);
   nlohmann::json faultsJson() const;
+  nlohmann::json hopsJson() const;
   std::shared_ptr<const Config> pipelineConfig() const;
 
   // ---- any thread -> controller (engine_threads.cpp) ----
@@ -250,6 +252,9 @@ class Engine final : public SearchEngine {
   std::uint64_t move_id_ = 0, verify_id_ = 0;
   MechJob last_move_;
   VerifyJob last_verify_;
+  // The hop of the last events from a pipeline thread's post() to poll() here, ms (a ring).
+  std::vector<double> hops_ms_ = std::vector<double>(1024, 0.0);
+  std::size_t hops_ = 0;
   search::State stage_state_ = search::State::Idle;
   SteadyClk::time_point stage_since_ = SteadyClk::now();
 };

@@ -33,6 +33,11 @@ TEST_F(DaemonTest, SearchWaitReturnsWithTheResultAndExitZeroWhenAllAreFound) {
   const json st = c.request(req("status"))["result"];
   EXPECT_EQ(st["state"], "done") << st.dump();
   EXPECT_EQ(st["search"]["view"], 4) << st.dump();
+  // Every engine event's hop to the controller is measured (values: docs/results.md).
+  const json& hop = st["search"]["event_hop_ms"];
+  EXPECT_GT(hop.value("events", 0), 10) << hop.dump();
+  EXPECT_GE(hop.value("p99", -1.0), hop.value("p50", -1.0)) << hop.dump();
+  EXPECT_GE(hop.value("p50", -1.0), 0.0) << hop.dump();
 }
 
 TEST_F(DaemonTest, ResultsShowsTheLastSearchWithTheExitCodeOfWait) {
