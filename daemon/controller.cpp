@@ -131,7 +131,16 @@ void Controller::reply(const ControlRequest& r, std::string line) {
   if (hooks_.wake_server) hooks_.wake_server();
 }
 
+// A device fault is never logged at info: a fault that ends the search (or the machine's own
+// fault event) at error, one that was retried, skipped or survived at warning.
 void Controller::emit(const std::string& kind, json fields, const std::string& line, bool warning) {
+  logging::Level level = warning ? logging::Level::Warning : logging::Level::Info;
+  if (kind == "fault" && !warning)
+    level = fields.value("action", "fault") == "fault" ? logging::Level::Error : logging::Level::Warning;
+  emit(kind, std::move(fields), line, level);
+}
+
+void Controller::emit(const std::string& kind, json fields, const std::string& line, logging::Level level) {
   // Journal first (every scalar field becomes SACCADE_<KEY>): the record exists even when no
   // watcher is connected.
   std::vector<logging::Field> journal;
@@ -141,7 +150,7 @@ void Controller::emit(const std::string& kind, json fields, const std::string& l
     else if (it.value().is_primitive() && !it.value().is_null())
       journal.emplace_back(it.key(), it.value().dump());
   }
-  logging::event(kind, line, journal, warning);
+  logging::event(kind, line, journal, level);
   fields["v"] = protocol::kVersion;
   fields["event"] = kind;
   fields["seq"] = ++event_seq_;

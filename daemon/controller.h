@@ -24,6 +24,9 @@ namespace saccade::daemon {
 
 class Worker;
 class ThreadGroup;
+namespace logging {
+enum class Level;  // logging.h
+}
 
 class Controller {
  public:
@@ -59,6 +62,7 @@ class Controller {
   static bool daemonMayOpenFor(const ControlRequest& r);
   void refusePath(const ControlRequest& r, const char* what);
   void emit(const std::string& kind, nlohmann::json fields, const std::string& line, bool warning = false);
+  void emit(const std::string& kind, nlohmann::json fields, const std::string& line, logging::Level level);
   void setState(const std::string& state, const std::string& detail);
   nlohmann::json statusJson() const;
   nlohmann::json weightsJson() const;

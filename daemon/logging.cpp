@@ -71,9 +71,11 @@ void shutdown() {
   spdlog::shutdown();
 }
 
-void event(std::string_view kind, const std::string& message, const std::vector<Field>& fields, bool warning) {
+void event(std::string_view kind, const std::string& message, const std::vector<Field>& fields, Level level) {
   if (g_sink == Sink::Stderr) {
-    if (warning)
+    if (level == Level::Error)
+      spdlog::error("{}", message);
+    else if (level == Level::Warning)
       spdlog::warn("{}", message);
     else
       spdlog::info("{}", message);
@@ -84,7 +86,7 @@ void event(std::string_view kind, const std::string& message, const std::vector<
   std::vector<std::string> parts;
   parts.reserve(fields.size() + 4);
   parts.push_back("MESSAGE=" + printable(message));
-  parts.push_back(warning ? "PRIORITY=4" : "PRIORITY=6");
+  parts.push_back(level == Level::Error ? "PRIORITY=3" : level == Level::Warning ? "PRIORITY=4" : "PRIORITY=6");
   parts.push_back("SYSLOG_IDENTIFIER=saccaded");
   parts.push_back("SACCADE_EVENT=" + std::string(kind));
   for (const auto& [key, value] : fields) {

@@ -23,9 +23,12 @@ void shutdown();
 
 using Field = std::pair<std::string_view, std::string>;
 
+enum class Level { Info, Warning, Error };
+
 // One readable line (message) plus, in the journal, SACCADE_EVENT=<kind> and SACCADE_<KEY>=value
 // for each field (keys upper-cased), e.g. event("fixation", "fixation 3 at ...", {{"fixation", "3"}}).
+// level: spdlog's level on stderr, PRIORITY 6 / 4 / 3 in the journal.
 void event(std::string_view kind, const std::string& message, const std::vector<Field>& fields = {},
-           bool warning = false);
+           Level level = Level::Info);
 
 }  // namespace saccade::daemon::logging

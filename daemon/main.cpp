@@ -288,7 +288,7 @@ int run(int argc, char** argv) {
       std::string names;
       for (const auto& n : stale) names += (names.empty() ? "" : ", ") + n;
       logging::event("fault", "thread heartbeat stale: " + names + "; withholding WATCHDOG=1", {{"threads", names}},
-                     true);
+                     logging::Level::Error);
       stale_reported = true;
     }
   }

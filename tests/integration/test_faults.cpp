@@ -155,6 +155,21 @@ TEST_F(FaultTest, RefusedMovesBeyondTheRetriesFaultTheSearch) {
   ASSERT_FALSE(waitFault("ptu_refused", "fault").is_null()) << daemon_->log();
   ASSERT_FALSE(waitState("failed").is_null()) << daemon_->log();
   EXPECT_EQ(status()["search"]["end_reason"], "fault");
+  // Device faults are never logged at info: the retried one at warning, the fatal one at error.
+  const auto levelOf = [&](const std::string& text) {
+    const std::string log = daemon_->log();
+    const auto at = log.find(text);
+    if (at == std::string::npos) return std::string("none");
+    const auto bol = log.rfind('\n', at);
+    const std::string line =
+        log.substr(bol == std::string::npos ? 0 : bol + 1, at - (bol == std::string::npos ? 0 : bol + 1));
+    for (const char* l : {"warning", "error", "info"})
+      if (line.find(l) != std::string::npos) return std::string(l);
+    return line;
+  };
+  for (int i = 0; i < 250 && levelOf("[fault]") == "none"; ++i) std::this_thread::sleep_for(Ms(20));
+  EXPECT_EQ(levelOf("(retry 1 of 1) [retry]"), "warning") << daemon_->log();
+  EXPECT_EQ(levelOf("retries spent [fault]"), "error") << daemon_->log();
 }
 
 TEST_F(FaultTest, VerifierThatThrowsOnceIsRetriedAndTheTargetIsFound) {
