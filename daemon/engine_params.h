@@ -1,5 +1,5 @@
-// The core parameters both search engines (sim_engine.cpp, hw_engine.cpp) build from the daemon
-// configuration: one place, so that the simulated and the real head search alike. Free functions
+// The core parameters the search engine (engine.cpp) builds from the daemon
+// configuration, in one place. Free functions
 // of a Config; thread-safe.
 #pragma once
 

@@ -14,7 +14,7 @@ if(TARGET saccade_search AND TARGET saccade_sim AND TARGET saccade_verify)
 else()
   list(REMOVE_ITEM bench_sources ${CMAKE_CURRENT_SOURCE_DIR}/cmd_search.cpp)
 endif()
-# perf pipeline runs the daemon's pipeline (daemon/sim_engine.cpp), so it needs saccade_daemon
+# perf pipeline runs the daemon's pipeline (daemon/engine_bench.cpp), so it needs saccade_daemon
 # with the sim engine rather than a saccade_pipeline library.
 list(REMOVE_ITEM bench_sources ${CMAKE_CURRENT_SOURCE_DIR}/cmd_pipeline.cpp)
 if(TARGET saccade_daemon AND TARGET saccade_search AND TARGET saccade_sim AND TARGET saccade_verify)
