@@ -4,11 +4,11 @@
 // thread that owns the Ptu owns its master and the transport's master end.
 #pragma once
 
-#include <linux/can.h>
-
 #include <array>
 #include <cstdint>
 #include <string>
+
+#include <linux/can.h>
 
 #include "can/frame_transport.h"
 #include "common/result.h"
@@ -59,9 +59,9 @@ struct MasterCounters {
   uint64_t sdo_requests = 0;
   uint64_t sdo_timeouts = 0;
   uint64_t sdo_aborts = 0;
-  uint64_t link_errors = 0;    // transport errors other than timeouts
-  uint64_t malformed = 0;      // frames too short or with a wrong command specifier
-  uint64_t unexpected = 0;     // frames from unknown nodes or unused COB-IDs
+  uint64_t link_errors = 0;  // transport errors other than timeouts
+  uint64_t malformed = 0;    // frames too short or with a wrong command specifier
+  uint64_t unexpected = 0;   // frames from unknown nodes or unused COB-IDs
 };
 
 class CanOpenMaster {
@@ -74,8 +74,8 @@ class CanOpenMaster {
   // Expedited SDO transfers. On a timeout the master sends the node an abort (0x05040000), as
   // CiA 301 asks of a client. Frames of other services that arrive meanwhile update the monitors.
   Result<SdoData, SdoError> sdoUpload(uint8_t node, uint16_t index, uint8_t sub, int timeout_ms);
-  Result<Done, SdoError> sdoDownload(uint8_t node, uint16_t index, uint8_t sub, uint32_t value,
-                                     unsigned size, int timeout_ms);
+  Result<Done, SdoError> sdoDownload(uint8_t node, uint16_t index, uint8_t sub, uint32_t value, unsigned size,
+                                     int timeout_ms);
 
   // Handles every frame that arrives within timeout_ms (0: only those already queued).
   // Returns the number handled, or -errno for a transport error other than a timeout.
@@ -91,8 +91,8 @@ class CanOpenMaster {
 
  private:
   // Sends `req` and waits for the node's SDO reply to the same index/sub. Returns the reply.
-  Result<can_frame, SdoError> sdoTransfer(uint8_t node, const can_frame& req, uint16_t index,
-                                          uint8_t sub, int timeout_ms);
+  Result<can_frame, SdoError> sdoTransfer(uint8_t node, const can_frame& req, uint16_t index, uint8_t sub,
+                                          int timeout_ms);
   void dispatch(const can_frame& f);
   int send(const can_frame& f);
 

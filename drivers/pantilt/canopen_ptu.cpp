@@ -14,8 +14,8 @@ PtuStatus ok() { return Done{}; }
 }  // namespace
 
 BusOpener socketCanOpener(const CanOpenPtuConfig& config) {
-  return [ifname = config.interface, pan = config.pan.node_id, tilt = config.tilt.node_id]()
-             -> Result<std::unique_ptr<can::FrameTransport>, int> {
+  return [ifname = config.interface, pan = config.pan.node_id,
+          tilt = config.tilt.node_id]() -> Result<std::unique_ptr<can::FrameTransport>, int> {
     std::vector<can::CanFilter> filters;
     for (const uint8_t node : {pan, tilt}) {
       for (const uint32_t base : {kCobEmcyBase, kCobTpdo1Base, kCobSdoTxBase, kCobHeartbeatBase}) {
@@ -28,8 +28,7 @@ BusOpener socketCanOpener(const CanOpenPtuConfig& config) {
   };
 }
 
-CanOpenPtu::CanOpenPtu(CanOpenPtuConfig config, PtuLimits limits, BusOpener open_bus,
-                       const Clock& clock)
+CanOpenPtu::CanOpenPtu(CanOpenPtuConfig config, PtuLimits limits, BusOpener open_bus, const Clock& clock)
     : PtuBase(limits), config_(std::move(config)), open_bus_(std::move(open_bus)), clock_(clock) {}
 
 CanOpenPtu::~CanOpenPtu() { cleanup(); }
@@ -39,14 +38,13 @@ PtuStatus CanOpenPtu::waitForHeartbeats() {
   // supervised: wait for one heartbeat per node (consumer time) before calling it Inactive.
   if (config_.timing.heartbeat_consumer_ms <= 0) return ok();
   const double since = clock_.now();
-  const auto deadline = std::chrono::steady_clock::now() +
-                        std::chrono::milliseconds(config_.timing.heartbeat_consumer_ms);
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::milliseconds(config_.timing.heartbeat_consumer_ms);
   for (;;) {
     bool all = true;
     for (Cia402Drive* d : {&*pan_, &*tilt_}) {
       const NodeMonitor& m = master_->monitor(d->node());
-      all = all && m.heartbeat_seen && m.last_heartbeat_s >= since &&
-            m.nmt_state == NmtState::Operational;
+      all = all && m.heartbeat_seen && m.last_heartbeat_s >= since && m.nmt_state == NmtState::Operational;
     }
     if (all) return ok();
     if (std::chrono::steady_clock::now() >= deadline) break;
@@ -84,16 +82,14 @@ PtuStatus CanOpenPtu::configureNodes() {
 PtuStatus CanOpenPtu::doConfigure() {
   if (config_.pan.node_id == 0 || config_.pan.node_id > 127 || config_.tilt.node_id == 0 ||
       config_.tilt.node_id > 127 || config_.pan.node_id == config_.tilt.node_id) {
-    return PtuStatus::failure(
-        {PtuErrorCode::Config, "CANopen node ids must be distinct and in 1..127", 0});
+    return PtuStatus::failure({PtuErrorCode::Config, "CANopen node ids must be distinct and in 1..127", 0});
   }
   if (config_.pan.counts_per_degree == 0 || config_.tilt.counts_per_degree == 0) {
     return PtuStatus::failure({PtuErrorCode::Config, "counts_per_degree must not be 0", 0});
   }
   auto bus = open_bus_();
   if (!bus) {
-    return PtuStatus::failure(
-        {PtuErrorCode::Link, "opening CAN interface " + config_.interface, -bus.error()});
+    return PtuStatus::failure({PtuErrorCode::Link, "opening CAN interface " + config_.interface, -bus.error()});
   }
   bus_ = std::move(bus.value());
   emcy_counted_ = 0;
@@ -173,8 +169,8 @@ PtuStatus CanOpenPtu::doUpdate() {
   if (const int rc = master_->poll(0); rc < 0) {
     return PtuStatus::failure({PtuErrorCode::Link, "CAN bus: receiving", -rc});
   }
-  const uint64_t emcy = master_->monitor(config_.pan.node_id).emergencies +
-                        master_->monitor(config_.tilt.node_id).emergencies;
+  const uint64_t emcy =
+      master_->monitor(config_.pan.node_id).emergencies + master_->monitor(config_.tilt.node_id).emergencies;
   counters_.emergencies += emcy - emcy_counted_;
   emcy_counted_ = emcy;
   if (state() == PtuState::Fault) return ok();  // already reported; recover() re-checks

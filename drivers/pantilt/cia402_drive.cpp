@@ -19,8 +19,8 @@ std::string hex(const char* fmt, unsigned v) {
 }
 }  // namespace
 
-Cia402Drive::Cia402Drive(CanOpenMaster& master, std::string axis, CanOpenAxisConfig cfg,
-                         AxisLimits limits, const CanOpenTiming& timing)
+Cia402Drive::Cia402Drive(CanOpenMaster& master, std::string axis, CanOpenAxisConfig cfg, AxisLimits limits,
+                         const CanOpenTiming& timing)
     : master_(master),
       name_(axis + " (node " + std::to_string(cfg.node_id) + ")"),
       cfg_(cfg),
@@ -47,7 +47,9 @@ PtuError Cia402Drive::sdoError(const SdoError& e, bool upload, uint16_t index, u
       p.errno_value = -e.err;
       break;
     case SdoError::Kind::Abort:
-    case SdoError::Kind::Protocol: p.code = PtuErrorCode::Protocol; break;
+    case SdoError::Kind::Protocol:
+      p.code = PtuErrorCode::Protocol;
+      break;
   }
   return p;
 }
@@ -107,8 +109,7 @@ PtuError Cia402Drive::driveFault(uint16_t sw) const {
 }
 
 PtuStatus Cia402Drive::waitStatus(uint16_t mask, uint16_t want, const char* what, bool fault_ok) {
-  const auto deadline =
-      std::chrono::steady_clock::now() + std::chrono::milliseconds(timing_.state_timeout_ms);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(timing_.state_timeout_ms);
   uint16_t sw = 0;
   for (;;) {
     auto s = statusword();
@@ -126,8 +127,8 @@ PtuStatus Cia402Drive::waitStatus(uint16_t mask, uint16_t want, const char* what
     }
   }
   return PtuStatus::failure({PtuErrorCode::Timeout,
-                             name_ + ": waiting for " + what + ", statusword " + hex("0x%04X", sw) +
-                                 " (" + toString(decodeDriveState(sw)) + ")",
+                             name_ + ": waiting for " + what + ", statusword " + hex("0x%04X", sw) + " (" +
+                                 toString(decodeDriveState(sw)) + ")",
                              ETIMEDOUT});
 }
 
@@ -135,10 +136,9 @@ PtuStatus Cia402Drive::configure() {
   auto type = read(kDeviceType, 0);
   if (!type) return PtuStatus::failure(type.error());
   if ((type.value() & 0xFFFF) != 0x0192) {
-    return PtuStatus::failure({PtuErrorCode::Config,
-                               name_ + ": device type " + hex("0x%08X", type.value()) +
-                                   " is not a CiA 402 drive (profile 0x0192)",
-                               0});
+    return PtuStatus::failure(
+        {PtuErrorCode::Config,
+         name_ + ": device type " + hex("0x%08X", type.value()) + " is not a CiA 402 drive (profile 0x0192)", 0});
   }
   if (auto r = write(kProducerHeartbeatTime, 0, timing_.heartbeat_producer_ms, 2); !r) return r;
   if (auto r = write(kModesOfOperation, 0, static_cast<uint8_t>(kModeProfilePosition), 1); !r) {
@@ -178,8 +178,7 @@ PtuStatus Cia402Drive::enable() {
   if (!actual) return PtuStatus::failure(actual.error());
   if (auto r = write(kTargetPosition, 0, actual.value(), 4); !r) return r;
   if (auto r = controlword(kCmdShutdown); !r) return r;
-  if (auto r = waitStatus(0x6F, driveStateBits(DriveState::ReadyToSwitchOn), "ready to switch on");
-      !r) {
+  if (auto r = waitStatus(0x6F, driveStateBits(DriveState::ReadyToSwitchOn), "ready to switch on"); !r) {
     return r;
   }
   if (auto r = controlword(kCmdSwitchOn); !r) return r;
@@ -195,8 +194,7 @@ PtuStatus Cia402Drive::moveTo(double deg) {
   if (auto r = controlword(kCmdEnableOperation | kCwNewSetPoint | kCwChangeSetImmediately); !r) {
     return r;
   }
-  if (auto r = waitStatus(kSwSetPointAcknowledge, kSwSetPointAcknowledge, "set-point acknowledge");
-      !r) {
+  if (auto r = waitStatus(kSwSetPointAcknowledge, kSwSetPointAcknowledge, "set-point acknowledge"); !r) {
     return r;
   }
   // Completes the handshake; the drive then clears bit 12 and is ready for the next set-point.
@@ -267,18 +265,16 @@ PtuStatus Cia402Drive::supervise(bool powered) {
   const double now = master_.clock().now();
   const double limit_s = timing_.heartbeat_consumer_ms / 1000.0;
   if (timing_.heartbeat_consumer_ms > 0) {
-    const double since = m.heartbeat_seen && m.last_heartbeat_s > supervise_since_s_
-                             ? m.last_heartbeat_s
-                             : supervise_since_s_;
+    const double since =
+        m.heartbeat_seen && m.last_heartbeat_s > supervise_since_s_ ? m.last_heartbeat_s : supervise_since_s_;
     if (now - since > limit_s) {
       char buf[120];
-      std::snprintf(buf, sizeof buf, ": no heartbeat for %.0f ms (consumer time %d ms)",
-                    (now - since) * 1000.0, timing_.heartbeat_consumer_ms);
+      std::snprintf(buf, sizeof buf, ": no heartbeat for %.0f ms (consumer time %d ms)", (now - since) * 1000.0,
+                    timing_.heartbeat_consumer_ms);
       return PtuStatus::failure({PtuErrorCode::HeartbeatLost, name_ + buf, 0});
     }
   }
-  if (m.heartbeat_seen && m.last_heartbeat_s > supervise_since_s_ &&
-      m.nmt_state != NmtState::Operational) {
+  if (m.heartbeat_seen && m.last_heartbeat_s > supervise_since_s_ && m.nmt_state != NmtState::Operational) {
     return PtuStatus::failure({PtuErrorCode::DriveFault,
                                name_ + ": node left the operational state (NMT state " +
                                    hex("0x%02X", static_cast<unsigned>(m.nmt_state)) + ")",

@@ -19,24 +19,24 @@ struct CanOpenAxisConfig {
 
 // Timing of the CANopen conversation, shared by both axes.
 struct CanOpenTiming {
-  int sdo_timeout_ms = 100;           // per SDO try
-  int sdo_retries = 2;                // further tries after a timeout
-  int state_timeout_ms = 500;         // per power-state transition and set-point acknowledge
+  int sdo_timeout_ms = 100;              // per SDO try
+  int sdo_retries = 2;                   // further tries after a timeout
+  int state_timeout_ms = 500;            // per power-state transition and set-point acknowledge
   uint16_t heartbeat_producer_ms = 100;  // written to each node's 0x1017
-  int heartbeat_consumer_ms = 350;    // a node silent for longer is lost (-> Fault)
-  bool use_tpdo = true;               // statusword + position from TPDO1, else SDO polls
+  int heartbeat_consumer_ms = 350;       // a node silent for longer is lost (-> Fault)
+  bool use_tpdo = true;                  // statusword + position from TPDO1, else SDO polls
 };
 
 class Cia402Drive {
  public:
-  Cia402Drive(canopen::CanOpenMaster& master, std::string axis, CanOpenAxisConfig cfg,
-              AxisLimits limits, const CanOpenTiming& timing);
+  Cia402Drive(canopen::CanOpenMaster& master, std::string axis, CanOpenAxisConfig cfg, AxisLimits limits,
+              const CanOpenTiming& timing);
 
   // Checks the device type, sets heartbeat, mode 1 and the profile, and leaves the drive in
   // "ready to switch on" (power stage off). A drive in fault gives DriveFault.
   PtuStatus configure();
-  PtuStatus enable();   // -> operation enabled, set-point = current position
-  PtuStatus disable();  // -> ready to switch on
+  PtuStatus enable();            // -> operation enabled, set-point = current position
+  PtuStatus disable();           // -> ready to switch on
   PtuStatus moveTo(double deg);  // target + new set-point handshake (change immediately)
   PtuStatus halt();              // controlword bit 8: decelerate and hold
   PtuStatus faultReset();        // rising edge of bit 7, then back to ready to switch on

@@ -31,9 +31,7 @@ struct Cia402NodeSimulator::Node {
   uint64_t set_points = 0, sdo_requests = 0, resets = 0;
   int32_t max_abs_target = 0;
 
-  bool powered() const {
-    return state == DriveState::OperationEnabled || state == DriveState::QuickStopActive;
-  }
+  bool powered() const { return state == DriveState::OperationEnabled || state == DriveState::QuickStopActive; }
   bool reached() const {
     if (halted || state == DriveState::QuickStopActive) return vel == 0;
     return pos == static_cast<double>(target) && vel == 0;
@@ -47,8 +45,8 @@ double steadyNow() {
 }
 
 uint32_t le32(const uint8_t* p) {
-  return static_cast<uint32_t>(p[0]) | static_cast<uint32_t>(p[1]) << 8 |
-         static_cast<uint32_t>(p[2]) << 16 | static_cast<uint32_t>(p[3]) << 24;
+  return static_cast<uint32_t>(p[0]) | static_cast<uint32_t>(p[1]) << 8 | static_cast<uint32_t>(p[2]) << 16 |
+         static_cast<uint32_t>(p[3]) << 24;
 }
 
 can_frame sdoReply(uint8_t node, uint8_t cmd, uint16_t index, uint8_t sub, uint32_t data) {
@@ -65,8 +63,7 @@ can_frame sdoReply(uint8_t node, uint8_t cmd, uint16_t index, uint8_t sub, uint3
 
 }  // namespace
 
-Cia402NodeSimulator::Cia402NodeSimulator(std::unique_ptr<can::FrameTransport> bus,
-                                         std::vector<SimNodeConfig> nodes)
+Cia402NodeSimulator::Cia402NodeSimulator(std::unique_ptr<can::FrameTransport> bus, std::vector<SimNodeConfig> nodes)
     : bus_(std::move(bus)) {
   for (const auto& c : nodes) {
     auto n = std::make_unique<Node>();
@@ -152,9 +149,15 @@ void Cia402NodeSimulator::handle(const can_frame& f, double now) {
     for (auto& n : nodes_) {
       if (f.data[1] != 0 && f.data[1] != n->cfg.node_id) continue;
       switch (static_cast<NmtCommand>(f.data[0])) {
-        case NmtCommand::Start: n->nmt = NmtState::Operational; break;
-        case NmtCommand::Stop: n->nmt = NmtState::Stopped; break;
-        case NmtCommand::EnterPreOperational: n->nmt = NmtState::PreOperational; break;
+        case NmtCommand::Start:
+          n->nmt = NmtState::Operational;
+          break;
+        case NmtCommand::Stop:
+          n->nmt = NmtState::Stopped;
+          break;
+        case NmtCommand::EnterPreOperational:
+          n->nmt = NmtState::PreOperational;
+          break;
         case NmtCommand::ResetNode:
           rebootLocked(*n, now);
           break;
@@ -200,19 +203,50 @@ void Cia402NodeSimulator::handleSdo(Node& n, const can_frame& f) {
   bool writable = false;
   uint32_t value = 0;
   switch (index) {
-    case kDeviceType: size = 4; value = kDeviceTypeServoDrive; break;
-    case kErrorRegister: size = 1; value = n.error_register; break;
-    case kProducerHeartbeatTime: size = 2; writable = true; value = n.hb_ms; break;
-    case kErrorCode: size = 2; value = n.error_code; break;
-    case kControlword: size = 2; writable = true; value = n.cw; break;
-    case kStatusword: size = 2; value = statusword(n); break;
-    case kModesOfOperation: size = 1; writable = true; value = static_cast<uint8_t>(n.mode); break;
-    case kModesOfOperationDisplay: size = 1; value = static_cast<uint8_t>(n.mode); break;
+    case kDeviceType:
+      size = 4;
+      value = kDeviceTypeServoDrive;
+      break;
+    case kErrorRegister:
+      size = 1;
+      value = n.error_register;
+      break;
+    case kProducerHeartbeatTime:
+      size = 2;
+      writable = true;
+      value = n.hb_ms;
+      break;
+    case kErrorCode:
+      size = 2;
+      value = n.error_code;
+      break;
+    case kControlword:
+      size = 2;
+      writable = true;
+      value = n.cw;
+      break;
+    case kStatusword:
+      size = 2;
+      value = statusword(n);
+      break;
+    case kModesOfOperation:
+      size = 1;
+      writable = true;
+      value = static_cast<uint8_t>(n.mode);
+      break;
+    case kModesOfOperationDisplay:
+      size = 1;
+      value = static_cast<uint8_t>(n.mode);
+      break;
     case kPositionActual:
       size = 4;
       value = static_cast<uint32_t>(static_cast<int32_t>(std::lround(n.pos)));
       break;
-    case kTargetPosition: size = 4; writable = true; value = static_cast<uint32_t>(n.target_obj); break;
+    case kTargetPosition:
+      size = 4;
+      writable = true;
+      value = static_cast<uint32_t>(n.target_obj);
+      break;
     case kSoftwarePositionLimit:
       if (sub > 2) return abort(kAbortNoSubIndex);
       size = sub == 0 ? 1 : 4;
@@ -220,10 +254,23 @@ void Cia402NodeSimulator::handleSdo(Node& n, const can_frame& f) {
               : sub == 1 ? static_cast<uint32_t>(n.cfg.min_position)
                          : static_cast<uint32_t>(n.cfg.max_position);
       break;
-    case kProfileVelocity: size = 4; writable = true; value = n.pv; break;
-    case kProfileAcceleration: size = 4; writable = true; value = n.pa; break;
-    case kProfileDeceleration: size = 4; writable = true; value = n.pd; break;
-    default: return abort(kAbortNoObject);
+    case kProfileVelocity:
+      size = 4;
+      writable = true;
+      value = n.pv;
+      break;
+    case kProfileAcceleration:
+      size = 4;
+      writable = true;
+      value = n.pa;
+      break;
+    case kProfileDeceleration:
+      size = 4;
+      writable = true;
+      value = n.pd;
+      break;
+    default:
+      return abort(kAbortNoObject);
   }
   if (index != kSoftwarePositionLimit && sub != 0) return abort(kAbortNoSubIndex);
 
@@ -242,8 +289,12 @@ void Cia402NodeSimulator::handleSdo(Node& n, const can_frame& f) {
   uint32_t v = le32(&f.data[4]);
   if (size < 4) v &= (1u << (8 * size)) - 1;
   switch (index) {
-    case kProducerHeartbeatTime: n.hb_ms = static_cast<uint16_t>(v); break;
-    case kControlword: writeControlword(n, static_cast<uint16_t>(v), steadyNow()); break;
+    case kProducerHeartbeatTime:
+      n.hb_ms = static_cast<uint16_t>(v);
+      break;
+    case kControlword:
+      writeControlword(n, static_cast<uint16_t>(v), steadyNow());
+      break;
     case kModesOfOperation: {
       const auto m = static_cast<int8_t>(v);
       if (m != 0 && m != kModeProfilePosition) return abort(kAbortInvalidValue);
@@ -256,10 +307,17 @@ void Cia402NodeSimulator::handleSdo(Node& n, const can_frame& f) {
       if (mag > n.max_abs_target) n.max_abs_target = static_cast<int32_t>(std::min<int64_t>(mag, INT32_MAX));
       break;
     }
-    case kProfileVelocity: n.pv = v; break;
-    case kProfileAcceleration: n.pa = v; break;
-    case kProfileDeceleration: n.pd = v; break;
-    default: break;
+    case kProfileVelocity:
+      n.pv = v;
+      break;
+    case kProfileAcceleration:
+      n.pa = v;
+      break;
+    case kProfileDeceleration:
+      n.pd = v;
+      break;
+    default:
+      break;
   }
   sendLocked(sdoReply(id, kSdoScsDownloadResponse, index, sub, 0));
 }
@@ -286,28 +344,40 @@ void Cia402NodeSimulator::writeControlword(Node& n, uint16_t cw, double now) {
   switch (n.state) {
     case DriveState::NotReadyToSwitchOn:
     case DriveState::FaultReactionActive:
-    case DriveState::Fault: break;
+    case DriveState::Fault:
+      break;
     case DriveState::SwitchOnDisabled:
       if (shutdown) n.state = DriveState::ReadyToSwitchOn;
       break;
     case DriveState::ReadyToSwitchOn:
-      if (switch_on) n.state = DriveState::SwitchedOn;
-      else if (disable_voltage || quick_stop) n.state = DriveState::SwitchOnDisabled;
+      if (switch_on)
+        n.state = DriveState::SwitchedOn;
+      else if (disable_voltage || quick_stop)
+        n.state = DriveState::SwitchOnDisabled;
       break;
     case DriveState::SwitchedOn:
-      if (enable_op) n.state = DriveState::OperationEnabled;
-      else if (shutdown) n.state = DriveState::ReadyToSwitchOn;
-      else if (disable_voltage || quick_stop) n.state = DriveState::SwitchOnDisabled;
+      if (enable_op)
+        n.state = DriveState::OperationEnabled;
+      else if (shutdown)
+        n.state = DriveState::ReadyToSwitchOn;
+      else if (disable_voltage || quick_stop)
+        n.state = DriveState::SwitchOnDisabled;
       break;
     case DriveState::OperationEnabled:
-      if (switch_on) n.state = DriveState::SwitchedOn;
-      else if (shutdown) n.state = DriveState::ReadyToSwitchOn;
-      else if (disable_voltage) n.state = DriveState::SwitchOnDisabled;
-      else if (quick_stop) n.state = DriveState::QuickStopActive;
+      if (switch_on)
+        n.state = DriveState::SwitchedOn;
+      else if (shutdown)
+        n.state = DriveState::ReadyToSwitchOn;
+      else if (disable_voltage)
+        n.state = DriveState::SwitchOnDisabled;
+      else if (quick_stop)
+        n.state = DriveState::QuickStopActive;
       break;
     case DriveState::QuickStopActive:
-      if (enable_op) n.state = DriveState::OperationEnabled;
-      else if (disable_voltage) n.state = DriveState::SwitchOnDisabled;
+      if (enable_op)
+        n.state = DriveState::OperationEnabled;
+      else if (disable_voltage)
+        n.state = DriveState::SwitchOnDisabled;
       break;
   }
   if (n.state == DriveState::OperationEnabled && before != DriveState::OperationEnabled &&

@@ -24,8 +24,8 @@ struct SimNodeConfig {
   int32_t min_position = -1'000'000;  // 0x607D: targets are clamped here (statusword bit 11)
   int32_t max_position = 1'000'000;
   int32_t start_position = 0;
-  uint16_t heartbeat_ms = 0;     // initial 0x1017 (the master writes its own)
-  int tpdo_inhibit_ms = 5;       // at most one TPDO1 per this while only the position changes
+  uint16_t heartbeat_ms = 0;  // initial 0x1017 (the master writes its own)
+  int tpdo_inhibit_ms = 5;    // at most one TPDO1 per this while only the position changes
 };
 
 struct SimNodeSnapshot {
@@ -34,9 +34,9 @@ struct SimNodeSnapshot {
   uint16_t statusword = 0;
   uint16_t controlword = 0;
   int8_t mode = 0;
-  double position = 0;   // counts
-  double velocity = 0;   // counts/s
-  int32_t target = 0;    // the set-point in force
+  double position = 0;  // counts
+  double velocity = 0;  // counts/s
+  int32_t target = 0;   // the set-point in force
   uint32_t profile_velocity = 0;
   uint32_t profile_acceleration = 0;
   uint64_t set_points = 0;     // set-points accepted (new-set-point rising edges)

@@ -27,8 +27,8 @@ bool linkLost(int err) {
 }
 
 bool retryable(int err) {
-  return err == ETIMEDOUT || err == EMBBADCRC || err == EMBBADDATA || err == EMBBADSLAVE ||
-         err == EMBMDATA || err == ECONNRESET || err == EPIPE || err == EIO;
+  return err == ETIMEDOUT || err == EMBBADCRC || err == EMBBADDATA || err == EMBBADSLAVE || err == EMBMDATA ||
+         err == ECONNRESET || err == EPIPE || err == EIO;
 }
 
 int32_t toCounts(const modbus::AxisRegisters& a, double deg) {
@@ -52,8 +52,7 @@ ModbusPtu::ModbusPtu(ModbusPtuConfig config, PtuLimits limits, const Clock& cloc
 ModbusPtu::~ModbusPtu() { cleanup(); }
 
 template <typename Op>
-PtuStatus ModbusPtu::transact(const char* axis, const char* function, uint16_t address, int count,
-                              Op op) {
+PtuStatus ModbusPtu::transact(const char* axis, const char* function, uint16_t address, int count, Op op) {
   char head[160];
   std::snprintf(head, sizeof head, "%s: %s %u x%d (slave %d)", axis, function, address, count, config_.link.slave_id);
   if (link_lost_ || !ctx_) {
@@ -147,26 +146,24 @@ PtuStatus ModbusPtu::writeInt32(const char* axis, uint16_t address, int32_t valu
 PtuStatus ModbusPtu::readInt32(const char* axis, modbus::ValueInput in, int32_t* value) {
   uint16_t regs[2] = {0, 0};
   const bool input = in.table == Table::InputRegister;
-  auto r = transact(axis, input ? "read input registers" : "read holding registers", in.address, 2,
-                    [&] {
-                      const int rc = input ? modbus_read_input_registers(ctx_, in.address, 2, regs)
-                                           : modbus_read_registers(ctx_, in.address, 2, regs);
-                      if (rc != -1 && rc != 2) errno = EMBBADDATA;
-                      return rc == 2 ? rc : -1;
-                    });
+  auto r = transact(axis, input ? "read input registers" : "read holding registers", in.address, 2, [&] {
+    const int rc = input ? modbus_read_input_registers(ctx_, in.address, 2, regs)
+                         : modbus_read_registers(ctx_, in.address, 2, regs);
+    if (rc != -1 && rc != 2) errno = EMBBADDATA;
+    return rc == 2 ? rc : -1;
+  });
   if (r) *value = modbus::getInt32(regs, config_.registers.word_order);
   return r;
 }
 
 PtuStatus ModbusPtu::readWord(const char* axis, modbus::ValueInput in, uint16_t* value) {
   const bool input = in.table == Table::InputRegister;
-  return transact(axis, input ? "read input registers" : "read holding registers", in.address, 1,
-                  [&] {
-                    const int rc = input ? modbus_read_input_registers(ctx_, in.address, 1, value)
-                                         : modbus_read_registers(ctx_, in.address, 1, value);
-                    if (rc != -1 && rc != 1) errno = EMBBADDATA;
-                    return rc == 1 ? rc : -1;
-                  });
+  return transact(axis, input ? "read input registers" : "read holding registers", in.address, 1, [&] {
+    const int rc = input ? modbus_read_input_registers(ctx_, in.address, 1, value)
+                         : modbus_read_registers(ctx_, in.address, 1, value);
+    if (rc != -1 && rc != 1) errno = EMBBADDATA;
+    return rc == 1 ? rc : -1;
+  });
 }
 
 Result<ModbusPtu::Status, PtuError> ModbusPtu::readStatus() {
@@ -177,14 +174,13 @@ Result<ModbusPtu::Status, PtuError> ModbusPtu::readStatus() {
     // Adjacent status words: one request for both axes.
     uint16_t regs[2] = {0, 0};
     const bool input = m.pan.status.table == Table::InputRegister;
-    auto r = transact("pan+tilt", input ? "read input registers" : "read holding registers",
-                      m.pan.status.address, 2, [&] {
-                        const int rc =
-                            input ? modbus_read_input_registers(ctx_, m.pan.status.address, 2, regs)
-                                  : modbus_read_registers(ctx_, m.pan.status.address, 2, regs);
-                        if (rc != -1 && rc != 2) errno = EMBBADDATA;
-                        return rc == 2 ? rc : -1;
-                      });
+    auto r =
+        transact("pan+tilt", input ? "read input registers" : "read holding registers", m.pan.status.address, 2, [&] {
+          const int rc = input ? modbus_read_input_registers(ctx_, m.pan.status.address, 2, regs)
+                               : modbus_read_registers(ctx_, m.pan.status.address, 2, regs);
+          if (rc != -1 && rc != 2) errno = EMBBADDATA;
+          return rc == 2 ? rc : -1;
+        });
     if (!r) return R::failure(r.error());
     s.pan = regs[0];
     s.tilt = regs[1];
@@ -198,15 +194,14 @@ Result<ModbusPtu::Status, PtuError> ModbusPtu::readStatus() {
 
 PtuError ModbusPtu::faultError(const Status& s) const {
   char buf[160];
-  std::snprintf(buf, sizeof buf, "drive reports a fault: status pan 0x%04X, tilt 0x%04X (fault bit %d)",
-                s.pan, s.tilt, config_.registers.bits.fault);
+  std::snprintf(buf, sizeof buf, "drive reports a fault: status pan 0x%04X, tilt 0x%04X (fault bit %d)", s.pan, s.tilt,
+                config_.registers.bits.fault);
   return {PtuErrorCode::DriveFault, buf, 0};
 }
 
 template <typename Pred>
 PtuStatus ModbusPtu::waitStatus(const char* what, Pred want, bool fault_ok) {
-  const auto deadline =
-      std::chrono::steady_clock::now() + std::chrono::milliseconds(config_.state_timeout_ms);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(config_.state_timeout_ms);
   Status s;
   for (;;) {
     auto r = readStatus();
@@ -219,8 +214,8 @@ PtuStatus ModbusPtu::waitStatus(const char* what, Pred want, bool fault_ok) {
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
   char buf[160];
-  std::snprintf(buf, sizeof buf, "waiting for %s: status pan 0x%04X, tilt 0x%04X after %d ms", what,
-                s.pan, s.tilt, config_.state_timeout_ms);
+  std::snprintf(buf, sizeof buf, "waiting for %s: status pan 0x%04X, tilt 0x%04X after %d ms", what, s.pan, s.tilt,
+                config_.state_timeout_ms);
   return PtuStatus::failure({PtuErrorCode::Timeout, buf, ETIMEDOUT});
 }
 
@@ -239,8 +234,7 @@ PtuStatus ModbusPtu::openLink(const char* what) {
     return PtuStatus::failure({PtuErrorCode::Config, where_ + ": invalid slave id " + std::to_string(l.slave_id), 0});
   }
   const int ms = std::max(1, l.response_timeout_ms);
-  modbus_set_response_timeout(ctx_, static_cast<uint32_t>(ms / 1000),
-                              static_cast<uint32_t>((ms % 1000) * 1000));
+  modbus_set_response_timeout(ctx_, static_cast<uint32_t>(ms / 1000), static_cast<uint32_t>((ms % 1000) * 1000));
   // libmodbus waits its default 500 ms between the bytes of a reply: an incomplete frame would
   // hold the PTU thread 0.5 s per try whatever response_timeout_ms says (found by fuzz_modbus).
   modbus_set_byte_timeout(ctx_, static_cast<uint32_t>(ms / 1000), static_cast<uint32_t>((ms % 1000) * 1000));
@@ -330,8 +324,8 @@ PtuStatus ModbusPtu::doDeactivate() {
   if (!a) return a;
   if (!b) return b;
   const int eb = m.bits.enabled;
-  return waitStatus("both axes disabled",
-                    [&](const Status& s) { return !bit(s.pan, eb) && !bit(s.tilt, eb); }, true);
+  return waitStatus(
+      "both axes disabled", [&](const Status& s) { return !bit(s.pan, eb) && !bit(s.tilt, eb); }, true);
 }
 
 void ModbusPtu::doCleanup() {
@@ -353,8 +347,8 @@ PtuStatus ModbusPtu::doRecover() {
   }
   if (auto r = writeBit("pan+tilt", config_.registers.fault_reset, true); !r) return r;
   const int fb = config_.registers.bits.fault;
-  if (auto r = waitStatus("faults cleared",
-                          [&](const Status& s) { return !bit(s.pan, fb) && !bit(s.tilt, fb); }, true);
+  if (auto r = waitStatus(
+          "faults cleared", [&](const Status& s) { return !bit(s.pan, fb) && !bit(s.tilt, fb); }, true);
       !r) {
     return r;
   }
@@ -413,8 +407,8 @@ Result<bool, PtuError> ModbusPtu::doTargetReached() {
   const auto& b = config_.registers.bits;
   if (bit(s.value().pan, b.fault) || bit(s.value().tilt, b.fault)) return R::failure(faultError(s.value()));
   if (auto e = poweredMismatch(s.value())) return R::failure(*e);
-  return bit(s.value().pan, b.reached) && bit(s.value().tilt, b.reached) &&
-         !bit(s.value().pan, b.moving) && !bit(s.value().tilt, b.moving);
+  return bit(s.value().pan, b.reached) && bit(s.value().tilt, b.reached) && !bit(s.value().pan, b.moving) &&
+         !bit(s.value().tilt, b.moving);
 }
 
 PtuStatus ModbusPtu::doUpdate() {

@@ -17,10 +17,17 @@ PtuStatus PtuBase::wrongState(const char* call) {
 
 PtuError PtuBase::fail(PtuError e) {
   switch (e.code) {
-    case PtuErrorCode::Timeout: ++counters_.timeouts; break;
-    case PtuErrorCode::Link: ++counters_.link_errors; break;
-    case PtuErrorCode::Protocol: ++counters_.protocol_errors; break;
-    default: break;
+    case PtuErrorCode::Timeout:
+      ++counters_.timeouts;
+      break;
+    case PtuErrorCode::Link:
+      ++counters_.link_errors;
+      break;
+    case PtuErrorCode::Protocol:
+      ++counters_.protocol_errors;
+      break;
+    default:
+      break;
   }
   // Faults the hardware raised, and a link we can no longer rely on while the drives may be
   // powered: the daemon must not go on commanding moves.

@@ -1,11 +1,11 @@
 // A CANopen PTU on a socketpair bus against the CiA 402 node simulator (nodes 1 = pan, 2 = tilt).
 #pragma once
 
-#include <gtest/gtest.h>
-
 #include <chrono>
 #include <memory>
 #include <thread>
+
+#include <gtest/gtest.h>
 
 #include "can/socketpair_transport.h"
 #include "pantilt/canopen_ptu.h"
@@ -43,8 +43,7 @@ class CanOpenPtuTest : public ::testing::Test {
     ASSERT_TRUE(bus) << "socketpair: " << bus.error();
     canopen::SimNodeConfig pan{1, -20000, 20000, 0, boot_heartbeat_ms, 5};
     canopen::SimNodeConfig tilt{2, -20000, 20000, 500, boot_heartbeat_ms, 5};
-    sim_ = std::make_unique<canopen::Cia402NodeSimulator>(std::move(bus.value().nodes),
-                                                          std::vector{pan, tilt});
+    sim_ = std::make_unique<canopen::Cia402NodeSimulator>(std::move(bus.value().nodes), std::vector{pan, tilt});
     sim_->start();
     auto master_end = std::make_shared<std::unique_ptr<can::FrameTransport>>(std::move(bus.value().master));
     BusOpener opener = [master_end]() -> Result<std::unique_ptr<can::FrameTransport>, int> {
