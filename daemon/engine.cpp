@@ -7,6 +7,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include "common/angles.h"
+#include "common/overloaded.h"
 #include "engine_impl.h"
 #include "engine_params.h"
 #include "pantilt/robot_base.h"
@@ -17,22 +19,6 @@
 namespace saccade::daemon::engine {
 
 using nlohmann::json;
-
-namespace {
-
-template <class... Ts>
-struct Overloaded : Ts... {
-  using Ts::operator()...;
-};
-template <class... Ts>
-Overloaded(Ts...) -> Overloaded<Ts...>;
-
-double wrap360(double d) {
-  d = std::fmod(d, 360.0);
-  return d < 0 ? d + 360.0 : d;
-}
-
-}  // namespace
 
 Engine::Engine(const Config& config, Counters& counters)
     : config_(config),

@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 #include <spdlog/spdlog.h>
 
+#include "common/angles.h"
 #include "engine_impl.h"
 #include "engine_params.h"
 #include "sim/world.h"
@@ -25,15 +26,6 @@ namespace {
 std::string lower(std::string s) {
   for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return s;
-}
-
-double wrap360(double d) {
-  d = std::fmod(d, 360.0);
-  return d < 0 ? d + 360.0 : d;
-}
-double wrap180(double d) {
-  d = wrap360(d);
-  return d > 180.0 ? d - 360.0 : d;
 }
 
 // Sleeps up to s seconds of real time, beating; false when the thread is stopping.

@@ -4,17 +4,11 @@
 #include <cmath>
 #include <numbers>
 
+#include "common/angles.h"
+
 namespace saccade::geometry {
 namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
-
-// Wraps an angle in degrees into (-180, 180].
-double wrap180(double a) {
-  a = std::fmod(a, 360.0);
-  if (a <= -180) a += 360;
-  if (a > 180) a -= 360;
-  return a;
-}
 }  // namespace
 
 Pose PanTiltKinematics::forward(const PanTilt& pt) const {
@@ -85,8 +79,8 @@ Eigen::Vector3d worldToHead(const Eigen::Vector3d& p_world, double heading_deg) 
   return rotationYaw(-heading_deg * kDeg) * p_world;
 }
 
-AzEl worldDirectionOfTelephotoPixel(const PanTiltKinematics& k, const PanTilt& pt,
-                                    const Eigen::Vector2d& px, double heading_deg) {
+AzEl worldDirectionOfTelephotoPixel(const PanTiltKinematics& k, const PanTilt& pt, const Eigen::Vector2d& px,
+                                    double heading_deg) {
   const Eigen::Vector3d ray_head = k.forward(pt).rotation() * k.telephoto.pixelToRay(px);
   return azElFromDirection(headToWorld(ray_head, heading_deg));
 }

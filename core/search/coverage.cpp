@@ -4,17 +4,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/angles.h"
+
 namespace saccade::search {
 
 namespace {
 constexpr double kDeg = M_PI / 180.0;
-
-// Azimuth in [0, 360).
-double wrap360(double az) {
-  double a = std::fmod(az, 360.0);
-  if (a < 0) a += 360.0;
-  return a >= 360.0 ? 0.0 : a;
-}
 }  // namespace
 
 std::optional<std::string> CoverageParams::validate(const std::string& prefix) const {

@@ -11,19 +11,13 @@
 #include "attention/contributions.h"
 #include "attention/object_map.h"
 #include "attention/top_down.h"
+#include "common/overloaded.h"
 #include "geometry/stereo_match.h"
 #include "verify/appearance.h"
 
 namespace saccade::search {
 
 namespace {
-template <class... Ts>
-struct Overloaded : Ts... {
-  using Ts::operator()...;
-};
-template <class... Ts>
-Overloaded(Ts...) -> Overloaded<Ts...>;
-
 constexpr double kRadToDeg = 180.0 / M_PI;
 }  // namespace
 

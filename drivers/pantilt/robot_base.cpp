@@ -3,20 +3,18 @@
 #include <cmath>
 #include <cstdio>
 
+#include "common/angles.h"
+
 namespace saccade::pantilt {
 
 namespace {
 PtuStatus ok() { return Done{}; }
-double wrap360(double d) {
-  d = std::fmod(d, 360.0);
-  return d < 0 ? d + 360.0 : d;
-}
 }  // namespace
 
 SimulatedBase::SimulatedBase(SimulatedBaseConfig config, const Clock& clock)
     : clock_(clock),
-      model_(90.0 / (config.seconds_per_90_deg > 0 ? config.seconds_per_90_deg : 1e-9),
-             config.settle_s, wrap360(config.start_heading_deg)) {}
+      model_(90.0 / (config.seconds_per_90_deg > 0 ? config.seconds_per_90_deg : 1e-9), config.settle_s,
+             wrap360(config.start_heading_deg)) {}
 
 PtuStatus SimulatedBase::rotateBy(double delta_deg) {
   const double now = clock_.now();
@@ -34,8 +32,8 @@ PtuStatus SimulatedBase::rotateBy(double delta_deg) {
 
 Result<bool, PtuError> SimulatedBase::done() { return !model_.moving(clock_.now()); }
 
-ExternalBase::ExternalBase(double timeout_s, std::function<void(const RotateRequest&)> emit,
-                           const Clock& clock, double start_heading_deg)
+ExternalBase::ExternalBase(double timeout_s, std::function<void(const RotateRequest&)> emit, const Clock& clock,
+                           double start_heading_deg)
     : timeout_s_(timeout_s), emit_(std::move(emit)), clock_(clock), heading_deg_(wrap360(start_heading_deg)) {}
 
 PtuStatus ExternalBase::rotateBy(double delta_deg) {
@@ -43,10 +41,9 @@ PtuStatus ExternalBase::rotateBy(double delta_deg) {
   {
     std::lock_guard lock(mutex_);
     if (pending_) {
-      return PtuStatus::failure({PtuErrorCode::WrongState,
-                                 "robot base: rotate request " + std::to_string(pending_->id) +
-                                     " is still waiting for its confirmation",
-                                 0});
+      return PtuStatus::failure(
+          {PtuErrorCode::WrongState,
+           "robot base: rotate request " + std::to_string(pending_->id) + " is still waiting for its confirmation", 0});
     }
     if (!std::isfinite(delta_deg)) {
       return PtuStatus::failure({PtuErrorCode::OutOfLimits, "robot base: rotation is not finite", 0});
@@ -73,8 +70,8 @@ Result<bool, PtuError> ExternalBase::done() {
     return true;
   }
   if (answer_ == Answer::Failed) {
-    const std::string ctx = "robot base: the controller failed rotate request " +
-                            std::to_string(pending_->id) + (reason_.empty() ? "" : ": " + reason_);
+    const std::string ctx = "robot base: the controller failed rotate request " + std::to_string(pending_->id) +
+                            (reason_.empty() ? "" : ": " + reason_);
     pending_.reset();
     return R::failure({PtuErrorCode::DriveFault, ctx, 0});
   }
@@ -103,14 +100,12 @@ std::optional<RotateRequest> ExternalBase::pending() const {
   return pending_;
 }
 
-PtuStatus ExternalBase::confirm(uint64_t id, bool ok_, std::optional<double> heading_deg,
-                                std::string reason) {
+PtuStatus ExternalBase::confirm(uint64_t id, bool ok_, std::optional<double> heading_deg, std::string reason) {
   std::lock_guard lock(mutex_);
   if (!pending_ || pending_->id != id) {
-    return PtuStatus::failure({PtuErrorCode::WrongState,
-                               "robot base: no rotate request " + std::to_string(id) +
-                                   " is waiting (stale, timed out or never sent)",
-                               0});
+    return PtuStatus::failure(
+        {PtuErrorCode::WrongState,
+         "robot base: no rotate request " + std::to_string(id) + " is waiting (stale, timed out or never sent)", 0});
   }
   if (answer_ != Answer::None) {
     return PtuStatus::failure(

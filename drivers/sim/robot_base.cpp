@@ -3,17 +3,14 @@
 #include <algorithm>
 #include <cmath>
 
-namespace saccade::sim {
-namespace {
-double wrap360(double a) {
-  a = std::fmod(a, 360.0);
-  return a < 0 ? a + 360.0 : a;
-}
-}  // namespace
+#include "common/angles.h"
 
+namespace saccade::sim {
 RobotBase::RobotBase(double rate_dps, double settle_s, double heading_deg)
-    : rate_dps_(rate_dps > 0 ? rate_dps : 18), settle_s_(std::max(0.0, settle_s)),
-      from_deg_(wrap360(heading_deg)), to_deg_(from_deg_) {}
+    : rate_dps_(rate_dps > 0 ? rate_dps : 18),
+      settle_s_(std::max(0.0, settle_s)),
+      from_deg_(wrap360(heading_deg)),
+      to_deg_(from_deg_) {}
 
 double RobotBase::rotateTo(double heading_deg, double now_s, bool clockwise_only) {
   from_deg_ = headingAt(now_s);

@@ -8,6 +8,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "common/angles.h"
+
 namespace saccade::sim {
 namespace {
 
@@ -17,11 +19,6 @@ constexpr int kTileBorder = 2;     // replicated border around each atlas tile (
 constexpr double kNear = 0.02;     // near clipping plane, metres
 
 using Eigen::Vector3d;
-
-double wrap360(double a) {
-  a = std::fmod(a, 360.0);
-  return a < 0 ? a + 360.0 : a;
-}
 
 // SplitMix64: a small, well-mixed hash so that (seed, frame, camera) picks the noise window.
 std::uint64_t mix(std::uint64_t x) {
