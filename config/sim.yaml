@@ -28,7 +28,7 @@ drivers:
 sim:
   scene: scenes/default.yaml          # relative to this file
   time_scale: 1.0                     # > 1: the simulated world runs faster than real time
-  seed: 1
+  seed: 0                             # 0: the scene's own noise seed; else replaces it
 
 # The simulated cameras (sizes, fields of view, baseline) are the scene file's head: block; the
 # camera.left/right/tele blocks of config/robot.yaml are for drivers.camera: v4l2.

@@ -398,6 +398,7 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
     r.number("ratio", c.verify.ratio, 0.1, 1.0);
     r.integer("max_features", c.verify.max_features, 10, 100000);
     r.number("ransac_px", c.verify.ransac_px, 0.1, 100);
+    r.integer("early_negative_matches", c.verify.early_negative_matches, 0, 100000);
     r.with("max_sample_side", [&](const YAML::Node& n, const std::string& f) {
       c.verify.max_sample_side = r.toInt(n, f, 0, 16384);
       if (c.verify.max_sample_side > 0 && c.verify.max_sample_side < 64)
@@ -426,6 +427,8 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
     r.number("max_modelled_s", c.search.max_modelled_s, 0, 1e6);
     r.choice("contribution_region", c.search.contribution_region, {"outline", "candidate_box"});
     r.choice("contribution_cms", c.search.contribution_cms, {"retuned", "measured"});
+    r.boolean("verify_hint", c.search.verify_hint);
+    r.boolean("contrast_contributions", c.search.contrast_contributions);
     r.integer("views", c.search.views, 1, 64);
     r.number("rotate_deg", c.search.rotate_deg, -360, 360);
     r.integer("max_fixations", c.search.max_fixations, 1, 100000);

@@ -53,7 +53,7 @@ struct DriversConfig {
 struct SimConfig {
   std::string scene;        // resolved against the config file's folder
   double time_scale = 1.0;  // > 1 runs the simulated world faster than real time
-  int seed = 1;
+  int seed = 0;             // not 0: replaces the scene's noise seed
   // The simulated world as mock hardware behind the real drivers (daemon/mock_hardware.h): with
   // drivers.camera: v4l2 the V4L2 driver runs over a simulated kernel whose cameras see the
   // scene; with drivers.ptu: canopen the CiA 402 master talks over a socketpair CAN bus to
@@ -124,7 +124,8 @@ struct VerifyConfig {
   double ratio = 0.75;    // Lowe's ratio test
   int max_features = 1500;
   double ransac_px = 3.0;
-  int max_sample_side = 1024;  // a larger sample is downscaled to this long side first (0: never)
+  int max_sample_side = 1024;      // a larger sample is downscaled to this long side first (0: never)
+  int early_negative_matches = 0;  // stop a candidate's attempts after a frame with fewer matches (0: never)
 };
 
 struct SearchConfig {
@@ -145,6 +146,8 @@ struct SearchConfig {
   double max_modelled_s = 0;                    // 0: no budget in modelled seconds
   std::string contribution_region = "outline";  // outline | candidate_box
   std::string contribution_cms = "retuned";     // retuned | measured
+  bool verify_hint = false;                     // verify on a crop around where the candidate should appear
+  bool contrast_contributions = false;          // eqs. 2, 3 on target-to-view contrast (docs/model.md)
   int views = 4;
   double rotate_deg = 90;
   int max_fixations = 1000;  // a complete search of 4 views (the coverage pass) takes up to ~900

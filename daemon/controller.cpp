@@ -317,9 +317,10 @@ void Controller::handle(ControlRequest& r) {
       try {
         // The descriptor lives as long as the thread that reads through it.
         std::shared_ptr<const UniqueFd> fd = by_fd ? r.fd : nullptr;
-        p->prepared = std::async(std::launch::async, [this, config = config_, sample, fd] {
+        const bool grey = engine_->sampleIsGrey(sample);
+        p->prepared = std::async(std::launch::async, [this, config = config_, sample, fd, grey] {
           pthread_setname_np(pthread_self(), "sample-prep");
-          PreparedSample prepared = prepareSample(config, sample, fd ? fd->get() : -1);
+          PreparedSample prepared = prepareSample(config, sample, fd ? fd->get() : -1, grey);
           inbox_.push(Wake{});  // the controller outlives this thread: ~PendingStart waits for it
           return prepared;
         });

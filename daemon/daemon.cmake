@@ -26,7 +26,7 @@ target_link_libraries(saccade_daemon PUBLIC saccade_camera saccade_pantilt)
 # or a robot's), where core/search, core/verify and drivers/sim are in the tree; without them
 # saccaded still runs and answers `search` with no_engine.
 if(TARGET saccade_search AND TARGET saccade_verify AND TARGET saccade_sim)
-  target_sources(saccade_daemon PRIVATE ${CMAKE_CURRENT_LIST_DIR}/engine.cpp ${CMAKE_CURRENT_LIST_DIR}/engine_threads.cpp ${CMAKE_CURRENT_LIST_DIR}/engine_bench.cpp
+  target_sources(saccade_daemon PRIVATE ${CMAKE_CURRENT_LIST_DIR}/engine.cpp ${CMAKE_CURRENT_LIST_DIR}/engine_threads.cpp ${CMAKE_CURRENT_LIST_DIR}/engine_bench.cpp ${CMAKE_CURRENT_LIST_DIR}/engine_virtual.cpp
     ${CMAKE_CURRENT_LIST_DIR}/devices.cpp ${CMAKE_CURRENT_LIST_DIR}/recovery.cpp ${CMAKE_CURRENT_LIST_DIR}/search_log.cpp
     ${CMAKE_CURRENT_LIST_DIR}/mock_hardware.cpp ${CMAKE_CURRENT_LIST_DIR}/engine_params.cpp)
   target_link_libraries(saccade_daemon PUBLIC saccade_search saccade_verify saccade_sim opencv_imgproc opencv_imgcodecs

@@ -32,12 +32,26 @@ std::int64_t steadyNowNs() {
 
 WorldClock::WorldClock(double scale) : scale_(scale > 0 ? scale : 1.0), t0_ns_(steadyNowNs()) {}
 
-double WorldClock::now() const { return fromSteadyNs(steadyNowNs()); }
+std::unique_ptr<WorldClock> WorldClock::virtualTime() {
+  auto c = std::make_unique<WorldClock>(1.0);
+  c->virtual_ = true;
+  return c;
+}
 
-double WorldClock::fromSteadyNs(std::int64_t ns) const { return scale_ * static_cast<double>(ns - t0_ns_) * 1e-9; }
+double WorldClock::now() const { return virtual_ ? manual_.now() : fromSteadyNs(steadyNowNs()); }
+
+double WorldClock::fromSteadyNs(std::int64_t ns) const {
+  if (virtual_) return manual_.now();
+  return scale_ * static_cast<double>(ns - t0_ns_) * 1e-9;
+}
 
 SteadyClk::duration WorldClock::real(double world_s) const {
+  if (virtual_) return SteadyClk::duration::zero();
   return std::chrono::duration_cast<SteadyClk::duration>(std::chrono::duration<double>(world_s / scale_));
+}
+
+void WorldClock::advance(double world_s) {
+  if (virtual_ && world_s > 0) manual_.advance(world_s);
 }
 
 namespace {
@@ -386,6 +400,20 @@ class FaultyPtu final : public pantilt::Ptu {
   std::optional<pantilt::PtuError> fault_;
 };
 
+// The scene of sim.scene; sim.seed, when not 0, replaces the scene's noise seed.
+std::string loadWorld(const Config& config, Devices& out) {
+  try {
+    sim::Scene scene = sim::loadScene(config.sim.scene);
+    if (config.sim.seed != 0) scene.seed = static_cast<std::uint64_t>(config.sim.seed);
+    out.world = std::make_unique<sim::World>(std::move(scene));
+  } catch (const sim::SceneError& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    return "scene " + config.sim.scene + ": " + e.what();
+  }
+  return "";
+}
+
 }  // namespace
 
 std::unique_ptr<WideSource> makeV4L2Wide(const Config& config, camera::Syscalls& sys, bool usb_reset) {
@@ -407,18 +435,16 @@ std::unique_ptr<pantilt::Ptu> withFaults(std::unique_ptr<pantilt::Ptu> inner, st
                                      std::move(reset_drive));
 }
 
-std::string makeDevices(const Config& config, Devices& out, std::function<void(const pantilt::RotateRequest&)> rotate) {
+std::string makeDevices(const Config& config, Devices& out, std::function<void(const pantilt::RotateRequest&)> rotate,
+                        bool virtual_time) {
   const auto& d = config.drivers;
   const bool all_sim = d.camera == "sim" && d.ptu == "sim" && d.base == "sim";
-  out.clock = std::make_unique<WorldClock>(all_sim ? config.sim.time_scale : 1.0);
+  if (virtual_time && (!all_sim || config.sim.mock_hardware))
+    return "a virtual clock needs every driver simulated (drivers.camera, ptu and base: sim; no sim.mock_hardware)";
+  out.clock =
+      virtual_time ? WorldClock::virtualTime() : std::make_unique<WorldClock>(all_sim ? config.sim.time_scale : 1.0);
   if (d.camera == "sim") {
-    try {
-      out.world = std::make_unique<sim::World>(sim::loadScene(config.sim.scene));
-    } catch (const sim::SceneError& e) {
-      return e.what();
-    } catch (const std::exception& e) {
-      return "scene " + config.sim.scene + ": " + e.what();
-    }
+    if (auto e = loadWorld(config, out); !e.empty()) return e;
     out.pose = std::make_unique<PoseSlot>();
     out.wide = std::make_unique<SimWide>(*out.world);
     out.tele = std::make_unique<SimTele>(*out.world, *out.pose, *out.clock);
@@ -426,13 +452,7 @@ std::string makeDevices(const Config& config, Devices& out, std::function<void(c
     if (!config.camera.has_rig || !config.camera.rig.tele)
       return "drivers.camera: v4l2 needs camera.left, camera.right (or side_by_side) and camera.tele";
     if (config.sim.mock_hardware) {
-      try {
-        out.world = std::make_unique<sim::World>(sim::loadScene(config.sim.scene));
-      } catch (const sim::SceneError& e) {
-        return e.what();
-      } catch (const std::exception& e) {
-        return "scene " + config.sim.scene + ": " + e.what();
-      }
+      if (auto e = loadWorld(config, out); !e.empty()) return e;
       out.pose = std::make_unique<PoseSlot>();
     } else {
       out.wide = makeV4L2Wide(config, camera::linuxSyscalls(), true);

@@ -40,18 +40,27 @@ using Ms = std::chrono::milliseconds;
 // sim.time_scale (world seconds), so that tests run the world faster than real time. Every
 // device, the stabiliser and the modelled times read it; frame stamps (steady-clock ns) are
 // turned into it with fromSteadyNs(). Thread-safe (immutable).
+//
+// A virtual clock (virtualTime()) moves only when advance() is called: the engine's lockstep run
+// (saccade-bench search) advances it by each device's modelled duration, so that the world's
+// dynamics, and so every decision, do not depend on how fast the machine computes.
 class WorldClock final : public pantilt::Clock {
  public:
   explicit WorldClock(double scale = 1.0);
+  static std::unique_ptr<WorldClock> virtualTime();
   double now() const override;
-  double fromSteadyNs(std::int64_t ns) const;
-  // Real time for world seconds (for sleeps and real-time deadlines).
+  double fromSteadyNs(std::int64_t ns) const;  // virtual: now()
+  // Real time for world seconds (for sleeps and real-time deadlines); zero for a virtual clock.
   std::chrono::steady_clock::duration real(double world_s) const;
   double scale() const { return scale_; }
+  bool isVirtual() const { return virtual_; }
+  void advance(double world_s);  // virtual only
 
  private:
   double scale_;
   std::int64_t t0_ns_;
+  bool virtual_ = false;
+  pantilt::ManualClock manual_;
 };
 
 std::int64_t steadyNowNs();
@@ -119,7 +128,9 @@ struct Devices {
 // sim (the scene's head gives the simulated PTU and base their dynamics when every driver is sim,
 // and sim.time_scale applies only then), the V4L2 cameras, CANopen or Modbus PTU and external base
 // otherwise. rotate: where an external base asks for a turn. "" or what failed.
-std::string makeDevices(const Config& config, Devices& out, std::function<void(const pantilt::RotateRequest&)> rotate);
+// virtual_time: the devices run on a virtual clock (WorldClock::virtualTime(); drivers all sim).
+std::string makeDevices(const Config& config, Devices& out, std::function<void(const pantilt::RotateRequest&)> rotate,
+                        bool virtual_time = false);
 
 // The V4L2 cameras of the camera: section over a kernel (the real one: camera::linuxSyscalls();
 // a simulated one: mock_hardware.h). usb_reset: a frozen camera may be reset through libusb.

@@ -20,8 +20,9 @@ namespace saccade::daemon::engine {
 
 using nlohmann::json;
 
-Engine::Engine(const Config& config, Counters& counters)
-    : config_(config),
+Engine::Engine(const Config& config, Counters& counters, bool virtual_time)
+    : lockstep_(virtual_time),
+      config_(config),
       pipeline_config_(std::make_shared<const Config>(config)),
       counters_(counters),
       faults_(config.faults),
@@ -49,7 +50,9 @@ Engine::~Engine() {
 }
 
 std::string Engine::open() {
-  if (auto e = makeDevices(config_, dev_, [this](const pantilt::RotateRequest& r) { rotateRequested(r); }); !e.empty())
+  if (auto e = makeDevices(
+          config_, dev_, [this](const pantilt::RotateRequest& r) { rotateRequested(r); }, lockstep_);
+      !e.empty())
     return e;
   if (dev_.world) {
     const auto& scene = dev_.world->scene();
@@ -117,6 +120,10 @@ std::string Engine::check(const SearchRequest& r, std::string& sample) const {
   sample = r.sample.empty() ? scene_sample_ : r.sample;
   if (sample.empty()) return "no sample image given (real cameras have no scene sample)";
   return "";
+}
+
+bool Engine::sampleIsGrey(const std::string& sample) const {
+  return dev_.world && sample == scene_sample_ && dev_.world->scene().sample_grey;
 }
 
 std::string Engine::start(const SearchRequest& r, const PreparedSample& prepared) {
@@ -197,7 +204,9 @@ void Engine::poll() {
     if (!accept(e)) continue;
     execute(machine_->handle(*e.event));
   }
-  if (machine_ && active()) checkDeadlines();
+  // In lockstep every device answers before poll() runs (and moveJob bounds a move in world
+  // time): a real-time deadline would only make the outcome depend on the machine's speed.
+  if (machine_ && active() && !lockstep_) checkDeadlines();
   if (machine_ && active() &&
       std::chrono::duration<double>(SteadyClk::now() - started_at_).count() > config_.search.timeout_s) {
     reporter_.report(sink_, {"search", "search_timeout", "search exceeded search.timeout_s; stopping", "fault"});

@@ -4,13 +4,17 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include <opencv2/core/mat.hpp>
+
 #include "config.h"
 #include "counters.h"
 #include "search_engine.h"
+#include "search_log.h"
 
 namespace saccade::daemon {
 
@@ -39,5 +43,34 @@ struct PipelineBenchResult {
 // simulated stereo camera free-running at options.fps (drivers.camera: sim).
 bool runPipelineBench(const Config& config, const PipelineBenchOptions& options, PipelineBenchResult& result,
                       std::string& error);
+
+// saccade-bench search and experiment: one search of the simulated world (every driver sim)
+// through this engine, on the caller's thread with a virtual clock: the jobs the pipeline
+// threads would run run one at a time, each device advancing the clock by its modelled duration
+// (moves, stabilisation, 30 fps telephoto frames, base turns). The same configuration, scene and
+// seed give the same fixations on every run, and the same as saccaded's (which runs the same
+// jobs on its threads in scaled real time).
+struct VirtualSearchOptions {
+  int count = 0;         // M; 0: the scene's targets
+  std::string strategy;  // "": search.strategy
+  int views = 0;         // 0: every view of the scene
+  // After each fixation (the last telephoto frame it verified), and when a view is done (its
+  // left wide image; the machine's maps and object map as they are then).
+  std::function<void(const JudgedFixation&, const cv::Mat& tele)> on_fixation;
+  std::function<void(int view, const cv::Mat& left, const search::SearchMachine& machine,
+                     const std::vector<JudgedFixation>& log)>
+      on_view_done;
+};
+struct VirtualSearchResult {
+  std::string error;  // not empty: no search ran (a device, the scene or the sample), or it stuck
+  std::string strategy;
+  int targets = 0;  // M
+  int found_true = 0, false_positives = 0;
+  search::SearchStats stats;
+  std::string end_reason, last_fault;
+  std::vector<JudgedFixation> log;
+  double wall_s = 0;
+};
+VirtualSearchResult runVirtualSearch(const Config& config, const VirtualSearchOptions& options);
 
 }  // namespace saccade::daemon

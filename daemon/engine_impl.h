@@ -128,7 +128,9 @@ class Demand {
 
 class Engine final : public SearchEngine {
  public:
-  Engine(const Config& config, Counters& counters);
+  // virtual_time: the simulated devices run on a virtual clock and runVirtual() drives the
+  // search on its caller's thread (saccade-bench search).
+  Engine(const Config& config, Counters& counters, bool virtual_time = false);
   ~Engine() override;
 
   // Builds and opens every device; "" or the first failure. Cameras first: they do not move.
@@ -137,6 +139,7 @@ class Engine final : public SearchEngine {
   void attach(EngineSink sink) override { sink_ = std::move(sink); }
   void startThreads(ThreadGroup& threads) override;
   std::string check(const SearchRequest& r, std::string& sample) const override;
+  bool sampleIsGrey(const std::string& sample) const override;
   std::string start(const SearchRequest& r, const PreparedSample& prepared) override;
   std::string stop() override;
   std::string pause() override;
@@ -151,6 +154,9 @@ class Engine final : public SearchEngine {
                           const std::string& reason) override;
 
   PipelineBenchResult runPipeline(const PipelineBenchOptions& o);
+  // One whole search in lockstep (engine_virtual.cpp): the pipeline threads' jobs run one at a
+  // time on this thread, the virtual clock advancing by each device's modelled duration.
+  VirtualSearchResult runVirtual(const VirtualSearchOptions& o);
 
  private:
   // ---- the pipeline benchmark (engine_bench.cpp) ----
@@ -186,6 +192,13 @@ class Engine final : public SearchEngine {
   void grabLoop(Worker& w);
   bool grabFor(Worker& w, const GrabJob& job, std::int64_t& delivered_stamp);
   void saliencyLoop(Worker& w);
+  // One saliency job: the maps (and the sample evidence), posted to the controller.
+  void computeMaps(saliency::SaliencyEngine& engine, SaliencyJob& job);
+  // The pipeline threads' waits for world time: a real wait (on the ptu queue, so that a new job
+  // preempts) or, in lockstep, the virtual clock's advance. True when a job came.
+  bool idleTick(Preempt& preempt, double world_s = 0.005);
+  // Waits s seconds (real on the threads, world in lockstep); false when the thread is stopping.
+  bool pause(Worker& w, double s);
   void teleLoop(Worker& w);
   std::optional<std::uint64_t> waitTele(Worker& w, std::uint64_t after, std::int64_t not_before_ns, cv::Mat& out,
                                         Ms timeout, std::int64_t* stamp_ns = nullptr);
@@ -197,11 +210,14 @@ class Engine final : public SearchEngine {
   bool nextJob(Preempt& preempt);
   void moveJob(Worker& w, const MechJob& job, Preempt& preempt);
   void rotateJob(Worker& w, const MechJob& job, Preempt& preempt);
+  void runMech(Worker& w, const MechJob& job, Preempt& preempt);
   void mechLoop(Worker& w);
   void verifierLoop(Worker& w);
+  void runVerify(Worker& w, const VerifyJob& job, cv::Mat& tele);
   bool verifyOne(Worker& w, const VerifyJob& job, cv::Mat& tele);
 
-  Config config_;  // controller thread only
+  const bool lockstep_;  // virtual time: runVirtual() is the only thread
+  Config config_;        // controller thread only
   mutable std::mutex pipeline_config_mutex_;
   std::shared_ptr<const Config> pipeline_config_;  // guarded by pipeline_config_mutex_
   Counters& counters_;

@@ -28,6 +28,7 @@ verify::VerifierParams verifierParams(const Config& c) {
   p.ransac_reproj_px = c.verify.ransac_px;
   p.max_frame_features = c.verify.max_features;
   p.max_sample_features = c.verify.max_features;
+  p.early_negative_matches = c.verify.early_negative_matches;
   return p;
 }
 
@@ -67,6 +68,8 @@ search::SearchParams searchParams(const Config& c) {
   p.max_modelled_s = c.search.max_modelled_s;
   p.contributions_from_box = c.search.contribution_region == "candidate_box";
   p.contributions_measured_cms = c.search.contribution_cms == "measured";
+  p.verify_hint = c.search.verify_hint;
+  p.contrast_contributions = c.search.contrast_contributions;
   return p;
 }
 
@@ -116,7 +119,7 @@ std::string readSampleFile(const std::string& path, std::vector<uchar>& bytes) {
 
 }  // namespace
 
-PreparedSample prepareSample(const Config& c, const std::string& sample_path, int fd) {
+PreparedSample prepareSample(const Config& c, const std::string& sample_path, int fd, bool grey) {
   const auto t0 = std::chrono::steady_clock::now();
   PreparedSample p;
   p.path = sample_path;
@@ -135,6 +138,11 @@ PreparedSample prepareSample(const Config& c, const std::string& sample_path, in
   if (img.empty()) {
     p.error = "sample " + sample_path + ": cannot read it as an image";
     return p;
+  }
+  if (grey) {
+    cv::Mat g;
+    cv::cvtColor(img, g, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(g, img, cv::COLOR_GRAY2BGR);
   }
   // The verifier looks at frames of at most 640 px (the second look); sample features finer than
   // that never match, and SIFT time grows with the pixels (9 s for 3072 x 2304 here).

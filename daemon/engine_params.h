@@ -44,7 +44,8 @@ struct PreparedSample {
 // Reads the sample once, downscales it to verify.max_sample_side and builds both from it. With
 // fd (the descriptor a client passed), the file is read through it and sample_path only names it;
 // without, the daemon opens sample_path itself.
-PreparedSample prepareSample(const Config& c, const std::string& sample_path, int fd = -1);
+// grey: the search is for the image's luminance (a scene's sample_grey), kept as 3 channels.
+PreparedSample prepareSample(const Config& c, const std::string& sample_path, int fd = -1, bool grey = false);
 
 // The pictures of a snapshot, by file name: the saliency map and the object map of the search
 // (machine may be null), the last wide view and the last telephoto frame (either may be empty).

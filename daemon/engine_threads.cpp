@@ -28,8 +28,16 @@ std::string lower(std::string s) {
   return s;
 }
 
-// Sleeps up to s seconds of real time, beating; false when the thread is stopping.
-bool nap(Worker& w, double s) {
+}  // namespace
+
+// ---- waits for world time ----
+
+bool Engine::pause(Worker& w, double s) {
+  if (lockstep_) {
+    dev_.clock->advance(s);
+    return !w.stopping();
+  }
+  // On the threads, s is real time (faults.recovery.camera_retry_delay_s, verifier_slow's delay).
   const auto until =
       SteadyClk::now() + std::chrono::duration_cast<SteadyClk::duration>(std::chrono::duration<double>(s));
   while (!w.stopping() && SteadyClk::now() < until) {
@@ -39,7 +47,11 @@ bool nap(Worker& w, double s) {
   return !w.stopping();
 }
 
-}  // namespace
+bool Engine::idleTick(Preempt& preempt, double world_s) {
+  if (!lockstep_) return nextJob(preempt);
+  dev_.clock->advance(world_s);  // nothing else can queue a job while this one runs
+  return false;
+}
 
 // ---- any thread -> controller ----
 
@@ -195,7 +207,7 @@ bool Engine::grabFor(Worker& w, const GrabJob& job, std::int64_t& delivered) {
     }
     ++failures;
     pushReport(job.search, {"cameras", kind, what + "; re-grabbing", "retry"});
-    if (!nap(w, rc.camera_retry_delay_s)) {
+    if (!pause(w, rc.camera_retry_delay_s)) {
       release();
       return false;
     }
@@ -219,42 +231,45 @@ void Engine::saliencyLoop(Worker& w) {
   SaliencyJob job;
   while (!w.stopping()) {
     w.beat();
-    if (!saliency_q_.pop(job, Ms(50))) continue;
-    const auto t0 = SteadyClk::now();
-    const std::int64_t grab_ns = job.left.stamp_ns;
-    auto maps = std::make_shared<saliency::SaliencyMaps>();
-    saliency::SaliencyError err{};
-    const bool ok = engine.compute(pool_->at(job.left), job.weights, *maps, &err);
-    search::MapsReady ready;
-    ready.maps = maps;
-    cv::cvtColor(pool_->at(job.left), ready.left_grey, cv::COLOR_BGR2GRAY);
-    cv::cvtColor(pool_->at(job.right), ready.right_grey, cv::COLOR_BGR2GRAY);
-    cv::Mat view = pool_->at(job.left).clone();
-    pool_->release(job.left);
-    pool_->release(job.right);
-    if (!ok) {
-      pushFault(job.search, search::Device::Cameras, "saliency: " + saliency::toString(err), false, "saliency_error");
-      continue;
-    }
-    // The sample-evidence and appearance maps (RequestMaps::evidence).
-    if (job.locator) {
-      verify::Evidence ev = job.locator->locate(view, maps->saliency.size());
-      ready.evidence = std::move(ev.votes);
-      ready.appearance = std::move(ev.appearance);
-      releaseFreeMemory();
-    }
-    bump(counters_.maps_computed);
-    ready.heading_deg = job.heading_deg;
-    ready.compute_ms = std::chrono::duration<double, std::milli>(SteadyClk::now() - t0).count();
-    EngineEvent out;
-    out.search = job.search;
-    out.event = std::move(ready);
-    out.view = std::move(view);
-    out.grab_ns = grab_ns;
-    out.saliency_start_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(t0.time_since_epoch()).count();
-    out.saliency_end_ns = steadyNowNs();
-    if (!post(std::move(out))) bench_drops_.fetch_add(1, std::memory_order_relaxed);
+    if (saliency_q_.pop(job, Ms(50))) computeMaps(engine, job);
   }
+}
+
+void Engine::computeMaps(saliency::SaliencyEngine& engine, SaliencyJob& job) {
+  const auto t0 = SteadyClk::now();
+  const std::int64_t grab_ns = job.left.stamp_ns;
+  auto maps = std::make_shared<saliency::SaliencyMaps>();
+  saliency::SaliencyError err{};
+  const bool ok = engine.compute(pool_->at(job.left), job.weights, *maps, &err);
+  search::MapsReady ready;
+  ready.maps = maps;
+  cv::cvtColor(pool_->at(job.left), ready.left_grey, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(pool_->at(job.right), ready.right_grey, cv::COLOR_BGR2GRAY);
+  cv::Mat view = pool_->at(job.left).clone();
+  pool_->release(job.left);
+  pool_->release(job.right);
+  if (!ok) {
+    pushFault(job.search, search::Device::Cameras, "saliency: " + saliency::toString(err), false, "saliency_error");
+    return;
+  }
+  // The sample-evidence and appearance maps (RequestMaps::evidence).
+  if (job.locator) {
+    verify::Evidence ev = job.locator->locate(view, maps->saliency.size());
+    ready.evidence = std::move(ev.votes);
+    ready.appearance = std::move(ev.appearance);
+    releaseFreeMemory();
+  }
+  bump(counters_.maps_computed);
+  ready.heading_deg = job.heading_deg;
+  ready.compute_ms = std::chrono::duration<double, std::milli>(SteadyClk::now() - t0).count();
+  EngineEvent out;
+  out.search = job.search;
+  out.event = std::move(ready);
+  out.view = std::move(view);
+  out.grab_ns = grab_ns;
+  out.saliency_start_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(t0.time_since_epoch()).count();
+  out.saliency_end_ns = steadyNowNs();
+  if (!post(std::move(out))) bench_drops_.fetch_add(1, std::memory_order_relaxed);
 }
 
 // ---- tele-grab thread ----
@@ -301,6 +316,21 @@ void Engine::teleLoop(Worker& w) {
 // its seq, or nullopt after timeout (beating meanwhile).
 std::optional<std::uint64_t> Engine::waitTele(Worker& w, std::uint64_t after, std::int64_t not_before_ns, cv::Mat& out,
                                               Ms timeout, std::int64_t* stamp_ns) {
+  if (lockstep_) {
+    // The camera's next frame, 1/30 s of world time on, where the drive is then.
+    (void)after, (void)not_before_ns;
+    w.beat();
+    dev_.clock->advance(1.0 / 30);
+    samplePose();
+    std::int64_t stamp = 0;
+    if (dev_.tele->grab(out, stamp, timeout) != camera::GrabResult::Ok) {
+      std::lock_guard lock(tele_slot_.mutex);
+      tele_slot_.error = dev_.tele->lastError().empty() ? std::string("no frame") : dev_.tele->lastError();
+      return std::nullopt;
+    }
+    if (stamp_ns) *stamp_ns = stamp;
+    return ++tele_slot_.seq;
+  }
   const auto deadline = SteadyClk::now() + timeout;
   std::unique_lock lock(tele_slot_.mutex);
   while (!(tele_slot_.seq > after && tele_slot_.stamp_ns >= not_before_ns)) {
@@ -431,7 +461,7 @@ void Engine::moveJob(Worker& w, const MechJob& job, Preempt& preempt) {
                     last_pose_.tilt_deg);
       return ptuFault(job, {pantilt::PtuErrorCode::Timeout, buf}, buf);
     }
-    if (nextJob(preempt)) return;  // a new target or a stop replaces this move
+    if (idleTick(preempt)) return;  // a new target or a stop replaces this move
   }
   const double arrived = clock.now();
   publishPtu();
@@ -461,7 +491,7 @@ void Engine::moveJob(Worker& w, const MechJob& job, Preempt& preempt) {
         continue;
       }
     }
-    if (nextJob(preempt)) return;
+    if (idleTick(preempt)) return;
   }
   samplePose();
   const double ended = st.endedAt().value_or(clock.now());
@@ -493,7 +523,9 @@ void Engine::rotateJob(Worker& w, const MechJob& job, Preempt& preempt) {
         return;
       }
       if (done.value()) break;
-      if (!preempt.has && mech_q_.wait_dequeue_timed(preempt.job, Ms(2))) {
+      if (lockstep_) {
+        dev_.clock->advance(0.005);
+      } else if (!preempt.has && mech_q_.wait_dequeue_timed(preempt.job, Ms(2))) {
         preempt.has = true;
         if (preempt.job.kind == MechJob::Kind::Halt) return;
       } else if (preempt.has) {
@@ -507,6 +539,22 @@ void Engine::rotateJob(Worker& w, const MechJob& job, Preempt& preempt) {
     dev_.pose->heading_deg = heading_deg_.load();
   }
   push(job.search, search::BaseRotated{base->headingDeg(), dev_.clock->now() - t0}, job.job);
+}
+
+void Engine::runMech(Worker& w, const MechJob& job, Preempt& preempt) {
+  switch (job.kind) {
+    case MechJob::Kind::Stop:
+    case MechJob::Kind::Halt:
+      if (dev_.ptu->state() == pantilt::PtuState::Moving) dev_.ptu->stop();
+      publishPtu();
+      break;
+    case MechJob::Kind::Move:
+      moveJob(w, job, preempt);
+      break;
+    case MechJob::Kind::Rotate:
+      rotateJob(w, job, preempt);
+      break;
+  }
 }
 
 void Engine::mechLoop(Worker& w) {
@@ -531,19 +579,7 @@ void Engine::mechLoop(Worker& w) {
       }
       continue;
     }
-    switch (job.kind) {
-      case MechJob::Kind::Stop:
-      case MechJob::Kind::Halt:
-        if (ptu.state() == pantilt::PtuState::Moving) ptu.stop();
-        publishPtu();
-        break;
-      case MechJob::Kind::Move:
-        moveJob(w, job, pending);
-        break;
-      case MechJob::Kind::Rotate:
-        rotateJob(w, job, pending);
-        break;
-    }
+    runMech(w, job, pending);
   }
   // Shutdown: stop, power off (brakes engage), close the link.
   ptu.stop();
@@ -559,11 +595,14 @@ void Engine::verifierLoop(Worker& w) {
   cv::Mat tele;
   while (!w.stopping()) {
     w.beat();
-    if (!verify_q_.wait_dequeue_timed(job, Ms(50))) continue;
-    if (!job.verifier) continue;
-    if (fire(FaultKind::VerifierSlow) && !nap(w, pipelineConfig()->faults[FaultKind::VerifierSlow].delay_s)) break;
-    verifyOne(w, job, tele);
+    if (verify_q_.wait_dequeue_timed(job, Ms(50))) runVerify(w, job, tele);
   }
+}
+
+void Engine::runVerify(Worker& w, const VerifyJob& job, cv::Mat& tele) {
+  if (!job.verifier) return;
+  if (fire(FaultKind::VerifierSlow) && !pause(w, pipelineConfig()->faults[FaultKind::VerifierSlow].delay_s)) return;
+  verifyOne(w, job, tele);
 }
 
 // Up to job.attempts fresh telephoto frames, each exposed after the PTU settled.

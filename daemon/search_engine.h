@@ -47,6 +47,12 @@ class SearchEngine {
   // check() tests a search request as start() will, without reading the sample image, and sets
   // sample to the image to prepare (the scene's own sample where the request names none).
   virtual std::string check(const SearchRequest& request, std::string& sample) const = 0;
+  // True where check()'s sample is to be searched for by its luminance (a simulated scene's
+  // sample_grey), so that prepareSample() makes what the scene means.
+  virtual bool sampleIsGrey(const std::string& sample) const {
+    (void)sample;
+    return false;
+  }
   // Starts the search on the sample prepareSample() (engine_params.h) made from check()'s path.
   virtual std::string start(const SearchRequest& request, const PreparedSample& sample) = 0;
   virtual std::string stop() = 0;

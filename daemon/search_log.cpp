@@ -23,10 +23,11 @@ void SearchLog::begin(json request) {
   detections_ = json::array();
   found_truth_.clear();
   false_positives_ = 0;
+  fixations_.clear();
 }
 
 void SearchLog::fixation(const search::Fixation& f, const EngineSink& sink) {
-  int truth_target = -1;
+  int truth_target = -1, truth_distractor = -1;
   std::string truth;
   if (truth_) {
     // A verified view counts as the target its outline's centre lies on; otherwise the axis hit
@@ -34,8 +35,10 @@ void SearchLog::fixation(const search::Fixation& f, const EngineSink& sink) {
     const sim::Sighting s = truth_->telephotoSees(f.pan_tilt, f.heading_deg);
     truth_target = f.is_target ? truth_->judgeVerified(f.pan_tilt, f.heading_deg, f.quadCentre())
                                : truth_->targetSeen(f.pan_tilt, f.heading_deg);
+    truth_distractor = s.distractor;
     truth = truth_target >= 0 ? " [truth: target]" : s.distractor >= 0 ? " [truth: distractor]" : "";
   }
+  fixations_.push_back({f, truth_target, truth_distractor});
   char line[256];
   std::snprintf(
       line, sizeof(line), "fixation %d: view %d band %d rank %d, pan %.2f tilt %.2f -> %s (%d inliers, %d tries)%s",

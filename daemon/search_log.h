@@ -5,6 +5,7 @@
 #pragma once
 
 #include <set>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -17,6 +18,15 @@ class World;
 
 namespace saccade::daemon {
 
+// A fixation and, where the world is simulated, what its telephoto frame held: the target under a
+// verified outline's centre, else the target on the axis or mostly in frame (-1: none), and the
+// distractor on the axis (-1: none).
+struct JudgedFixation {
+  search::Fixation fixation;
+  int truth_target = -1;
+  int truth_distractor = -1;
+};
+
 class SearchLog {
  public:
   explicit SearchLog(const sim::World* truth) : truth_(truth) {}
@@ -28,6 +38,7 @@ class SearchLog {
   const nlohmann::json& detections() const { return detections_; }
   int foundTrue() const { return static_cast<int>(found_truth_.size()); }
   int falsePositives() const { return false_positives_; }
+  const std::vector<JudgedFixation>& fixations() const { return fixations_; }
 
  private:
   void fixation(const search::Fixation& f, const EngineSink& sink);
@@ -37,6 +48,7 @@ class SearchLog {
   nlohmann::json detections_ = nlohmann::json::array();
   std::set<int> found_truth_;
   int false_positives_ = 0;
+  std::vector<JudgedFixation> fixations_;
 };
 
 }  // namespace saccade::daemon

@@ -29,6 +29,9 @@ void releaseFreeMemory();
 class Worker {
  public:
   Worker(std::string name, int priority) : name_(std::move(name)), priority_(priority) { beat(); }
+  // A worker outside any ThreadGroup (the engine's lockstep run on its caller's thread), stopped
+  // by stop.
+  Worker(std::string name, const std::atomic<bool>& stop) : Worker(std::move(name), 0) { stop_ = &stop; }
 
   // Records that the thread is alive. When the debug knob names this thread and its time has come,
   // the thread hangs here (still honouring stop, so shutdown stays prompt).

@@ -19,6 +19,7 @@ namespace saccade::verify {
 std::string VerifierParams::validate() const {
   if (min_inliers < 4) return "verify.min_inliers: must be >= 4 (a homography needs 4 points)";
   if (max_attempts < 1) return "verify.max_attempts: must be >= 1";
+  if (early_negative_matches < 0) return "verify.early_negative_matches: must be >= 0 (0: never)";
   if (!(ratio > 0.0 && ratio < 1.0)) return "verify.ratio: must be in (0, 1)";
   if (!(ransac_reproj_px > 0.0)) return "verify.ransac_reproj_px: must be > 0";
   if (work_long_side < 64) return "verify.work_long_side: must be >= 64 pixels";
@@ -265,10 +266,13 @@ AttemptsVerdict Verifier::verifyAttempts(const FrameSource& source, int n, std::
       out.verdict = v;
       return out;
     }
+    const bool clear_negative =
+        impl_->params.early_negative_matches > 0 && v.good_matches < impl_->params.early_negative_matches;
     if (!have_best || v.inliers > out.verdict.inliers) {
       out.verdict = v;
       have_best = true;
     }
+    if (clear_negative) break;
   }
   return out;
 }

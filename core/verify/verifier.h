@@ -44,6 +44,10 @@ struct VerifierParams {
   // few features at work_long_side; this costs time only on such frames. 0 switches it off.
   int second_look_min_inliers = 6;
   int second_look_long_side = 640;
+  // verifyAttempts: stop after a frame with fewer ratio-test matches than this, a clear negative
+  // (attempts follow the stabilisation wait, so the next frame differs only by sensor noise);
+  // 0 tries every attempt, as the paper does.
+  int early_negative_matches = 0;
 
   // "" when valid, otherwise "verify.<field>: <why>".
   std::string validate() const;

@@ -366,7 +366,8 @@ Scene parseScene(const std::string& text, const fs::path& file) {
   }
 
   s.sample = r.image(root, "sample", "", s.sample_path);
-  if (r.flag(root, "sample_grey", "")) s.sample = toGrey(s.sample);
+  s.sample_grey = r.flag(root, "sample_grey", "");
+  if (s.sample_grey) s.sample = toGrey(s.sample);
 
   const YAML::Node targets = root["targets"];
   if (!targets) r.fail(root, "targets", "missing (required; may be an empty list)");

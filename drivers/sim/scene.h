@@ -40,12 +40,12 @@ struct Plate {
   std::string image_path;  // resolved (absolute or relative to the working directory); "" for colour
   cv::Mat image;           // CV_8UC3 BGR (a colour plate is a 1x1 image of its colour)
   double width_m = 0.5;
-  double height_m = 0;     // image plates: width_m * rows / cols unless given
+  double height_m = 0;  // image plates: width_m * rows / cols unless given
   double azimuth_deg = 0;
   double elevation_deg = 0;
   double distance_m = 3;
   double yaw_deg = 0;
-  int line = 0;            // scene-file line of this entry, for messages
+  int line = 0;  // scene-file line of this entry, for messages
 
   Eigen::Vector3d centreWorld() const;
   // Corners in the world frame: top-left, top-right, bottom-right, bottom-left as seen from the
@@ -73,12 +73,12 @@ struct HeadConfig {
 
 struct Scene {
   std::string name;
-  std::filesystem::path file;      // the scene file itself
+  std::filesystem::path file;  // the scene file itself
   // Room: either an equirectangular panorama (at infinity) or a box of four walls.
   std::string panorama_path;
-  cv::Mat panorama;                // CV_8UC3, tone-mapped if it was HDR
-  std::array<std::string, 4> wall_paths;  // front, right, back, left (azimuth 0, 90, 180, 270)
-  std::array<cv::Mat, 4> walls;           // CV_8UC3
+  cv::Mat panorama;                        // CV_8UC3, tone-mapped if it was HDR
+  std::array<std::string, 4> wall_paths;   // front, right, back, left (azimuth 0, 90, 180, 270)
+  std::array<cv::Mat, 4> walls;            // CV_8UC3
   Eigen::Vector3d room_size_m{6, 6, 2.8};  // width (x), depth (z), height; robot at the centre
   double camera_height_m = 1.3;            // head origin above the floor (walls rooms)
   cv::Vec3b floor_bgr{70, 90, 110};
@@ -86,12 +86,13 @@ struct Scene {
   bool hasPanorama() const { return !panorama.empty(); }
 
   std::string sample_path;
-  cv::Mat sample;                  // CV_8UC3, the image the robot is told to search for
+  cv::Mat sample;            // CV_8UC3, the image the robot is told to search for
+  bool sample_grey = false;  // sample_grey: sample is the file's luminance (as 3 channels)
   std::vector<Plate> targets;
   std::vector<Plate> distractors;
   std::vector<double> views{0, 90, 180, 270};  // robot headings, degrees
-  std::vector<Lighting> lighting;               // one per view (filled with defaults if absent)
-  double noise_sigma = 2.0;                     // Gaussian sensor noise, grey levels
+  std::vector<Lighting> lighting;              // one per view (filled with defaults if absent)
+  double noise_sigma = 2.0;                    // Gaussian sensor noise, grey levels
   std::uint64_t seed = 1;
   HeadConfig head;
 };

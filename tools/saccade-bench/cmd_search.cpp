@@ -14,6 +14,8 @@
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <spdlog/sinks/stdout_sinks.h>
+#include <spdlog/spdlog.h>
 
 #include "registry.h"
 #include "sim/scene.h"
@@ -42,7 +44,8 @@ struct CommonOptions {
   bool verify_hint = false;
   double kalman_p0 = -1;    // < 0: the configured default
   int max_candidates = -1;  // per band; < 0: the default
-  double lowest_band = -1;  // > 0: add a band [this, lowest Tmin) below the default ones
+  int lowest_band = -1;     // > 0: add a band [this, lowest Tmin) below the default ones
+  std::string config_file;  // the daemon configuration to start from (default: built-in defaults)
 };
 
 void addCommon(CLI::App& sub, CommonOptions& o) {
@@ -55,7 +58,10 @@ void addCommon(CLI::App& sub, CommonOptions& o) {
   sub.add_option("--threads", o.threads, "OpenCV threads for the verifier")->check(CLI::Range(1, 64));
   sub.add_option("--kalman-p0", o.kalman_p0, "initial Kalman covariance for every group (default: configured)");
   sub.add_option("--max-candidates", o.max_candidates, "candidates per band (default: configured)");
-  sub.add_option("--lowest-band", o.lowest_band, "add a band from this value up to the lowest band");
+  sub.add_option("--lowest-band", o.lowest_band, "add a band from this value up to the lowest band")
+      ->check(CLI::Range(1, 254));
+  sub.add_option("--config", o.config_file,
+                 "a saccaded configuration to run (its drivers become sim; default: the built-in defaults)");
   sub.add_flag("--verify-hint", o.verify_hint, "verify on a crop around where the candidate should appear");
   sub.add_flag("--no-evidence", o.no_evidence,
                "the paper's search: no sample evidence, no appearance cues, no coverage pass (docs/model.md)");
@@ -72,40 +78,74 @@ void addCommon(CLI::App& sub, CommonOptions& o) {
                "eqs. 2, 3 on target-to-view contrast instead of the plain map means (docs/model.md)");
 }
 
-RunOptions makeOptions(const CommonOptions& c, Strategy s, const std::string& out) {
+// The daemon's configuration this run uses: --config's file (or the built-in defaults) with the
+// scene, its noise seed and saccade-bench's flags applied, each a key of docs/config.md.
+RunOptions makeOptions(const CommonOptions& c, Strategy s, const std::string& out, const std::string& scene_path,
+                       std::uint64_t seed) {
   RunOptions o;
-  o.strategy = s;
-  o.search.verify_attempts = c.attempts;
-  o.early_negative_matches = c.early_negative;
-  o.max_fixations = c.max_fixations;
+  daemon::Config& cfg = o.config;
+  if (!c.config_file.empty()) cfg = daemon::loadConfig(c.config_file);  // checked in checkConfig()
+  cfg.drivers = {};                                                     // every driver sim
+  cfg.sim.mock_hardware = false;
+  cfg.sim.scene = scene_path;
+  cfg.sim.seed = static_cast<int>(seed);
+  cfg.search.timeout_s = 86400;  // real seconds; the virtual clock decides, not the machine's speed
+  o.strategy = std::string(attention::toString(s));
   o.out_dir = out;
-  o.search.contrast_contributions = c.contrast_contributions;
-  o.search.sample_evidence = !c.no_evidence;
-  o.search.cues = !c.no_evidence && !c.no_cues;
-  o.search.complete = !c.no_evidence && !c.no_coverage;
-  o.search.verify_hint = c.verify_hint;
+  cfg.verify.max_attempts = c.attempts;
+  cfg.verify.early_negative_matches = c.early_negative;
+  if (c.max_fixations > 0) cfg.search.max_fixations = c.max_fixations;
+  cfg.search.contrast_contributions = c.contrast_contributions;
+  cfg.search.sample_evidence = !c.no_evidence;
+  cfg.search.cues = !c.no_evidence && !c.no_cues;
+  cfg.search.complete = !c.no_evidence && !c.no_coverage;
+  cfg.search.verify_hint = c.verify_hint;
   if (c.no_evidence) {
     // The paper's search as the paper reads (docs/model.md, "The paper's search"), less the
     // deviations asked to be kept.
     auto keep = [&](const char* d) {
       return std::find(c.deviations.begin(), c.deviations.end(), d) != c.deviations.end();
     };
-    if (!keep("p0")) o.search.attention.kalman.p0.fill(100.0);          // P0 >> R: a first full eq.-5 step
-    if (!keep("candidates")) o.search.attention.max_candidates = 1000;  // every region of a band
-    if (!keep("orientation")) o.saliency.joint_orientation = true;      // one N(.) over 24 FM-O
+    if (!keep("p0")) cfg.kalman.p0 = 100.0;                           // P0 >> R: a first full eq.-5 step
+    if (!keep("candidates")) cfg.attention.max_candidates = 1000;     // every region of a band
+    if (!keep("orientation")) cfg.saliency.orientation_cm = "joint";  // one N(.) over 24 FM-O
     if (!keep("contributions")) {
-      o.search.contributions_from_box = true;      // Fig. 4's rectangle
-      o.search.contributions_measured_cms = true;  // the current CMs
+      cfg.search.contribution_region = "candidate_box";  // Fig. 4's rectangle
+      cfg.search.contribution_cms = "measured";          // the current CMs
     }
-    if (!keep("bands")) o.search.attention.lower_bands = false;  // Tmin, Tmax fixed (Fig. 9)
+    if (!keep("bands")) cfg.attention.lower_bands = false;  // Tmin, Tmax fixed (Fig. 9)
   }
-  if (c.output_level > 0) o.saliency.output_level = c.output_level;
-  if (c.kalman_p0 >= 0) o.search.attention.kalman.p0.fill(c.kalman_p0);
-  if (c.max_candidates > 0) o.search.attention.max_candidates = c.max_candidates;
-  if (c.lowest_band > 0 && !o.search.attention.bands.empty() && c.lowest_band < o.search.attention.bands.back().tmin) {
-    o.search.attention.bands.push_back({c.lowest_band, o.search.attention.bands.back().tmin});
-  }
+  if (c.output_level > 0) cfg.saliency.output_level = c.output_level;
+  if (c.kalman_p0 >= 0) cfg.kalman.p0 = c.kalman_p0;
+  if (c.max_candidates > 0) cfg.attention.max_candidates = c.max_candidates;
+  if (c.lowest_band > 0 && !cfg.attention.bands.empty() && c.lowest_band < cfg.attention.bands.back().min)
+    cfg.attention.bands.push_back({c.lowest_band, cfg.attention.bands.back().min});
   return o;
+}
+
+// The engine logs through spdlog; stdout is this command's (its table or --json). Warnings only:
+// an experiment runs hundreds of searches.
+void logToStderr() {
+  static const bool once = [] {
+    spdlog::set_default_logger(spdlog::stderr_logger_mt("saccade-bench"));
+    spdlog::set_level(spdlog::level::warn);
+    return true;
+  }();
+  (void)once;
+}
+
+// --config's file, read once up front so that a bad file is one clear error (exit 78).
+bool checkConfig(const CommonOptions& c) {
+  logToStderr();
+  if (c.config_file.empty()) return true;
+  try {
+    const daemon::Config cfg = daemon::loadConfig(c.config_file);
+    (void)cfg;
+    return true;
+  } catch (const std::exception& e) {
+    std::cerr << "saccade-bench: " << e.what() << "\n";
+    return false;
+  }
 }
 
 std::optional<sim::Scene> loadOrReport(const std::string& path) {
@@ -190,11 +230,12 @@ int runOne(const std::string& scene_path, const std::string& strategy_name, bool
     return 64;  // EX_USAGE
   }
   auto scene = loadOrReport(scene_path);
-  if (!scene) return 78;
+  if (!scene || !checkConfig(common)) return 78;
   cv::setNumThreads(common.threads);
-  const RunResult r = runSearch(*scene, makeOptions(common, *strategy, out), json ? FixationPrinter{} : printFixation);
-  if (r.end_reason.rfind("verifier", 0) == 0) {
-    std::cerr << "saccade-bench search: " << scene_path << ": " << r.end_reason << "\n";
+  const RunResult r = runSearch(scene->name, scene->seed, makeOptions(common, *strategy, out, scene_path, scene->seed),
+                                json ? FixationPrinter{} : printFixation);
+  if (!r.error.empty()) {
+    std::cerr << "saccade-bench search: " << scene_path << ": " << r.error << "\n";
     return 65;
   }
   if (json) {
@@ -282,6 +323,7 @@ int experiment(const std::vector<std::string>& scene_paths, const std::string& o
     if (!s) return 78;
     scenes.push_back(std::move(*s));
   }
+  if (!checkConfig(common)) return 78;
   cv::setNumThreads(common.threads);
   std::vector<Cell> cells(strategies.size());
   nlohmann::json runs = nlohmann::json::array();
@@ -291,12 +333,16 @@ int experiment(const std::vector<std::string>& scene_paths, const std::string& o
     int with_find = 0;
     for (std::size_t sc = 0; sc < scenes.size(); ++sc) {
       for (int k = 0; k < common.seeds; ++k) {
-        sim::Scene scene = scenes[sc];
-        scene.seed += 1000u * static_cast<unsigned>(k);
+        const std::uint64_t seed = scenes[sc].seed + 1000u * static_cast<unsigned>(k);
         const std::string dir = out.empty() || k > 0
                                     ? ""
                                     : (fs::path(out) / scenes[sc].name / attention::toString(strategies[si])).string();
-        const RunResult r = runSearch(scene, makeOptions(common, strategies[si], dir));
+        const RunResult r =
+            runSearch(scenes[sc].name, seed, makeOptions(common, strategies[si], dir, scene_paths[sc], seed));
+        if (!r.error.empty()) {
+          std::cerr << "saccade-bench experiment: " << scene_paths[sc] << ": " << r.error << "\n";
+          return 65;
+        }
         runs.push_back(toJson(r));
         Cell& c = cells[si];
         c.detection += r.targets ? static_cast<double>(r.found) / r.targets : 0;
@@ -385,7 +431,7 @@ int experiment(const std::vector<std::string>& scene_paths, const std::string& o
 std::string defaultScene() { return std::string(SACCADE_SOURCE_DIR) + "/config/scenes/default.yaml"; }
 
 const Registrar search_cmd{
-    {"", "search", "one search in the simulated world (virtual clock, one thread)", [](CLI::App& sub) {
+    {"", "search", "one search in the simulated world through saccaded's engine (virtual clock)", [](CLI::App& sub) {
        auto scene = std::make_shared<std::string>(defaultScene());
        auto strategy = std::make_shared<std::string>("B1T1K1");
        auto json = std::make_shared<bool>(false);

@@ -1,42 +1,28 @@
-// Runs one search of core/search against the simulated world in one thread with a virtual clock:
-// mechanics advance the clock by their modeled durations, computation by its measured wall time.
-// Deterministic for a scene and seed (the decisions, not the measured milliseconds).
+// One search of the simulated world through the daemon's one engine (daemon/engine.h,
+// runVirtualSearch): the same controller, jobs, devices, recovery policy and ground truth as
+// saccaded's, on this thread with a virtual clock. Deterministic for a configuration, scene and
+// seed (the decisions, not the measured milliseconds).
 #pragma once
 
 #include <functional>
 #include <string>
 #include <vector>
 
-#include <opencv2/core/mat.hpp>
-
-#include "attention/strategy.h"
-#include "saliency/saliency.h"
+#include "config.h"
+#include "engine.h"
 #include "search/search.h"
-#include "sim/scene.h"
-#include "verify/locator.h"
-#include "verify/verifier.h"
 
 namespace saccade::bench {
 
 struct RunOptions {
-  search::SearchParams search;
-  saliency::SaliencyParams saliency;
-  verify::VerifierParams verify;
-  verify::LocatorParams locate;
-  attention::Strategy strategy = attention::kDefaultStrategy;
-  int max_fixations = -1;  // -1: search.max_fixations
-  // Stop retrying a candidate after a frame with fewer ratio-test matches than this (a clear
-  // negative, since verification starts after the stabilisation wait; 0 retries up to
-  // verify_attempts as the paper does).
-  int early_negative_matches = 0;
-  std::string out_dir;  // when set: per-view pictures like the paper's Fig. 5
+  // The daemon's configuration: every driver sim; sim.scene and sim.seed name the room and its
+  // noise. saccade-bench's flags are keys of it (docs/config.md).
+  daemon::Config config;
+  std::string strategy;  // Tab. 1
+  std::string out_dir;   // when set: per-view pictures like the paper's Fig. 5
 };
 
-struct FixationRecord {
-  search::Fixation fixation;
-  int truth_target = -1;  // ground truth: target index the telephoto saw (-1: none)
-  int truth_distractor = -1;
-};
+using FixationRecord = daemon::JudgedFixation;
 
 struct RunResult {
   std::string scene;
@@ -53,13 +39,15 @@ struct RunResult {
   search::SearchStats stats;
   double wall_s = 0;
   std::string end_reason;
+  std::string error;  // not empty: no search ran (the scene, the sample, a device)
   std::vector<FixationRecord> log;
   std::vector<std::string> pictures;  // files written under out_dir
 };
 
 using FixationPrinter = std::function<void(const FixationRecord&)>;
 
-// Throws nothing; a verifier that cannot be built from the sample is reported in end_reason.
-RunResult runSearch(const sim::Scene& scene, const RunOptions& options, const FixationPrinter& print = {});
+// Throws nothing; what kept a search from running is in error.
+RunResult runSearch(const std::string& scene_name, std::uint64_t seed, const RunOptions& options,
+                    const FixationPrinter& print = {});
 
 }  // namespace saccade::bench
