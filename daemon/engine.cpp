@@ -123,7 +123,11 @@ std::string Engine::check(const SearchRequest& r, std::string& sample) const {
 }
 
 bool Engine::sampleIsGrey(const std::string& sample) const {
-  return dev_.world && sample == scene_sample_ && dev_.world->scene().sample_grey;
+  if (!dev_.world || !dev_.world->scene().sample_grey) return false;
+  std::error_code e1, e2;
+  const auto a = std::filesystem::weakly_canonical(sample, e1),
+             b = std::filesystem::weakly_canonical(scene_sample_, e2);
+  return e1 || e2 ? sample == scene_sample_ : a == b;
 }
 
 std::string Engine::start(const SearchRequest& r, const PreparedSample& prepared) {

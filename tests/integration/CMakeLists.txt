@@ -27,10 +27,10 @@ add_dependencies(test_hardware_integration saccaded saccadectl saccade-ptu-sim)
 # The search targets of issue 6 through the real saccade-bench (virtual clock).
 if(TARGET saccade-bench AND TARGET saccade_search AND TARGET saccade_sim)
   saccade_add_test(test_search_quality
-    SOURCES test_search_quality.cpp daemon_harness.cpp
+    SOURCES test_search_quality.cpp test_engine_parity.cpp daemon_harness.cpp
     LIBS nlohmann_json::nlohmann_json Threads::Threads
     LABELS integration)
-  add_dependencies(test_search_quality saccade-bench)
+  add_dependencies(test_search_quality saccade-bench saccaded saccadectl)
 endif()
 
 # The harness passes descriptors as saccadectl does (daemon/fd_passing.h, header-only).
