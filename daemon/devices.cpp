@@ -17,7 +17,8 @@
 #include "faults.h"
 #include "mock_hardware.h"
 #include "pantilt/ptu_config.h"
-#include "pantilt/sim_ptu.h"
+#include "sim/sim_base.h"
+#include "sim/sim_ptu.h"
 #include "sim/world.h"
 #include "usb/usb_reset.h"
 
@@ -463,14 +464,15 @@ std::string makeDevices(const Config& config, Devices& out, std::function<void(c
   const sim::HeadConfig* head = all_sim ? &out.world->scene().head : nullptr;
   if (head) {
     // The scene's head gives the simulated drive its limits, speed and ringing.
-    out.ptu = std::make_unique<pantilt::SimPtu>(fromModelLimits(head->ptu_limits), *out.clock, head->ptu_ringing);
+    out.ptu = std::make_unique<sim::SimPtu>(fromModelLimits(head->ptu_limits), *out.clock, head->ptu_ringing);
+  } else if (d.ptu == "sim") {
+    out.ptu = std::make_unique<sim::SimPtu>(config.ptu.driver.limits, *out.clock);
   } else if (!(config.sim.mock_hardware && d.ptu == "canopen")) {
     out.ptu = pantilt::makePtu(config.ptu.driver, *out.clock);
   }
   if (config.sim.mock_hardware)
     if (auto e = makeMockHardware(config, out); !e.empty()) return e;
-  if (auto* sim_ptu = dynamic_cast<pantilt::SimPtu*>(out.ptu.get()))
-    out.sim_pose = [sim_ptu] { return sim_ptu->sample(); };
+  if (auto* sim_ptu = dynamic_cast<sim::SimPtu*>(out.ptu.get())) out.sim_pose = [sim_ptu] { return sim_ptu->sample(); };
 
   const auto& b = config.base;
   if (b.driver == "sim") {
@@ -480,7 +482,7 @@ std::string makeDevices(const Config& config, Devices& out, std::function<void(c
       sc.settle_s = head->base_settle_s;
       sc.start_heading_deg = 0;
     }
-    out.base = std::make_unique<pantilt::SimulatedBase>(sc, *out.clock);
+    out.base = std::make_unique<sim::SimulatedBase>(sc, *out.clock);
   } else if (b.driver == "external") {
     auto ext = std::make_unique<pantilt::ExternalBase>(b.external_timeout_s, std::move(rotate), *out.clock,
                                                        b.sim.start_heading_deg);

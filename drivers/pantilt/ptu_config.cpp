@@ -1,14 +1,12 @@
 #include "pantilt/ptu_config.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include <cmath>
 #include <cstdio>
 #include <exception>
 #include <functional>
 #include <set>
 
-#include "pantilt/sim_ptu.h"
+#include <yaml-cpp/yaml.h>
 
 namespace saccade::pantilt {
 
@@ -34,8 +32,8 @@ class Reader {
   }
   [[noreturn]] void fail(const YAML::Node& at, const std::string& key, const std::string& why) const {
     const auto m = at.Mark();
-    throw PtuConfigError(where_ + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1) +
-                         ": " + path_ + (key.empty() ? "" : "." + key) + ": " + why);
+    throw PtuConfigError(where_ + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1) + ": " + path_ +
+                         (key.empty() ? "" : "." + key) + ": " + why);
   }
   [[noreturn]] void fail(const YAML::Node& at, const std::string& why) const { fail(at, "", why); }
 
@@ -84,9 +82,7 @@ class Reader {
   bool has(const std::string& key) const { return node_ && node_.IsMap() && node_[key]; }
   bool isNull(const std::string& key) const { return has(key) && node_[key].IsNull(); }
   void skip(const std::string& key) { used_.insert(key); }
-  YAML::Node at(const std::string& key) const {
-    return has(key) ? node_[key] : node_;
-  }
+  YAML::Node at(const std::string& key) const { return has(key) ? node_[key] : node_; }
 
  private:
   static std::string fmt(double v) {
@@ -101,9 +97,7 @@ class Reader {
 };
 
 Table table(Reader& r, const std::string& key, Table def, bool output) {
-  std::string t = def == Table::Coil              ? "coil"
-                  : def == Table::HoldingRegister ? "holding"
-                                                  : "input";
+  std::string t = def == Table::Coil ? "coil" : def == Table::HoldingRegister ? "holding" : "input";
   if (output) {
     r.choice(key, t, {"coil", "holding"});
   } else {
@@ -179,7 +173,8 @@ PtuDriverConfig parsePtuConfig(const YAML::Node& ptu, const std::string& driver,
   r.number("stabilisation_min_s", st.min_wait_s, 0, 10);
   r.number("stabilisation_threshold", st.diff_threshold, 0, 1);
   r.integer("stabilisation_steady_pairs", st.steady_pairs, 1, 100);
-  if (st.min_wait_s > st.max_wait_s) r.fail(ptu["stabilisation_min_s"], "stabilisation_min_s", "must not exceed stabilisation_s");
+  if (st.min_wait_s > st.max_wait_s)
+    r.fail(ptu["stabilisation_min_s"], "stabilisation_min_s", "must not exceed stabilisation_s");
   auto& l = c.limits;
   r.number("pan_min_deg", l.pan.min_deg, -360, 360);
   r.number("pan_max_deg", l.pan.max_deg, -360, 360);
@@ -267,13 +262,12 @@ BaseDriverConfig parseBaseConfig(const YAML::Node& base, const std::string& driv
   return c;
 }
 
-std::unique_ptr<Ptu> makePtu(const PtuDriverConfig& config, const Clock& clock, sim::PtuModel* model) {
+std::unique_ptr<Ptu> makePtu(const PtuDriverConfig& config, const Clock& clock) {
   if (config.driver == "canopen") {
     return std::make_unique<CanOpenPtu>(config.canopen, config.limits, socketCanOpener(config.canopen), clock);
   }
   if (config.driver == "modbus") return std::make_unique<ModbusPtu>(config.modbus, config.limits, clock);
-  if (model) return std::make_unique<SimPtu>(config.limits, clock, *model);
-  return std::make_unique<SimPtu>(config.limits, clock);
+  return nullptr;
 }
 
 }  // namespace saccade::pantilt

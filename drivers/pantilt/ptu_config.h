@@ -11,7 +11,6 @@
 #include "pantilt/modbus_ptu.h"
 #include "pantilt/robot_base.h"
 #include "pantilt/stabiliser.h"
-#include "sim/ptu_model.h"
 
 namespace YAML {
 class Node;
@@ -44,8 +43,8 @@ struct BaseDriverConfig {
 PtuDriverConfig parsePtuConfig(const YAML::Node& ptu, const std::string& driver, const std::string& where);
 BaseDriverConfig parseBaseConfig(const YAML::Node& base, const std::string& driver, const std::string& where);
 
-// The configured driver (Unconfigured). "sim" drives `model` when given (the simulated world's).
-std::unique_ptr<Ptu> makePtu(const PtuDriverConfig& config, const Clock& clock,
-                             sim::PtuModel* model = nullptr);
+// The configured hardware driver (Unconfigured): canopen or modbus; null for "sim", whose PTU is
+// the simulated world's (sim::SimPtu, drivers/sim).
+std::unique_ptr<Ptu> makePtu(const PtuDriverConfig& config, const Clock& clock);
 
 }  // namespace saccade::pantilt

@@ -11,27 +11,6 @@ namespace {
 PtuStatus ok() { return Done{}; }
 }  // namespace
 
-SimulatedBase::SimulatedBase(SimulatedBaseConfig config, const Clock& clock)
-    : clock_(clock),
-      model_(90.0 / (config.seconds_per_90_deg > 0 ? config.seconds_per_90_deg : 1e-9), config.settle_s,
-             wrap360(config.start_heading_deg)) {}
-
-PtuStatus SimulatedBase::rotateBy(double delta_deg) {
-  const double now = clock_.now();
-  if (model_.moving(now)) {
-    return PtuStatus::failure({PtuErrorCode::WrongState, "robot base: still rotating", 0});
-  }
-  if (!std::isfinite(delta_deg)) {
-    return PtuStatus::failure({PtuErrorCode::OutOfLimits, "robot base: rotation is not finite", 0});
-  }
-  // rotateTo() takes the short way round; positive turns of 180 degrees or more go positive.
-  const double target = wrap360(model_.headingAt(now) + delta_deg);
-  model_.rotateTo(target, now, delta_deg < 0 ? false : std::fabs(delta_deg) >= 180.0);
-  return ok();
-}
-
-Result<bool, PtuError> SimulatedBase::done() { return !model_.moving(clock_.now()); }
-
 ExternalBase::ExternalBase(double timeout_s, std::function<void(const RotateRequest&)> emit, const Clock& clock,
                            double start_heading_deg)
     : timeout_s_(timeout_s), emit_(std::move(emit)), clock_(clock), heading_deg_(wrap360(start_heading_deg)) {}

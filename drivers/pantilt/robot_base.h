@@ -1,5 +1,5 @@
-// The robot base that turns the whole head between views: a simulated one (a rotation takes a
-// configured time, over saccade::sim::RobotBase) and an external one, where an outside
+// The robot base that turns the whole head between views (the simulated one, sim::SimulatedBase,
+// is drivers/sim's): here the interface and the external base, where an outside
 // controller is asked to rotate (the daemon turns the request into an event on its control
 // socket) and the rotation counts as done when that controller confirms, within a timeout.
 // Thread-bound, except ExternalBase::confirm(), which is thread-safe (the control thread calls it).
@@ -13,14 +13,13 @@
 
 #include "pantilt/clock.h"
 #include "pantilt/ptu.h"
-#include "sim/robot_base.h"
 
 namespace saccade::pantilt {
 
 class RobotBase {
  public:
   virtual ~RobotBase() = default;
-  // Starts turning by delta_deg (positive: increasing heading, as sim::RobotBase). WrongState while
+  // Starts turning by delta_deg (positive: increasing heading, as the simulated base). WrongState while
   // a rotation is still in progress.
   virtual PtuStatus rotateBy(double delta_deg) = 0;
   // True once the rotation has finished (and, for the external base, been confirmed). Errors:
@@ -36,26 +35,12 @@ struct SimulatedBaseConfig {
   double start_heading_deg = 0.0;
 };
 
-class SimulatedBase : public RobotBase {
- public:
-  SimulatedBase(SimulatedBaseConfig config, const Clock& clock);
-  PtuStatus rotateBy(double delta_deg) override;
-  Result<bool, PtuError> done() override;
-  bool busy() const override { return model_.moving(clock_.now()); }
-  double headingDeg() const override { return model_.headingAt(clock_.now()); }
-  double arrivalTime() const { return model_.arrivalTime(); }
-
- private:
-  const Clock& clock_;
-  sim::RobotBase model_;
-};
-
 // What the external base asks of the outside controller.
 struct RotateRequest {
-  uint64_t id = 0;           // echo it in confirm()
-  double delta_deg = 0;      // turn by this much
+  uint64_t id = 0;       // echo it in confirm()
+  double delta_deg = 0;  // turn by this much
   double target_heading_deg = 0;
-  double timeout_s = 0;      // the base gives up after this
+  double timeout_s = 0;  // the base gives up after this
 };
 
 class ExternalBase : public RobotBase {
@@ -72,8 +57,7 @@ class ExternalBase : public RobotBase {
   // The outside controller's answer for request `id`: ok = rotated (heading_deg, if given,
   // replaces the computed target heading), or failed with a reason. Thread-safe. Errors for an
   // unknown, stale or already answered id.
-  PtuStatus confirm(uint64_t id, bool ok, std::optional<double> heading_deg = std::nullopt,
-                    std::string reason = {});
+  PtuStatus confirm(uint64_t id, bool ok, std::optional<double> heading_deg = std::nullopt, std::string reason = {});
   std::optional<RotateRequest> pending() const;
 
  private:

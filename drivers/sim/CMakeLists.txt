@@ -1,5 +1,6 @@
-add_library(saccade_sim STATIC ptu_model.cpp robot_base.cpp scene.cpp world.cpp)
+# The simulated world, and its PTU and base behind the pantilt interfaces (sim_ptu, sim_base).
+add_library(saccade_sim STATIC ptu_model.cpp robot_base.cpp scene.cpp world.cpp sim_ptu.cpp sim_base.cpp)
 target_include_directories(saccade_sim PUBLIC ${PROJECT_SOURCE_DIR}/drivers)
-target_link_libraries(saccade_sim PUBLIC saccade_geometry opencv_core
+target_link_libraries(saccade_sim PUBLIC saccade_geometry saccade_pantilt opencv_core
   PRIVATE opencv_imgproc opencv_imgcodecs yaml-cpp)
 saccade_warnings(saccade_sim)

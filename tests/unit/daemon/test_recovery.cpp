@@ -17,8 +17,8 @@
 #include "devices.h"
 #include "faults.h"
 #include "pantilt/clock.h"
-#include "pantilt/sim_ptu.h"
 #include "recovery.h"
+#include "sim/sim_ptu.h"
 
 namespace saccade::daemon {
 namespace {
@@ -266,12 +266,12 @@ struct PtuRig {
   pantilt::ManualClock clock{100.0};
   Fire fire;
   int resets = 0;
-  pantilt::SimPtu* inner = nullptr;
+  sim::SimPtu* inner = nullptr;
   std::unique_ptr<pantilt::Ptu> ptu;
   static constexpr double kLossS = 0.2;
 
   explicit PtuRig(bool with_reset = true) {
-    auto sim = std::make_unique<pantilt::SimPtu>(pantilt::PtuLimits{}, clock);
+    auto sim = std::make_unique<sim::SimPtu>(pantilt::PtuLimits{}, clock);
     inner = sim.get();
     std::function<void()> reset;
     if (with_reset) reset = [this] { ++resets; };

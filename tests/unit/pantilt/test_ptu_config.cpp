@@ -30,6 +30,10 @@ TEST(PtuConfig, RobotTemplateParsesForEveryDriver) {
     ASSERT_TRUE(c.modbus.registers.pan.halt);
     EXPECT_EQ(c.modbus.registers.pan.halt->address, 2);
     auto ptu = makePtu(c, SteadyClock{});  // built, not configured: no hardware touched
+    if (std::string(driver) == "sim") {
+      EXPECT_FALSE(ptu) << "the simulated PTU is drivers/sim's (sim::SimPtu), not the driver factory's";
+      continue;
+    }
     ASSERT_TRUE(ptu);
     EXPECT_EQ(ptu->state(), PtuState::Unconfigured);
   }
@@ -69,7 +73,8 @@ TEST(PtuConfig, BadValuesNameTheirPlace) {
   EXPECT_EQ(errorOf("pan_min_deg: 10\npan_max_deg: 5\n"), "t.yaml:1:1: ptu.pan_min_deg: must be below pan_max_deg");
   EXPECT_EQ(errorOf("limit_policy: maybe\n"), "t.yaml:1:15: ptu.limit_policy: 'maybe' is not one of reject, clamp");
   EXPECT_EQ(errorOf("canopen:\n  pan: {node_id: 0}\n"), "t.yaml:2:18: ptu.canopen.pan.node_id: must be in [1, 127]");
-  EXPECT_EQ(errorOf("canopen:\n  tilt: {node_id: 1}\n"), "t.yaml:2:3: ptu.canopen.tilt.node_id: must differ from pan.node_id");
+  EXPECT_EQ(errorOf("canopen:\n  tilt: {node_id: 1}\n"),
+            "t.yaml:2:3: ptu.canopen.tilt.node_id: must differ from pan.node_id");
   EXPECT_EQ(errorOf("modbus:\n  pan:\n    enable: {table: input}\n"),
             "t.yaml:3:21: ptu.modbus.pan.enable.table: 'input' is not one of coil, holding");
   EXPECT_EQ(errorOf("modbus:\n  pan: {counts_per_degree: 0}\n"),

@@ -1,14 +1,17 @@
 // Robot bases: the simulated one (a rotation takes its configured time) and the external one
 // (request, confirmation, timeout).
-#include <gtest/gtest.h>
-
 #include <thread>
 #include <vector>
 
+#include <gtest/gtest.h>
+
 #include "pantilt/robot_base.h"
+#include "sim/sim_base.h"
 
 namespace saccade::pantilt {
 namespace {
+
+using sim::SimulatedBase;
 
 TEST(SimulatedBase, RotationTakesTheConfiguredTime) {
   ManualClock clock(100.0);
@@ -36,7 +39,8 @@ TEST(SimulatedBase, RotationTakesTheConfiguredTime) {
 TEST(ExternalBase, EmitsARequestAndWaitsForItsConfirmation) {
   ManualClock clock;
   std::vector<RotateRequest> emitted;
-  ExternalBase base(30.0, [&](const RotateRequest& r) { emitted.push_back(r); }, clock, 350.0);
+  ExternalBase base(
+      30.0, [&](const RotateRequest& r) { emitted.push_back(r); }, clock, 350.0);
   ASSERT_TRUE(base.rotateBy(90.0));
   ASSERT_EQ(emitted.size(), 1u);
   EXPECT_EQ(emitted[0].delta_deg, 90.0);
@@ -57,7 +61,8 @@ TEST(ExternalBase, EmitsARequestAndWaitsForItsConfirmation) {
 TEST(ExternalBase, ConfirmedHeadingWinsAndFailuresAreReported) {
   ManualClock clock;
   uint64_t id = 0;
-  ExternalBase base(5.0, [&](const RotateRequest& r) { id = r.id; }, clock);
+  ExternalBase base(
+      5.0, [&](const RotateRequest& r) { id = r.id; }, clock);
   ASSERT_TRUE(base.rotateBy(90.0));
   ASSERT_TRUE(base.confirm(id, true, 92.5));  // the controller measured where it ended
   EXPECT_TRUE(base.done().value());
@@ -75,7 +80,8 @@ TEST(ExternalBase, ConfirmedHeadingWinsAndFailuresAreReported) {
 TEST(ExternalBase, NoConfirmationIsATimeoutAndLateOnesAreRefused) {
   ManualClock clock;
   uint64_t id = 0;
-  ExternalBase base(5.0, [&](const RotateRequest& r) { id = r.id; }, clock);
+  ExternalBase base(
+      5.0, [&](const RotateRequest& r) { id = r.id; }, clock);
   ASSERT_TRUE(base.rotateBy(-90.0));
   clock.advance(5.01);
   auto d = base.done();
@@ -91,7 +97,8 @@ TEST(ExternalBase, NoConfirmationIsATimeoutAndLateOnesAreRefused) {
 TEST(ExternalBase, ConfirmFromAnotherThread) {
   ManualClock clock;
   std::optional<RotateRequest> req;
-  ExternalBase base(5.0, [&](const RotateRequest& r) { req = r; }, clock);
+  ExternalBase base(
+      5.0, [&](const RotateRequest& r) { req = r; }, clock);
   ASSERT_TRUE(base.rotateBy(90.0));
   std::thread control([&] { EXPECT_TRUE(base.confirm(req->id, true)); });
   control.join();
@@ -101,7 +108,8 @@ TEST(ExternalBase, ConfirmFromAnotherThread) {
 TEST(ExternalBase, EmitMayConfirmAtOnce) {
   ManualClock clock;
   ExternalBase* self = nullptr;
-  ExternalBase base(5.0, [&](const RotateRequest& r) { EXPECT_TRUE(self->confirm(r.id, true)); }, clock);
+  ExternalBase base(
+      5.0, [&](const RotateRequest& r) { EXPECT_TRUE(self->confirm(r.id, true)); }, clock);
   self = &base;
   ASSERT_TRUE(base.rotateBy(90.0));
   EXPECT_TRUE(base.done().value());

@@ -1,15 +1,18 @@
-#include "pantilt/sim_ptu.h"
+#include "sim/sim_ptu.h"
 
 #include <algorithm>
 
-namespace saccade::pantilt {
+namespace saccade::sim {
+
+using pantilt::PtuErrorCode;
+using pantilt::PtuStatus;
 
 namespace {
-PtuStatus ok() { return Done{}; }
+PtuStatus ok() { return pantilt::Done{}; }
 }  // namespace
 
-sim::PtuLimits toModelLimits(const PtuLimits& l) {
-  sim::PtuLimits m;
+PtuLimits toModelLimits(const pantilt::PtuLimits& l) {
+  PtuLimits m;
   m.pan_min_deg = l.pan.min_deg;
   m.pan_max_deg = l.pan.max_deg;
   m.tilt_min_deg = l.tilt.min_deg;
@@ -19,15 +22,15 @@ sim::PtuLimits toModelLimits(const PtuLimits& l) {
   return m;
 }
 
-SimPtu::SimPtu(PtuLimits limits, const Clock& clock, sim::PtuRinging ringing)
-    : PtuBase(limits), clock_(clock), own_(std::in_place, toModelLimits(limits), ringing), model_(&*own_) {}
+SimPtu::SimPtu(pantilt::PtuLimits limits, const pantilt::Clock& clock, PtuRinging ringing)
+    : pantilt::PtuBase(limits), clock_(clock), own_(std::in_place, toModelLimits(limits), ringing), model_(&*own_) {}
 
-SimPtu::SimPtu(PtuLimits limits, const Clock& clock, sim::PtuModel& external)
-    : PtuBase(limits), clock_(clock), model_(&external) {}
+SimPtu::SimPtu(pantilt::PtuLimits limits, const pantilt::Clock& clock, PtuModel& external)
+    : pantilt::PtuBase(limits), clock_(clock), model_(&external) {}
 
 void SimPtu::holdHere() {
   const double now = clock_.now();
-  const sim::PtuSample s = model_->at(now);
+  const PtuSample s = model_->at(now);
   model_->reset(s.pan_deg, s.tilt_deg, now);
 }
 
@@ -49,7 +52,7 @@ PtuStatus SimPtu::doRecover() {
   return ok();
 }
 
-PtuStatus SimPtu::doMoveTo(PtuPose target) {
+PtuStatus SimPtu::doMoveTo(pantilt::PtuPose target) {
   model_->commandTarget(target.pan_deg, target.tilt_deg, clock_.now());
   return ok();
 }
@@ -59,19 +62,19 @@ PtuStatus SimPtu::doStop() {
   return ok();
 }
 
-Result<PtuPose, PtuError> SimPtu::doPosition() {
-  const sim::PtuSample s = model_->at(clock_.now());
-  return PtuPose{s.pan_deg, s.tilt_deg};
+Result<pantilt::PtuPose, pantilt::PtuError> SimPtu::doPosition() {
+  const PtuSample s = model_->at(clock_.now());
+  return pantilt::PtuPose{s.pan_deg, s.tilt_deg};
 }
 
-Result<bool, PtuError> SimPtu::doTargetReached() { return model_->targetReached(clock_.now()); }
+Result<bool, pantilt::PtuError> SimPtu::doTargetReached() { return model_->targetReached(clock_.now()); }
 
 PtuStatus SimPtu::doUpdate() {
-  if (pending_fault_ && state() != PtuState::Fault) {
+  if (pending_fault_ && state() != pantilt::PtuState::Fault) {
     holdHere();  // a faulted drive stops
     return PtuStatus::failure({PtuErrorCode::DriveFault, "simulated PTU: " + *pending_fault_, 0});
   }
   return ok();
 }
 
-}  // namespace saccade::pantilt
+}  // namespace saccade::sim

@@ -1,10 +1,12 @@
 // The simulated PTU over sim::PtuModel on virtual time: lifecycle, limits, stop mid-move, faults.
 #include <gtest/gtest.h>
 
-#include "pantilt/sim_ptu.h"
+#include "sim/sim_ptu.h"
 
 namespace saccade::pantilt {
 namespace {
+
+using sim::SimPtu;
 
 PtuLimits limits() {
   PtuLimits l;
