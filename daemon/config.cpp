@@ -221,6 +221,7 @@ void readThreads(MapReader& r, ThreadConfig& c) {
   });
   r.number("heartbeat_timeout_s", c.heartbeat_timeout_s, 0.1, 600);
   r.integer("malloc_arenas", c.malloc_arenas, 0, 64);
+  r.integer("compute_nice", c.compute_nice, 0, 19);
 }
 
 void readAttention(MapReader& r, AttentionConfig& c) {
@@ -519,7 +520,7 @@ std::string unsafeReloadDifferences(const Config& a, const Config& b) {
        "control.socket/group/mode");
   note(a.control.max_clients != b.control.max_clients, "control.max_clients");
   note(a.threads.saliency_workers != b.threads.saliency_workers || a.threads.realtime != b.threads.realtime ||
-           a.threads.cpus != b.threads.cpus,
+           a.threads.cpus != b.threads.cpus || a.threads.compute_nice != b.threads.compute_nice,
        "threads");
   note(a.drivers.camera != b.drivers.camera || a.drivers.ptu != b.drivers.ptu || a.drivers.base != b.drivers.base,
        "drivers");

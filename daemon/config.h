@@ -42,6 +42,7 @@ struct ThreadConfig {
   std::vector<int> cpus;             // affinity for every thread; empty: no pinning
   double heartbeat_timeout_s = 2.0;  // a thread silent for longer stops WATCHDOG=1
   int malloc_arenas = 2;             // glibc malloc arenas (M_ARENA_MAX) at start; 0: glibc's default
+  int compute_nice = 5;              // nice of the saliency and verifier threads (not realtime)
 };
 
 struct DriversConfig {

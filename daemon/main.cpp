@@ -202,8 +202,8 @@ int run(int argc, char** argv) {
   // Replies to every client's quota of requests fit beside the events.
   SpscQueue<ServerMessage> outbox(static_cast<std::size_t>(
       threadSpec("control").queue_depth + config.control.max_clients * config.control.max_requests_per_client));
-  ThreadGroup threads(
-      {config.threads.realtime, config.threads.cpus, config.debug.hang_thread, config.debug.hang_after_s});
+  ThreadGroup threads({config.threads.realtime, config.threads.cpus, config.debug.hang_thread,
+                       config.debug.hang_after_s, config.threads.compute_nice});
   ControlServer* server_ptr = nullptr;
   Controller controller(config, counters, outbox,
                         Controller::Hooks{[&server_ptr] {

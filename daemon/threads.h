@@ -1,5 +1,5 @@
-// The one table of saccaded's threads: name, SCHED_FIFO priority (when realtime is on), and the
-// depth of the queue that feeds it. Constants only; thread-safe.
+// The one table of saccaded's threads: name, SCHED_FIFO priority (when realtime is on), the
+// depth of the queue that feeds it, and whether it is CPU-bound. Constants only; thread-safe.
 #pragma once
 
 #include <array>
@@ -11,6 +11,7 @@ struct ThreadSpec {
   std::string_view name;  // pthread name (<= 15 characters); pool workers get "-<n>" appended
   int priority;           // SCHED_FIFO priority 1..99 when threads.realtime is on
   int queue_depth;        // capacity of the thread's input queue
+  bool compute;           // CPU-bound (SIFT, saliency): runs at threads.compute_nice unless realtime
   std::string_view role;
 };
 
@@ -19,13 +20,13 @@ inline constexpr int kMaxSaliencyWorkers = 16;
 // Ordered by start-up: consumers before producers, the control server last (as chrony opens its
 // command socket last). Shutdown runs the table backwards.
 inline constexpr std::array<ThreadSpec, 7> kThreads{{
-    {"controller", 50, 128, "runs the search state machine; owns all search state"},
-    {"verifier", 30, 4, "SIFT verification of telephoto frames against the sample"},
-    {"ptu", 70, 4, "PTU moves and the stabilisation wait; reports settled"},
-    {"saliency", 40, 8, "saliency worker pool (saliency-0 .. saliency-N-1), shares one job queue"},
-    {"tele-grab", 55, 1, "telephoto grabber into a latest-frame slot"},
-    {"grab", 60, 4, "wide-angle stereo pair grabber"},
-    {"control", 20, 256, "control server: UNIX socket, JSON lines, one epoll loop"},
+    {"controller", 50, 128, false, "runs the search state machine; owns all search state"},
+    {"verifier", 30, 4, true, "SIFT verification of telephoto frames against the sample"},
+    {"ptu", 70, 4, false, "PTU moves and the stabilisation wait; reports settled"},
+    {"saliency", 40, 8, true, "saliency worker pool (saliency-0 .. saliency-N-1), shares one job queue"},
+    {"tele-grab", 55, 1, false, "telephoto grabber into a latest-frame slot"},
+    {"grab", 60, 4, false, "wide-angle stereo pair grabber"},
+    {"control", 20, 256, false, "control server: UNIX socket, JSON lines, one epoll loop"},
 }};
 
 constexpr const ThreadSpec& threadSpec(std::string_view name) {

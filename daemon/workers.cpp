@@ -1,14 +1,19 @@
 // Named threads, scheduling and heartbeats.
 #include "workers.h"
 
+#include <cerrno>
 #include <cstring>
 #include <exception>
 
 #include <malloc.h>
 #include <pthread.h>
 #include <sched.h>
+#include <sys/resource.h>
+#include <unistd.h>
 
 #include <spdlog/spdlog.h>
+
+#include "threads.h"
 
 namespace saccade::daemon {
 
@@ -41,6 +46,13 @@ void applyScheduling(const Worker& w, const ThreadGroup::Options& o) {
     for (int cpu : o.cpus) CPU_SET(cpu, &set);
     if (int rc = pthread_setaffinity_np(pthread_self(), sizeof(set), &set); rc != 0)
       spdlog::warn("thread {}: CPU affinity denied ({}); running unpinned", w.name(), std::strerror(rc));
+  }
+  const std::string_view table_name = w.name().rfind("saliency-", 0) == 0 ? "saliency" : std::string_view(w.name());
+  if (!o.realtime && o.compute_nice > 0 && threadSpec(table_name).compute) {
+    // Raising one's own nice value needs no privilege; it is per thread on Linux, and the
+    // threads OpenCV starts from this one inherit it.
+    if (::setpriority(PRIO_PROCESS, static_cast<id_t>(::gettid()), o.compute_nice) != 0)
+      spdlog::warn("thread {}: nice {} denied ({})", w.name(), o.compute_nice, std::strerror(errno));
   }
   if (o.realtime) {
     sched_param sp{};

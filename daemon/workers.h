@@ -60,6 +60,9 @@ class ThreadGroup {
     std::vector<int> cpus;
     std::string hang_thread;  // debug fault knob
     double hang_after_s = 0;
+    // Without realtime: the nice value of the CPU-bound threads (threads.h `compute`), so that
+    // the controller, PTU, grab and control threads run as soon as they wake (0: all alike).
+    int compute_nice = 0;
   };
   explicit ThreadGroup(Options options);
   ~ThreadGroup();  // stops and joins
