@@ -118,9 +118,14 @@ class MapReader {
   }
 
   // A file path; relative paths are taken against the configuration file's folder.
-  void path(const std::string& key, std::string& out) {
+  void path(const std::string& key, std::string& out, bool allow_empty = false) {
     with(key, [&](const YAML::Node& n, const std::string& f) {
-      if (!n.IsScalar() || n.Scalar().empty()) fail(ctx_, n.Mark(), f, "expected a path, got " + typeName(n));
+      if (!n.IsScalar() || (n.Scalar().empty() && !allow_empty))
+        fail(ctx_, n.Mark(), f, "expected a path, got " + typeName(n));
+      if (n.Scalar().empty()) {
+        out.clear();
+        return;
+      }
       std::filesystem::path p(n.Scalar());
       out = p.is_absolute() || ctx_.base_dir.empty()
                 ? p.string()
@@ -430,11 +435,15 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
     r.number("rotate_deg", c.search.rotate_deg, -360, 360);
     r.integer("max_fixations", c.search.max_fixations, 1, 100000);
     r.number("timeout_s", c.search.timeout_s, 0.1, 86400);
-    r.path("output_dir", c.search.output_dir);
+    r.path("output_dir", c.search.output_dir, true);  // "" turns the pictures off
   });
   top.section("logging", [&](MapReader& r) {
     r.choice("level", c.logging.level, {"trace", "debug", "info", "warn", "error"});
     r.choice("sink", c.logging.sink, {"auto", "journal", "stderr"});
+  });
+  top.section("metrics", [&](MapReader& r) {
+    r.path("textfile", c.metrics.textfile, true);  // "" off
+    r.number("interval_s", c.metrics.interval_s, 0.5, 3600);
   });
   top.section("debug", [&](MapReader& r) {
     r.with("hang_thread", [&](const YAML::Node& n, const std::string& f) {

@@ -149,7 +149,13 @@ struct SearchConfig {
   double rotate_deg = 90;
   int max_fixations = 1000;  // a complete search of 4 views (the coverage pass) takes up to ~900
   double timeout_s = 3600;
-  std::string output_dir = "/var/lib/saccade";  // snapshots and pictures
+  std::string output_dir;  // pictures per fixation and view (picture_log.h); "" off
+};
+
+// Prometheus metrics (metrics.h): node_exporter's textfile collector reads textfile.
+struct MetricsConfig {
+  std::string textfile;   // rewritten atomically every interval_s; "" off
+  double interval_s = 5;  // 0.5..3600
 };
 
 struct LoggingConfig {
@@ -179,6 +185,7 @@ struct Config {
   VerifyConfig verify;
   SearchConfig search;
   LoggingConfig logging;
+  MetricsConfig metrics;
   DebugConfig debug;
   FaultsConfig faults;  // faults: (daemon/faults.h; docs/config.md "faults:")
 };

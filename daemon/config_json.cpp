@@ -211,6 +211,7 @@ nlohmann::json toJson(const Config& c) {
         {"contribution_region", c.search.contribution_region},
         {"contribution_cms", c.search.contribution_cms}}},
       {"logging", {{"level", c.logging.level}, {"sink", c.logging.sink}}},
+      {"metrics", {{"textfile", c.metrics.textfile}, {"interval_s", c.metrics.interval_s}}},
       {"debug", {{"hang_thread", c.debug.hang_thread}, {"hang_after_s", c.debug.hang_after_s}}},
   };
 }

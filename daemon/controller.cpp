@@ -17,6 +17,7 @@
 #include "common/printable.h"
 #include "engine_params.h"
 #include "logging.h"
+#include "metrics.h"
 #include "notify.h"
 #include "threads.h"
 #include "workers.h"
@@ -68,7 +69,24 @@ void Controller::run(Worker& w) {
     }
     if (pending_ && pending_->prepared.wait_for(std::chrono::seconds(0)) == std::future_status::ready) finishStart();
     if (engine_ && !halted()) engine_->poll();
+    writeMetrics();
   }
+}
+
+// metrics.textfile: the Prometheus text rewritten (temporary file, then rename) every
+// metrics.interval_s. A failure is logged when it first happens or changes, never fatal.
+void Controller::writeMetrics() {
+  if (config_.metrics.textfile.empty()) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (now < next_metrics_) return;
+  next_metrics_ = now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                            std::chrono::duration<double>(config_.metrics.interval_s));
+  const std::string err = metrics::writeTextfile(config_.metrics.textfile, metrics::fromStatus(statusJson()));
+  if (!err.empty() && err != metrics_error_)
+    spdlog::warn("metrics.textfile: {}; trying again every {:g} s", err, config_.metrics.interval_s);
+  if (err.empty() && !metrics_error_.empty())
+    spdlog::info("metrics.textfile: {} written again", config_.metrics.textfile);
+  metrics_error_ = err;
 }
 
 void Controller::finishStart() {
@@ -349,7 +367,12 @@ void Controller::handle(ControlRequest& r) {
       if (!engine_) return noEngine();
       result(engine_->resume(), {{"resumed", true}});
       return;
-    case Command::Snapshot: {
+    case Command::Metrics:
+      reply(r, protocol::okReply(
+                   id, {{"content_type", metrics::kContentType}, {"text", metrics::fromStatus(statusJson())}}));
+      return;
+    case Command::Snapshot:
+    case Command::View: {
       if (!engine_) return noEngine();
       const std::string dir = b["dir"].get<std::string>();
       UniqueFd own;
@@ -369,7 +392,9 @@ void Controller::handle(ControlRequest& r) {
         }
         dirfd = own.get();
       }
-      const OutputDir out{dirfd, dir, Peer{r.uid, r.gid, r.groups}};
+      OutputDir out{dirfd, dir, Peer{r.uid, r.gid, r.groups}, {}};
+      // view: the live pictures only (pictures.h).
+      if (r.request.cmd == Command::View) out.only = {"wide_overlay.png", "telephoto_outline.png"};
       if (std::string err = peerMayWrite(dirfd, out.peer, dir); !err.empty()) {
         reply(r, protocol::errorReply(id, ErrorCode::PermissionDenied, err));
         return;

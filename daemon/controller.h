@@ -4,6 +4,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -64,6 +65,7 @@ class Controller {
   void emit(const std::string& kind, nlohmann::json fields, const std::string& line, bool warning = false);
   void emit(const std::string& kind, nlohmann::json fields, const std::string& line, logging::Level level);
   void setState(const std::string& state, const std::string& detail);
+  void writeMetrics();
   nlohmann::json statusJson() const;
   nlohmann::json weightsJson() const;
   // A search request whose sample is being prepared on a thread of its own (the SIFT features of
@@ -86,6 +88,8 @@ class Controller {
   std::atomic<bool> halted_{false};
   std::atomic<bool> ended_{false};
   std::string pictures_dir_;
+  std::chrono::steady_clock::time_point next_metrics_{};
+  std::string metrics_error_;
   mutable std::mutex result_mutex_;
   nlohmann::json last_result_;
   std::string last_state_;

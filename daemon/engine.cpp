@@ -81,6 +81,8 @@ std::string Engine::open() {
     dev_.ptu->cleanup();
     return ptu_name_ + ": activate: " + r.error().message();
   }
+  pictures_.attach(config_.search.output_dir, {&tele_mutex_, &last_tele_, &reporter_, &sink_,
+                                               [this] { return this->fire(FaultKind::SnapshotEnospc); }});
   rig_ = stereoRig(s);
   kinematics_ = ptuKinematics();
   samplePose();
@@ -153,6 +155,7 @@ std::string Engine::start(const SearchRequest& r, const PreparedSample& prepared
               {"count", req.count},
               {"strategy", std::string(attention::toString(*strategy))},
               {"views", views}});
+  pictures_.begin();
   started_at_ = SteadyClk::now();
   sink_.event("search", log_.request(),
               "search for " + std::to_string(req.count) + " x " + sample + " (" +
@@ -297,6 +300,7 @@ std::string Engine::snapshot(const OutputDir& dir, json& files) {
 void Engine::reconfigure(const Config& config) {
   config_ = config;
   recovery_.reconfigure(config.faults.recovery);
+  pictures_.setDir(config.search.output_dir);
   auto snapshot = std::make_shared<const Config>(config);
   std::lock_guard lock(pipeline_config_mutex_);
   pipeline_config_ = std::move(snapshot);
@@ -400,7 +404,10 @@ void Engine::execute(const std::vector<search::Action>& actions) {
               if (!mech_q_.try_enqueue(MechJob{MechJob::Kind::Rotate, search_id_, {}, 0, r.heading_deg, ++move_id_}))
                 fault(search::Device::Base, "PTU queue full");
             },
-            [&](const search::Notice& n) { log_.notice(n, *machine_, sink_); },
+            [&](const search::Notice& n) {
+              log_.notice(n, *machine_, sink_);
+              pictures_.notice(n, *machine_, last_view_);
+            },
         },
         a);
   }

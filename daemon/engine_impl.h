@@ -21,6 +21,7 @@
 #include "faults.h"
 #include "frame_pool.h"
 #include "pantilt/stabiliser.h"
+#include "picture_log.h"
 #include "queues.h"
 #include "recovery.h"
 #include "saliency/saliency.h"
@@ -245,6 +246,7 @@ class Engine final : public SearchEngine {
   std::shared_ptr<const verify::Locator> locator_;  // null: the search runs on saliency alone
   std::uint64_t search_id_ = 0;
   SearchLog log_;
+  PictureLog pictures_;  // search.output_dir (picture_log.h)
   cv::Mat last_view_;
   SteadyClk::time_point started_at_ = SteadyClk::now();
   // The move and verification numbers (replies carry them), the move to re-send, and the current

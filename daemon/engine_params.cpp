@@ -16,6 +16,7 @@
 #include <opencv2/imgproc.hpp>
 #include <spdlog/spdlog.h>
 
+#include "pictures.h"
 #include "saliency/weights.h"
 
 namespace saccade::daemon {
@@ -162,22 +163,8 @@ PreparedSample prepareSample(const Config& c, const std::string& sample_path, in
 
 std::vector<std::pair<std::string, cv::Mat>> snapshotImages(const search::SearchMachine* machine, const cv::Mat& view,
                                                             const cv::Mat& tele) {
-  std::vector<std::pair<std::string, cv::Mat>> images;
-  if (machine) {
-    if (auto maps = machine->maps(); maps && !maps->saliency.empty()) {
-      cv::Mat s;
-      cv::normalize(maps->saliency, s, 0, 255, cv::NORM_MINMAX, CV_8U);
-      images.emplace_back("saliency.png", s);
-    }
-    if (cv::Mat om = machine->objectMap(); !om.empty()) {
-      cv::Mat o;
-      om.convertTo(o, CV_8U);
-      images.emplace_back("object_map.png", o);
-    }
-  }
-  if (!view.empty()) images.emplace_back("wide_left.png", view);
-  if (!tele.empty()) images.emplace_back("telephoto.png", tele);
-  return images;
+  return pictures::snapshotPictures(machine, machine ? machine->params().attention : attention::AttentionParams{}, view,
+                                    tele);
 }
 
 std::string writeSnapshot(
@@ -186,6 +173,7 @@ std::string writeSnapshot(
     const std::function<void(const std::string& name, const std::string& error, bool injected)>& failed) {
   std::string problems;
   for (const auto& [name, img] : images) {
+    if (!dir.only.empty() && std::find(dir.only.begin(), dir.only.end(), name) == dir.only.end()) continue;
     std::vector<unsigned char> png;
     std::string err;
     bool injected = false;

@@ -26,6 +26,7 @@ struct OutputDir {
   int fd = -1;        // an open folder (O_DIRECTORY); not owned
   std::string shown;  // its name as the client gave it, for messages
   Peer peer;
+  std::vector<std::string> only;  // not empty: a snapshot writes only these names (`view`)
 };
 
 // "" when peer may create and replace files in the open folder dirfd by its mode bits (root

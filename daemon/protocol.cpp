@@ -14,7 +14,7 @@ namespace saccade::daemon::protocol {
 
 namespace {
 
-constexpr std::array<std::pair<Command, std::string_view>, 11> kCommands{{
+constexpr std::array<std::pair<Command, std::string_view>, 13> kCommands{{
     {Command::Status, "status"},
     {Command::Search, "search"},
     {Command::Stop, "stop"},
@@ -26,6 +26,8 @@ constexpr std::array<std::pair<Command, std::string_view>, 11> kCommands{{
     {Command::Config, "config"},
     {Command::Version, "version"},
     {Command::BaseConfirm, "base_confirm"},
+    {Command::View, "view"},
+    {Command::Metrics, "metrics"},
 }};
 
 using Parsed = saccade::Result<Request, Error>;
@@ -82,13 +84,14 @@ std::string checkFields(Command cmd, const json& j) {
       }
       return "";
     }
-    case Command::Snapshot: {
+    case Command::Snapshot:
+    case Command::View: {
       if (auto m = allowOnly({"dir", "fd"}); !m.empty()) return m;
       if (j.contains("fd") && !j["fd"].is_boolean())
         return "\"fd\" must be true (the folder's descriptor comes with the line) or false";
       if (!j.contains("dir") || !j["dir"].is_string() || j["dir"].get<std::string>().empty() ||
           j["dir"].get<std::string>()[0] != '/')
-        return "snapshot needs \"dir\": an absolute folder path";
+        return std::string(toString(cmd)) + " needs \"dir\": an absolute folder path";
       return "";
     }
     case Command::BaseConfirm: {
@@ -169,6 +172,7 @@ bool isMutating(Command c, const json& request) {
     case Command::Pause:
     case Command::Resume:
     case Command::Snapshot:
+    case Command::View:
     case Command::BaseConfirm:
       return true;
     case Command::Weights:

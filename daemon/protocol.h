@@ -20,7 +20,21 @@ inline constexpr int kMaxDepth = 16;
 // Largest weight `weights --set` takes.
 inline constexpr double kMaxWeight = 1e6;
 
-enum class Command { Status, Search, Stop, Pause, Resume, Weights, Snapshot, Watch, Config, Version, BaseConfirm };
+enum class Command {
+  Status,
+  Search,
+  Stop,
+  Pause,
+  Resume,
+  Weights,
+  Snapshot,
+  Watch,
+  Config,
+  Version,
+  BaseConfirm,
+  View,     // the live pictures (wide overlay, telephoto outline) into a folder, as snapshot
+  Metrics,  // the counters in the Prometheus text format
+};
 
 enum class ErrorCode {
   BadJson,             // the line is not JSON

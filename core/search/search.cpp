@@ -1078,6 +1078,7 @@ const std::vector<Fixation>& SearchMachine::fixations() const { return impl_->fi
 const std::vector<Detection>& SearchMachine::detections() const { return impl_->detections; }
 const saliency::Weights& SearchMachine::weights() const { return impl_->weights; }
 const SearchRequest& SearchMachine::request() const { return impl_->request; }
+const SearchParams& SearchMachine::params() const { return impl_->params; }
 int SearchMachine::view() const { return impl_->view; }
 std::shared_ptr<const saliency::SaliencyMaps> SearchMachine::maps() const { return impl_->maps; }
 cv::Mat SearchMachine::objectMap() const { return impl_->object_map.scaled(); }

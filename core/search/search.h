@@ -257,7 +257,8 @@ class SearchMachine {
   const std::vector<Detection>& detections() const;
   const saliency::Weights& weights() const;
   const SearchRequest& request() const;
-  int view() const;  // index of the current view
+  const SearchParams& params() const;  // as constructed (the request's strategy aside)
+  int view() const;                    // index of the current view
   // The current view's maps and object map (0..255, CV_32F) for snapshots; may be empty.
   std::shared_ptr<const saliency::SaliencyMaps> maps() const;
   cv::Mat objectMap() const;

@@ -298,6 +298,8 @@ int request(const Options& o, json req, const std::string& cmd, int fd) {
       printStatus(r);
     else if (cmd == "weights")
       printWeights(r);
+    else if (cmd == "metrics" && r.contains("text") && r["text"].is_string())
+      std::cout << r["text"].get<std::string>();  // the exposition format (daemon/metrics.h), as is
     else if (cmd == "version")
       std::cout << scalar(r.value("daemon", json("saccaded"))) << " " << scalar(r.value("version", json("?")))
                 << " (protocol " << scalar(r["protocol"]) << ")\n";
@@ -423,6 +425,54 @@ int searchAndWait(const Options& o, const json& req, int fd) {
 }
 
 // Levenshtein distance, for suggesting a command.
+// saccadectl view --watch: the view request every `every_s` seconds on one connection, the
+// folder's descriptor passed with each (the daemon uses one per request). Before the first maps
+// the daemon has nothing to show (invalid_state): that is waited out, not an error. Ends after
+// `count` refreshes (0: never) or at the first other error, with its exit code.
+int viewLoop(const Options& o, json req, int fd, double every_s, int count) {
+  Connection c;
+  if (auto err = c.open(o.socket); !err.empty()) {
+    std::fprintf(stderr, "saccadectl: %s\n", err.c_str());
+    return EX_UNAVAILABLE;
+  }
+  req["v"] = 1;
+  req["cmd"] = "view";
+  req["fd"] = true;
+  for (int n = 1;; ++n) {
+    req["id"] = n;
+    std::string line;
+    if (!c.sendLine(req.dump(), fd) || !c.readLine(line, static_cast<int>(o.timeout_s * 1000))) {
+      std::fprintf(stderr, "saccadectl: %s\n", c.timedOut() ? "no reply in time" : "the daemon closed the connection");
+      return c.timedOut() ? EX_TEMPFAIL : EX_UNAVAILABLE;
+    }
+    const json reply = json::parse(line, nullptr, false);
+    if (reply.is_discarded() || !reply.is_object() || !reply.contains("ok")) {
+      std::fprintf(stderr, "saccadectl: malformed reply: %s\n", printable(line).c_str());
+      return EX_PROTOCOL;
+    }
+    if (o.json_out) std::cout << reply.dump(-1, ' ', true, json::error_handler_t::replace) << std::endl;
+    if (!reply.value("ok", false)) {
+      const json err = reply.contains("error") && reply["error"].is_object() ? reply["error"] : json::object();
+      const std::string code = err.value("code", "internal");
+      if (code != "invalid_state") {
+        if (!o.json_out)
+          std::fprintf(stderr, "saccadectl: %s: %s\n", printable(code).c_str(),
+                       printable(err.value("message", "")).c_str());
+        return exitCodeFor(code);
+      }
+      if (!o.json_out) std::printf("view %d: nothing to show yet\n", n);
+    } else if (!o.json_out) {
+      std::string names;
+      const json& files = reply["result"].value("files", json::object());
+      for (auto it = files.begin(); it != files.end(); ++it) names += (names.empty() ? "" : ", ") + it.key();
+      std::printf("view %d: %s\n", n, printable(names).c_str());
+    }
+    std::fflush(stdout);
+    if (count > 0 && n >= count) return EX_OK;
+    ::usleep(static_cast<useconds_t>(every_s * 1e6));
+  }
+}
+
 std::size_t editDistance(const std::string& a, const std::string& b) {
   std::vector<std::size_t> row(b.size() + 1);
   for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
@@ -465,6 +515,7 @@ int main(int argc, char** argv) {
   simple("resume", "resume a paused search");
   simple("config", "the daemon's effective configuration");
   simple("version", "daemon and protocol version");
+  simple("metrics", "the daemon's counters in the Prometheus text format");
   simple("results", "the last search's result: found k of M, why it ended, each detection (exit as search --wait)");
 
   auto* search = app.add_subcommand("search", "search for COUNT objects like the SAMPLE image");
@@ -508,6 +559,25 @@ int main(int argc, char** argv) {
       ->required();
   snapshot->callback([&] {
     cmd = "snapshot";
+    std::error_code ec;
+    auto abs = std::filesystem::absolute(dir, ec);
+    req["dir"] = ec ? dir : abs.string();
+  });
+
+  auto* view = app.add_subcommand(
+      "view", "write the live pictures (wide_overlay.png, telephoto_outline.png) into DIR; --watch refreshes them");
+  double every_s = 2;
+  int view_count = 0;
+  bool view_watch = false;
+  view->add_option("dir", dir, "output folder (created where missing; passed to the daemon as a descriptor)")
+      ->required();
+  view->add_flag("--watch", view_watch, "refresh the pictures until interrupted (or --count times)");
+  auto* every_opt = view->add_option("--every", every_s, "seconds between refreshes (implies --watch; default 2)")
+                        ->check(CLI::Range(0.1, 3600.0));
+  view->add_option("--count", view_count, "stop after this many refreshes")->check(CLI::PositiveNumber);
+  view->callback([&] {
+    cmd = "view";
+    if (every_opt->count() > 0 || view_count > 0) view_watch = true;
     std::error_code ec;
     auto abs = std::filesystem::absolute(dir, ec);
     req["dir"] = ec ? dir : abs.string();
@@ -593,7 +663,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "saccadectl: sample %s: not a regular file\n", printable(sample).c_str());
       return EX_NOINPUT;
     }
-  } else if (cmd == "snapshot") {
+  } else if (cmd == "snapshot" || cmd == "view") {
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);
     if (ec) {
@@ -607,5 +677,6 @@ int main(int argc, char** argv) {
     }
   }
   if (cmd == "search" && wait) return searchAndWait(o, req, fd);
+  if (cmd == "view" && view_watch) return viewLoop(o, req, fd, every_s, view_count);
   return request(o, req, cmd, fd);
 }

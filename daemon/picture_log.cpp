@@ -1,0 +1,132 @@
+// Pictures of a search in search.output_dir.
+#include "picture_log.h"
+
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <vector>
+
+#include <opencv2/imgcodecs.hpp>
+#include <spdlog/spdlog.h>
+
+#include "output_dir.h"
+#include "pictures.h"
+
+namespace saccade::daemon {
+
+void PictureLog::begin() {
+  fd_.reset();
+  folder_.clear();
+  opened_ = false;
+  off_ = dir_.empty();
+  written_ = 0;
+  visits_ = 0;
+  view_ = -1;
+  maps_at_visit_ = nullptr;
+}
+
+void PictureLog::failed(const std::string& detail, bool injected) {
+  if (hooks_.reporter && hooks_.sink)
+    hooks_.reporter->report(*hooks_.sink, {"disk", injected ? "snapshot_enospc" : "snapshot_write",
+                                           detail + "; the search goes on", "continue"});
+}
+
+// The search's own folder under the output folder, made on the first picture.
+bool PictureLog::open() {
+  if (off_) return false;
+  if (opened_) return true;
+  char stamp[32];
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  ::gmtime_r(&now, &tm);
+  std::strftime(stamp, sizeof(stamp), "%Y%m%d-%H%M%S", &tm);
+  std::string name = std::string("search-") + stamp;
+  std::error_code ec;
+  for (int i = 2; std::filesystem::exists(std::filesystem::path(dir_) / name, ec) && i < 1000; ++i)
+    name = std::string("search-") + stamp + "-" + std::to_string(i);
+  const std::string path = (std::filesystem::path(dir_) / name).string();
+  if (std::string err = openOwnDir(path, fd_); !err.empty()) {
+    off_ = true;
+    failed("search.output_dir: " + err + "; no pictures for this search", false);
+    return false;
+  }
+  folder_ = path;
+  opened_ = true;
+  return true;
+}
+
+void PictureLog::write(const std::string& name, const cv::Mat& img) {
+  if (img.empty() || !open()) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<unsigned char> png;
+  std::string err;
+  try {
+    // The fastest compression: the controller thread waits for it.
+    if (!cv::imencode(".png", img, png, {cv::IMWRITE_PNG_COMPRESSION, 1})) err = "PNG encoding failed";
+  } catch (const cv::Exception& e) {
+    err = std::string("PNG encoding failed: ") + e.what();
+  }
+  bool injected = false;
+  if (err.empty()) {
+    injected = hooks_.inject && hooks_.inject();
+    err = writeFileAt(OutputDir{fd_.get(), folder_, Peer::self()}, name, png, injected);
+  }
+  if (!err.empty()) {
+    failed("cannot write " + (std::filesystem::path(folder_) / name).string() + ": " + err, injected);
+    return;
+  }
+  ++written_;
+  spdlog::debug("picture {}/{}: {} bytes in {:.1f} ms", folder_, name, png.size(),
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+}
+
+// The wide overlay of the visit that ends, if maps came during it (B0T0K0's tiles have none).
+void PictureLog::viewEnded(const search::SearchMachine& machine, const cv::Mat& wide) {
+  if (view_ < 0) return;
+  const auto maps = machine.maps();
+  if (!maps || maps.get() == maps_at_visit_ || wide.empty()) return;
+  const cv::Mat om = machine.objectMap();
+  const auto& params = machine.params().attention;
+  const cv::Mat overlay = pictures::wideOverlay(wide, om, params.bands, pictures::candidatesOf(om, wide.size(), params),
+                                                pictures::fixationsOfView(machine.fixations(), view_));
+  char name[48];
+  std::snprintf(name, sizeof(name), "view_%03d_v%d.png", visits_, view_ + 1);
+  write(name, overlay);
+}
+
+void PictureLog::notice(const search::Notice& n, const search::SearchMachine& machine, const cv::Mat& wide) {
+  if (off_) return;
+  using K = search::Notice::Kind;
+  switch (n.kind) {
+    case K::ViewStarted: {
+      viewEnded(machine, wide);
+      ++visits_;
+      view_ = machine.view();
+      const auto maps = machine.maps();
+      maps_at_visit_ = maps.get();
+      return;
+    }
+    case K::Fixation: {
+      if (!n.fixation || !hooks_.tele || !hooks_.tele_mutex) return;
+      cv::Mat tele;
+      {
+        std::lock_guard lock(*hooks_.tele_mutex);
+        tele = hooks_.tele->clone();
+      }
+      char name[32];
+      std::snprintf(name, sizeof(name), "fixation_%04d.png", n.fixation->number);
+      write(name, pictures::telephotoOutline(tele, *n.fixation));
+      return;
+    }
+    case K::Done:
+    case K::Fault:
+      viewEnded(machine, wide);
+      view_ = -1;
+      return;
+    default:
+      return;
+  }
+}
+
+}  // namespace saccade::daemon
