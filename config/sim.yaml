@@ -93,8 +93,12 @@ search:
   rotate_deg: 90
   max_fixations: 1000                 # a complete search of 4 views takes up to ~900 tiles
   timeout_s: 3600
-  output_dir: /var/lib/saccade
+  output_dir: ""                      # pictures per fixation and view, e.g. /var/lib/saccade ("" off)
 
+
+metrics:                              # Prometheus (docs/protocol.md, "Metrics")
+  textfile: ""                        # e.g. /var/lib/prometheus/node-exporter/saccade.prom ("" off)
+  interval_s: 5                       # rewritten (temporary file, then rename) this often
 logging:
   level: info
   sink: auto                          # auto: the journal under systemd, else stderr

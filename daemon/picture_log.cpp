@@ -5,7 +5,10 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <memory>
 #include <vector>
+
+#include <pthread.h>
 
 #include <opencv2/imgcodecs.hpp>
 #include <spdlog/spdlog.h>
@@ -15,12 +18,21 @@
 
 namespace saccade::daemon {
 
+PictureLog::~PictureLog() {
+  {
+    std::lock_guard lock(mutex_);
+    stopping_ = true;  // the queued pictures (at most kMaxQueued) are still written
+  }
+  wake_.notify_all();
+  if (writer_.joinable()) writer_.join();
+}
+
 void PictureLog::begin() {
+  drain();
   fd_.reset();
   folder_.clear();
   opened_ = false;
   off_ = dir_.empty();
-  written_ = 0;
   visits_ = 0;
   view_ = -1;
   maps_at_visit_ = nullptr;
@@ -46,39 +58,76 @@ bool PictureLog::open() {
   for (int i = 2; std::filesystem::exists(std::filesystem::path(dir_) / name, ec) && i < 1000; ++i)
     name = std::string("search-") + stamp + "-" + std::to_string(i);
   const std::string path = (std::filesystem::path(dir_) / name).string();
-  if (std::string err = openOwnDir(path, fd_); !err.empty()) {
+  auto fd = std::make_shared<UniqueFd>();
+  if (std::string err = openOwnDir(path, *fd); !err.empty()) {
     off_ = true;
     failed("search.output_dir: " + err + "; no pictures for this search", false);
     return false;
   }
+  fd_ = std::move(fd);
   folder_ = path;
   opened_ = true;
   return true;
 }
 
+// Queued for the writer thread; a full queue (a disk slower than the search) drops the picture.
 void PictureLog::write(const std::string& name, const cv::Mat& img) {
   if (img.empty() || !open()) return;
-  const auto t0 = std::chrono::steady_clock::now();
-  std::vector<unsigned char> png;
-  std::string err;
-  try {
-    // The fastest compression: the controller thread waits for it.
-    if (!cv::imencode(".png", img, png, {cv::IMWRITE_PNG_COMPRESSION, 1})) err = "PNG encoding failed";
-  } catch (const cv::Exception& e) {
-    err = std::string("PNG encoding failed: ") + e.what();
+  Job job{folder_, name, fd_, img, hooks_.inject && hooks_.inject()};
+  {
+    std::lock_guard lock(mutex_);
+    if (jobs_.size() >= kMaxQueued) {
+      failures_.emplace_back("cannot write " + (std::filesystem::path(folder_) / name).string() +
+                                 ": the pictures queue is full (the disk is slower than the search); dropped",
+                             false);
+    } else {
+      jobs_.push_back(std::move(job));
+    }
+    if (!writer_.joinable()) writer_ = std::thread([this] { writerLoop(); });
   }
-  bool injected = false;
-  if (err.empty()) {
-    injected = hooks_.inject && hooks_.inject();
-    err = writeFileAt(OutputDir{fd_.get(), folder_, Peer::self()}, name, png, injected);
+  wake_.notify_one();
+  drain();
+}
+
+void PictureLog::drain() {
+  std::vector<std::pair<std::string, bool>> failures;
+  {
+    std::lock_guard lock(mutex_);
+    failures.swap(failures_);
   }
-  if (!err.empty()) {
-    failed("cannot write " + (std::filesystem::path(folder_) / name).string() + ": " + err, injected);
-    return;
+  for (const auto& [detail, injected] : failures) failed(detail, injected);
+}
+
+void PictureLog::writerLoop() {
+  pthread_setname_np(pthread_self(), "pictures");
+  for (;;) {
+    Job job;
+    {
+      std::unique_lock lock(mutex_);
+      wake_.wait(lock, [&] { return stopping_ || !jobs_.empty(); });
+      if (jobs_.empty()) return;  // stopping
+      job = std::move(jobs_.front());
+      jobs_.pop_front();
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<unsigned char> png;
+    std::string err;
+    try {
+      if (!cv::imencode(".png", job.image, png, {cv::IMWRITE_PNG_COMPRESSION, 1})) err = "PNG encoding failed";
+    } catch (const cv::Exception& e) {
+      err = std::string("PNG encoding failed: ") + e.what();
+    }
+    if (err.empty())
+      err = writeFileAt(OutputDir{job.dir->get(), job.folder, Peer::self(), {}}, job.name, png, job.inject);
+    if (!err.empty()) {
+      std::lock_guard lock(mutex_);
+      failures_.emplace_back("cannot write " + (std::filesystem::path(job.folder) / job.name).string() + ": " + err,
+                             job.inject);
+      continue;
+    }
+    spdlog::debug("picture {}/{}: {} bytes in {:.1f} ms", job.folder, job.name, png.size(),
+                  std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
-  ++written_;
-  spdlog::debug("picture {}/{}: {} bytes in {:.1f} ms", folder_, name, png.size(),
-                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
 }
 
 // The wide overlay of the visit that ends, if maps came during it (B0T0K0's tiles have none).
@@ -96,6 +145,7 @@ void PictureLog::viewEnded(const search::SearchMachine& machine, const cv::Mat& 
 }
 
 void PictureLog::notice(const search::Notice& n, const search::SearchMachine& machine, const cv::Mat& wide) {
+  drain();
   if (off_) return;
   using K = search::Notice::Kind;
   switch (n.kind) {

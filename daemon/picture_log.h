@@ -5,13 +5,23 @@
 // the search ends. Files go through writeFileAt (output_dir.h: beside the name, then renamed) with
 // the daemon's own rights. A failed write is reported (never fatal) and the search goes on; a
 // folder that cannot be made turns the pictures off for that search, reported once.
-// Driven by the engine's notices on the controller thread: thread-bound to it.
+// Driven by the engine's notices on the controller thread: thread-bound to it. Drawing is done
+// there (milliseconds); PNG encoding and writing (a 1280 x 960 frame takes 100-250 ms) on a
+// thread of its own, `pictures`, started with the first picture, fed through a bounded queue
+// (a picture that finds it full is dropped and reported); its failures are reported by the
+// controller at the next notice.
 #pragma once
 
+#include <condition_variable>
 #include <cstdint>
+#include <deque>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <string>
+#include <thread>
+#include <utility>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -24,6 +34,11 @@ namespace saccade::daemon {
 
 class PictureLog {
  public:
+  PictureLog() = default;
+  ~PictureLog();  // writes what is queued (at most kMaxQueued pictures), then joins
+  PictureLog(const PictureLog&) = delete;
+  PictureLog& operator=(const PictureLog&) = delete;
+
   // Where the last telephoto frame is (copied under its mutex), fault injection's say on one file
   // write, and where a failed write is reported (device disk, kind snapshot_write or
   // snapshot_enospc, action continue).
@@ -46,27 +61,41 @@ class PictureLog {
   // Every notice of the machine, with the last left wide image (empty: none yet).
   void notice(const search::Notice& n, const search::SearchMachine& machine, const cv::Mat& wide);
 
-  // The current search's folder ("" before its first picture or when off), and how many files
-  // went into it.
+  // The current search's folder ("" before its first picture or when off).
   const std::string& folder() const { return folder_; }
-  int written() const { return written_; }
 
  private:
   bool open();
   void failed(const std::string& detail, bool injected);
   void write(const std::string& name, const cv::Mat& img);
+  void drain();  // reports what the writer thread could not write
+  void writerLoop();
+
+  struct Job {
+    std::string folder, name;
+    std::shared_ptr<UniqueFd> dir;  // the search's folder, alive while its jobs are
+    cv::Mat image;
+    bool inject = false;
+  };
+  static constexpr std::size_t kMaxQueued = 8;
   void viewEnded(const search::SearchMachine& machine, const cv::Mat& wide);
 
   Hooks hooks_;
   std::string dir_;
   std::string folder_;
-  UniqueFd fd_;
+  std::shared_ptr<UniqueFd> fd_;
   bool off_ = true;  // no search, no folder, or the folder could not be made
   bool opened_ = false;
-  int written_ = 0;
   int visits_ = 0;
   int view_ = -1;                        // the view being visited
   const void* maps_at_visit_ = nullptr;  // the machine's maps when the visit began
+  // The writer thread and what passes between it and the controller.
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<Job> jobs_;
+  std::vector<std::pair<std::string, bool>> failures_;  // detail, injected
+  bool stopping_ = false;
+  std::thread writer_;
 };
 
 }  // namespace saccade::daemon

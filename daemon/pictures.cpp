@@ -106,7 +106,9 @@ cv::Mat wideOverlay(const cv::Mat& wide, const cv::Mat& object_map, const std::v
       if (cv::countNonZero(mask) == 0) continue;
       const cv::Scalar c = bandColour(static_cast<int>(i));
       cv::Mat tinted;
-      cv::addWeighted(out, 0.55, cv::Mat(size, CV_8UC3, c), 0.45, 0, tinted);
+      // The top band strongest; the lower bands, which cover more of the room, lighter.
+      const double alpha = std::max(0.15, 0.5 - 0.1 * static_cast<double>(i));
+      cv::addWeighted(out, 1.0 - alpha, cv::Mat(size, CV_8UC3, c), alpha, 0, tinted);
       tinted.copyTo(out, mask);
       std::vector<std::vector<cv::Point>> contours;
       cv::findContours(mask.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
@@ -127,7 +129,7 @@ cv::Mat wideOverlay(const cv::Mat& wide, const cv::Mat& object_map, const std::v
     if (box.area() <= 0) continue;
     cv::rectangle(out, box, bandColour(c.band), 2, cv::LINE_8);
   }
-  const int ring = std::max(6, static_cast<int>(std::lround(14 * ts)));
+  const int ring = std::max(8, static_cast<int>(std::lround(20 * ts)));
   for (const auto& f : fixations) {
     const Verdict v = verdictOf(f);
     const cv::Point p(static_cast<int>(std::lround(f.wide_px.x)), static_cast<int>(std::lround(f.wide_px.y)));
@@ -136,7 +138,7 @@ cv::Mat wideOverlay(const cv::Mat& wide, const cv::Mat& object_map, const std::v
     cv::circle(out, p, ring + 1, cv::Scalar(0, 0, 0), 3, cv::LINE_AA);
     cv::circle(out, p, ring, colour, 2, cv::LINE_AA);
     cv::drawMarker(out, p, colour, cv::MARKER_CROSS, ring, 1, cv::LINE_8);
-    label(out, std::to_string(f.number) + " " + toString(v), p + cv::Point(ring + 3, -ring / 2), 0.9 * ts, colour);
+    label(out, std::to_string(f.number) + " " + toString(v), p + cv::Point(ring + 3, -ring / 2), 1.1 * ts, colour);
   }
   return out;
 }

@@ -53,6 +53,11 @@ TEST_F(DaemonTest, OutputDirGetsATelephotoPicturePerFixationAndAnOverlayPerView)
   const auto folders = namesIn(pics, "search-");
   ASSERT_EQ(folders.size(), 1u) << daemon_->log();
   const std::string folder = pics + "/" + folders[0];
+  // The pictures are written on a thread of their own: the last ones may follow the done event.
+  const auto deadline = Clock::now() + scaled(Ms(10000));
+  while ((namesIn(folder, "fixation_").size() < 4 || namesIn(folder, "view_").size() < 4) && Clock::now() < deadline)
+    std::this_thread::sleep_for(Ms(50));
+  std::this_thread::sleep_for(Ms(200));  // and renamed into place
   const auto fixations = namesIn(folder, "fixation_");
   const auto views = namesIn(folder, "view_");
   EXPECT_EQ(fixations, (std::vector<std::string>{"fixation_0001.png", "fixation_0002.png", "fixation_0003.png",

@@ -56,12 +56,12 @@ TEST(PicturesTest, WideOverlayDrawsBandsCandidatesAndFixationsWhereTheyAre) {
     const cv::Point p(static_cast<int>(f.wide_px.x), static_cast<int>(f.wide_px.y));
     EXPECT_GT(diff(out.at<cv::Vec3b>(p), kPlain), 30) << "centre of fixation " << f.number;
     bool ring = false;
-    for (int r = 5; r <= 9; ++r) ring = ring || diff(out.at<cv::Vec3b>(p + cv::Point(r, 0)), kPlain) > 60;
+    for (int r = 6; r <= 10; ++r) ring = ring || diff(out.at<cv::Vec3b>(p + cv::Point(r, 0)), kPlain) > 60;
     EXPECT_TRUE(ring) << "ring of fixation " << f.number;
   }
   // The target's ring is green, the other's white.
   bool green = false;
-  for (int r = 5; r <= 9; ++r) {
+  for (int r = 6; r <= 10; ++r) {
     const cv::Vec3b v = out.at<cv::Vec3b>(96, 96 + r);
     green = green || (v[1] > 150 && v[0] < 80 && v[2] < 80);
   }
