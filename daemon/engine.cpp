@@ -286,7 +286,8 @@ std::string Engine::snapshot(const OutputDir& dir, json& files) {
     tele = last_tele_.clone();
   }
   return writeSnapshot(
-      dir, snapshotImages(machine_.get(), last_view_, tele), files, [this] { return fire(FaultKind::SnapshotEnospc); },
+      dir, snapshotImages(machine_.get(), last_view_, tele, pictures_.lastFixationFrame()), files,
+      [this] { return fire(FaultKind::SnapshotEnospc); },
       [&](const std::string& name, const std::string& err, bool injected) {
         reporter_.report(sink_, {"disk", injected ? "snapshot_enospc" : "snapshot_write",
                                  "cannot write " + (std::filesystem::path(dir.shown) / name).string() + ": " + err +

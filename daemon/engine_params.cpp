@@ -162,9 +162,9 @@ PreparedSample prepareSample(const Config& c, const std::string& sample_path, in
 }
 
 std::vector<std::pair<std::string, cv::Mat>> snapshotImages(const search::SearchMachine* machine, const cv::Mat& view,
-                                                            const cv::Mat& tele) {
+                                                            const cv::Mat& tele, const cv::Mat& fixation_tele) {
   return pictures::snapshotPictures(machine, machine ? machine->params().attention : attention::AttentionParams{}, view,
-                                    tele);
+                                    tele, fixation_tele);
 }
 
 std::string writeSnapshot(

@@ -46,10 +46,12 @@ struct PreparedSample {
 // without, the daemon opens sample_path itself.
 PreparedSample prepareSample(const Config& c, const std::string& sample_path, int fd = -1);
 
-// The pictures of a snapshot, by file name: the saliency map and the object map of the search
-// (machine may be null), the last wide view and the last telephoto frame (either may be empty).
+// The pictures of a snapshot, by file name (pictures.h, snapshotPictures): the saliency map and
+// the object map of the search (machine may be null), the last wide view with its overlay, the
+// last telephoto frame, and the last fixation's outline over the frame its verdict came from
+// (any image may be empty).
 std::vector<std::pair<std::string, cv::Mat>> snapshotImages(const search::SearchMachine* machine, const cv::Mat& view,
-                                                            const cv::Mat& tele);
+                                                            const cv::Mat& tele, const cv::Mat& fixation_tele = {});
 // Encodes each as PNG and writes it into dir (writeFileAt); files gets name -> the path as the
 // client named it. inject() asks fault injection before each file; failed(name, error, injected)
 // hears of each file that could not be written. "" (files empty: there was nothing to write) or

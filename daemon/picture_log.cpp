@@ -29,6 +29,7 @@ PictureLog::~PictureLog() {
 
 void PictureLog::begin() {
   drain();
+  last_fixation_tele_.release();
   fd_.reset();
   folder_.clear();
   opened_ = false;
@@ -146,8 +147,14 @@ void PictureLog::viewEnded(const search::SearchMachine& machine, const cv::Mat& 
 
 void PictureLog::notice(const search::Notice& n, const search::SearchMachine& machine, const cv::Mat& wide) {
   drain();
-  if (off_) return;
   using K = search::Notice::Kind;
+  if (n.kind == K::Fixation && n.fixation && hooks_.tele && hooks_.tele_mutex) {
+    // The frame the verdict came from (the verifier takes no other before the next Verify), kept
+    // for the outline of snapshots and `view` whether or not search.output_dir is set.
+    std::lock_guard lock(*hooks_.tele_mutex);
+    last_fixation_tele_ = hooks_.tele->clone();
+  }
+  if (off_) return;
   switch (n.kind) {
     case K::ViewStarted: {
       viewEnded(machine, wide);
@@ -158,15 +165,10 @@ void PictureLog::notice(const search::Notice& n, const search::SearchMachine& ma
       return;
     }
     case K::Fixation: {
-      if (!n.fixation || !hooks_.tele || !hooks_.tele_mutex) return;
-      cv::Mat tele;
-      {
-        std::lock_guard lock(*hooks_.tele_mutex);
-        tele = hooks_.tele->clone();
-      }
+      if (!n.fixation) return;
       char name[32];
       std::snprintf(name, sizeof(name), "fixation_%04d.png", n.fixation->number);
-      write(name, pictures::telephotoOutline(tele, *n.fixation));
+      write(name, pictures::telephotoOutline(last_fixation_tele_, *n.fixation));
       return;
     }
     case K::Done:

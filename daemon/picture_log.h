@@ -63,6 +63,8 @@ class PictureLog {
 
   // The current search's folder ("" before its first picture or when off).
   const std::string& folder() const { return folder_; }
+  // The telephoto frame the last fixation's verdict came from (empty before the first).
+  const cv::Mat& lastFixationFrame() const { return last_fixation_tele_; }
 
  private:
   bool open();
@@ -89,6 +91,7 @@ class PictureLog {
   int visits_ = 0;
   int view_ = -1;                        // the view being visited
   const void* maps_at_visit_ = nullptr;  // the machine's maps when the visit began
+  cv::Mat last_fixation_tele_;
   // The writer thread and what passes between it and the controller.
   std::mutex mutex_;
   std::condition_variable wake_;

@@ -234,7 +234,8 @@ std::vector<attention::Candidate> candidatesOf(const cv::Mat& object_map, cv::Si
 
 std::vector<std::pair<std::string, cv::Mat>> snapshotPictures(const search::SearchMachine* machine,
                                                               const attention::AttentionParams& params,
-                                                              const cv::Mat& view, const cv::Mat& tele) {
+                                                              const cv::Mat& view, const cv::Mat& tele,
+                                                              const cv::Mat& fixation_tele) {
   std::vector<std::pair<std::string, cv::Mat>> images;
   const cv::Size size = view.empty() ? cv::Size(640, 480) : view.size();
   cv::Mat om;
@@ -253,11 +254,10 @@ std::vector<std::pair<std::string, cv::Mat>> snapshotPictures(const search::Sear
                                                           fixationsOfView(machine->fixations(), machine->view())));
     }
   }
-  if (!tele.empty()) {
-    images.emplace_back("telephoto.png", tele);
-    if (machine && !machine->fixations().empty())
-      images.emplace_back("telephoto_outline.png", telephotoOutline(tele, machine->fixations().back()));
-  }
+  if (!tele.empty()) images.emplace_back("telephoto.png", tele);
+  const cv::Mat& verified = fixation_tele.empty() ? tele : fixation_tele;
+  if (!verified.empty() && machine && !machine->fixations().empty())
+    images.emplace_back("telephoto_outline.png", telephotoOutline(verified, machine->fixations().back()));
   return images;
 }
 

@@ -66,10 +66,12 @@ std::vector<attention::Candidate> candidatesOf(const cv::Mat& object_map, cv::Si
 // The snapshot's pictures, by file name, for the machine's current view (machine may be null;
 // view, the last left wide image, and tele, the last telephoto frame, may be empty):
 // saliency.png and object_map.png (mapPicture at the wide image's size, or 640 x 480 without
-// one), wide_left.png and wide_overlay.png (wideOverlay), telephoto.png and telephoto_outline.png
-// (the last fixation's outline over the last frame).
+// one), wide_left.png and wide_overlay.png (wideOverlay), telephoto.png (tele) and
+// telephoto_outline.png (the last fixation's outline over fixation_tele, the frame its verdict
+// came from; over tele where that is empty).
 std::vector<std::pair<std::string, cv::Mat>> snapshotPictures(const search::SearchMachine* machine,
                                                               const attention::AttentionParams& params,
-                                                              const cv::Mat& view, const cv::Mat& tele);
+                                                              const cv::Mat& view, const cv::Mat& tele,
+                                                              const cv::Mat& fixation_tele = {});
 
 }  // namespace saccade::daemon::pictures
