@@ -120,7 +120,8 @@ cv::Mat wideOverlay(const cv::Mat& wide, const cv::Mat& object_map, const std::v
       const int y = 4 + static_cast<int>(i) * line_h;
       cv::rectangle(out, cv::Rect(4, y, line_h - 4, line_h - 4), bandColour(static_cast<int>(i)), cv::FILLED);
       label(out,
-            "band " + std::to_string(i + 1) + " [" + fmtValue(bands[i].tmin) + ", " + fmtValue(bands[i].tmax) + ")",
+            "band " + std::to_string(i + 1) + " [" + fmtValue(bands[i].tmin) + ", " + fmtValue(bands[i].tmax) +
+                (bands[i].tmax >= 255.0 ? "]" : ")"),
             cv::Point(line_h + 4, y + line_h - 6), 0.8 * ts, cv::Scalar(255, 255, 255));
     }
   }
