@@ -215,6 +215,7 @@ nlohmann::json toJson(const Config& c) {
         {"verify_hint", c.search.verify_hint},
         {"contrast_contributions", c.search.contrast_contributions}}},
       {"logging", {{"level", c.logging.level}, {"sink", c.logging.sink}}},
+      {"metrics", {{"textfile", c.metrics.textfile}, {"interval_s", c.metrics.interval_s}}},
       {"debug", {{"hang_thread", c.debug.hang_thread}, {"hang_after_s", c.debug.hang_after_s}}},
   };
 }
