@@ -266,20 +266,23 @@ void Controller::refusePath(const ControlRequest& r, const char* what) {
                                     "request (\"fd\": true and SCM_RIGHTS), as saccadectl does"));
 }
 
+void Controller::noEngine(ControlRequest& r) {
+  reply(r, protocol::errorReply(r.request.id, ErrorCode::NoEngine,
+                                "this saccaded has no search engine built in (core/search is not linked); "
+                                "status, weights, watch, config and version work"));
+}
+
+// "" -> ok with the given result, else the error with code.
+void Controller::result(ControlRequest& r, const std::string& err, const json& ok, ErrorCode code) {
+  if (err.empty())
+    reply(r, protocol::okReply(r.request.id, ok));
+  else
+    reply(r, protocol::errorReply(r.request.id, code, err));
+}
+
 void Controller::handle(ControlRequest& r) {
   const json& b = r.request.body;
   const json& id = r.request.id;
-  auto noEngine = [&] {
-    reply(r, protocol::errorReply(id, ErrorCode::NoEngine,
-                                  "this saccaded has no search engine built in (core/search is not linked); "
-                                  "status, weights, watch, config and version work"));
-  };
-  auto result = [&](const std::string& err, const json& ok, ErrorCode code = ErrorCode::InvalidState) {
-    if (err.empty())
-      reply(r, protocol::okReply(id, ok));
-    else
-      reply(r, protocol::errorReply(id, code, err));
-  };
   switch (r.request.cmd) {
     case Command::Status:
       reply(r, protocol::okReply(id, statusJson()));
@@ -294,137 +297,147 @@ void Controller::handle(ControlRequest& r) {
       reply(r, protocol::okReply(id, weightsJson()));
       return;
     }
-    case Command::Search: {
-      if (!engine_) return noEngine();
-      SearchRequest s;
-      s.sample = b["sample"].get<std::string>();
-      s.count = b["count"].get<int>();
-      s.strategy = b.value("strategy", config_.search.strategy);
-      s.views = b.value("views", config_.search.views);
-      const bool by_fd = b.value("fd", false);
-      if (by_fd && !r.fd) {
-        reply(r,
-              protocol::errorReply(id, ErrorCode::BadRequest, "\"fd\": true, but no descriptor came with the request"));
-        return;
-      }
-      if (!by_fd && !s.sample.empty()) {
-        if (!daemonMayOpenFor(r)) return refusePath(r, "sample");
-        // The error_code form: a symlink loop, a name too long or a directory the daemon may not
-        // search throws from the other (issue 18), which ended the daemon.
-        std::error_code exists_ec;
-        if (!std::filesystem::exists(s.sample, exists_ec)) {
-          reply(r, protocol::errorReply(id, ErrorCode::NotFound, "sample image not found: " + s.sample));
-          return;
-        }
-      }
-      if (pending_) {
-        reply(r, protocol::errorReply(id, ErrorCode::Busy,
-                                      "the sample of an earlier search request (" + pending_->sample +
-                                          ") is still being prepared; try again when it has started"));
-        return;
-      }
-      std::string sample;
-      if (std::string err = engine_->check(s, sample); !err.empty()) return result(err, nullptr);
-      ended_.store(false, std::memory_order_release);
-      // SIFT on the sample runs on a thread of its own; the run loop answers when it is done.
-      auto p = std::make_unique<PendingStart>();
-      p->request = r;
-      p->search = s;
-      p->sample = sample;
-      p->since = std::chrono::steady_clock::now();
-      try {
-        // The descriptor lives as long as the thread that reads through it.
-        std::shared_ptr<const UniqueFd> fd = by_fd ? r.fd : nullptr;
-        const bool grey = engine_->sampleIsGrey(sample);
-        p->prepared = std::async(std::launch::async, [this, config = config_, sample, fd, grey] {
-          pthread_setname_np(pthread_self(), "sample-prep");
-          PreparedSample prepared = prepareSample(config, sample, fd ? fd->get() : -1, grey);
-          inbox_.push(Wake{});  // the controller outlives this thread: ~PendingStart waits for it
-          return prepared;
-        });
-      } catch (const std::system_error& e) {  // no thread to be had (TasksMax, RLIMIT_NPROC)
-        spdlog::error("cannot start a sample-prep thread: {}", e.what());
-        reply(r, protocol::errorReply(id, ErrorCode::Busy,
-                                      std::string("cannot start a thread to prepare the sample: ") + e.what()));
-        return;
-      }
-      pending_ = std::move(p);
-      return;
-    }
+    case Command::Search:
+      if (!engine_) return noEngine(r);
+      return handleSearch(r);
     case Command::Stop:
-      if (!engine_) return noEngine();
+      if (!engine_) return noEngine(r);
       if (pending_ && !pending_->stopped) {
         pending_->stopped = true;
         reply(r, protocol::okReply(id, {{"stopped", true}}));
         return;
       }
-      result(engine_->stop(), {{"stopped", true}});
+      result(r, engine_->stop(), {{"stopped", true}});
       return;
     case Command::Pause:
-      if (!engine_) return noEngine();
-      result(engine_->pause(), {{"paused", true}});
+      if (!engine_) return noEngine(r);
+      result(r, engine_->pause(), {{"paused", true}});
       return;
     case Command::Resume:
-      if (!engine_) return noEngine();
-      result(engine_->resume(), {{"resumed", true}});
+      if (!engine_) return noEngine(r);
+      result(r, engine_->resume(), {{"resumed", true}});
       return;
     case Command::Metrics:
       reply(r, protocol::okReply(
                    id, {{"content_type", metrics::kContentType}, {"text", metrics::fromStatus(statusJson())}}));
       return;
     case Command::Snapshot:
-    case Command::View: {
-      if (!engine_) return noEngine();
-      const std::string dir = b["dir"].get<std::string>();
-      UniqueFd own;
-      int dirfd = -1;
-      if (b.value("fd", false)) {
-        if (!r.fd) {
-          reply(r, protocol::errorReply(id, ErrorCode::BadRequest,
-                                        "\"fd\": true, but no descriptor came with the request"));
-          return;
-        }
-        dirfd = r.fd->get();
-      } else {
-        if (!daemonMayOpenFor(r)) return refusePath(r, "folder");
-        if (std::string err = openOwnDir(dir, own); !err.empty()) {
-          reply(r, protocol::errorReply(id, ErrorCode::NotFound, err));
-          return;
-        }
-        dirfd = own.get();
-      }
-      OutputDir out{dirfd, dir, Peer{r.uid, r.gid, r.groups}, {}};
-      // view: the live pictures only (pictures.h).
-      if (r.request.cmd == Command::View) out.only = {"wide_overlay.png", "telephoto_outline.png"};
-      if (std::string err = peerMayWrite(dirfd, out.peer, dir); !err.empty()) {
-        reply(r, protocol::errorReply(id, ErrorCode::PermissionDenied, err));
-        return;
-      }
-      json files = json::object();
-      const std::string err = engine_->snapshot(out, files);
-      if (err.empty() && files.empty()) {
-        // Not a write that failed: there is nothing to write before the first maps.
-        reply(r, protocol::errorReply(id, ErrorCode::InvalidState,
-                                      "nothing to write yet: no search has produced maps or frames"));
-        return;
-      }
-      result(err, {{"dir", dir}, {"files", files}}, ErrorCode::IoError);
-      return;
-    }
+    case Command::View:
+      if (!engine_) return noEngine(r);
+      return handleSnapshot(r);
     case Command::BaseConfirm: {
-      if (!engine_) return noEngine();
+      if (!engine_) return noEngine(r);
       const auto request = b["request"].get<std::uint64_t>();
       const bool ok = b["ok"].get<bool>();
       std::optional<double> heading;
       if (b.contains("heading")) heading = b["heading"].get<double>();
       const std::string err = engine_->baseConfirm(request, ok, heading, b.value("reason", std::string()));
-      result(err, {{"request", request}, {"ok", ok}});
+      result(r, err, {{"request", request}, {"ok", ok}});
       return;
     }
     default:
       reply(r, protocol::errorReply(id, ErrorCode::Internal, "the server should have answered this command"));
       return;
   }
+}
+
+// search: checked here, the sample prepared on a thread of its own; answered when it is ready.
+void Controller::handleSearch(ControlRequest& r) {
+  const json& b = r.request.body;
+  const json& id = r.request.id;
+  SearchRequest s;
+  s.sample = b["sample"].get<std::string>();
+  s.count = b["count"].get<int>();
+  s.strategy = b.value("strategy", config_.search.strategy);
+  s.views = b.value("views", config_.search.views);
+  const bool by_fd = b.value("fd", false);
+  if (by_fd && !r.fd) {
+    reply(r, protocol::errorReply(id, ErrorCode::BadRequest, "\"fd\": true, but no descriptor came with the request"));
+    return;
+  }
+  if (!by_fd && !s.sample.empty()) {
+    if (!daemonMayOpenFor(r)) return refusePath(r, "sample");
+    // The error_code form: a symlink loop, a name too long or a directory the daemon may not
+    // search throws from the other (issue 18), which ended the daemon.
+    std::error_code exists_ec;
+    if (!std::filesystem::exists(s.sample, exists_ec)) {
+      reply(r, protocol::errorReply(id, ErrorCode::NotFound, "sample image not found: " + s.sample));
+      return;
+    }
+  }
+  if (pending_) {
+    reply(r, protocol::errorReply(id, ErrorCode::Busy,
+                                  "the sample of an earlier search request (" + pending_->sample +
+                                      ") is still being prepared; try again when it has started"));
+    return;
+  }
+  std::string sample;
+  if (std::string err = engine_->check(s, sample); !err.empty()) return result(r, err, nullptr);
+  ended_.store(false, std::memory_order_release);
+  // SIFT on the sample runs on a thread of its own; the run loop answers when it is done.
+  auto p = std::make_unique<PendingStart>();
+  p->request = r;
+  p->search = s;
+  p->sample = sample;
+  p->since = std::chrono::steady_clock::now();
+  try {
+    // The descriptor lives as long as the thread that reads through it.
+    std::shared_ptr<const UniqueFd> fd = by_fd ? r.fd : nullptr;
+    const bool grey = engine_->sampleIsGrey(sample);
+    p->prepared = std::async(std::launch::async, [this, config = config_, sample, fd, grey] {
+      pthread_setname_np(pthread_self(), "sample-prep");
+      PreparedSample prepared = prepareSample(config, sample, fd ? fd->get() : -1, grey);
+      inbox_.push(Wake{});  // the controller outlives this thread: ~PendingStart waits for it
+      return prepared;
+    });
+  } catch (const std::system_error& e) {  // no thread to be had (TasksMax, RLIMIT_NPROC)
+    spdlog::error("cannot start a sample-prep thread: {}", e.what());
+    reply(r, protocol::errorReply(id, ErrorCode::Busy,
+                                  std::string("cannot start a thread to prepare the sample: ") + e.what()));
+    return;
+  }
+  pending_ = std::move(p);
+  return;
+}
+
+// snapshot and view: pictures into the client's folder, with the client's rights.
+void Controller::handleSnapshot(ControlRequest& r) {
+  const json& b = r.request.body;
+  const json& id = r.request.id;
+  const std::string dir = b["dir"].get<std::string>();
+  UniqueFd own;
+  int dirfd = -1;
+  if (b.value("fd", false)) {
+    if (!r.fd) {
+      reply(r,
+            protocol::errorReply(id, ErrorCode::BadRequest, "\"fd\": true, but no descriptor came with the request"));
+      return;
+    }
+    dirfd = r.fd->get();
+  } else {
+    if (!daemonMayOpenFor(r)) return refusePath(r, "folder");
+    if (std::string err = openOwnDir(dir, own); !err.empty()) {
+      reply(r, protocol::errorReply(id, ErrorCode::NotFound, err));
+      return;
+    }
+    dirfd = own.get();
+  }
+  OutputDir out{dirfd, dir, Peer{r.uid, r.gid, r.groups}, {}};
+  // view: the live pictures only (pictures.h).
+  if (r.request.cmd == Command::View) out.only = {"wide_overlay.png", "telephoto_outline.png"};
+  if (std::string err = peerMayWrite(dirfd, out.peer, dir); !err.empty()) {
+    reply(r, protocol::errorReply(id, ErrorCode::PermissionDenied, err));
+    return;
+  }
+  json files = json::object();
+  const std::string err = engine_->snapshot(out, files);
+  if (err.empty() && files.empty()) {
+    // Not a write that failed: there is nothing to write before the first maps.
+    reply(r, protocol::errorReply(id, ErrorCode::InvalidState,
+                                  "nothing to write yet: no search has produced maps or frames"));
+    return;
+  }
+  result(r, err, {{"dir", dir}, {"files", files}}, ErrorCode::IoError);
 }
 
 void Controller::handle(Lifecycle& l) {

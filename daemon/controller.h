@@ -57,6 +57,11 @@ class Controller {
 
  private:
   void handle(ControlRequest& r);
+  void handleSearch(ControlRequest& r);
+  void handleSnapshot(ControlRequest& r);
+  void noEngine(ControlRequest& r);
+  void result(ControlRequest& r, const std::string& err, const nlohmann::json& ok,
+              protocol::ErrorCode code = protocol::ErrorCode::InvalidState);
   void handle(Lifecycle& l);
   void handle(Wake&) {}  // the loop polls the engine and the pending start after every event
   void reply(const ControlRequest& r, std::string line);

@@ -490,6 +490,184 @@ std::size_t editDistance(const std::string& a, const std::string& b) {
 
 }  // namespace
 
+// What the subcommands parsed (filled by CLI11's callbacks).
+struct Args {
+  json req = json::object();
+  std::string cmd;
+  std::string sample, strategy, dir, confirm_reason;
+  int count = 1, views = 0, view_count = 0, max_events = 0;
+  bool wait = false, view_watch = false, confirm_failed = false;
+  double every_s = 2, confirm_heading = 0;
+  std::uint64_t confirm_request = 0;
+  std::vector<double> set;
+};
+
+// status, stop, ..., weights, base-confirm, watch.
+void addControlCommands(CLI::App& app, Args& a) {
+  auto simple = [&](const char* name, const char* help) {
+    app.add_subcommand(name, help)->callback([&a, name] { a.cmd = name; });
+  };
+  simple("status", "state, search progress, thread heartbeats and counters");
+  simple("stop", "stop the search (and the PTU)");
+  simple("pause", "pause the search");
+  simple("resume", "resume a paused search");
+  simple("config", "the daemon's effective configuration");
+  simple("version", "daemon and protocol version");
+  simple("metrics", "the daemon's counters in the Prometheus text format");
+  simple("results", "the last search's result: found k of M, why it ended, each detection (exit as search --wait)");
+
+  auto* weights = app.add_subcommand("weights", "show (or --set) the 45 saliency weights of eq. (1)");
+  weights->add_option("--set", a.set, "45 weights, comma separated")->delimiter(',')->expected(45);
+  weights->callback([&] {
+    a.cmd = "weights";
+    if (!a.set.empty()) a.req["set"] = a.set;
+  });
+
+  auto* confirm = app.add_subcommand("base-confirm", "answer a rotate_request of the external robot base");
+  confirm->add_option("request", a.confirm_request, "the request number of the rotate_request event")
+      ->required()
+      ->check(CLI::PositiveNumber);
+  auto* heading_opt = confirm->add_option("--heading", a.confirm_heading, "where the base really is now, degrees")
+                          ->check(CLI::Range(-360.0, 360.0));
+  confirm->add_flag("--failed", a.confirm_failed, "the base could not turn (fails the search)");
+  confirm->add_option("--reason", a.confirm_reason, "why, with --failed");
+  confirm->callback([&] {
+    a.cmd = "base_confirm";
+    a.req["request"] = a.confirm_request;
+    a.req["ok"] = !a.confirm_failed;
+    if (heading_opt->count() > 0) a.req["heading"] = a.confirm_heading;
+    if (!a.confirm_reason.empty()) a.req["reason"] = a.confirm_reason;
+  });
+
+  auto* w = app.add_subcommand("watch", "print one line per event until interrupted");
+  w->add_option("--count", a.max_events, "exit after this many events");
+  w->callback([&a] { a.cmd = "watch"; });
+}
+
+// search: timeout is --timeout, whose default a search changes (it waits for the sample's SIFT).
+void addSearchCommand(CLI::App& app, Options& o, CLI::Option* timeout, Args& a) {
+  auto* search = app.add_subcommand("search", "search for COUNT objects like the SAMPLE image");
+  search->add_option("sample", a.sample, "sample image (saccadectl opens it and passes it to the daemon)")->required();
+  auto* count_opt =
+      search->add_option("-n,--count", a.count, "number of objects to find (default 1)")->check(CLI::Range(1, 1000));
+  search->add_option("--strategy", a.strategy, saccade::attention::strategyList(" | "))
+      ->check(CLI::IsMember(saccade::attention::strategyNames()));
+  search->add_option("--views", a.views, "robot base views to search")->check(CLI::Range(1, 64));
+  search->add_flag("--wait", a.wait,
+                   "follow the search to its end and print its result (exit 0: all found, 1: objects left, "
+                   "70: failed, 75: stopped)");
+  search->callback([&] {
+    a.cmd = "search";
+    // Answered once the daemon has the sample's SIFT features (control.search_reply_timeout_s).
+    if (timeout->count() == 0) o.timeout_s = 35;
+    if (count_opt->count() == 0) std::fprintf(stderr, "saccadectl: no --count given: searching for 1 object\n");
+    std::error_code ec;
+    auto abs = std::filesystem::absolute(a.sample, ec);
+    a.req["sample"] = ec ? a.sample : abs.string();
+    a.req["count"] = a.count;
+    if (!a.strategy.empty()) a.req["strategy"] = a.strategy;
+    if (a.views > 0) a.req["views"] = a.views;
+  });
+}
+
+void addPictureCommands(CLI::App& app, Args& a) {
+  auto* snapshot = app.add_subcommand("snapshot", "write saliency map, object map and telephoto frame as PNGs");
+  snapshot
+      ->add_option("dir", a.dir,
+                   "output folder (created where missing; saccadectl opens it and passes it to the daemon)")
+      ->required();
+  snapshot->callback([&] {
+    a.cmd = "snapshot";
+    std::error_code ec;
+    auto abs = std::filesystem::absolute(a.dir, ec);
+    a.req["dir"] = ec ? a.dir : abs.string();
+  });
+
+  auto* view = app.add_subcommand(
+      "view", "write the live pictures (wide_overlay.png, telephoto_outline.png) into DIR; --watch refreshes them");
+  view->add_option("dir", a.dir, "output folder (created where missing; passed to the daemon as a descriptor)")
+      ->required();
+  view->add_flag("--watch", a.view_watch, "refresh the pictures until interrupted (or --count times)");
+  auto* every_opt = view->add_option("--every", a.every_s, "seconds between refreshes (implies --watch; default 2)")
+                        ->check(CLI::Range(0.1, 3600.0));
+  view->add_option("--count", a.view_count, "stop after this many refreshes")->check(CLI::PositiveNumber);
+  view->callback([&] {
+    a.cmd = "view";
+    if (every_opt->count() > 0 || a.view_count > 0) a.view_watch = true;
+    std::error_code ec;
+    auto abs = std::filesystem::absolute(a.dir, ec);
+    a.req["dir"] = ec ? a.dir : abs.string();
+  });
+}
+
+// A misspelt command: names the closest one (as git and systemctl do) and returns EX_USAGE; -1
+// where there is none to suggest.
+int suggestCommand(CLI::App& app, int argc, char** argv) {
+  // A misspelt command: name the closest one (as git and systemctl do).
+  std::string typed;  // the first word that is neither an option nor an option's value
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "-s" || a == "--socket" || a == "--timeout") {
+      ++i;
+      continue;
+    }
+    if (!a.empty() && a[0] != '-') {
+      typed = a;
+      break;
+    }
+  }
+  if (!typed.empty()) {
+    std::string best;
+    std::size_t best_d = 3;  // suggest within two edits
+    for (const auto* sc : app.get_subcommands([](const CLI::App*) { return true; })) {
+      const std::string& n = sc->get_name();
+      if (n == typed) {
+        best.clear();
+        break;
+      }
+      const std::size_t d = editDistance(typed, n);
+      if (d < best_d) best_d = d, best = n;
+    }
+    if (!best.empty()) {
+      std::fprintf(stderr, "saccadectl: unknown command '%s'; did you mean '%s'?\n", printable(typed).c_str(),
+                   best.c_str());
+      return EX_USAGE;
+    }
+  }
+  return -1;
+}
+
+// Files are opened here, with the user's own rights, and passed to the daemon (SCM_RIGHTS): the
+// daemon reads and writes only through them (docs/protocol.md, "Descriptors"). -1, or the exit
+// code.
+int openForRequest(const Args& a, int& fd) {
+  if (a.cmd == "search") {
+    fd = ::open(a.sample.c_str(), O_RDONLY | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+    struct stat st {};
+    if (fd < 0) {
+      std::fprintf(stderr, "saccadectl: sample %s: %s\n", printable(a.sample).c_str(), std::strerror(errno));
+      return EX_NOINPUT;
+    }
+    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+      std::fprintf(stderr, "saccadectl: sample %s: not a regular file\n", printable(a.sample).c_str());
+      return EX_NOINPUT;
+    }
+  } else if (a.cmd == "snapshot" || a.cmd == "view") {
+    std::error_code ec;
+    std::filesystem::create_directories(a.dir, ec);
+    if (ec) {
+      std::fprintf(stderr, "saccadectl: cannot create %s: %s\n", printable(a.dir).c_str(), ec.message().c_str());
+      return EX_CANTCREAT;
+    }
+    fd = ::open(a.dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd < 0) {
+      std::fprintf(stderr, "saccadectl: cannot open %s: %s\n", printable(a.dir).c_str(), std::strerror(errno));
+      return EX_CANTCREAT;
+    }
+  }
+  return -1;
+}
+
 int main(int argc, char** argv) {
   CLI::App app{"saccadectl: control saccaded (the active vision search daemon)"};
   Options o;
@@ -504,109 +682,10 @@ int main(int argc, char** argv) {
   bool print_version = false;
   app.add_flag("--version", print_version, "print saccadectl's version and exit");
 
-  json req = json::object();
-  std::string cmd;
-  auto simple = [&](const char* name, const char* help) {
-    app.add_subcommand(name, help)->callback([&cmd, name] { cmd = name; });
-  };
-  simple("status", "state, search progress, thread heartbeats and counters");
-  simple("stop", "stop the search (and the PTU)");
-  simple("pause", "pause the search");
-  simple("resume", "resume a paused search");
-  simple("config", "the daemon's effective configuration");
-  simple("version", "daemon and protocol version");
-  simple("metrics", "the daemon's counters in the Prometheus text format");
-  simple("results", "the last search's result: found k of M, why it ended, each detection (exit as search --wait)");
-
-  auto* search = app.add_subcommand("search", "search for COUNT objects like the SAMPLE image");
-  std::string sample, strategy;
-  int count = 1, views = 0;
-  search->add_option("sample", sample, "sample image (saccadectl opens it and passes it to the daemon)")->required();
-  auto* count_opt =
-      search->add_option("-n,--count", count, "number of objects to find (default 1)")->check(CLI::Range(1, 1000));
-  search->add_option("--strategy", strategy, saccade::attention::strategyList(" | "))
-      ->check(CLI::IsMember(saccade::attention::strategyNames()));
-  search->add_option("--views", views, "robot base views to search")->check(CLI::Range(1, 64));
-  bool wait = false;
-  search->add_flag("--wait", wait,
-                   "follow the search to its end and print its result (exit 0: all found, 1: objects left, "
-                   "70: failed, 75: stopped)");
-  search->callback([&] {
-    cmd = "search";
-    // Answered once the daemon has the sample's SIFT features (control.search_reply_timeout_s).
-    if (timeout->count() == 0) o.timeout_s = 35;
-    if (count_opt->count() == 0) std::fprintf(stderr, "saccadectl: no --count given: searching for 1 object\n");
-    std::error_code ec;
-    auto abs = std::filesystem::absolute(sample, ec);
-    req["sample"] = ec ? sample : abs.string();
-    req["count"] = count;
-    if (!strategy.empty()) req["strategy"] = strategy;
-    if (views > 0) req["views"] = views;
-  });
-
-  auto* weights = app.add_subcommand("weights", "show (or --set) the 45 saliency weights of eq. (1)");
-  std::vector<double> set;
-  weights->add_option("--set", set, "45 weights, comma separated")->delimiter(',')->expected(45);
-  weights->callback([&] {
-    cmd = "weights";
-    if (!set.empty()) req["set"] = set;
-  });
-
-  auto* snapshot = app.add_subcommand("snapshot", "write saliency map, object map and telephoto frame as PNGs");
-  std::string dir;
-  snapshot
-      ->add_option("dir", dir, "output folder (created where missing; saccadectl opens it and passes it to the daemon)")
-      ->required();
-  snapshot->callback([&] {
-    cmd = "snapshot";
-    std::error_code ec;
-    auto abs = std::filesystem::absolute(dir, ec);
-    req["dir"] = ec ? dir : abs.string();
-  });
-
-  auto* view = app.add_subcommand(
-      "view", "write the live pictures (wide_overlay.png, telephoto_outline.png) into DIR; --watch refreshes them");
-  double every_s = 2;
-  int view_count = 0;
-  bool view_watch = false;
-  view->add_option("dir", dir, "output folder (created where missing; passed to the daemon as a descriptor)")
-      ->required();
-  view->add_flag("--watch", view_watch, "refresh the pictures until interrupted (or --count times)");
-  auto* every_opt = view->add_option("--every", every_s, "seconds between refreshes (implies --watch; default 2)")
-                        ->check(CLI::Range(0.1, 3600.0));
-  view->add_option("--count", view_count, "stop after this many refreshes")->check(CLI::PositiveNumber);
-  view->callback([&] {
-    cmd = "view";
-    if (every_opt->count() > 0 || view_count > 0) view_watch = true;
-    std::error_code ec;
-    auto abs = std::filesystem::absolute(dir, ec);
-    req["dir"] = ec ? dir : abs.string();
-  });
-
-  auto* confirm = app.add_subcommand("base-confirm", "answer a rotate_request of the external robot base");
-  std::uint64_t confirm_request = 0;
-  bool confirm_failed = false;
-  double confirm_heading = 0;
-  std::string confirm_reason;
-  confirm->add_option("request", confirm_request, "the request number of the rotate_request event")
-      ->required()
-      ->check(CLI::PositiveNumber);
-  auto* heading_opt = confirm->add_option("--heading", confirm_heading, "where the base really is now, degrees")
-                          ->check(CLI::Range(-360.0, 360.0));
-  confirm->add_flag("--failed", confirm_failed, "the base could not turn (fails the search)");
-  confirm->add_option("--reason", confirm_reason, "why, with --failed");
-  confirm->callback([&] {
-    cmd = "base_confirm";
-    req["request"] = confirm_request;
-    req["ok"] = !confirm_failed;
-    if (heading_opt->count() > 0) req["heading"] = confirm_heading;
-    if (!confirm_reason.empty()) req["reason"] = confirm_reason;
-  });
-
-  auto* w = app.add_subcommand("watch", "print one line per event until interrupted");
-  int max_events = 0;
-  w->add_option("--count", max_events, "exit after this many events");
-  w->callback([&] { cmd = "watch"; });
+  Args a;
+  addControlCommands(app, a);
+  addSearchCommand(app, o, timeout, a);
+  addPictureCommands(app, a);
 
   try {
     if (argc == 2 && std::string(argv[1]) == "--version") {
@@ -615,68 +694,13 @@ int main(int argc, char** argv) {
     }
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    // A misspelt command: name the closest one (as git and systemctl do).
-    std::string typed;  // the first word that is neither an option nor an option's value
-    for (int i = 1; i < argc; ++i) {
-      const std::string a = argv[i];
-      if (a == "-s" || a == "--socket" || a == "--timeout") {
-        ++i;
-        continue;
-      }
-      if (!a.empty() && a[0] != '-') {
-        typed = a;
-        break;
-      }
-    }
-    if (!typed.empty()) {
-      std::string best;
-      std::size_t best_d = 3;  // suggest within two edits
-      for (const auto* sc : app.get_subcommands([](const CLI::App*) { return true; })) {
-        const std::string& n = sc->get_name();
-        if (n == typed) {
-          best.clear();
-          break;
-        }
-        const std::size_t d = editDistance(typed, n);
-        if (d < best_d) best_d = d, best = n;
-      }
-      if (!best.empty()) {
-        std::fprintf(stderr, "saccadectl: unknown command '%s'; did you mean '%s'?\n", printable(typed).c_str(),
-                     best.c_str());
-        return EX_USAGE;
-      }
-    }
+    if (int rc = suggestCommand(app, argc, argv); rc >= 0) return rc;
     return app.exit(e) == 0 ? EX_OK : EX_USAGE;
   }
-  if (cmd == "watch") return watch(o, max_events);
-  // Files are opened here, with the user's own rights, and passed to the daemon (SCM_RIGHTS): the
-  // daemon reads and writes only through them (docs/protocol.md, "Descriptors").
+  if (a.cmd == "watch") return watch(o, a.max_events);
   int fd = -1;
-  if (cmd == "search") {
-    fd = ::open(sample.c_str(), O_RDONLY | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-    struct stat st {};
-    if (fd < 0) {
-      std::fprintf(stderr, "saccadectl: sample %s: %s\n", printable(sample).c_str(), std::strerror(errno));
-      return EX_NOINPUT;
-    }
-    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-      std::fprintf(stderr, "saccadectl: sample %s: not a regular file\n", printable(sample).c_str());
-      return EX_NOINPUT;
-    }
-  } else if (cmd == "snapshot" || cmd == "view") {
-    std::error_code ec;
-    std::filesystem::create_directories(dir, ec);
-    if (ec) {
-      std::fprintf(stderr, "saccadectl: cannot create %s: %s\n", printable(dir).c_str(), ec.message().c_str());
-      return EX_CANTCREAT;
-    }
-    fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-    if (fd < 0) {
-      std::fprintf(stderr, "saccadectl: cannot open %s: %s\n", printable(dir).c_str(), std::strerror(errno));
-      return EX_CANTCREAT;
-    }
-  }
-  if (cmd == "search" && wait) return searchAndWait(o, req, fd);
-  if (cmd == "view" && view_watch) return viewLoop(o, req, fd, every_s, view_count);
-  return request(o, req, cmd, fd);
+  if (int rc = openForRequest(a, fd); rc >= 0) return rc;
+  if (a.cmd == "search" && a.wait) return searchAndWait(o, a.req, fd);
+  if (a.cmd == "view" && a.view_watch) return viewLoop(o, a.req, fd, a.every_s, a.view_count);
+  return request(o, a.req, a.cmd, fd);
 }
