@@ -1,0 +1,73 @@
+// Stereo calibration from chessboard corners seen by both cameras, and the measures of its
+// quality: reprojection RMS, epipolar error, and the vertical disparity left after rectification.
+// Pure functions over values; reentrant.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <opencv2/core/types.hpp>
+
+#include "calib/board.h"
+#include "calib/stereo_calibration.h"
+
+namespace saccade::calib {
+
+// One stereo view of the board: the same inner corners, in the same order, in both images.
+struct CornerPair {
+  std::vector<cv::Point2f> left, right;
+};
+
+struct StereoCalibOptions {
+  // Distortion model: 5 gives (k1, k2, p1, p2, k3), 4 drops k3 (narrow lenses), 8 the rational
+  // model (k4..k6; wide lenses, needs many well-spread views).
+  int distortion_coefficients = 5;
+  // stereoRectify's free scaling: 0 keeps only valid pixels (zoomed in), 1 keeps every source
+  // pixel (black borders).
+  double alpha = 0;
+};
+
+struct EpipolarError {
+  double mean_px = 0;  // mean distance of a corner to the epipolar line of its match (both ways)
+  double max_px = 0;
+};
+
+struct VerticalDisparity {
+  double mean_px = 0;  // mean |y_left - y_right| of matched corners in the rectified images
+  double max_px = 0;
+};
+
+struct StereoCalibResult {
+  StereoCalibration calibration;
+  double rms_left_px = 0;               // cv::calibrateCamera, left camera alone
+  double rms_right_px = 0;              // right camera alone
+  double rms_stereo_px = 0;             // cv::stereoCalibrate, both cameras jointly (the figure to quote)
+  std::vector<double> per_view_rms_px;  // per pair, the larger of its two images' RMS
+  EpipolarError epipolar;
+  VerticalDisparity rectified;
+};
+
+// Calibrates each camera (cv::calibrateCamera), then both jointly (cv::stereoCalibrate refining
+// the intrinsics from there), then rectifies (cv::stereoRectify, CALIB_ZERO_DISPARITY) and
+// measures. At least 3 pairs; throws std::invalid_argument otherwise.
+StereoCalibResult calibrateStereo(const std::vector<CornerPair>& views, const BoardSpec& board, cv::Size image_size,
+                                  const StereoCalibOptions& options = {});
+
+// Fills R1, R2, P1, P2, Q from the intrinsics and extrinsics.
+void rectify(StereoCalibration& c, double alpha = 0);
+
+// Distances of the undistorted corners to the epipolar lines of their matches (from F made of
+// K1, K2, R, T). The OpenCV stereo_calib sample's "average epipolar err" is 2 * mean_px (it sums
+// both directions per point).
+EpipolarError epipolarError(const StereoCalibration& c, const std::vector<CornerPair>& views);
+
+// Maps the corners through the rectification (undistort, Rk, Pk) and measures |y_l - y_r|.
+VerticalDisparity verticalDisparity(const StereoCalibration& c, const std::vector<CornerPair>& views);
+
+// Corner points of one camera mapped into its rectified image (k = 0 left, 1 right).
+std::vector<cv::Point2f> rectifyPoints(const StereoCalibration& c, int k, const std::vector<cv::Point2f>& pts);
+
+// Horizontal field of view of the rectified images (what head.wide.hfov_deg means), degrees.
+double rectifiedHfovDeg(const StereoCalibration& c);
+
+}  // namespace saccade::calib

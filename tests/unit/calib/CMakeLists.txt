@@ -1,0 +1,2 @@
+saccade_add_test(test_calib SOURCES test_stereo_calib.cpp test_rendered_calib.cpp
+  LIBS saccade_calib opencv_calib3d opencv_imgproc opencv_imgcodecs)
