@@ -2,6 +2,7 @@
 #include "config.h"
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -291,7 +292,7 @@ void readCamera(const Ctx& ctx, const YAML::Node& n, const std::string& f, Confi
   }
   r.integer("frame_pool", c.camera.frame_pool, 2, 256);
   bool rig = false;
-  for (const char* key : {"left", "right", "tele", "side_by_side"})
+  for (const char* key : {"left", "right", "tele", "side_by_side", "rectification"})
     r.with(key, [&](const YAML::Node&, const std::string&) { rig = true; });
   r.finish();
   if (!rig && c.drivers.camera != "v4l2") return;  // the simulated cameras come from the scene
@@ -331,6 +332,34 @@ void readHead(MapReader& r, HeadConfig& h) {
     readTriple(t, "offset_m", h.tele_offset_m, -0.5, 0.5);
   });
   r.section("ptu", [&](MapReader& p) { readTriple(p, "origin_m", h.ptu_origin_m, -1, 1); });
+}
+
+// With camera.rectification the rectified pair defines the wide cameras: head.wide.baseline_m
+// is |T| and head.wide.hfov_deg the rectified field of view. Given as well, they must agree.
+void wideFromRectification(const Ctx& ctx, const YAML::Node& root, Config& c) {
+  const calib::StereoCalibration& r = *c.camera.rig.rectification;
+  const double baseline = r.baseline();
+  const double hfov = 2.0 * std::atan(0.5 * r.image_size.width / r.rectifiedFocal()) * 180.0 / M_PI;
+  YAML::Node wide;
+  if (const YAML::Node h = root["head"]; h && h.IsMap()) wide = h["wide"];
+  auto check = [&](const char* key, double derived, double& value, double tolerance, double lo, double hi,
+                   const char* what) {
+    const std::string field = std::string("head.wide.") + key;
+    if (wide && wide.IsMap() && wide[key]) {
+      if (std::abs(value - derived) > tolerance)
+        fail(ctx, wide[key].Mark(), field,
+             std::to_string(value) + " disagrees with camera.rectification's " + what + " " + std::to_string(derived) +
+                 " (leave it out: it follows the calibration)");
+      return;
+    }
+    if (derived < lo || derived > hi)
+      fail(ctx, root["camera"]["rectification"].Mark(), "camera.rectification",
+           std::string("its ") + what + " " + std::to_string(derived) + " lies outside " + field + "'s range " +
+               std::to_string(lo) + ".." + std::to_string(hi));
+    value = derived;
+  };
+  check("baseline_m", baseline, c.head.baseline_m, 0.01 * baseline, 0.01, 1, "baseline |T| (m)");
+  check("hfov_deg", hfov, c.head.wide_hfov_deg, 0.5, 10, 150, "rectified horizontal field of view (deg)");
 }
 
 }  // namespace
@@ -379,6 +408,7 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
     driverSection(ctx, [&] { c.base = pantilt::parseBaseConfig(base, c.drivers.base, ctx.name); });
   }
   top.section("head", [&](MapReader& r) { readHead(r, c.head); });
+  if (c.camera.rig.rectification) wideFromRectification(ctx, root, c);
   top.section("saliency", [&](MapReader& r) {
     r.integer("output_level", c.saliency.output_level, 1, 8);
     r.number("gabor_wavelength", c.saliency.gabor_wavelength, 1, 64);

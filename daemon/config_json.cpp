@@ -2,6 +2,7 @@
 #include "config_json.h"
 
 #include <cstdio>
+#include <vector>
 
 namespace saccade::daemon {
 namespace {
@@ -37,6 +38,22 @@ json cameraJson(const CameraConfig& c) {
   j["left"] = cameraJson(c.rig.left);
   if (c.rig.right) j["right"] = cameraJson(*c.rig.right);
   if (c.rig.tele) j["tele"] = cameraJson(*c.rig.tele);
+  if (const auto& r = c.rig.rectification) {
+    auto flat = [](const double* v, int n) { return json(std::vector<double>(v, v + n)); };
+    j["rectification"] = {{"image_size", {r->image_size.width, r->image_size.height}},
+                          {"left",
+                           {{"camera_matrix", flat(r->K1.val, 9)},
+                            {"distortion", r->D1},
+                            {"rectification", flat(r->R1.val, 9)},
+                            {"projection", flat(r->P1.val, 12)}}},
+                          {"right",
+                           {{"camera_matrix", flat(r->K2.val, 9)},
+                            {"distortion", r->D2},
+                            {"rectification", flat(r->R2.val, 9)},
+                            {"projection", flat(r->P2.val, 12)}}},
+                          {"rotation", flat(r->R.val, 9)},
+                          {"translation_m", flat(r->T.val, 3)}};
+  }
   return j;
 }
 

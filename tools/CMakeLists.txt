@@ -1,5 +1,8 @@
-# saccade-bench is always built; saccadectl and saccade-ptu-sim belong to the daemon and ptu parts.
+# saccade-bench is always built; saccade-calib with the calib and camera parts; saccadectl and saccade-ptu-sim belong to the daemon and ptu parts.
 add_subdirectory(saccade-bench)
+if(TARGET saccade_calib AND TARGET saccade_camera)
+  add_subdirectory(saccade-calib)
+endif()
 foreach(tool saccadectl saccade-ptu-sim)
   if(tool STREQUAL "saccadectl")
     saccade_wanted(daemon wanted)

@@ -3,9 +3,12 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "calib/stereo_calibration.h"
 
 namespace saccade::camera {
 
@@ -48,6 +51,11 @@ struct CameraConfig {
   // MJPEG with libjpeg warnings (e.g. premature end of data: a truncated frame, half grey) is
   // rejected as a decode error; false accepts such frames.
   bool mjpeg_strict = true;
+
+  // The wide pair's calibration (camera.rectification), shared by the left and right blocks (or
+  // the side-by-side one); null: the images are passed on as the cameras deliver them. A
+  // StereoGrabber over cameras that carry one rectifies every pair.
+  std::shared_ptr<const calib::StereoCalibration> rectification;
 
   // Every problem, each naming its field ("camera 'left': fps: 0 is not in (0, 1000]"); empty
   // when the configuration is usable.

@@ -9,6 +9,8 @@
 
 #include <opencv2/core/mat.hpp>
 
+#include "calib/stereo_calibration.h"
+
 namespace saccade::camera {
 
 // One captured image. image is BGR (CV_8UC3). A grab reuses image's buffer when it already has
@@ -40,6 +42,9 @@ class FrameSource {
   virtual const std::string& lastError() const = 0;
   // Nominal frame period, for pairing (StereoGrabber) and watchdogs.
   virtual std::int64_t framePeriodNs() const = 0;
+  // The stereo calibration configured for the pair this source belongs to (camera.rectification),
+  // null when none: the StereoGrabber rectifies with it.
+  virtual const calib::StereoCalibration* rectification() const { return nullptr; }
 };
 
 }  // namespace saccade::camera

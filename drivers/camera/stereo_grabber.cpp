@@ -29,10 +29,28 @@ StereoGrabber::StereoGrabber(FrameSource& left, FrameSource& right, Clock now, s
   left_period_ns_ = left.framePeriodNs();
   right_period_ns_ = right.framePeriodNs();
   if (tolerance_ns_ <= 0) tolerance_ns_ = std::max(left_period_ns_, right_period_ns_) / 2;
+  if (const calib::StereoCalibration* c = left.rectification()) rectifier_.emplace(*c);
 }
 
 StereoGrabber::StereoGrabber(FrameSource& side_by_side, Clock now)
-    : left_(&side_by_side), right_(nullptr), now_(orMonotonic(std::move(now))) {}
+    : left_(&side_by_side), right_(nullptr), now_(orMonotonic(std::move(now))) {
+  if (const calib::StereoCalibration* c = side_by_side.rectification()) rectifier_.emplace(*c);
+}
+
+void StereoGrabber::setRectification(const calib::StereoCalibration& c) { rectifier_.emplace(c); }
+
+bool StereoGrabber::deliver(const cv::Mat& left, const cv::Mat& right, StereoFrame& out) {
+  if (!rectifier_) {
+    left.copyTo(out.left.image);
+    right.copyTo(out.right.image);
+    return true;
+  }
+  std::string e = rectifier_->apply(0, left, out.left.image);
+  if (e.empty()) e = rectifier_->apply(1, right, out.right.image);
+  if (e.empty()) return true;
+  last_error_ = std::move(e);
+  return false;
+}
 
 void StereoGrabber::requestStop() {
   stop_.store(true, std::memory_order_release);
@@ -84,14 +102,13 @@ GrabResult StereoGrabber::grabPair(StereoFrame& out, std::int64_t deadline) {
       case PairDecision::Pair:
         break;
     }
-    // Copy, not swap: out may hold headers of pooled frames that must stay where they are.
-    pending_left_.image.copyTo(out.left.image);
-    pending_right_.image.copyTo(out.right.image);
+    // Copy (or rectify), not swap: out may hold headers of pooled frames that must stay put.
+    have_left_ = have_right_ = false;
+    if (!deliver(pending_left_.image, pending_right_.image, out)) return GrabResult::Failed;
     out.left.timestamp_ns = pending_left_.timestamp_ns;
     out.left.sequence = pending_left_.sequence;
     out.right.timestamp_ns = pending_right_.timestamp_ns;
     out.right.sequence = pending_right_.sequence;
-    have_left_ = have_right_ = false;
     pairs_.fetch_add(1, std::memory_order_relaxed);
     const std::int64_t skew = std::llabs(out.left.timestamp_ns - out.right.timestamp_ns);
     if (skew > max_skew_ns_.load(std::memory_order_relaxed)) max_skew_ns_.store(skew, std::memory_order_relaxed);
@@ -111,8 +128,8 @@ GrabResult StereoGrabber::grabSideBySide(StereoFrame& out, std::int64_t deadline
     return GrabResult::Failed;
   }
   const int half = img.cols / 2;
-  img(cv::Rect(0, 0, half, img.rows)).copyTo(out.left.image);
-  img(cv::Rect(half, 0, half, img.rows)).copyTo(out.right.image);
+  if (!deliver(img(cv::Rect(0, 0, half, img.rows)), img(cv::Rect(half, 0, half, img.rows)), out))
+    return GrabResult::Failed;
   out.left.timestamp_ns = out.right.timestamp_ns = pending_left_.timestamp_ns;
   out.left.sequence = out.right.sequence = pending_left_.sequence;
   pairs_.fetch_add(1, std::memory_order_relaxed);

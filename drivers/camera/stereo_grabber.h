@@ -1,16 +1,21 @@
 // StereoGrabber: a synchronised left/right pair from two FrameSources (pairs by nearest
 // timestamp within half a frame period, counting the frames left without a partner) or from
 // one side-by-side device (each frame is left | right). Thread-bound like its sources;
-// requestStop() and counters() are thread-safe.
+// requestStop() and counters() are thread-safe. With a calibration (the left source's
+// rectification(), i.e. camera.rectification, or setRectification()) every pair comes out
+// undistorted and rectified: maps are computed once, each image costs one cv::remap.
 #pragma once
 
 #include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 
+#include "calib/stereo_calibration.h"
 #include "camera/frame_source.h"
+#include "camera/rectifier.h"
 
 namespace saccade::camera {
 
@@ -47,6 +52,10 @@ class StereoGrabber {
   // The next pair, within timeout. Images are copied into out (reusing its buffers), so out may
   // hold pooled frames. A frame waiting for its partner is kept for the next call.
   GrabResult grab(StereoFrame& out, std::chrono::milliseconds timeout);
+  // Rectify every pair from now on with c (replaces the sources' calibration). Not thread-safe:
+  // call before grabbing, from the grabbing thread.
+  void setRectification(const calib::StereoCalibration& c);
+  bool rectifying() const { return rectifier_.has_value(); }
   void requestStop();
   StereoCounters counters() const;
   const std::string& lastError() const { return last_error_; }
@@ -56,6 +65,8 @@ class StereoGrabber {
   GrabResult grabSide(FrameSource& src, Frame& into, std::int64_t deadline);
   GrabResult grabPair(StereoFrame& out, std::int64_t deadline);
   GrabResult grabSideBySide(StereoFrame& out, std::int64_t deadline);
+  // Copies (or rectifies) one pair into out; false with last_error_ set when the sizes disagree.
+  bool deliver(const cv::Mat& left, const cv::Mat& right, StereoFrame& out);
 
   FrameSource* left_;
   FrameSource* right_;  // null in side-by-side mode
@@ -68,6 +79,7 @@ class StereoGrabber {
   std::atomic<std::uint64_t> pairs_{0}, unpaired_left_{0}, unpaired_right_{0};
   std::atomic<std::int64_t> max_skew_ns_{0};
   std::string last_error_;
+  std::optional<StereoRectifier> rectifier_;
 };
 
 }  // namespace saccade::camera

@@ -100,6 +100,7 @@ class V4L2Camera final : public FrameSource {
   const Negotiated& negotiated() const { return negotiated_; }
   const std::string& resolvedPath() const { return resolved_path_; }
   const CameraConfig& config() const { return config_; }
+  const calib::StereoCalibration* rectification() const override { return config_.rectification.get(); }
 
  private:
   struct Buffer {

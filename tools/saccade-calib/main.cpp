@@ -1,0 +1,325 @@
+// saccade-calib: calibrates the head's cameras from chessboard images (docs/calibration.md).
+//   saccade-calib stereo --left 'img/left*.jpg' --right 'img/right*.jpg' --board 9x6 --square 0.025
+//                        -o stereo.yaml --out out/calib
+// finds the board in every pair, calibrates both cameras and the pair, rectifies, prints the
+// quality (reprojection RMS, epipolar error, vertical disparity after rectification), writes the
+// daemon's camera.rectification block, and with --out pictures of each rectified pair.
+// Exit codes: 0 done, 64 bad usage, 65 too few usable pairs or unreadable images, 73 cannot write.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <glob.h>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "calib/board.h"
+#include "calib/stereo_calib.h"
+#include "camera/camera_yaml.h"
+#include "camera/rectifier.h"
+
+namespace fs = std::filesystem;
+using saccade::calib::BoardSpec;
+using saccade::calib::CornerPair;
+using saccade::calib::Detector;
+
+namespace {
+
+constexpr int kUsage = 64, kData = 65, kCantCreate = 73;
+
+std::vector<std::string> globSorted(const std::string& pattern) {
+  glob_t g{};
+  std::vector<std::string> out;
+  if (::glob(pattern.c_str(), 0, nullptr, &g) == 0)
+    for (std::size_t i = 0; i < g.gl_pathc; ++i) out.emplace_back(g.gl_pathv[i]);
+  ::globfree(&g);
+  return out;  // glob(3) sorts
+}
+
+// --list: OpenCV's image list (XML or YAML with an "imagelist" sequence: left, right, left, ...)
+// or a text file with "left right" per line (# comments). Paths are relative to the list's folder.
+std::vector<std::pair<std::string, std::string>> readList(const std::string& path, std::string& error) {
+  std::vector<std::string> names;
+  const fs::path dir = fs::path(path).parent_path();
+  const std::string ext = fs::path(path).extension().string();
+  if (ext == ".xml" || ext == ".yaml" || ext == ".yml") {
+    cv::FileStorage fsr(path, cv::FileStorage::READ);
+    if (!fsr.isOpened()) {
+      error = path + ": cannot be read as an OpenCV image list";
+      return {};
+    }
+    const cv::FileNode n = fsr.getFirstTopLevelNode();
+    if (n.type() != cv::FileNode::SEQ) {
+      error = path + ": expected a sequence of image names (imagelist)";
+      return {};
+    }
+    for (const auto& item : n) names.push_back(static_cast<std::string>(item));
+  } else {
+    std::ifstream in(path);
+    if (!in) {
+      error = path + ": cannot be opened";
+      return {};
+    }
+    std::string line;
+    while (std::getline(in, line)) {
+      if (const auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
+      std::istringstream ls(line);
+      std::string a, b;
+      if (!(ls >> a)) continue;
+      if (!(ls >> b)) {
+        error = path + ": line \"" + line + "\" needs two paths, left and right";
+        return {};
+      }
+      names.push_back(a);
+      names.push_back(b);
+    }
+  }
+  if (names.size() % 2) {
+    error = path + ": " + std::to_string(names.size()) + " images: expected left, right pairs";
+    return {};
+  }
+  std::vector<std::pair<std::string, std::string>> pairs;
+  auto resolve = [&](const std::string& p) { return fs::path(p).is_absolute() ? p : (dir / p).string(); };
+  for (std::size_t i = 0; i < names.size(); i += 2) pairs.emplace_back(resolve(names[i]), resolve(names[i + 1]));
+  return pairs;
+}
+
+bool parseBoard(const std::string& s, cv::Size& out) {
+  int w = 0, h = 0;
+  char x = 0;
+  std::istringstream in(s);
+  if (!(in >> w >> x >> h) || (x != 'x' && x != 'X') || w < 2 || h < 2) return false;
+  out = cv::Size(w, h);
+  return true;
+}
+
+// The rectified pair side by side, with a horizontal line every 24 px (a row through both
+// images) and the board's corners as the rectification puts them: small circles.
+cv::Mat rectifiedPicture(const saccade::camera::StereoRectifier& rect, const cv::Mat& l, const cv::Mat& r,
+                         const std::vector<cv::Point2f>& cl, const std::vector<cv::Point2f>& cr) {
+  cv::Mat ol, orr;  // l and r are BGR
+  rect.apply(0, l, ol);
+  rect.apply(1, r, orr);
+  cv::Mat pair;
+  cv::hconcat(ol, orr, pair);
+  for (int y = 12; y < pair.rows; y += 24) cv::line(pair, {0, y}, {pair.cols - 1, y}, {0, 200, 0}, 1, cv::LINE_AA);
+  for (const auto& p : cl) cv::circle(pair, p, 3, {0, 0, 255}, 1, cv::LINE_AA);
+  for (const auto& p : cr)
+    cv::circle(pair, p + cv::Point2f(static_cast<float>(ol.cols), 0), 3, {255, 0, 0}, 1, cv::LINE_AA);
+  return pair;
+}
+
+struct StereoArgs {
+  std::string left_glob, right_glob, list, board = "9x6", output, out_dir, detector = "sector";
+  double square = 0;
+  int coefficients = 5;
+  double alpha = 0;
+  bool json = false;
+};
+
+int runStereo(const StereoArgs& a) {
+  BoardSpec board;
+  if (!parseBoard(a.board, board.inner)) {
+    std::cerr << "saccade-calib: --board " << a.board << ": expected COLSxROWS inner corners, e.g. 9x6\n";
+    return kUsage;
+  }
+  board.square = a.square;
+  std::vector<std::pair<std::string, std::string>> pairs;
+  if (!a.list.empty()) {
+    std::string error;
+    pairs = readList(a.list, error);
+    if (!error.empty()) {
+      std::cerr << "saccade-calib: --list " << error << "\n";
+      return kData;
+    }
+  } else {
+    const auto l = globSorted(a.left_glob), r = globSorted(a.right_glob);
+    if (l.size() != r.size() || l.empty()) {
+      std::cerr << "saccade-calib: --left matches " << l.size() << " files and --right " << r.size()
+                << ": expected the same number, at least one (quote the patterns)\n";
+      return kData;
+    }
+    for (std::size_t i = 0; i < l.size(); ++i) pairs.emplace_back(l[i], r[i]);
+  }
+  const Detector detector = a.detector == "classic" ? Detector::Classic : Detector::Sector;
+  std::vector<CornerPair> views;
+  std::vector<std::size_t> used;  // index into pairs
+  cv::Size size;
+  nlohmann::json report = {{"pairs", nlohmann::json::array()}};
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    const cv::Mat l = cv::imread(pairs[i].first, cv::IMREAD_GRAYSCALE);
+    const cv::Mat r = cv::imread(pairs[i].second, cv::IMREAD_GRAYSCALE);
+    if (l.empty() || r.empty()) {
+      std::cerr << "saccade-calib: cannot read " << (l.empty() ? pairs[i].first : pairs[i].second) << "\n";
+      return kData;
+    }
+    if (size.empty()) size = l.size();
+    if (l.size() != size || r.size() != size) {
+      std::cerr << "saccade-calib: " << pairs[i].first << " and " << pairs[i].second << " are not both " << size.width
+                << "x" << size.height << " like the first pair\n";
+      return kData;
+    }
+    auto cl = saccade::calib::findBoard(l, board, detector);
+    auto cr = saccade::calib::findBoard(r, board, detector);
+    if (!cl || !cr) {
+      std::fprintf(stderr, "  %s | %s: board not found in %s, pair skipped\n", pairs[i].first.c_str(),
+                   pairs[i].second.c_str(),
+                   !cl && !cr ? "either"
+                   : !cl      ? "left"
+                              : "right");
+      continue;
+    }
+    saccade::calib::alignCornerOrder(*cl, *cr);
+    views.push_back({*cl, *cr});
+    used.push_back(i);
+  }
+  if (views.size() < 3) {
+    std::cerr << "saccade-calib: the board was found in " << views.size() << " of " << pairs.size()
+              << " pairs; at least 3 are needed (10-20 at varied distances and tilts are better)\n";
+    return kData;
+  }
+  saccade::calib::StereoCalibOptions opt;
+  opt.distortion_coefficients = a.coefficients;
+  opt.alpha = a.alpha;
+  const auto res = saccade::calib::calibrateStereo(views, board, size, opt);
+  const auto& c = res.calibration;
+  const auto rect_views = saccade::calib::verticalDisparity(c, views);
+  for (std::size_t k = 0; k < views.size(); ++k) {
+    const auto dy = saccade::calib::verticalDisparity(c, {views[k]});
+    report["pairs"].push_back({{"left", pairs[used[k]].first},
+                               {"right", pairs[used[k]].second},
+                               {"rms_px", res.per_view_rms_px[k]},
+                               {"vertical_disparity_mean_px", dy.mean_px},
+                               {"vertical_disparity_max_px", dy.max_px}});
+    if (!a.json)
+      std::printf("  %s | %s: rms %.3f px, rectified |dy| mean %.3f max %.3f px\n", pairs[used[k]].first.c_str(),
+                  pairs[used[k]].second.c_str(), res.per_view_rms_px[k], dy.mean_px, dy.max_px);
+  }
+  const double hfov = saccade::calib::rectifiedHfovDeg(c);
+  report["used_pairs"] = views.size();
+  report["given_pairs"] = pairs.size();
+  report["image_size"] = {size.width, size.height};
+  report["rms_left_px"] = res.rms_left_px;
+  report["rms_right_px"] = res.rms_right_px;
+  report["rms_stereo_px"] = res.rms_stereo_px;
+  report["epipolar_mean_px"] = res.epipolar.mean_px;
+  report["epipolar_max_px"] = res.epipolar.max_px;
+  report["vertical_disparity_mean_px"] = rect_views.mean_px;
+  report["vertical_disparity_max_px"] = rect_views.max_px;
+  report["baseline"] = c.baseline();
+  report["rectified_focal_px"] = c.rectifiedFocal();
+  report["rectified_hfov_deg"] = hfov;
+  report["left"] = {
+      {"fx", c.K1(0, 0)}, {"fy", c.K1(1, 1)}, {"cx", c.K1(0, 2)}, {"cy", c.K1(1, 2)}, {"distortion", c.D1}};
+  report["right"] = {
+      {"fx", c.K2(0, 0)}, {"fy", c.K2(1, 1)}, {"cx", c.K2(0, 2)}, {"cy", c.K2(1, 2)}, {"distortion", c.D2}};
+  report["translation"] = {c.T[0], c.T[1], c.T[2]};
+
+  char summary[512];
+  std::snprintf(summary, sizeof summary,
+                "%zu of %zu pairs, %dx%d board, square %g; reprojection RMS %.3f px (left %.3f, right %.3f); "
+                "epipolar error mean %.3f max %.3f px; rectified vertical disparity mean %.3f max %.3f px; "
+                "baseline %.5g m; rectified f %.1f px, hfov %.2f deg",
+                views.size(), pairs.size(), board.inner.width, board.inner.height, board.square, res.rms_stereo_px,
+                res.rms_left_px, res.rms_right_px, res.epipolar.mean_px, res.epipolar.max_px, rect_views.mean_px,
+                rect_views.max_px, c.baseline(), c.rectifiedFocal(), hfov);
+  if (a.json)
+    std::cout << report.dump(2) << "\n";
+  else
+    std::printf("%s\n", summary);
+
+  std::ostringstream yaml;
+  yaml << "# saccade-calib stereo: " << summary << "\n"
+       << "# Merge into saccaded's configuration (docs/calibration.md). The daemon rectifies every wide pair\n"
+       << "# with it and takes head.wide.baseline_m = |translation_m| (" << c.baseline()
+       << ") and head.wide.hfov_deg = the rectified field of view (" << hfov << ") from it.\n"
+       << "camera:\n"
+       << saccade::camera::rectificationYaml(c, 2);
+  if (a.output.empty()) {
+    if (!a.json) std::cout << yaml.str();
+  } else {
+    std::ofstream out(a.output);
+    out << yaml.str();
+    if (!out) {
+      std::cerr << "saccade-calib: cannot write " << a.output << "\n";
+      return kCantCreate;
+    }
+    if (!a.json) std::printf("wrote %s\n", a.output.c_str());
+  }
+  if (!a.out_dir.empty()) {
+    std::error_code ec;
+    fs::create_directories(a.out_dir, ec);
+    const saccade::camera::StereoRectifier rect(c);
+    for (std::size_t k = 0; k < views.size(); ++k) {
+      const auto& [lp, rp] = pairs[used[k]];
+      const cv::Mat l = cv::imread(lp, cv::IMREAD_COLOR), r = cv::imread(rp, cv::IMREAD_COLOR);
+      const cv::Mat pic = rectifiedPicture(rect, l, r, saccade::calib::rectifyPoints(c, 0, views[k].left),
+                                           saccade::calib::rectifyPoints(c, 1, views[k].right));
+      const std::string name = (fs::path(a.out_dir) / ("rectified_" + fs::path(lp).stem().string() + ".png")).string();
+      if (!cv::imwrite(name, pic)) {
+        std::cerr << "saccade-calib: cannot write " << name << "\n";
+        return kCantCreate;
+      }
+    }
+    std::ofstream(fs::path(a.out_dir) / "report.json") << report.dump(2) << "\n";
+    if (!a.json) std::printf("wrote %zu rectified pairs and report.json to %s\n", views.size(), a.out_dir.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"saccade-calib: calibration of the head's cameras (docs/calibration.md)"};
+  app.require_subcommand(1);
+  StereoArgs s;
+  CLI::App* stereo = app.add_subcommand(
+      "stereo", "the wide stereo pair from chessboard pairs: intrinsics, distortion, R, T, rectification");
+  auto* lg = stereo->add_option("--left", s.left_glob, "glob of the left images (quoted), sorted to pair with --right");
+  auto* rg = stereo->add_option("--right", s.right_glob, "glob of the right images (quoted)");
+  auto* li = stereo->add_option("--list", s.list,
+                                "image list instead: OpenCV's XML/YAML imagelist (left, right, ...) or text lines "
+                                "'left right'; paths relative to the list");
+  lg->needs(rg);
+  rg->needs(lg);
+  li->excludes(lg)->excludes(rg);
+  stereo->add_option("--board", s.board, "inner corners, COLSxROWS")->capture_default_str();
+  stereo->add_option("--square", s.square, "side of one square in metres (the baseline comes out in this unit)")
+      ->required()
+      ->check(CLI::PositiveNumber);
+  stereo->add_option("--distortion", s.coefficients, "distortion coefficients: 4, 5 (k1 k2 p1 p2 k3) or 8 (rational)")
+      ->check(CLI::IsMember({4, 5, 8}))
+      ->capture_default_str();
+  stereo->add_option("--alpha", s.alpha, "rectification scaling: 0 valid pixels only, 1 all source pixels")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  stereo->add_option("--detector", s.detector, "corner detector: sector (findChessboardCornersSB) or classic")
+      ->check(CLI::IsMember({"sector", "classic"}))
+      ->capture_default_str();
+  stereo->add_option("-o,--output", s.output, "write the camera.rectification YAML here (default: stdout)");
+  stereo->add_option("--out", s.out_dir, "folder for pictures of the rectified pairs and report.json");
+  stereo->add_flag("--json", s.json, "print the report as JSON instead of text");
+  CLI11_PARSE(app, argc, argv);
+  if (stereo->parsed()) {
+    if (s.list.empty() && s.left_glob.empty()) {
+      std::cerr << "saccade-calib stereo: give --left and --right globs, or --list\n";
+      return kUsage;
+    }
+    try {
+      return runStereo(s);
+    } catch (const std::exception& e) {
+      std::cerr << "saccade-calib: " << e.what() << "\n";
+      return kData;
+    }
+  }
+  return kUsage;
+}
