@@ -11,7 +11,7 @@
 namespace saccade::calib {
 namespace {
 
-constexpr Detector kDetector = Detector::Sector;
+constexpr Detector kDetector = Detector::Classic;
 
 TEST(BoardRender, DetectedCornersAreWhereTheyWereRendered) {
   const test::RenderedRig& rig = test::renderedRig();
