@@ -340,8 +340,8 @@ void wideFromRectification(const Ctx& ctx, const YAML::Node& root, Config& c) {
   const calib::StereoCalibration& r = *c.camera.rig.rectification;
   const double baseline = r.baseline();
   const double hfov = 2.0 * std::atan(0.5 * r.image_size.width / r.rectifiedFocal()) * 180.0 / M_PI;
-  YAML::Node wide;
-  if (const YAML::Node h = root["head"]; h && h.IsMap()) wide = h["wide"];
+  const YAML::Node head = root["head"];
+  const YAML::Node wide = head && head.IsMap() ? head["wide"] : YAML::Node();
   auto check = [&](const char* key, double derived, double& value, double tolerance, double lo, double hi,
                    const char* what) {
     const std::string field = std::string("head.wide.") + key;
