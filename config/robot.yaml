@@ -129,8 +129,10 @@ ptu:
 
 # ---- Head calibration (drivers.camera: v4l2) ---------------------------------------------------
 # The same keys as a scene file's head: block; the image sizes are what the cameras negotiated.
-# The wide pair must deliver rectified images (same intrinsics, parallel optical axes): saccade
-# does not undistort. Frames: x right, y down, z forward; the head origin is the baseline's middle.
+# The wide pair must deliver rectified images (same intrinsics, parallel optical axes), or
+# camera.rectification (written by `saccade-calib stereo`, docs/calibration.md) rectifies them; with
+# it, drop head.wide: its two keys then come from the calibration. Frames: x right, y down,
+# z forward; the head origin is the baseline's middle.
 head:
   wide:
     hfov_deg: 90                      # horizontal field of view of both wide cameras

@@ -42,6 +42,16 @@ void rectify(StereoCalibration& c, double alpha) {
   c.P1 = cv::Matx34d(P1);
   c.P2 = cv::Matx34d(P2);
   c.Q = cv::Matx44d(Q);
+  // saccade's pinhole model (core/geometry/camera.h) puts the principal point at the image centre;
+  // moving it equally in both rectified images keeps rows aligned and disparity unchanged.
+  const double cx = 0.5 * (c.image_size.width - 1), cy = 0.5 * (c.image_size.height - 1);
+  for (cv::Matx34d* P : {&c.P1, &c.P2}) {
+    (*P)(0, 2) = cx;
+    (*P)(1, 2) = cy;
+  }
+  c.Q(0, 3) = -cx;
+  c.Q(1, 3) = -cy;
+  c.Q(3, 3) = 0;
 }
 
 StereoCalibResult calibrateStereo(const std::vector<CornerPair>& views, const BoardSpec& board, cv::Size image_size,

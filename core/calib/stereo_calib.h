@@ -53,7 +53,10 @@ struct StereoCalibResult {
 StereoCalibResult calibrateStereo(const std::vector<CornerPair>& views, const BoardSpec& board, cv::Size image_size,
                                   const StereoCalibOptions& options = {});
 
-// Fills R1, R2, P1, P2, Q from the intrinsics and extrinsics.
+// Fills R1, R2, P1, P2, Q from the intrinsics and extrinsics (cv::stereoRectify with
+// CALIB_ZERO_DISPARITY), then moves both rectified principal points to the image centre
+// ((w-1)/2, (h-1)/2), where saccade's pinhole model has it; alpha's crop is stereoRectify's, before
+// that shift, so a few pixels of border may show.
 void rectify(StereoCalibration& c, double alpha = 0);
 
 // Distances of the undistorted corners to the epipolar lines of their matches (from F made of

@@ -265,7 +265,7 @@ int runStereo(const StereoArgs& a) {
       const cv::Mat pic = rectifiedPicture(rect, l, r, saccade::calib::rectifyPoints(c, 0, views[k].left),
                                            saccade::calib::rectifyPoints(c, 1, views[k].right));
       const std::string name = (fs::path(a.out_dir) / ("rectified_" + fs::path(lp).stem().string() + ".png")).string();
-      if (!cv::imwrite(name, pic)) {
+      if (!cv::imwrite(name, pic, {cv::IMWRITE_PNG_COMPRESSION, 9})) {
         std::cerr << "saccade-calib: cannot write " << name << "\n";
         return kCantCreate;
       }

@@ -90,6 +90,14 @@ TEST(RectificationYaml, ErrorsNameTheKeyAndWhere) {
   bad.P2(0, 3) = 0;
   e = parseError(rigYaml(bad));
   EXPECT_NE(e.find("not a horizontal pair"), std::string::npos) << e;
+  // A principal point off the centre, where saccade's pinhole model does not look for it.
+  bad = c;
+  bad.P1(0, 2) += 10;
+  bad.P2(0, 2) += 10;
+  e = parseError(rigYaml(bad));
+  EXPECT_NE(e.find("camera.rectification.left.projection: the rectified principal point must be the image centre"),
+            std::string::npos)
+      << e;
   // Distortion of a length OpenCV does not know.
   bad = c;
   bad.D1.resize(6);
