@@ -180,11 +180,11 @@ calib::StereoCalibration parseRectification(const YAML::Node& node, const std::s
     fail(where, node["right"]["projection"], prefix + ".right.projection",
          "the two projections must share f, cx and cy, and left's must have no translation (cv::stereoRectify with "
          "CALIB_ZERO_DISPARITY)");
-  const double cx = 0.5 * (c.image_size.width - 1), cy = 0.5 * (c.image_size.height - 1);
-  if (std::abs(l.P(0, 2) - cx) > 1e-6 || std::abs(l.P(1, 2) - cy) > 1e-6)
+  const double centre_x = 0.5 * (c.image_size.width - 1), centre_y = 0.5 * (c.image_size.height - 1);
+  if (std::abs(l.P(0, 2) - centre_x) > 1e-6 || std::abs(l.P(1, 2) - centre_y) > 1e-6)
     fail(where, node["left"]["projection"], prefix + ".left.projection",
-         "the rectified principal point must be the image centre (" + std::to_string(cx) + ", " + std::to_string(cy) +
-             ") as saccade's pinhole model assumes (saccade-calib writes it so)");
+         "the rectified principal point must be the image centre (" + std::to_string(centre_x) + ", " +
+             std::to_string(centre_y) + ") as saccade's pinhole model assumes (saccade-calib writes it so)");
   if (r.P(1, 3) != 0 || r.P(0, 3) == 0)
     fail(where, node["right"]["projection"], prefix + ".right.projection",
          "not a horizontal pair (ty must be 0 and tx not): saccade matches stereo along rows");
