@@ -1,2 +1,10 @@
 saccade_add_test(test_calib SOURCES test_stereo_calib.cpp test_rendered_calib.cpp
   LIBS saccade_calib opencv_calib3d opencv_imgproc opencv_imgcodecs)
+# The tool end to end on the 13 sample pairs: the report and the YAML block.
+if(TARGET saccade-calib)
+  add_test(NAME SaccadeCalib.StereoOnTheSamplePairs
+    COMMAND saccade-calib stereo --list ${SACCADE_DATA_DIR}/calibration/stereo_calib.xml --square 0.025
+            -o ${CMAKE_CURRENT_BINARY_DIR}/stereo.yaml)
+  set_tests_properties(SaccadeCalib.StereoOnTheSamplePairs PROPERTIES LABELS unit
+    PASS_REGULAR_EXPRESSION "13 of 13 pairs, 9x6 board, square 0.025; reprojection RMS 0\\.[0-4]")
+endif()
