@@ -4,3 +4,7 @@ saccade_add_test(test_metrics SOURCES test_metrics.cpp LIBS saccade_daemon)
 if(TARGET saccade_search AND TARGET saccade_verify AND TARGET saccade_sim)
   saccade_add_test(test_pictures SOURCES test_pictures.cpp LIBS saccade_daemon opencv_imgproc)
 endif()
+if(TARGET saccade_calib)
+  saccade_add_test(test_daemon_config_rectification SOURCES test_config_rectification.cpp
+    LIBS saccade_daemon saccade_calib saccade_camera)
+endif()
