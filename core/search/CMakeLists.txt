@@ -1,4 +1,4 @@
-add_library(saccade_search STATIC search.cpp coverage.cpp)
+add_library(saccade_search STATIC search.cpp search_candidates.cpp search_cues.cpp search_verdict.cpp coverage.cpp)
 target_include_directories(saccade_search PUBLIC ${PROJECT_SOURCE_DIR}/core)
 target_link_libraries(saccade_search PUBLIC saccade_attention saccade_geometry saccade_saliency opencv_core PRIVATE saccade_verify opencv_imgproc)
 saccade_warnings(saccade_search)
