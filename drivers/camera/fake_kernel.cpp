@@ -496,6 +496,217 @@ int FakeKernel::ioctl(int fd, unsigned long request, void* arg) {
   return ioctlLocked(fd, request, arg);
 }
 
+int FakeKernel::ioctlQueryCap(const Device& d, void* arg) {
+  auto* c = static_cast<v4l2_capability*>(arg);
+  *c = v4l2_capability{};
+  std::snprintf(reinterpret_cast<char*>(c->driver), sizeof c->driver, "fakeuvc");
+  std::snprintf(reinterpret_cast<char*>(c->card), sizeof c->card, "%s", d.spec.card.c_str());
+  std::snprintf(reinterpret_cast<char*>(c->bus_info), sizeof c->bus_info, "usb-fake-%s", d.node.c_str());
+  c->capabilities = d.spec.capabilities | V4L2_CAP_DEVICE_CAPS;
+  c->device_caps = d.spec.capabilities;
+  return 0;
+}
+
+int FakeKernel::ioctlEnumFormat(const Device& d, void* arg) {
+  auto* f = static_cast<v4l2_fmtdesc*>(arg);
+  if (f->type != V4L2_BUF_TYPE_VIDEO_CAPTURE || f->index >= d.spec.formats.size()) return -EINVAL;
+  f->pixelformat = d.spec.formats[f->index];
+  f->flags = f->pixelformat == V4L2_PIX_FMT_MJPEG ? V4L2_FMT_FLAG_COMPRESSED : 0;
+  return 0;
+}
+
+int FakeKernel::ioctlFormat(Device& d, unsigned long request, void* arg) {
+  auto* f = static_cast<v4l2_format*>(arg);
+  if (f->type != V4L2_BUF_TYPE_VIDEO_CAPTURE) return -EINVAL;
+  if (request != VIDIOC_G_FMT) {
+    if (request == VIDIOC_S_FMT && !d.bufs.empty()) return -EBUSY;  // vb2: format fixed by buffers
+    auto& p = f->fmt.pix;
+    // Like UVC: an unknown format becomes the first one, the size the nearest supported.
+    const bool known = std::find(d.spec.formats.begin(), d.spec.formats.end(), p.pixelformat) != d.spec.formats.end();
+    const std::uint32_t fmt = known ? p.pixelformat : d.spec.formats.front();
+    auto best = d.spec.sizes.front();
+    std::int64_t best_dist = INT64_MAX;
+    for (const auto& s : d.spec.sizes) {
+      const std::int64_t dist = std::llabs(static_cast<std::int64_t>(s.first) - p.width) +
+                                std::llabs(static_cast<std::int64_t>(s.second) - p.height);
+      if (dist < best_dist) best_dist = dist, best = s;
+    }
+    if (request == VIDIOC_S_FMT) {
+      d.fourcc = fmt;
+      d.width = best.first;
+      d.height = best.second;
+      d.bpl = fmt == V4L2_PIX_FMT_YUYV ? 2 * d.width + d.spec.yuyv_row_padding : 0;
+      d.sizeimage = fmt == V4L2_PIX_FMT_YUYV ? d.bpl * d.height : d.width * d.height * 2;
+    }
+    p.pixelformat = fmt;
+    p.width = best.first;
+    p.height = best.second;
+  }
+  auto& p = f->fmt.pix;
+  if (request != VIDIOC_TRY_FMT) {
+    p.pixelformat = d.fourcc;
+    p.width = d.width;
+    p.height = d.height;
+  }
+  p.field = V4L2_FIELD_NONE;
+  p.bytesperline = p.pixelformat == V4L2_PIX_FMT_YUYV ? 2 * p.width + d.spec.yuyv_row_padding : 0;
+  p.sizeimage = p.pixelformat == V4L2_PIX_FMT_YUYV ? p.bytesperline * p.height : p.width * p.height * 2;
+  p.colorspace = V4L2_COLORSPACE_SRGB;
+  return 0;
+}
+
+int FakeKernel::ioctlStreamParm(Device& d, unsigned long request, void* arg) {
+  auto* s = static_cast<v4l2_streamparm*>(arg);
+  if (s->type != V4L2_BUF_TYPE_VIDEO_CAPTURE) return -EINVAL;
+  if (!d.spec.timeperframe) return -ENOTTY;
+  if (request == VIDIOC_S_PARM) {
+    if (d.streaming) return -EBUSY;
+    const auto& t = s->parm.capture.timeperframe;
+    if (t.numerator > 0 && t.denominator > 0) {
+      const double want = static_cast<double>(t.denominator) / t.numerator;
+      double best = d.spec.fps.front();
+      for (double f : d.spec.fps) {
+        if (std::abs(f - want) < std::abs(best - want)) best = f;
+      }
+      d.fps = best;
+    }
+  }
+  s->parm.capture = v4l2_captureparm{};
+  s->parm.capture.capability = V4L2_CAP_TIMEPERFRAME;
+  s->parm.capture.timeperframe.numerator = 1000;
+  s->parm.capture.timeperframe.denominator = static_cast<std::uint32_t>(std::lround(d.fps * 1000));
+  return 0;
+}
+
+int FakeKernel::ioctlQueryControl(const Device& d, void* arg) {
+  auto* q = static_cast<v4l2_queryctrl*>(arg);
+  auto it = d.controls.find(q->id);
+  if (it == d.controls.end()) return -EINVAL;
+  const std::uint32_t id = q->id;
+  *q = v4l2_queryctrl{};
+  q->id = id;
+  q->type = id == V4L2_CID_EXPOSURE_AUTO ? V4L2_CTRL_TYPE_MENU : V4L2_CTRL_TYPE_INTEGER;
+  q->minimum = it->second.minimum;
+  q->maximum = it->second.maximum;
+  q->step = it->second.step;
+  q->default_value = it->second.default_value;
+  return 0;
+}
+
+int FakeKernel::ioctlControl(Device& d, unsigned long request, void* arg) {
+  auto* c = static_cast<v4l2_control*>(arg);
+  auto it = d.controls.find(c->id);
+  if (it == d.controls.end()) return -EINVAL;
+  if (request == VIDIOC_G_CTRL) {
+    c->value = it->second.value;
+    return 0;
+  }
+  if (c->value < it->second.minimum || c->value > it->second.maximum) return -ERANGE;
+  // UVC refuses manual values while the matching automatic mode runs.
+  auto autoOn = [&](std::uint32_t id, std::int32_t manual) {
+    auto a = d.controls.find(id);
+    return a != d.controls.end() && a->second.value != manual;
+  };
+  if (c->id == V4L2_CID_EXPOSURE_ABSOLUTE && autoOn(V4L2_CID_EXPOSURE_AUTO, V4L2_EXPOSURE_MANUAL)) return -EACCES;
+  if (c->id == V4L2_CID_WHITE_BALANCE_TEMPERATURE && autoOn(V4L2_CID_AUTO_WHITE_BALANCE, 0)) return -EACCES;
+  if (c->id == V4L2_CID_GAIN && autoOn(V4L2_CID_AUTOGAIN, 0)) return -EACCES;
+  it->second.value = c->value;
+  return 0;
+}
+
+int FakeKernel::ioctlRequestBuffers(Device& d, int fd, bool owner_ok, void* arg) {
+  auto* r = static_cast<v4l2_requestbuffers*>(arg);
+  if (r->type != V4L2_BUF_TYPE_VIDEO_CAPTURE || r->memory != V4L2_MEMORY_MMAP) return -EINVAL;
+  if (!owner_ok) return -EBUSY;
+  if (d.streaming) return -EBUSY;
+  for (const auto& b : d.bufs) {
+    if (b->maps > 0) return -EBUSY;  // still mapped: userspace must munmap first
+  }
+  releaseBuffers(d);
+  if (r->count == 0) return 0;
+  r->count = std::min(r->count, d.spec.max_buffers);
+  const std::uint32_t len = (d.sizeimage + kPage - 1) / kPage * kPage;
+  for (std::uint32_t i = 0; i < r->count; ++i) {
+    auto b = std::make_shared<Buffer>();
+    b->mem.assign(len, 0);
+    b->offset = i * len;
+    b->meta.index = i;
+    b->meta.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+    b->meta.memory = V4L2_MEMORY_MMAP;
+    b->meta.length = len;
+    b->meta.m.offset = b->offset;
+    d.bufs.push_back(std::move(b));
+  }
+  d.owner_fd = fd;
+  return 0;
+}
+
+int FakeKernel::ioctlBuffer(Device& d, unsigned long request, bool owner_ok, void* arg) {
+  auto* b = static_cast<v4l2_buffer*>(arg);
+  if (b->type != V4L2_BUF_TYPE_VIDEO_CAPTURE || b->memory != V4L2_MEMORY_MMAP) return -EINVAL;
+  if (!owner_ok || d.bufs.empty()) return -EINVAL;
+  if (request == VIDIOC_DQBUF) {
+    if (!d.streaming) return -EINVAL;
+    if (d.io_error) return -EIO;
+    if (eagain_dqbuf_ > 0) {
+      --eagain_dqbuf_;
+      return -EAGAIN;
+    }
+    pump(d);
+    if (d.done.empty()) return -EAGAIN;
+    Buffer& buf = *d.bufs[d.done.front()];
+    d.done.pop_front();
+    buf.state = Buffer::State::User;
+    *b = buf.meta;
+    return 0;
+  }
+  if (b->index >= d.bufs.size()) return -EINVAL;
+  Buffer& buf = *d.bufs[b->index];
+  if (request == VIDIOC_QUERYBUF) {
+    *b = buf.meta;
+    b->flags = buf.state == Buffer::State::Queued ? V4L2_BUF_FLAG_QUEUED
+               : buf.state == Buffer::State::Done ? V4L2_BUF_FLAG_DONE
+                                                  : 0;
+    if (buf.maps > 0) b->flags |= V4L2_BUF_FLAG_MAPPED;
+    return 0;
+  }
+  if (buf.state != Buffer::State::User) return -EINVAL;  // queued twice
+  buf.state = Buffer::State::Queued;
+  d.queued.push_back(b->index);
+  return 0;
+}
+
+int FakeKernel::ioctlStream(Device& d, unsigned long request, bool owner_ok, void* arg) {
+  if (*static_cast<int*>(arg) != V4L2_BUF_TYPE_VIDEO_CAPTURE) return -EINVAL;
+  if (!owner_ok || d.bufs.empty()) return -EINVAL;
+  if (request == VIDIOC_STREAMOFF) {
+    d.streaming = false;
+    d.io_error = false;
+    for (const auto& b : d.bufs) b->state = Buffer::State::User;
+    d.queued.clear();
+    d.done.clear();
+    return 0;
+  }
+  if (d.streaming) return 0;
+  d.streaming = true;
+  d.sequence = 0;
+  if (!d.frozen_sticky) d.frozen = false;  // STREAMOFF/ON unsticks most frozen UVC cameras
+  d.next_frame_ns = nowLocked() + d.spec.phase_ns + static_cast<std::int64_t>(std::llround(kNs / d.fps));
+  cv::Mat scene = d.spec.scene;
+  if (d.spec.render) return 0;  // encoded frame by frame in pump()
+  if (scene.empty()) {
+    scene.create(static_cast<int>(d.height), static_cast<int>(d.width), CV_8UC3);
+    for (int y = 0; y < scene.rows; ++y) {
+      for (int x = 0; x < scene.cols; ++x) {
+        scene.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<std::uint8_t>(x * 255 / scene.cols),
+                                              static_cast<std::uint8_t>(y * 255 / scene.rows), 128);
+      }
+    }
+  }
+  encode(d, scene);
+  return 0;
+}
+
 int FakeKernel::ioctlLocked(int fd, unsigned long request, void* arg) {
   int err = 0;
   Device* dp = live(fd, err);
@@ -503,216 +714,31 @@ int FakeKernel::ioctlLocked(int fd, unsigned long request, void* arg) {
   Device& d = *dp;
   const bool owner_ok = d.owner_fd == -1 || d.owner_fd == fd;
   switch (request) {
-    case VIDIOC_QUERYCAP: {
-      auto* c = static_cast<v4l2_capability*>(arg);
-      *c = v4l2_capability{};
-      std::snprintf(reinterpret_cast<char*>(c->driver), sizeof c->driver, "fakeuvc");
-      std::snprintf(reinterpret_cast<char*>(c->card), sizeof c->card, "%s", d.spec.card.c_str());
-      std::snprintf(reinterpret_cast<char*>(c->bus_info), sizeof c->bus_info, "usb-fake-%s", d.node.c_str());
-      c->capabilities = d.spec.capabilities | V4L2_CAP_DEVICE_CAPS;
-      c->device_caps = d.spec.capabilities;
-      return 0;
-    }
-    case VIDIOC_ENUM_FMT: {
-      auto* f = static_cast<v4l2_fmtdesc*>(arg);
-      if (f->type != V4L2_BUF_TYPE_VIDEO_CAPTURE || f->index >= d.spec.formats.size()) return -EINVAL;
-      f->pixelformat = d.spec.formats[f->index];
-      f->flags = f->pixelformat == V4L2_PIX_FMT_MJPEG ? V4L2_FMT_FLAG_COMPRESSED : 0;
-      return 0;
-    }
+    case VIDIOC_QUERYCAP:
+      return ioctlQueryCap(d, arg);
+    case VIDIOC_ENUM_FMT:
+      return ioctlEnumFormat(d, arg);
     case VIDIOC_G_FMT:
     case VIDIOC_S_FMT:
-    case VIDIOC_TRY_FMT: {
-      auto* f = static_cast<v4l2_format*>(arg);
-      if (f->type != V4L2_BUF_TYPE_VIDEO_CAPTURE) return -EINVAL;
-      if (request != VIDIOC_G_FMT) {
-        if (request == VIDIOC_S_FMT && !d.bufs.empty()) return -EBUSY;  // vb2: format fixed by buffers
-        auto& p = f->fmt.pix;
-        // Like UVC: an unknown format becomes the first one, the size the nearest supported.
-        const bool known =
-            std::find(d.spec.formats.begin(), d.spec.formats.end(), p.pixelformat) != d.spec.formats.end();
-        const std::uint32_t fmt = known ? p.pixelformat : d.spec.formats.front();
-        auto best = d.spec.sizes.front();
-        std::int64_t best_dist = INT64_MAX;
-        for (const auto& s : d.spec.sizes) {
-          const std::int64_t dist = std::llabs(static_cast<std::int64_t>(s.first) - p.width) +
-                                    std::llabs(static_cast<std::int64_t>(s.second) - p.height);
-          if (dist < best_dist) best_dist = dist, best = s;
-        }
-        if (request == VIDIOC_S_FMT) {
-          d.fourcc = fmt;
-          d.width = best.first;
-          d.height = best.second;
-          d.bpl = fmt == V4L2_PIX_FMT_YUYV ? 2 * d.width + d.spec.yuyv_row_padding : 0;
-          d.sizeimage = fmt == V4L2_PIX_FMT_YUYV ? d.bpl * d.height : d.width * d.height * 2;
-        }
-        p.pixelformat = fmt;
-        p.width = best.first;
-        p.height = best.second;
-      }
-      auto& p = f->fmt.pix;
-      if (request != VIDIOC_TRY_FMT) {
-        p.pixelformat = d.fourcc;
-        p.width = d.width;
-        p.height = d.height;
-      }
-      p.field = V4L2_FIELD_NONE;
-      p.bytesperline = p.pixelformat == V4L2_PIX_FMT_YUYV ? 2 * p.width + d.spec.yuyv_row_padding : 0;
-      p.sizeimage = p.pixelformat == V4L2_PIX_FMT_YUYV ? p.bytesperline * p.height : p.width * p.height * 2;
-      p.colorspace = V4L2_COLORSPACE_SRGB;
-      return 0;
-    }
+    case VIDIOC_TRY_FMT:
+      return ioctlFormat(d, request, arg);
     case VIDIOC_G_PARM:
-    case VIDIOC_S_PARM: {
-      auto* s = static_cast<v4l2_streamparm*>(arg);
-      if (s->type != V4L2_BUF_TYPE_VIDEO_CAPTURE) return -EINVAL;
-      if (!d.spec.timeperframe) return -ENOTTY;
-      if (request == VIDIOC_S_PARM) {
-        if (d.streaming) return -EBUSY;
-        const auto& t = s->parm.capture.timeperframe;
-        if (t.numerator > 0 && t.denominator > 0) {
-          const double want = static_cast<double>(t.denominator) / t.numerator;
-          double best = d.spec.fps.front();
-          for (double f : d.spec.fps) {
-            if (std::abs(f - want) < std::abs(best - want)) best = f;
-          }
-          d.fps = best;
-        }
-      }
-      s->parm.capture = v4l2_captureparm{};
-      s->parm.capture.capability = V4L2_CAP_TIMEPERFRAME;
-      s->parm.capture.timeperframe.numerator = 1000;
-      s->parm.capture.timeperframe.denominator = static_cast<std::uint32_t>(std::lround(d.fps * 1000));
-      return 0;
-    }
-    case VIDIOC_QUERYCTRL: {
-      auto* q = static_cast<v4l2_queryctrl*>(arg);
-      auto it = d.controls.find(q->id);
-      if (it == d.controls.end()) return -EINVAL;
-      const std::uint32_t id = q->id;
-      *q = v4l2_queryctrl{};
-      q->id = id;
-      q->type = id == V4L2_CID_EXPOSURE_AUTO ? V4L2_CTRL_TYPE_MENU : V4L2_CTRL_TYPE_INTEGER;
-      q->minimum = it->second.minimum;
-      q->maximum = it->second.maximum;
-      q->step = it->second.step;
-      q->default_value = it->second.default_value;
-      return 0;
-    }
+    case VIDIOC_S_PARM:
+      return ioctlStreamParm(d, request, arg);
+    case VIDIOC_QUERYCTRL:
+      return ioctlQueryControl(d, arg);
     case VIDIOC_G_CTRL:
-    case VIDIOC_S_CTRL: {
-      auto* c = static_cast<v4l2_control*>(arg);
-      auto it = d.controls.find(c->id);
-      if (it == d.controls.end()) return -EINVAL;
-      if (request == VIDIOC_G_CTRL) {
-        c->value = it->second.value;
-        return 0;
-      }
-      if (c->value < it->second.minimum || c->value > it->second.maximum) return -ERANGE;
-      // UVC refuses manual values while the matching automatic mode runs.
-      auto autoOn = [&](std::uint32_t id, std::int32_t manual) {
-        auto a = d.controls.find(id);
-        return a != d.controls.end() && a->second.value != manual;
-      };
-      if (c->id == V4L2_CID_EXPOSURE_ABSOLUTE && autoOn(V4L2_CID_EXPOSURE_AUTO, V4L2_EXPOSURE_MANUAL)) return -EACCES;
-      if (c->id == V4L2_CID_WHITE_BALANCE_TEMPERATURE && autoOn(V4L2_CID_AUTO_WHITE_BALANCE, 0)) return -EACCES;
-      if (c->id == V4L2_CID_GAIN && autoOn(V4L2_CID_AUTOGAIN, 0)) return -EACCES;
-      it->second.value = c->value;
-      return 0;
-    }
-    case VIDIOC_REQBUFS: {
-      auto* r = static_cast<v4l2_requestbuffers*>(arg);
-      if (r->type != V4L2_BUF_TYPE_VIDEO_CAPTURE || r->memory != V4L2_MEMORY_MMAP) return -EINVAL;
-      if (!owner_ok) return -EBUSY;
-      if (d.streaming) return -EBUSY;
-      for (const auto& b : d.bufs) {
-        if (b->maps > 0) return -EBUSY;  // still mapped: userspace must munmap first
-      }
-      releaseBuffers(d);
-      if (r->count == 0) return 0;
-      r->count = std::min(r->count, d.spec.max_buffers);
-      const std::uint32_t len = (d.sizeimage + kPage - 1) / kPage * kPage;
-      for (std::uint32_t i = 0; i < r->count; ++i) {
-        auto b = std::make_shared<Buffer>();
-        b->mem.assign(len, 0);
-        b->offset = i * len;
-        b->meta.index = i;
-        b->meta.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-        b->meta.memory = V4L2_MEMORY_MMAP;
-        b->meta.length = len;
-        b->meta.m.offset = b->offset;
-        d.bufs.push_back(std::move(b));
-      }
-      d.owner_fd = fd;
-      return 0;
-    }
+    case VIDIOC_S_CTRL:
+      return ioctlControl(d, request, arg);
+    case VIDIOC_REQBUFS:
+      return ioctlRequestBuffers(d, fd, owner_ok, arg);
     case VIDIOC_QUERYBUF:
     case VIDIOC_QBUF:
-    case VIDIOC_DQBUF: {
-      auto* b = static_cast<v4l2_buffer*>(arg);
-      if (b->type != V4L2_BUF_TYPE_VIDEO_CAPTURE || b->memory != V4L2_MEMORY_MMAP) return -EINVAL;
-      if (!owner_ok || d.bufs.empty()) return -EINVAL;
-      if (request == VIDIOC_DQBUF) {
-        if (!d.streaming) return -EINVAL;
-        if (d.io_error) return -EIO;
-        if (eagain_dqbuf_ > 0) {
-          --eagain_dqbuf_;
-          return -EAGAIN;
-        }
-        pump(d);
-        if (d.done.empty()) return -EAGAIN;
-        Buffer& buf = *d.bufs[d.done.front()];
-        d.done.pop_front();
-        buf.state = Buffer::State::User;
-        *b = buf.meta;
-        return 0;
-      }
-      if (b->index >= d.bufs.size()) return -EINVAL;
-      Buffer& buf = *d.bufs[b->index];
-      if (request == VIDIOC_QUERYBUF) {
-        *b = buf.meta;
-        b->flags = buf.state == Buffer::State::Queued ? V4L2_BUF_FLAG_QUEUED
-                   : buf.state == Buffer::State::Done ? V4L2_BUF_FLAG_DONE
-                                                      : 0;
-        if (buf.maps > 0) b->flags |= V4L2_BUF_FLAG_MAPPED;
-        return 0;
-      }
-      if (buf.state != Buffer::State::User) return -EINVAL;  // queued twice
-      buf.state = Buffer::State::Queued;
-      d.queued.push_back(b->index);
-      return 0;
-    }
+    case VIDIOC_DQBUF:
+      return ioctlBuffer(d, request, owner_ok, arg);
     case VIDIOC_STREAMON:
-    case VIDIOC_STREAMOFF: {
-      if (*static_cast<int*>(arg) != V4L2_BUF_TYPE_VIDEO_CAPTURE) return -EINVAL;
-      if (!owner_ok || d.bufs.empty()) return -EINVAL;
-      if (request == VIDIOC_STREAMOFF) {
-        d.streaming = false;
-        d.io_error = false;
-        for (const auto& b : d.bufs) b->state = Buffer::State::User;
-        d.queued.clear();
-        d.done.clear();
-        return 0;
-      }
-      if (d.streaming) return 0;
-      d.streaming = true;
-      d.sequence = 0;
-      if (!d.frozen_sticky) d.frozen = false;  // STREAMOFF/ON unsticks most frozen UVC cameras
-      d.next_frame_ns = nowLocked() + d.spec.phase_ns + static_cast<std::int64_t>(std::llround(kNs / d.fps));
-      cv::Mat scene = d.spec.scene;
-      if (d.spec.render) return 0;  // encoded frame by frame in pump()
-      if (scene.empty()) {
-        scene.create(static_cast<int>(d.height), static_cast<int>(d.width), CV_8UC3);
-        for (int y = 0; y < scene.rows; ++y) {
-          for (int x = 0; x < scene.cols; ++x) {
-            scene.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<std::uint8_t>(x * 255 / scene.cols),
-                                                  static_cast<std::uint8_t>(y * 255 / scene.rows), 128);
-          }
-        }
-      }
-      encode(d, scene);
-      return 0;
-    }
+    case VIDIOC_STREAMOFF:
+      return ioctlStream(d, request, owner_ok, arg);
     default:
       return -ENOTTY;
   }

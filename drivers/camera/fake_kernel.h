@@ -123,6 +123,16 @@ class FakeKernel final : public Syscalls {
   short revents(const pollfd& p);
   std::int64_t nextFrameAt(const pollfd* fds, std::size_t n) const;
   int ioctlLocked(int fd, unsigned long request, void* arg);
+  // ioctlLocked's handlers, one per group of related requests (-errno or 0).
+  static int ioctlQueryCap(const Device& d, void* arg);
+  static int ioctlEnumFormat(const Device& d, void* arg);
+  static int ioctlFormat(Device& d, unsigned long request, void* arg);
+  static int ioctlStreamParm(Device& d, unsigned long request, void* arg);
+  static int ioctlQueryControl(const Device& d, void* arg);
+  static int ioctlControl(Device& d, unsigned long request, void* arg);
+  int ioctlRequestBuffers(Device& d, int fd, bool owner_ok, void* arg);
+  int ioctlBuffer(Device& d, unsigned long request, bool owner_ok, void* arg);
+  int ioctlStream(Device& d, unsigned long request, bool owner_ok, void* arg);
   void releaseBuffers(Device& d);
   void resetDevice(Device& d);
 

@@ -185,109 +185,86 @@ void Cia402NodeSimulator::handle(const can_frame& f, double now) {
   }
 }
 
-void Cia402NodeSimulator::handleSdo(Node& n, const can_frame& f) {
-  if (n.nmt == NmtState::Stopped) return;  // a stopped node only listens to NMT
-  ++n.sdo_requests;
-  if (n.sdo_silent) return;
-  const uint8_t id = n.cfg.node_id;
-  const uint8_t cmd = f.data[0];
-  const uint16_t index = static_cast<uint16_t>(f.data[1] | f.data[2] << 8);
-  const uint8_t sub = f.data[3];
-  auto abort = [&](uint32_t code) { sendLocked(sdoReply(id, kSdoAbort, index, sub, code)); };
-  if (f.can_dlc < 8) return abort(kAbortCommandSpecifier);
-  if (cmd == kSdoAbort) return;  // the client gave up on a transfer; nothing is in progress
-  if (auto it = n.aborts.find(index); it != n.aborts.end()) return abort(it->second);
-
-  // Object description: size, writable, and the current value.
-  unsigned size = 0;
-  bool writable = false;
-  uint32_t value = 0;
+// The object dictionary entry at index/sub: its size, whether it is writable, its current value;
+// 0, or the SDO abort code when there is no such object or sub-index.
+uint32_t Cia402NodeSimulator::describeObject(const Node& n, uint16_t index, uint8_t sub, SdoObject& o) const {
+  o = SdoObject{};
   switch (index) {
     case kDeviceType:
-      size = 4;
-      value = kDeviceTypeServoDrive;
+      o.size = 4;
+      o.value = kDeviceTypeServoDrive;
       break;
     case kErrorRegister:
-      size = 1;
-      value = n.error_register;
+      o.size = 1;
+      o.value = n.error_register;
       break;
     case kProducerHeartbeatTime:
-      size = 2;
-      writable = true;
-      value = n.hb_ms;
+      o.size = 2;
+      o.writable = true;
+      o.value = n.hb_ms;
       break;
     case kErrorCode:
-      size = 2;
-      value = n.error_code;
+      o.size = 2;
+      o.value = n.error_code;
       break;
     case kControlword:
-      size = 2;
-      writable = true;
-      value = n.cw;
+      o.size = 2;
+      o.writable = true;
+      o.value = n.cw;
       break;
     case kStatusword:
-      size = 2;
-      value = statusword(n);
+      o.size = 2;
+      o.value = statusword(n);
       break;
     case kModesOfOperation:
-      size = 1;
-      writable = true;
-      value = static_cast<uint8_t>(n.mode);
+      o.size = 1;
+      o.writable = true;
+      o.value = static_cast<uint8_t>(n.mode);
       break;
     case kModesOfOperationDisplay:
-      size = 1;
-      value = static_cast<uint8_t>(n.mode);
+      o.size = 1;
+      o.value = static_cast<uint8_t>(n.mode);
       break;
     case kPositionActual:
-      size = 4;
-      value = static_cast<uint32_t>(static_cast<int32_t>(std::lround(n.pos)));
+      o.size = 4;
+      o.value = static_cast<uint32_t>(static_cast<int32_t>(std::lround(n.pos)));
       break;
     case kTargetPosition:
-      size = 4;
-      writable = true;
-      value = static_cast<uint32_t>(n.target_obj);
+      o.size = 4;
+      o.writable = true;
+      o.value = static_cast<uint32_t>(n.target_obj);
       break;
     case kSoftwarePositionLimit:
-      if (sub > 2) return abort(kAbortNoSubIndex);
-      size = sub == 0 ? 1 : 4;
-      value = sub == 0   ? 2u
-              : sub == 1 ? static_cast<uint32_t>(n.cfg.min_position)
-                         : static_cast<uint32_t>(n.cfg.max_position);
+      if (sub > 2) return kAbortNoSubIndex;
+      o.size = sub == 0 ? 1 : 4;
+      o.value = sub == 0   ? 2u
+                : sub == 1 ? static_cast<uint32_t>(n.cfg.min_position)
+                           : static_cast<uint32_t>(n.cfg.max_position);
       break;
     case kProfileVelocity:
-      size = 4;
-      writable = true;
-      value = n.pv;
+      o.size = 4;
+      o.writable = true;
+      o.value = n.pv;
       break;
     case kProfileAcceleration:
-      size = 4;
-      writable = true;
-      value = n.pa;
+      o.size = 4;
+      o.writable = true;
+      o.value = n.pa;
       break;
     case kProfileDeceleration:
-      size = 4;
-      writable = true;
-      value = n.pd;
+      o.size = 4;
+      o.writable = true;
+      o.value = n.pd;
       break;
     default:
-      return abort(kAbortNoObject);
+      return kAbortNoObject;
   }
-  if (index != kSoftwarePositionLimit && sub != 0) return abort(kAbortNoSubIndex);
+  return 0;
+}
 
-  const uint8_t ccs = cmd & kSdoCommandMask;
-  if (ccs == kSdoCcsUploadInitiate) {
-    sendLocked(sdoReply(id, sdoExpeditedUploadResponse(size), index, sub, value));
-    return;
-  }
-  if (ccs != kSdoCcsDownloadInitiate || !(cmd & kSdoExpedited)) {
-    return abort(kAbortCommandSpecifier);  // only expedited transfers are served
-  }
-  if (!writable) return abort(kAbortReadOnly);
-  const unsigned got = (cmd & kSdoSizeIndicated) ? 4 - ((cmd >> 2) & 0x3) : size;
-  if (got > size) return abort(kAbortLengthTooHigh);
-  if (got < size) return abort(kAbortLengthTooLow);
-  uint32_t v = le32(&f.data[4]);
-  if (size < 4) v &= (1u << (8 * size)) - 1;
+// An expedited download of v (already masked to the object's size) into a writable object; 0, or the
+// SDO abort code when the value is refused.
+uint32_t Cia402NodeSimulator::writeObject(Node& n, uint16_t index, uint32_t v) {
   switch (index) {
     case kProducerHeartbeatTime:
       n.hb_ms = static_cast<uint16_t>(v);
@@ -297,7 +274,7 @@ void Cia402NodeSimulator::handleSdo(Node& n, const can_frame& f) {
       break;
     case kModesOfOperation: {
       const auto m = static_cast<int8_t>(v);
-      if (m != 0 && m != kModeProfilePosition) return abort(kAbortInvalidValue);
+      if (m != 0 && m != kModeProfilePosition) return kAbortInvalidValue;
       n.mode = m;
       break;
     }
@@ -319,6 +296,42 @@ void Cia402NodeSimulator::handleSdo(Node& n, const can_frame& f) {
     default:
       break;
   }
+  return 0;
+}
+
+void Cia402NodeSimulator::handleSdo(Node& n, const can_frame& f) {
+  if (n.nmt == NmtState::Stopped) return;  // a stopped node only listens to NMT
+  ++n.sdo_requests;
+  if (n.sdo_silent) return;
+  const uint8_t id = n.cfg.node_id;
+  const uint8_t cmd = f.data[0];
+  const uint16_t index = static_cast<uint16_t>(f.data[1] | f.data[2] << 8);
+  const uint8_t sub = f.data[3];
+  auto abort = [&](uint32_t code) { sendLocked(sdoReply(id, kSdoAbort, index, sub, code)); };
+  if (f.can_dlc < 8) return abort(kAbortCommandSpecifier);
+  if (cmd == kSdoAbort) return;  // the client gave up on a transfer; nothing is in progress
+  if (auto it = n.aborts.find(index); it != n.aborts.end()) return abort(it->second);
+
+  // Object description: size, writable, and the current value.
+  SdoObject o;
+  if (const uint32_t code = describeObject(n, index, sub, o)) return abort(code);
+  if (index != kSoftwarePositionLimit && sub != 0) return abort(kAbortNoSubIndex);
+
+  const uint8_t ccs = cmd & kSdoCommandMask;
+  if (ccs == kSdoCcsUploadInitiate) {
+    sendLocked(sdoReply(id, sdoExpeditedUploadResponse(o.size), index, sub, o.value));
+    return;
+  }
+  if (ccs != kSdoCcsDownloadInitiate || !(cmd & kSdoExpedited)) {
+    return abort(kAbortCommandSpecifier);  // only expedited transfers are served
+  }
+  if (!o.writable) return abort(kAbortReadOnly);
+  const unsigned got = (cmd & kSdoSizeIndicated) ? 4 - ((cmd >> 2) & 0x3) : o.size;
+  if (got > o.size) return abort(kAbortLengthTooHigh);
+  if (got < o.size) return abort(kAbortLengthTooLow);
+  uint32_t v = le32(&f.data[4]);
+  if (o.size < 4) v &= (1u << (8 * o.size)) - 1;
+  if (const uint32_t code = writeObject(n, index, v)) return abort(code);
   sendLocked(sdoReply(id, kSdoScsDownloadResponse, index, sub, 0));
 }
 

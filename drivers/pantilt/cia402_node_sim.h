@@ -78,6 +78,14 @@ class Cia402NodeSimulator {
   void run();
   void handle(const struct can_frame& f, double now);
   void handleSdo(Node& n, const struct can_frame& f);
+  // handleSdo's object dictionary: what an index holds, and an expedited download into it.
+  struct SdoObject {
+    unsigned size = 0;  // bytes
+    bool writable = false;
+    uint32_t value = 0;
+  };
+  uint32_t describeObject(const Node& n, uint16_t index, uint8_t sub, SdoObject& o) const;
+  uint32_t writeObject(Node& n, uint16_t index, uint32_t v);
   void writeControlword(Node& n, uint16_t cw, double now);
   void step(Node& n, double now);
   void emit(Node& n, double now);

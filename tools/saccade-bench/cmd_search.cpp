@@ -306,79 +306,46 @@ void drawBars(const std::string& path, const std::vector<std::string>& names, co
   cv::imwrite(path, img);
 }
 
-int experiment(const std::vector<std::string>& scene_paths, const std::string& out, bool json,
-               const CommonOptions& common, const std::vector<std::string>& strategy_names) {
-  std::vector<Strategy> strategies;
-  for (const auto& n : strategy_names) {
-    auto s = attention::parseStrategy(n);
-    if (!s) {
-      std::cerr << "saccade-bench experiment: unknown strategy '" << n << "'\n";
-      return 64;
-    }
-    strategies.push_back(*s);
+// One run of the experiment: added to its strategy's cell (sums, averaged by averageCell()) and to
+// the per-scene table's text ("found/M, fixations" of each seed), and logged.
+void recordRun(const RunResult& r, Cell& c, int& with_find, std::string& cellText) {
+  c.detection += r.targets ? static_cast<double>(r.found) / r.targets : 0;
+  c.fixations += r.fixations;
+  c.time_s += r.modeled_time_s;
+  c.paper_s += paperTimeS(r);
+  c.found += r.found;
+  c.targets += r.targets;
+  c.false_positives += r.false_positives;
+  cellText += (cellText.empty() ? "" : "; ") + std::to_string(r.found) + "/" + std::to_string(r.targets) + ", " +
+              std::to_string(r.fixations) +
+              (r.false_positives ? " (" + std::to_string(r.false_positives) + " false)" : "");
+  if (r.found > 0) {
+    c.per_target += static_cast<double>(r.fixations) / r.found;
+    ++with_find;
   }
-  std::vector<sim::Scene> scenes;
-  for (const auto& p : scene_paths) {
-    auto s = loadOrReport(p);
-    if (!s) return 78;
-    scenes.push_back(std::move(*s));
+  ++c.runs;
+  std::fprintf(
+      stderr, "experiment: %-20s %-8s seed %llu found %d/%d false %d fixations %3d modeled %.1f s end %s wall %.1f s\n",
+      r.scene.c_str(), r.strategy.c_str(), static_cast<unsigned long long>(r.seed), r.found, r.targets,
+      r.false_positives, r.fixations, r.modeled_time_s, r.end_reason.c_str(), r.wall_s);
+}
+
+// A strategy's sums over its runs become means (per_target over the runs with a find).
+void averageCell(Cell& c, int with_find) {
+  if (c.runs) {
+    c.detection /= c.runs;
+    c.fixations /= c.runs;
+    c.time_s /= c.runs;
+    c.paper_s /= c.runs;
   }
-  if (!checkConfig(common)) return 78;
-  cv::setNumThreads(common.threads);
-  std::vector<Cell> cells(strategies.size());
-  nlohmann::json runs = nlohmann::json::array();
-  // Per scene and strategy: "found/M, fixations" of each seed, for the per-scene table.
-  std::vector<std::vector<std::string>> per_scene(scenes.size(), std::vector<std::string>(strategies.size()));
-  for (std::size_t si = 0; si < strategies.size(); ++si) {
-    int with_find = 0;
-    for (std::size_t sc = 0; sc < scenes.size(); ++sc) {
-      for (int k = 0; k < common.seeds; ++k) {
-        const std::uint64_t seed = scenes[sc].seed + 1000u * static_cast<unsigned>(k);
-        const std::string dir = out.empty() || k > 0
-                                    ? ""
-                                    : (fs::path(out) / scenes[sc].name / attention::toString(strategies[si])).string();
-        const RunResult r =
-            runSearch(scenes[sc].name, seed, makeOptions(common, strategies[si], dir, scene_paths[sc], seed));
-        if (!r.error.empty()) {
-          std::cerr << "saccade-bench experiment: " << scene_paths[sc] << ": " << r.error << "\n";
-          return 65;
-        }
-        runs.push_back(toJson(r));
-        Cell& c = cells[si];
-        c.detection += r.targets ? static_cast<double>(r.found) / r.targets : 0;
-        c.fixations += r.fixations;
-        c.time_s += r.modeled_time_s;
-        c.paper_s += paperTimeS(r);
-        c.found += r.found;
-        c.targets += r.targets;
-        c.false_positives += r.false_positives;
-        std::string& cellText = per_scene[sc][si];
-        cellText += (cellText.empty() ? "" : "; ") + std::to_string(r.found) + "/" + std::to_string(r.targets) + ", " +
-                    std::to_string(r.fixations) +
-                    (r.false_positives ? " (" + std::to_string(r.false_positives) + " false)" : "");
-        if (r.found > 0) {
-          c.per_target += static_cast<double>(r.fixations) / r.found;
-          ++with_find;
-        }
-        ++c.runs;
-        std::fprintf(
-            stderr,
-            "experiment: %-20s %-8s seed %llu found %d/%d false %d fixations %3d modeled %.1f s end %s wall %.1f s\n",
-            r.scene.c_str(), r.strategy.c_str(), static_cast<unsigned long long>(r.seed), r.found, r.targets,
-            r.false_positives, r.fixations, r.modeled_time_s, r.end_reason.c_str(), r.wall_s);
-      }
-    }
-    Cell& c = cells[si];
-    if (c.runs) {
-      c.detection /= c.runs;
-      c.fixations /= c.runs;
-      c.time_s /= c.runs;
-      c.paper_s /= c.runs;
-    }
-    if (with_find) c.per_target /= with_find;
-  }
-  std::vector<std::string> names;
-  for (auto s : strategies) names.emplace_back(attention::toString(s));
+  if (with_find) c.per_target /= with_find;
+}
+
+// The experiment's results on stdout: JSON (every run and the table), or Markdown tables (per
+// strategy, then per scene).
+void printExperiment(bool json, const nlohmann::json& runs, const std::vector<std::string>& names,
+                     const std::vector<Cell>& cells, const std::vector<sim::Scene>& scenes,
+                     const std::vector<std::vector<std::string>>& per_scene) {
   if (json) {
     nlohmann::json j;
     j["runs"] = runs;
@@ -418,6 +385,54 @@ int experiment(const std::vector<std::string>& scene_paths, const std::string& o
       std::printf("\n");
     }
   }
+}
+
+int experiment(const std::vector<std::string>& scene_paths, const std::string& out, bool json,
+               const CommonOptions& common, const std::vector<std::string>& strategy_names) {
+  std::vector<Strategy> strategies;
+  for (const auto& n : strategy_names) {
+    auto s = attention::parseStrategy(n);
+    if (!s) {
+      std::cerr << "saccade-bench experiment: unknown strategy '" << n << "'\n";
+      return 64;
+    }
+    strategies.push_back(*s);
+  }
+  std::vector<sim::Scene> scenes;
+  for (const auto& p : scene_paths) {
+    auto s = loadOrReport(p);
+    if (!s) return 78;
+    scenes.push_back(std::move(*s));
+  }
+  if (!checkConfig(common)) return 78;
+  cv::setNumThreads(common.threads);
+  std::vector<Cell> cells(strategies.size());
+  nlohmann::json runs = nlohmann::json::array();
+  // Per scene and strategy: "found/M, fixations" of each seed, for the per-scene table.
+  std::vector<std::vector<std::string>> per_scene(scenes.size(), std::vector<std::string>(strategies.size()));
+  for (std::size_t si = 0; si < strategies.size(); ++si) {
+    int with_find = 0;
+    for (std::size_t sc = 0; sc < scenes.size(); ++sc) {
+      for (int k = 0; k < common.seeds; ++k) {
+        const std::uint64_t seed = scenes[sc].seed + 1000u * static_cast<unsigned>(k);
+        const std::string dir = out.empty() || k > 0
+                                    ? ""
+                                    : (fs::path(out) / scenes[sc].name / attention::toString(strategies[si])).string();
+        const RunResult r =
+            runSearch(scenes[sc].name, seed, makeOptions(common, strategies[si], dir, scene_paths[sc], seed));
+        if (!r.error.empty()) {
+          std::cerr << "saccade-bench experiment: " << scene_paths[sc] << ": " << r.error << "\n";
+          return 65;
+        }
+        runs.push_back(toJson(r));
+        recordRun(r, cells[si], with_find, per_scene[sc][si]);
+      }
+    }
+    averageCell(cells[si], with_find);
+  }
+  std::vector<std::string> names;
+  for (auto s : strategies) names.emplace_back(attention::toString(s));
+  printExperiment(json, runs, names, cells, scenes, per_scene);
   if (!out.empty()) {
     std::error_code ec;
     fs::create_directories(out, ec);

@@ -110,6 +110,24 @@ Framed rtuFrame(const std::vector<uint8_t>& in, bool silence) {
 
 std::vector<uint8_t> exceptionPdu(uint8_t fc, uint8_t code) { return {static_cast<uint8_t>(fc | 0x80), code}; }
 
+// The reply PDU of a read of qty bits (function codes 1, 2) from table at addr.
+std::vector<uint8_t> readBitsPdu(uint8_t fc, const std::vector<uint8_t>& table, unsigned addr, unsigned qty) {
+  std::vector<uint8_t> r(2 + (qty + 7) / 8, 0);
+  r[0] = fc;
+  r[1] = static_cast<uint8_t>((qty + 7) / 8);
+  for (unsigned i = 0; i < qty; ++i) {
+    if (table[addr + i]) r[2 + i / 8] = static_cast<uint8_t>(r[2 + i / 8] | 1u << (i % 8));
+  }
+  return r;
+}
+
+// The reply PDU of a read of qty registers (function codes 3, 4, 0x17) from table at addr.
+std::vector<uint8_t> readRegistersPdu(uint8_t fc, const std::vector<uint16_t>& table, unsigned addr, unsigned qty) {
+  std::vector<uint8_t> r{fc, static_cast<uint8_t>(2 * qty)};
+  for (unsigned i = 0; i < qty; ++i) putBe16(r, table[addr + i]);
+  return r;
+}
+
 int highestAddress(const pantilt::modbus::RegisterMap& m, Table t) {
   int hi = 0;
   auto bit = [&](const BitOutput& b) {
@@ -396,28 +414,6 @@ std::vector<uint8_t> PtuSimServer::executeLocked(const uint8_t* pdu, size_t n, b
     ++stats_.refused;
     return exceptionPdu(fc, code);
   };
-  auto readBits = [&](const std::vector<uint8_t>& table, unsigned addr, unsigned qty) {
-    std::vector<uint8_t> r(2 + (qty + 7) / 8, 0);
-    r[0] = fc;
-    r[1] = static_cast<uint8_t>((qty + 7) / 8);
-    for (unsigned i = 0; i < qty; ++i) {
-      if (table[addr + i]) r[2 + i / 8] = static_cast<uint8_t>(r[2 + i / 8] | 1u << (i % 8));
-    }
-    return r;
-  };
-  auto readRegs = [&](const std::vector<uint16_t>& table, unsigned addr, unsigned qty) {
-    std::vector<uint8_t> r{fc, static_cast<uint8_t>(2 * qty)};
-    for (unsigned i = 0; i < qty; ++i) putBe16(r, table[addr + i]);
-    return r;
-  };
-  // Writes `regs` (a copy of the holding registers with the request's values) if the drive takes
-  // them: 0, or the exception code.
-  auto writeRegs = [&](std::vector<uint16_t>& regs, unsigned addr, unsigned qty) -> uint8_t {
-    if (const uint8_t e = checkTargetsLocked(regs, static_cast<int>(addr), static_cast<int>(qty), now)) return e;
-    holding_.swap(regs);
-    applyWritesLocked(Table::HoldingRegister, static_cast<int>(addr), static_cast<int>(qty), now);
-    return 0;
-  };
   switch (fc) {
     case 0x01:
     case 0x02:
@@ -433,9 +429,9 @@ std::vector<uint8_t> PtuSimServer::executeLocked(const uint8_t* pdu, size_t n, b
                                        : input_.size();
       if (addr + qty > size) return refuse(kIllegalAddress);
       if (broadcast) return {};
-      if (fc == 0x01) return readBits(coils_, addr, qty);
-      if (fc == 0x02) return readBits(discrete_, addr, qty);
-      return readRegs(fc == 0x03 ? holding_ : input_, addr, qty);
+      if (fc == 0x01) return readBitsPdu(fc, coils_, addr, qty);
+      if (fc == 0x02) return readBitsPdu(fc, discrete_, addr, qty);
+      return readRegistersPdu(fc, fc == 0x03 ? holding_ : input_, addr, qty);
     }
     case 0x05: {
       if (n != 5) return refuse(kIllegalValue);
@@ -452,7 +448,7 @@ std::vector<uint8_t> PtuSimServer::executeLocked(const uint8_t* pdu, size_t n, b
       if (addr >= holding_.size()) return refuse(kIllegalAddress);
       std::vector<uint16_t> regs = holding_;
       regs[addr] = be16(pdu + 3);
-      if (const uint8_t e = writeRegs(regs, addr, 1)) return refuse(e);
+      if (const uint8_t e = writeHoldingLocked(regs, addr, 1, now)) return refuse(e);
       return std::vector<uint8_t>(pdu, pdu + n);
     }
     case 0x0F: {
@@ -471,7 +467,7 @@ std::vector<uint8_t> PtuSimServer::executeLocked(const uint8_t* pdu, size_t n, b
       if (addr + qty > holding_.size()) return refuse(kIllegalAddress);
       std::vector<uint16_t> regs = holding_;
       for (unsigned i = 0; i < qty; ++i) regs[addr + i] = be16(pdu + 6 + 2 * i);
-      if (const uint8_t e = writeRegs(regs, addr, qty)) return refuse(e);
+      if (const uint8_t e = writeHoldingLocked(regs, addr, qty, now)) return refuse(e);
       return std::vector<uint8_t>(pdu, pdu + 5);
     }
     case 0x17: {  // read/write multiple registers: the write first, then the read
@@ -484,13 +480,22 @@ std::vector<uint8_t> PtuSimServer::executeLocked(const uint8_t* pdu, size_t n, b
       if (raddr + rqty > holding_.size() || waddr + wqty > holding_.size()) return refuse(kIllegalAddress);
       std::vector<uint16_t> regs = holding_;
       for (unsigned i = 0; i < wqty; ++i) regs[waddr + i] = be16(pdu + 10 + 2 * i);
-      if (const uint8_t e = writeRegs(regs, waddr, wqty)) return refuse(e);
+      if (const uint8_t e = writeHoldingLocked(regs, waddr, wqty, now)) return refuse(e);
       if (broadcast) return {};
-      return readRegs(holding_, raddr, rqty);
+      return readRegistersPdu(fc, holding_, raddr, rqty);
     }
     default:
       return refuse(kIllegalFunction);  // exception codes (0x80..) and what this drive lacks
   }
+}
+
+// Writes `regs` (a copy of the holding registers with the request's values) if the drive takes
+// them: 0, or the exception code.
+uint8_t PtuSimServer::writeHoldingLocked(std::vector<uint16_t>& regs, unsigned addr, unsigned qty, double now) {
+  if (const uint8_t e = checkTargetsLocked(regs, static_cast<int>(addr), static_cast<int>(qty), now)) return e;
+  holding_.swap(regs);
+  applyWritesLocked(Table::HoldingRegister, static_cast<int>(addr), static_cast<int>(qty), now);
+  return 0;
 }
 
 std::optional<std::vector<uint8_t>> PtuSimServer::handleLocked(const uint8_t* pdu, size_t n, bool broadcast,

@@ -118,6 +118,9 @@ class PtuSimServer {
   // A request PDU for this drive: the reply PDU, or nothing (no reply: fault injection).
   std::optional<std::vector<uint8_t>> handleLocked(const uint8_t* pdu, size_t n, bool broadcast, bool* corrupt);
   std::vector<uint8_t> executeLocked(const uint8_t* pdu, size_t n, bool broadcast, double now);
+  // Writes regs (the holding registers with a request's values) if the drive takes them: 0, or the
+  // Modbus exception code.
+  uint8_t writeHoldingLocked(std::vector<uint16_t>& regs, unsigned addr, unsigned qty, double now);
   uint8_t checkTargetsLocked(const std::vector<uint16_t>& regs, int addr, int count, double now);
   void applyWritesLocked(pantilt::modbus::Table table, int addr, int count, double now);
   void faultLocked(bool pan, bool tilt, double now);
