@@ -116,6 +116,96 @@ void filterCols(const cv::Mat& src, const cv::Mat& kernel, cv::Mat& dst) {
   }
 }
 
+// Pyramids, index 0 is level 2. Seven features: I, RG, BY, O0, O45, O90, O135.
+using Pyramids = std::array<std::array<cv::Mat, kLevels>, kNumFeatures>;
+// Gabor intermediates, one set per level so that no buffer changes size between frames.
+using GaborTemps = std::array<std::array<cv::Mat, 6>, kLevels>;
+
+// Intensity and colour opponency at level 2 (Itti et al. 1998): I = (r+g+b)/3; r, g, b
+// normalised by I where I exceeds a tenth of its maximum; broadly tuned R, G, B, Y.
+void colourOpponency(const cv::Mat& level2_bgr, cv::Mat& I, cv::Mat& RG, cv::Mat& BY) {
+  const cv::Size l2 = level2_bgr.size();
+  I.create(l2, CV_32F);
+  RG.create(l2, CV_32F);
+  BY.create(l2, CV_32F);
+  float imax = 0.f;
+  for (int y = 0; y < l2.height; ++y) {
+    const auto* p = level2_bgr.ptr<cv::Vec3b>(y);
+    float* pi = I.ptr<float>(y);
+    for (int x = 0; x < l2.width; ++x) {
+      pi[x] = (static_cast<float>(p[x][0]) + p[x][1] + p[x][2]) * (1.f / 3.f);
+      imax = std::max(imax, pi[x]);
+    }
+  }
+  const float ithresh = std::max(imax * 0.1f, 1.f);
+  for (int y = 0; y < l2.height; ++y) {
+    const auto* p = level2_bgr.ptr<cv::Vec3b>(y);
+    const float* pi = I.ptr<float>(y);
+    float* prg = RG.ptr<float>(y);
+    float* pby = BY.ptr<float>(y);
+    for (int x = 0; x < l2.width; ++x) {
+      if (pi[x] < ithresh) {
+        prg[x] = 0.f;
+        pby[x] = 0.f;
+        continue;
+      }
+      // Scaled to intensity units (x 255 / 3I) so that RG and BY span roughly 0..255 like I.
+      const float k = 85.f / pi[x];
+      const float b = p[x][0] * k, g = p[x][1] * k, r = p[x][2] * k;
+      const float R = std::max(0.f, r - 0.5f * (g + b));
+      const float G = std::max(0.f, g - 0.5f * (r + b));
+      const float B = std::max(0.f, b - 0.5f * (r + g));
+      const float Y = std::max(0.f, 0.5f * (r + g) - 0.5f * std::abs(r - g) - b);
+      prg[x] = R - G;
+      pby[x] = B - Y;
+    }
+  }
+}
+
+// Gaussian pyramids of I, RG, BY, levels 2..8.
+void gaussianPyramids(Pyramids& pyr) {
+  for (int f = 0; f < 3; ++f) {
+    for (int l = 1; l < kLevels; ++l) {
+      const cv::Size sz = halve(pyr[f][l - 1].size());
+      cv::pyrDown(pyr[f][l - 1], pyr[f][l], sz, cv::BORDER_REFLECT);
+    }
+  }
+}
+
+// Orientation pyramids: the magnitude of the even Gabor response on each intensity level,
+// as four horizontal and four vertical 1-D passes (see makeGabor()).
+void orientationPyramids(Pyramids& pyr, GaborTemps& gtmp, const GaborKernels& k, std::vector<float>& row) {
+  for (int l = 0; l < kLevels; ++l) {
+    const cv::Mat& src = pyr[0][l];
+    const cv::Size sz = src.size();
+    auto& t = gtmp[static_cast<std::size_t>(l)];
+    for (auto& m : t) m.create(sz, CV_32F);
+    for (int f = 3; f < 7; ++f) pyr[f][l].create(sz, CV_32F);
+    filterRows4(src, {&k.g, &k.c, &k.c_diag, &k.s_diag}, {&t[0], &t[1], &t[2], &t[3]}, row);
+    // O_theta prefers bars and edges at theta from the horizontal: for 0 degrees the carrier
+    // runs along y (g along x, c along y), for 90 degrees along x.
+    filterCols(t[0], k.c, pyr[3][l]);
+    filterCols(t[1], k.g, pyr[5][l]);
+    filterCols(t[2], k.c_diag, t[4]);
+    filterCols(t[3], k.s_diag, t[5]);
+    const int n = sz.area();
+    const float* a = t[4].ptr<float>();
+    const float* b = t[5].ptr<float>();
+    float* p0 = pyr[3][l].ptr<float>();
+    float* p45 = pyr[4][l].ptr<float>();
+    float* p90 = pyr[5][l].ptr<float>();
+    float* p135 = pyr[6][l].ptr<float>();
+    for (int i = 0; i < n; ++i) {
+      p0[i] = std::abs(p0[i]);
+      p90[i] = std::abs(p90[i]);
+      // Image y grows downwards: a bar rising to the right (45 degrees) lies along x + y = const,
+      // so its carrier is cos(w'(x + y)) = c(x)c(y) - s(x)s(y); 135 degrees takes the plus sign.
+      p45[i] = std::abs(a[i] - b[i]);
+      p135[i] = std::abs(a[i] + b[i]);
+    }
+  }
+}
+
 }  // namespace
 
 std::string toString(SaliencyError e) {
@@ -135,10 +225,8 @@ struct SaliencyEngine::Scratch {
   GaborKernels gabor;
   cv::Size input_size;
   cv::Mat level1_bgr, level2_bgr;
-  // Pyramids, index 0 is level 2. Seven features: I, RG, BY, O0, O45, O90, O135.
-  std::array<std::array<cv::Mat, kLevels>, kNumFeatures> pyr;
-  // Gabor intermediates, one set per level so that no buffer changes size between frames.
-  std::array<std::array<cv::Mat, 6>, kLevels> gtmp;
+  Pyramids pyr;  // index 0 is level 2
+  GaborTemps gtmp;
   std::vector<float> row;
   // One pair per centre level, so that no buffer changes size (and is reallocated) in the loop.
   std::array<cv::Mat, 3> up, diff;
@@ -176,86 +264,11 @@ bool SaliencyEngine::compute(const cv::Mat& bgr, const Weights& weights, Salienc
   cv::resize(bgr, s.level1_bgr, levelSize(bgr.size(), 1), 0, 0, cv::INTER_AREA);
   cv::resize(s.level1_bgr, s.level2_bgr, l2, 0, 0, cv::INTER_AREA);
 
-  // Intensity and colour opponency at level 2 (Itti et al. 1998): I = (r+g+b)/3; r, g, b
-  // normalised by I where I exceeds a tenth of its maximum; broadly tuned R, G, B, Y.
-  cv::Mat& I = s.pyr[0][0];
-  cv::Mat& RG = s.pyr[1][0];
-  cv::Mat& BY = s.pyr[2][0];
-  I.create(l2, CV_32F);
-  RG.create(l2, CV_32F);
-  BY.create(l2, CV_32F);
-  float imax = 0.f;
-  for (int y = 0; y < l2.height; ++y) {
-    const auto* p = s.level2_bgr.ptr<cv::Vec3b>(y);
-    float* pi = I.ptr<float>(y);
-    for (int x = 0; x < l2.width; ++x) {
-      pi[x] = (static_cast<float>(p[x][0]) + p[x][1] + p[x][2]) * (1.f / 3.f);
-      imax = std::max(imax, pi[x]);
-    }
-  }
-  const float ithresh = std::max(imax * 0.1f, 1.f);
-  for (int y = 0; y < l2.height; ++y) {
-    const auto* p = s.level2_bgr.ptr<cv::Vec3b>(y);
-    const float* pi = I.ptr<float>(y);
-    float* prg = RG.ptr<float>(y);
-    float* pby = BY.ptr<float>(y);
-    for (int x = 0; x < l2.width; ++x) {
-      if (pi[x] < ithresh) {
-        prg[x] = 0.f;
-        pby[x] = 0.f;
-        continue;
-      }
-      // Scaled to intensity units (x 255 / 3I) so that RG and BY span roughly 0..255 like I.
-      const float k = 85.f / pi[x];
-      const float b = p[x][0] * k, g = p[x][1] * k, r = p[x][2] * k;
-      const float R = std::max(0.f, r - 0.5f * (g + b));
-      const float G = std::max(0.f, g - 0.5f * (r + b));
-      const float B = std::max(0.f, b - 0.5f * (r + g));
-      const float Y = std::max(0.f, 0.5f * (r + g) - 0.5f * std::abs(r - g) - b);
-      prg[x] = R - G;
-      pby[x] = B - Y;
-    }
-  }
-
-  // Gaussian pyramids of I, RG, BY, levels 2..8.
-  for (int f = 0; f < 3; ++f) {
-    for (int l = 1; l < kLevels; ++l) {
-      const cv::Size sz = halve(s.pyr[f][l - 1].size());
-      cv::pyrDown(s.pyr[f][l - 1], s.pyr[f][l], sz, cv::BORDER_REFLECT);
-    }
-  }
-  // Orientation pyramids: the magnitude of the even Gabor response on each intensity level,
-  // as four horizontal and four vertical 1-D passes (see makeGabor()).
-  const GaborKernels& k = s.gabor;
-  for (int l = 0; l < kLevels; ++l) {
-    const cv::Mat& src = s.pyr[0][l];
-    const cv::Size sz = src.size();
-    auto& t = s.gtmp[static_cast<std::size_t>(l)];
-    for (auto& m : t) m.create(sz, CV_32F);
-    for (int f = 3; f < 7; ++f) s.pyr[f][l].create(sz, CV_32F);
-    filterRows4(src, {&k.g, &k.c, &k.c_diag, &k.s_diag}, {&t[0], &t[1], &t[2], &t[3]}, s.row);
-    // O_theta prefers bars and edges at theta from the horizontal: for 0 degrees the carrier
-    // runs along y (g along x, c along y), for 90 degrees along x.
-    filterCols(t[0], k.c, s.pyr[3][l]);
-    filterCols(t[1], k.g, s.pyr[5][l]);
-    filterCols(t[2], k.c_diag, t[4]);
-    filterCols(t[3], k.s_diag, t[5]);
-    const int n = sz.area();
-    const float* a = t[4].ptr<float>();
-    const float* b = t[5].ptr<float>();
-    float* p0 = s.pyr[3][l].ptr<float>();
-    float* p45 = s.pyr[4][l].ptr<float>();
-    float* p90 = s.pyr[5][l].ptr<float>();
-    float* p135 = s.pyr[6][l].ptr<float>();
-    for (int i = 0; i < n; ++i) {
-      p0[i] = std::abs(p0[i]);
-      p90[i] = std::abs(p90[i]);
-      // Image y grows downwards: a bar rising to the right (45 degrees) lies along x + y = const,
-      // so its carrier is cos(w'(x + y)) = c(x)c(y) - s(x)s(y); 135 degrees takes the plus sign.
-      p45[i] = std::abs(a[i] - b[i]);
-      p135[i] = std::abs(a[i] + b[i]);
-    }
-  }
+  // Intensity and colour opponency at level 2, their Gaussian pyramids (levels 2..8), and the
+  // orientation pyramids from the intensity levels.
+  colourOpponency(s.level2_bgr, s.pyr[0][0], s.pyr[1][0], s.pyr[2][0]);
+  gaussianPyramids(s.pyr);
+  orientationPyramids(s.pyr, s.gtmp, s.gabor, s.row);
 
   // Centre-surround differences at the centre level, brought to the output level, then N(.).
   const int ol = params_.output_level;

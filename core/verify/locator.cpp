@@ -92,6 +92,40 @@ Result<Locator, std::string> Locator::fromFile(const std::string& path, const Lo
 int Locator::sampleFeatures() const { return static_cast<int>(impl_->sample_kp.size()); }
 const LocatorParams& Locator::params() const { return impl_->params; }
 
+namespace {
+
+// Adds weight w at the fractional cell (cx, cy) of a, shared bilinearly among its four cells.
+void splat(cv::Mat& a, double cx, double cy, double w) {
+  const int x0 = static_cast<int>(std::floor(cx));
+  const int y0 = static_cast<int>(std::floor(cy));
+  const double fx = cx - x0, fy = cy - y0;
+  const int xs[2] = {x0, x0 + 1};
+  const int ys[2] = {y0, y0 + 1};
+  const double wx[2] = {1 - fx, fx};
+  const double wy[2] = {1 - fy, fy};
+  for (int j = 0; j < 2; ++j) {
+    if (ys[j] < 0 || ys[j] >= a.rows) continue;
+    for (int i = 0; i < 2; ++i) {
+      if (xs[i] < 0 || xs[i] >= a.cols) continue;
+      a.at<float>(ys[j], xs[i]) += static_cast<float>(w * wx[i] * wy[j]);
+    }
+  }
+}
+
+// The votes of every scale bin (blurred in place), as the per-cell maximum over the bins.
+void mergeScaleBins(std::vector<cv::Mat>& acc, cv::Mat& votes) {
+  for (auto& a : acc) {
+    cv::GaussianBlur(a, a, cv::Size(5, 5), 0.8, 0.8, cv::BORDER_CONSTANT);
+    // The blur keeps the sum: a vote spread over about one cell still counts about once at its
+    // peak after the 3x3 box below (a target's votes scatter by a cell or so).
+    cv::Mat box;
+    cv::boxFilter(a, box, -1, cv::Size(3, 3), cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
+    cv::max(votes, box, votes);
+  }
+}
+
+}  // namespace
+
 Evidence Locator::locate(const cv::Mat& frame, cv::Size out_size) const {
   const auto t0 = std::chrono::steady_clock::now();
   Evidence ev;
@@ -131,23 +165,6 @@ Evidence Locator::locate(const cv::Mat& frame, cv::Size out_size) const {
   std::vector<cv::Mat> acc(static_cast<std::size_t>(bins));
   for (auto& a : acc) a = cv::Mat::zeros(out_size, CV_32F);
 
-  auto splat = [&](cv::Mat& a, double cx, double cy, double w) {
-    const int x0 = static_cast<int>(std::floor(cx));
-    const int y0 = static_cast<int>(std::floor(cy));
-    const double fx = cx - x0, fy = cy - y0;
-    const int xs[2] = {x0, x0 + 1};
-    const int ys[2] = {y0, y0 + 1};
-    const double wx[2] = {1 - fx, fx};
-    const double wy[2] = {1 - fy, fy};
-    for (int j = 0; j < 2; ++j) {
-      if (ys[j] < 0 || ys[j] >= a.rows) continue;
-      for (int i = 0; i < 2; ++i) {
-        if (xs[i] < 0 || xs[i] >= a.cols) continue;
-        a.at<float>(ys[j], xs[i]) += static_cast<float>(w * wx[i] * wy[j]);
-      }
-    }
-  };
-
   for (const auto& k : knn) {
     if (k.size() < 2) continue;
     const cv::KeyPoint& s = m.sample_kp[static_cast<std::size_t>(k[0].trainIdx)];
@@ -181,14 +198,7 @@ Evidence Locator::locate(const cv::Mat& frame, cv::Size out_size) const {
     ++ev.matches;
   }
 
-  for (auto& a : acc) {
-    cv::GaussianBlur(a, a, cv::Size(5, 5), 0.8, 0.8, cv::BORDER_CONSTANT);
-    // The blur keeps the sum: a vote spread over about one cell still counts about once at its
-    // peak after the 3x3 box below (a target's votes scatter by a cell or so).
-    cv::Mat box;
-    cv::boxFilter(a, box, -1, cv::Size(3, 3), cv::Point(-1, -1), false, cv::BORDER_CONSTANT);
-    cv::max(ev.votes, box, ev.votes);
-  }
+  mergeScaleBins(acc, ev.votes);
   double peak = 0;
   cv::minMaxLoc(ev.votes, nullptr, &peak);
   ev.peak = peak;
