@@ -370,6 +370,89 @@ void wideFromRectification(const Ctx& ctx, const YAML::Node& root, Config& c) {
 
 }  // namespace
 
+void readVerify(MapReader& r, VerifyConfig& v) {
+  r.integer("min_inliers", v.min_inliers, 4, 100000);
+  r.integer("max_attempts", v.max_attempts, 1, 100);
+  r.number("ratio", v.ratio, 0.1, 1.0);
+  r.integer("max_features", v.max_features, 10, 100000);
+  r.number("ransac_px", v.ransac_px, 0.1, 100);
+  r.integer("early_negative_matches", v.early_negative_matches, 0, 100000);
+  r.with("max_sample_side", [&](const YAML::Node& n, const std::string& f) {
+    v.max_sample_side = r.toInt(n, f, 0, 16384);
+    if (v.max_sample_side > 0 && v.max_sample_side < 64)
+      fail(r.ctx(), n.Mark(), f, "must be 0 (no limit) or at least 64");
+  });
+}
+
+void readSearch(MapReader& r, SearchConfig& s) {
+  r.choice("strategy", s.strategy, attention::strategyNames());
+  r.boolean("sample_evidence", s.sample_evidence);
+  r.number("evidence_weight", s.evidence_weight, 0, 0.99);
+  r.number("evidence_full", s.evidence_full, 0.01, 1000);
+  r.number("evidence_min", s.evidence_min, 0, 1000);
+  r.with("evidence_weak", [&](const YAML::Node& n, const std::string& f) {
+    s.evidence_weak = r.toDouble(n, f, 0, 1000);
+    if (s.evidence_weak > s.evidence_min) {
+      fail(r.ctx(), n.Mark(), f, "must not exceed search.evidence_min (" + std::to_string(s.evidence_min) + ")");
+    }
+  });
+  r.boolean("cues", s.cues);
+  r.number("cue_min", s.cue_min, 0.01, 1);
+  r.number("exemplar_min", s.exemplar_min, 0.01, 1);
+  r.boolean("complete", s.complete);
+  r.number("coverage_target_fraction", s.coverage_target_fraction, 0, 0.8);
+  r.number("coverage_min_new", s.coverage_min_new, 0.01, 1);
+  r.number("max_modelled_s", s.max_modelled_s, 0, 1e6);
+  r.choice("contribution_region", s.contribution_region, {"outline", "candidate_box"});
+  r.choice("contribution_cms", s.contribution_cms, {"retuned", "measured"});
+  r.boolean("verify_hint", s.verify_hint);
+  r.boolean("contrast_contributions", s.contrast_contributions);
+  r.integer("views", s.views, 1, 64);
+  r.number("rotate_deg", s.rotate_deg, -360, 360);
+  r.integer("max_fixations", s.max_fixations, 1, 100000);
+  r.number("timeout_s", s.timeout_s, 0.1, 86400);
+  r.path("output_dir", s.output_dir, true);  // "" turns the pictures off
+}
+
+void readDebug(MapReader& r, DebugConfig& d) {
+  r.with("hang_thread", [&](const YAML::Node& n, const std::string& f) {
+    if (!n.IsScalar()) fail(r.ctx(), n.Mark(), f, "expected a thread name, got " + typeName(n));
+    if (!n.Scalar().empty() && !isThreadName(n.Scalar()))
+      fail(r.ctx(), n.Mark(), f, "'" + n.Scalar() + "' is not a thread of threads.h");
+    d.hang_thread = n.Scalar();
+  });
+  r.number("hang_after_s", d.hang_after_s, 0, 3600);
+}
+
+// faults: (fault injection and recovery, daemon/faults.h).
+void readFaults(MapReader& r, FaultsConfig& fc) {
+  r.integer("seed", fc.seed, 0, 1 << 30);
+  for (int k = 0; k < kNumFaultKinds; ++k) {
+    FaultSpec& s = fc.spec[static_cast<std::size_t>(k)];
+    r.section(toString(static_cast<FaultKind>(k)), [&](MapReader& f) {
+      f.number("probability", s.probability, 0, 1);
+      f.with("at", [&](const YAML::Node& n, const std::string& fld) {
+        if (!n.IsSequence()) fail(r.ctx(), n.Mark(), fld, "expected a list of opportunity numbers, got " + typeName(n));
+        s.at.clear();
+        for (std::size_t i = 0; i < n.size(); ++i)
+          s.at.push_back(f.toInt(n[i], fld + "[" + std::to_string(i) + "]", 1, 1 << 30));
+      });
+      f.integer("count", s.count, 1, 1000);
+      f.number("delay_s", s.delay_s, 0, 600);
+    });
+  }
+  r.section("recovery", [&](MapReader& f) {
+    f.integer("camera_retries", fc.recovery.camera_retries, 0, 100);
+    f.number("camera_retry_delay_s", fc.recovery.camera_retry_delay_s, 0, 10);
+    f.integer("ptu_retries", fc.recovery.ptu_retries, 0, 100);
+    f.integer("verifier_retries", fc.recovery.verifier_retries, 0, 100);
+    f.number("move_timeout_s", fc.recovery.move_timeout_s, 0.01, 3600);
+    f.number("verify_timeout_s", fc.recovery.verify_timeout_s, 0.01, 3600);
+    f.number("maps_timeout_s", fc.recovery.maps_timeout_s, 0.01, 3600);
+    f.number("heartbeat_loss_s", fc.recovery.heartbeat_loss_s, 0, 60);
+  });
+}
+
 Config parseConfig(const std::string& text, const std::string& name, const std::string& base_dir) {
   Ctx ctx{name, base_dir};
   YAML::Node root;
@@ -428,49 +511,8 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
     r.number("r", c.kalman.r, 1e-12, 1e6);
     r.number("p0", c.kalman.p0, 0, 1e6);
   });
-  top.section("verify", [&](MapReader& r) {
-    r.integer("min_inliers", c.verify.min_inliers, 4, 100000);
-    r.integer("max_attempts", c.verify.max_attempts, 1, 100);
-    r.number("ratio", c.verify.ratio, 0.1, 1.0);
-    r.integer("max_features", c.verify.max_features, 10, 100000);
-    r.number("ransac_px", c.verify.ransac_px, 0.1, 100);
-    r.integer("early_negative_matches", c.verify.early_negative_matches, 0, 100000);
-    r.with("max_sample_side", [&](const YAML::Node& n, const std::string& f) {
-      c.verify.max_sample_side = r.toInt(n, f, 0, 16384);
-      if (c.verify.max_sample_side > 0 && c.verify.max_sample_side < 64)
-        fail(r.ctx(), n.Mark(), f, "must be 0 (no limit) or at least 64");
-    });
-  });
-  top.section("search", [&](MapReader& r) {
-    r.choice("strategy", c.search.strategy, attention::strategyNames());
-    r.boolean("sample_evidence", c.search.sample_evidence);
-    r.number("evidence_weight", c.search.evidence_weight, 0, 0.99);
-    r.number("evidence_full", c.search.evidence_full, 0.01, 1000);
-    r.number("evidence_min", c.search.evidence_min, 0, 1000);
-    r.with("evidence_weak", [&](const YAML::Node& n, const std::string& f) {
-      c.search.evidence_weak = r.toDouble(n, f, 0, 1000);
-      if (c.search.evidence_weak > c.search.evidence_min) {
-        fail(r.ctx(), n.Mark(), f,
-             "must not exceed search.evidence_min (" + std::to_string(c.search.evidence_min) + ")");
-      }
-    });
-    r.boolean("cues", c.search.cues);
-    r.number("cue_min", c.search.cue_min, 0.01, 1);
-    r.number("exemplar_min", c.search.exemplar_min, 0.01, 1);
-    r.boolean("complete", c.search.complete);
-    r.number("coverage_target_fraction", c.search.coverage_target_fraction, 0, 0.8);
-    r.number("coverage_min_new", c.search.coverage_min_new, 0.01, 1);
-    r.number("max_modelled_s", c.search.max_modelled_s, 0, 1e6);
-    r.choice("contribution_region", c.search.contribution_region, {"outline", "candidate_box"});
-    r.choice("contribution_cms", c.search.contribution_cms, {"retuned", "measured"});
-    r.boolean("verify_hint", c.search.verify_hint);
-    r.boolean("contrast_contributions", c.search.contrast_contributions);
-    r.integer("views", c.search.views, 1, 64);
-    r.number("rotate_deg", c.search.rotate_deg, -360, 360);
-    r.integer("max_fixations", c.search.max_fixations, 1, 100000);
-    r.number("timeout_s", c.search.timeout_s, 0.1, 86400);
-    r.path("output_dir", c.search.output_dir, true);  // "" turns the pictures off
-  });
+  top.section("verify", [&](MapReader& r) { readVerify(r, c.verify); });
+  top.section("search", [&](MapReader& r) { readSearch(r, c.search); });
   top.section("logging", [&](MapReader& r) {
     r.choice("level", c.logging.level, {"trace", "debug", "info", "warn", "error"});
     r.choice("sink", c.logging.sink, {"auto", "journal", "stderr"});
@@ -479,44 +521,8 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
     r.path("textfile", c.metrics.textfile, true);  // "" off
     r.number("interval_s", c.metrics.interval_s, 0.5, 3600);
   });
-  top.section("debug", [&](MapReader& r) {
-    r.with("hang_thread", [&](const YAML::Node& n, const std::string& f) {
-      if (!n.IsScalar()) fail(ctx, n.Mark(), f, "expected a thread name, got " + typeName(n));
-      if (!n.Scalar().empty() && !isThreadName(n.Scalar()))
-        fail(ctx, n.Mark(), f, "'" + n.Scalar() + "' is not a thread of threads.h");
-      c.debug.hang_thread = n.Scalar();
-    });
-    r.number("hang_after_s", c.debug.hang_after_s, 0, 3600);
-  });
-  // ---- faults: (fault injection and recovery, daemon/faults.h) ----
-  top.section("faults", [&](MapReader& r) {
-    r.integer("seed", c.faults.seed, 0, 1 << 30);
-    for (int k = 0; k < kNumFaultKinds; ++k) {
-      FaultSpec& s = c.faults.spec[static_cast<std::size_t>(k)];
-      r.section(toString(static_cast<FaultKind>(k)), [&](MapReader& f) {
-        f.number("probability", s.probability, 0, 1);
-        f.with("at", [&](const YAML::Node& n, const std::string& fld) {
-          if (!n.IsSequence()) fail(ctx, n.Mark(), fld, "expected a list of opportunity numbers, got " + typeName(n));
-          s.at.clear();
-          for (std::size_t i = 0; i < n.size(); ++i)
-            s.at.push_back(f.toInt(n[i], fld + "[" + std::to_string(i) + "]", 1, 1 << 30));
-        });
-        f.integer("count", s.count, 1, 1000);
-        f.number("delay_s", s.delay_s, 0, 600);
-      });
-    }
-    r.section("recovery", [&](MapReader& f) {
-      f.integer("camera_retries", c.faults.recovery.camera_retries, 0, 100);
-      f.number("camera_retry_delay_s", c.faults.recovery.camera_retry_delay_s, 0, 10);
-      f.integer("ptu_retries", c.faults.recovery.ptu_retries, 0, 100);
-      f.integer("verifier_retries", c.faults.recovery.verifier_retries, 0, 100);
-      f.number("move_timeout_s", c.faults.recovery.move_timeout_s, 0.01, 3600);
-      f.number("verify_timeout_s", c.faults.recovery.verify_timeout_s, 0.01, 3600);
-      f.number("maps_timeout_s", c.faults.recovery.maps_timeout_s, 0.01, 3600);
-      f.number("heartbeat_loss_s", c.faults.recovery.heartbeat_loss_s, 0, 60);
-    });
-  });
-  // ---- end faults: ----
+  top.section("debug", [&](MapReader& r) { readDebug(r, c.debug); });
+  top.section("faults", [&](MapReader& r) { readFaults(r, c.faults); });
   top.finish();
 
   // Cross-field checks, reported at the section they concern.

@@ -518,7 +518,7 @@ void addControlCommands(CLI::App& app, Args& a) {
 
   auto* weights = app.add_subcommand("weights", "show (or --set) the 45 saliency weights of eq. (1)");
   weights->add_option("--set", a.set, "45 weights, comma separated")->delimiter(',')->expected(45);
-  weights->callback([&] {
+  weights->callback([&a] {
     a.cmd = "weights";
     if (!a.set.empty()) a.req["set"] = a.set;
   });
@@ -531,7 +531,7 @@ void addControlCommands(CLI::App& app, Args& a) {
                           ->check(CLI::Range(-360.0, 360.0));
   confirm->add_flag("--failed", a.confirm_failed, "the base could not turn (fails the search)");
   confirm->add_option("--reason", a.confirm_reason, "why, with --failed");
-  confirm->callback([&] {
+  confirm->callback([&a, heading_opt] {
     a.cmd = "base_confirm";
     a.req["request"] = a.confirm_request;
     a.req["ok"] = !a.confirm_failed;
@@ -556,7 +556,7 @@ void addSearchCommand(CLI::App& app, Options& o, CLI::Option* timeout, Args& a) 
   search->add_flag("--wait", a.wait,
                    "follow the search to its end and print its result (exit 0: all found, 1: objects left, "
                    "70: failed, 75: stopped)");
-  search->callback([&] {
+  search->callback([&a, &o, timeout, count_opt] {
     a.cmd = "search";
     // Answered once the daemon has the sample's SIFT features (control.search_reply_timeout_s).
     if (timeout->count() == 0) o.timeout_s = 35;
@@ -576,7 +576,7 @@ void addPictureCommands(CLI::App& app, Args& a) {
       ->add_option("dir", a.dir,
                    "output folder (created where missing; saccadectl opens it and passes it to the daemon)")
       ->required();
-  snapshot->callback([&] {
+  snapshot->callback([&a] {
     a.cmd = "snapshot";
     std::error_code ec;
     auto abs = std::filesystem::absolute(a.dir, ec);
@@ -591,7 +591,7 @@ void addPictureCommands(CLI::App& app, Args& a) {
   auto* every_opt = view->add_option("--every", a.every_s, "seconds between refreshes (implies --watch; default 2)")
                         ->check(CLI::Range(0.1, 3600.0));
   view->add_option("--count", a.view_count, "stop after this many refreshes")->check(CLI::PositiveNumber);
-  view->callback([&] {
+  view->callback([&a, every_opt] {
     a.cmd = "view";
     if (every_opt->count() > 0 || a.view_count > 0) a.view_watch = true;
     std::error_code ec;
