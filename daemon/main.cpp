@@ -25,6 +25,7 @@
 #include "engine_factory.h"
 #include "logging.h"
 #include "notify.h"
+#include "startup_check.h"
 #include "threads.h"
 #include "workers.h"
 
@@ -32,7 +33,7 @@
 #define SACCADE_VERSION "0"
 #endif
 #ifndef SACCADE_DEFAULT_CONFIG
-#define SACCADE_DEFAULT_CONFIG "/etc/saccade/sim.yaml"
+#define SACCADE_DEFAULT_CONFIG "/etc/saccade/saccaded.yaml"
 #endif
 
 namespace saccade::daemon {
@@ -159,8 +160,9 @@ int run(int argc, char** argv) {
   if (!socket_override.empty()) config.control.socket = socket_override;
   if (check_only) {
     // Every check start-up runs before it opens a device (issue 18: an empty file, a socket path
-    // too long to bind and a scene that is no scene passed here, then start-up refused them).
-    if (const std::string err = checkEngine(config); !err.empty()) {
+    // too long to bind and a scene that is no scene passed here, then start-up refused them;
+    // issue 16: a scene image missing under partly simulated drivers or mock hardware).
+    if (const std::string err = checkStartup(config); !err.empty()) {
       std::fprintf(stderr, "saccaded: bad configuration: %s\n", err.c_str());
       return kExitConfig;
     }

@@ -91,6 +91,59 @@ TEST(DaemonConfig, ShippedSimConfigurationParses) {
   EXPECT_NE(out3.find("scene.yaml"), std::string::npos) << out3;
 }
 
+// config/scenes/default.yaml with its images found in tests/data, but its panorama a file that is
+// not there (issue 16: the installed configuration named scene images that were never installed;
+// start-up exited 69 with `room.panorama: image not found` after --check-config said valid).
+std::string sceneWithMissingPanorama(const TempDir& dir) {
+  std::ifstream in(std::string(SACCADE_SOURCE_DIR) + "/config/scenes/default.yaml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  const std::string panorama = "../../tests/data/blender_interior.exr";
+  const auto pos = text.find(panorama);
+  EXPECT_NE(pos, std::string::npos) << "default.yaml no longer has its panorama";
+  if (pos != std::string::npos) text.replace(pos, panorama.size(), "images/missing_panorama.exr");
+  for (auto p = text.find("../../tests/data/"); p != std::string::npos; p = text.find("../../tests/data/"))
+    text.replace(p, std::strlen("../../tests/data/"), std::string(SACCADE_DATA_DIR) + "/");
+  dir.write("broken_scene.yaml", text);
+  return dir.file("broken_scene.yaml");
+}
+
+TEST(DaemonConfig, CheckConfigNamesAMissingSceneImage) {
+  TempDir dir;
+  const std::string scene = sceneWithMissingPanorama(dir);
+  const std::string missing = dir.file("images/missing_panorama.exr");
+  const std::string logging = "logging:\n  sink: stderr\n";
+  // Every driver simulated, the simulated cameras beside a real PTU driver (Modbus TCP to a port
+  // nothing listens on: --check-config opens no device), and the same with a simulated PTU but no
+  // base: each loads the scene as start-up does and names the image.
+  const std::string drivers[] = {
+      "",
+      "drivers:\n  camera: sim\n  ptu: modbus\n  base: none\n"
+      "ptu:\n  modbus:\n    transport: tcp\n    host: 127.0.0.1\n    port: 1\n",
+      "drivers:\n  camera: sim\n  ptu: sim\n  base: none\n",
+  };
+  for (const auto& d : drivers) {
+    SCOPED_TRACE(d);
+    auto [code, out] = runWithConfig(dir, d + "sim:\n  scene: " + scene + "\n" + logging, {"--check-config"});
+    EXPECT_EQ(code, 78) << out;
+    EXPECT_NE(out.find("room.panorama: image not found: " + missing), std::string::npos) << out;
+    EXPECT_EQ(out.find("configuration is valid"), std::string::npos) << out;
+  }
+  // What start-up says of the same file: the same message (exit 69, the devices could not be made).
+  auto [code, out] = runWithConfig(dir, "sim:\n  scene: " + scene + "\n" + logging);
+  EXPECT_EQ(code, 69) << out;
+  EXPECT_NE(out.find("room.panorama: image not found: " + missing), std::string::npos) << out;
+  // With the image there, the same configurations are valid.
+  std::filesystem::create_directories(dir.file("images"));
+  std::filesystem::copy_file(std::string(SACCADE_DATA_DIR) + "/blender_interior.exr", missing);
+  for (const auto& d : drivers) {
+    SCOPED_TRACE(d);
+    auto [code2, out2] = runWithConfig(dir, d + "sim:\n  scene: " + scene + "\n" + logging, {"--check-config"});
+    EXPECT_EQ(code2, 0) << out2;
+  }
+}
+
 // ---------------------------------------------------------------- protocol
 
 TEST_F(DaemonTest, AnswersVersionStatusConfigAndEchoesIds) {

@@ -4,6 +4,7 @@
 // the CiA 402 master over a socketpair CAN bus to simulated drives, or Modbus TCP to
 // saccade-ptu-sim, whose position moves the scene's telephoto camera.
 #include <cstdio>
+#include <cstring>
 #include <string>
 #include <thread>
 
@@ -195,6 +196,31 @@ TEST(RobotPathConfig, MockHardwareNeedsARealDriverAndMatchingSizes) {
   EXPECT_EQ(code2, 69) << out2;
   EXPECT_NE(out2.find("camera.tele is 1920x1080 but the scene's telephoto camera is 1280x960"), std::string::npos)
       << out2;
+}
+
+// --check-config loads the scene the mock hardware sees and builds the mock over it, as start-up
+// does: a missing scene image and a camera the scene's head does not have are refused (78) by the
+// check, not first by start-up (69).
+TEST(RobotPathConfig, CheckConfigLoadsTheMockHardwaresScene) {
+  TempDir dir;
+  auto [code, out] = runWithConfig(dir, robotOnMockHardware(), {"--check-config"});
+  EXPECT_EQ(code, 0) << out;
+  std::string scene = readFile(std::string(SACCADE_SOURCE_DIR) + "/config/scenes/default.yaml");
+  scene = replacedIn(scene, "sample: ../../tests/data/box.png", "sample: no_such_sample.png");
+  for (auto p = scene.find("../../tests/data/"); p != std::string::npos; p = scene.find("../../tests/data/"))
+    scene.replace(p, std::strlen("../../tests/data/"), std::string(SACCADE_DATA_DIR) + "/");
+  dir.write("scene.yaml", scene);
+  const std::string shipped = "scene: " + std::string(SACCADE_SOURCE_DIR) + "/config/scenes/default.yaml";
+  auto [code2, out2] = runWithConfig(
+      dir, replacedIn(robotOnMockHardware(), shipped, "scene: " + dir.file("scene.yaml")), {"--check-config"});
+  EXPECT_EQ(code2, 78) << out2;
+  EXPECT_NE(out2.find("sample: image not found: " + dir.file("no_such_sample.png")), std::string::npos) << out2;
+  std::string y = robotOnMockHardware();
+  y = replacedIn(y, "    width: 1280\n    height: 960\n", "    width: 1920\n    height: 1080\n");
+  auto [code3, out3] = runWithConfig(dir, y, {"--check-config"});
+  EXPECT_EQ(code3, 78) << out3;
+  EXPECT_NE(out3.find("camera.tele is 1920x1080 but the scene's telephoto camera is 1280x960"), std::string::npos)
+      << out3;
 }
 
 }  // namespace
