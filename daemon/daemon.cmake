@@ -10,6 +10,7 @@ add_library(saccade_daemon STATIC
   ${CMAKE_CURRENT_LIST_DIR}/notify.cpp
   ${CMAKE_CURRENT_LIST_DIR}/output_dir.cpp
   ${CMAKE_CURRENT_LIST_DIR}/protocol.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/startup_check.cpp
   ${CMAKE_CURRENT_LIST_DIR}/workers.cpp)
 target_include_directories(saccade_daemon PUBLIC ${CMAKE_CURRENT_LIST_DIR} ${PROJECT_SOURCE_DIR}/core)
 target_link_libraries(saccade_daemon PUBLIC saccade_saliency yaml-cpp nlohmann_json::nlohmann_json spdlog::spdlog
@@ -36,37 +37,57 @@ endif()
 
 add_executable(saccaded ${CMAKE_CURRENT_LIST_DIR}/main.cpp)
 target_link_libraries(saccaded PRIVATE saccade_daemon CLI11::CLI11)
-target_compile_definitions(saccaded PRIVATE
-  SACCADE_DEFAULT_CONFIG="${CMAKE_INSTALL_FULL_SYSCONFDIR}/saccade/sim.yaml"
-  SACCADE_SOURCE_CONFIG="${PROJECT_SOURCE_DIR}/config/sim.yaml")
+# The configuration saccaded reads without --config: where `cmake --install` (and the Debian
+# package, configured with prefix /usr and sysconfdir /etc) puts it. A build run from its tree
+# falls back to config/sim.yaml of the source; packages turn that off (debian/rules).
+set(SACCADE_DEFAULT_CONFIG "${CMAKE_INSTALL_FULL_SYSCONFDIR}/saccade/saccaded.yaml" CACHE STRING
+  "configuration file saccaded reads without --config")
+option(SACCADE_SOURCE_CONFIG_FALLBACK "without --config and without SACCADE_DEFAULT_CONFIG, read the source tree's config/sim.yaml" ON)
+target_compile_definitions(saccaded PRIVATE SACCADE_DEFAULT_CONFIG="${SACCADE_DEFAULT_CONFIG}")
+if(SACCADE_SOURCE_CONFIG_FALLBACK)
+  target_compile_definitions(saccaded PRIVATE SACCADE_SOURCE_CONFIG="${PROJECT_SOURCE_DIR}/config/sim.yaml")
+endif()
 saccade_warnings(saccaded)
 
 install(TARGETS saccaded RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR})
 
-# Units, sysusers.d, tmpfiles.d and configuration. The unit files name /usr/sbin and /etc/saccade
-# (the packaged layout); other prefixes get their paths substituted at configure time.
-set(_units "")
-foreach(unit saccaded.service saccaded.socket)
-  file(READ ${PROJECT_SOURCE_DIR}/systemd/${unit} _text)
-  string(REPLACE "/usr/sbin/saccaded" "${CMAKE_INSTALL_FULL_SBINDIR}/saccaded" _text "${_text}")
-  string(REPLACE "/etc/saccade/" "${CMAKE_INSTALL_FULL_SYSCONFDIR}/saccade/" _text "${_text}")
-  file(WRITE ${CMAKE_BINARY_DIR}/systemd/${unit} "${_text}")
-  list(APPEND _units ${CMAKE_BINARY_DIR}/systemd/${unit})
+# The built-in scenes and the images they show, under <datadir>/saccade: the scene files name
+# their images as ../../tests/data/X (from config/scenes/ of the source); the installed copies
+# name ../images/X, which the scene loader resolves against the scene file's folder.
+set(_scene_images "")
+file(GLOB _scenes ${PROJECT_SOURCE_DIR}/config/scenes/*.yaml)
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/share/scenes)
+foreach(scene ${_scenes})
+  get_filename_component(_name ${scene} NAME)
+  file(READ ${scene} _text)
+  string(REGEX MATCHALL "\\.\\./\\.\\./tests/data/[A-Za-z0-9_.-]+" _refs "${_text}")
+  foreach(ref ${_refs})
+    string(REPLACE "../../tests/data/" "" _img "${ref}")
+    list(APPEND _scene_images ${PROJECT_SOURCE_DIR}/tests/data/${_img})
+  endforeach()
+  string(REPLACE "../../tests/data/" "../images/" _text "${_text}")
+  file(WRITE ${CMAKE_BINARY_DIR}/share/scenes/${_name} "${_text}")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${scene})
 endforeach()
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
-  ${PROJECT_SOURCE_DIR}/systemd/saccaded.service ${PROJECT_SOURCE_DIR}/systemd/saccaded.socket)
-install(FILES ${_units} DESTINATION ${CMAKE_INSTALL_PREFIX}/lib/systemd/system)
-install(FILES ${PROJECT_SOURCE_DIR}/systemd/saccade.sysusers DESTINATION ${CMAKE_INSTALL_PREFIX}/lib/sysusers.d RENAME saccade.conf)
-install(FILES ${PROJECT_SOURCE_DIR}/systemd/saccade.tmpfiles DESTINATION ${CMAKE_INSTALL_PREFIX}/lib/tmpfiles.d RENAME saccade.conf)
-install(FILES ${PROJECT_SOURCE_DIR}/config/sim.yaml DESTINATION ${CMAKE_INSTALL_FULL_SYSCONFDIR}/saccade)
-# The unit's configuration starts as the simulator's; edit it (or copy robot.yaml over it).
-install(FILES ${PROJECT_SOURCE_DIR}/config/sim.yaml DESTINATION ${CMAKE_INSTALL_FULL_SYSCONFDIR}/saccade RENAME saccaded.yaml)
-foreach(extra robot.yaml scenes)
-  if(EXISTS ${PROJECT_SOURCE_DIR}/config/${extra})
-    if(IS_DIRECTORY ${PROJECT_SOURCE_DIR}/config/${extra})
-      install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/${extra} DESTINATION ${CMAKE_INSTALL_FULL_SYSCONFDIR}/saccade)
-    else()
-      install(FILES ${PROJECT_SOURCE_DIR}/config/${extra} DESTINATION ${CMAKE_INSTALL_FULL_SYSCONFDIR}/saccade)
-    endif()
-  endif()
-endforeach()
+list(REMOVE_DUPLICATES _scene_images)
+install(DIRECTORY ${CMAKE_BINARY_DIR}/share/scenes DESTINATION ${CMAKE_INSTALL_DATADIR}/saccade)
+install(FILES ${_scene_images} DESTINATION ${CMAKE_INSTALL_DATADIR}/saccade/images)
+# Where each image comes from; the licences are quoted in debian/copyright.
+install(FILES ${PROJECT_SOURCE_DIR}/tests/data/PROVENANCE.md DESTINATION ${CMAKE_INSTALL_DOCDIR}/images)
+
+# Units, sysusers.d, tmpfiles.d and /etc/saccade/saccaded.yaml: their paths are worked out when
+# `cmake --install` runs, from the prefix given then (cmake/install_layout.cmake), so that
+# `cmake --install build --prefix /usr` writes units naming /usr/sbin/saccaded and a
+# configuration in /etc/saccade whatever prefix the build was configured with.
+set(SACCADE_SYSTEMD_UNITDIR "" CACHE STRING
+  "where the units go (empty: /lib/systemd/system for prefix /usr or /, else <prefix>/lib/systemd/system)")
+install(CODE "
+  set(SACCADE_SOURCE_DIR \"${PROJECT_SOURCE_DIR}\")
+  set(SACCADE_BINARY_DIR \"${CMAKE_BINARY_DIR}\")
+  set(SACCADE_SBINDIR \"${CMAKE_INSTALL_SBINDIR}\")
+  set(SACCADE_SYSCONFDIR \"${CMAKE_INSTALL_SYSCONFDIR}\")
+  set(SACCADE_DATADIR \"${CMAKE_INSTALL_DATADIR}\")
+  set(SACCADE_DOCDIR \"${CMAKE_INSTALL_DOCDIR}\")
+  set(SACCADE_SYSTEMD_UNITDIR \"${SACCADE_SYSTEMD_UNITDIR}\")
+  include(\"${PROJECT_SOURCE_DIR}/cmake/install_layout.cmake\")
+")

@@ -1,0 +1,59 @@
+# bash completion for saccadectl (installed as /usr/share/bash-completion/completions/saccadectl)
+_saccadectl() {
+  local cur prev words cword
+  _init_completion || return
+  local commands="status search stop pause resume config version results weights snapshot base-confirm watch"
+  local global="-s --socket --json --timeout --version --help"
+  case $prev in
+    -s | --socket)
+      _filedir
+      return
+      ;;
+    --timeout | -n | --count | --views | --heading | --reason | --set)
+      return
+      ;;
+    --strategy)
+      COMPREPLY=($(compgen -W "B0T0K0 B1T0K0 B1T1K0 B1T1K1 B1T1K1D" -- "$cur"))
+      return
+      ;;
+  esac
+  local i cmd=""
+  for ((i = 1; i < cword; i++)); do
+    case ${words[i]} in
+      -s | --socket | --timeout) ((i++)) ;;
+      -*) ;;
+      *)
+        cmd=${words[i]}
+        break
+        ;;
+    esac
+  done
+  case $cmd in
+    "")
+      if [[ $cur == -* ]]; then
+        COMPREPLY=($(compgen -W "$global" -- "$cur"))
+      else
+        COMPREPLY=($(compgen -W "$commands" -- "$cur"))
+      fi
+      ;;
+    search)
+      if [[ $cur == -* ]]; then
+        COMPREPLY=($(compgen -W "-n --count --strategy --views --wait $global" -- "$cur"))
+      else
+        _filedir '@(png|PNG|jpg|JPG|jpeg|JPEG|bmp|BMP|tif|tiff|TIF|TIFF|webp|ppm|pgm|exr)'
+      fi
+      ;;
+    snapshot)
+      if [[ $cur == -* ]]; then
+        COMPREPLY=($(compgen -W "$global" -- "$cur"))
+      else
+        _filedir -d
+      fi
+      ;;
+    weights) COMPREPLY=($(compgen -W "--set $global" -- "$cur")) ;;
+    watch) COMPREPLY=($(compgen -W "--count $global" -- "$cur")) ;;
+    base-confirm) COMPREPLY=($(compgen -W "--heading --failed --reason $global" -- "$cur")) ;;
+    *) COMPREPLY=($(compgen -W "$global" -- "$cur")) ;;
+  esac
+}
+complete -F _saccadectl saccadectl
