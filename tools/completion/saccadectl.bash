@@ -13,7 +13,7 @@ _saccadectl() {
       return
       ;;
     --strategy)
-      COMPREPLY=($(compgen -W "B0T0K0 B1T0K0 B1T1K0 B1T1K1 B1T1K1D" -- "$cur"))
+      mapfile -t COMPREPLY < <(compgen -W "B0T0K0 B1T0K0 B1T1K0 B1T1K1 B1T1K1D" -- "$cur")
       return
       ;;
   esac
@@ -31,29 +31,29 @@ _saccadectl() {
   case $cmd in
     "")
       if [[ $cur == -* ]]; then
-        COMPREPLY=($(compgen -W "$global" -- "$cur"))
+        mapfile -t COMPREPLY < <(compgen -W "$global" -- "$cur")
       else
-        COMPREPLY=($(compgen -W "$commands" -- "$cur"))
+        mapfile -t COMPREPLY < <(compgen -W "$commands" -- "$cur")
       fi
       ;;
     search)
       if [[ $cur == -* ]]; then
-        COMPREPLY=($(compgen -W "-n --count --strategy --views --wait $global" -- "$cur"))
+        mapfile -t COMPREPLY < <(compgen -W "-n --count --strategy --views --wait $global" -- "$cur")
       else
         _filedir '@(png|PNG|jpg|JPG|jpeg|JPEG|bmp|BMP|tif|tiff|TIF|TIFF|webp|ppm|pgm|exr)'
       fi
       ;;
     snapshot)
       if [[ $cur == -* ]]; then
-        COMPREPLY=($(compgen -W "$global" -- "$cur"))
+        mapfile -t COMPREPLY < <(compgen -W "$global" -- "$cur")
       else
         _filedir -d
       fi
       ;;
-    weights) COMPREPLY=($(compgen -W "--set $global" -- "$cur")) ;;
-    watch) COMPREPLY=($(compgen -W "--count $global" -- "$cur")) ;;
-    base-confirm) COMPREPLY=($(compgen -W "--heading --failed --reason $global" -- "$cur")) ;;
-    *) COMPREPLY=($(compgen -W "$global" -- "$cur")) ;;
+    weights) mapfile -t COMPREPLY < <(compgen -W "--set $global" -- "$cur") ;;
+    watch) mapfile -t COMPREPLY < <(compgen -W "--count $global" -- "$cur") ;;
+    base-confirm) mapfile -t COMPREPLY < <(compgen -W "--heading --failed --reason $global" -- "$cur") ;;
+    *) mapfile -t COMPREPLY < <(compgen -W "$global" -- "$cur") ;;
   esac
 }
 complete -F _saccadectl saccadectl
