@@ -67,10 +67,10 @@ endif()
 # Manual pages, bash completion and the documentation (the Debian package installs these too).
 install(FILES docs/man/saccaded.8 DESTINATION ${CMAKE_INSTALL_MANDIR}/man8)
 install(FILES docs/man/saccaded.yaml.5 DESTINATION ${CMAKE_INSTALL_MANDIR}/man5)
-install(FILES docs/man/saccadectl.1 docs/man/saccade-bench.1 docs/man/saccade-ptu-sim.1
+install(FILES docs/man/saccadectl.1 docs/man/saccade-bench.1 docs/man/saccade-ptu-sim.1 docs/man/saccade-calib.1
   DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 install(FILES tools/completion/saccadectl.bash DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions
   RENAME saccadectl)
 install(FILES README.md docs/architecture.md docs/config.md docs/drivers-camera.md docs/drivers-ptu.md
-  docs/model.md docs/packaging.md docs/protocol.md docs/results.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+  docs/calibration.md docs/model.md docs/packaging.md docs/protocol.md docs/results.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(DIRECTORY docs/img DESTINATION ${CMAKE_INSTALL_DOCDIR})

@@ -2,14 +2,14 @@
 _saccadectl() {
   local cur prev words cword
   _init_completion || return
-  local commands="status search stop pause resume config version results weights snapshot base-confirm watch"
+  local commands="status search stop pause resume config version results metrics weights snapshot view base-confirm watch"
   local global="-s --socket --json --timeout --version --help"
   case $prev in
     -s | --socket)
       _filedir
       return
       ;;
-    --timeout | -n | --count | --views | --heading | --reason | --set)
+    --timeout | -n | --count | --views | --heading | --reason | --set | --every)
       return
       ;;
     --strategy)
@@ -46,6 +46,13 @@ _saccadectl() {
     snapshot)
       if [[ $cur == -* ]]; then
         mapfile -t COMPREPLY < <(compgen -W "$global" -- "$cur")
+      else
+        _filedir -d
+      fi
+      ;;
+    view)
+      if [[ $cur == -* ]]; then
+        mapfile -t COMPREPLY < <(compgen -W "--watch --every --count $global" -- "$cur")
       else
         _filedir -d
       fi
