@@ -450,6 +450,7 @@ void readFaults(MapReader& r, FaultsConfig& fc) {
     f.number("verify_timeout_s", fc.recovery.verify_timeout_s, 0.01, 3600);
     f.number("maps_timeout_s", fc.recovery.maps_timeout_s, 0.01, 3600);
     f.number("heartbeat_loss_s", fc.recovery.heartbeat_loss_s, 0, 60);
+    f.number("ptu_reconnect_s", fc.recovery.ptu_reconnect_s, 0, 600);
   });
 }
 

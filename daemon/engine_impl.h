@@ -206,7 +206,7 @@ class Engine final : public SearchEngine {
   std::string teleError();
   void samplePose();
   void publishPtu();
-  std::string ensureActive();
+  std::string ensureActive(Worker& w);
   void ptuFault(const MechJob& job, const pantilt::PtuError& e, const std::string& what);
   bool nextJob(Preempt& preempt);
   void moveJob(Worker& w, const MechJob& job, Preempt& preempt);

@@ -379,11 +379,22 @@ void Engine::publishPtu() {
 }
 
 // Brings a faulted or powered-off PTU back to Active; "" or why not.
-std::string Engine::ensureActive() {
+std::string Engine::ensureActive(Worker& w) {
   using S = pantilt::PtuState;
   auto& ptu = *dev_.ptu;
   if (ptu.state() == S::Fault) {
-    if (auto r = ptu.recover(); !r) return "recover: " + r.error().message();
+    auto r = ptu.recover();
+    // A lost link (a drive's Modbus TCP server restarting, a re-plugged cable) is re-tried for
+    // faults.recovery.ptu_reconnect_s before the move faults: the recovery policy's retry would
+    // otherwise spend itself at once on a link that is seconds from coming back.
+    const auto give_up =
+        SteadyClk::now() + std::chrono::duration_cast<SteadyClk::duration>(
+                               std::chrono::duration<double>(pipelineConfig()->faults.recovery.ptu_reconnect_s));
+    while (!r && r.error().code == pantilt::PtuErrorCode::Link && SteadyClk::now() < give_up) {
+      if (!pause(w, 0.25)) return "stopping";
+      r = ptu.recover();
+    }
+    if (!r) return "recover: " + r.error().message();
     spdlog::warn("{}: recovered from fault", ptu_name_);
   }
   if (ptu.state() == S::Inactive) {
@@ -438,7 +449,7 @@ bool Engine::nextJob(Preempt& preempt) {
 void Engine::moveJob(Worker& w, const MechJob& job, Preempt& preempt) {
   auto& ptu = *dev_.ptu;
   const auto& clock = *dev_.clock;
-  if (auto e = ensureActive(); !e.empty())
+  if (auto e = ensureActive(w); !e.empty())
     return ptuFault(job, ptu.lastFault().value_or(pantilt::PtuError{pantilt::PtuErrorCode::WrongState, e}),
                     ptu_name_ + ": " + e);
   const double t0 = clock.now();

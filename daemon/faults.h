@@ -53,6 +53,7 @@ struct RecoveryConfig {
   double verify_timeout_s = 30;   // a verification longer than this skips the candidate
   double maps_timeout_s = 20;     // no maps this long after a request: cameras Fault
   double heartbeat_loss_s = 0.2;  // how long a silent drive is waited for before Fault
+  double ptu_reconnect_s = 3;     // real seconds a lost PTU link is re-tried before the move faults
 };
 
 struct FaultsConfig {
