@@ -117,8 +117,8 @@ void reload(const std::string& path, ConfigStore& store, Controller& controller)
   notify::reloaded("running; configuration reloaded");
 }
 
-int run(int argc, char** argv) {
-  CLI::App app{"saccaded: active multi-focal vision search daemon"};
+// What the command line asks for.
+struct CommandLine {
   std::string config_path = defaultConfigPath();
   std::string socket_override;
   bool check_only = false;
@@ -128,47 +128,133 @@ int run(int argc, char** argv) {
   bool exit_when_done = false;
   std::string output_dir;
   bool print_version = false;
-  app.add_option("-c,--config", config_path, "configuration file (YAML)");
-  app.add_option("--socket", socket_override, "control socket path (overrides control.socket)");
-  app.add_flag("--check-config", check_only, "validate the configuration and exit (0 good, 78 bad)");
-  app.add_flag("--version", print_version, "print the version and exit");
-  app.add_option("--search", search_sample,
+};
+
+// -1 to go on, else the exit code (--help, --version, a bad option).
+int parseCommandLine(int argc, char** argv, CommandLine& cl) {
+  CLI::App app{"saccaded: active multi-focal vision search daemon"};
+  app.add_option("-c,--config", cl.config_path, "configuration file (YAML)");
+  app.add_option("--socket", cl.socket_override, "control socket path (overrides control.socket)");
+  app.add_flag("--check-config", cl.check_only, "validate the configuration and exit (0 good, 78 bad)");
+  app.add_flag("--version", cl.print_version, "print the version and exit");
+  app.add_option("--search", cl.search_sample,
                  "start a search at once for this sample image ('scene': the scene's sample)");
-  app.add_option("--count", search_count, "objects to find with --search (default: the scene's targets)")
+  app.add_option("--count", cl.search_count, "objects to find with --search (default: the scene's targets)")
       ->check(CLI::Range(0, 1000));
-  app.add_option("--strategy", search_strategy, "strategy for --search (default search.strategy)")
+  app.add_option("--strategy", cl.search_strategy, "strategy for --search (default search.strategy)")
       ->check(CLI::IsMember(attention::strategyNames()));
-  app.add_flag("--exit-when-done", exit_when_done, "exit with a summary when the search ends");
-  app.add_option("--output", output_dir, "write the pictures of the search here when it ends");
+  app.add_flag("--exit-when-done", cl.exit_when_done, "exit with a summary when the search ends");
+  app.add_option("--output", cl.output_dir, "write the pictures of the search here when it ends");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? EX_OK : EX_USAGE;
   }
-  if (print_version) {
+  if (cl.print_version) {
     std::printf("saccaded %s (protocol 1)\n", SACCADE_VERSION);
     return EX_OK;
   }
+  return -1;
+}
+
+// --check-config: every check start-up runs before it opens a device.
+int checkOnly(const Config& config, const std::string& path) {
+  // Every check start-up runs before it opens a device (issue 18: an empty file, a socket path
+  // too long to bind and a scene that is no scene passed here, then start-up refused them;
+  // issue 16: a scene image missing under partly simulated drivers or mock hardware).
+  if (const std::string err = checkStartup(config); !err.empty()) {
+    std::fprintf(stderr, "saccaded: bad configuration: %s\n", err.c_str());
+    return kExitConfig;
+  }
+  std::printf("%s: configuration is valid\n", path.c_str());
+  return EX_OK;
+}
+
+// SIGTERM, SIGINT and SIGHUP blocked in every thread (they inherit the mask), taken by the main
+// thread with sigtimedwait; SIGPIPE ignored.
+sigset_t blockSignals() {
+  sigset_t signals;
+  sigemptyset(&signals);
+  for (int s : {SIGTERM, SIGINT, SIGHUP}) sigaddset(&signals, s);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  ::signal(SIGPIPE, SIG_IGN);
+  return signals;
+}
+
+// --search: the same path as a client's request, from a client id no connection has.
+void searchFromCommandLine(const CommandLine& cl, Controller& controller) {
+  if (cl.search_sample.empty()) return;
+  nlohmann::json body = {{"v", 1}, {"cmd", "search"}, {"count", cl.search_count}};
+  body["sample"] = cl.search_sample == "scene" ? std::string() : std::filesystem::absolute(cl.search_sample).string();
+  if (!cl.search_strategy.empty()) body["strategy"] = cl.search_strategy;
+  protocol::Request r{protocol::Command::Search, nullptr, body};
+  ControlRequest cr{~std::uint64_t{0}, 0, std::move(r), true};
+  cr.uid = ::geteuid();
+  cr.gid = ::getegid();
+  if (!controller.inbox().push(std::move(cr))) spdlog::error("--search: controller queue full");
+}
+
+// The main thread until a signal or --exit-when-done: WATCHDOG=1 only while every heartbeat is
+// fresh, SIGHUP reloads. The exit code.
+int supervise(const CommandLine& cl, const sigset_t& signals, const Config& config, ThreadGroup& threads,
+              ConfigStore& store, Controller& controller) {
+  const auto wd = notify::watchdogInterval();
+  const auto heartbeat_timeout = std::chrono::duration_cast<std::chrono::nanoseconds>(
+      std::chrono::duration<double>(config.threads.heartbeat_timeout_s));
+  auto tick = std::chrono::milliseconds(200);
+  if (wd.count() > 0) tick = std::min(tick, std::chrono::duration_cast<std::chrono::milliseconds>(wd / 4));
+  if (tick.count() < 10) tick = std::chrono::milliseconds(10);
+  bool stale_reported = false;
+  int exit_code = EX_OK;
+  for (;;) {
+    timespec ts{static_cast<time_t>(tick.count() / 1000), static_cast<long>((tick.count() % 1000) * 1000000)};
+    const int sig = sigtimedwait(&signals, nullptr, &ts);
+    if (sig == SIGTERM || sig == SIGINT) {
+      spdlog::info("{}: stopping", sig == SIGTERM ? "SIGTERM" : "SIGINT");
+      break;
+    }
+    if (sig == SIGHUP) reload(cl.config_path, store, controller);
+    if (cl.exit_when_done && controller.searchEnded()) {
+      auto [result, state] = controller.lastResult();
+      std::printf("%s\n", result.dump(2).c_str());
+      spdlog::info("search ended ({}); exiting (--exit-when-done)", state);
+      if (state == "failed") exit_code = EX_SOFTWARE;
+      // --output asked for the pictures: a run that could not write them did not do its job
+      // (a full disk once exited 0 here, issue 18).
+      else if (result.contains("pictures_error"))
+        exit_code = EX_CANTCREAT;
+      break;
+    }
+
+    const auto stale = threads.stale(heartbeat_timeout);
+    if (stale.empty()) {
+      if (wd.count() > 0) notify::watchdog();
+      if (stale_reported) spdlog::info("all thread heartbeats are fresh again");
+      stale_reported = false;
+    } else if (!stale_reported) {
+      std::string names;
+      for (const auto& n : stale) names += (names.empty() ? "" : ", ") + n;
+      logging::event("fault", "thread heartbeat stale: " + names + "; withholding WATCHDOG=1", {{"threads", names}},
+                     logging::Level::Error);
+      stale_reported = true;
+    }
+  }
+  return exit_code;
+}
+
+int run(int argc, char** argv) {
+  CommandLine cl;
+  if (int rc = parseCommandLine(argc, argv, cl); rc >= 0) return rc;
 
   Config config;
   try {
-    config = loadConfig(config_path);
+    config = loadConfig(cl.config_path);
   } catch (const ConfigError& e) {
     std::fprintf(stderr, "saccaded: bad configuration: %s\n", e.what());
     return kExitConfig;
   }
-  if (!socket_override.empty()) config.control.socket = socket_override;
-  if (check_only) {
-    // Every check start-up runs before it opens a device (issue 18: an empty file, a socket path
-    // too long to bind and a scene that is no scene passed here, then start-up refused them;
-    // issue 16: a scene image missing under partly simulated drivers or mock hardware).
-    if (const std::string err = checkStartup(config); !err.empty()) {
-      std::fprintf(stderr, "saccaded: bad configuration: %s\n", err.c_str());
-      return kExitConfig;
-    }
-    std::printf("%s: configuration is valid\n", config_path.c_str());
-    return EX_OK;
-  }
+  if (!cl.socket_override.empty()) config.control.socket = cl.socket_override;
+  if (cl.check_only) return checkOnly(config, cl.config_path);
 
   // Before any thread: each thread that allocates would otherwise get a malloc arena of its own
   // (up to 8 per CPU), each holding the high-water mark of its SIFT scratch (docs/results.md, Soak).
@@ -176,12 +262,7 @@ int run(int argc, char** argv) {
   const bool arenas_set = config.threads.malloc_arenas > 0 && std::getenv("MALLOC_ARENA_MAX") == nullptr &&
                           ::mallopt(M_ARENA_MAX, config.threads.malloc_arenas) == 1;
 
-  // Signals are taken synchronously by the main thread; every thread inherits the mask.
-  sigset_t signals;
-  sigemptyset(&signals);
-  for (int s : {SIGTERM, SIGINT, SIGHUP}) sigaddset(&signals, s);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
-  ::signal(SIGPIPE, SIG_IGN);
+  sigset_t signals = blockSignals();
 
   logging::setup(config.logging);
   spdlog::info("saccaded {} starting with {}", SACCADE_VERSION, config.path);
@@ -219,7 +300,7 @@ int run(int argc, char** argv) {
                                           }},
                         std::move(engine));
   controller.start();
-  if (!output_dir.empty()) controller.setPicturesDir(std::filesystem::absolute(output_dir).string());
+  if (!cl.output_dir.empty()) controller.setPicturesDir(std::filesystem::absolute(cl.output_dir).string());
 
   auto listener = openListener(config.control, group);
   if (!listener) {
@@ -240,60 +321,9 @@ int run(int argc, char** argv) {
   spdlog::info("ready: control socket {}{}", config.control.socket, listener->from_systemd ? " (from systemd)" : "");
   notify::ready("idle");
 
-  if (!search_sample.empty()) {
-    // The same path as a client's request, from a client id no connection has.
-    nlohmann::json body = {{"v", 1}, {"cmd", "search"}, {"count", search_count}};
-    body["sample"] = search_sample == "scene" ? std::string() : std::filesystem::absolute(search_sample).string();
-    if (!search_strategy.empty()) body["strategy"] = search_strategy;
-    protocol::Request r{protocol::Command::Search, nullptr, body};
-    ControlRequest cr{~std::uint64_t{0}, 0, std::move(r), true};
-    cr.uid = ::geteuid();
-    cr.gid = ::getegid();
-    if (!controller.inbox().push(std::move(cr))) spdlog::error("--search: controller queue full");
-  }
+  searchFromCommandLine(cl, controller);
 
-  // Supervisor: WATCHDOG=1 only while every heartbeat is fresh.
-  const auto wd = notify::watchdogInterval();
-  const auto heartbeat_timeout = std::chrono::duration_cast<std::chrono::nanoseconds>(
-      std::chrono::duration<double>(config.threads.heartbeat_timeout_s));
-  auto tick = std::chrono::milliseconds(200);
-  if (wd.count() > 0) tick = std::min(tick, std::chrono::duration_cast<std::chrono::milliseconds>(wd / 4));
-  if (tick.count() < 10) tick = std::chrono::milliseconds(10);
-  bool stale_reported = false;
-  int exit_code = EX_OK;
-  for (;;) {
-    timespec ts{static_cast<time_t>(tick.count() / 1000), static_cast<long>((tick.count() % 1000) * 1000000)};
-    const int sig = sigtimedwait(&signals, nullptr, &ts);
-    if (sig == SIGTERM || sig == SIGINT) {
-      spdlog::info("{}: stopping", sig == SIGTERM ? "SIGTERM" : "SIGINT");
-      break;
-    }
-    if (sig == SIGHUP) reload(config_path, store, controller);
-    if (exit_when_done && controller.searchEnded()) {
-      auto [result, state] = controller.lastResult();
-      std::printf("%s\n", result.dump(2).c_str());
-      spdlog::info("search ended ({}); exiting (--exit-when-done)", state);
-      if (state == "failed") exit_code = EX_SOFTWARE;
-      // --output asked for the pictures: a run that could not write them did not do its job
-      // (a full disk once exited 0 here, issue 18).
-      else if (result.contains("pictures_error"))
-        exit_code = EX_CANTCREAT;
-      break;
-    }
-
-    const auto stale = threads.stale(heartbeat_timeout);
-    if (stale.empty()) {
-      if (wd.count() > 0) notify::watchdog();
-      if (stale_reported) spdlog::info("all thread heartbeats are fresh again");
-      stale_reported = false;
-    } else if (!stale_reported) {
-      std::string names;
-      for (const auto& n : stale) names += (names.empty() ? "" : ", ") + n;
-      logging::event("fault", "thread heartbeat stale: " + names + "; withholding WATCHDOG=1", {{"threads", names}},
-                     logging::Level::Error);
-      stale_reported = true;
-    }
-  }
+  const int exit_code = supervise(cl, signals, config, threads, store, controller);
 
   // Shutdown in reverse: stop the search and the PTU, then the threads, then the log.
   notify::stopping();

@@ -126,14 +126,10 @@ struct StereoArgs {
   bool json = false;
 };
 
-int runStereo(const StereoArgs& a) {
-  BoardSpec board;
-  if (!parseBoard(a.board, board.inner)) {
-    std::cerr << "saccade-calib: --board " << a.board << ": expected COLSxROWS inner corners, e.g. 9x6\n";
-    return kUsage;
-  }
-  board.square = a.square;
-  std::vector<std::pair<std::string, std::string>> pairs;
+using Pairs = std::vector<std::pair<std::string, std::string>>;
+
+// The image pairs --list or --left/--right name; -1, or the exit code.
+int collectPairs(const StereoArgs& a, Pairs& pairs) {
   if (!a.list.empty()) {
     std::string error;
     pairs = readList(a.list, error);
@@ -150,11 +146,13 @@ int runStereo(const StereoArgs& a) {
     }
     for (std::size_t i = 0; i < l.size(); ++i) pairs.emplace_back(l[i], r[i]);
   }
-  const Detector detector = a.detector == "classic" ? Detector::Classic : Detector::Sector;
-  std::vector<CornerPair> views;
-  std::vector<std::size_t> used;  // index into pairs
-  cv::Size size;
-  nlohmann::json report = {{"pairs", nlohmann::json::array()}};
+  return -1;
+}
+
+// The board in both images of each pair; pairs without it are skipped (and named). -1, or the
+// exit code.
+int findCorners(const Pairs& pairs, const BoardSpec& board, Detector detector, std::vector<CornerPair>& views,
+                std::vector<std::size_t>& used, cv::Size& size) {
   for (std::size_t i = 0; i < pairs.size(); ++i) {
     const cv::Mat l = cv::imread(pairs[i].first, cv::IMREAD_GRAYSCALE);
     const cv::Mat r = cv::imread(pairs[i].second, cv::IMREAD_GRAYSCALE);
@@ -182,6 +180,48 @@ int runStereo(const StereoArgs& a) {
     views.push_back({*cl, *cr});
     used.push_back(i);
   }
+  return -1;
+}
+
+// --out: each used pair rectified, with its corners, and the report. -1, or the exit code.
+int writePictures(const StereoArgs& a, const Pairs& pairs, const std::vector<CornerPair>& views,
+                  const std::vector<std::size_t>& used, const saccade::calib::StereoCalibration& c,
+                  const nlohmann::json& report) {
+  if (a.out_dir.empty()) return -1;
+  std::error_code ec;
+  fs::create_directories(a.out_dir, ec);
+  const saccade::camera::StereoRectifier rect(c);
+  for (std::size_t k = 0; k < views.size(); ++k) {
+    const auto& [lp, rp] = pairs[used[k]];
+    const cv::Mat l = cv::imread(lp, cv::IMREAD_COLOR), r = cv::imread(rp, cv::IMREAD_COLOR);
+    const cv::Mat pic = rectifiedPicture(rect, l, r, saccade::calib::rectifyPoints(c, 0, views[k].left),
+                                         saccade::calib::rectifyPoints(c, 1, views[k].right));
+    const std::string name = (fs::path(a.out_dir) / ("rectified_" + fs::path(lp).stem().string() + ".png")).string();
+    if (!cv::imwrite(name, pic, {cv::IMWRITE_PNG_COMPRESSION, 9})) {
+      std::cerr << "saccade-calib: cannot write " << name << "\n";
+      return kCantCreate;
+    }
+  }
+  std::ofstream(fs::path(a.out_dir) / "report.json") << report.dump(2) << "\n";
+  if (!a.json) std::printf("wrote %zu rectified pairs and report.json to %s\n", views.size(), a.out_dir.c_str());
+  return -1;
+}
+
+int runStereo(const StereoArgs& a) {
+  BoardSpec board;
+  if (!parseBoard(a.board, board.inner)) {
+    std::cerr << "saccade-calib: --board " << a.board << ": expected COLSxROWS inner corners, e.g. 9x6\n";
+    return kUsage;
+  }
+  board.square = a.square;
+  Pairs pairs;
+  if (int rc = collectPairs(a, pairs); rc >= 0) return rc;
+  const Detector detector = a.detector == "classic" ? Detector::Classic : Detector::Sector;
+  std::vector<CornerPair> views;
+  std::vector<std::size_t> used;  // index into pairs
+  cv::Size size;
+  nlohmann::json report = {{"pairs", nlohmann::json::array()}};
+  if (int rc = findCorners(pairs, board, detector, views, used, size); rc >= 0) return rc;
   if (views.size() < 3) {
     std::cerr << "saccade-calib: the board was found in " << views.size() << " of " << pairs.size()
               << " pairs; at least 3 are needed (10-20 at varied distances and tilts are better)\n";
@@ -255,24 +295,7 @@ int runStereo(const StereoArgs& a) {
     }
     if (!a.json) std::printf("wrote %s\n", a.output.c_str());
   }
-  if (!a.out_dir.empty()) {
-    std::error_code ec;
-    fs::create_directories(a.out_dir, ec);
-    const saccade::camera::StereoRectifier rect(c);
-    for (std::size_t k = 0; k < views.size(); ++k) {
-      const auto& [lp, rp] = pairs[used[k]];
-      const cv::Mat l = cv::imread(lp, cv::IMREAD_COLOR), r = cv::imread(rp, cv::IMREAD_COLOR);
-      const cv::Mat pic = rectifiedPicture(rect, l, r, saccade::calib::rectifyPoints(c, 0, views[k].left),
-                                           saccade::calib::rectifyPoints(c, 1, views[k].right));
-      const std::string name = (fs::path(a.out_dir) / ("rectified_" + fs::path(lp).stem().string() + ".png")).string();
-      if (!cv::imwrite(name, pic, {cv::IMWRITE_PNG_COMPRESSION, 9})) {
-        std::cerr << "saccade-calib: cannot write " << name << "\n";
-        return kCantCreate;
-      }
-    }
-    std::ofstream(fs::path(a.out_dir) / "report.json") << report.dump(2) << "\n";
-    if (!a.json) std::printf("wrote %zu rectified pairs and report.json to %s\n", views.size(), a.out_dir.c_str());
-  }
+  if (int rc = writePictures(a, pairs, views, used, c, report); rc >= 0) return rc;
   return 0;
 }
 
