@@ -1,6 +1,6 @@
 # Integration tests: the real saccaded and saccadectl binaries over a temporary socket.
 saccade_add_test(test_daemon_integration
-  SOURCES test_daemon.cpp test_hostile.cpp test_saccadectl.cpp test_operator.cpp daemon_harness.cpp
+  SOURCES test_daemon.cpp test_daemon_search.cpp test_hostile.cpp test_saccadectl.cpp test_operator.cpp daemon_harness.cpp
   LIBS nlohmann_json::nlohmann_json Threads::Threads opencv_imgcodecs opencv_imgproc opencv_core
   LABELS integration)
 add_dependencies(test_daemon_integration saccaded saccadectl)
