@@ -44,28 +44,48 @@ CameraConfig parseOne(const YAML::Node& node, const std::string& name, const std
       return static_cast<std::uint32_t>(x);
     };
     auto i32 = [&] { return scalar<std::int32_t>(where, v, k); };
-    if (key == "device") c.device = scalar<std::string>(where, v, k);
-    else if (key == "width") c.width = u32();
-    else if (key == "height") c.height = u32();
-    else if (key == "fps") c.fps = scalar<double>(where, v, k);
+    if (key == "device")
+      c.device = scalar<std::string>(where, v, k);
+    else if (key == "width")
+      c.width = u32();
+    else if (key == "height")
+      c.height = u32();
+    else if (key == "fps")
+      c.fps = scalar<double>(where, v, k);
     else if (key == "format") {
       const auto f = scalar<std::string>(where, v, k);
-      if (f == "mjpeg") c.format = PixelFormat::Mjpeg;
-      else if (f == "yuyv") c.format = PixelFormat::Yuyv;
-      else fail(where, v, k, "'" + f + "' is not one of mjpeg, yuyv");
-    } else if (key == "buffers") c.buffers = u32();
-    else if (key == "accept_other_size") c.accept_other_size = scalar<bool>(where, v, k);
-    else if (key == "exposure") c.exposure = i32();
-    else if (key == "gain") c.gain = i32();
-    else if (key == "white_balance") c.white_balance = i32();
-    else if (key == "watchdog_ms") c.watchdog_ms = u32();
-    else if (key == "reopen_backoff_ms") c.reopen_backoff_ms = u32();
-    else if (key == "reopen_backoff_max_ms") c.reopen_backoff_max_ms = u32();
-    else if (key == "usb_reset_after") c.usb_reset_after = u32();
-    else if (key == "max_recovery_attempts") c.max_recovery_attempts = u32();
-    else if (key == "max_timestamp_age_ms") c.max_timestamp_age_ms = u32();
-    else if (key == "mjpeg_strict") c.mjpeg_strict = scalar<bool>(where, v, k);
-    else fail(where, kv.first, k, "unknown key");
+      if (f == "mjpeg")
+        c.format = PixelFormat::Mjpeg;
+      else if (f == "yuyv")
+        c.format = PixelFormat::Yuyv;
+      else
+        fail(where, v, k, "'" + f + "' is not one of mjpeg, yuyv");
+    } else if (key == "buffers")
+      c.buffers = u32();
+    else if (key == "accept_other_size")
+      c.accept_other_size = scalar<bool>(where, v, k);
+    else if (key == "exposure")
+      c.exposure = i32();
+    else if (key == "gain")
+      c.gain = i32();
+    else if (key == "white_balance")
+      c.white_balance = i32();
+    else if (key == "watchdog_ms")
+      c.watchdog_ms = u32();
+    else if (key == "reopen_backoff_ms")
+      c.reopen_backoff_ms = u32();
+    else if (key == "reopen_backoff_max_ms")
+      c.reopen_backoff_max_ms = u32();
+    else if (key == "usb_reset_after")
+      c.usb_reset_after = u32();
+    else if (key == "max_recovery_attempts")
+      c.max_recovery_attempts = u32();
+    else if (key == "max_timestamp_age_ms")
+      c.max_timestamp_age_ms = u32();
+    else if (key == "mjpeg_strict")
+      c.mjpeg_strict = scalar<bool>(where, v, k);
+    else
+      fail(where, kv.first, k, "unknown key");
   }
   if (const auto problems = c.validate(); !problems.empty()) fail(where, node, prefix, problems.front());
   return c;
@@ -152,8 +172,7 @@ calib::StereoCalibration parseRectification(const YAML::Node& node, const std::s
   for (const auto& kv : node) {
     const std::string key = kv.first.as<std::string>();
     if (!known.count(key))
-      fail(where, kv.first, prefix + "." + key,
-           "unknown key (image_size, left, right, rotation, translation_m)");
+      fail(where, kv.first, prefix + "." + key, "unknown key (image_size, left, right, rotation, translation_m)");
   }
   for (const char* key : {"image_size", "left", "right", "rotation", "translation_m"})
     if (!node[key]) fail(where, node, prefix + "." + key, "missing");
@@ -230,7 +249,8 @@ CameraRigConfig parseCameraRig(const YAML::Node& camera, const std::string& wher
   if (!camera || !camera.IsMap()) fail(where, camera, "camera", "expected a mapping with left, right, tele");
   CameraRigConfig rig;
   if (camera["side_by_side"]) rig.side_by_side = scalar<bool>(where, camera["side_by_side"], "camera.side_by_side");
-  if (!camera["left"]) fail(where, camera, "camera.left", "missing (the wide-angle left camera, or the side-by-side device)");
+  if (!camera["left"])
+    fail(where, camera, "camera.left", "missing (the wide-angle left camera, or the side-by-side device)");
   rig.left = parseOne(camera["left"], "left", where);
   if (camera["right"]) {
     if (rig.side_by_side) fail(where, camera["right"], "camera.right", "not used with side_by_side: true");

@@ -22,7 +22,7 @@ class CameraConfigError : public std::runtime_error {
 };
 
 struct CameraRigConfig {
-  bool side_by_side = false;      // true: `left` is one device whose frames are left | right
+  bool side_by_side = false;  // true: `left` is one device whose frames are left | right
   CameraConfig left;
   std::optional<CameraConfig> right;  // absent with side_by_side
   std::optional<CameraConfig> tele;

@@ -89,8 +89,8 @@ GrabResult StereoGrabber::grabPair(StereoFrame& out, std::int64_t deadline) {
       if (const GrabResult r = grabSide(*right_, pending_right_, deadline); r != GrabResult::Ok) return r;
       have_right_ = true;
     }
-    switch (decidePair(pending_left_.timestamp_ns, pending_right_.timestamp_ns, tolerance_ns_,
-                       left_period_ns_, right_period_ns_)) {
+    switch (decidePair(pending_left_.timestamp_ns, pending_right_.timestamp_ns, tolerance_ns_, left_period_ns_,
+                       right_period_ns_)) {
       case PairDecision::DropLeft:
         have_left_ = false;
         unpaired_left_.fetch_add(1, std::memory_order_relaxed);

@@ -26,9 +26,9 @@ struct StereoFrame {
 
 struct StereoCounters {
   std::uint64_t pairs = 0;
-  std::uint64_t unpaired_left = 0;   // left frames dropped: no right frame close enough
+  std::uint64_t unpaired_left = 0;  // left frames dropped: no right frame close enough
   std::uint64_t unpaired_right = 0;
-  std::int64_t max_skew_ns = 0;      // largest |left - right| among the pairs
+  std::int64_t max_skew_ns = 0;  // largest |left - right| among the pairs
 };
 
 enum class PairDecision { Pair, DropLeft, DropRight };

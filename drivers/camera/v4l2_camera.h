@@ -67,8 +67,8 @@ struct Negotiated {
   std::uint32_t size_image = 0;
   double fps = 0;
   std::uint32_t buffers = 0;
-  std::string card;       // VIDIOC_QUERYCAP card name
-  std::string bus_info;   // e.g. usb-0000:00:14.0-1
+  std::string card;      // VIDIOC_QUERYCAP card name
+  std::string bus_info;  // e.g. usb-0000:00:14.0-1
 };
 
 class V4L2Camera final : public FrameSource {
@@ -147,12 +147,12 @@ class V4L2Camera final : public FrameSource {
   std::uint32_t last_driver_sequence_ = 0;
   std::uint64_t next_sequence_ = 0;  // Frame::sequence, continuous across reopens
   std::int64_t last_timestamp_ns_ = 0;
-  std::int64_t last_good_ns_ = 0;    // watchdog reference
+  std::int64_t last_good_ns_ = 0;  // watchdog reference
 
   // Recovery bookkeeping. An episode runs from a fault to the next good frame.
   bool in_episode_ = false;
-  std::uint32_t failed_in_row_ = 0;      // failed reopens since the last USB reset or success
-  std::uint32_t attempts_ = 0;           // reopen attempts in this episode
+  std::uint32_t failed_in_row_ = 0;  // failed reopens since the last USB reset or success
+  std::uint32_t attempts_ = 0;       // reopen attempts in this episode
   std::uint32_t backoff_ms_ = 0;
   std::int64_t next_attempt_ns_ = 0;
 
