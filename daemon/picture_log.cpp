@@ -6,6 +6,7 @@
 #include <ctime>
 #include <filesystem>
 #include <memory>
+#include <system_error>
 #include <vector>
 
 #include <pthread.h>
@@ -84,7 +85,15 @@ void PictureLog::write(const std::string& name, const cv::Mat& img) {
     } else {
       jobs_.push_back(std::move(job));
     }
-    if (!writer_.joinable()) writer_ = std::thread([this] { writerLoop(); });
+    if (!writer_.joinable()) {
+      try {
+        writer_ = std::thread([this] { writerLoop(); });
+      } catch (const std::system_error& e) {  // no thread to be had (TasksMax, RLIMIT_NPROC)
+        jobs_.clear();
+        failures_.emplace_back(std::string("cannot start the pictures thread: ") + e.what() + "; picture dropped",
+                               false);
+      }
+    }
   }
   wake_.notify_one();
   drain();
