@@ -1,6 +1,7 @@
 // YAML -> Config with validation. Exceptions are used here only (ConfigError).
 #include "config.h"
 
+#include <array>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -16,6 +17,7 @@
 
 #include "attention/strategy.h"
 #include "config_json.h"
+#include "saliency/weights.h"
 #include "threads.h"
 
 namespace saccade::daemon {
@@ -116,6 +118,13 @@ class MapReader {
       for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
       fail(ctx_, n.Mark(), f, "'" + n.Scalar() + "' is not one of: " + list);
     });
+  }
+
+  // A choice of two words that sets a flag: off_word false, on_word true.
+  void flag(const std::string& key, bool& out, const char* off_word, const char* on_word) {
+    std::string word = out ? on_word : off_word;
+    choice(key, word, {off_word, on_word});
+    out = word == on_word;
   }
 
   // A file path; relative paths are taken against the configuration file's folder.
@@ -230,30 +239,63 @@ void readThreads(MapReader& r, ThreadConfig& c) {
   r.integer("compute_nice", c.compute_nice, 0, 19);
 }
 
-void readAttention(MapReader& r, AttentionConfig& c) {
+// attention: into attention::AttentionParams (bands on the 0..255 scale, descending and disjoint).
+void readAttention(MapReader& r, attention::AttentionParams& a) {
   r.with("bands", [&](const YAML::Node& n, const std::string& f) {
     if (!n.IsSequence() || n.size() == 0)
       fail(r.ctx(), n.Mark(), f, "expected a non-empty list of [min, max] pairs, got " + typeName(n));
-    c.bands.clear();
+    a.bands.clear();
     for (std::size_t i = 0; i < n.size(); ++i) {
       const std::string fi = f + "[" + std::to_string(i) + "]";
       const YAML::Node b = n[i];
       if (!b.IsSequence() || b.size() != 2) fail(r.ctx(), b.Mark(), fi, "expected [min, max], got " + typeName(b));
-      Band band{r.toInt(b[0], fi + ".min", 0, 255), r.toInt(b[1], fi + ".max", 0, 255)};
-      if (band.min > band.max) fail(r.ctx(), b.Mark(), fi, "min is above max");
+      const int lo = r.toInt(b[0], fi + ".min", 0, 255), hi = r.toInt(b[1], fi + ".max", 0, 255);
+      if (lo > hi) fail(r.ctx(), b.Mark(), fi, "min is above max");
       // Descending and disjoint (touching ends allowed): a region in two bands would be fixated
       // twice, and the bands hand over in order.
-      if (!c.bands.empty() && band.max > c.bands.back().min)
+      if (!a.bands.empty() && hi > a.bands.back().tmin)
         fail(r.ctx(), b.Mark(), fi,
-             "[" + std::to_string(band.min) + ", " + std::to_string(band.max) +
-                 "] overlaps or comes above the band before it [" + std::to_string(c.bands.back().min) + ", " +
-                 std::to_string(c.bands.back().max) + "]; bands go from the most salient down and do not overlap");
-      c.bands.push_back(band);
+             "[" + std::to_string(lo) + ", " + std::to_string(hi) + "] overlaps or comes above the band before it [" +
+                 std::to_string(static_cast<int>(a.bands.back().tmin)) + ", " +
+                 std::to_string(static_cast<int>(a.bands.back().tmax)) +
+                 "]; bands go from the most salient down and do not overlap");
+      a.bands.push_back({static_cast<double>(lo), static_cast<double>(hi)});
     }
   });
-  r.integer("min_region_px", c.min_region_px, 1, 1 << 20);
-  r.integer("max_candidates", c.max_candidates, 1, 1000);
-  r.boolean("lower_bands", c.lower_bands);
+  r.number("min_region_px", a.min_region_px, 1, 1 << 20);
+  r.integer("max_candidates", a.max_candidates, 1, 1000);
+  r.boolean("lower_bands", a.lower_bands);
+  r.integer("inhibition_radius", a.inhibition_radius, 0, 64);
+  r.number("distractor_noise_scale", a.distractor_noise_scale, 1, 1e6);
+}
+
+// kalman: into attention::KalmanParams. Each of q, r and p0 is a number (every group) or a mapping
+// {cm, fm_i, fm_c, fm_o} (the groups given; the rest keep their defaults). r is rho in weight
+// units: R = rho / n^2 for a group of n weights, the same gain in every group for the same rho.
+void readKalman(MapReader& r, attention::KalmanParams& k) {
+  static constexpr std::array<const char*, saliency::kNumGroups> kGroups{"cm", "fm_i", "fm_c", "fm_o"};
+  auto perGroup = [&](const char* key, std::array<double, saliency::kNumGroups>& out, double lo, double hi) {
+    r.with(key, [&](const YAML::Node& n, const std::string& f) {
+      if (n.IsScalar()) {
+        out.fill(r.toDouble(n, f, lo, hi));
+        return;
+      }
+      if (!n.IsMap())
+        fail(r.ctx(), n.Mark(), f, "expected a number or a mapping {cm, fm_i, fm_c, fm_o}, got " + typeName(n));
+      MapReader groups(r.ctx(), n, f);
+      for (std::size_t g = 0; g < kGroups.size(); ++g) groups.number(kGroups[g], out[g], lo, hi);
+      groups.finish();
+    });
+  };
+  auto groupSize = [](std::size_t g) {
+    return static_cast<double>(saliency::groupRange(static_cast<saliency::Group>(g)).size);
+  };
+  std::array<double, saliency::kNumGroups> rho{};
+  for (std::size_t g = 0; g < rho.size(); ++g) rho[g] = k.r[g] * groupSize(g) * groupSize(g);
+  perGroup("q", k.q, 0, 1e6);
+  perGroup("r", rho, 1e-12, 1e6);
+  perGroup("p0", k.p0, 0, 1e6);
+  for (std::size_t g = 0; g < rho.size(); ++g) k.r[g] = rho[g] / (groupSize(g) * groupSize(g));
 }
 
 // Runs a driver's section parser and turns its exception into a ConfigError (the message already
@@ -371,12 +413,15 @@ void wideFromRectification(const Ctx& ctx, const YAML::Node& root, Config& c) {
 }  // namespace
 
 void readVerify(MapReader& r, VerifyConfig& v) {
-  r.integer("min_inliers", v.min_inliers, 4, 100000);
-  r.integer("max_attempts", v.max_attempts, 1, 100);
-  r.number("ratio", v.ratio, 0.1, 1.0);
-  r.integer("max_features", v.max_features, 10, 100000);
-  r.number("ransac_px", v.ransac_px, 0.1, 100);
-  r.integer("early_negative_matches", v.early_negative_matches, 0, 100000);
+  verify::VerifierParams& p = v.params;
+  r.integer("min_inliers", p.min_inliers, 4, 100000);
+  r.integer("max_attempts", p.max_attempts, 1, 100);
+  r.number("ratio", p.ratio, 0.1, 1.0);
+  r.with("max_features", [&](const YAML::Node& n, const std::string& f) {
+    p.max_frame_features = p.max_sample_features = r.toInt(n, f, 10, 100000);
+  });
+  r.number("ransac_px", p.ransac_reproj_px, 0.1, 100);
+  r.integer("early_negative_matches", p.early_negative_matches, 0, 100000);
   r.with("max_sample_side", [&](const YAML::Node& n, const std::string& f) {
     v.max_sample_side = r.toInt(n, f, 0, 16384);
     if (v.max_sample_side > 0 && v.max_sample_side < 64)
@@ -384,8 +429,9 @@ void readVerify(MapReader& r, VerifyConfig& v) {
   });
 }
 
-void readSearch(MapReader& r, SearchConfig& s) {
-  r.choice("strategy", s.strategy, attention::strategyNames());
+void readSearch(MapReader& r, SearchConfig& c) {
+  search::SearchParams& s = c.params;
+  r.choice("strategy", c.strategy, attention::strategyNames());
   r.boolean("sample_evidence", s.sample_evidence);
   r.number("evidence_weight", s.evidence_weight, 0, 0.99);
   r.number("evidence_full", s.evidence_full, 0.01, 1000);
@@ -400,18 +446,18 @@ void readSearch(MapReader& r, SearchConfig& s) {
   r.number("cue_min", s.cue_min, 0.01, 1);
   r.number("exemplar_min", s.exemplar_min, 0.01, 1);
   r.boolean("complete", s.complete);
-  r.number("coverage_target_fraction", s.coverage_target_fraction, 0, 0.8);
-  r.number("coverage_min_new", s.coverage_min_new, 0.01, 1);
+  r.number("coverage_target_fraction", s.coverage.target_fraction, 0, 0.8);
+  r.number("coverage_min_new", s.coverage.min_new, 0.01, 1);
   r.number("max_modelled_s", s.max_modelled_s, 0, 1e6);
-  r.choice("contribution_region", s.contribution_region, {"outline", "candidate_box"});
-  r.choice("contribution_cms", s.contribution_cms, {"retuned", "measured"});
+  r.flag("contribution_region", s.contributions_from_box, "outline", "candidate_box");
+  r.flag("contribution_cms", s.contributions_measured_cms, "retuned", "measured");
   r.boolean("verify_hint", s.verify_hint);
   r.boolean("contrast_contributions", s.contrast_contributions);
-  r.integer("views", s.views, 1, 64);
-  r.number("rotate_deg", s.rotate_deg, -360, 360);
+  r.integer("views", c.views, 1, 64);
+  r.number("rotate_deg", c.rotate_deg, -360, 360);
   r.integer("max_fixations", s.max_fixations, 1, 100000);
-  r.number("timeout_s", s.timeout_s, 0.1, 86400);
-  r.path("output_dir", s.output_dir, true);  // "" turns the pictures off
+  r.number("timeout_s", c.timeout_s, 0.1, 86400);
+  r.path("output_dir", c.output_dir, true);  // "" turns the pictures off
 }
 
 void readDebug(MapReader& r, DebugConfig& d) {
@@ -504,14 +550,10 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
     r.number("gabor_wavelength", c.saliency.gabor_wavelength, 1, 64);
     r.number("gabor_sigma", c.saliency.gabor_sigma, 0.1, 32);
     r.integer("gabor_size", c.saliency.gabor_size, 3, 63);
-    r.choice("orientation_cm", c.saliency.orientation_cm, {"itti", "joint"});
+    r.flag("orientation_cm", c.saliency.joint_orientation, "itti", "joint");
   });
-  top.section("attention", [&](MapReader& r) { readAttention(r, c.attention); });
-  top.section("kalman", [&](MapReader& r) {
-    r.number("q", c.kalman.q, 0, 1e6);
-    r.number("r", c.kalman.r, 1e-12, 1e6);
-    r.number("p0", c.kalman.p0, 0, 1e6);
-  });
+  top.section("attention", [&](MapReader& r) { readAttention(r, c.search.params.attention); });
+  top.section("kalman", [&](MapReader& r) { readKalman(r, c.search.params.attention.kalman); });
   top.section("verify", [&](MapReader& r) { readVerify(r, c.verify); });
   top.section("search", [&](MapReader& r) { readSearch(r, c.search); });
   top.section("logging", [&](MapReader& r) {
@@ -526,6 +568,11 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
   top.section("faults", [&](MapReader& r) { readFaults(r, c.faults); });
   top.finish();
 
+  // The core's own checks (they name the field; the readers above range-check every key, so
+  // these fire only on what spans keys).
+  if (const std::string e = c.verify.params.validate(); !e.empty()) throw ConfigError(ctx.name + ": " + e);
+  if (const auto e = machineParams(c).validate(); e) throw ConfigError(ctx.name + ": " + *e);
+
   // Cross-field checks, reported at the section they concern.
   if (c.saliency.gabor_size % 2 == 0) fail(ctx, root["saliency"].Mark(), "saliency.gabor_size", "must be odd");
   if (c.drivers.camera == "sim" && c.sim.scene.empty())
@@ -539,6 +586,13 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
            "mocks the V4L2 cameras and the CANopen PTU: set drivers.camera: v4l2 or drivers.ptu: canopen");
   }
   return c;
+}
+
+search::SearchParams machineParams(const Config& c) {
+  search::SearchParams p = c.search.params;
+  p.stabilisation_s = c.ptu.stabilisation_s;
+  p.verify_attempts = c.verify.params.max_attempts;
+  return p;
 }
 
 Config loadConfig(const std::string& path) {
@@ -589,7 +643,7 @@ std::string unsafeReloadDifferences(const Config& a, const Config& b) {
   note(a.saliency.output_level != b.saliency.output_level || a.saliency.gabor_size != b.saliency.gabor_size ||
            a.saliency.gabor_sigma != b.saliency.gabor_sigma ||
            a.saliency.gabor_wavelength != b.saliency.gabor_wavelength ||
-           a.saliency.orientation_cm != b.saliency.orientation_cm,
+           a.saliency.joint_orientation != b.saliency.joint_orientation,
        "saliency");
   note(a.debug.hang_thread != b.debug.hang_thread || a.debug.hang_after_s != b.debug.hang_after_s, "debug");
   return diff;

@@ -10,6 +10,9 @@
 #include "camera/camera_yaml.h"
 #include "faults.h"  // FaultsConfig: the faults: section (fault injection, recovery policy)
 #include "pantilt/ptu_config.h"
+#include "saliency/params.h"
+#include "search/params.h"
+#include "verify/verifier_params.h"
 
 namespace saccade::daemon {
 
@@ -93,67 +96,36 @@ struct HeadConfig {
   std::array<double, 3> ptu_origin_m{0, -0.10, 0};      // head.ptu.origin_m
 };
 
-struct SaliencyConfig {
-  int output_level = 4;
-  double gabor_wavelength = 4;
-  double gabor_sigma = 1.5;
-  int gabor_size = 5;
-  std::string orientation_cm = "itti";  // itti | joint (saliency::SaliencyParams::joint_orientation)
-};
+// The sections the core's algorithms read parse straight into the core's own parameter structs
+// (issue 15: one definition of each parameter, its default and its meaning). What the daemon adds
+// around them (strategy names, views, time-outs, picture folder) sits beside.
 
-struct Band {
-  int min = 0;
-  int max = 255;
-};
+// saliency: parses into saliency::SaliencyParams (orientation_cm: itti | joint is
+// joint_orientation).
+using SaliencyConfig = saliency::SaliencyParams;
 
-struct AttentionConfig {
-  std::vector<Band> bands{{200, 255}, {150, 200}, {100, 150}, {50, 100}};  // descending, disjoint
-  int min_region_px = 256;                                                 // input-image pixels
-  int max_candidates = 5;                                                  // per band
-  bool lower_bands = true;  // a band without a target hands over to the next (false: the first band only)
-};
-
-struct KalmanConfig {
-  double q = 0.02;  // process noise variance, Q = q I (eqs. 6-10)
-  double r = 1.0;   // rho: R = rho / n^2 per group of n weights (the same gain in every group)
-  double p0 = 1.0;  // initial covariance P0 = p0 I
-};
-
+// verify: parses into verify::VerifierParams (max_features sets both max_frame_features and
+// max_sample_features; ransac_px is ransac_reproj_px); max_sample_side is the daemon's, applied
+// when it decodes a sample.
 struct VerifyConfig {
-  int min_inliers = 15;
-  int max_attempts = 10;  // extractions and matchings per candidate (sec. 4.1)
-  double ratio = 0.75;    // Lowe's ratio test
-  int max_features = 1500;
-  double ransac_px = 3.0;
-  int max_sample_side = 1024;      // a larger sample is downscaled to this long side first (0: never)
-  int early_negative_matches = 0;  // stop a candidate's attempts after a frame with fewer matches (0: never)
+  verify::VerifierParams params;
+  int max_sample_side = 1024;  // a larger sample is downscaled to this long side first (0: never)
 };
 
+// search:, attention: and kalman: parse into search::SearchParams (params.attention is
+// attention::AttentionParams, params.attention.kalman attention::KalmanParams; kalman.r is rho in
+// weight units, R = rho / n^2 per group of n). Its stabilisation_s and verify_attempts are
+// ptu.stabilisation_s and verify.max_attempts: machineParams() fills them in. The rest is the
+// daemon's.
 struct SearchConfig {
+  search::SearchParams params;
   std::string strategy = "B1T1K1";  // B0T0K0 | B1T0K0 | B1T1K0 | B1T1K1 | B1T1K1D
-  // The sample-evidence map and its first pass (search::SearchParams, docs/model.md).
-  bool sample_evidence = true;
-  double evidence_weight = 0.5;
-  double evidence_full = 6.0;
-  double evidence_min = 3.0;
-  double evidence_weak = 1.0;
-  // Appearance cues and the complete search (search::SearchParams, docs/model.md).
-  bool cues = true;
-  double cue_min = 0.6;
-  double exemplar_min = 0.6;
-  bool complete = true;
-  double coverage_target_fraction = 0.5;
-  double coverage_min_new = 0.1;
-  double max_modelled_s = 0;                    // 0: no budget in modelled seconds
-  std::string contribution_region = "outline";  // outline | candidate_box
-  std::string contribution_cms = "retuned";     // retuned | measured
-  bool verify_hint = false;                     // verify on a crop around where the candidate should appear
-  bool contrast_contributions = false;          // eqs. 2, 3 on target-to-view contrast (docs/model.md)
   int views = 4;
   double rotate_deg = 90;
-  int max_fixations = 1000;  // a complete search of 4 views (the coverage pass) takes up to ~900
   double timeout_s = 3600;
   std::string output_dir;  // pictures per fixation and view (picture_log.h); "" off
+
+  SearchConfig() { params.max_fixations = 1000; }  // a complete search of 4 views takes up to ~900
 };
 
 // Prometheus metrics (metrics.h): node_exporter's textfile collector reads textfile.
@@ -184,15 +156,17 @@ struct Config {
   BaseConfig base;
   HeadConfig head;
   SaliencyConfig saliency;
-  AttentionConfig attention;
-  KalmanConfig kalman;
   VerifyConfig verify;
-  SearchConfig search;
+  SearchConfig search;  // search:, attention:, kalman:
   LoggingConfig logging;
   MetricsConfig metrics;
   DebugConfig debug;
   FaultsConfig faults;  // faults: (daemon/faults.h; docs/config.md "faults:")
 };
+
+// The search machine's parameters: search.params with the values it shares with other sections
+// (ptu.stabilisation_s, verify.max_attempts).
+search::SearchParams machineParams(const Config& c);
 
 // Reads and validates a configuration file. Throws ConfigError naming file:line:column and the
 // field for every problem: syntax, unknown keys, wrong types, values out of range.

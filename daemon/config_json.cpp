@@ -1,8 +1,12 @@
 // Config -> JSON, with the same section and key names as the YAML file.
 #include "config_json.h"
 
+#include <array>
+#include <cmath>
 #include <cstdio>
 #include <vector>
+
+#include "saliency/weights.h"
 
 namespace saccade::daemon {
 namespace {
@@ -143,13 +147,32 @@ json ptuJson(const pantilt::PtuDriverConfig& p) {
   };
 }
 
+// q, r (rho, in weight units) and p0: a number when every group has the same, else per group, as
+// the kalman: section reads them.
+json kalmanJson(const attention::KalmanParams& k) {
+  auto perGroup = [](const std::array<double, saliency::kNumGroups>& v) -> json {
+    auto same = [&](double x) { return std::abs(x - v[0]) <= 1e-12 * std::abs(v[0]); };
+    if (same(v[1]) && same(v[2]) && same(v[3])) return v[0];
+    return {{"cm", v[0]}, {"fm_i", v[1]}, {"fm_c", v[2]}, {"fm_o", v[3]}};
+  };
+  std::array<double, saliency::kNumGroups> rho{};
+  for (std::size_t g = 0; g < rho.size(); ++g) {
+    const double n = saliency::groupRange(static_cast<saliency::Group>(g)).size;
+    rho[g] = k.r[g] * n * n;
+  }
+  return {{"q", perGroup(k.q)}, {"r", perGroup(rho)}, {"p0", perGroup(k.p0)}};
+}
+
 }  // namespace
 
 nlohmann::json toJson(const Config& c) {
   char mode[8];
   std::snprintf(mode, sizeof(mode), "%04o", c.control.socket_mode);
+  const search::SearchParams& s = c.search.params;
+  const attention::AttentionParams& a = s.attention;
+  const verify::VerifierParams& v = c.verify.params;
   json bands = json::array();
-  for (const auto& b : c.attention.bands) bands.push_back({b.min, b.max});
+  for (const auto& b : a.bands) bands.push_back({static_cast<int>(b.tmin), static_cast<int>(b.tmax)});
   return {
       {"path", c.path},
       {"control",
@@ -193,44 +216,46 @@ nlohmann::json toJson(const Config& c) {
         {"gabor_wavelength", c.saliency.gabor_wavelength},
         {"gabor_sigma", c.saliency.gabor_sigma},
         {"gabor_size", c.saliency.gabor_size},
-        {"orientation_cm", c.saliency.orientation_cm}}},
+        {"orientation_cm", c.saliency.joint_orientation ? "joint" : "itti"}}},
       {"attention",
        {{"bands", bands},
-        {"min_region_px", c.attention.min_region_px},
-        {"max_candidates", c.attention.max_candidates},
-        {"lower_bands", c.attention.lower_bands}}},
-      {"kalman", {{"q", c.kalman.q}, {"r", c.kalman.r}, {"p0", c.kalman.p0}}},
+        {"min_region_px", a.min_region_px},
+        {"max_candidates", a.max_candidates},
+        {"lower_bands", a.lower_bands},
+        {"inhibition_radius", a.inhibition_radius},
+        {"distractor_noise_scale", a.distractor_noise_scale}}},
+      {"kalman", kalmanJson(a.kalman)},
       {"verify",
-       {{"min_inliers", c.verify.min_inliers},
-        {"max_attempts", c.verify.max_attempts},
-        {"ratio", c.verify.ratio},
-        {"max_features", c.verify.max_features},
-        {"ransac_px", c.verify.ransac_px},
+       {{"min_inliers", v.min_inliers},
+        {"max_attempts", v.max_attempts},
+        {"ratio", v.ratio},
+        {"max_features", v.max_frame_features},
+        {"ransac_px", v.ransac_reproj_px},
         {"max_sample_side", c.verify.max_sample_side},
-        {"early_negative_matches", c.verify.early_negative_matches}}},
+        {"early_negative_matches", v.early_negative_matches}}},
       {"search",
        {{"strategy", c.search.strategy},
         {"views", c.search.views},
         {"rotate_deg", c.search.rotate_deg},
-        {"max_fixations", c.search.max_fixations},
+        {"max_fixations", s.max_fixations},
         {"timeout_s", c.search.timeout_s},
         {"output_dir", c.search.output_dir},
-        {"sample_evidence", c.search.sample_evidence},
-        {"evidence_weight", c.search.evidence_weight},
-        {"evidence_full", c.search.evidence_full},
-        {"evidence_min", c.search.evidence_min},
-        {"evidence_weak", c.search.evidence_weak},
-        {"cues", c.search.cues},
-        {"cue_min", c.search.cue_min},
-        {"exemplar_min", c.search.exemplar_min},
-        {"complete", c.search.complete},
-        {"coverage_target_fraction", c.search.coverage_target_fraction},
-        {"coverage_min_new", c.search.coverage_min_new},
-        {"max_modelled_s", c.search.max_modelled_s},
-        {"contribution_region", c.search.contribution_region},
-        {"contribution_cms", c.search.contribution_cms},
-        {"verify_hint", c.search.verify_hint},
-        {"contrast_contributions", c.search.contrast_contributions}}},
+        {"sample_evidence", s.sample_evidence},
+        {"evidence_weight", s.evidence_weight},
+        {"evidence_full", s.evidence_full},
+        {"evidence_min", s.evidence_min},
+        {"evidence_weak", s.evidence_weak},
+        {"cues", s.cues},
+        {"cue_min", s.cue_min},
+        {"exemplar_min", s.exemplar_min},
+        {"complete", s.complete},
+        {"coverage_target_fraction", s.coverage.target_fraction},
+        {"coverage_min_new", s.coverage.min_new},
+        {"max_modelled_s", s.max_modelled_s},
+        {"contribution_region", s.contributions_from_box ? "candidate_box" : "outline"},
+        {"contribution_cms", s.contributions_measured_cms ? "measured" : "retuned"},
+        {"verify_hint", s.verify_hint},
+        {"contrast_contributions", s.contrast_contributions}}},
       {"logging", {{"level", c.logging.level}, {"sink", c.logging.sink}}},
       {"metrics", {{"textfile", c.metrics.textfile}, {"interval_s", c.metrics.interval_s}}},
       {"debug", {{"hang_thread", c.debug.hang_thread}, {"hang_after_s", c.debug.hang_after_s}}},

@@ -33,11 +33,7 @@ Engine::Engine(const Config& config, Counters& counters, bool virtual_time)
       verify_q_(static_cast<std::size_t>(threadSpec("verifier").queue_depth)),
       events_(256),
       log_(nullptr) {
-  saliency_params_.output_level = config.saliency.output_level;
-  saliency_params_.gabor_wavelength = config.saliency.gabor_wavelength;
-  saliency_params_.gabor_sigma = config.saliency.gabor_sigma;
-  saliency_params_.gabor_size = config.saliency.gabor_size;
-  saliency_params_.joint_orientation = config.saliency.orientation_cm == "joint";
+  saliency_params_ = config.saliency;  // a copy: a reload cannot change it (unsafeReloadDifferences)
 }
 
 Engine::~Engine() {
@@ -140,7 +136,7 @@ std::string Engine::start(const SearchRequest& r, const PreparedSample& prepared
   const auto strategy = attention::parseStrategy(r.strategy.empty() ? config_.search.strategy : r.strategy);
   verifier_ = prepared.verifier;
   locator_ = prepared.locator;
-  machine_ = std::make_unique<search::SearchMachine>(daemon::searchParams(config_), rig_, kinematics_);
+  machine_ = std::make_unique<search::SearchMachine>(machineParams(config_), rig_, kinematics_);
   ++search_id_;
   recovery_.newMove();
   stage_since_ = SteadyClk::now();
@@ -161,7 +157,7 @@ std::string Engine::start(const SearchRequest& r, const PreparedSample& prepared
     else
       req.views.push_back(wrap360(here + i * config_.search.rotate_deg));
   }
-  req.max_fixations = config_.search.max_fixations;
+  req.max_fixations = config_.search.params.max_fixations;
   log_.begin({{"sample", sample},
               {"count", req.count},
               {"strategy", std::string(attention::toString(*strategy))},

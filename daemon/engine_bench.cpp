@@ -90,7 +90,7 @@ void Engine::benchGrab(Worker& w, BenchRun& b) {
 // (EngineSink::wake), it drains the events, computes the candidates from every map, and measures
 // latency from the frame's capture and each event's hop.
 void Engine::benchController(Worker& w, BenchRun& b, PipelineBenchResult& res) {
-  attention::ObjectMap object_map(daemon::searchParams(config_).attention);
+  attention::ObjectMap object_map(config_.search.params.attention);
   EngineEvent e;
   const std::int64_t measure_ns = ns(b.t_measure);
   const auto t_drain = b.t_end + Ms(500);

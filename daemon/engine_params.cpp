@@ -21,63 +21,10 @@
 
 namespace saccade::daemon {
 
-verify::VerifierParams verifierParams(const Config& c) {
-  verify::VerifierParams p;
-  p.min_inliers = c.verify.min_inliers;
-  p.max_attempts = c.verify.max_attempts;
-  p.ratio = c.verify.ratio;
-  p.ransac_reproj_px = c.verify.ransac_px;
-  p.max_frame_features = c.verify.max_features;
-  p.max_sample_features = c.verify.max_features;
-  p.early_negative_matches = c.verify.early_negative_matches;
-  return p;
-}
-
-verify::LocatorParams locatorParams(const Config&) {
-  // The locator's own defaults (docs/model.md, "Sample evidence"); not configurable yet.
-  return verify::LocatorParams{};
-}
-
-search::SearchParams searchParams(const Config& c) {
-  search::SearchParams p;
-  p.attention.bands.clear();
-  for (const auto& b : c.attention.bands)
-    p.attention.bands.push_back({static_cast<double>(b.min), static_cast<double>(b.max)});
-  p.attention.min_region_px = c.attention.min_region_px;
-  p.attention.max_candidates = c.attention.max_candidates;
-  p.attention.lower_bands = c.attention.lower_bands;
-  for (int g = 0; g < saliency::kNumGroups; ++g) {
-    const double n = saliency::groupRange(static_cast<saliency::Group>(g)).size;
-    p.attention.kalman.q[static_cast<std::size_t>(g)] = c.kalman.q;
-    p.attention.kalman.r[static_cast<std::size_t>(g)] = c.kalman.r / (n * n);
-    p.attention.kalman.p0[static_cast<std::size_t>(g)] = c.kalman.p0;
-  }
-  p.stabilisation_s = c.ptu.stabilisation_s;
-  p.verify_attempts = c.verify.max_attempts;
-  p.max_fixations = c.search.max_fixations;
-  p.sample_evidence = c.search.sample_evidence;
-  p.evidence_weight = c.search.evidence_weight;
-  p.evidence_full = c.search.evidence_full;
-  p.evidence_min = c.search.evidence_min;
-  p.evidence_weak = c.search.evidence_weak;
-  p.cues = c.search.cues;
-  p.cue_min = c.search.cue_min;
-  p.exemplar_min = c.search.exemplar_min;
-  p.complete = c.search.complete;
-  p.coverage.target_fraction = c.search.coverage_target_fraction;
-  p.coverage.min_new = c.search.coverage_min_new;
-  p.max_modelled_s = c.search.max_modelled_s;
-  p.contributions_from_box = c.search.contribution_region == "candidate_box";
-  p.contributions_measured_cms = c.search.contribution_cms == "measured";
-  p.verify_hint = c.search.verify_hint;
-  p.contrast_contributions = c.search.contrast_contributions;
-  return p;
-}
-
 std::shared_ptr<const verify::Locator> makeLocator(const Config& c, const cv::Mat& sample,
                                                    const std::string& sample_path) {
-  if (!c.search.sample_evidence) return nullptr;
-  auto made = verify::Locator::create(sample, locatorParams(c));
+  if (!c.search.params.sample_evidence) return nullptr;
+  auto made = verify::Locator::create(sample, verify::LocatorParams{});
   if (!made) {
     spdlog::warn("sample {}: no sample evidence ({}); the search runs on saliency alone", sample_path, made.error());
     return nullptr;
@@ -158,7 +105,7 @@ PreparedSample prepareSample(const Config& c, const std::string& sample_path, in
   }
   p.width = img.cols;
   p.height = img.rows;
-  auto made = verify::Verifier::create(img, verifierParams(c));
+  auto made = verify::Verifier::create(img, c.verify.params);
   if (!made) {
     p.error = "sample " + sample_path + ": " + made.error();
   } else {

@@ -1,6 +1,6 @@
-// The core parameters the search engine (engine.cpp) builds from the daemon
-// configuration, in one place. Free functions
-// of a Config; thread-safe.
+// What the search engine (engine.cpp) builds from the daemon configuration besides the core
+// parameter structs the configuration already holds (config.h): the sample's verifier and
+// locator, and the snapshot's pictures. Free functions of a Config; thread-safe.
 #pragma once
 
 #include <functional>
@@ -20,9 +20,6 @@
 
 namespace saccade::daemon {
 
-verify::VerifierParams verifierParams(const Config& c);
-verify::LocatorParams locatorParams(const Config& c);
-search::SearchParams searchParams(const Config& c);
 // The sample-evidence locator for a search, or null when search.sample_evidence is off or the
 // sample cannot be located (too few SIFT keypoints): then the search runs on saliency alone,
 // which is logged as a warning.

@@ -1,6 +1,5 @@
 add_library(saccade_attention STATIC
   contributions.cpp
-  config.cpp
   kalman.cpp
   object_map.cpp
   params.cpp
@@ -8,5 +7,5 @@ add_library(saccade_attention STATIC
   top_down.cpp)
 target_include_directories(saccade_attention PUBLIC ${PROJECT_SOURCE_DIR}/core)
 target_link_libraries(saccade_attention PUBLIC saccade_saliency Eigen3::Eigen opencv_core
-  PRIVATE opencv_imgproc yaml-cpp)
+  PRIVATE opencv_imgproc)
 saccade_warnings(saccade_attention)

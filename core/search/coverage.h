@@ -17,16 +17,9 @@
 
 #include "geometry/camera.h"
 #include "geometry/pan_tilt.h"
+#include "search/params.h"
 
 namespace saccade::search {
-
-struct CoverageParams {
-  double cell_deg = 0.5;         // grid resolution
-  double target_fraction = 0.5;  // largest target (share of the telephoto field) seen whole by one tile
-  double min_new = 0.1;          // a tile is worth a fixation when this share of its cells is uncovered
-
-  std::optional<std::string> validate(const std::string& prefix) const;
-};
 
 // One telephoto fixation of the coverage pass, in the head frame of its view.
 struct Tile {

@@ -14,45 +14,12 @@
 #include <opencv2/core.hpp>
 
 #include "common/result.h"
+#include "verify/verifier_params.h"
 
 namespace saccade::verify {
 
 // Filled by the daemon configuration (verify: section); the defaults are the tuned values
 // documented in docs/config.md. validate() names the first bad field.
-struct VerifierParams {
-  int min_inliers = 15;            // RANSAC inliers needed to call it the target
-  int max_attempts = 10;           // frames per candidate (sec. 4.1 of the paper uses up to 10)
-  double ratio = 0.75;             // Lowe's ratio test: best / second-best descriptor distance
-  double ransac_reproj_px = 3.0;   // RANSAC inlier distance, in pixels of the analysed image
-  int work_long_side = 320;        // frame (or hinted crop) is downscaled to this long side
-  double hint_margin = 0.25;       // a region hint grows by this fraction on each side
-  int max_frame_features = 1500;   // strongest SIFT features kept per frame (0: all)
-  int max_sample_features = 1500;  // strongest SIFT features kept from the sample (0: all)
-  int min_sample_features = 30;    // fewer in the sample: refused when the verifier is built
-  int octave_layers = 3;           // SIFT layers per octave
-  bool exact_matching = true;      // brute-force L2 (exact, deterministic), else FLANN KD-tree
-  int flann_checks = 32;           // KD-tree leaves visited per query (exact_matching = false)
-  bool refine_homography = true;   // re-locate inliers at full frame resolution (verified only)
-  int refine_max_points = 80;      // inliers used by the refinement
-  bool stretch_contrast = true;    // stretch the analysed image's 1..99 % grey range to 0..255
-  double min_scale = 0.05;         // plausible target scale in the frame vs the sample (linear)
-  double max_scale = 20.0;
-  double max_aspect_change = 4.0;  // quad side ratios vs the sample's, either way
-  // A second, closer look at a promising negative: a sane homography with at least
-  // second_look_min_inliers (but fewer than min_inliers) inliers is verified again on the region
-  // its outline covers, at second_look_long_side. A small target (a fifth of the frame) has too
-  // few features at work_long_side; this costs time only on such frames. 0 switches it off.
-  int second_look_min_inliers = 6;
-  int second_look_long_side = 640;
-  // verifyAttempts: stop after a frame with fewer ratio-test matches than this, a clear negative
-  // (attempts follow the stabilisation wait, so the next frame differs only by sensor noise);
-  // 0 tries every attempt, as the paper does.
-  int early_negative_matches = 0;
-
-  // "" when valid, otherwise "verify.<field>: <why>".
-  std::string validate() const;
-};
-
 enum class Reason {
   kTarget,            // verified
   kTooFewMatches,     // fewer than 4 ratio-test matches: no homography possible

@@ -92,34 +92,35 @@ RunOptions makeOptions(const CommonOptions& c, Strategy s, const std::string& ou
   cfg.search.timeout_s = 86400;  // real seconds; the virtual clock decides, not the machine's speed
   o.strategy = std::string(attention::toString(s));
   o.out_dir = out;
-  cfg.verify.max_attempts = c.attempts;
-  cfg.verify.early_negative_matches = c.early_negative;
-  if (c.max_fixations > 0) cfg.search.max_fixations = c.max_fixations;
-  cfg.search.contrast_contributions = c.contrast_contributions;
-  cfg.search.sample_evidence = !c.no_evidence;
-  cfg.search.cues = !c.no_evidence && !c.no_cues;
-  cfg.search.complete = !c.no_evidence && !c.no_coverage;
-  cfg.search.verify_hint = c.verify_hint;
+  cfg.verify.params.max_attempts = c.attempts;
+  cfg.verify.params.early_negative_matches = c.early_negative;
+  if (c.max_fixations > 0) cfg.search.params.max_fixations = c.max_fixations;
+  cfg.search.params.contrast_contributions = c.contrast_contributions;
+  cfg.search.params.sample_evidence = !c.no_evidence;
+  cfg.search.params.cues = !c.no_evidence && !c.no_cues;
+  cfg.search.params.complete = !c.no_evidence && !c.no_coverage;
+  cfg.search.params.verify_hint = c.verify_hint;
   if (c.no_evidence) {
     // The paper's search as the paper reads (docs/model.md, "The paper's search"), less the
     // deviations asked to be kept.
     auto keep = [&](const char* d) {
       return std::find(c.deviations.begin(), c.deviations.end(), d) != c.deviations.end();
     };
-    if (!keep("p0")) cfg.kalman.p0 = 100.0;                           // P0 >> R: a first full eq.-5 step
-    if (!keep("candidates")) cfg.attention.max_candidates = 1000;     // every region of a band
-    if (!keep("orientation")) cfg.saliency.orientation_cm = "joint";  // one N(.) over 24 FM-O
+    if (!keep("p0")) cfg.search.params.attention.kalman.p0.fill(100.0);          // P0 >> R: a first full eq.-5 step
+    if (!keep("candidates")) cfg.search.params.attention.max_candidates = 1000;  // every region of a band
+    if (!keep("orientation")) cfg.saliency.joint_orientation = true;             // one N(.) over 24 FM-O
     if (!keep("contributions")) {
-      cfg.search.contribution_region = "candidate_box";  // Fig. 4's rectangle
-      cfg.search.contribution_cms = "measured";          // the current CMs
+      cfg.search.params.contributions_from_box = true;      // Fig. 4's rectangle
+      cfg.search.params.contributions_measured_cms = true;  // the current CMs
     }
-    if (!keep("bands")) cfg.attention.lower_bands = false;  // Tmin, Tmax fixed (Fig. 9)
+    if (!keep("bands")) cfg.search.params.attention.lower_bands = false;  // Tmin, Tmax fixed (Fig. 9)
   }
   if (c.output_level > 0) cfg.saliency.output_level = c.output_level;
-  if (c.kalman_p0 >= 0) cfg.kalman.p0 = c.kalman_p0;
-  if (c.max_candidates > 0) cfg.attention.max_candidates = c.max_candidates;
-  if (c.lowest_band > 0 && !cfg.attention.bands.empty() && c.lowest_band < cfg.attention.bands.back().min)
-    cfg.attention.bands.push_back({c.lowest_band, cfg.attention.bands.back().min});
+  if (c.kalman_p0 >= 0) cfg.search.params.attention.kalman.p0.fill(c.kalman_p0);
+  if (c.max_candidates > 0) cfg.search.params.attention.max_candidates = c.max_candidates;
+  auto& bands = cfg.search.params.attention.bands;
+  if (c.lowest_band > 0 && !bands.empty() && c.lowest_band < bands.back().tmin)
+    bands.push_back({static_cast<double>(c.lowest_band), bands.back().tmin});
   return o;
 }
 

@@ -51,7 +51,7 @@ TEST_F(PrepareSample, LargeSampleIsDownscaledAndStillVerifiesTheTarget) {
 TEST_F(PrepareSample, ZeroKeepsTheSampleAsItIs) {
   Config c;
   c.verify.max_sample_side = 0;
-  c.search.sample_evidence = false;
+  c.search.params.sample_evidence = false;
   const PreparedSample p = prepareSample(c, path_);
   ASSERT_TRUE(p.error.empty()) << p.error;
   EXPECT_EQ(p.width, 1944);

@@ -1,2 +1,0 @@
-kalman: {q: -1}
-unknown: 1
