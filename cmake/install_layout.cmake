@@ -82,7 +82,8 @@ endif()
 file(WRITE "${_stage}/saccaded.yaml" "${_text}")
 file(INSTALL DESTINATION "${_sysconfdir}/saccade" TYPE FILE FILES "${_stage}/saccaded.yaml")
 
-# Examples: the hardware template and the drop-in for a Modbus TCP pan-tilt unit.
+# Examples: the hardware template, the one-webcam configuration (docs/webcam.md) and the drop-in
+# for a Modbus TCP pan-tilt unit.
 _saccade_substitute("${SACCADE_SOURCE_DIR}/systemd/saccaded.service.d-modbus-tcp.conf" "${_stage}/modbus-tcp.conf")
 file(INSTALL DESTINATION "${_docdir}/examples" TYPE FILE
-  FILES "${_stage}/modbus-tcp.conf" "${SACCADE_SOURCE_DIR}/config/robot.yaml")
+  FILES "${_stage}/modbus-tcp.conf" "${SACCADE_SOURCE_DIR}/config/robot.yaml" "${SACCADE_SOURCE_DIR}/config/webcam.yaml")

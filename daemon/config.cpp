@@ -343,8 +343,9 @@ void readCamera(const Ctx& ctx, const YAML::Node& n, const std::string& f, Confi
   for (const char* key : {"left", "right", "tele", "side_by_side", "rectification"})
     r.with(key, [&](const YAML::Node&, const std::string&) { rig = true; });
   r.finish();
-  if (!rig && c.drivers.camera != "v4l2") return;  // the simulated cameras come from the scene
-  driverSection(ctx, [&] { c.camera.rig = camera::parseCameraRig(n, ctx.name); });
+  const bool webcam = c.drivers.camera == "webcam";
+  if (!rig && c.drivers.camera != "v4l2" && !webcam) return;  // the simulated cameras come from the scene
+  driverSection(ctx, [&] { c.camera.rig = camera::parseCameraRig(n, ctx.name, webcam); });
   c.camera.has_rig = true;
   if (c.drivers.camera == "v4l2" && !c.camera.rig.tele)
     fail(ctx, n.Mark(), "camera.tele", "missing: drivers.camera: v4l2 verifies on the telephoto camera");
@@ -519,7 +520,7 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
   top.section("control", [&](MapReader& r) { readControl(r, c.control); });
   top.section("threads", [&](MapReader& r) { readThreads(r, c.threads); });
   top.section("drivers", [&](MapReader& r) {
-    r.choice("camera", c.drivers.camera, {"sim", "v4l2"});
+    r.choice("camera", c.drivers.camera, {"sim", "v4l2", "webcam"});
     r.choice("ptu", c.drivers.ptu, {"sim", "canopen", "modbus"});
     r.choice("base", c.drivers.base, {"sim", "external", "none"});
   });
@@ -532,6 +533,15 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
   // camera:, ptu: and base: are the drivers' own sections: their parsers check every key and
   // report file:line:column; their exceptions become ConfigError here.
   top.with("camera", [&](const YAML::Node& n, const std::string& f) { readCamera(ctx, n, f, c); });
+  if (c.drivers.camera == "webcam") {
+    const auto mark = root["drivers"] ? root["drivers"].Mark() : root.Mark();
+    if (!c.camera.has_rig)
+      fail(ctx, root.Mark(), "camera.left", "drivers.camera: webcam needs camera.left (the webcam)");
+    if (c.drivers.ptu != "sim")
+      fail(ctx, mark, "drivers.ptu", "drivers.camera: webcam turns a virtual telephoto: set drivers.ptu: sim");
+    if (c.drivers.base != "none")
+      fail(ctx, mark, "drivers.base", "drivers.camera: webcam sees one view: set drivers.base: none");
+  }
   if (c.drivers.camera == "v4l2" && !c.camera.has_rig)
     fail(ctx, root.Mark(), "camera",
          "drivers.camera: v4l2 needs camera.left, camera.right (or side_by_side: true) and camera.tele");
@@ -581,9 +591,9 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
   if (c.sim.mock_hardware) {
     const auto mark = root["sim"] ? root["sim"].Mark() : root.Mark();
     if (c.sim.scene.empty()) fail(ctx, mark, "sim.mock_hardware", "needs sim.scene (the world the mock hardware sees)");
-    if (c.drivers.camera != "v4l2" && c.drivers.ptu != "canopen")
+    if (c.drivers.camera != "v4l2" && c.drivers.camera != "webcam" && c.drivers.ptu != "canopen")
       fail(ctx, mark, "sim.mock_hardware",
-           "mocks the V4L2 cameras and the CANopen PTU: set drivers.camera: v4l2 or drivers.ptu: canopen");
+           "mocks the V4L2 cameras and the CANopen PTU: set drivers.camera: v4l2 or webcam, or drivers.ptu: canopen");
   }
   return c;
 }

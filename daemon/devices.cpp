@@ -21,6 +21,7 @@
 #include "sim/sim_ptu.h"
 #include "sim/world.h"
 #include "usb/usb_reset.h"
+#include "webcam.h"
 
 namespace saccade::daemon {
 
@@ -425,6 +426,16 @@ std::unique_ptr<TeleSource> makeV4L2Tele(const Config& config, camera::Syscalls&
   return std::make_unique<V4L2Tele>(*config.camera.rig.tele, sys, usb_reset);
 }
 
+std::string makeWebcam(const Config& config, camera::Syscalls& sys, bool usb_reset, Devices& out) {
+  const camera::CameraConfig& left = config.camera.rig.left;
+  const cv::Size size(static_cast<int>(left.width), static_cast<int>(left.height));
+  auto shared = std::make_shared<WebcamFrame>();
+  if (!out.pose) out.pose = std::make_unique<PoseSlot>();
+  out.wide = makeWebcamWide(std::make_unique<V4L2Tele>(left, sys, usb_reset), size, shared);
+  out.tele = makeWebcamTele(webcamGeometry(config, size), shared, *out.pose);
+  return "";
+}
+
 std::unique_ptr<WideSource> withFaults(std::unique_ptr<WideSource> inner, std::function<bool(FaultKind)> fire) {
   return std::make_unique<FaultyWide>(std::move(inner), std::move(fire));
 }
@@ -449,6 +460,15 @@ std::string makeDevices(const Config& config, Devices& out, std::function<void(c
     out.pose = std::make_unique<PoseSlot>();
     out.wide = std::make_unique<SimWide>(*out.world);
     out.tele = std::make_unique<SimTele>(*out.world, *out.pose, *out.clock);
+  } else if (d.camera == "webcam") {
+    // The world, when mocked, is loaded here; its kernel (and the webcam over it) comes with the
+    // mock hardware below.
+    if (config.sim.mock_hardware) {
+      if (auto e = loadWorld(config, out); !e.empty()) return e;
+      out.pose = std::make_unique<PoseSlot>();
+    } else if (auto e = makeWebcam(config, camera::linuxSyscalls(), true, out); !e.empty()) {
+      return e;
+    }
   } else {
     if (!config.camera.has_rig || !config.camera.rig.tele)
       return "drivers.camera: v4l2 needs camera.left, camera.right (or side_by_side) and camera.tele";

@@ -136,6 +136,9 @@ std::string makeDevices(const Config& config, Devices& out, std::function<void(c
 // a simulated one: mock_hardware.h). usb_reset: a frozen camera may be reset through libusb.
 std::unique_ptr<WideSource> makeV4L2Wide(const Config& config, camera::Syscalls& sys, bool usb_reset);
 std::unique_ptr<TeleSource> makeV4L2Tele(const Config& config, camera::Syscalls& sys, bool usb_reset);
+// drivers.camera: webcam (webcam.h): out.wide from camera.left over sys, out.tele the virtual
+// telephoto at the pose in out.pose (made when missing). "" or what failed.
+std::string makeWebcam(const Config& config, camera::Syscalls& sys, bool usb_reset, Devices& out);
 
 // Fault injection (the faults: section) as wrappers around any device: fire(kind) is one
 // opportunity of that kind (FaultInjector::fire, counted). heartbeat_loss_s: how long a silent

@@ -14,6 +14,7 @@
 #include "pantilt/robot_base.h"
 #include "sim/world.h"
 #include "threads.h"
+#include "webcam.h"
 #include "workers.h"
 
 namespace saccade::daemon::engine {
@@ -55,7 +56,8 @@ std::string Engine::open() {
     scene_sample_ = scene.sample_path;
     scene_targets_ = static_cast<int>(scene.targets.size());
     scene_views_ = scene.views;
-    log_ = SearchLog(dev_.world.get());
+    // The world behind a webcam sees no telephoto of its own: no ground truth there.
+    log_ = SearchLog(webcam() ? nullptr : dev_.world.get());
   }
   // Fault injection wraps the devices themselves, so that every fault takes the robot's path.
   const auto& f = config_.faults;
@@ -92,10 +94,8 @@ std::string Engine::open() {
     dev_.pose->heading_deg = heading_deg_.load();
   }
   spdlog::info("engine: cameras {} ({}x{} wide), {}, base {}{}",
-               config_.drivers.camera == "sim" ? "sim"
-               : config_.sim.mock_hardware     ? "v4l2 (mock hardware)"
-                                               : "v4l2",
-               s.width, s.height, ptu_name_, config_.base.driver,
+               config_.drivers.camera + (config_.sim.mock_hardware ? " (mock hardware)" : ""), s.width, s.height,
+               ptu_name_, config_.base.driver,
                dev_.clock->scale() != 1.0 ? ", world time x" + std::to_string(dev_.clock->scale()) : "");
   return "";
 }
@@ -349,6 +349,7 @@ std::string Engine::describePtu() const {
 // The head's calibration: the scene's for simulated cameras, the head: section for real ones
 // (sizes from what the cameras negotiated).
 geometry::StereoRig Engine::stereoRig(cv::Size s) const {
+  if (webcam()) return webcamGeometry(config_, s).rig;
   if (dev_.world) return dev_.world->stereoRig();
   geometry::StereoRig rig;
   rig.intrinsics = geometry::Intrinsics::fromHorizontalFov(s.width, s.height, config_.head.wide_hfov_deg);
@@ -361,7 +362,9 @@ geometry::StereoRig Engine::stereoRig(cv::Size s) const {
 // would refuse.
 geometry::PanTiltKinematics Engine::ptuKinematics() const {
   geometry::PanTiltKinematics k;
-  if (dev_.world) {
+  if (webcam()) {
+    k = webcamGeometry(config_, {rig_.intrinsics.width, rig_.intrinsics.height}).kinematics;
+  } else if (dev_.world) {
     k = dev_.world->ptuKinematics();
   } else {
     const auto& h = config_.head;

@@ -170,6 +170,7 @@ class Engine final : public SearchEngine {
   std::string describePtu() const;
   geometry::StereoRig stereoRig(cv::Size s) const;
   geometry::PanTiltKinematics ptuKinematics() const;
+  bool webcam() const { return config_.drivers.camera == "webcam"; }
   void execute(const std::vector<search::Action>& actions);
   void fault(search::Device d, const std::string& message);
   bool accept(EngineEvent& e);

@@ -513,6 +513,13 @@ void Engine::rotateJob(Worker& w, const MechJob& job, Preempt& preempt) {
   const double t0 = dev_.clock->now();
   auto* base = dev_.base.get();
   if (!base) {
+    // Without a base the head faces one way: the search's one view (engine.cpp asks for the
+    // heading it has) needs no turn; any other heading cannot be reached.
+    const double here = heading_deg_.load();
+    if (std::fabs(wrap180(job.heading_deg - here)) <= 1e-6) {
+      push(job.search, search::BaseRotated{here, 0.0}, job.job);
+      return;
+    }
     pushFault(job.search, search::Device::Base, "no robot base (drivers.base: none)", false, "no_base", job.job);
     return;
   }

@@ -121,6 +121,25 @@ std::string mockCameras(const Config& config, Devices& out, MockHardware& mock) 
   return "";
 }
 
+// drivers.camera: webcam over the simulated kernel: one camera, camera.left, that sees the left
+// wide view of the scene at the base's heading.
+std::string mockWebcam(const Config& config, Devices& out, MockHardware& mock) {
+  const auto& rig = config.camera.rig;
+  const sim::World& world = *out.world;
+  const auto& wide = world.stereoRig().intrinsics;
+  if (auto e = checkSize(rig.left, wide.width, wide.height, "wide"); !e.empty()) return e;
+  mock.kernel = std::make_unique<camera::fake::FakeKernel>(camera::fake::FakeKernel::Time::Real);
+  const PoseSlot& pose = *out.pose;
+  auto left = spec(rig.left);
+  left.render = [&world, &pose, &mock](std::int64_t, cv::Mat& bgr) {
+    std::lock_guard lock(mock.pair_mutex);
+    world.renderStereo(heading(pose), ++mock.frames, mock.left, mock.right);
+    bgr = mock.left.clone();
+  };
+  mock.kernel->addDevice(std::move(left));
+  return makeWebcam(config, *mock.kernel, false, out);
+}
+
 // The drive's position range in counts for an axis' limits (a negative scale flips it).
 pantilt::canopen::SimNodeConfig drive(const pantilt::CanOpenAxisConfig& a, const pantilt::AxisLimits& l) {
   pantilt::canopen::SimNodeConfig n;
@@ -161,6 +180,8 @@ std::string makeMockHardware(const Config& config, Devices& out) {
   out.mock = mock;
   if (config.drivers.camera == "v4l2")
     if (auto e = mockCameras(config, out, *mock); !e.empty()) return e;
+  if (config.drivers.camera == "webcam")
+    if (auto e = mockWebcam(config, out, *mock); !e.empty()) return e;
   if (config.drivers.ptu == "canopen")
     if (auto e = mockCanopen(config, out, *mock); !e.empty()) return e;
   return "";

@@ -245,13 +245,21 @@ std::string rectificationYaml(const calib::StereoCalibration& c, int indent) {
   return o.str();
 }
 
-CameraRigConfig parseCameraRig(const YAML::Node& camera, const std::string& where) {
+CameraRigConfig parseCameraRig(const YAML::Node& camera, const std::string& where, bool mono) {
   if (!camera || !camera.IsMap()) fail(where, camera, "camera", "expected a mapping with left, right, tele");
   CameraRigConfig rig;
   if (camera["side_by_side"]) rig.side_by_side = scalar<bool>(where, camera["side_by_side"], "camera.side_by_side");
   if (!camera["left"])
     fail(where, camera, "camera.left", "missing (the wide-angle left camera, or the side-by-side device)");
   rig.left = parseOne(camera["left"], "left", where);
+  if (mono) {
+    // One camera (drivers.camera: webcam): no right camera, no telephoto, no rectified pair.
+    for (const char* key : {"right", "tele", "side_by_side", "rectification"})
+      if (camera[key])
+        fail(where, camera[key], std::string("camera.") + key,
+             "not used with drivers.camera: webcam (one camera, camera.left; the telephoto is a view of it)");
+    return rig;
+  }
   if (camera["right"]) {
     if (rig.side_by_side) fail(where, camera["right"], "camera.right", "not used with side_by_side: true");
     rig.right = parseOne(camera["right"], "right", where);

@@ -36,7 +36,9 @@ struct CameraRigConfig {
 // camera.rectification (written by `saccade-calib stereo`) is checked for shape and sense:
 // matrices of the right size, positive focal lengths, orthonormal rotations, a horizontal
 // rectified pair, and an image_size equal to the wide cameras' width and height.
-CameraRigConfig parseCameraRig(const YAML::Node& camera, const std::string& where);
+// mono: one camera, camera.left alone (drivers.camera: webcam); right, tele, side_by_side and
+// rectification are refused.
+CameraRigConfig parseCameraRig(const YAML::Node& camera, const std::string& where, bool mono = false);
 
 // One camera.rectification block on its own (the mapping under "rectification:"); `where`
 // prefixes messages. Checks everything but the size against the cameras.

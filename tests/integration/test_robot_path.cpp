@@ -223,5 +223,36 @@ TEST(RobotPathConfig, CheckConfigLoadsTheMockHardwaresScene) {
       << out3;
 }
 
+// drivers.camera: webcam (docs/webcam.md) over the mock hardware: one V4L2 camera that sees the
+// scene's left wide view, the telephoto a view of it turned by the simulated PTU, no base. The
+// one target of the first view is found and verified where it is.
+TEST_F(RobotPath, WebcamModeFindsTheTargetOfItsOneView) {
+  start(
+      "drivers: {camera: webcam, ptu: sim, base: none}\n"
+      "camera:\n  left: {device: /dev/video0, width: 640, height: 480, fps: 10, format: yuyv}\n"
+      "head:\n  wide: {hfov_deg: 90, baseline_m: 0.12}\n  telephoto: {hfov_deg: 20}\n"
+      "sim:\n  scene: " +
+      std::string(SACCADE_SOURCE_DIR) +
+      "/config/scenes/default.yaml\n  mock_hardware: true\n"
+      "logging:\n  sink: stderr\n  level: debug\n");
+  ASSERT_TRUE(search(1, 1).value("ok", false)) << daemon_->log();
+  const auto deadline = Clock::now() + scaled(Ms(60000));
+  const json d = waitEventUntil(watch_, "detection", deadline);
+  ASSERT_FALSE(d.is_null()) << daemon_->log();
+  // The box of view 1 is at azimuth 8, elevation 3 from the head's centre (about 9 from the left
+  // camera, 6 cm to its left).
+  EXPECT_NEAR(d["azimuth"].get<double>(), 8.5, 2.0) << d.dump();
+  EXPECT_NEAR(d["elevation"].get<double>(), 3.0, 2.0) << d.dump();
+  const json st = finish();
+  EXPECT_EQ(st["state"], "done") << st.dump() << daemon_->log();
+  EXPECT_EQ(st["search"]["found"], 1) << st.dump();
+  const json& cams = st["devices"]["cameras"];
+  EXPECT_EQ(cams["driver"], "webcam") << cams.dump();
+  EXPECT_TRUE(cams["wide"]["mono"].get<bool>()) << cams.dump();
+  EXPECT_GT(cams["wide"]["left"]["frames"].get<int>(), 0) << cams.dump();
+  EXPECT_GT(cams["tele"]["frames"].get<int>(), 0) << cams.dump();
+  EXPECT_EQ(st["counters"]["faults_reported"], 0) << st.dump();
+}
+
 }  // namespace
 }  // namespace saccade::test

@@ -1,0 +1,57 @@
+// A first step without a head (issue 17): drivers.camera: webcam runs the search on one V4L2
+// camera (a USB webcam, say). The wide pair is that camera's frame twice (no stereo: every
+// candidate is pointed at assuming search.default_distance_m, which does not matter here), and the
+// "telephoto" is a virtual camera at the webcam's optical centre, with head.telephoto.hfov_deg,
+// that a simulated PTU (drivers.ptu: sim) turns: its frame is the webcam frame warped to the view
+// the virtual camera has at the PTU's pose. Saliency, sample evidence and SIFT verification run
+// as on a head, on one view (drivers.base: none). docs/webcam.md.
+#pragma once
+
+#include <condition_variable>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+
+#include <opencv2/core.hpp>
+
+#include "devices.h"
+#include "geometry/camera.h"
+#include "geometry/pan_tilt.h"
+
+namespace saccade::daemon {
+
+struct Config;
+
+// The webcam's geometry, for the engine and the virtual telephoto alike: the wide camera from
+// head.wide.hfov_deg at the webcam's size (baseline head.wide.baseline_m, unused without a right
+// camera), the PTU's axes through the left camera's optical centre, no offset, the virtual
+// telephoto from head.telephoto.hfov_deg at the webcam's size.
+struct WebcamGeometry {
+  geometry::StereoRig rig;
+  geometry::PanTiltKinematics kinematics;
+};
+WebcamGeometry webcamGeometry(const Config& config, cv::Size size);
+
+// Homography from virtual telephoto pixels to webcam pixels at PTU pose pt (a pure rotation:
+// K_wide R_left^T R_tele(pt) K_tele^-1).
+cv::Matx33d teleToWide(const WebcamGeometry& g, const geometry::PanTilt& pt);
+
+// The webcam's latest frame, shared by the wide source (writer) and the virtual telephoto.
+struct WebcamFrame {
+  std::mutex mutex;
+  std::condition_variable fresh;
+  cv::Mat bgr;
+  std::int64_t stamp_ns = 0;
+  bool stopped = false;
+};
+
+// The wide pair from one camera (camera: a TeleSource over camera.left): left and right are its
+// frame; each frame is also handed to shared.
+std::unique_ptr<WideSource> makeWebcamWide(std::unique_ptr<TeleSource> camera, cv::Size size,
+                                           std::shared_ptr<WebcamFrame> shared);
+// The virtual telephoto: waits for a webcam frame newer than the last it used (up to the grab's
+// timeout), and warps it to the view at the PTU pose in pose.
+std::unique_ptr<TeleSource> makeWebcamTele(WebcamGeometry geometry, std::shared_ptr<WebcamFrame> shared,
+                                           const PoseSlot& pose);
+
+}  // namespace saccade::daemon
