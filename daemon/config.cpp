@@ -319,12 +319,18 @@ void readPtu(const Ctx& ctx, const YAML::Node& n, Config& c) {
   c.ptu.stabilisation_s = c.ptu.driver.stabilisation.max_wait_s;
 }
 
-void readTriple(MapReader& r, const std::string& key, std::array<double, 3>& out, double lo, double hi) {
+template <std::size_t N>
+void readFixed(MapReader& r, const std::string& key, std::array<double, N>& out, double lo, double hi,
+               const char* what = "[x, y, z] in metres") {
   r.with(key, [&](const YAML::Node& n, const std::string& f) {
-    if (!n.IsSequence() || n.size() != 3)
-      fail(r.ctx(), n.Mark(), f, "expected [x, y, z] in metres, got " + typeName(n));
-    for (std::size_t i = 0; i < 3; ++i) out[i] = r.toDouble(n[i], f + "[" + std::to_string(i) + "]", lo, hi);
+    if (!n.IsSequence() || n.size() != N)
+      fail(r.ctx(), n.Mark(), f, std::string("expected ") + what + ", got " + typeName(n));
+    for (std::size_t i = 0; i < N; ++i) out[i] = r.toDouble(n[i], f + "[" + std::to_string(i) + "]", lo, hi);
   });
+}
+
+void readTriple(MapReader& r, const std::string& key, std::array<double, 3>& out, double lo, double hi) {
+  readFixed(r, key, out, lo, hi);
 }
 
 // The same keys (and ranges) as a scene file's head: block, less the sizes the cameras give.
@@ -336,8 +342,13 @@ void readHead(MapReader& r, HeadConfig& h) {
   r.section("telephoto", [&](MapReader& t) {
     t.number("hfov_deg", h.tele_hfov_deg, 1, 60);
     readTriple(t, "offset_m", h.tele_offset_m, -0.5, 0.5);
+    readFixed(t, "rotation_deg", h.tele_rotation_deg, -30, 30, "a rotation vector [x, y, z] in degrees");
   });
-  r.section("ptu", [&](MapReader& p) { readTriple(p, "origin_m", h.ptu_origin_m, -1, 1); });
+  r.section("ptu", [&](MapReader& p) {
+    readTriple(p, "origin_m", h.ptu_origin_m, -1, 1);
+    readFixed(p, "rotation_deg", h.ptu_rotation_deg, -30, 30, "a rotation vector [x, y, z] in degrees");
+    readFixed(p, "zero_deg", h.ptu_zero_deg, -180, 180, "[pan, tilt] in degrees");
+  });
 }
 
 // With camera.rectification the rectified pair defines the wide cameras: head.wide.baseline_m
@@ -482,6 +493,7 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
     r.number("time_scale", c.sim.time_scale, 0.01, 1000);
     r.integer("seed", c.sim.seed, 0, 1 << 30);
     r.boolean("mock_hardware", c.sim.mock_hardware);
+    r.boolean("head_from_config", c.sim.head_from_config);
   });
   // camera:, ptu: and base: are the drivers' own sections: their parsers check every key and
   // report file:line:column; their exceptions become ConfigError here.
@@ -571,7 +583,7 @@ std::string unsafeReloadDifferences(const Config& a, const Config& b) {
   note(a.drivers.camera != b.drivers.camera || a.drivers.ptu != b.drivers.ptu || a.drivers.base != b.drivers.base,
        "drivers");
   note(a.sim.scene != b.sim.scene || a.sim.time_scale != b.sim.time_scale || a.sim.seed != b.sim.seed ||
-           a.sim.mock_hardware != b.sim.mock_hardware,
+           a.sim.mock_hardware != b.sim.mock_hardware || a.sim.head_from_config != b.sim.head_from_config,
        "sim");
   // The drivers' sections configure devices at start-up; only the stabilisation bound is read per
   // move (and so may change).

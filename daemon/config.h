@@ -60,6 +60,9 @@ struct SimConfig {
   // scene; with drivers.ptu: canopen the CiA 402 master talks over a socketpair CAN bus to
   // simulated drives whose position moves the scene's telephoto camera. For CI and bring-up.
   bool mock_hardware = false;
+  // The engine aims with the head: section's calibration instead of the scene's head (which
+  // stays the world's truth): for checking a calibration against the simulated world.
+  bool head_from_config = false;
 };
 
 // The camera: section. left/right/tele (and side_by_side) are the camera driver's own blocks,
@@ -91,6 +94,11 @@ struct HeadConfig {
   double tele_hfov_deg = 12;                            // head.telephoto.hfov_deg
   std::array<double, 3> tele_offset_m{0, -0.04, 0.05};  // head.telephoto.offset_m
   std::array<double, 3> ptu_origin_m{0, -0.10, 0};      // head.ptu.origin_m
+  // The calibrated chain's rotations and zero (saccade-calib head; docs/model.md, "PTU
+  // kinematics"): rotation vectors in degrees, the PTU's reading at the kinematic zero.
+  std::array<double, 3> tele_rotation_deg{0, 0, 0};  // head.telephoto.rotation_deg
+  std::array<double, 3> ptu_rotation_deg{0, 0, 0};   // head.ptu.rotation_deg
+  std::array<double, 2> ptu_zero_deg{0, 0};          // head.ptu.zero_deg
 };
 
 struct SaliencyConfig {

@@ -436,6 +436,21 @@ std::unique_ptr<pantilt::Ptu> withFaults(std::unique_ptr<pantilt::Ptu> inner, st
                                      std::move(reset_drive));
 }
 
+geometry::PanTiltKinematics configuredKinematics(const HeadConfig& h, int width, int height) {
+  geometry::PanTiltKinematics k;
+  k.base_in_head = geometry::Pose(Eigen::Translation3d(h.ptu_origin_m[0], h.ptu_origin_m[1], h.ptu_origin_m[2]));
+  if (h.ptu_rotation_deg != std::array<double, 3>{0, 0, 0})
+    k.base_in_head.linear() =
+        geometry::rotationFromVectorDeg({h.ptu_rotation_deg[0], h.ptu_rotation_deg[1], h.ptu_rotation_deg[2]});
+  k.zero = {h.ptu_zero_deg[0], h.ptu_zero_deg[1]};
+  k.camera_offset = {h.tele_offset_m[0], h.tele_offset_m[1], h.tele_offset_m[2]};
+  if (h.tele_rotation_deg != std::array<double, 3>{0, 0, 0})
+    k.camera_rotation =
+        geometry::rotationFromVectorDeg({h.tele_rotation_deg[0], h.tele_rotation_deg[1], h.tele_rotation_deg[2]});
+  k.telephoto = geometry::Intrinsics::fromHorizontalFov(width, height, h.tele_hfov_deg);
+  return k;
+}
+
 std::string makeDevices(const Config& config, Devices& out, std::function<void(const pantilt::RotateRequest&)> rotate,
                         bool virtual_time) {
   const auto& d = config.drivers;

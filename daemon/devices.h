@@ -17,6 +17,7 @@
 #include <opencv2/core.hpp>
 
 #include "camera/frame_source.h"
+#include "geometry/pan_tilt.h"
 #include "pantilt/clock.h"
 #include "pantilt/ptu.h"
 #include "pantilt/robot_base.h"
@@ -32,6 +33,7 @@ class Syscalls;
 namespace saccade::daemon {
 
 struct Config;
+struct HeadConfig;
 struct MockHardware;
 enum class FaultKind;
 using Ms = std::chrono::milliseconds;
@@ -123,6 +125,10 @@ struct Devices {
   // Reboots the PTU's (pan) drive, as a CANopen node reset does; set by the mock CAN drives.
   std::function<void()> reset_drive;
 };
+
+// The PTU chain the head: section describes (docs/model.md, "PTU kinematics"), for a telephoto of
+// width x height pixels; the limits are left at their defaults (the PTU's own apply).
+geometry::PanTiltKinematics configuredKinematics(const HeadConfig& head, int width, int height);
 
 // Builds the configured devices (not yet opened): the simulated world's when drivers.camera is
 // sim (the scene's head gives the simulated PTU and base their dynamics when every driver is sim,

@@ -353,7 +353,7 @@ std::string Engine::describePtu() const {
 // The head's calibration: the scene's for simulated cameras, the head: section for real ones
 // (sizes from what the cameras negotiated).
 geometry::StereoRig Engine::stereoRig(cv::Size s) const {
-  if (dev_.world) return dev_.world->stereoRig();
+  if (dev_.world && !config_.sim.head_from_config) return dev_.world->stereoRig();
   geometry::StereoRig rig;
   rig.intrinsics = geometry::Intrinsics::fromHorizontalFov(s.width, s.height, config_.head.wide_hfov_deg);
   rig.baseline_m = config_.head.baseline_m;
@@ -365,15 +365,14 @@ geometry::StereoRig Engine::stereoRig(cv::Size s) const {
 // would refuse.
 geometry::PanTiltKinematics Engine::ptuKinematics() const {
   geometry::PanTiltKinematics k;
-  if (dev_.world) {
+  if (dev_.world && !config_.sim.head_from_config) {
     k = dev_.world->ptuKinematics();
+  } else if (dev_.world) {  // the telephoto's size is the simulated one's
+    k = configuredKinematics(config_.head, dev_.world->ptuKinematics().telephoto.width,
+                             dev_.world->ptuKinematics().telephoto.height);
   } else {
-    const auto& h = config_.head;
     const auto& t = *config_.camera.rig.tele;
-    k.base_in_head = geometry::Pose(Eigen::Translation3d(h.ptu_origin_m[0], h.ptu_origin_m[1], h.ptu_origin_m[2]));
-    k.camera_offset = {h.tele_offset_m[0], h.tele_offset_m[1], h.tele_offset_m[2]};
-    k.telephoto =
-        geometry::Intrinsics::fromHorizontalFov(static_cast<int>(t.width), static_cast<int>(t.height), h.tele_hfov_deg);
+    k = configuredKinematics(config_.head, static_cast<int>(t.width), static_cast<int>(t.height));
   }
   const auto& l = dev_.ptu->limits();
   k.limits = {l.pan.min_deg, l.pan.max_deg, l.tilt.min_deg, l.tilt.max_deg};

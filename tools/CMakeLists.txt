@@ -1,6 +1,6 @@
 # saccade-bench is always built; saccade-calib with the calib and camera parts; saccadectl and saccade-ptu-sim belong to the daemon and ptu parts.
 add_subdirectory(saccade-bench)
-if(TARGET saccade_calib AND TARGET saccade_camera)
+if(TARGET saccade_calib AND TARGET saccade_camera AND TARGET saccade_daemon AND TARGET saccade_sim)
   add_subdirectory(saccade-calib)
 endif()
 foreach(tool saccadectl saccade-ptu-sim)

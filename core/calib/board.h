@@ -28,9 +28,26 @@ enum class Detector {
 std::optional<std::vector<cv::Point2f>> findBoard(const cv::Mat& image, const BoardSpec& board,
                                                   Detector detector = Detector::Sector);
 
+// findBoard for large images (a telephoto frame): looks at a copy scaled down to about
+// work_width pixels across, then refines the corners at full resolution (cornerSubPix with a
+// window of a quarter of the corner spacing). Images no wider than work_width go to findBoard.
+std::optional<std::vector<cv::Point2f>> findBoardLarge(const cv::Mat& image, const BoardSpec& board,
+                                                       int work_width = 640);
+
 // Makes the right view's corner order agree with the left's: a detector may start a symmetric-
 // looking board at the opposite corner. Reverses right when its first-to-last corner direction
 // points against left's.
 void alignCornerOrder(const std::vector<cv::Point2f>& left, std::vector<cv::Point2f>& right);
+
+// Puts corners into the board's own order (boardPoints(): the square between corners 0, 1,
+// inner.width and inner.width + 1 is black, as BoardRenderer and saccade-calib board draw it),
+// reversing them when the detector started at the opposite corner. Needs inner.width +
+// inner.height odd (9x6, 6x5: the board is not symmetric under a half turn). False when the
+// squares' colours do not tell (too dark, too small).
+bool orientToBoard(const cv::Mat& image, const BoardSpec& board, std::vector<cv::Point2f>& corners);
+
+// The printable board: inner.width x inner.height inner corners, square_px pixels a square, one
+// white square of margin. CV_8UC1.
+cv::Mat drawBoard(const BoardSpec& board, int square_px);
 
 }  // namespace saccade::calib

@@ -9,17 +9,67 @@
 namespace saccade::geometry {
 namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
+
+// Newton steps on (pan, tilt) until cam(pt), a camera-frame vector, lies on the optical axis
+// (x/z = y/z = 0). nullopt when it falls behind the camera or does not converge.
+template <class CamVector>
+std::optional<PanTilt> refineOntoAxis(PanTilt pt, CamVector cam) {
+  auto residual = [&](const PanTilt& q, Eigen::Vector2d& r) {
+    const Eigen::Vector3d c = cam(q);
+    if (!(c.z() > 1e-9)) return false;
+    r = {c.x() / c.z(), c.y() / c.z()};
+    return true;
+  };
+  constexpr double kStepDeg = 1e-4;
+  for (int it = 0; it < 20; ++it) {
+    Eigen::Vector2d r, rp, rt;
+    if (!residual(pt, r)) return std::nullopt;
+    if (r.norm() < 1e-13) return pt;
+    if (!residual({pt.pan_deg + kStepDeg, pt.tilt_deg}, rp) || !residual({pt.pan_deg, pt.tilt_deg + kStepDeg}, rt))
+      return std::nullopt;
+    Eigen::Matrix2d j;
+    j.col(0) = (rp - r) / kStepDeg;
+    j.col(1) = (rt - r) / kStepDeg;
+    if (std::abs(j.determinant()) < 1e-30) return std::nullopt;
+    const Eigen::Vector2d step = j.inverse() * r;
+    pt.pan_deg -= step.x();
+    pt.tilt_deg -= step.y();
+    if (step.norm() < 1e-11) return pt;
+  }
+  Eigen::Vector2d r;
+  if (residual(pt, r) && r.norm() < 1e-9) return pt;
+  return std::nullopt;
+}
+
 }  // namespace
 
 Pose PanTiltKinematics::forward(const PanTilt& pt) const {
   Pose t = base_in_head;
-  t.rotate(rotationYaw(pt.pan_deg * kDeg));
-  t.rotate(rotationPitch(pt.tilt_deg * kDeg));
+  t.rotate(rotationYaw((pt.pan_deg - zero.pan_deg) * kDeg));
+  t.rotate(rotationPitch((pt.tilt_deg - zero.tilt_deg) * kDeg));
   t.translate(camera_offset);
+  if (!unrotatedCamera()) t.rotate(camera_rotation);
   return t;
 }
 
+bool PanTiltKinematics::unrotatedCamera() const {
+  return (camera_rotation - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-12;
+}
+
 std::optional<PanTilt> PanTiltKinematics::inverse(const Eigen::Vector3d& p_head) const {
+  const auto closed = inverseAxes(p_head);
+  if (!closed) return std::nullopt;
+  PanTilt pt = *closed;
+  if (zero.pan_deg != 0 || zero.tilt_deg != 0)  // (re-wrapping would round the default's angles)
+    pt = {wrap180(pt.pan_deg + zero.pan_deg), wrap180(pt.tilt_deg + zero.tilt_deg)};
+  if (unrotatedCamera()) return pt;
+  const auto refined =
+      refineOntoAxis(pt, [&](const PanTilt& q) { return Eigen::Vector3d(forward(q).inverse() * p_head); });
+  if (!refined) return std::nullopt;
+  return PanTilt{wrap180(refined->pan_deg), wrap180(refined->tilt_deg)};
+}
+
+std::optional<PanTilt> PanTiltKinematics::inverseAxes(const Eigen::Vector3d& p_head) const {
   // In the PTU base frame we need q = Ry(pan) Rx(tilt) (o + s z) with s > 0 (o = camera_offset).
   // Rx leaves x alone, so the x component of Ry(-pan) q must equal o.x: that fixes pan. Then the
   // y component of Rx(-tilt) Ry(-pan) q must equal o.y: that fixes tilt.
@@ -53,7 +103,22 @@ std::optional<PanTilt> PanTiltKinematics::inverse(const Eigen::Vector3d& p_head)
 PanTilt PanTiltKinematics::inverseDirection(const Eigen::Vector3d& dir_head) const {
   const Eigen::Vector3d d = base_in_head.rotation().transpose() * dir_head;
   const AzEl ae = azElFromDirection(d);
-  return {ae.azimuth_deg, ae.elevation_deg};
+  const PanTilt pt{ae.azimuth_deg + zero.pan_deg, ae.elevation_deg + zero.tilt_deg};
+  if (unrotatedCamera()) return pt;
+  const auto refined = refineOntoAxis(
+      pt, [&](const PanTilt& q) { return Eigen::Vector3d(forward(q).rotation().transpose() * dir_head); });
+  return refined ? *refined : pt;
+}
+
+Eigen::Matrix3d rotationFromVectorDeg(const Eigen::Vector3d& v_deg) {
+  const double a = v_deg.norm() * kDeg;
+  if (a < 1e-15) return Eigen::Matrix3d::Identity();
+  return Eigen::AngleAxisd(a, v_deg.normalized()).toRotationMatrix();
+}
+
+Eigen::Vector3d rotationVectorDeg(const Eigen::Matrix3d& r) {
+  const Eigen::AngleAxisd aa(r);
+  return aa.axis() * (aa.angle() / kDeg);
 }
 
 PanTilt PanTiltKinematics::clamp(const PanTilt& pt) const {

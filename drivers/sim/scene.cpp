@@ -197,7 +197,7 @@ void readHead(const Reader& r, const YAML::Node& h, HeadConfig& head) {
     head.wide.left_in_head = geometry::Pose(Eigen::Translation3d(-0.5 * head.wide.baseline_m, 0, 0));
   }
   if (const YAML::Node t = h["telephoto"]) {
-    r.onlyKeys(t, "head.telephoto", {"width", "height", "hfov_deg", "offset_m", "exposure_s"});
+    r.onlyKeys(t, "head.telephoto", {"width", "height", "hfov_deg", "offset_m", "rotation_deg", "exposure_s"});
     const int width = static_cast<int>(r.number(t, "width", "head.telephoto", 1280, 32, 4096));
     const int height = static_cast<int>(r.number(t, "height", "head.telephoto", 960, 32, 4096));
     const double fov = r.number(t, "hfov_deg", "head.telephoto", 12, 1, 60);
@@ -206,16 +206,29 @@ void readHead(const Reader& r, const YAML::Node& h, HeadConfig& head) {
       const auto o = r.numbers(t["offset_m"], "head.telephoto.offset_m", 3, -0.5, 0.5);
       head.ptu.camera_offset = {o[0], o[1], o[2]};
     }
+    if (t["rotation_deg"]) {
+      const auto v = r.numbers(t["rotation_deg"], "head.telephoto.rotation_deg", 3, -30, 30);
+      head.ptu.camera_rotation = geometry::rotationFromVectorDeg({v[0], v[1], v[2]});
+    }
     head.telephoto_exposure_s = r.number(t, "exposure_s", "head.telephoto", 0.01, 0, 0.5);
   }
   if (const YAML::Node p = h["ptu"]) {
     const std::string k = "head.ptu";
     r.onlyKeys(p, k,
-               {"origin_m", "pan_min_deg", "pan_max_deg", "tilt_min_deg", "tilt_max_deg", "max_velocity_dps",
-                "max_accel_dps2", "ringing_amplitude_deg_per_dps", "ringing_frequency_hz", "ringing_damping_per_s"});
+               {"origin_m", "rotation_deg", "zero_deg", "pan_min_deg", "pan_max_deg", "tilt_min_deg", "tilt_max_deg",
+                "max_velocity_dps", "max_accel_dps2", "ringing_amplitude_deg_per_dps", "ringing_frequency_hz",
+                "ringing_damping_per_s"});
     if (p["origin_m"]) {
       const auto o = r.numbers(p["origin_m"], k + ".origin_m", 3, -1, 1);
-      head.ptu.base_in_head = geometry::Pose(Eigen::Translation3d(o[0], o[1], o[2]));
+      head.ptu.base_in_head.translation() = Eigen::Vector3d(o[0], o[1], o[2]);
+    }
+    if (p["rotation_deg"]) {
+      const auto v = r.numbers(p["rotation_deg"], k + ".rotation_deg", 3, -30, 30);
+      head.ptu.base_in_head.linear() = geometry::rotationFromVectorDeg({v[0], v[1], v[2]});
+    }
+    if (p["zero_deg"]) {
+      const auto z = r.numbers(p["zero_deg"], k + ".zero_deg", 2, -180, 180);
+      head.ptu.zero = {z[0], z[1]};
     }
     PtuLimits& l = head.ptu_limits;
     l.pan_min_deg = r.number(p, "pan_min_deg", k, l.pan_min_deg, -360, 0);

@@ -4,7 +4,12 @@
 // finds the board in every pair, calibrates both cameras and the pair, rectifies, prints the
 // quality (reprojection RMS, epipolar error, vertical disparity after rectification), writes the
 // daemon's camera.rectification block, and with --out pictures of each rectified pair.
-// Exit codes: 0 done, 64 bad usage, 65 too few usable pairs or unreadable images, 73 cannot write.
+//   saccade-calib head -c saccaded.yaml --board 5x4 --square 0.04 -o head.yaml --out out/head
+// drives the configured PTU over each board the wide pair sees, fits the telephoto's and the
+// PTU's place in the head (head.cpp) and writes the daemon's head: block.
+//   saccade-calib board --board 5x4 --square-px 100 -o board.png   (a board to print)
+// Exit codes: 0 done, 64 bad usage, 65 too few usable pairs or unreadable images, 69 a device
+// failed, 73 cannot write, 78 bad configuration.
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -26,6 +31,7 @@
 #include "calib/stereo_calib.h"
 #include "camera/camera_yaml.h"
 #include "camera/rectifier.h"
+#include "head.h"
 
 namespace fs = std::filesystem;
 using saccade::calib::BoardSpec;
@@ -299,6 +305,31 @@ int runStereo(const StereoArgs& a) {
   return 0;
 }
 
+CLI::App* addHeadCommand(CLI::App& app, saccade::calib_tool::HeadArgs& h) {
+  CLI::App* head = app.add_subcommand(
+      "head", "the telephoto's and the PTU's place in the head: drives the PTU over the boards the wide pair sees");
+  head->add_option("-c,--config", h.config, "saccaded's configuration (its devices and starting head: values)")
+      ->required();
+  head->add_option("--board", h.board, "inner corners, COLSxROWS, COLS + ROWS odd")->capture_default_str();
+  head->add_option("--square", h.square, "side of one square in metres")->required()->check(CLI::PositiveNumber);
+  head->add_option("--max-boards", h.max_boards, "boards looked for in the wide image")
+      ->check(CLI::Range(2, 64))
+      ->capture_default_str();
+  head->add_option("--pattern", h.pattern, "PTU poses per board: N x N around its centre")
+      ->check(CLI::Range(1, 9))
+      ->capture_default_str();
+  head->add_option("--step-pan", h.step_pan_deg, "pattern spacing in pan, degrees")->capture_default_str();
+  head->add_option("--step-tilt", h.step_tilt_deg, "pattern spacing in tilt, degrees")->capture_default_str();
+  head->add_option("--settle", h.settle_s, "wait after each arrival, seconds")
+      ->check(CLI::Range(0.0, 30.0))
+      ->capture_default_str();
+  head->add_flag("--fix-tele-fov", h.fix_tele_fov, "keep head.telephoto.hfov_deg as configured");
+  head->add_option("-o,--output", h.output, "write the head: YAML here (default: stdout)");
+  head->add_option("--out", h.out_dir, "folder for pictures of the boards found and report.json");
+  head->add_flag("--json", h.json, "print the report as JSON instead of text");
+  return head;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -331,7 +362,35 @@ int main(int argc, char** argv) {
   stereo->add_option("-o,--output", s.output, "write the camera.rectification YAML here (default: stdout)");
   stereo->add_option("--out", s.out_dir, "folder for pictures of the rectified pairs and report.json");
   stereo->add_flag("--json", s.json, "print the report as JSON instead of text");
+  saccade::calib_tool::HeadArgs h;
+  CLI::App* head = addHeadCommand(app, h);
+  std::string board_spec = "5x4", board_out;
+  int square_px = 100;
+  CLI::App* board = app.add_subcommand("board", "write a chessboard image to print (or to place in a scene)");
+  board->add_option("--board", board_spec, "inner corners, COLSxROWS")->capture_default_str();
+  board->add_option("--square-px", square_px, "pixels per square")->check(CLI::Range(4, 1000))->capture_default_str();
+  board->add_option("-o,--output", board_out, "the PNG to write")->required();
   CLI11_PARSE(app, argc, argv);
+  if (head->parsed()) {
+    try {
+      return saccade::calib_tool::runHead(h);
+    } catch (const std::exception& e) {
+      std::cerr << "saccade-calib head: " << e.what() << "\n";
+      return kData;
+    }
+  }
+  if (board->parsed()) {
+    BoardSpec b;
+    if (!parseBoard(board_spec, b.inner)) {
+      std::cerr << "saccade-calib: --board " << board_spec << ": expected COLSxROWS inner corners\n";
+      return kUsage;
+    }
+    if (!cv::imwrite(board_out, saccade::calib::drawBoard(b, square_px))) {
+      std::cerr << "saccade-calib: cannot write " << board_out << "\n";
+      return kCantCreate;
+    }
+    return 0;
+  }
   if (stereo->parsed()) {
     if (s.list.empty() && s.left_glob.empty()) {
       std::cerr << "saccade-calib stereo: give --left and --right globs, or --list\n";

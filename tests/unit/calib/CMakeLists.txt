@@ -1,5 +1,5 @@
-saccade_add_test(test_calib SOURCES test_stereo_calib.cpp test_rendered_calib.cpp
-  LIBS saccade_calib opencv_calib3d opencv_imgproc opencv_imgcodecs)
+saccade_add_test(test_calib SOURCES test_stereo_calib.cpp test_rendered_calib.cpp test_head_calib.cpp
+  LIBS saccade_calib saccade_geometry opencv_calib3d opencv_imgproc opencv_imgcodecs)
 # The tool end to end on the 13 sample pairs: the report and the YAML block.
 if(TARGET saccade-calib)
   add_test(NAME SaccadeCalib.StereoOnTheSamplePairs

@@ -135,5 +135,39 @@ TEST(WorldDirections, SurviveRobotRotation) {
   EXPECT_NEAR(angularDistanceDeg({170, 0}, {-170, 0}), 20, 1e-9);
 }
 
+// The calibrated chain's extra parameters (head.ptu.zero_deg, head.ptu.rotation_deg,
+// head.telephoto.rotation_deg): the inverse still centres the point, exactly.
+TEST(PanTilt, InverseCentresThePointWithZeroOffsetsAndRotations) {
+  PanTiltKinematics k;
+  k.zero = {1.5, -2.0};
+  k.base_in_head.linear() = rotationFromVectorDeg({0.6, 0.2, -0.4});
+  k.camera_rotation = rotationFromVectorDeg({0.3, 0.8, -0.3});
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.4, -0.3, 2.0), Eigen::Vector3d(-1.5, 0.5, 1.2),
+                                  Eigen::Vector3d(0.05, 0.02, 0.8), Eigen::Vector3d(2.5, -1.0, -0.5)}) {
+    const auto pt = k.inverse(p);
+    ASSERT_TRUE(pt);
+    const auto px = k.projectToTelephoto(*pt, p);
+    ASSERT_TRUE(px);
+    EXPECT_NEAR(px->x(), k.telephoto.cx, 1e-6);
+    EXPECT_NEAR(px->y(), k.telephoto.cy, 1e-6);
+    // A direction at infinity comes out along the optical axis.
+    const PanTilt d = k.inverseDirection(p);
+    const Eigen::Vector3d axis = k.forward(d).rotation() * Eigen::Vector3d::UnitZ();
+    EXPECT_LT(axis.cross(p.normalized()).norm(), 1e-9);
+    EXPECT_GT(axis.dot(p), 0);
+  }
+  // The zero is what the PTU reads at the kinematic zero: the axis along the base's +z.
+  PanTiltKinematics z;
+  z.zero = {1.5, -2.0};
+  const Eigen::Vector3d axis = z.forward({1.5, -2.0}).rotation() * Eigen::Vector3d::UnitZ();
+  EXPECT_NEAR(axis.x(), 0, 1e-12);
+  EXPECT_NEAR(axis.y(), 0, 1e-12);
+  const auto at = z.inverse({0, -0.14, 3.0});  // straight ahead of the telephoto at zero
+  ASSERT_TRUE(at);
+  EXPECT_NEAR(at->pan_deg, 1.5, 1e-9);
+  EXPECT_NEAR(at->tilt_deg, -2.0, 1e-9);
+  EXPECT_NEAR(rotationVectorDeg(rotationFromVectorDeg({0.6, 0.2, -0.4})).x(), 0.6, 1e-12);
+}
+
 }  // namespace
 }  // namespace saccade::geometry

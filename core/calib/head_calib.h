@@ -1,0 +1,66 @@
+// Head calibration: where the telephoto camera and the pan-tilt unit sit relative to the wide
+// stereo rig, from chessboards seen by the wide pair and by the telephoto at many PTU poses.
+// One least-squares fit (Levenberg-Marquardt) of every corner's reprojection error, in the wide
+// images and the telephoto images, over the kinematic chain of geometry::PanTiltKinematics and
+// the boards' poses. Pure functions over values; reentrant.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <opencv2/core/types.hpp>
+
+#include "calib/board.h"
+#include "geometry/camera.h"
+#include "geometry/pan_tilt.h"
+
+namespace saccade::calib {
+
+// One placement of the board, seen by the wide pair (rectified images, the rig's pinhole model).
+struct BoardStation {
+  std::vector<cv::Point2f> left;   // inner corners in the board's order (orientToBoard)
+  std::vector<cv::Point2f> right;  // the same corners in the right image; empty: not used
+};
+
+// The board of one station in one telephoto frame, at the pose the PTU reported.
+struct TeleView {
+  int station = 0;
+  geometry::PanTilt reading;
+  std::vector<cv::Point2f> corners;  // in the board's order
+};
+
+struct HeadCalibOptions {
+  bool fit_tele_focal = true;  // the telephoto's focal length (head.telephoto.hfov_deg) too
+  int max_iterations = 100;
+};
+
+struct HeadCalibResult {
+  // The fitted chain: base_in_head (origin and rotation), zero, camera_offset, camera_rotation,
+  // telephoto intrinsics. The gauge: the base's rotation has no yaw about the pan axis (it is
+  // the pan zero) and the camera's rotation no pitch about the tilt axis (it is the tilt zero).
+  geometry::PanTiltKinematics kinematics;
+  std::vector<geometry::Pose> boards_in_head;  // the board frame (boardPoints) in the head frame
+  double rms_wide_px = 0;                      // reprojection RMS over the wide corners
+  double rms_tele_px = 0;                      // over the telephoto corners
+  std::vector<double> per_view_rms_px;         // per TeleView
+  int iterations = 0;
+  // One standard deviation of the fitted values (from the covariance at the optimum, scaled by
+  // the residual variance): origin and offset in m, angles in degrees, hfov in degrees.
+  Eigen::Vector3d sd_origin_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sd_offset_m = Eigen::Vector3d::Zero();
+  double sd_zero_pan_deg = 0, sd_zero_tilt_deg = 0, sd_tele_hfov_deg = 0;
+};
+
+// Fits the chain. wide: the rectified rig (its left camera's pose in the head defines the head
+// frame); initial: the starting chain (the configured head.*: a few cm and degrees from the truth
+// is close enough) with the telephoto's size and limits. At least 2 stations and 6 telephoto views
+// over at least 2 stations; throws std::invalid_argument otherwise.
+HeadCalibResult calibrateHead(const BoardSpec& board, const geometry::StereoRig& wide,
+                              const geometry::PanTiltKinematics& initial, const std::vector<BoardStation>& stations,
+                              const std::vector<TeleView>& views, const HeadCalibOptions& options = {});
+
+// The pose of the board in a pinhole camera (cv::solvePnP), as camera_from_board.
+geometry::Pose boardPoseInCamera(const BoardSpec& board, const geometry::Intrinsics& k,
+                                 const std::vector<cv::Point2f>& corners);
+
+}  // namespace saccade::calib
