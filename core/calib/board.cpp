@@ -61,6 +61,22 @@ std::optional<std::vector<cv::Point2f>> findBoardLarge(const cv::Mat& image, con
   return found;
 }
 
+bool regularGrid(const std::vector<cv::Point2f>& c, const BoardSpec& board) {
+  const int w = board.inner.width, h = board.inner.height;
+  if (static_cast<int>(c.size()) != w * h) return false;
+  std::vector<double> d;
+  for (int r = 0; r < h; ++r)
+    for (int k = 0; k < w; ++k) {
+      const std::size_t i = static_cast<std::size_t>(r * w + k);
+      if (k + 1 < w) d.push_back(cv::norm(c[i + 1] - c[i]));
+      if (r + 1 < h) d.push_back(cv::norm(c[i + static_cast<std::size_t>(w)] - c[i]));
+    }
+  std::vector<double> sorted = d;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+  const double median = sorted[sorted.size() / 2];
+  return median > 0 && *std::min_element(d.begin(), d.end()) > median / 3;
+}
+
 void alignCornerOrder(const std::vector<cv::Point2f>& left, std::vector<cv::Point2f>& right) {
   if (left.size() < 2 || right.size() != left.size()) return;
   const cv::Point2f dl = left.back() - left.front();
@@ -90,8 +106,16 @@ bool orientToBoard(const cv::Mat& image, const BoardSpec& board, std::vector<cv:
     cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
   else
     gray = image;
+  const std::size_t W = static_cast<std::size_t>(w), H = static_cast<std::size_t>(board.inner.height);
+  // A detector may also list the rows bottom to top (a mirror image of the board's order): seen
+  // from the front, the row direction turns clockwise (image y down) into the column direction.
+  const cv::Point2f along = corners[W - 1] - corners[0], down = corners[W * (H - 1)] - corners[0];
+  if (along.x * down.y - along.y * down.x < 0)
+    for (std::size_t r = 0; r < H / 2; ++r)
+      std::swap_ranges(corners.begin() + static_cast<std::ptrdiff_t>(r * W),
+                       corners.begin() + static_cast<std::ptrdiff_t>((r + 1) * W),
+                       corners.begin() + static_cast<std::ptrdiff_t>((H - 1 - r) * W));
   const auto& q = corners;
-  const std::size_t W = static_cast<std::size_t>(w);
   // The first square (black in the board's order) and its neighbour along the row (white).
   const double first = quadMean(gray, q[0], q[1], q[W], q[W + 1]);
   const double next = quadMean(gray, q[1], q[2], q[W + 1], q[W + 2]);

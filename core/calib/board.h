@@ -34,6 +34,11 @@ std::optional<std::vector<cv::Point2f>> findBoard(const cv::Mat& image, const Bo
 std::optional<std::vector<cv::Point2f>> findBoardLarge(const cv::Mat& image, const BoardSpec& board,
                                                        int work_width = 640);
 
+// True when the corners form a plausible grid: no two neighbours (along a row or a column) closer
+// than a third of the median neighbour distance. A detector's refinement on squares smaller than
+// its window can pull corners onto each other; such a result is useless for calibration.
+bool regularGrid(const std::vector<cv::Point2f>& corners, const BoardSpec& board);
+
 // Makes the right view's corner order agree with the left's: a detector may start a symmetric-
 // looking board at the opposite corner. Reverses right when its first-to-last corner direction
 // points against left's.
@@ -41,7 +46,8 @@ void alignCornerOrder(const std::vector<cv::Point2f>& left, std::vector<cv::Poin
 
 // Puts corners into the board's own order (boardPoints(): the square between corners 0, 1,
 // inner.width and inner.width + 1 is black, as BoardRenderer and saccade-calib board draw it),
-// reversing them when the detector started at the opposite corner. Needs inner.width +
+// reversing them when the detector started at the opposite corner and flipping the rows when it
+// listed them bottom to top. Needs inner.width +
 // inner.height odd (9x6, 6x5: the board is not symmetric under a half turn). False when the
 // squares' colours do not tell (too dark, too small).
 bool orientToBoard(const cv::Mat& image, const BoardSpec& board, std::vector<cv::Point2f>& corners);

@@ -224,6 +224,12 @@ HeadCalibResult calibrateHead(const BoardSpec& board, const geometry::StereoRig&
   const int wide_rows = pb.wideRows();
   res.rms_wide_px = rmsOf(r, 0, wide_rows);
   res.rms_tele_px = rmsOf(r, wide_rows, static_cast<int>(r.size()));
+  for (int at = 0, s = 0; s < static_cast<int>(stations.size()); ++s) {
+    const int m = 2 * static_cast<int>(stations[static_cast<std::size_t>(s)].left.size() +
+                                       stations[static_cast<std::size_t>(s)].right.size());
+    res.per_station_rms_px.push_back(rmsOf(r, at, at + m));
+    at += m;
+  }
   int at = wide_rows;
   for (const auto& v : views) {
     const int m = 2 * static_cast<int>(v.corners.size());

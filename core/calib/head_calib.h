@@ -43,6 +43,7 @@ struct HeadCalibResult {
   double rms_wide_px = 0;                      // reprojection RMS over the wide corners
   double rms_tele_px = 0;                      // over the telephoto corners
   std::vector<double> per_view_rms_px;         // per TeleView
+  std::vector<double> per_station_rms_px;      // per BoardStation, its wide corners
   int iterations = 0;
   // One standard deviation of the fitted values (from the covariance at the optimum, scaled by
   // the residual variance): origin and offset in m, angles in degrees, hfov in degrees.

@@ -48,33 +48,47 @@ void paintOver(cv::Mat& g, const Corners& c) {
   cv::fillConvexPoly(g, grown, cv::Scalar(128));
 }
 
+// findBoard on the image enlarged twice (a wide camera's boards have squares of 5 px, too few
+// for the detectors), corners mapped back.
+std::optional<Corners> findSmallBoard(const cv::Mat& g, const BoardSpec& board) {
+  cv::Mat big;
+  cv::resize(g, big, cv::Size(), 2, 2, cv::INTER_CUBIC);
+  auto c = calib::findBoard(big, board);
+  if (!c) return std::nullopt;
+  for (auto& p : *c) p = (p + cv::Point2f(0.5f, 0.5f)) * 0.5f - cv::Point2f(0.5f, 0.5f);
+  return c;
+}
+
 // Every board in the image, each in the board's order.
 std::vector<Corners> findBoards(const cv::Mat& bgr, const BoardSpec& board, int max) {
   cv::Mat g = grey(bgr);
   const cv::Mat original = g.clone();
   std::vector<Corners> out;
   for (int k = 0; k < max; ++k) {
-    auto c = calib::findBoard(g, board);
+    auto c = findSmallBoard(g, board);
     if (!c) break;
     Corners cc = *c;
     paintOver(g, cc);
-    if (calib::orientToBoard(original, board, cc)) out.push_back(cc);
+    if (calib::regularGrid(cc, board) && calib::orientToBoard(original, board, cc)) out.push_back(cc);
   }
   return out;
 }
 
-// The same board in the right image: searched in the band of rows it occupies on the left, at
-// disparities 0..max_disparity.
+// The same board in the right image: searched around where the left view's pose puts it.
 std::optional<Corners> findInRight(const cv::Mat& right_bgr, const BoardSpec& board, const Corners& left,
-                                   int max_disparity) {
+                                   double disparity) {
   const cv::Rect bb = cv::boundingRect(left);
   const cv::Mat g = grey(right_bgr);
-  cv::Rect roi(bb.x - max_disparity - bb.width / 2, bb.y - bb.height / 2, bb.width * 2 + max_disparity, bb.height * 2);
+  // The left board's box moved by its expected disparity, grown by two squares and the
+  // disparity's uncertainty (a quarter of it).
+  const int grow = bb.width / (board.inner.width - 1) * 2;
+  const int dx = static_cast<int>(std::lround(disparity)), slack = 4 + dx / 4;
+  cv::Rect roi(bb.x - dx - grow - slack, bb.y - grow, bb.width + 2 * (grow + slack), bb.height + 2 * grow);
   roi &= cv::Rect(0, 0, g.cols, g.rows);
   cv::Mat masked(g.size(), CV_8U, cv::Scalar(128));
   g(roi).copyTo(masked(roi));
-  auto c = calib::findBoard(masked, board);
-  if (!c || !calib::orientToBoard(g, board, *c)) return std::nullopt;
+  auto c = findSmallBoard(masked, board);
+  if (!c || !calib::regularGrid(*c, board) || !calib::orientToBoard(g, board, *c)) return std::nullopt;
   if (std::abs(c->front().y - left.front().y) > 6 || c->front().x > left.front().x + 1) return std::nullopt;
   return c;
 }
@@ -130,7 +144,7 @@ bool collectViews(HeadRig& rig, const geometry::PanTiltKinematics& k, const Boar
       geometry::PanTilt at;
       if (!rig.moveTo(target, a.settle_s) || !rig.position(at) || !rig.grabTele(img)) return false;
       auto c = calib::findBoardLarge(img, board);
-      if (!c || !calib::orientToBoard(img, board, *c)) continue;
+      if (!c || !calib::regularGrid(*c, board) || !calib::orientToBoard(img, board, *c)) continue;
       views.push_back({index, at, *c});
       if (st.first_tele.empty()) {
         st.first_tele = img;
@@ -184,6 +198,7 @@ nlohmann::json reportJson(const calib::HeadCalibResult& r, std::size_t boards, s
           {"rms_wide_px", r.rms_wide_px},
           {"rms_tele_px", r.rms_tele_px},
           {"per_view_rms_px", r.per_view_rms_px},
+          {"per_board_wide_rms_px", r.per_station_rms_px},
           {"origin_m", v3(k.base_in_head.translation())},
           {"ptu_rotation_deg", v3(geometry::rotationVectorDeg(k.base_in_head.rotation()))},
           {"zero_deg", {k.zero.pan_deg, k.zero.tilt_deg}},
@@ -237,9 +252,9 @@ bool writePictures(const std::string& dir, const cv::Mat& wide, const BoardSpec&
 std::vector<Station> wideStations(const cv::Mat& l, const cv::Mat& r, const BoardSpec& board,
                                   const geometry::StereoRig& wide, int max_boards) {
   std::vector<Station> out;
-  const int max_disparity = static_cast<int>(std::ceil(wide.disparityFromDepth(0.5)));
   for (const Corners& c : findBoards(l, board, max_boards)) {
-    const auto cr = findInRight(r, board, c, max_disparity);
+    const geometry::Pose lb = calib::boardPoseInCamera(board, wide.intrinsics, c);
+    const auto cr = findInRight(r, board, c, wide.disparityFromDepth(lb.translation().z()));
     if (!cr) {
       const cv::Point2f m = centroid(c);
       std::fprintf(stderr, "  board at (%.0f, %.0f) in the left image not found in the right one: skipped\n", m.x, m.y);
@@ -247,7 +262,7 @@ std::vector<Station> wideStations(const cv::Mat& l, const cv::Mat& r, const Boar
     }
     Station st;
     st.wide = {c, *cr};
-    const geometry::Pose hb = wide.left_in_head * calib::boardPoseInCamera(board, wide.intrinsics, c);
+    const geometry::Pose hb = wide.left_in_head * lb;
     st.centre_head = hb * Eigen::Vector3d(0.5 * board.square * (board.inner.width - 1),
                                           0.5 * board.square * (board.inner.height - 1), 0);
     out.push_back(std::move(st));

@@ -4,6 +4,8 @@
 #include <mutex>
 #include <thread>
 
+#include "sim/world.h"
+
 namespace saccade::calib_tool {
 
 HeadRig::HeadRig(const daemon::Config& config) {
@@ -79,7 +81,7 @@ bool HeadRig::moveTo(const geometry::PanTilt& pt, double settle_s) {
       error_ = "PTU: " + reached.error().message();
       return false;
     }
-    if (*reached) {
+    if (reached.value()) {
       wait(settle_s);
       publishPose();
       return true;

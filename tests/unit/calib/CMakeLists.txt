@@ -8,3 +8,9 @@ if(TARGET saccade-calib)
   set_tests_properties(SaccadeCalib.StereoOnTheSamplePairs PROPERTIES LABELS unit
     PASS_REGULAR_EXPRESSION "13 of 13 pairs, 9x6 board, square 0.025; reprojection RMS 0\\.[0-4]")
 endif()
+# saccade-calib head on the simulated world: the tool, the block it writes, and a search aimed
+# with it (tests/scenes/calib).
+if(TARGET saccade-calib AND TARGET saccaded)
+  saccade_add_test(test_head_tool SOURCES test_head_tool.cpp LIBS saccade_daemon saccade_sim)
+  add_dependencies(test_head_tool saccade-calib saccaded)
+endif()
