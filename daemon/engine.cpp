@@ -562,6 +562,10 @@ bool runPipelineBench(const Config& config, const PipelineBenchOptions& options,
   engine::Engine engine(config, counters);
   error = engine.open();
   if (!error.empty()) return false;
+  if (const auto& r = options.rectification; r && r->image_size != engine.wideSize()) {
+    error = "the rectification's image size differs from the simulated wide camera's";
+    return false;
+  }
   result = engine.runPipeline(options);
   return true;
 }

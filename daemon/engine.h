@@ -11,6 +11,7 @@
 
 #include <opencv2/core/mat.hpp>
 
+#include "calib/stereo_calibration.h"
 #include "config.h"
 #include "counters.h"
 #include "search_engine.h"
@@ -26,6 +27,10 @@ struct PipelineBenchOptions {
   double seconds = 5;   // measured
   double warmup_s = 1;  // before the measured window (not counted)
   double fps = 60;
+  // Set: the grab thread undistorts and rectifies every pair into its pool frames with the maps
+  // of this calibration (camera::StereoRectifier, as the V4L2 StereoGrabber does with
+  // camera.rectification); its image size must be the simulated camera's.
+  std::shared_ptr<const calib::StereoCalibration> rectification;
 };
 struct PipelineBenchResult {
   double seconds = 0;

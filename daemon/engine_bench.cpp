@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "attention/object_map.h"
+#include "camera/rectifier.h"
 #include "engine_impl.h"
 #include "engine_params.h"
 #include "sim/world.h"
@@ -35,6 +36,7 @@ struct Engine::BenchRun {
   std::atomic<std::uint64_t> delivered{0}, delivered_measured{0}, drops_measured{0};
   std::atomic<bool> finished{false};
   MpscInbox<int> wakes{256};
+  std::unique_ptr<camera::StereoRectifier> rectifier;  // PipelineBenchOptions::rectification
 };
 
 // The camera: a pair every period into pool frames stamped with its capture time; a pair taken a
@@ -72,8 +74,13 @@ void Engine::benchGrab(Worker& w, BenchRun& b) {
       drop(measured, 1);
       continue;
     }
-    f.first.copyTo(pool_->at(l));
-    f.second.copyTo(pool_->at(r));
+    if (b.rectifier) {  // into the pool frames, as the StereoGrabber does
+      b.rectifier->apply(0, f.first, pool_->at(l));
+      b.rectifier->apply(1, f.second, pool_->at(r));
+    } else {
+      f.first.copyTo(pool_->at(l));
+      f.second.copyTo(pool_->at(r));
+    }
     l.sequence = r.sequence = i;
     l.stamp_ns = r.stamp_ns = ns(due);
     bump(counters_.frames_grabbed);
@@ -128,6 +135,7 @@ PipelineBenchResult Engine::runPipeline(const PipelineBenchOptions& o) {
     auto& f = b.frames[static_cast<std::size_t>(i)];
     dev_.world->renderStereo(0.0, static_cast<std::uint64_t>(i + 1), f.first, f.second);
   }
+  if (o.rectification) b.rectifier = std::make_unique<camera::StereoRectifier>(*o.rectification);
   PipelineBenchResult res;
   b.period = seconds(1.0 / o.fps);
   b.t_start = SteadyClk::now() + Ms(200);

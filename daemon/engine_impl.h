@@ -155,6 +155,7 @@ class Engine final : public SearchEngine {
                           const std::string& reason) override;
 
   PipelineBenchResult runPipeline(const PipelineBenchOptions& o);
+  cv::Size wideSize() const { return dev_.wide->size(); }  // after open()
   // One whole search in lockstep (engine_virtual.cpp): the pipeline threads' jobs run one at a
   // time on this thread, the virtual clock advancing by each device's modelled duration.
   VirtualSearchResult runVirtual(const VirtualSearchOptions& o);

@@ -12,7 +12,9 @@
 #include <nlohmann/json.hpp>
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
+#include <yaml-cpp/yaml.h>
 
+#include "camera/camera_yaml.h"
 #include "config.h"
 #include "engine.h"
 #include "registry.h"
@@ -44,6 +46,7 @@ struct Opts {
   int workers = 0;  // 0: the configuration's threads.saliency_workers
   bool realtime = false;
   bool json = false;
+  std::string rectification;  // a YAML file with camera.rectification (saccade-calib stereo -o)
 };
 
 const Registrar perf_pipeline{
@@ -58,6 +61,8 @@ const Registrar perf_pipeline{
        sub.add_option("--workers", o->workers, "saliency workers (default: threads.saliency_workers)")
            ->check(CLI::Range(0, 16));
        sub.add_flag("--realtime", o->realtime, "threads.realtime: SCHED_FIFO with the priorities of daemon/threads.h");
+       sub.add_option("--rectification", o->rectification,
+                      "rectify every pair with this camera.rectification (saccade-calib stereo's -o file)");
        sub.add_flag("--json", o->json, "print one JSON object");
        sub.callback([o] {
          daemon::Config config;
@@ -74,6 +79,18 @@ const Registrar perf_pipeline{
          bo.seconds = o->seconds;
          bo.warmup_s = o->warmup_s;
          bo.fps = o->fps;
+         if (!o->rectification.empty()) {
+           try {
+             const YAML::Node root = YAML::LoadFile(o->rectification);
+             const YAML::Node n = root["camera"] ? root["camera"]["rectification"] : root["rectification"];
+             bo.rectification = std::make_shared<const calib::StereoCalibration>(
+                 camera::parseRectification(n, o->rectification + ": camera.rectification"));
+           } catch (const std::exception& e) {
+             std::fprintf(stderr, "perf pipeline: --rectification %s\n", e.what());
+             setExitCode(78);
+             return;
+           }
+         }
          // The engine logs through spdlog; stdout is this command's (its --json).
          spdlog::set_default_logger(spdlog::stderr_logger_mt("perf-pipeline"));
          const double load_before = loadAverage1();
@@ -111,6 +128,7 @@ const Registrar perf_pipeline{
                    {"saliency_workers", config.threads.saliency_workers},
                    {"realtime", config.threads.realtime},
                    {"image", "2 x 640x480 BGR (scene's wide stereo pair)"},
+                   {"rectified", static_cast<bool>(bo.rectification)},
                    {"process_cpu_s", cpu_s},
                    {"load_average_1min", {load_before, loadAverage1()}},
                    {"config", o->config}};
