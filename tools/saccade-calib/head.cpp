@@ -307,7 +307,8 @@ int runHead(const HeadArgs& a) {
   wide.intrinsics = geometry::Intrinsics::fromHorizontalFov(l.cols, l.rows, config.head.wide_hfov_deg);
   wide.baseline_m = config.head.baseline_m;
   wide.left_in_head = geometry::Pose(Eigen::Translation3d(-0.5 * wide.baseline_m, 0, 0));
-  const geometry::PanTiltKinematics initial = daemon::configuredKinematics(config.head, probe.cols, probe.rows);
+  geometry::PanTiltKinematics initial = daemon::configuredKinematics(config.head, probe.cols, probe.rows);
+  initial.limits = rig.limits();
   std::vector<Station> stations = wideStations(l, r, board, wide, a.max_boards);
   std::vector<calib::TeleView> views;
   std::vector<calib::BoardStation> used;

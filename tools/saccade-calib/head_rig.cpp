@@ -102,6 +102,11 @@ bool HeadRig::position(geometry::PanTilt& pt) {
   return true;
 }
 
+geometry::PanTiltLimits HeadRig::limits() const {
+  const auto& l = devices_.ptu->limits();
+  return {l.pan.min_deg, l.pan.max_deg, l.tilt.min_deg, l.tilt.max_deg};
+}
+
 bool HeadRig::grabTele(cv::Mat& out) {
   std::int64_t stamp = 0;
   publishPose();

@@ -31,6 +31,8 @@ class HeadRig {
   bool position(geometry::PanTilt& pt);
   // A telephoto frame (BGR) at the current pose.
   bool grabTele(cv::Mat& out);
+  // The PTU's own limits (a move outside them is refused).
+  geometry::PanTiltLimits limits() const;
 
  private:
   void wait(double world_s);

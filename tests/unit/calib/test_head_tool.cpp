@@ -112,6 +112,13 @@ TEST(SaccadeCalibHead, TheWrittenBlockPassesCheckConfig) {
   EXPECT_NE(config.head.ptu_zero_deg[0], 0);
   EXPECT_NE(config.head.tele_rotation_deg[1], 0);
   fs::remove(cfg);
+  // The new keys are checked like the others.
+  const std::string bad = writeConfig("head-bad", "head:\n  ptu: {zero_deg: [1, 2, 3]}\n", true);
+  EXPECT_THROW(daemon::loadConfig(bad), daemon::ConfigError);
+  fs::remove(bad);
+  const std::string far = writeConfig("head-far", "head:\n  telephoto: {rotation_deg: [0, 45, 0]}\n", true);
+  EXPECT_THROW(daemon::loadConfig(far), daemon::ConfigError);
+  fs::remove(far);
 }
 
 daemon::VirtualSearchResult searchWith(const std::string& name, const std::string& head_block, bool from_config) {

@@ -1,3 +1,4 @@
+#include <cmath>
 #include <filesystem>
 #include <string>
 
@@ -79,6 +80,28 @@ TEST(Scene, HeadBlockOverridesCameras) {
   EXPECT_DOUBLE_EQ(s.head.ptu.camera_offset.z(), 0.06);
   EXPECT_DOUBLE_EQ(s.head.ptu_limits.max_velocity_dps, 90);
   EXPECT_DOUBLE_EQ(s.head.ptu.limits.pan_max_deg, 120);  // mirrored into the kinematics
+}
+
+// The calibrated chain's keys (issue 17): rotation vectors in degrees and the PTU zero; the
+// origin keeps the rotation given beside it.
+TEST(Scene, HeadBlockCarriesTheCalibratedChain) {
+  const Scene s = parseScene(good("",
+                                  "head:\n  telephoto: {rotation_deg: [0, 0.8, 0]}\n"
+                                  "  ptu: {rotation_deg: [0.5, 0, 0], origin_m: [0.01, -0.1, 0.02], "
+                                  "zero_deg: [1.5, -2]}\n"),
+                             kVirtual);
+  const auto& k = s.head.ptu;
+  EXPECT_NEAR(Eigen::AngleAxisd(k.camera_rotation).angle() * 180 / M_PI, 0.8, 1e-12);
+  EXPECT_NEAR(Eigen::AngleAxisd(k.base_in_head.rotation()).angle() * 180 / M_PI, 0.5, 1e-12);
+  EXPECT_DOUBLE_EQ(k.base_in_head.translation().z(), 0.02);
+  EXPECT_DOUBLE_EQ(k.zero.pan_deg, 1.5);
+  EXPECT_DOUBLE_EQ(k.zero.tilt_deg, -2);
+  EXPECT_THROW(parseScene(good("", "head:\n  ptu: {zero_deg: [1, 2, 3]}\n"), kVirtual), SceneError);
+  EXPECT_THROW(parseScene(good("", "head:\n  telephoto: {rotation_deg: [40, 0, 0]}\n"), kVirtual), SceneError);
+  // Without them, the chain is the default one.
+  const Scene d = parseScene(good("", ""), kVirtual);
+  EXPECT_TRUE(d.head.ptu.unrotatedCamera());
+  EXPECT_EQ(d.head.ptu.zero.pan_deg, 0);
 }
 
 TEST(Scene, MissingImageNamesFileKeyAndLine) {
