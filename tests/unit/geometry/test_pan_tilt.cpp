@@ -143,7 +143,7 @@ TEST(PanTilt, InverseCentresThePointWithZeroOffsetsAndRotations) {
   k.base_in_head.linear() = rotationFromVectorDeg({0.6, 0.2, -0.4});
   k.camera_rotation = rotationFromVectorDeg({0.3, 0.8, -0.3});
   for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.4, -0.3, 2.0), Eigen::Vector3d(-1.5, 0.5, 1.2),
-                                  Eigen::Vector3d(0.05, 0.02, 0.8), Eigen::Vector3d(2.5, -1.0, -0.5)}) {
+                                   Eigen::Vector3d(0.05, 0.02, 0.8), Eigen::Vector3d(2.5, -1.0, -0.5)}) {
     const auto pt = k.inverse(p);
     ASSERT_TRUE(pt);
     const auto px = k.projectToTelephoto(*pt, p);
