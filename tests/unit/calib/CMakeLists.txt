@@ -1,5 +1,5 @@
-saccade_add_test(test_calib SOURCES test_stereo_calib.cpp test_rendered_calib.cpp
-  LIBS saccade_calib opencv_calib3d opencv_imgproc opencv_imgcodecs)
+saccade_add_test(test_calib SOURCES test_stereo_calib.cpp test_rendered_calib.cpp test_head_calib.cpp
+  LIBS saccade_calib saccade_geometry opencv_calib3d opencv_imgproc opencv_imgcodecs)
 # The tool end to end on the 13 sample pairs: the report and the YAML block.
 if(TARGET saccade-calib)
   add_test(NAME SaccadeCalib.StereoOnTheSamplePairs
@@ -7,4 +7,10 @@ if(TARGET saccade-calib)
             -o ${CMAKE_CURRENT_BINARY_DIR}/stereo.yaml)
   set_tests_properties(SaccadeCalib.StereoOnTheSamplePairs PROPERTIES LABELS unit
     PASS_REGULAR_EXPRESSION "13 of 13 pairs, 9x6 board, square 0.025; reprojection RMS 0\\.[0-4]")
+endif()
+# saccade-calib head on the simulated world: the tool, the block it writes, and a search aimed
+# with it (tests/scenes/calib).
+if(TARGET saccade-calib AND TARGET saccaded)
+  saccade_add_test(test_head_tool SOURCES test_head_tool.cpp LIBS saccade_daemon saccade_sim)
+  add_dependencies(test_head_tool saccade-calib saccaded)
 endif()
