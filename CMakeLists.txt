@@ -72,5 +72,5 @@ install(FILES docs/man/saccadectl.1 docs/man/saccade-bench.1 docs/man/saccade-pt
 install(FILES tools/completion/saccadectl.bash DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions
   RENAME saccadectl)
 install(FILES README.md docs/architecture.md docs/config.md docs/drivers-camera.md docs/drivers-ptu.md
-  docs/calibration.md docs/model.md docs/packaging.md docs/protocol.md docs/results.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+  docs/calibration.md docs/model.md docs/packaging.md docs/protocol.md docs/recording.md docs/results.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(DIRECTORY docs/img DESTINATION ${CMAKE_INSTALL_DOCDIR})

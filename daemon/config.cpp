@@ -424,6 +424,16 @@ void readDebug(MapReader& r, DebugConfig& d) {
   r.number("hang_after_s", d.hang_after_s, 0, 3600);
 }
 
+// record: and replay: (docs/recording.md).
+void readRecord(MapReader& r, RecordConfig& rc) {
+  r.path("dir", rc.dir, true);
+  r.number("max_bytes", rc.max_bytes, 1 << 20, 1e15);
+  r.path("spool_dir", rc.spool_dir, true);
+  r.integer("image_slots", rc.image_slots, 2, 1024);
+}
+
+void readReplay(MapReader& r, ReplayConfig& rc) { r.path("file", rc.file, true); }
+
 // faults: (fault injection and recovery, daemon/faults.h).
 void readFaults(MapReader& r, FaultsConfig& fc) {
   r.integer("seed", fc.seed, 0, 1 << 30);
@@ -473,7 +483,7 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
   top.section("control", [&](MapReader& r) { readControl(r, c.control); });
   top.section("threads", [&](MapReader& r) { readThreads(r, c.threads); });
   top.section("drivers", [&](MapReader& r) {
-    r.choice("camera", c.drivers.camera, {"sim", "v4l2"});
+    r.choice("camera", c.drivers.camera, {"sim", "v4l2", "replay"});
     r.choice("ptu", c.drivers.ptu, {"sim", "canopen", "modbus"});
     r.choice("base", c.drivers.base, {"sim", "external", "none"});
   });
@@ -524,6 +534,8 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
   });
   top.section("debug", [&](MapReader& r) { readDebug(r, c.debug); });
   top.section("faults", [&](MapReader& r) { readFaults(r, c.faults); });
+  top.section("record", [&](MapReader& r) { readRecord(r, c.record); });
+  top.section("replay", [&](MapReader& r) { readReplay(r, c.replay); });
   top.finish();
 
   // Cross-field checks, reported at the section they concern.
@@ -531,6 +543,9 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
   if (c.drivers.camera == "sim" && c.sim.scene.empty())
     fail(ctx, root["sim"] ? root["sim"].Mark() : root.Mark(), "sim.scene",
          "the simulated cameras (drivers.camera: sim) need a scene file");
+  if (c.drivers.camera == "replay" && c.replay.file.empty())
+    fail(ctx, root["replay"] ? root["replay"].Mark() : root.Mark(), "replay.file",
+         "drivers.camera: replay needs the recording to replay (replay.file)");
   if (c.sim.mock_hardware) {
     const auto mark = root["sim"] ? root["sim"].Mark() : root.Mark();
     if (c.sim.scene.empty()) fail(ctx, mark, "sim.mock_hardware", "needs sim.scene (the world the mock hardware sees)");

@@ -46,7 +46,7 @@ struct ThreadConfig {
 };
 
 struct DriversConfig {
-  std::string camera = "sim";  // sim | v4l2
+  std::string camera = "sim";  // sim | v4l2 | replay (the whole head from replay.file)
   std::string ptu = "sim";     // sim | canopen | modbus
   std::string base = "sim";    // sim | external | none
 };
@@ -173,6 +173,20 @@ struct DebugConfig {
   double hang_after_s = 0;
 };
 
+// record: (docs/recording.md): always-on recording into the daemon's own folder, one bag per
+// search, the oldest removed past max_bytes; and where `record start` spools a client's bag.
+struct RecordConfig {
+  std::string dir;                          // "" off
+  double max_bytes = 1024.0 * 1024 * 1024;  // every bag of dir together (and one bag's own cap)
+  std::string spool_dir;                    // "": $STATE_DIRECTORY, else $TMPDIR, else /tmp
+  int image_slots = 16;                     // images queued for the recorder thread before drops
+};
+
+// replay: (drivers.camera: replay): the recording whose frames, PTU and base the devices replay.
+struct ReplayConfig {
+  std::string file;
+};
+
 struct Config {
   std::string path;  // the file it came from
   ControlConfig control;
@@ -192,6 +206,8 @@ struct Config {
   MetricsConfig metrics;
   DebugConfig debug;
   FaultsConfig faults;  // faults: (daemon/faults.h; docs/config.md "faults:")
+  RecordConfig record;
+  ReplayConfig replay;
 };
 
 // Reads and validates a configuration file. Throws ConfigError naming file:line:column and the

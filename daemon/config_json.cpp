@@ -234,6 +234,12 @@ nlohmann::json toJson(const Config& c) {
       {"logging", {{"level", c.logging.level}, {"sink", c.logging.sink}}},
       {"metrics", {{"textfile", c.metrics.textfile}, {"interval_s", c.metrics.interval_s}}},
       {"debug", {{"hang_thread", c.debug.hang_thread}, {"hang_after_s", c.debug.hang_after_s}}},
+      {"record",
+       {{"dir", c.record.dir},
+        {"max_bytes", c.record.max_bytes},
+        {"spool_dir", c.record.spool_dir},
+        {"image_slots", c.record.image_slots}}},
+      {"replay", {{"file", c.replay.file}}},
   };
 }
 

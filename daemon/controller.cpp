@@ -239,6 +239,7 @@ json Controller::statusJson() const {
   if (engine_) {
     j["search"] = engine_->status();
     if (json d = engine_->devices(); !d.is_null()) j["devices"] = std::move(d);
+    if (json rec = engine_->recordStatus(); !rec.is_null()) j["record"] = std::move(rec);
   }
   if (hooks_.threads) j["threads"] = hooks_.threads();
   return j;
@@ -325,6 +326,9 @@ void Controller::handle(ControlRequest& r) {
     case Command::View:
       if (!engine_) return noEngine(r);
       return handleSnapshot(r);
+    case Command::Record:
+      if (!engine_) return noEngine(r);
+      return handleRecord(r);
     case Command::BaseConfirm: {
       if (!engine_) return noEngine(r);
       const auto request = b["request"].get<std::uint64_t>();
@@ -438,6 +442,35 @@ void Controller::handleSnapshot(ControlRequest& r) {
     return;
   }
   result(r, err, {{"dir", dir}, {"files", files}}, ErrorCode::IoError);
+}
+
+// record start|stop (docs/recording.md): the bag goes into the client's descriptor, checked
+// here; the daemon writes it into an unnamed spool file of its own and copies it over at stop.
+void Controller::handleRecord(ControlRequest& r) {
+  const json& b = r.request.body;
+  const json& id = r.request.id;
+  if (b["action"] == "stop") {
+    RecordStats s;
+    if (std::string err = engine_->recordStop(s); !err.empty())
+      return reply(r, protocol::errorReply(id, ErrorCode::InvalidState, err));
+    if (!s.error.empty())
+      return reply(r, protocol::errorReply(id, ErrorCode::IoError,
+                                           "recording " + s.file + ": " + s.error + " (" + std::to_string(s.messages) +
+                                               " messages written)"));
+    return reply(r, protocol::okReply(id, s.toJson()));
+  }
+  const std::string file = b["file"].get<std::string>();
+  if (!r.fd) return reply(r, protocol::errorReply(id, ErrorCode::BadRequest, "\"fd\": true, but no descriptor came"));
+  if (std::string err = recordDescriptorProblem(r.fd->get(), file); !err.empty())
+    return reply(r, protocol::errorReply(id, ErrorCode::BadRequest, err));
+  RecordTarget t;
+  t.shown = file;
+  t.copy_to = r.fd;
+  if (std::string err = makeSpool(recordSpoolDir(config_.record.spool_dir), t); !err.empty())
+    return reply(r, protocol::errorReply(id, ErrorCode::IoError, "record " + file + ": " + err));
+  if (std::string err = engine_->recordStart(std::move(t)); !err.empty())
+    return reply(r, protocol::errorReply(id, ErrorCode::InvalidState, err));
+  reply(r, protocol::okReply(id, {{"recording", true}, {"file", file}}));
 }
 
 void Controller::handle(Lifecycle& l) {

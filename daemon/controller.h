@@ -59,6 +59,7 @@ class Controller {
   void handle(ControlRequest& r);
   void handleSearch(ControlRequest& r);
   void handleSnapshot(ControlRequest& r);
+  void handleRecord(ControlRequest& r);
   void noEngine(ControlRequest& r);
   void result(ControlRequest& r, const std::string& err, const nlohmann::json& ok,
               protocol::ErrorCode code = protocol::ErrorCode::InvalidState);

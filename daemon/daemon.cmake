@@ -11,6 +11,7 @@ add_library(saccade_daemon STATIC
   ${CMAKE_CURRENT_LIST_DIR}/notify.cpp
   ${CMAKE_CURRENT_LIST_DIR}/output_dir.cpp
   ${CMAKE_CURRENT_LIST_DIR}/protocol.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/recorder.cpp
   ${CMAKE_CURRENT_LIST_DIR}/startup_check.cpp
   ${CMAKE_CURRENT_LIST_DIR}/workers.cpp)
 target_include_directories(saccade_daemon PUBLIC ${CMAKE_CURRENT_LIST_DIR} ${PROJECT_SOURCE_DIR}/core)
@@ -29,6 +30,7 @@ target_link_libraries(saccade_daemon PUBLIC saccade_camera saccade_pantilt)
 # saccaded still runs and answers `search` with no_engine.
 if(TARGET saccade_search AND TARGET saccade_verify AND TARGET saccade_sim)
   target_sources(saccade_daemon PRIVATE ${CMAKE_CURRENT_LIST_DIR}/engine.cpp ${CMAKE_CURRENT_LIST_DIR}/engine_threads.cpp ${CMAKE_CURRENT_LIST_DIR}/engine_bench.cpp ${CMAKE_CURRENT_LIST_DIR}/engine_virtual.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/engine_record.cpp ${CMAKE_CURRENT_LIST_DIR}/replay.cpp
     ${CMAKE_CURRENT_LIST_DIR}/devices.cpp ${CMAKE_CURRENT_LIST_DIR}/recovery.cpp ${CMAKE_CURRENT_LIST_DIR}/search_log.cpp
     ${CMAKE_CURRENT_LIST_DIR}/mock_hardware.cpp ${CMAKE_CURRENT_LIST_DIR}/engine_params.cpp
     ${CMAKE_CURRENT_LIST_DIR}/pictures.cpp ${CMAKE_CURRENT_LIST_DIR}/picture_log.cpp)
@@ -93,3 +95,23 @@ install(CODE "
   set(SACCADE_SYSTEMD_UNITDIR \"${SACCADE_SYSTEMD_UNITDIR}\")
   include(\"${PROJECT_SOURCE_DIR}/cmake/install_layout.cmake\")
 ")
+
+# Recordings (docs/recording.md): ROS 1 bags through Debian's librosbag-storage (lz4 chunks by
+# libroslz4) with the generated message classes of libsensor-msgs-dev and libstd-msgs-dev. Their
+# headers need C++17 (std::allocator<void>::rebind) and Debian's pluginlib headers live in
+# subfolders, so bag_io.cpp is a library of its own, the only one that sees them.
+find_path(SACCADE_ROSBAG_INCLUDE rosbag/bag.h REQUIRED)
+find_path(SACCADE_SENSOR_MSGS_INCLUDE sensor_msgs/JointState.h REQUIRED)
+foreach(_lib rosbag_storage roslz4 rostime roscpp_serialization cpp_common console_bridge boost_filesystem)
+  find_library(SACCADE_LIB_${_lib} ${_lib} REQUIRED)
+  list(APPEND _bag_libs ${SACCADE_LIB_${_lib}})
+endforeach()
+add_library(saccade_bag STATIC ${CMAKE_CURRENT_LIST_DIR}/bag_io.cpp)
+set_target_properties(saccade_bag PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
+target_include_directories(saccade_bag PUBLIC ${CMAKE_CURRENT_LIST_DIR})
+target_include_directories(saccade_bag SYSTEM PRIVATE ${SACCADE_ROSBAG_INCLUDE} ${SACCADE_SENSOR_MSGS_INCLUDE}
+  /usr/include/pluginlib /usr/include/class_loader /usr/include/rcpputils /usr/include/rcutils
+  /usr/include/ament_index_cpp)
+target_link_libraries(saccade_bag PRIVATE ${_bag_libs})
+saccade_warnings(saccade_bag)
+target_link_libraries(saccade_daemon PUBLIC saccade_bag)

@@ -17,6 +17,7 @@
 #include "faults.h"
 #include "mock_hardware.h"
 #include "pantilt/ptu_config.h"
+#include "replay.h"
 #include "sim/sim_base.h"
 #include "sim/sim_ptu.h"
 #include "sim/world.h"
@@ -439,6 +440,16 @@ std::unique_ptr<pantilt::Ptu> withFaults(std::unique_ptr<pantilt::Ptu> inner, st
 std::string makeDevices(const Config& config, Devices& out, std::function<void(const pantilt::RotateRequest&)> rotate,
                         bool virtual_time) {
   const auto& d = config.drivers;
+  if (d.camera == "replay") {
+    // The whole head is the recording's: drivers.ptu and drivers.base are not used.
+    if (auto e = Replay::load(config.replay.file, out.replay); !e.empty()) return e;
+    out.clock = virtual_time ? WorldClock::virtualTime() : std::make_unique<WorldClock>(1.0);
+    out.wide = makeReplayWide(out.replay);
+    out.tele = makeReplayTele(out.replay);
+    out.ptu = makeReplayPtu(out.replay, *out.clock);
+    out.base = makeReplayBase(out.replay);
+    return "";
+  }
   const bool all_sim = d.camera == "sim" && d.ptu == "sim" && d.base == "sim";
   if (virtual_time && (!all_sim || config.sim.mock_hardware))
     return "a virtual clock needs every driver simulated (drivers.camera, ptu and base: sim; no sim.mock_hardware)";

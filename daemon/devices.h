@@ -33,6 +33,7 @@ namespace saccade::daemon {
 
 struct Config;
 struct MockHardware;
+class Replay;
 enum class FaultKind;
 using Ms = std::chrono::milliseconds;
 
@@ -112,6 +113,9 @@ struct Devices {
   // truth beside the devices, never through them.
   std::unique_ptr<sim::World> world;
   std::unique_ptr<PoseSlot> pose;  // the simulated PTU pose the telephoto renders
+  // drivers.camera: replay: the recording behind every device (replay.h); its request, sample,
+  // views and geometry stand in for a scene's.
+  std::shared_ptr<Replay> replay;
   std::unique_ptr<WideSource> wide;
   std::unique_ptr<TeleSource> tele;
   std::unique_ptr<pantilt::Ptu> ptu;

@@ -12,6 +12,7 @@
 #include "engine_impl.h"
 #include "engine_params.h"
 #include "pantilt/robot_base.h"
+#include "replay.h"
 #include "sim/world.h"
 #include "threads.h"
 #include "workers.h"
@@ -27,6 +28,7 @@ Engine::Engine(const Config& config, Counters& counters, bool virtual_time)
       counters_(counters),
       faults_(config.faults),
       recovery_(config.faults.recovery),
+      recorder_(config.record.image_slots),
       grab_q_(static_cast<std::size_t>(threadSpec("grab").queue_depth)),
       saliency_q_(static_cast<unsigned>(threadSpec("saliency").queue_depth)),
       mech_q_(static_cast<std::size_t>(threadSpec("ptu").queue_depth)),
@@ -60,6 +62,12 @@ std::string Engine::open() {
     scene_targets_ = static_cast<int>(scene.targets.size());
     scene_views_ = scene.views;
     log_ = SearchLog(dev_.world.get());
+  } else if (dev_.replay) {
+    // The recorded search's own request: its sample (a memfd), count and views.
+    scene_sample_ = dev_.replay->samplePath();
+    scene_targets_ = dev_.replay->count();
+    scene_views_ = dev_.replay->views();
+    scene_grey_ = dev_.replay->sampleGrey();
   }
   // Fault injection wraps the devices themselves, so that every fault takes the robot's path.
   const auto& f = config_.faults;
@@ -125,6 +133,7 @@ std::string Engine::check(const SearchRequest& r, std::string& sample) const {
 }
 
 bool Engine::sampleIsGrey(const std::string& sample) const {
+  if (dev_.replay) return scene_grey_ && sample == scene_sample_;
   if (!dev_.world || !dev_.world->scene().sample_grey) return false;
   std::error_code e1, e2;
   const auto a = std::filesystem::weakly_canonical(sample, e1),
@@ -154,7 +163,7 @@ std::string Engine::start(const SearchRequest& r, const PreparedSample& prepared
   const double here = heading_deg_.load();
   for (int i = 0; i < views; ++i) {
     // The scene's headings where the world is simulated; else views around the current heading.
-    if (dev_.world && i < static_cast<int>(scene_views_.size()))
+    if ((dev_.world || dev_.replay) && i < static_cast<int>(scene_views_.size()))
       req.views.push_back(scene_views_[static_cast<std::size_t>(i)]);
     else if (dev_.world)
       req.views.push_back(std::fmod(i * config_.search.rotate_deg, 360.0));
@@ -167,6 +176,7 @@ std::string Engine::start(const SearchRequest& r, const PreparedSample& prepared
               {"strategy", std::string(attention::toString(*strategy))},
               {"views", views}});
   pictures_.begin();
+  recordSearch(req, prepared);
   started_at_ = SteadyClk::now();
   sink_.event("search", log_.request(),
               "search for " + std::to_string(req.count) + " x " + sample + " (" +
@@ -220,6 +230,7 @@ void Engine::poll() {
     execute(machine_->handle(search::Stop{}));
     mech_q_.try_enqueue(MechJob{MechJob::Kind::Stop, search_id_, {}, 0, 0});
   }
+  if (auto_recording_ && !(machine_ && active())) finishAutoRecording();
 }
 
 void Engine::halt() {
@@ -354,6 +365,7 @@ std::string Engine::describePtu() const {
 // (sizes from what the cameras negotiated).
 geometry::StereoRig Engine::stereoRig(cv::Size s) const {
   if (dev_.world) return dev_.world->stereoRig();
+  if (dev_.replay) return dev_.replay->rig();
   geometry::StereoRig rig;
   rig.intrinsics = geometry::Intrinsics::fromHorizontalFov(s.width, s.height, config_.head.wide_hfov_deg);
   rig.baseline_m = config_.head.baseline_m;
@@ -367,6 +379,8 @@ geometry::PanTiltKinematics Engine::ptuKinematics() const {
   geometry::PanTiltKinematics k;
   if (dev_.world) {
     k = dev_.world->ptuKinematics();
+  } else if (dev_.replay) {
+    k = dev_.replay->kinematics();
   } else {
     const auto& h = config_.head;
     const auto& t = *config_.camera.rig.tele;
@@ -411,6 +425,7 @@ void Engine::execute(const std::vector<search::Action>& actions) {
             [&](const search::Verify& v) {
               recovery_.newVerification();
               last_verify_ = VerifyJob{search_id_, verifier_, v.attempts, v.hint, steadyNowNs(), ++verify_id_};
+              last_verify_.move = move_id_;
               if (!verify_q_.try_enqueue(VerifyJob(last_verify_)))
                 fault(search::Device::Verifier, "verifier queue full");
             },

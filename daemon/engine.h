@@ -26,6 +26,7 @@ struct PipelineBenchOptions {
   double seconds = 5;   // measured
   double warmup_s = 1;  // before the measured window (not counted)
   double fps = 60;
+  std::string record;  // set: every pair the camera delivers is recorded into this bag as it runs
 };
 struct PipelineBenchResult {
   double seconds = 0;
@@ -38,6 +39,7 @@ struct PipelineBenchResult {
   // Per event: its hop from the pipeline thread's post to the controller's hand, ms (the wake
   // through the controller's inbox, as in saccaded).
   std::vector<double> hop_ms;
+  RecordStats record;  // options.record: what the recorder wrote and dropped
 };
 // saccade-bench perf pipeline: the engine's grab -> saliency pool -> controller edge with the
 // simulated stereo camera free-running at options.fps (drivers.camera: sim).
@@ -60,6 +62,7 @@ struct VirtualSearchOptions {
   std::function<void(int view, const cv::Mat& left, const search::SearchMachine& machine,
                      const std::vector<JudgedFixation>& log)>
       on_view_done;
+  std::string record;  // set: record the search into this bag (docs/recording.md), losslessly
 };
 struct VirtualSearchResult {
   std::string error;  // not empty: no search ran (a device, the scene or the sample), or it stuck
@@ -70,6 +73,7 @@ struct VirtualSearchResult {
   std::string end_reason, last_fault;
   std::vector<JudgedFixation> log;
   double wall_s = 0;
+  RecordStats record;  // options.record: what was written
 };
 VirtualSearchResult runVirtualSearch(const Config& config, const VirtualSearchOptions& options);
 

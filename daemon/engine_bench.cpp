@@ -77,6 +77,10 @@ void Engine::benchGrab(Worker& w, BenchRun& b) {
     l.sequence = r.sequence = i;
     l.stamp_ns = r.stamp_ns = ns(due);
     bump(counters_.frames_grabbed);
+    // As grabFor() does in saccaded: a copy for the recorder thread, never a wait.
+    if (recorder_.on())
+      recorder_.wide(pool_->at(l), pool_->at(r), static_cast<double>(ns(due)) * 1e-9, static_cast<std::uint32_t>(i),
+                     0.0);
     if (!saliency_q_.push(SaliencyJob{search_id_, l, r, 0.0, saliency::Weights{}, nullptr})) {
       pool_->release(l);
       pool_->release(r);
@@ -134,6 +138,11 @@ PipelineBenchResult Engine::runPipeline(const PipelineBenchOptions& o) {
   b.t_measure = b.t_start + seconds(o.warmup_s);
   b.t_end = b.t_measure + seconds(o.seconds);
   bench_drops_.store(0);
+  if (!o.record.empty()) {
+    RecordTarget t;
+    t.path = t.shown = o.record;
+    if (auto e = recorder_.start(std::move(t)); !e.empty()) res.record.error = e;
+  }
   sink_.wake = [&b] { b.wakes.push(1); };  // b outlives the threads
   {
     ThreadGroup threads({config_.threads.realtime, config_.threads.cpus, "", 0});
@@ -146,6 +155,7 @@ PipelineBenchResult Engine::runPipeline(const PipelineBenchOptions& o) {
     threads.requestStop();
   }
   sink_.wake = nullptr;
+  if (recorder_.on()) res.record = recorder_.stop();
   res.delivered = b.delivered_measured.load();
   res.drops = b.drops_measured.load() + bench_drops_.load();
   res.seconds = o.seconds;

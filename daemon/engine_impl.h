@@ -23,6 +23,7 @@
 #include "pantilt/stabiliser.h"
 #include "picture_log.h"
 #include "queues.h"
+#include "recorder.h"
 #include "recovery.h"
 #include "saliency/saliency.h"
 #include "search/search.h"
@@ -74,6 +75,7 @@ struct VerifyJob {
   std::optional<cv::Rect> hint;
   std::int64_t not_before_ns = 0;  // frames after the PTU settled
   std::uint64_t job = 0;
+  std::uint64_t move = 0;  // the move it verifies after (the recording tags its frames with it)
 };
 struct EngineEvent {
   std::uint64_t search = 0;
@@ -137,7 +139,12 @@ class Engine final : public SearchEngine {
   // Builds and opens every device; "" or the first failure. Cameras first: they do not move.
   std::string open();
 
-  void attach(EngineSink sink) override { sink_ = std::move(sink); }
+  void attach(EngineSink sink) override;
+  std::string recordStart(RecordTarget target) override;
+  std::string recordStop(RecordStats& out) override;
+  nlohmann::json recordStatus() const override;
+  // The lockstep bench's recording: waits for room rather than dropping (no real time to keep).
+  std::string recordLossless(const std::string& path);
   void startThreads(ThreadGroup& threads) override;
   std::string check(const SearchRequest& r, std::string& sample) const override;
   bool sampleIsGrey(const std::string& sample) const override;
@@ -180,6 +187,10 @@ class Engine final : public SearchEngine {
   nlohmann::json faultsJson() const;
   nlohmann::json hopsJson() const;
   std::shared_ptr<const Config> pipelineConfig() const;
+  // ---- recording (engine_record.cpp) ----
+  void recordSearch(const search::SearchRequest& req, const PreparedSample& prepared);
+  void recordHeader();
+  void finishAutoRecording();
 
   // ---- any thread -> controller (engine_threads.cpp) ----
   bool post(EngineEvent&& ev);  // into events_, then wakes the controller; false when full
@@ -230,6 +241,12 @@ class Engine final : public SearchEngine {
   std::string scene_sample_;
   int scene_targets_ = 0;
   std::vector<double> scene_views_;
+  bool scene_grey_ = false;  // a replayed search's sample was searched for by its luminance
+  Recorder recorder_;
+  bool auto_recording_ = false;    // record.dir: this search's own recording (controller thread)
+  bool client_recording_ = false;  // record start
+  nlohmann::json record_meta_;     // the last search's metadata, for a recording started during it
+  std::shared_ptr<const std::vector<unsigned char>> record_sample_;
   saliency::SaliencyParams saliency_params_;  // read by the saliency workers
   std::string ptu_name_;                      // "ptu (modbus tcp host:port)", for messages
   double move_timeout_s_ = 5;                 // the ptu thread's bound on reaching a target (world s)

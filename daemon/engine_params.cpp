@@ -140,6 +140,8 @@ PreparedSample prepareSample(const Config& c, const std::string& sample_path, in
     p.error = "sample " + sample_path + ": cannot read it as an image";
     return p;
   }
+  p.bytes = std::make_shared<const std::vector<uchar>>(std::move(bytes));
+  p.grey = grey;
   if (grey) {
     cv::Mat g;
     cv::cvtColor(img, g, cv::COLOR_BGR2GRAY);

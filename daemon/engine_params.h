@@ -40,6 +40,10 @@ struct PreparedSample {
   int width = 0, height = 0;                       // the image the features came from (after
                                                    // verify.max_sample_side)
   double ms = 0;                                   // how long preparing it took
+  // The file as read (what a recording keeps of the sample) and whether it was searched for by
+  // its luminance.
+  std::shared_ptr<const std::vector<unsigned char>> bytes;
+  bool grey = false;
 };
 // Reads the sample once, downscales it to verify.max_sample_side and builds both from it. With
 // fd (the descriptor a client passed), the file is read through it and sample_path only names it;

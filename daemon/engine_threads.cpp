@@ -214,6 +214,9 @@ bool Engine::grabFor(Worker& w, const GrabJob& job, std::int64_t& delivered) {
   }
   l.sequence = r.sequence = ++frame_seq_;
   l.stamp_ns = r.stamp_ns = stamp;
+  if (recorder_.on())
+    recorder_.wide(pool_->at(l), pool_->at(r), dev_.clock->fromSteadyNs(stamp), static_cast<std::uint32_t>(frame_seq_),
+                   job.heading_deg);
   bump(counters_.frames_grabbed);
   if (!saliency_q_.push(SaliencyJob{job.search, l, r, job.heading_deg, job.weights, job.locator})) {
     release();
@@ -363,6 +366,8 @@ void Engine::samplePose() {
   }
   last_pose_ = p.value();
   last_pose_t_ = now;
+  if (recorder_.on())
+    recorder_.panTilt(topics::kPtuJoints, now, 0, s.pan_deg, s.tilt_deg, s.pan_velocity_dps, s.tilt_velocity_dps);
   if (!dev_.pose) return;
   // The simulated telephoto sees the simulated drive as it is, ringing included.
   if (dev_.sim_pose) s = dev_.sim_pose();
@@ -455,6 +460,9 @@ void Engine::moveJob(Worker& w, const MechJob& job, Preempt& preempt) {
   const double t0 = clock.now();
   auto cmd = ptu.moveTo(job.target.pan_deg, job.target.tilt_deg);
   if (!cmd) return ptuFault(job, cmd.error(), ptu_name_ + ": " + cmd.error().message());
+  if (recorder_.on())
+    recorder_.panTilt(topics::kPtuCommand, t0, static_cast<std::uint32_t>(job.job), cmd.value().pan_deg,
+                      cmd.value().tilt_deg);
   const double deadline = t0 + move_timeout_s_;
   for (;;) {
     w.beat();
@@ -476,6 +484,9 @@ void Engine::moveJob(Worker& w, const MechJob& job, Preempt& preempt) {
   }
   const double arrived = clock.now();
   publishPtu();
+  if (recorder_.on())
+    recorder_.panTilt(topics::kPtuArrived, arrived, static_cast<std::uint32_t>(job.job), last_pose_.pan_deg,
+                      last_pose_.tilt_deg);
   push(job.search, search::PtuArrived{{last_pose_.pan_deg, last_pose_.tilt_deg}, arrived - t0}, job.job);
 
   // Stabilisation: the configured upper bound, ended early on steady telephoto frames when
@@ -545,6 +556,8 @@ void Engine::rotateJob(Worker& w, const MechJob& job, Preempt& preempt) {
     }
   }
   heading_deg_.store(base->headingDeg());
+  if (recorder_.on())
+    recorder_.baseYaw(topics::kBaseJoints, dev_.clock->now(), static_cast<std::uint32_t>(job.job), base->headingDeg());
   if (dev_.pose) {
     std::lock_guard lock(dev_.pose->mutex);
     dev_.pose->heading_deg = heading_deg_.load();
@@ -633,11 +646,21 @@ bool Engine::verifyOne(Worker& w, const VerifyJob& job, cv::Mat& tele) {
       throw std::runtime_error("injected fault: the verifier threw");
     }
     if (cancelled()) return false;  // no more frames: the attempts stop
-    auto s = waitTele(w, seq, job.not_before_ns, tele, Ms(2000));
+    std::int64_t stamp = 0;
+    auto s = waitTele(w, seq, job.not_before_ns, tele, Ms(2000), &stamp);
     if (!s) return false;
     seq = *s;
     ++frames;
     out = tele;
+    if (recorder_.on()) {
+      pantilt::PtuPose pose;
+      {
+        std::lock_guard lock(ptu_status_mutex_);
+        pose = ptu_status_.pose;
+      }
+      recorder_.tele(tele, dev_.clock->fromSteadyNs(stamp), static_cast<std::uint32_t>(job.move), pose.pan_deg,
+                     pose.tilt_deg);
+    }
     std::lock_guard lock(tele_mutex_);
     tele.copyTo(last_tele_);
     return true;

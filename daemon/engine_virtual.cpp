@@ -19,8 +19,8 @@ VirtualSearchResult Engine::runVirtual(const VirtualSearchOptions& o) {
   const auto wall0 = SteadyClk::now();
   VirtualSearchResult res;
   res.targets = o.count > 0 ? o.count : scene_targets_;
-  if (!lockstep_ || !dev_.world) {
-    res.error = "internal: runVirtual needs an engine on a virtual clock over the simulated world";
+  if (!lockstep_ || (!dev_.world && !dev_.replay)) {
+    res.error = "internal: runVirtual needs an engine on a virtual clock over the simulated world or a recording";
     return res;
   }
   SearchRequest r;
@@ -124,7 +124,19 @@ VirtualSearchResult runVirtualSearch(const Config& config, const VirtualSearchOp
   sink.event = [](const std::string&, const nlohmann::json&, const std::string& line) { spdlog::debug("{}", line); };
   sink.state = [](const std::string&, const std::string&) {};
   engine.attach(std::move(sink));
-  return engine.runVirtual(options);
+  if (!options.record.empty()) {
+    if (auto e = engine.recordLossless(options.record); !e.empty()) {
+      res.error = e;
+      return res;
+    }
+  }
+  res = engine.runVirtual(options);
+  if (!options.record.empty()) {
+    if (auto e = engine.recordStop(res.record); !e.empty() && res.error.empty()) res.error = e;
+    if (!res.record.error.empty() && res.error.empty())
+      res.error = "recording " + options.record + ": " + res.record.error;
+  }
+  return res;
 }
 
 }  // namespace saccade::daemon

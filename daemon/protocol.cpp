@@ -14,7 +14,7 @@ namespace saccade::daemon::protocol {
 
 namespace {
 
-constexpr std::array<std::pair<Command, std::string_view>, 13> kCommands{{
+constexpr std::array<std::pair<Command, std::string_view>, 14> kCommands{{
     {Command::Status, "status"},
     {Command::Search, "search"},
     {Command::Stop, "stop"},
@@ -28,6 +28,7 @@ constexpr std::array<std::pair<Command, std::string_view>, 13> kCommands{{
     {Command::BaseConfirm, "base_confirm"},
     {Command::View, "view"},
     {Command::Metrics, "metrics"},
+    {Command::Record, "record"},
 }};
 
 using Parsed = saccade::Result<Request, Error>;
@@ -92,6 +93,22 @@ std::string checkFields(Command cmd, const json& j) {
       if (!j.contains("dir") || !j["dir"].is_string() || j["dir"].get<std::string>().empty() ||
           j["dir"].get<std::string>()[0] != '/')
         return std::string(toString(cmd)) + " needs \"dir\": an absolute folder path";
+      return "";
+    }
+    case Command::Record: {
+      // The daemon never opens a client's path: start takes the file's descriptor only.
+      if (auto m = allowOnly({"action", "file", "fd"}); !m.empty()) return m;
+      if (!j.contains("action") || !j["action"].is_string() || (j["action"] != "start" && j["action"] != "stop"))
+        return "record needs \"action\": \"start\" or \"stop\"";
+      if (j["action"] == "stop") {
+        if (j.contains("file") || j.contains("fd")) return "record stop takes no \"file\" or \"fd\"";
+        return "";
+      }
+      if (!j.contains("fd") || j["fd"] != true)
+        return "record start needs \"fd\": true, the bag's descriptor with the line (the daemon opens no client's "
+               "path)";
+      if (!j.contains("file") || !j["file"].is_string() || j["file"].get<std::string>().empty())
+        return "record start needs \"file\": the name of the file the descriptor is";
       return "";
     }
     case Command::BaseConfirm: {
@@ -174,6 +191,7 @@ bool isMutating(Command c, const json& request) {
     case Command::Snapshot:
     case Command::View:
     case Command::BaseConfirm:
+    case Command::Record:
       return true;
     case Command::Weights:
       return request.contains("set");

@@ -34,6 +34,7 @@ enum class Command {
   BaseConfirm,
   View,     // the live pictures (wide overlay, telephoto outline) into a folder, as snapshot
   Metrics,  // the counters in the Prometheus text format
+  Record,   // record start (the bag's descriptor comes with the line) | stop
 };
 
 enum class ErrorCode {

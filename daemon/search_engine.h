@@ -13,6 +13,7 @@
 
 #include "config.h"
 #include "output_dir.h"
+#include "recorder.h"
 
 namespace saccade::daemon {
 
@@ -77,6 +78,17 @@ class SearchEngine {
   // The devices' own state for `status` (PTU state, counters and last fault; cameras; base), or
   // null where the engine has none to show.
   virtual nlohmann::json devices() const { return nullptr; }
+  // `record start|stop` (docs/recording.md): "" or an error for the client; the stop's numbers.
+  virtual std::string recordStart(RecordTarget target) {
+    (void)target;
+    return "this build has no search engine to record";
+  }
+  virtual std::string recordStop(RecordStats& out) {
+    (void)out;
+    return "this build has no search engine to record";
+  }
+  // The recording's state for `status` (null: nothing to show).
+  virtual nlohmann::json recordStatus() const { return nullptr; }
 };
 
 }  // namespace saccade::daemon

@@ -1,6 +1,7 @@
 # Integration tests: the real saccaded and saccadectl binaries over a temporary socket.
 saccade_add_test(test_daemon_integration
-  SOURCES test_daemon.cpp test_daemon_search.cpp test_hostile.cpp test_saccadectl.cpp test_operator.cpp daemon_harness.cpp
+  SOURCES test_daemon.cpp test_daemon_search.cpp test_hostile.cpp test_saccadectl.cpp test_operator.cpp test_record.cpp
+    daemon_harness.cpp
   LIBS nlohmann_json::nlohmann_json Threads::Threads opencv_imgcodecs opencv_imgproc opencv_core
   LABELS integration)
 add_dependencies(test_daemon_integration saccaded saccadectl)
@@ -31,6 +32,18 @@ if(TARGET saccade-bench AND TARGET saccade_search AND TARGET saccade_sim)
     LIBS nlohmann_json::nlohmann_json Threads::Threads
     LABELS integration)
   add_dependencies(test_search_quality saccade-bench saccaded saccadectl)
+  # Recording and replay (docs/recording.md): a simulated search recorded, replayed to the same
+  # fixation log, and read by python3-rosbag.
+  set(_rec ${CMAKE_CURRENT_SOURCE_DIR}/recording.sh)
+  set(_rec_out ${CMAKE_CURRENT_BINARY_DIR}/recording)
+  add_test(NAME recording_make COMMAND ${_rec} make ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${PROJECT_SOURCE_DIR} ${_rec_out})
+  add_test(NAME recording_replay_round_trip
+    COMMAND ${_rec} replay ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${PROJECT_SOURCE_DIR} ${_rec_out})
+  add_test(NAME recording_read_by_python_rosbag
+    COMMAND ${_rec} python ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${PROJECT_SOURCE_DIR} ${_rec_out})
+  set_tests_properties(recording_make PROPERTIES FIXTURES_SETUP recording LABELS integration)
+  set_tests_properties(recording_replay_round_trip recording_read_by_python_rosbag
+    PROPERTIES FIXTURES_REQUIRED recording LABELS integration)
 endif()
 
 # The harness passes descriptors as saccadectl does (daemon/fd_passing.h, header-only).

@@ -2,7 +2,7 @@
 _saccadectl() {
   local cur prev words cword
   _init_completion || return
-  local commands="status search stop pause resume config version results metrics weights snapshot view base-confirm watch"
+  local commands="status search stop pause resume config version results metrics weights snapshot view record base-confirm watch"
   local global="-s --socket --json --timeout --version --help"
   case $prev in
     -s | --socket)
@@ -55,6 +55,20 @@ _saccadectl() {
         mapfile -t COMPREPLY < <(compgen -W "--watch --every --count $global" -- "$cur")
       else
         _filedir -d
+      fi
+      ;;
+    record)
+      # record start FILE | record stop
+      local sub="" j
+      for ((j = i + 1; j < cword; j++)); do
+        [[ ${words[j]} != -* ]] && sub=${words[j]} && break
+      done
+      if [[ -z $sub ]]; then
+        mapfile -t COMPREPLY < <(compgen -W "start stop" -- "$cur")
+      elif [[ $sub == start && $cur != -* ]]; then
+        _filedir bag
+      else
+        mapfile -t COMPREPLY < <(compgen -W "$global" -- "$cur")
       fi
       ;;
     weights) mapfile -t COMPREPLY < <(compgen -W "--set $global" -- "$cur") ;;

@@ -44,6 +44,7 @@ struct Opts {
   int workers = 0;  // 0: the configuration's threads.saliency_workers
   bool realtime = false;
   bool json = false;
+  std::string record;  // record every delivered pair into this bag while it runs
 };
 
 const Registrar perf_pipeline{
@@ -59,6 +60,8 @@ const Registrar perf_pipeline{
            ->check(CLI::Range(0, 16));
        sub.add_flag("--realtime", o->realtime, "threads.realtime: SCHED_FIFO with the priorities of daemon/threads.h");
        sub.add_flag("--json", o->json, "print one JSON object");
+       sub.add_option("--record", o->record,
+                      "record every delivered pair into this ROS bag while it runs (the recorder's cost)");
        sub.callback([o] {
          daemon::Config config;
          try {
@@ -74,6 +77,7 @@ const Registrar perf_pipeline{
          bo.seconds = o->seconds;
          bo.warmup_s = o->warmup_s;
          bo.fps = o->fps;
+         bo.record = o->record;
          // The engine logs through spdlog; stdout is this command's (its --json).
          spdlog::set_default_logger(spdlog::stderr_logger_mt("perf-pipeline"));
          const double load_before = loadAverage1();
@@ -114,6 +118,10 @@ const Registrar perf_pipeline{
                    {"process_cpu_s", cpu_s},
                    {"load_average_1min", {load_before, loadAverage1()}},
                    {"config", o->config}};
+         if (!o->record.empty()) {
+           j["record"] = r.record.toJson();
+           j["record"]["recorder_cpu_note"] = "process_cpu_s includes the recorder thread";
+         }
          if (o->json) {
            std::printf("%s\n", j.dump(2).c_str());
          } else {
@@ -128,8 +136,14 @@ const Registrar perf_pipeline{
                j["queue_wait_p50_ms"].get<double>(), j["saliency_p50_ms"].get<double>(),
                j["controller_p50_ms"].get<double>(), j["event_hop_p99_ms"].get<double>());
            std::printf("load average %.2f -> %.2f, process CPU %.2f s\n", load_before, loadAverage1(), cpu_s);
+           if (!o->record.empty())
+             std::printf("recorded %s: %llu messages, %llu bytes, %llu dropped by the recorder%s%s\n",
+                         r.record.file.c_str(), static_cast<unsigned long long>(r.record.messages),
+                         static_cast<unsigned long long>(r.record.bytes),
+                         static_cast<unsigned long long>(r.record.dropped), r.record.error.empty() ? "" : ": ",
+                         r.record.error.c_str());
          }
-         setExitCode(0);
+         setExitCode(!o->record.empty() && !r.record.error.empty() ? 74 : 0);
        });
      }}};
 

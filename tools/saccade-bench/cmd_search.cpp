@@ -46,6 +46,8 @@ struct CommonOptions {
   int max_candidates = -1;  // per band; < 0: the default
   int lowest_band = -1;     // > 0: add a band [this, lowest Tmin) below the default ones
   std::string config_file;  // the daemon configuration to start from (default: built-in defaults)
+  std::string record;       // search: record the search into this bag (docs/recording.md)
+  std::string replay;       // search: run the search of this recording instead of a scene
 };
 
 void addCommon(CLI::App& sub, CommonOptions& o) {
@@ -90,6 +92,7 @@ RunOptions makeOptions(const CommonOptions& c, Strategy s, const std::string& ou
   cfg.sim.scene = scene_path;
   cfg.sim.seed = static_cast<int>(seed);
   cfg.search.timeout_s = 86400;  // real seconds; the virtual clock decides, not the machine's speed
+  o.record = c.record;
   o.strategy = std::string(attention::toString(s));
   o.out_dir = out;
   cfg.verify.max_attempts = c.attempts;
@@ -221,6 +224,41 @@ void printFixation(const FixationRecord& r) {
   std::fflush(stdout);
 }
 
+void printSummary(const RunResult& r) {
+  std::printf(
+      "summary: scene %s  strategy %s  found %d/%d  false positives %d  fixations %d  saliency maps %d"
+      "  SIFT runs %d  modeled time %.1f s (compute %.1f, saccades %.1f, stabilisation %.1f, rotation %.1f)"
+      "  end %s  wall %.1f s\n",
+      r.scene.c_str(), r.strategy.c_str(), r.found, r.targets, r.false_positives, r.fixations, r.saliency_maps,
+      r.sift_runs, r.modeled_time_s, r.stats.compute_s, r.stats.saccade_s, r.stats.stabilise_s, r.stats.rotate_s,
+      r.end_reason.c_str(), r.wall_s);
+  for (const auto& p : r.pictures) std::printf("wrote %s\n", p.c_str());
+}
+
+// search --replay FILE: the recorded search again (its configuration, sample, request), every
+// device the recording's. The recording has no ground truth: truth reads "background".
+int runReplay(const std::string& file, bool json, const std::string& out, const FixationPrinter& print) {
+  RunOptions o;
+  if (auto e = replayConfig(file, o.config, o.strategy); !e.empty()) {
+    std::cerr << "saccade-bench search --replay: " << e << "\n";
+    return 66;  // EX_NOINPUT
+  }
+  o.out_dir = out;
+  const RunResult r = runSearch(file, 0, o, print);
+  if (!r.error.empty()) {
+    std::cerr << "saccade-bench search --replay: " << file << ": " << r.error << "\n";
+    return 65;
+  }
+  if (json) {
+    nlohmann::json j = toJson(r);
+    j["replay"] = file;
+    std::cout << j.dump() << "\n";
+  } else {
+    printSummary(r);
+  }
+  return 0;
+}
+
 int runOne(const std::string& scene_path, const std::string& strategy_name, bool json, const std::string& out,
            const CommonOptions& common) {
   const auto strategy = attention::parseStrategy(strategy_name);
@@ -228,6 +266,10 @@ int runOne(const std::string& scene_path, const std::string& strategy_name, bool
     std::cerr << "saccade-bench search: unknown strategy '" << strategy_name
               << "' (B0T0K0, B1T0K0, B1T1K0, B1T1K1, B1T1K1D)\n";
     return 64;  // EX_USAGE
+  }
+  if (!common.replay.empty()) {
+    cv::setNumThreads(common.threads);
+    return runReplay(common.replay, json, out, json ? FixationPrinter{} : printFixation);
   }
   auto scene = loadOrReport(scene_path);
   if (!scene || !checkConfig(common)) return 78;
@@ -243,15 +285,12 @@ int runOne(const std::string& scene_path, const std::string& strategy_name, bool
     j["scene_file"] = scene_path;
     std::cout << j.dump() << "\n";
   } else {
-    std::printf(
-        "summary: scene %s  strategy %s  found %d/%d  false positives %d  fixations %d  saliency maps %d"
-        "  SIFT runs %d  modeled time %.1f s (compute %.1f, saccades %.1f, stabilisation %.1f, rotation %.1f)"
-        "  end %s  wall %.1f s\n",
-        r.scene.c_str(), r.strategy.c_str(), r.found, r.targets, r.false_positives, r.fixations, r.saliency_maps,
-        r.sift_runs, r.modeled_time_s, r.stats.compute_s, r.stats.saccade_s, r.stats.stabilise_s, r.stats.rotate_s,
-        r.end_reason.c_str(), r.wall_s);
-    for (const auto& p : r.pictures) std::printf("wrote %s\n", p.c_str());
+    printSummary(r);
   }
+  if (!r.record.file.empty())
+    std::fprintf(stderr, "recorded %s: %llu messages, %llu bytes, %llu dropped\n", r.record.file.c_str(),
+                 static_cast<unsigned long long>(r.record.messages), static_cast<unsigned long long>(r.record.bytes),
+                 static_cast<unsigned long long>(r.record.dropped));
   return 0;
 }
 
@@ -457,6 +496,10 @@ const Registrar search_cmd{
        sub.add_flag("--json", *json, "print one JSON object");
        sub.add_option("--out", *out, "write per-view pictures (Fig. 5) here");
        addCommon(sub, *common);
+       sub.add_option("--record", common->record, "record the search into this ROS bag (docs/recording.md)");
+       sub.add_option("--replay", common->replay,
+                      "run the recorded search of this bag (its configuration, sample and frames) instead of a scene")
+           ->excludes("--scene");
        sub.callback([=] { setExitCode(runOne(*scene, *strategy, *json, *out, *common)); });
      }}};
 

@@ -5,6 +5,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "bag_io.h"
+#include "recorder.h"
 #include "saliency/saliency.h"
 
 namespace saccade::bench {
@@ -61,6 +63,7 @@ RunResult runSearch(const std::string& scene_name, std::uint64_t seed, const Run
   result.seed = seed;
   daemon::VirtualSearchOptions vo;
   vo.strategy = options.strategy;
+  vo.record = options.record;
   vo.on_fixation = [&](const FixationRecord& r, const cv::Mat& tele) {
     if (print) print(r);
     if (options.out_dir.empty() || tele.empty()) return;
@@ -96,7 +99,43 @@ RunResult runSearch(const std::string& scene_name, std::uint64_t seed, const Run
   result.stats = st;
   result.end_reason = r.error.empty() ? r.end_reason : "error";
   result.wall_s = r.wall_s;
+  result.record = r.record;
   return result;
+}
+
+std::string replayConfig(const std::string& file, daemon::Config& out, std::string& strategy) {
+  std::vector<bag::Message> msgs;
+  if (auto e = bag::readAll(
+          file, msgs,
+          [](const std::string& t) { return t == daemon::topics::kConfig || t == daemon::topics::kMetadata; });
+      !e.empty())
+    return e;
+  std::string text;
+  for (const auto& m : msgs) {
+    if (m.topic == daemon::topics::kConfig && text.empty()) text = m.text;
+    if (m.topic == daemon::topics::kMetadata && strategy.empty()) {
+      const auto meta = nlohmann::json::parse(m.text, nullptr, false);
+      if (meta.is_object() && meta.contains("request")) strategy = meta["request"].value("strategy", "");
+    }
+  }
+  if (text.empty()) return file + ": no configuration in it (" + std::string(daemon::topics::kConfig) + ")";
+  try {
+    out = daemon::parseConfig(text, file + ":" + daemon::topics::kConfig, fs::path(file).parent_path().string());
+  } catch (const daemon::ConfigError& e) {
+    return e.what();
+  }
+  out.drivers.camera = "replay";
+  out.replay.file = file;
+  out.sim.mock_hardware = false;
+  out.record.dir.clear();  // a replay records nothing by itself
+  out.search.output_dir.clear();
+  out.metrics.textfile.clear();
+  out.faults = {};               // the recorded faults happened (or not) in the recording
+  out.search.timeout_s = 86400;  // real seconds; the virtual clock decides
+  // The recording holds the frames that were verified; the stabiliser waits its bound instead of
+  // reading frames of its own (which would take the verifier's).
+  out.ptu.driver.stabilisation.early_exit = false;
+  return "";
 }
 
 }  // namespace saccade::bench

@@ -20,6 +20,7 @@ struct RunOptions {
   daemon::Config config;
   std::string strategy;  // Tab. 1
   std::string out_dir;   // when set: per-view pictures like the paper's Fig. 5
+  std::string record;    // when set: the search is recorded into this bag
 };
 
 using FixationRecord = daemon::JudgedFixation;
@@ -42,6 +43,7 @@ struct RunResult {
   std::string error;  // not empty: no search ran (the scene, the sample, a device)
   std::vector<FixationRecord> log;
   std::vector<std::string> pictures;  // files written under out_dir
+  daemon::RecordStats record;         // options.record: what was written
 };
 
 using FixationPrinter = std::function<void(const FixationRecord&)>;
@@ -49,5 +51,10 @@ using FixationPrinter = std::function<void(const FixationRecord&)>;
 // Throws nothing; what kept a search from running is in error.
 RunResult runSearch(const std::string& scene_name, std::uint64_t seed, const RunOptions& options,
                     const FixationPrinter& print = {});
+
+// saccade-bench search --replay FILE: the configuration the recorded search ran with, its
+// devices replaced by the recording's (drivers.camera: replay), and its strategy; "" or what is
+// wrong.
+std::string replayConfig(const std::string& file, daemon::Config& out, std::string& strategy);
 
 }  // namespace saccade::bench

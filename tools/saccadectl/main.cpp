@@ -494,7 +494,7 @@ std::size_t editDistance(const std::string& a, const std::string& b) {
 struct Args {
   json req = json::object();
   std::string cmd;
-  std::string sample, strategy, dir, confirm_reason;
+  std::string sample, strategy, dir, confirm_reason, record_file;
   int count = 1, views = 0, view_count = 0, max_events = 0;
   bool wait = false, view_watch = false, confirm_failed = false;
   double every_s = 2, confirm_heading = 0;
@@ -600,6 +600,45 @@ void addPictureCommands(CLI::App& app, Args& a) {
   });
 }
 
+// record start FILE | record stop (docs/recording.md).
+void addRecordCommand(CLI::App& app, Args& a) {
+  auto* rec = app.add_subcommand("record", "record what the search uses into a ROS bag (start FILE | stop)");
+  rec->require_subcommand(1);
+  auto* start = rec->add_subcommand("start", "start recording into FILE (saccadectl opens it and passes it)");
+  start->add_option("file", a.record_file, "the bag to write (created, or overwritten when the recording stops)")
+      ->required();
+  start->callback([&a] {
+    a.cmd = "record";
+    a.req["action"] = "start";
+    std::error_code ec;
+    auto abs = std::filesystem::absolute(a.record_file, ec);
+    a.req["file"] = ec ? a.record_file : abs.string();
+  });
+  rec->add_subcommand("stop", "stop recording; the bag is complete when this returns")->callback([&a] {
+    a.cmd = "record";
+    a.req["action"] = "stop";
+  });
+}
+
+// record start: FILE opened (created) with the user's own rights, never truncated here: the daemon
+// writes the whole bag into it when the recording stops. created: it did not exist before. -1, or
+// the exit code.
+int openRecordFile(const std::string& file, int& fd, bool& created) {
+  struct stat st {};
+  created = ::stat(file.c_str(), &st) != 0 && errno == ENOENT;
+  fd = ::open(file.c_str(), O_WRONLY | O_CREAT | O_NOCTTY | O_NONBLOCK | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    std::fprintf(stderr, "saccadectl: record %s: %s\n", printable(file).c_str(), std::strerror(errno));
+    return EX_CANTCREAT;
+  }
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    std::fprintf(stderr, "saccadectl: record %s: not a regular file\n", printable(file).c_str());
+    ::close(fd);
+    return EX_CANTCREAT;
+  }
+  return -1;
+}
+
 // A misspelt command: names the closest one (as git and systemctl do) and returns EX_USAGE; -1
 // where there is none to suggest.
 int suggestCommand(CLI::App& app, int argc, char** argv) {
@@ -686,6 +725,7 @@ int main(int argc, char** argv) {
   addControlCommands(app, a);
   addSearchCommand(app, o, timeout, a);
   addPictureCommands(app, a);
+  addRecordCommand(app, a);
 
   try {
     if (argc == 2 && std::string(argv[1]) == "--version") {
@@ -698,6 +738,15 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? EX_OK : EX_USAGE;
   }
   if (a.cmd == "watch") return watch(o, a.max_events);
+  if (a.cmd == "record" && a.req.value("action", "") == "start") {
+    int fd = -1;
+    bool created = false;
+    if (int rc = openRecordFile(a.record_file, fd, created); rc >= 0) return rc;
+    const int rc = request(o, a.req, a.cmd, fd);
+    // Refused: a file made for nothing is not left behind.
+    if (rc != EX_OK && created) ::unlink(a.record_file.c_str());
+    return rc;
+  }
   int fd = -1;
   if (int rc = openForRequest(a, fd); rc >= 0) return rc;
   if (a.cmd == "search" && a.wait) return searchAndWait(o, a.req, fd);

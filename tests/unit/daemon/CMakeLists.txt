@@ -3,6 +3,8 @@ saccade_add_test(test_daemon_unit SOURCES test_workers.cpp test_engine_params.cp
 saccade_add_test(test_metrics SOURCES test_metrics.cpp LIBS saccade_daemon)
 if(TARGET saccade_search AND TARGET saccade_verify AND TARGET saccade_sim)
   saccade_add_test(test_pictures SOURCES test_pictures.cpp LIBS saccade_daemon opencv_imgproc)
+  # Recording and replay (docs/recording.md).
+  saccade_add_test(test_recorder SOURCES test_recorder.cpp LIBS saccade_daemon opencv_imgcodecs)
 endif()
 if(TARGET saccade_calib)
   saccade_add_test(test_daemon_config_rectification SOURCES test_config_rectification.cpp

@@ -1,0 +1,181 @@
+// ROS 1 bags through librosbag-storage (see bag_io.h). Built as C++17: the generated message
+// headers of Debian's libsensor-msgs-dev use std::allocator<void>::rebind, gone in C++20.
+#include "bag_io.h"
+
+#include <algorithm>
+#include <exception>
+
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <sensor_msgs/CompressedImage.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/JointState.h>
+#include <std_msgs/String.h>
+
+namespace saccade::bag {
+
+namespace {
+
+// rosbag refuses times before ros::TIME_MIN (1 ns): a world clock starts at 0.
+ros::Time stamp(double t) {
+  if (!(t > 1e-9)) return ros::TIME_MIN;
+  return ros::Time(t);
+}
+
+std_msgs::Header header(double t, std::uint32_t seq, const std::string& frame_id) {
+  std_msgs::Header h;
+  h.seq = seq;
+  h.stamp = stamp(t);
+  h.frame_id = frame_id;
+  return h;
+}
+
+}  // namespace
+
+struct Writer::Impl {
+  rosbag::Bag bag;
+  bool open = false;
+
+  template <typename M>
+  std::string write(const std::string& topic, double t, const M& msg) {
+    if (!open) return "the bag is not open";
+    try {
+      bag.write(topic, stamp(t), msg);
+    } catch (const std::exception& e) {
+      return std::string("writing ") + topic + ": " + e.what();
+    }
+    return "";
+  }
+};
+
+Writer::Writer() : impl_(std::make_unique<Impl>()) {}
+Writer::~Writer() { close(); }
+
+std::string Writer::open(const std::string& path) {
+  close();
+  try {
+    impl_->bag.open(path, rosbag::bagmode::Write);
+    impl_->bag.setCompression(rosbag::compression::LZ4);
+    impl_->bag.setChunkThreshold(1024 * 1024);
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  impl_->open = true;
+  return "";
+}
+
+bool Writer::isOpen() const { return impl_->open; }
+
+std::string Writer::image(const std::string& topic, double t, std::uint32_t seq, const std::string& frame_id, int width,
+                          int height, int channels, const std::uint8_t* data, std::size_t step) {
+  if (width <= 0 || height <= 0 || (channels != 1 && channels != 3) || !data)
+    return "writing " + topic + ": not an 8-bit mono or BGR image";
+  sensor_msgs::Image m;
+  m.header = header(t, seq, frame_id);
+  m.width = static_cast<std::uint32_t>(width);
+  m.height = static_cast<std::uint32_t>(height);
+  m.encoding = channels == 3 ? "bgr8" : "mono8";
+  m.is_bigendian = 0;
+  m.step = static_cast<std::uint32_t>(width * channels);
+  m.data.resize(static_cast<std::size_t>(m.step) * m.height);
+  for (int y = 0; y < height; ++y)
+    std::copy_n(data + static_cast<std::size_t>(y) * step, m.step,
+                m.data.data() + static_cast<std::size_t>(y) * m.step);
+  return impl_->write(topic, t, m);
+}
+
+std::string Writer::compressed(const std::string& topic, double t, std::uint32_t seq, const std::string& frame_id,
+                               const std::string& format, const std::vector<std::uint8_t>& bytes) {
+  sensor_msgs::CompressedImage m;
+  m.header = header(t, seq, frame_id);
+  m.format = format;
+  m.data = bytes;
+  return impl_->write(topic, t, m);
+}
+
+std::string Writer::joints(const std::string& topic, double t, std::uint32_t seq, const std::vector<std::string>& names,
+                           const std::vector<double>& position, const std::vector<double>& velocity) {
+  sensor_msgs::JointState m;
+  m.header = header(t, seq, "");
+  m.name = names;
+  m.position = position;
+  m.velocity = velocity;
+  return impl_->write(topic, t, m);
+}
+
+std::string Writer::text(const std::string& topic, double t, const std::string& data) {
+  std_msgs::String m;
+  m.data = data;
+  return impl_->write(topic, t, m);
+}
+
+std::uint64_t Writer::size() const { return impl_->open ? impl_->bag.getSize() : 0; }
+
+std::string Writer::close() {
+  if (!impl_->open) return "";
+  impl_->open = false;
+  try {
+    impl_->bag.close();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+namespace {
+
+void fromHeader(const std_msgs::Header& h, Message& m) {
+  m.seq = h.seq;
+  m.frame_id = h.frame_id;
+}
+
+// One message into out; false for a type this reader does not know.
+bool decode(const rosbag::MessageInstance& mi, Message& out) {
+  out.topic = mi.getTopic();
+  out.type = mi.getDataType();
+  out.t = mi.getTime().toSec();
+  if (auto im = mi.instantiate<sensor_msgs::Image>()) {
+    fromHeader(im->header, out);
+    out.width = static_cast<int>(im->width);
+    out.height = static_cast<int>(im->height);
+    out.encoding = im->encoding;
+    out.step = im->step;
+    out.data = std::move(im->data);
+  } else if (auto ci = mi.instantiate<sensor_msgs::CompressedImage>()) {
+    fromHeader(ci->header, out);
+    out.format = ci->format;
+    out.data = std::move(ci->data);
+  } else if (auto js = mi.instantiate<sensor_msgs::JointState>()) {
+    fromHeader(js->header, out);
+    out.names = js->name;
+    out.position = js->position;
+    out.velocity = js->velocity;
+  } else if (auto s = mi.instantiate<std_msgs::String>()) {
+    out.text = s->data;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::string readAll(const std::string& path, std::vector<Message>& out,
+                    const std::function<bool(const std::string& topic)>& want) {
+  try {
+    rosbag::Bag bag;
+    bag.open(path, rosbag::bagmode::Read);
+    rosbag::View view(bag);
+    for (const auto& mi : view) {
+      if (want && !want(mi.getTopic())) continue;
+      Message m;
+      if (!decode(mi, m)) return path + ": topic " + mi.getTopic() + " has type " + mi.getDataType() + ", unknown here";
+      out.push_back(std::move(m));
+    }
+  } catch (const std::exception& e) {
+    return path + ": " + e.what();
+  }
+  return "";
+}
+
+}  // namespace saccade::bag

@@ -1,0 +1,163 @@
+// record start|stop through the real daemon and saccadectl (docs/recording.md): the bag goes
+// into the client's own descriptor; bad descriptors, paths without one, files the client may not
+// write and a stop without a start are refused; record.dir keeps one bag per search under its cap.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "daemon_fixture.h"
+
+namespace saccade::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kBox = std::string(SACCADE_DATA_DIR) + "/box.png";
+
+std::pair<int, std::string> ctl(const std::string& socket, const std::string& args) {
+  return shell(binDir() + "/saccadectl --socket " + socket + " " + args);
+}
+
+// ROS bag format 2.0 starts with this line (wiki.ros.org/Bags/Format/2.0).
+bool isBag(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string head(13, '\0');
+  in.read(head.data(), 13);
+  return in && head == "#ROSBAG V2.0\n";
+}
+
+TEST_F(DaemonTest, RecordStartAndStopOverTheSocketWriteTheSearchIntoThePassedDescriptor) {
+  start();
+  const std::string bag = dir_.file("search.bag");
+  const int fd = ::open(bag.c_str(), O_WRONLY | O_CREAT, 0644);
+  ASSERT_GE(fd, 0);
+  Client c = connect();
+  json r = c.requestWithFd(req("record", {{"action", "start"}, {"file", bag}}), fd);
+  ::close(fd);
+  ASSERT_TRUE(r.value("ok", false)) << r.dump();
+  EXPECT_EQ(r["result"]["file"], bag);
+  // status shows the recording while it runs.
+  json st = c.request(req("status"))["result"];
+  EXPECT_EQ(st["record"]["active"], true) << st.dump();
+  auto [code, out] = ctl(daemon_->socket(), "search " + kBox + " --count 4 --wait");
+  EXPECT_EQ(code, 0) << out;
+  r = c.request(req("record", {{"action", "stop"}}), scaled(Ms(20000)));
+  ASSERT_TRUE(r.value("ok", false)) << r.dump();
+  EXPECT_GT(r["result"]["messages"].get<int>(), 20) << r.dump();
+  EXPECT_EQ(r["result"]["dropped"], 0) << r.dump();
+  EXPECT_TRUE(r["result"]["error"].is_null()) << r.dump();
+  EXPECT_TRUE(isBag(bag));
+  EXPECT_EQ(fs::file_size(bag), r["result"]["bytes"].get<std::uintmax_t>());
+  st = c.request(req("status"))["result"];
+  EXPECT_EQ(st["record"]["active"], false) << st.dump();
+  expectAlive();
+}
+
+TEST_F(DaemonTest, SaccadectlRecordsWithTheUsersOwnFileAndRelativePaths) {
+  start();
+  auto [code, out] = shell("cd " + dir_.path() + " && " + binDir() + "/saccadectl --socket " + daemon_->socket() +
+                           " record start rel.bag");
+  ASSERT_EQ(code, 0) << out;
+  auto [c2, o2] = ctl(daemon_->socket(), "record start " + dir_.file("second.bag"));
+  EXPECT_EQ(c2, 1) << o2;  // invalid_state: one recording at a time
+  EXPECT_NE(o2.find("a recording is running"), std::string::npos) << o2;
+  EXPECT_FALSE(fs::exists(dir_.file("second.bag"))) << "a refused record start leaves no file behind";
+  auto [c3, o3] = ctl(daemon_->socket(), "record stop");
+  EXPECT_EQ(c3, 0) << o3;
+  EXPECT_TRUE(isBag(dir_.file("rel.bag")));
+}
+
+TEST_F(DaemonTest, RecordStopWithoutStartIsInvalidState) {
+  start();
+  Client c = connect();
+  const json r = c.request(req("record", {{"action", "stop"}}));
+  EXPECT_EQ(errorCode(r), "invalid_state") << r.dump();
+  EXPECT_NE(r["error"]["message"].get<std::string>().find("no recording is running"), std::string::npos);
+  auto [code, out] = ctl(daemon_->socket(), "record stop");
+  EXPECT_EQ(code, 1) << out;
+}
+
+TEST_F(DaemonTest, RecordRefusesBadDescriptorsAndPathsWithoutOne) {
+  start();
+  Client c = connect();
+  const std::string file = dir_.file("ro.bag");
+  std::ofstream(file) << "keep me";
+  // Open for reading only: nothing can be written through it.
+  int fd = ::open(file.c_str(), O_RDONLY);
+  json r = c.requestWithFd(req("record", {{"action", "start"}, {"file", file}}), fd);
+  ::close(fd);
+  EXPECT_EQ(errorCode(r), "bad_request") << r.dump();
+  EXPECT_NE(r.dump().find("not open for writing"), std::string::npos) << r.dump();
+  // A folder, and a pipe: not regular files.
+  fd = ::open(dir_.path().c_str(), O_RDONLY | O_DIRECTORY);
+  r = c.requestWithFd(req("record", {{"action", "start"}, {"file", dir_.path()}}), fd);
+  ::close(fd);
+  EXPECT_EQ(errorCode(r), "bad_request") << r.dump();
+  EXPECT_NE(r.dump().find("not a regular file"), std::string::npos) << r.dump();
+  int p[2];
+  ASSERT_EQ(::pipe(p), 0);
+  r = c.requestWithFd(req("record", {{"action", "start"}, {"file", "pipe"}}), p[1]);
+  ::close(p[0]);
+  ::close(p[1]);
+  EXPECT_EQ(errorCode(r), "bad_request") << r.dump();
+  // A path without a descriptor: the daemon opens no client's path, whoever asks.
+  r = c.request(req("record", {{"action", "start"}, {"file", dir_.file("path.bag")}}));
+  EXPECT_EQ(errorCode(r), "bad_request") << r.dump();
+  EXPECT_FALSE(fs::exists(dir_.file("path.bag")));
+  std::ifstream in(file);
+  std::string kept;
+  std::getline(in, kept);
+  EXPECT_EQ(kept, "keep me");
+  expectAlive();
+}
+
+TEST_F(DaemonTest, SaccadectlRefusesAFileTheUserMayNotWriteAndTheDaemonWritesNothing) {
+  if (::geteuid() != 0) GTEST_SKIP() << "needs root to run saccadectl as nobody";
+  start();
+  const std::string locked = dir_.file("locked");
+  fs::create_directory(locked);
+  ::chmod(locked.c_str(), 0755);  // root's: nobody may not create in it
+  const std::string target = locked + "/x.bag";
+  const std::string sock = daemon_->socket();
+  const int code = asNobody({}, [&] {
+    const auto [c, out] = shell(binDir() + "/saccadectl --socket " + sock + " record start " + target);
+    return c;
+  });
+  EXPECT_EQ(code, 73);  // EX_CANTCREAT, before the daemon is asked
+  EXPECT_FALSE(fs::exists(target));
+  Client c = connect();
+  EXPECT_EQ(c.request(req("status"))["result"]["record"]["active"], false);
+}
+
+TEST_F(DaemonTest, RecordDirKeepsOneBagPerSearchAndRemovesTheOldestPastTheCap) {
+  const std::string rec = dir_.file("recordings");
+  fs::create_directory(rec);
+  start("record:\n  dir: " + rec + "\n  max_bytes: 1048576\n");
+  for (int i = 0; i < 2; ++i) {
+    auto [code, out] = ctl(daemon_->socket(), "search " + kBox + " --count 4 --wait");
+    ASSERT_EQ(code, 0) << out;
+  }
+  // The second search's bag is closed when it ends (the controller notices within its tick).
+  std::vector<fs::path> bags;
+  const auto deadline = Clock::now() + scaled(Ms(10000));
+  for (;;) {
+    bags.clear();
+    for (const auto& e : fs::directory_iterator(rec))
+      if (e.path().extension() == ".bag") bags.push_back(e.path());
+    Client c = connect();
+    const json st = c.request(req("status"))["result"];
+    if (!st["record"]["active"].get<bool>() || Clock::now() > deadline) break;
+    std::this_thread::sleep_for(Ms(50));
+  }
+  // Each search's bag is over the 1 MiB cap alone, so only the newest stays.
+  ASSERT_EQ(bags.size(), 1u) << daemon_->log();
+  EXPECT_NE(bags[0].filename().string().find("-2.bag"), std::string::npos) << bags[0];
+  EXPECT_TRUE(isBag(bags[0].string()));
+  EXPECT_TRUE(logShows("record.dir: removed")) << daemon_->log();
+}
+
+}  // namespace
+}  // namespace saccade::test
