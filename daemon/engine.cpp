@@ -105,6 +105,7 @@ std::string Engine::open() {
   }
   spdlog::info("engine: cameras {} ({}x{} wide), {}, base {}{}",
                config_.drivers.camera == "sim" ? "sim"
+               : dev_.replay                   ? "replay (" + config_.replay.file + ")"
                : config_.sim.mock_hardware     ? "v4l2 (mock hardware)"
                                                : "v4l2",
                s.width, s.height, ptu_name_, config_.base.driver,

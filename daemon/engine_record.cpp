@@ -114,7 +114,8 @@ void Engine::recordSearch(const search::SearchRequest& req, const PreparedSample
     const std::string dir = config_.record.dir;
     const auto path =
         (std::filesystem::path(dir) / ("saccade-" + utcStamp() + "-" + std::to_string(search_id_) + ".bag")).string();
-    pruneRecordings(dir, static_cast<std::uint64_t>(config_.record.max_bytes), "");
+    for (const auto& gone : pruneRecordings(dir, static_cast<std::uint64_t>(config_.record.max_bytes), ""))
+      spdlog::info("record.dir: removed {} (record.max_bytes)", gone);
     RecordTarget t;
     t.path = path;
     t.shown = path;
@@ -129,7 +130,10 @@ void Engine::recordSearch(const search::SearchRequest& req, const PreparedSample
 
 void Engine::recordHeader() {
   const double t = dev_.clock->now();
-  recorder_.text(topics::kConfig, t, toJson(config_).dump(2));
+  // The `config` reply's form, which the loader reads back (JSON is YAML) less the file's name.
+  json config = toJson(config_);
+  config.erase("path");
+  recorder_.text(topics::kConfig, t, config.dump(2));
   recorder_.text(topics::kMetadata, t, record_meta_.dump());
   if (record_sample_) recorder_.compressed(topics::kSample, t, sampleFormat(*record_sample_), *record_sample_);
 }

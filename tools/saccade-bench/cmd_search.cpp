@@ -244,7 +244,10 @@ int runReplay(const std::string& file, bool json, const std::string& out, const 
     return 66;  // EX_NOINPUT
   }
   o.out_dir = out;
-  const RunResult r = runSearch(file, 0, o, print);
+  RunResult r = runSearch(file, 0, o, print);
+  // No ground truth in a recording: "found" counts the verified, distinct detections.
+  r.found = 0;
+  for (const auto& f : r.log) r.found += f.fixation.is_target && !f.fixation.duplicate;
   if (!r.error.empty()) {
     std::cerr << "saccade-bench search --replay: " << file << ": " << r.error << "\n";
     return 65;

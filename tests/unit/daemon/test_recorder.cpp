@@ -150,7 +150,9 @@ TEST(Recorder, LosslessWaitsAndKeepsEveryMessageInOrder) {
   for (const auto& m : all) {
     EXPECT_GE(m.t, last);
     last = m.t;
-    if (m.topic == topics::kWideJoints) EXPECT_NEAR(m.position.at(0), 3.14159265358979323846, 1e-12);
+    if (m.topic == topics::kWideJoints) {
+      EXPECT_NEAR(m.position.at(0), 3.14159265358979323846, 1e-12);
+    }
   }
   EXPECT_EQ(all.back().text, "{\"event\":\"done\"}");
 }
