@@ -10,6 +10,7 @@
 
 #include <fcntl.h>
 #include <pthread.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -22,6 +23,7 @@ namespace saccade::daemon {
 namespace {
 
 constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+constexpr int kRecorderNice = 10;  // threads.compute_nice is 5 by default
 
 std::string errnoText(const std::string& what) { return what + ": " + std::strerror(errno); }
 
@@ -134,6 +136,10 @@ std::string Recorder::start(RecordTarget target, bool lossless) {
   writer_ = std::move(writer);
   thread_ = std::thread([this] {
     pthread_setname_np(pthread_self(), "recorder");
+    // Below the pipeline's threads: the recorder takes what CPU they leave, and drops (counted)
+    // when that is not enough, rather than delaying a frame of the search.
+    if (::setpriority(PRIO_PROCESS, static_cast<id_t>(::gettid()), kRecorderNice) != 0)
+      spdlog::debug("recorder: nice {} refused: {}", kRecorderNice, std::strerror(errno));
     while (!stopping_.load(std::memory_order_acquire) || ready_.sizeApprox() > 0) {
       std::uint32_t i = 0;
       if (!ready_.pop(i, std::chrono::milliseconds(50))) continue;
