@@ -121,7 +121,13 @@ VirtualSearchResult runVirtualSearch(const Config& config, const VirtualSearchOp
     return res;
   }
   EngineSink sink;
-  sink.event = [](const std::string&, const nlohmann::json&, const std::string& line) { spdlog::debug("{}", line); };
+  // Faults are shown (a replay's "no frame recorded at ..." is one); the rest is the debug log.
+  sink.event = [](const std::string& kind, const nlohmann::json&, const std::string& line) {
+    if (kind == "fault")
+      spdlog::warn("{}", line);
+    else
+      spdlog::debug("{}", line);
+  };
   sink.state = [](const std::string&, const std::string&) {};
   engine.attach(std::move(sink));
   if (!options.record.empty()) {

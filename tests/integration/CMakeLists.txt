@@ -41,10 +41,12 @@ if(TARGET saccade-bench AND TARGET saccade_search AND TARGET saccade_sim)
     COMMAND ${_rec} replay ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${PROJECT_SOURCE_DIR} ${_rec_out})
   add_test(NAME recording_read_by_python_rosbag
     COMMAND ${_rec} python ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${PROJECT_SOURCE_DIR} ${_rec_out})
+  add_test(NAME recording_replay_names_what_is_missing
+    COMMAND ${_rec} gap ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${PROJECT_SOURCE_DIR} ${_rec_out})
   add_test(NAME recording_clean COMMAND ${_rec} clean ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${PROJECT_SOURCE_DIR} ${_rec_out})
   set_tests_properties(recording_make PROPERTIES FIXTURES_SETUP recording LABELS integration)
   set_tests_properties(recording_clean PROPERTIES FIXTURES_CLEANUP recording LABELS integration)
-  set_tests_properties(recording_replay_round_trip recording_read_by_python_rosbag
+  set_tests_properties(recording_replay_round_trip recording_read_by_python_rosbag recording_replay_names_what_is_missing
     PROPERTIES FIXTURES_REQUIRED recording LABELS integration)
 endif()
 

@@ -7,6 +7,9 @@
 #   recording.sh clean  BIN_DIR SOURCE_DIR OUT  removes OUT (the bag is some 300 MB)
 #   recording.sh replay BIN_DIR SOURCE_DIR OUT  replays it: the same fixation log, line for line
 #   recording.sh python BIN_DIR SOURCE_DIR OUT  opens it with Debian's python3-rosbag (read_bag.py)
+#   recording.sh gap    BIN_DIR SOURCE_DIR OUT  a copy without the second PTU move (written by
+#                                               python3-rosbag) replays to a report naming the
+#                                               missing fixation and the nearest recorded one
 set -u
 mode=$1 bin=$2 src=$3 out=$4
 mkdir -p "$out"
@@ -33,11 +36,33 @@ replay)
 clean)
   rm -rf "$out"
   ;;
+gap)
+  /usr/bin/python3 - "$out/search.bag" "$out/gap.bag" <<'PY' || exit 1
+import sys, rosbag
+moves = 0
+with rosbag.Bag(sys.argv[2], "w", compression="lz4") as out:
+    for topic, msg, t in rosbag.Bag(sys.argv[1]).read_messages():
+        if topic == "/ptu/command":
+            moves += 1
+            if moves == 2:
+                continue  # the second fixation's move: its frames stay, unreachable
+        out.write(topic, msg, t)
+PY
+  "$bin/saccade-bench" search --replay "$out/gap.bag" >"$out/gap.txt" 2>"$out/gap.err"
+  # The bench's log (its faults) goes to stdout, beside the fixation lines.
+  grep -q "fault: .*no telephoto frame recorded at pan .* the nearest recorded fixation is pan" "$out/gap.txt" ||
+    { echo "the replay did not name the missing fixation"; tail -20 "$out/gap.txt" "$out/gap.err"; exit 1; }
+  grep -m1 "no telephoto frame recorded at pan" "$out/gap.txt"
+  # Up to the gap the replay decided as recorded.
+  decisions "$out/recorded.txt" | head -1 >"$out/first.recorded"
+  decisions "$out/gap.txt" | head -1 >"$out/first.gap"
+  diff "$out/first.recorded" "$out/first.gap" || { echo "the first fixation differs"; exit 1; }
+  ;;
 python)
   exec /usr/bin/python3 "$src/tests/integration/read_bag.py" "$out/search.bag"
   ;;
 *)
-  echo "usage: recording.sh make|replay|python|clean BIN_DIR SOURCE_DIR OUT" >&2
+  echo "usage: recording.sh make|replay|python|gap|clean BIN_DIR SOURCE_DIR OUT" >&2
   exit 64
   ;;
 esac
