@@ -352,6 +352,7 @@ bool Engine::active() const {
 // Set once in open(): the pipeline threads must not read config_ (SIGHUP replaces it).
 std::string Engine::describePtu() const {
   const auto& d = config_.ptu.driver;
+  if (dev_.replay) return "ptu (replay)";
   if (config_.drivers.ptu == "canopen") return "ptu (canopen on " + d.canopen.interface + ")";
   if (config_.drivers.ptu == "modbus") {
     const auto& l = d.modbus.link;

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -54,6 +55,42 @@ TEST_F(DaemonTest, RecordStartAndStopOverTheSocketWriteTheSearchIntoThePassedDes
   st = c.request(req("status"))["result"];
   EXPECT_EQ(st["record"]["active"], false) << st.dump();
   expectAlive();
+}
+
+// The fixation lines of a search --wait, without the progress and times.
+std::vector<std::string> fixations(const std::string& out) {
+  std::vector<std::string> lines;
+  std::size_t at = 0;
+  while ((at = out.find("fixation ", at)) != std::string::npos) {
+    const std::size_t end = out.find('[', at);
+    std::string line = out.substr(at, end - at);  // up to "[truth: ...]" (a recording has none)
+    while (!line.empty() && line.back() == ' ') line.pop_back();
+    if (line.find("->") != std::string::npos) lines.push_back(line);
+    at = out.find('\n', at);
+  }
+  return lines;
+}
+
+TEST_F(DaemonTest, SaccadedReplaysARecordingItMadeToTheSameFixations) {
+  start();
+  const std::string bag = dir_.file("robot.bag");
+  auto [c1, o1] = ctl(daemon_->socket(), "record start " + bag);
+  ASSERT_EQ(c1, 0) << o1;
+  auto [code, recorded] = ctl(daemon_->socket(), "search " + kBox + " --count 4 --wait");
+  ASSERT_EQ(code, 0) << recorded;
+  auto [c2, o2] = ctl(daemon_->socket(), "record stop");
+  ASSERT_EQ(c2, 0) << o2;
+  daemon_.reset();  // the next daemon binds the same socket
+
+  start("drivers:\n  camera: replay\nreplay:\n  file: " + bag + "\n");
+  auto [c3, replayed] = ctl(daemon_->socket(), "search " + kBox + " --count 4 --wait");
+  EXPECT_EQ(c3, 0) << replayed << daemon_->log();
+  const auto a = fixations(recorded), b = fixations(replayed);
+  ASSERT_FALSE(a.empty()) << recorded;
+  EXPECT_EQ(a, b) << recorded << "\n---\n" << replayed;
+  Client c = connect();
+  const json st = c.request(req("status"))["result"];
+  EXPECT_EQ(st["devices"]["cameras"]["driver"], "replay") << st.dump();
 }
 
 TEST_F(DaemonTest, SaccadectlRecordsWithTheUsersOwnFileAndRelativePaths) {
