@@ -5,12 +5,14 @@
 #include <algorithm>
 #include <exception>
 
+#include <fcntl.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <sensor_msgs/CompressedImage.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/JointState.h>
 #include <std_msgs/String.h>
+#include <unistd.h>
 
 namespace saccade::bag {
 
@@ -33,15 +35,45 @@ std_msgs::Header header(double t, std::uint32_t seq, const std::string& frame_id
 }  // namespace
 
 struct Writer::Impl {
-  rosbag::Bag bag;
+  std::unique_ptr<rosbag::Bag> bag = std::make_unique<rosbag::Bag>();
+  std::string path;
   bool open = false;
+  bool failed = false;  // a write failed (a full disk): the bag cannot be finished
+
+  // rosbag::Bag's destructor closes the bag, and throws (std::terminate) when that write fails
+  // too. After a failed write the space is given back (the file cut to nothing) so that the
+  // close can write its index, and the bag is closed; should even that fail, it is left
+  // allocated rather than destroyed.
+  void abandon() {
+    if (const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC); fd >= 0) {
+      if (::ftruncate(fd, 0) != 0) {
+        // nothing more to free
+      }
+      ::close(fd);
+    }
+    try {
+      bag->close();
+    } catch (const std::exception&) {
+      (void)bag.release();  // its destructor would throw
+      bag = std::make_unique<rosbag::Bag>();
+      return;
+    }
+    if (const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC); fd >= 0) {
+      if (::ftruncate(fd, 0) != 0) {
+        // an empty file, not half a bag: nothing else to do
+      }
+      ::close(fd);
+    }
+  }
 
   template <typename M>
   std::string write(const std::string& topic, double t, const M& msg) {
     if (!open) return "the bag is not open";
+    if (failed) return "the bag could not be written";
     try {
-      bag.write(topic, stamp(t), msg);
+      bag->write(topic, stamp(t), msg);
     } catch (const std::exception& e) {
+      failed = true;
       return std::string("writing ") + topic + ": " + e.what();
     }
     return "";
@@ -53,10 +85,12 @@ Writer::~Writer() { close(); }
 
 std::string Writer::open(const std::string& path) {
   close();
+  impl_->path = path;
+  impl_->failed = false;
   try {
-    impl_->bag.open(path, rosbag::bagmode::Write);
-    impl_->bag.setCompression(rosbag::compression::LZ4);
-    impl_->bag.setChunkThreshold(1024 * 1024);
+    impl_->bag->open(path, rosbag::bagmode::Write);
+    impl_->bag->setCompression(rosbag::compression::LZ4);
+    impl_->bag->setChunkThreshold(1024 * 1024);
   } catch (const std::exception& e) {
     return e.what();
   }
@@ -109,15 +143,20 @@ std::string Writer::text(const std::string& topic, double t, const std::string& 
   return impl_->write(topic, t, m);
 }
 
-std::uint64_t Writer::size() const { return impl_->open ? impl_->bag.getSize() : 0; }
+std::uint64_t Writer::size() const { return impl_->open ? impl_->bag->getSize() : 0; }
 
 std::string Writer::close() {
   if (!impl_->open) return "";
   impl_->open = false;
+  if (impl_->failed) {
+    impl_->abandon();
+    return "a write failed: the bag is lost (its file is left empty)";
+  }
   try {
-    impl_->bag.close();
+    impl_->bag->close();
   } catch (const std::exception& e) {
-    return e.what();
+    impl_->abandon();
+    return std::string(e.what()) + ": the bag is lost (its file is left empty)";
   }
   return "";
 }

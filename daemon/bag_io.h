@@ -34,6 +34,8 @@ class Writer {
                      const std::vector<double>& position, const std::vector<double>& velocity = {});
   std::string text(const std::string& topic, double t, const std::string& data);
   std::uint64_t size() const;  // bytes written so far
+  // "" or why the bag could not be finished; after a failed write (a full disk) the file is cut
+  // to nothing, which gives the space back, and the error says the bag is lost.
   std::string close();
 
  private:

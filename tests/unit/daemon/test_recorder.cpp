@@ -10,7 +10,10 @@
 #include <vector>
 
 #include <fcntl.h>
+#include <sched.h>
+#include <sys/mount.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
@@ -231,6 +234,34 @@ TEST(Recorder, TheSizeCapStopsWritingWithAReasonAndLeavesAReadableBag) {
   EXPECT_LT(count(all, topics::kWideLeft), 20u);
   // At most one chunk (1 MiB) and one pair past the cap.
   EXPECT_LT(fs::file_size(s.file), (3u << 20) + (4u << 20));
+}
+
+// A full disk: a 2 MiB tmpfs in a mount namespace of a child (root only; skipped elsewhere).
+TEST(Recorder, AFullDiskStopsTheRecordingWithAReasonAndNothingCrashes) {
+  Tmp tmp;
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    if (::unshare(CLONE_NEWNS) != 0 || ::mount(nullptr, "/", nullptr, MS_REC | MS_PRIVATE, nullptr) != 0 ||
+        ::mount("tmpfs", tmp.path.c_str(), "tmpfs", 0, "size=2m") != 0)
+      ::_exit(77);
+    Recorder rec(4);
+    RecordTarget t;
+    t.path = t.shown = tmp.file("full.bag");
+    if (!rec.start(std::move(t), true).empty()) ::_exit(2);
+    for (int i = 0; i < 10; ++i) {
+      const cv::Mat m = noise(640, 480, 40 + i);
+      rec.wide(m, m, 1 + i, static_cast<std::uint32_t>(i + 1), 0);
+    }
+    const RecordStats s = rec.stop();
+    std::fprintf(stderr, "full disk: %s (%llu messages, %llu dropped)\n", s.error.c_str(),
+                 static_cast<unsigned long long>(s.messages), static_cast<unsigned long long>(s.dropped));
+    ::_exit(s.error.empty() ? 3 : (s.dropped > 0 ? 0 : 4));
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status)) << "the recorder crashed on a full disk";
+  if (WEXITSTATUS(status) == 77) GTEST_SKIP() << "no mount namespace here (needs root)";
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "2: start failed, 3: no error reported, 4: nothing counted as dropped";
 }
 
 TEST(Recorder, PruningRemovesTheOldestBagsUntilUnderTheCapAndKeepsTheCurrentOne) {
