@@ -195,6 +195,19 @@ void printStatus(const json& r) {
       printHuman(d["cameras"], 2);
     }
   }
+  if (r.contains("record") && r["record"].is_object()) {
+    const json& rec = r["record"];
+    std::cout << "record:  "
+              << (rec.value("active", false)
+                      ? printable(rec.value("file", std::string())) + (rec.value("auto", false) ? " (record.dir)" : "")
+                      : std::string("off"))
+              << ", " << scalar(rec.value("messages", json(0))) << " messages, "
+              << scalar(rec.value("dropped", json(0))) << " dropped (" << scalar(rec.value("dropped_total", json(0)))
+              << " in all)";
+    if (rec.contains("error") && rec["error"].is_string())
+      std::cout << ", " << printable(rec["error"].get<std::string>());
+    std::cout << "\n";
+  }
   if (r.contains("threads")) {
     std::cout << "threads:";
     for (auto it = r["threads"].begin(); it != r["threads"].end(); ++it)
