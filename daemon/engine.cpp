@@ -12,6 +12,7 @@
 #include "engine_impl.h"
 #include "engine_params.h"
 #include "pantilt/robot_base.h"
+#include "replay.h"
 #include "sim/world.h"
 #include "threads.h"
 #include "webcam.h"
@@ -28,6 +29,7 @@ Engine::Engine(const Config& config, Counters& counters, bool virtual_time)
       counters_(counters),
       faults_(config.faults),
       recovery_(config.faults.recovery),
+      recorder_(config.record.image_slots),
       grab_q_(static_cast<std::size_t>(threadSpec("grab").queue_depth)),
       saliency_q_(static_cast<unsigned>(threadSpec("saliency").queue_depth)),
       mech_q_(static_cast<std::size_t>(threadSpec("ptu").queue_depth)),
@@ -58,6 +60,12 @@ std::string Engine::open() {
     scene_views_ = scene.views;
     // The world behind a webcam sees no telephoto of its own: no ground truth there.
     log_ = SearchLog(webcam() ? nullptr : dev_.world.get());
+  } else if (dev_.replay) {
+    // The recorded search's own request: its sample (a memfd), count and views.
+    scene_sample_ = dev_.replay->samplePath();
+    scene_targets_ = dev_.replay->count();
+    scene_views_ = dev_.replay->views();
+    scene_grey_ = dev_.replay->sampleGrey();
   }
   // Fault injection wraps the devices themselves, so that every fault takes the robot's path.
   const auto& f = config_.faults;
@@ -94,8 +102,10 @@ std::string Engine::open() {
     dev_.pose->heading_deg = heading_deg_.load();
   }
   spdlog::info("engine: cameras {} ({}x{} wide), {}, base {}{}",
-               config_.drivers.camera + (config_.sim.mock_hardware ? " (mock hardware)" : ""), s.width, s.height,
-               ptu_name_, config_.base.driver,
+               config_.drivers.camera + (config_.sim.mock_hardware ? " (mock hardware)"
+                                         : dev_.replay             ? " (" + config_.replay.file + ")"
+                                                                   : ""),
+               s.width, s.height, ptu_name_, config_.base.driver,
                dev_.clock->scale() != 1.0 ? ", world time x" + std::to_string(dev_.clock->scale()) : "");
   return "";
 }
@@ -121,6 +131,7 @@ std::string Engine::check(const SearchRequest& r, std::string& sample) const {
 }
 
 bool Engine::sampleIsGrey(const std::string& sample) const {
+  if (dev_.replay) return scene_grey_ && sample == scene_sample_;
   if (!dev_.world || !dev_.world->scene().sample_grey) return false;
   std::error_code e1, e2;
   const auto a = std::filesystem::weakly_canonical(sample, e1),
@@ -150,7 +161,7 @@ std::string Engine::start(const SearchRequest& r, const PreparedSample& prepared
   const double here = heading_deg_.load();
   for (int i = 0; i < views; ++i) {
     // The scene's headings where the world is simulated; else views around the current heading.
-    if (dev_.world && i < static_cast<int>(scene_views_.size()))
+    if ((dev_.world || dev_.replay) && i < static_cast<int>(scene_views_.size()))
       req.views.push_back(scene_views_[static_cast<std::size_t>(i)]);
     else if (dev_.world)
       req.views.push_back(std::fmod(i * config_.search.rotate_deg, 360.0));
@@ -163,6 +174,7 @@ std::string Engine::start(const SearchRequest& r, const PreparedSample& prepared
               {"strategy", std::string(attention::toString(*strategy))},
               {"views", views}});
   pictures_.begin();
+  recordSearch(req, prepared);
   started_at_ = SteadyClk::now();
   sink_.event("search", log_.request(),
               "search for " + std::to_string(req.count) + " x " + sample + " (" +
@@ -216,6 +228,7 @@ void Engine::poll() {
     execute(machine_->handle(search::Stop{}));
     mech_q_.try_enqueue(MechJob{MechJob::Kind::Stop, search_id_, {}, 0, 0});
   }
+  if (auto_recording_ && !(machine_ && active())) finishAutoRecording();
 }
 
 void Engine::halt() {
@@ -336,6 +349,7 @@ bool Engine::active() const {
 // Set once in open(): the pipeline threads must not read config_ (SIGHUP replaces it).
 std::string Engine::describePtu() const {
   const auto& d = config_.ptu.driver;
+  if (dev_.replay) return "ptu (replay)";
   if (config_.drivers.ptu == "canopen") return "ptu (canopen on " + d.canopen.interface + ")";
   if (config_.drivers.ptu == "modbus") {
     const auto& l = d.modbus.link;
@@ -351,6 +365,7 @@ std::string Engine::describePtu() const {
 geometry::StereoRig Engine::stereoRig(cv::Size s) const {
   if (webcam()) return webcamGeometry(config_, s).rig;
   if (dev_.world && !config_.sim.head_from_config) return dev_.world->stereoRig();
+  if (dev_.replay) return dev_.replay->rig();
   geometry::StereoRig rig;
   rig.intrinsics = geometry::Intrinsics::fromHorizontalFov(s.width, s.height, config_.head.wide_hfov_deg);
   rig.baseline_m = config_.head.baseline_m;
@@ -366,6 +381,8 @@ geometry::PanTiltKinematics Engine::ptuKinematics() const {
     k = webcamGeometry(config_, {rig_.intrinsics.width, rig_.intrinsics.height}).kinematics;
   } else if (dev_.world && !config_.sim.head_from_config) {
     k = dev_.world->ptuKinematics();
+  } else if (dev_.replay) {
+    k = dev_.replay->kinematics();
   } else if (dev_.world) {  // the telephoto's size is the simulated one's
     k = configuredKinematics(config_.head, dev_.world->ptuKinematics().telephoto.width,
                              dev_.world->ptuKinematics().telephoto.height);
@@ -409,6 +426,7 @@ void Engine::execute(const std::vector<search::Action>& actions) {
             [&](const search::Verify& v) {
               recovery_.newVerification();
               last_verify_ = VerifyJob{search_id_, verifier_, v.attempts, v.hint, steadyNowNs(), ++verify_id_};
+              last_verify_.move = move_id_;
               if (!verify_q_.try_enqueue(VerifyJob(last_verify_)))
                 fault(search::Device::Verifier, "verifier queue full");
             },

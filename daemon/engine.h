@@ -31,6 +31,7 @@ struct PipelineBenchOptions {
   // of this calibration (camera::StereoRectifier, as the V4L2 StereoGrabber does with
   // camera.rectification); its image size must be the simulated camera's.
   std::shared_ptr<const calib::StereoCalibration> rectification;
+  std::string record;  // set: every pair the camera delivers is recorded into this bag as it runs
 };
 struct PipelineBenchResult {
   double seconds = 0;
@@ -43,6 +44,7 @@ struct PipelineBenchResult {
   // Per event: its hop from the pipeline thread's post to the controller's hand, ms (the wake
   // through the controller's inbox, as in saccaded).
   std::vector<double> hop_ms;
+  RecordStats record;  // options.record: what the recorder wrote and dropped
 };
 // saccade-bench perf pipeline: the engine's grab -> saliency pool -> controller edge with the
 // simulated stereo camera free-running at options.fps (drivers.camera: sim).
@@ -65,6 +67,7 @@ struct VirtualSearchOptions {
   std::function<void(int view, const cv::Mat& left, const search::SearchMachine& machine,
                      const std::vector<JudgedFixation>& log)>
       on_view_done;
+  std::string record;  // set: record the search into this bag (docs/recording.md), losslessly
 };
 struct VirtualSearchResult {
   std::string error;  // not empty: no search ran (a device, the scene or the sample), or it stuck
@@ -75,6 +78,7 @@ struct VirtualSearchResult {
   std::string end_reason, last_fault;
   std::vector<JudgedFixation> log;
   double wall_s = 0;
+  RecordStats record;  // options.record: what was written
 };
 VirtualSearchResult runVirtualSearch(const Config& config, const VirtualSearchOptions& options);
 
