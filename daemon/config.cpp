@@ -522,6 +522,40 @@ void readFaults(MapReader& r, FaultsConfig& fc) {
   });
 }
 
+// What drivers.camera needs of the camera: section.
+void checkCameraDrivers(const Ctx& ctx, const YAML::Node& root, const Config& c) {
+  if (c.drivers.camera == "webcam") {
+    const auto mark = root["drivers"] ? root["drivers"].Mark() : root.Mark();
+    if (!c.camera.has_rig)
+      fail(ctx, root.Mark(), "camera.left", "drivers.camera: webcam needs camera.left (the webcam)");
+    if (c.drivers.ptu != "sim")
+      fail(ctx, mark, "drivers.ptu", "drivers.camera: webcam turns a virtual telephoto: set drivers.ptu: sim");
+    if (c.drivers.base != "none")
+      fail(ctx, mark, "drivers.base", "drivers.camera: webcam sees one view: set drivers.base: none");
+  }
+  if (c.drivers.camera == "v4l2" && !c.camera.has_rig)
+    fail(ctx, root.Mark(), "camera",
+         "drivers.camera: v4l2 needs camera.left, camera.right (or side_by_side: true) and camera.tele");
+}
+
+// Cross-field checks, reported at the section they concern.
+void checkAcrossSections(const Ctx& ctx, const YAML::Node& root, const Config& c) {
+  if (c.saliency.gabor_size % 2 == 0) fail(ctx, root["saliency"].Mark(), "saliency.gabor_size", "must be odd");
+  if (c.drivers.camera == "sim" && c.sim.scene.empty())
+    fail(ctx, root["sim"] ? root["sim"].Mark() : root.Mark(), "sim.scene",
+         "the simulated cameras (drivers.camera: sim) need a scene file");
+  if (c.drivers.camera == "replay" && c.replay.file.empty())
+    fail(ctx, root["replay"] ? root["replay"].Mark() : root.Mark(), "replay.file",
+         "drivers.camera: replay needs the recording to replay (replay.file)");
+  if (c.sim.mock_hardware) {
+    const auto mark = root["sim"] ? root["sim"].Mark() : root.Mark();
+    if (c.sim.scene.empty()) fail(ctx, mark, "sim.mock_hardware", "needs sim.scene (the world the mock hardware sees)");
+    if (c.drivers.camera != "v4l2" && c.drivers.camera != "webcam" && c.drivers.ptu != "canopen")
+      fail(ctx, mark, "sim.mock_hardware",
+           "mocks the V4L2 cameras and the CANopen PTU: set drivers.camera: v4l2 or webcam, or drivers.ptu: canopen");
+  }
+}
+
 Config parseConfig(const std::string& text, const std::string& name, const std::string& base_dir) {
   Ctx ctx{name, base_dir};
   YAML::Node root;
@@ -555,18 +589,7 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
   // camera:, ptu: and base: are the drivers' own sections: their parsers check every key and
   // report file:line:column; their exceptions become ConfigError here.
   top.with("camera", [&](const YAML::Node& n, const std::string& f) { readCamera(ctx, n, f, c); });
-  if (c.drivers.camera == "webcam") {
-    const auto mark = root["drivers"] ? root["drivers"].Mark() : root.Mark();
-    if (!c.camera.has_rig)
-      fail(ctx, root.Mark(), "camera.left", "drivers.camera: webcam needs camera.left (the webcam)");
-    if (c.drivers.ptu != "sim")
-      fail(ctx, mark, "drivers.ptu", "drivers.camera: webcam turns a virtual telephoto: set drivers.ptu: sim");
-    if (c.drivers.base != "none")
-      fail(ctx, mark, "drivers.base", "drivers.camera: webcam sees one view: set drivers.base: none");
-  }
-  if (c.drivers.camera == "v4l2" && !c.camera.has_rig)
-    fail(ctx, root.Mark(), "camera",
-         "drivers.camera: v4l2 needs camera.left, camera.right (or side_by_side: true) and camera.tele");
+  checkCameraDrivers(ctx, root, c);
   {
     YAML::Node ptu;
     top.with("ptu", [&](const YAML::Node& n, const std::string&) { ptu = n; });
@@ -607,21 +630,7 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
   if (const std::string e = c.verify.params.validate(); !e.empty()) throw ConfigError(ctx.name + ": " + e);
   if (const auto e = machineParams(c).validate(); e) throw ConfigError(ctx.name + ": " + *e);
 
-  // Cross-field checks, reported at the section they concern.
-  if (c.saliency.gabor_size % 2 == 0) fail(ctx, root["saliency"].Mark(), "saliency.gabor_size", "must be odd");
-  if (c.drivers.camera == "sim" && c.sim.scene.empty())
-    fail(ctx, root["sim"] ? root["sim"].Mark() : root.Mark(), "sim.scene",
-         "the simulated cameras (drivers.camera: sim) need a scene file");
-  if (c.drivers.camera == "replay" && c.replay.file.empty())
-    fail(ctx, root["replay"] ? root["replay"].Mark() : root.Mark(), "replay.file",
-         "drivers.camera: replay needs the recording to replay (replay.file)");
-  if (c.sim.mock_hardware) {
-    const auto mark = root["sim"] ? root["sim"].Mark() : root.Mark();
-    if (c.sim.scene.empty()) fail(ctx, mark, "sim.mock_hardware", "needs sim.scene (the world the mock hardware sees)");
-    if (c.drivers.camera != "v4l2" && c.drivers.camera != "webcam" && c.drivers.ptu != "canopen")
-      fail(ctx, mark, "sim.mock_hardware",
-           "mocks the V4L2 cameras and the CANopen PTU: set drivers.camera: v4l2 or webcam, or drivers.ptu: canopen");
-  }
+  checkAcrossSections(ctx, root, c);
   return c;
 }
 

@@ -163,61 +163,14 @@ json kalmanJson(const attention::KalmanParams& k) {
   return {{"q", perGroup(k.q)}, {"r", perGroup(rho)}, {"p0", perGroup(k.p0)}};
 }
 
-}  // namespace
-
-nlohmann::json toJson(const Config& c) {
-  char mode[8];
-  std::snprintf(mode, sizeof(mode), "%04o", c.control.socket_mode);
+// The sections that fill the core's parameter structs (config.h).
+json algorithmSections(const Config& c) {
   const search::SearchParams& s = c.search.params;
   const attention::AttentionParams& a = s.attention;
   const verify::VerifierParams& v = c.verify.params;
   json bands = json::array();
   for (const auto& b : a.bands) bands.push_back({static_cast<int>(b.tmin), static_cast<int>(b.tmax)});
   return {
-      {"path", c.path},
-      {"control",
-       {{"socket", c.control.socket},
-        {"group", c.control.group},
-        {"socket_mode", mode},
-        {"max_clients", c.control.max_clients},
-        {"max_line_bytes", c.control.max_line_bytes},
-        {"idle_timeout_s", c.control.idle_timeout_s},
-        {"max_output_bytes", c.control.max_output_bytes},
-        {"reply_timeout_s", c.control.reply_timeout_s},
-        {"search_reply_timeout_s", c.control.search_reply_timeout_s},
-        {"max_requests_per_client", c.control.max_requests_per_client},
-        {"max_connects_per_uid_s", c.control.max_connects_per_uid_s}}},
-      {"threads",
-       {{"saliency_workers", c.threads.saliency_workers},
-        {"realtime", c.threads.realtime},
-        {"cpus", c.threads.cpus},
-        {"heartbeat_timeout_s", c.threads.heartbeat_timeout_s},
-        {"malloc_arenas", c.threads.malloc_arenas},
-        {"compute_nice", c.threads.compute_nice}}},
-      {"drivers", {{"camera", c.drivers.camera}, {"ptu", c.drivers.ptu}, {"base", c.drivers.base}}},
-      {"sim",
-       {{"scene", c.sim.scene},
-        {"time_scale", c.sim.time_scale},
-        {"seed", c.sim.seed},
-        {"mock_hardware", c.sim.mock_hardware},
-        {"head_from_config", c.sim.head_from_config}}},
-      {"camera", cameraJson(c.camera)},
-      {"ptu", ptuJson(c.ptu.driver)},
-      {"base",
-       {{"seconds_per_90_deg", c.base.sim.seconds_per_90_deg},
-        {"settle_s", c.base.sim.settle_s},
-        {"start_heading_deg", c.base.sim.start_heading_deg},
-        {"external_timeout_s", c.base.external_timeout_s}}},
-      {"head",
-       {{"wide", {{"hfov_deg", c.head.wide_hfov_deg}, {"baseline_m", c.head.baseline_m}}},
-        {"telephoto",
-         {{"hfov_deg", c.head.tele_hfov_deg},
-          {"offset_m", c.head.tele_offset_m},
-          {"rotation_deg", c.head.tele_rotation_deg}}},
-        {"ptu",
-         {{"origin_m", c.head.ptu_origin_m},
-          {"rotation_deg", c.head.ptu_rotation_deg},
-          {"zero_deg", c.head.ptu_zero_deg}}}}},
       {"saliency",
        {{"output_level", c.saliency.output_level},
         {"gabor_wavelength", c.saliency.gabor_wavelength},
@@ -263,6 +216,59 @@ nlohmann::json toJson(const Config& c) {
         {"contribution_cms", s.contributions_measured_cms ? "measured" : "retuned"},
         {"verify_hint", s.verify_hint},
         {"contrast_contributions", s.contrast_contributions}}},
+  };
+}
+
+}  // namespace
+
+nlohmann::json toJson(const Config& c) {
+  char mode[8];
+  std::snprintf(mode, sizeof(mode), "%04o", c.control.socket_mode);
+  json j = {
+      {"path", c.path},
+      {"control",
+       {{"socket", c.control.socket},
+        {"group", c.control.group},
+        {"socket_mode", mode},
+        {"max_clients", c.control.max_clients},
+        {"max_line_bytes", c.control.max_line_bytes},
+        {"idle_timeout_s", c.control.idle_timeout_s},
+        {"max_output_bytes", c.control.max_output_bytes},
+        {"reply_timeout_s", c.control.reply_timeout_s},
+        {"search_reply_timeout_s", c.control.search_reply_timeout_s},
+        {"max_requests_per_client", c.control.max_requests_per_client},
+        {"max_connects_per_uid_s", c.control.max_connects_per_uid_s}}},
+      {"threads",
+       {{"saliency_workers", c.threads.saliency_workers},
+        {"realtime", c.threads.realtime},
+        {"cpus", c.threads.cpus},
+        {"heartbeat_timeout_s", c.threads.heartbeat_timeout_s},
+        {"malloc_arenas", c.threads.malloc_arenas},
+        {"compute_nice", c.threads.compute_nice}}},
+      {"drivers", {{"camera", c.drivers.camera}, {"ptu", c.drivers.ptu}, {"base", c.drivers.base}}},
+      {"sim",
+       {{"scene", c.sim.scene},
+        {"time_scale", c.sim.time_scale},
+        {"seed", c.sim.seed},
+        {"mock_hardware", c.sim.mock_hardware},
+        {"head_from_config", c.sim.head_from_config}}},
+      {"camera", cameraJson(c.camera)},
+      {"ptu", ptuJson(c.ptu.driver)},
+      {"base",
+       {{"seconds_per_90_deg", c.base.sim.seconds_per_90_deg},
+        {"settle_s", c.base.sim.settle_s},
+        {"start_heading_deg", c.base.sim.start_heading_deg},
+        {"external_timeout_s", c.base.external_timeout_s}}},
+      {"head",
+       {{"wide", {{"hfov_deg", c.head.wide_hfov_deg}, {"baseline_m", c.head.baseline_m}}},
+        {"telephoto",
+         {{"hfov_deg", c.head.tele_hfov_deg},
+          {"offset_m", c.head.tele_offset_m},
+          {"rotation_deg", c.head.tele_rotation_deg}}},
+        {"ptu",
+         {{"origin_m", c.head.ptu_origin_m},
+          {"rotation_deg", c.head.ptu_rotation_deg},
+          {"zero_deg", c.head.ptu_zero_deg}}}}},
       {"logging", {{"level", c.logging.level}, {"sink", c.logging.sink}}},
       {"metrics", {{"textfile", c.metrics.textfile}, {"interval_s", c.metrics.interval_s}}},
       {"debug", {{"hang_thread", c.debug.hang_thread}, {"hang_after_s", c.debug.hang_after_s}}},
@@ -273,6 +279,8 @@ nlohmann::json toJson(const Config& c) {
         {"image_slots", c.record.image_slots}}},
       {"replay", {{"file", c.replay.file}}},
   };
+  j.update(algorithmSections(c));
+  return j;
 }
 
 }  // namespace saccade::daemon
