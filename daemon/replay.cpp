@@ -248,10 +248,31 @@ std::string Replay::nextTele(cv::Mat& out) {
 namespace {
 
 // Strictly increasing steady-clock stamps: each replayed frame is a fresh one.
-std::int64_t freshStamp(std::int64_t& last) {
-  last = std::max(last + 1, steadyNowNs());
-  return last;
-}
+// What a replayed camera reports: the last grab's error, a fresh stamp per frame (the recorded
+// stamps lie in the past of this run) and the frames given. Thread-safe.
+class ReplayFrames {
+ public:
+  camera::GrabResult finish(std::string error, std::int64_t& stamp_ns) {
+    std::lock_guard lock(mutex_);
+    error_ = std::move(error);
+    if (!error_.empty()) return camera::GrabResult::Failed;
+    last_ = std::max(last_ + 1, steadyNowNs());
+    stamp_ns = last_;
+    ++frames_;
+    return camera::GrabResult::Ok;
+  }
+  std::string lastError() const {
+    std::lock_guard lock(mutex_);
+    return error_;
+  }
+  std::uint64_t frames() const { return frames_.load(); }
+
+ private:
+  mutable std::mutex mutex_;
+  std::string error_;
+  std::int64_t last_ = 0;
+  std::atomic<std::uint64_t> frames_{0};
+};
 
 class ReplayWide final : public WideSource {
  public:
@@ -260,29 +281,17 @@ class ReplayWide final : public WideSource {
   cv::Size size() const override { return r_->wideSize(); }
   bool continuous() const override { return false; }
   camera::GrabResult grab(cv::Mat& left, cv::Mat& right, std::int64_t& stamp_ns, double heading_deg, Ms) override {
-    std::string e = r_->nextWide(heading_deg, left, right);
-    std::lock_guard lock(mutex_);
-    error_ = std::move(e);
-    if (!error_.empty()) return camera::GrabResult::Failed;
-    stamp_ns = freshStamp(last_);
-    ++frames_;
-    return camera::GrabResult::Ok;
+    return frames_.finish(r_->nextWide(heading_deg, left, right), stamp_ns);
   }
   void requestStop() override {}
-  std::string lastError() const override {
-    std::lock_guard lock(mutex_);
-    return error_;
-  }
+  std::string lastError() const override { return frames_.lastError(); }
   json counters() const override {
-    return {{"driver", "replay"}, {"frames", frames_.load()}, {"recorded_pairs", r_->widePairs()}};
+    return {{"driver", "replay"}, {"frames", frames_.frames()}, {"recorded_pairs", r_->widePairs()}};
   }
 
  private:
   std::shared_ptr<Replay> r_;
-  mutable std::mutex mutex_;
-  std::string error_;
-  std::int64_t last_ = 0;
-  std::atomic<std::uint64_t> frames_{0};
+  ReplayFrames frames_;
 };
 
 class ReplayTele final : public TeleSource {
@@ -291,29 +300,17 @@ class ReplayTele final : public TeleSource {
   std::string open() override { return ""; }
   bool continuous() const override { return false; }
   camera::GrabResult grab(cv::Mat& out, std::int64_t& stamp_ns, Ms) override {
-    std::string e = r_->nextTele(out);
-    std::lock_guard lock(mutex_);
-    error_ = std::move(e);
-    if (!error_.empty()) return camera::GrabResult::Failed;
-    stamp_ns = freshStamp(last_);
-    ++frames_;
-    return camera::GrabResult::Ok;
+    return frames_.finish(r_->nextTele(out), stamp_ns);
   }
   void requestStop() override {}
-  std::string lastError() const override {
-    std::lock_guard lock(mutex_);
-    return error_;
-  }
+  std::string lastError() const override { return frames_.lastError(); }
   json counters() const override {
-    return {{"driver", "replay"}, {"frames", frames_.load()}, {"recorded_frames", r_->teleFrames()}};
+    return {{"driver", "replay"}, {"frames", frames_.frames()}, {"recorded_frames", r_->teleFrames()}};
   }
 
  private:
   std::shared_ptr<Replay> r_;
-  mutable std::mutex mutex_;
-  std::string error_;
-  std::int64_t last_ = 0;
-  std::atomic<std::uint64_t> frames_{0};
+  ReplayFrames frames_;
 };
 
 // Goes where the recorded move to the same target went, in the recorded time.
