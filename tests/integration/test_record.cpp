@@ -2,10 +2,17 @@
 // into the client's own descriptor; bad descriptors, paths without one, files the client may not
 // write and a stop without a start are refused; record.dir keeps one bag per search under its cap.
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -159,11 +166,24 @@ TEST_F(DaemonTest, SaccadectlRefusesAFileTheUserMayNotWriteAndTheDaemonWritesNot
   ::chmod(locked.c_str(), 0755);  // root's: nobody may not create in it
   const std::string target = locked + "/x.bag";
   const std::string sock = daemon_->socket();
-  const int code = asNobody({}, [&] {
-    const auto [c, out] = shell(binDir() + "/saccadectl --socket " + sock + " record start " + target);
-    return c;
+  // As test_hostile's permission test runs saccadectl as nobody: std::system, the output into a
+  // file nobody may write (no popen in the set-uid child).
+  const std::string out = "/tmp/saccade-rec-perm-" + std::to_string(::getpid()) + ".out";
+  ::unlink(out.c_str());
+  const int fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  ASSERT_GE(fd, 0);
+  ::fchmod(fd, 0666);
+  ::close(fd);
+  const std::string cmd = binDir() + "/saccadectl --socket " + sock + " record start " + target + " >" + out + " 2>&1";
+  const int code = asNobody({}, [&]() -> int {
+    const int r = std::system(cmd.c_str());
+    return WIFEXITED(r) ? WEXITSTATUS(r) : 99;
   });
-  EXPECT_EQ(code, 73);  // EX_CANTCREAT, before the daemon is asked
+  std::ifstream f(out);
+  const std::string text((std::istreambuf_iterator<char>(f)), {});
+  ::unlink(out.c_str());
+  EXPECT_EQ(code, 73) << text;  // EX_CANTCREAT, before the daemon is asked
+  EXPECT_NE(text.find("Permission denied"), std::string::npos) << text;
   EXPECT_FALSE(fs::exists(target));
   Client c = connect();
   EXPECT_EQ(c.request(req("status"))["result"]["record"]["active"], false);
