@@ -158,8 +158,9 @@ TEST_F(DaemonTest, RecordRefusesBadDescriptorsAndPathsWithoutOne) {
   expectAlive();
 }
 
-TEST_F(DaemonTest, SaccadectlRefusesAFileTheUserMayNotWriteAndTheDaemonWritesNothing) {
-  if (::geteuid() != 0) GTEST_SKIP() << "needs root to run saccadectl as nobody";
+// As another user (DaemonPeerTest: skipped, with the reason, where / or /tmp is not searchable
+// by other users, as in some chroots: nobody could not even start a shell there).
+TEST_F(DaemonPeerTest, SaccadectlRefusesAFileTheUserMayNotWriteAndTheDaemonWritesNothing) {
   start();
   const std::string locked = dir_.file("locked");
   fs::create_directory(locked);
