@@ -1,6 +1,9 @@
 // saccade-calib: calibrates the head's cameras from chessboard images (docs/calibration.md).
 //   saccade-calib stereo --left 'img/left*.jpg' --right 'img/right*.jpg' --board 9x6 --square 0.025
 //                        -o stereo.yaml --out out/calib
+//   saccade-calib stereo -c saccaded.yaml --capture 15 --save pairs/ --square 0.025 -o stereo.yaml
+// takes the pairs live from the configured wide cameras instead (capture.h), writing them to
+// pairs/ first.
 // finds the board in every pair, calibrates both cameras and the pair, rectifies, prints the
 // quality (reprojection RMS, epipolar error, vertical disparity after rectification), writes the
 // daemon's camera.rectification block, and with --out pictures of each rectified pair.
@@ -31,7 +34,11 @@
 #include "calib/stereo_calib.h"
 #include "camera/camera_yaml.h"
 #include "camera/rectifier.h"
+#include "capture.h"
+#include "config.h"
+#include "devices.h"
 #include "head.h"
+#include "sim/world.h"
 
 namespace fs = std::filesystem;
 using saccade::calib::BoardSpec;
@@ -40,7 +47,7 @@ using saccade::calib::Detector;
 
 namespace {
 
-constexpr int kUsage = 64, kData = 65, kCantCreate = 73;
+constexpr int kUsage = 64, kData = 65, kUnavailable = 69, kCantCreate = 73, kConfig = 78;
 
 std::vector<std::string> globSorted(const std::string& pattern) {
   glob_t g{};
@@ -126,6 +133,8 @@ cv::Mat rectifiedPicture(const saccade::camera::StereoRectifier& rect, const cv:
 
 struct StereoArgs {
   std::string left_glob, right_glob, list, board = "9x6", output, out_dir, detector = "sector";
+  std::string config;  // --capture: saccaded's configuration, whose wide cameras are used
+  saccade::calib_tool::CaptureOptions capture{0};
   double square = 0;
   int coefficients = 5;
   double alpha = 0;
@@ -213,6 +222,54 @@ int writePictures(const StereoArgs& a, const Pairs& pairs, const std::vector<Cor
   return -1;
 }
 
+// --capture: pairs from the configured wide cameras, saved under --save. -1, or the exit code.
+int capturePairs(const StereoArgs& a, const BoardSpec& board, Detector detector, Pairs& pairs) {
+  saccade::daemon::Config config;
+  try {
+    config = saccade::daemon::loadConfig(a.config);
+  } catch (const std::exception& e) {
+    std::cerr << "saccade-calib: " << e.what() << "\n";
+    return kConfig;
+  }
+  // The calibration needs the images as the cameras see them, not as a calibration rectifies them.
+  config.camera.rig.rectification.reset();
+  config.camera.rig.left.rectification.reset();
+  if (config.camera.rig.right) config.camera.rig.right->rectification.reset();
+  saccade::daemon::Devices devices;
+  if (auto e = saccade::daemon::makeDevices(config, devices, {}); !e.empty()) {
+    std::cerr << "saccade-calib: devices: " << e << "\n";
+    return kUnavailable;
+  }
+  if (!devices.wide) {
+    std::cerr << "saccade-calib: " << a.config << " gives no wide cameras\n";
+    return kConfig;
+  }
+  if (auto e = devices.wide->open(); !e.empty()) {
+    std::cerr << "saccade-calib: wide cameras: " << e << "\n";
+    return kUnavailable;
+  }
+  const auto size = devices.wide->size();
+  if (!a.json)
+    std::printf("capturing %d pairs of %dx%d from %s into %s: hold the %dx%d board still where both cameras see "
+                "it, then move and tilt it (%.0f s at most)\n",
+                a.capture.pairs, size.width, size.height, a.config.c_str(), a.capture.save_dir.c_str(),
+                board.inner.width, board.inner.height, a.capture.timeout_s);
+  const auto got = saccade::calib_tool::captureBoardPairs(*devices.wide, board, detector, a.capture,
+                                                           a.json ? nullptr : stdout);
+  devices.wide->requestStop();
+  if (!got.error.empty()) {
+    std::cerr << "saccade-calib: capture: " << got.error << "\n";
+    return got.error.rfind("wide cameras", 0) == 0 ? kUnavailable : kCantCreate;
+  }
+  if (static_cast<int>(got.pairs.size()) < a.capture.pairs)
+    std::fprintf(stderr,
+                 "saccade-calib: capture: %zu of %d pairs kept from %ld grabbed: the board was in both images "
+                 "in %ld, moving in %ld of those and too near a kept pose in %ld\n",
+                 got.pairs.size(), a.capture.pairs, got.frames, got.boards, got.moving, got.repeats);
+  pairs = got.pairs;
+  return -1;
+}
+
 int runStereo(const StereoArgs& a) {
   BoardSpec board;
   if (!parseBoard(a.board, board.inner)) {
@@ -220,9 +277,13 @@ int runStereo(const StereoArgs& a) {
     return kUsage;
   }
   board.square = a.square;
-  Pairs pairs;
-  if (int rc = collectPairs(a, pairs); rc >= 0) return rc;
   const Detector detector = a.detector == "classic" ? Detector::Classic : Detector::Sector;
+  Pairs pairs;
+  if (a.capture.pairs > 0) {
+    if (int rc = capturePairs(a, board, detector, pairs); rc >= 0) return rc;
+  } else if (int rc = collectPairs(a, pairs); rc >= 0) {
+    return rc;
+  }
   std::vector<CornerPair> views;
   std::vector<std::size_t> used;  // index into pairs
   cv::Size size;
@@ -343,9 +404,26 @@ int main(int argc, char** argv) {
   auto* li = stereo->add_option("--list", s.list,
                                 "image list instead: OpenCV's XML/YAML imagelist (left, right, ...) or text lines "
                                 "'left right'; paths relative to the list");
+  auto* cfg = stereo->add_option("-c,--config", s.config,
+                                 "with --capture: saccaded's configuration, whose wide cameras (camera.left, "
+                                 "camera.right) are used");
+  auto* cap = stereo->add_option("--capture", s.capture.pairs,
+                                 "take this many board pairs live from the configured wide cameras instead of files")
+                  ->check(CLI::Range(3, 100));
+  auto* save = stereo->add_option("--save", s.capture.save_dir, "with --capture: write the pairs taken here (PNG)");
+  stereo->add_option("--min-motion", s.capture.min_motion_px,
+                     "with --capture: mean corner distance in px from every pose kept so far")
+      ->check(CLI::Range(1.0, 1000.0))
+      ->capture_default_str();
+  stereo->add_option("--capture-timeout", s.capture.timeout_s, "with --capture: give up after this many seconds")
+      ->check(CLI::Range(1.0, 86400.0))
+      ->capture_default_str();
   lg->needs(rg);
   rg->needs(lg);
   li->excludes(lg)->excludes(rg);
+  cap->needs(cfg)->needs(save)->excludes(lg)->excludes(rg)->excludes(li);
+  cfg->needs(cap);
+  save->needs(cap);
   stereo->add_option("--board", s.board, "inner corners, COLSxROWS")->capture_default_str();
   stereo->add_option("--square", s.square, "side of one square in metres (the baseline comes out in this unit)")
       ->required()
@@ -392,8 +470,8 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (stereo->parsed()) {
-    if (s.list.empty() && s.left_glob.empty()) {
-      std::cerr << "saccade-calib stereo: give --left and --right globs, or --list\n";
+    if (s.list.empty() && s.left_glob.empty() && s.capture.pairs == 0) {
+      std::cerr << "saccade-calib stereo: give --left and --right globs, --list, or -c with --capture\n";
       return kUsage;
     }
     try {

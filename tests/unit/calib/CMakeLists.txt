@@ -14,3 +14,17 @@ if(TARGET saccade-calib AND TARGET saccaded)
   saccade_add_test(test_head_tool SOURCES test_head_tool.cpp LIBS saccade_daemon saccade_sim)
   add_dependencies(test_head_tool saccade-calib saccaded)
 endif()
+# saccade-calib stereo --capture over the V4L2 driver and the simulated kernel.
+if(TARGET saccade_calib_capture)
+  saccade_add_test(test_capture SOURCES test_capture.cpp
+    LIBS saccade_calib_capture saccade_daemon saccade_camera_fake saccade_calib opencv_calib3d opencv_imgproc opencv_imgcodecs)
+endif()
+# The tool's --capture end to end on saccaded's configuration of the simulated world: its wide
+# pair sees boards that never move, so at most one pose is kept and the tool says what it saw.
+if(TARGET saccade-calib)
+  add_test(NAME SaccadeCalib.CaptureSaysWhatItSawWhenTheBoardNeverMoves
+    COMMAND saccade-calib stereo -c ${SACCADE_SOURCE_DIR}/tests/scenes/calib/head-off-sim.yaml --capture 3
+            --save ${CMAKE_CURRENT_BINARY_DIR}/capture --board 5x4 --square 0.04 --capture-timeout 4)
+  set_tests_properties(SaccadeCalib.CaptureSaysWhatItSawWhenTheBoardNeverMoves PROPERTIES LABELS unit
+    PASS_REGULAR_EXPRESSION "capture: [01] of 3 pairs kept from [0-9]+ grabbed: the board was in both images in [0-9]+")
+endif()
