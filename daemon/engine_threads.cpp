@@ -348,7 +348,8 @@ std::optional<std::uint64_t> Engine::waitTele(Worker& w, std::uint64_t after, st
 
 std::string Engine::teleError() {
   std::lock_guard lock(tele_slot_.mutex);
-  return tele_slot_.error.empty() ? "no frame arrived" : tele_slot_.error;
+  // The source's own reason (a camera error, a recording without this pose) says more than a wait.
+  return tele_slot_.error.empty() ? "no telephoto frame within 2 s" : "no telephoto frame: " + tele_slot_.error;
 }
 
 // ---- ptu thread: the Ptu and the base belong to it ----
@@ -684,7 +685,7 @@ bool Engine::verifyOne(Worker& w, const VerifyJob& job, cv::Mat& tele) {
   releaseFreeMemory();
   if (frames == 0) {
     if (!cancelled())
-      pushFault(job.search, search::Device::Verifier, "no telephoto frame within 2 s: " + teleError(), true,
+      pushFault(job.search, search::Device::Verifier, teleError(), true,
                 "tele_timeout", job.job);
     return false;
   }

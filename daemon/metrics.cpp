@@ -244,6 +244,14 @@ std::string fromStatus(const json& st) {
     if (d.contains("base") && d["base"].is_object())
       x.gauge("saccade_base_heading_degrees", "Robot base heading.", d["base"].value("heading", json()));
   }
+  if (const auto it = st.find("record"); it != st.end() && it->is_object()) {
+    const json& r = *it;
+    x.gauge("saccade_record_active", "1 while a recording is being written.", r.value("active", false) ? 1 : 0);
+    x.gauge("saccade_record_messages", "Messages in the current (or last) recording.", r.value("messages", json()));
+    x.gauge("saccade_record_bytes", "Bytes of the current (or last) recording.", r.value("bytes", json()));
+    x.counter("saccade_record_dropped_total", "Recorder messages dropped since start (no free slot, a full queue).",
+              r.value("dropped_total", json()));
+  }
   if (const auto it = st.find("threads"); it != st.end() && it->is_object()) {
     for (auto t = it->begin(); t != it->end(); ++t)
       if (t.value().is_object() && t.value().contains("heartbeat_age_ms") && t.value()["heartbeat_age_ms"].is_number())

@@ -64,6 +64,9 @@ json sampleStatus(std::uint64_t frames) {
             {"max_skew_ms", 4.0}}},
           {"tele", {{"frames", 50}, {"state", "streaming"}}}}},
         {"base", {{"driver", "sim"}, {"heading", 90.0}}}}},
+      {"record",
+       {{"active", true}, {"file", "/tmp/a.bag"}, {"messages", 120}, {"bytes", 5000000}, {"dropped", 2},
+        {"error", nullptr}, {"auto", false}, {"dropped_total", 5}}},
       {"threads", {{"grab", {{"heartbeat_age_ms", 12}}}, {"ptu", {{"heartbeat_age_ms", 3}}}}}};
 }
 
@@ -91,6 +94,11 @@ TEST(MetricsTest, StatusBecomesValidExpositionText) {
   EXPECT_EQ(p.value("saccade_camera_state{camera=\"left\",state=\"streaming\"}"), 1);
   EXPECT_EQ(p.value("saccade_event_hop_seconds{quantile=\"p99\"}"), 0.0015);
   EXPECT_EQ(p.value("saccade_thread_heartbeat_age_seconds{thread=\"grab\"}"), 0.012);
+  EXPECT_EQ(p.value("saccade_record_active"), 1) << text;
+  EXPECT_EQ(p.value("saccade_record_messages"), 120);
+  EXPECT_EQ(p.value("saccade_record_bytes"), 5000000);
+  EXPECT_EQ(p.value("saccade_record_dropped_total"), 5);
+  EXPECT_EQ(p.types.at("saccade_record_dropped_total"), "counter");
   // Every HELP is followed by its TYPE, and each counter's family once.
   EXPECT_NE(text.find("# HELP saccade_frames_grabbed_total Wide stereo pairs grabbed.\n"
                       "# TYPE saccade_frames_grabbed_total counter\n"),
