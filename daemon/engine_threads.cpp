@@ -349,7 +349,7 @@ std::optional<std::uint64_t> Engine::waitTele(Worker& w, std::uint64_t after, st
 std::string Engine::teleError() {
   std::lock_guard lock(tele_slot_.mutex);
   // The source's own reason (a camera error, a recording without this pose) says more than a wait.
-  return tele_slot_.error.empty() ? "no telephoto frame within 2 s" : "no telephoto frame: " + tele_slot_.error;
+  return tele_slot_.error.empty() ? "no telephoto frame within 2 s" : "telephoto: " + tele_slot_.error;
 }
 
 // ---- ptu thread: the Ptu and the base belong to it ----

@@ -125,3 +125,10 @@ TEST(SearchQuality, B1T1K1FindsEveryTargetOfTheThirdHeldOutSet) {
   // 11 have 3 votes, none in h3_3): the appearance cues and the coverage pass find them.
   expectEveryTargetFound("tests/scenes/heldout3", 3, 3);
 }
+
+TEST(SearchQuality, B1T1K1FindsEveryTargetOfTheFourthHeldOutSet) {
+  // Written by a helper in session 10 before any search ran on it: 37..77 px targets, two grey
+  // samples, views on room corners and five uneven views. Its first run: 18 of 18 in 8, 4, 4 and 5
+  // fixations (docs/results.md); the bound, 4 a target, is over twice the worst room's 1.6.
+  expectEveryTargetFound("tests/scenes/heldout4", 4, 4);
+}
