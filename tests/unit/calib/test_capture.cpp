@@ -130,14 +130,20 @@ TEST(Capture, KeepsEveryPoseOfABoardMovedBetweenStillsAndCalibratesLikeTheFiles)
   EXPECT_NEAR(a.calibration.baseline(), b.calibration.baseline(), 0.01 * b.calibration.baseline());
 }
 
+// Asks for `pairs` poses of the 9x6 board within max_frames pairs grabbed.
+CaptureResult capture(Rig& rig, int pairs, long max_frames) {
+  CaptureOptions opt;
+  opt.pairs = pairs;
+  opt.max_frames = max_frames;
+  opt.save_dir = rig.dir.string();
+  auto got = captureBoardPairs(*rig.wide, {{9, 6}, 1.0}, calib::Detector::Sector, opt, nullptr);
+  EXPECT_TRUE(got.error.empty()) << got.error;
+  return got;
+}
+
 TEST(Capture, ABoardThatNeverMovesGivesOnePair) {
   Rig rig([](long) { return images().left[0]; }, [](long) { return images().right[0]; });
-  CaptureOptions opt;
-  opt.pairs = 5;
-  opt.max_frames = 12;
-  opt.save_dir = rig.dir.string();
-  const auto got = captureBoardPairs(*rig.wide, {{9, 6}, 1.0}, calib::Detector::Sector, opt, nullptr);
-  ASSERT_TRUE(got.error.empty()) << got.error;
+  const auto got = capture(rig, 5, 12);
   EXPECT_EQ(got.pairs.size(), 1u);
   EXPECT_EQ(got.frames, 12);
   EXPECT_EQ(got.boards, 12);
@@ -151,12 +157,7 @@ TEST(Capture, ABoardThatNeverHoldsStillGivesNone) {
     return [&pictures](long k) { return pictures[static_cast<std::size_t>(k) % pictures.size()]; };
   };
   Rig rig(moving(images().left), moving(images().right));
-  CaptureOptions opt;
-  opt.pairs = 3;
-  opt.max_frames = 15;
-  opt.save_dir = rig.dir.string();
-  const auto got = captureBoardPairs(*rig.wide, {{9, 6}, 1.0}, calib::Detector::Sector, opt, nullptr);
-  ASSERT_TRUE(got.error.empty()) << got.error;
+  const auto got = capture(rig, 3, 15);
   EXPECT_TRUE(got.pairs.empty());
   EXPECT_EQ(got.moving, got.boards);
   EXPECT_GE(got.boards, 13);
