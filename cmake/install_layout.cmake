@@ -3,7 +3,8 @@
 #   units        /usr/sbin/saccaded -> <sbindir>/saccaded, /etc/saccade/ -> <sysconfdir>/saccade/,
 #                /usr/share/doc/saccade -> <docdir>
 #   configuration config/sim.yaml as <sysconfdir>/saccade/saccaded.yaml, sim.scene pointing at
-#                <datadir>/saccade/scenes/default.yaml
+#                <datadir>/saccade/scenes/default.yaml (and as <datadir>/saccade/sim.yaml, the
+#                default of saccade-bench perf pipeline)
 #   sysusers.d, tmpfiles.d, the Modbus TCP drop-in (an example, under <docdir>/examples)
 # sysconfdir follows GNUInstallDirs: /etc for the prefixes / and /usr, /etc/opt/X for /opt/X,
 # else <prefix>/etc; an absolute CMAKE_INSTALL_SYSCONFDIR at configure time wins.
@@ -81,6 +82,8 @@ if(NOT _text MATCHES "scene: ${_datadir}/saccade/scenes/default.yaml")
 endif()
 file(WRITE "${_stage}/saccaded.yaml" "${_text}")
 file(INSTALL DESTINATION "${_sysconfdir}/saccade" TYPE FILE FILES "${_stage}/saccaded.yaml")
+# The same, untouched by the administrator: saccade-bench's default configuration.
+file(INSTALL DESTINATION "${_datadir}/saccade" TYPE FILE RENAME sim.yaml FILES "${_stage}/saccaded.yaml")
 
 # Examples: the hardware template, the one-webcam configuration (docs/webcam.md) and the drop-in
 # for a Modbus TCP pan-tilt unit.

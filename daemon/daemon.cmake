@@ -73,6 +73,7 @@ foreach(scene ${_scenes})
   file(WRITE ${CMAKE_BINARY_DIR}/share/scenes/${_name} "${_text}")
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${scene})
 endforeach()
+list(APPEND _scene_images ${PROJECT_SOURCE_DIR}/tests/data/stuff.jpg)  # saccade-bench perf's image
 list(REMOVE_DUPLICATES _scene_images)
 install(DIRECTORY ${CMAKE_BINARY_DIR}/share/scenes DESTINATION ${CMAKE_INSTALL_DATADIR}/saccade)
 install(FILES ${_scene_images} DESTINATION ${CMAKE_INSTALL_DATADIR}/saccade/images)

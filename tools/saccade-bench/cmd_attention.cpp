@@ -17,6 +17,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "bench_paths.h"
 #include "attention/contributions.h"
 #include "attention/object_map.h"
 #include "attention/top_down.h"
@@ -289,7 +290,7 @@ const Registrar weights_demo{{"", "weights-demo", "plot the CM weights over scri
 const Registrar perf_attention{{"perf", "attention", "object map + contributions + Kalman step per cycle",
                                 [](CLI::App& sub) {
                                   auto json = std::make_shared<bool>(false);
-                                  auto image = std::make_shared<std::string>(std::string(SACCADE_DATA_DIR) + "/stuff.jpg");
+                                  auto image = std::make_shared<std::string>(bench::benchImage());
                                   auto reps = std::make_shared<int>(2000);
                                   sub.add_flag("--json", *json, "print one JSON object");
                                   sub.add_option("--image", *image, "input image");

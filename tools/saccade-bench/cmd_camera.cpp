@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "bench_paths.h"
 #include "camera/fake_kernel.h"
 #include "camera/stereo_grabber.h"
 #include "camera/v4l2_camera.h"
@@ -74,9 +75,10 @@ const Registrar perf_camera{{"perf", "camera", "ms per V4L2Camera grab (fake ker
   sub.add_flag("--json", *json, "print one JSON object");
   sub.add_option("--frames", *frames, "timed grabs per case")->check(CLI::Range(1, 100000));
   sub.callback([json, frames] {
-    const cv::Mat scene = cv::imread(std::string(SACCADE_DATA_DIR) + "/stuff.jpg", cv::IMREAD_COLOR);
+    const std::string image = bench::benchImage();
+    const cv::Mat scene = cv::imread(image, cv::IMREAD_COLOR);
     if (scene.empty()) {
-      std::cerr << "perf camera: cannot read " << SACCADE_DATA_DIR << "/stuff.jpg\n";
+      std::cerr << "perf camera: cannot read " << image << "\n";
       setExitCode(66);
       return;
     }

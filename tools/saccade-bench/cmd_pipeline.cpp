@@ -14,6 +14,7 @@
 #include <spdlog/spdlog.h>
 #include <yaml-cpp/yaml.h>
 
+#include "bench_paths.h"
 #include "camera/camera_yaml.h"
 #include "config.h"
 #include "engine.h"
@@ -39,7 +40,7 @@ double processCpuS() {
 }
 
 struct Opts {
-  std::string config = std::string(SACCADE_SOURCE_DIR) + "/config/sim.yaml";
+  std::string config = bench::defaultFile("config/sim.yaml", "sim.yaml");
   double seconds = 5;
   double warmup_s = 1;
   double fps = 60;

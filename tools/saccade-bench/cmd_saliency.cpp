@@ -13,6 +13,7 @@
 #include <opencv2/saliency.hpp>
 #endif
 
+#include "bench_paths.h"
 #include "registry.h"
 #include "saliency/saliency.h"
 #include "timing.h"
@@ -167,7 +168,7 @@ const Registrar saliency_cmd{{"", "saliency", "write the saliency map, the 3 CMs
 const Registrar perf_saliency{{"perf", "saliency", "saliency map, re-combination and OpenCV baselines",
                                [](CLI::App& sub) {
                                  auto json = std::make_shared<bool>(false);
-                                 auto image = std::make_shared<std::string>(std::string(SACCADE_DATA_DIR) + "/stuff.jpg");
+                                 auto image = std::make_shared<std::string>(bench::benchImage());
                                  auto reps = std::make_shared<int>(200);
                                  sub.add_flag("--json", *json, "print one JSON object");
                                  sub.add_option("--image", *image, "input image");

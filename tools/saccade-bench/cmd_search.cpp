@@ -17,6 +17,7 @@
 #include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "bench_paths.h"
 #include "registry.h"
 #include "sim/scene.h"
 #include "sim/world.h"
@@ -486,7 +487,6 @@ int experiment(const std::vector<std::string>& scene_paths, const std::string& o
   return 0;
 }
 
-std::string defaultScene() { return std::string(SACCADE_SOURCE_DIR) + "/config/scenes/default.yaml"; }
 
 const Registrar search_cmd{
     {"", "search", "one search in the simulated world through saccaded's engine (virtual clock)", [](CLI::App& sub) {

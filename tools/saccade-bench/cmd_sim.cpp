@@ -15,6 +15,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "bench_paths.h"
 #include "registry.h"
 #include "sim/world.h"
 #include "timing.h"
@@ -23,7 +24,6 @@ namespace saccade::bench {
 namespace {
 namespace fs = std::filesystem;
 
-std::string defaultScene() { return std::string(SACCADE_SOURCE_DIR) + "/config/scenes/default.yaml"; }
 
 std::optional<sim::Scene> load(const std::string& path) {
   try {

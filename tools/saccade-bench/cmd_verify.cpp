@@ -14,6 +14,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "bench_paths.h"
 #include "registry.h"
 #include "timing.h"
 #include "verify/perturb.h"
@@ -118,7 +119,7 @@ const Registrar perf_verify{
        struct Opts {
          int threads = 2, reps = 5, ref_reps = 1;
          bool variants = true, json = false;
-         std::string data = SACCADE_DATA_DIR;
+         std::string data = bench::defaultFile("tests/data", "images");
        };
        auto o = std::make_shared<Opts>();
        sub.add_option("--threads", o->threads, "OpenCV threads (both pipelines)");
