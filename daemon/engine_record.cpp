@@ -95,6 +95,7 @@ json Engine::recordStatus() const {
   j["auto"] = auto_recording_;
   j["dir"] = config_.record.dir;
   j["dropped_total"] = recorder_.droppedTotal();
+  j["dir_error"] = record_dir_error_.empty() ? json() : json(record_dir_error_);
   return j;
 }
 
@@ -112,15 +113,23 @@ void Engine::recordSearch(const search::SearchRequest& req, const PreparedSample
   record_sample_ = prepared.bytes;
   if (!config_.record.dir.empty() && !recorder_.on()) {
     const std::string dir = config_.record.dir;
-    const auto path =
-        (std::filesystem::path(dir) / ("saccade-" + utcStamp() + "-" + std::to_string(search_id_) + ".bag")).string();
-    for (const auto& gone : pruneRecordings(dir, static_cast<std::uint64_t>(config_.record.max_bytes), ""))
-      spdlog::info("record.dir: removed {} (record.max_bytes)", gone);
-    RecordTarget t;
-    t.path = path;
-    t.shown = path;
-    t.max_bytes = static_cast<std::uint64_t>(config_.record.max_bytes);
-    if (auto e = recorder_.start(std::move(t), lockstep_); !e.empty())
+    // The folder is made as a log folder would be (the packaged /var/lib/saccade is the daemon's).
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    std::string e = ec ? "record.dir " + dir + ": cannot create it: " + ec.message() : std::string();
+    if (e.empty()) {
+      const auto path =
+          (std::filesystem::path(dir) / ("saccade-" + utcStamp() + "-" + std::to_string(search_id_) + ".bag")).string();
+      for (const auto& gone : pruneRecordings(dir, static_cast<std::uint64_t>(config_.record.max_bytes), ""))
+        spdlog::info("record.dir: removed {} (record.max_bytes)", gone);
+      RecordTarget t;
+      t.path = path;
+      t.shown = path;
+      t.max_bytes = static_cast<std::uint64_t>(config_.record.max_bytes);
+      e = recorder_.start(std::move(t), lockstep_);
+    }
+    record_dir_error_ = e;
+    if (!e.empty())
       reporter_.report(sink_, {"recorder", "record_error", e + "; the search goes on unrecorded", "continue"});
     else
       auto_recording_ = true;

@@ -191,8 +191,7 @@ TEST_F(DaemonPeerTest, SaccadectlRefusesAFileTheUserMayNotWriteAndTheDaemonWrite
 }
 
 TEST_F(DaemonTest, RecordDirKeepsOneBagPerSearchAndRemovesTheOldestPastTheCap) {
-  const std::string rec = dir_.file("recordings");
-  fs::create_directory(rec);
+  const std::string rec = dir_.file("recordings/bags");  // made by the daemon, parents included
   start("record:\n  dir: " + rec + "\n  max_bytes: 1048576\n");
   for (int i = 0; i < 2; ++i) {
     auto [code, out] = ctl(daemon_->socket(), "search " + kBox + " --count 4 --wait");
@@ -215,6 +214,23 @@ TEST_F(DaemonTest, RecordDirKeepsOneBagPerSearchAndRemovesTheOldestPastTheCap) {
   EXPECT_NE(bags[0].filename().string().find("-2.bag"), std::string::npos) << bags[0];
   EXPECT_TRUE(isBag(bags[0].string()));
   EXPECT_TRUE(logShows("record.dir: removed")) << daemon_->log();
+  Client c = connect();
+  EXPECT_TRUE(c.request(req("status"))["result"]["record"]["dir_error"].is_null());
+}
+
+TEST_F(DaemonTest, ARecordDirThatCannotBeMadeIsSaidAndTheSearchGoesOn) {
+  const std::string file = dir_.file("a-file");
+  std::ofstream(file) << "not a folder\n";
+  start("record:\n  dir: " + file + "/bags\n");
+  auto [code, out] = ctl(daemon_->socket(), "search " + kBox + " --count 4 --wait");
+  EXPECT_EQ(code, 0) << out;  // found, unrecorded
+  Client c = connect();
+  const json rec = c.request(req("status"))["result"]["record"];
+  ASSERT_TRUE(rec["dir_error"].is_string()) << rec.dump();
+  EXPECT_NE(rec["dir_error"].get<std::string>().find("record.dir " + file + "/bags: cannot create it: Not a directory"),
+            std::string::npos)
+      << rec.dump();
+  EXPECT_TRUE(logShows("the search goes on unrecorded")) << daemon_->log();
 }
 
 }  // namespace
