@@ -95,6 +95,18 @@ nlohmann::json RecordStats::toJson() const {
           {"dropped", dropped},   {"error", error.empty() ? nlohmann::json(nullptr) : nlohmann::json(error)}};
 }
 
+namespace {
+
+// src copied into store (grown when too small, never shrunk), view made a header over it.
+void copyInto(const cv::Mat& src, std::vector<unsigned char>& store, cv::Mat& view) {
+  const std::size_t bytes = src.total() * src.elemSize();
+  if (store.size() < bytes) store.resize(bytes);
+  view = cv::Mat(src.size(), src.type(), store.data());
+  src.copyTo(view);
+}
+
+}  // namespace
+
 Recorder::Recorder(int image_slots, unsigned queue_depth)
     : image_slots_(image_slots),
       items_(queue_depth),
@@ -277,8 +289,8 @@ void Recorder::wide(const cv::Mat& left, const cv::Mat& right, double t, std::ui
   it.seq = seq;
   it.v[0] = heading_deg;
   auto& s = slots_[static_cast<std::size_t>(it.slot)];
-  left.copyTo(s.a);  // into the slot's buffers, allocated once per size
-  right.copyTo(s.b);
+  copyInto(left, s.store_a, s.a);
+  copyInto(right, s.store_b, s.b);
   submit(i);
 }
 
@@ -291,7 +303,8 @@ void Recorder::tele(const cv::Mat& frame, double t, std::uint32_t move, double p
   it.seq = move;
   it.v[0] = pan_deg;
   it.v[1] = tilt_deg;
-  frame.copyTo(slots_[static_cast<std::size_t>(it.slot)].a);
+  auto& s = slots_[static_cast<std::size_t>(it.slot)];
+  copyInto(frame, s.store_a, s.a);
   submit(i);
 }
 

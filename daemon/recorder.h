@@ -119,7 +119,11 @@ class Recorder {
 
   const int image_slots_;
   struct Slot {
-    cv::Mat a, b;  // kept allocated between uses: one allocation per slot and image size
+    // a and b are views of the slot's own storage, which only ever grows: a slot that held a
+    // telephoto frame keeps room for one, so wide pairs and telephoto frames taking turns in it
+    // cause no allocation (at most one per slot for each larger size seen).
+    std::vector<unsigned char> store_a, store_b;
+    cv::Mat a, b;
   };
   std::vector<Item> items_;
   std::vector<Slot> slots_;
