@@ -51,6 +51,108 @@ struct Opts {
   std::string record;         // record every delivered pair into this bag while it runs
 };
 
+// The measurement as JSON (--json) or as text lines.
+void printPipeline(const Opts& o, const json& j, const daemon::PipelineBenchResult& r, double load_before, double cpu_s) {
+  if (o.json) {
+    std::printf("%s\n", j.dump(2).c_str());
+  } else {
+    std::printf("pipeline at %.0f fps for %.1f s: %llu delivered, %llu processed, %llu drops, %.1f fps\n",
+                o.fps, r.seconds, static_cast<unsigned long long>(r.delivered),
+                static_cast<unsigned long long>(r.processed),
+                static_cast<unsigned long long>(j["drops"].get<std::uint64_t>()), j["fps"].get<double>());
+    std::printf(
+        "grab -> candidates: p50 %.2f ms, p99 %.2f ms, max %.2f ms (queue p50 %.2f, saliency p50 %.2f, "
+        "controller p50 %.2f, event hop p99 %.3f)\n",
+        j["latency_p50_ms"].get<double>(), j["latency_p99_ms"].get<double>(), j["latency_max_ms"].get<double>(),
+        j["queue_wait_p50_ms"].get<double>(), j["saliency_p50_ms"].get<double>(),
+        j["controller_p50_ms"].get<double>(), j["event_hop_p99_ms"].get<double>());
+    std::printf("load average %.2f -> %.2f, process CPU %.2f s\n", load_before, loadAverage1(), cpu_s);
+    if (!o.record.empty())
+      std::printf("recorded %s: %llu messages, %llu bytes, %llu dropped by the recorder%s%s\n",
+                  r.record.file.c_str(), static_cast<unsigned long long>(r.record.messages),
+                  static_cast<unsigned long long>(r.record.bytes),
+                  static_cast<unsigned long long>(r.record.dropped), r.record.error.empty() ? "" : ": ",
+                  r.record.error.c_str());
+  }
+}
+
+void perfPipeline(const Opts& o) {
+  daemon::Config config;
+  try {
+    config = daemon::loadConfig(o.config);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "perf pipeline: %s\n", e.what());
+    setExitCode(78);
+    return;
+  }
+  if (o.workers > 0) config.threads.saliency_workers = o.workers;
+  if (o.realtime) config.threads.realtime = true;
+  daemon::PipelineBenchOptions bo;
+  bo.seconds = o.seconds;
+  bo.warmup_s = o.warmup_s;
+  bo.fps = o.fps;
+  if (!o.rectification.empty()) {
+    try {
+      const YAML::Node root = YAML::LoadFile(o.rectification);
+      const YAML::Node n = root["camera"] ? root["camera"]["rectification"] : root["rectification"];
+      bo.rectification = std::make_shared<const calib::StereoCalibration>(
+          camera::parseRectification(n, o.rectification + ": camera.rectification"));
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "perf pipeline: --rectification %s\n", e.what());
+      setExitCode(78);
+      return;
+    }
+  }
+  bo.record = o.record;
+  // The engine logs through spdlog; stdout is this command's (its --json).
+  spdlog::set_default_logger(spdlog::stderr_logger_mt("perf-pipeline"));
+  const double load_before = loadAverage1();
+  const double cpu0 = processCpuS();
+  daemon::PipelineBenchResult r;
+  std::string error;
+  if (!daemon::runPipelineBench(config, bo, r, error)) {
+    std::fprintf(stderr, "perf pipeline: %s\n", error.c_str());
+    setExitCode(66);
+    return;
+  }
+  const double cpu_s = processCpuS() - cpu0;
+  const double lost =
+      static_cast<double>(r.delivered) - static_cast<double>(r.drops) - static_cast<double>(r.processed);
+  json j = {{"fps_offered", o.fps},
+            {"fps", static_cast<double>(r.processed) / r.seconds},
+            {"seconds", r.seconds},
+            {"frames_delivered", r.delivered},
+            {"frames_processed", r.processed},
+            {"drops", r.drops + static_cast<std::uint64_t>(lost > 0 ? lost : 0)},
+            {"latency_p50_ms", percentile(r.latency_ms, 0.5)},
+            {"latency_p99_ms", percentile(r.latency_ms, 0.99)},
+            {"latency_max_ms", percentile(r.latency_ms, 1.0)},
+            {"queue_wait_p50_ms", percentile(r.queue_ms, 0.5)},
+            {"queue_wait_p99_ms", percentile(r.queue_ms, 0.99)},
+            {"saliency_p50_ms", percentile(r.saliency_ms, 0.5)},
+            {"saliency_p99_ms", percentile(r.saliency_ms, 0.99)},
+            {"controller_p50_ms", percentile(r.controller_ms, 0.5)},
+            {"controller_p99_ms", percentile(r.controller_ms, 0.99)},
+            {"event_hop_p50_ms", percentile(r.hop_ms, 0.5)},
+            {"event_hop_p99_ms", percentile(r.hop_ms, 0.99)},
+            {"event_hop_max_ms", percentile(r.hop_ms, 1.0)},
+            {"candidates_per_frame",
+             r.processed ? static_cast<double>(r.candidates) / static_cast<double>(r.processed) : 0.0},
+            {"saliency_workers", config.threads.saliency_workers},
+            {"realtime", config.threads.realtime},
+            {"image", "2 x 640x480 BGR (scene's wide stereo pair)"},
+            {"rectified", static_cast<bool>(bo.rectification)},
+            {"process_cpu_s", cpu_s},
+            {"load_average_1min", {load_before, loadAverage1()}},
+            {"config", o.config}};
+  if (!o.record.empty()) {
+    j["record"] = r.record.toJson();
+    j["record"]["recorder_cpu_note"] = "process_cpu_s includes the recorder thread";
+  }
+  printPipeline(o, j, r, load_before, cpu_s);
+  setExitCode(!o.record.empty() && !r.record.error.empty() ? 74 : 0);
+}
+
 const Registrar perf_pipeline{
     {"perf", "pipeline", "the daemon's grab -> saliency pool -> controller pipeline at 60 fps: drops, latency, fps",
      [](CLI::App& sub) {
@@ -68,102 +170,7 @@ const Registrar perf_pipeline{
        sub.add_flag("--json", o->json, "print one JSON object");
        sub.add_option("--record", o->record,
                       "record every delivered pair into this ROS bag while it runs (the recorder's cost)");
-       sub.callback([o] {
-         daemon::Config config;
-         try {
-           config = daemon::loadConfig(o->config);
-         } catch (const std::exception& e) {
-           std::fprintf(stderr, "perf pipeline: %s\n", e.what());
-           setExitCode(78);
-           return;
-         }
-         if (o->workers > 0) config.threads.saliency_workers = o->workers;
-         if (o->realtime) config.threads.realtime = true;
-         daemon::PipelineBenchOptions bo;
-         bo.seconds = o->seconds;
-         bo.warmup_s = o->warmup_s;
-         bo.fps = o->fps;
-         if (!o->rectification.empty()) {
-           try {
-             const YAML::Node root = YAML::LoadFile(o->rectification);
-             const YAML::Node n = root["camera"] ? root["camera"]["rectification"] : root["rectification"];
-             bo.rectification = std::make_shared<const calib::StereoCalibration>(
-                 camera::parseRectification(n, o->rectification + ": camera.rectification"));
-           } catch (const std::exception& e) {
-             std::fprintf(stderr, "perf pipeline: --rectification %s\n", e.what());
-             setExitCode(78);
-             return;
-           }
-         }
-         bo.record = o->record;
-         // The engine logs through spdlog; stdout is this command's (its --json).
-         spdlog::set_default_logger(spdlog::stderr_logger_mt("perf-pipeline"));
-         const double load_before = loadAverage1();
-         const double cpu0 = processCpuS();
-         daemon::PipelineBenchResult r;
-         std::string error;
-         if (!daemon::runPipelineBench(config, bo, r, error)) {
-           std::fprintf(stderr, "perf pipeline: %s\n", error.c_str());
-           setExitCode(66);
-           return;
-         }
-         const double cpu_s = processCpuS() - cpu0;
-         const double lost =
-             static_cast<double>(r.delivered) - static_cast<double>(r.drops) - static_cast<double>(r.processed);
-         json j = {{"fps_offered", o->fps},
-                   {"fps", static_cast<double>(r.processed) / r.seconds},
-                   {"seconds", r.seconds},
-                   {"frames_delivered", r.delivered},
-                   {"frames_processed", r.processed},
-                   {"drops", r.drops + static_cast<std::uint64_t>(lost > 0 ? lost : 0)},
-                   {"latency_p50_ms", percentile(r.latency_ms, 0.5)},
-                   {"latency_p99_ms", percentile(r.latency_ms, 0.99)},
-                   {"latency_max_ms", percentile(r.latency_ms, 1.0)},
-                   {"queue_wait_p50_ms", percentile(r.queue_ms, 0.5)},
-                   {"queue_wait_p99_ms", percentile(r.queue_ms, 0.99)},
-                   {"saliency_p50_ms", percentile(r.saliency_ms, 0.5)},
-                   {"saliency_p99_ms", percentile(r.saliency_ms, 0.99)},
-                   {"controller_p50_ms", percentile(r.controller_ms, 0.5)},
-                   {"controller_p99_ms", percentile(r.controller_ms, 0.99)},
-                   {"event_hop_p50_ms", percentile(r.hop_ms, 0.5)},
-                   {"event_hop_p99_ms", percentile(r.hop_ms, 0.99)},
-                   {"event_hop_max_ms", percentile(r.hop_ms, 1.0)},
-                   {"candidates_per_frame",
-                    r.processed ? static_cast<double>(r.candidates) / static_cast<double>(r.processed) : 0.0},
-                   {"saliency_workers", config.threads.saliency_workers},
-                   {"realtime", config.threads.realtime},
-                   {"image", "2 x 640x480 BGR (scene's wide stereo pair)"},
-                   {"rectified", static_cast<bool>(bo.rectification)},
-                   {"process_cpu_s", cpu_s},
-                   {"load_average_1min", {load_before, loadAverage1()}},
-                   {"config", o->config}};
-         if (!o->record.empty()) {
-           j["record"] = r.record.toJson();
-           j["record"]["recorder_cpu_note"] = "process_cpu_s includes the recorder thread";
-         }
-         if (o->json) {
-           std::printf("%s\n", j.dump(2).c_str());
-         } else {
-           std::printf("pipeline at %.0f fps for %.1f s: %llu delivered, %llu processed, %llu drops, %.1f fps\n",
-                       o->fps, r.seconds, static_cast<unsigned long long>(r.delivered),
-                       static_cast<unsigned long long>(r.processed),
-                       static_cast<unsigned long long>(j["drops"].get<std::uint64_t>()), j["fps"].get<double>());
-           std::printf(
-               "grab -> candidates: p50 %.2f ms, p99 %.2f ms, max %.2f ms (queue p50 %.2f, saliency p50 %.2f, "
-               "controller p50 %.2f, event hop p99 %.3f)\n",
-               j["latency_p50_ms"].get<double>(), j["latency_p99_ms"].get<double>(), j["latency_max_ms"].get<double>(),
-               j["queue_wait_p50_ms"].get<double>(), j["saliency_p50_ms"].get<double>(),
-               j["controller_p50_ms"].get<double>(), j["event_hop_p99_ms"].get<double>());
-           std::printf("load average %.2f -> %.2f, process CPU %.2f s\n", load_before, loadAverage1(), cpu_s);
-           if (!o->record.empty())
-             std::printf("recorded %s: %llu messages, %llu bytes, %llu dropped by the recorder%s%s\n",
-                         r.record.file.c_str(), static_cast<unsigned long long>(r.record.messages),
-                         static_cast<unsigned long long>(r.record.bytes),
-                         static_cast<unsigned long long>(r.record.dropped), r.record.error.empty() ? "" : ": ",
-                         r.record.error.c_str());
-         }
-         setExitCode(!o->record.empty() && !r.record.error.empty() ? 74 : 0);
-       });
+       sub.callback([o] { perfPipeline(*o); });
      }}};
 
 }  // namespace
