@@ -64,10 +64,16 @@ void Engine::attach(EngineSink sink) {
   };
 }
 
+void Engine::reserveRecorder() {
+  recorder_.reserve({rig_.intrinsics.width, rig_.intrinsics.height},
+                    {kinematics_.telephoto.width, kinematics_.telephoto.height});
+}
+
 std::string Engine::recordStart(RecordTarget target) {
   if (client_recording_) return "a recording is running (" + recorder_.status().file + "); stop it first";
   if (auto_recording_) finishAutoRecording();  // the client's recording takes over this search
   target.max_bytes = static_cast<std::uint64_t>(config_.record.max_bytes);
+  reserveRecorder();
   if (auto e = recorder_.start(std::move(target), lockstep_); !e.empty()) return e;
   client_recording_ = true;
   if (machine_ && active()) recordHeader();
@@ -78,6 +84,7 @@ std::string Engine::recordLossless(const std::string& path) {
   RecordTarget t;
   t.path = path;
   t.shown = path;
+  reserveRecorder();
   if (auto e = recorder_.start(std::move(t), true); !e.empty()) return e;
   client_recording_ = true;
   return "";
@@ -126,6 +133,7 @@ void Engine::recordSearch(const search::SearchRequest& req, const PreparedSample
       t.path = path;
       t.shown = path;
       t.max_bytes = static_cast<std::uint64_t>(config_.record.max_bytes);
+      reserveRecorder();
       e = recorder_.start(std::move(t), lockstep_);
     }
     record_dir_error_ = e;

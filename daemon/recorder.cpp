@@ -128,6 +128,15 @@ Recorder::~Recorder() {
   if (thread_.joinable()) stop();
 }
 
+void Recorder::reserve(cv::Size wide, cv::Size tele) {
+  if (on() || thread_.joinable()) return;
+  const auto bytes = [](cv::Size s) { return static_cast<std::size_t>(std::max(0, s.area())) * 3; };
+  for (auto& s : slots_) {
+    if (s.store_a.size() < std::max(bytes(wide), bytes(tele))) s.store_a.resize(std::max(bytes(wide), bytes(tele)));
+    if (s.store_b.size() < bytes(wide)) s.store_b.resize(bytes(wide));
+  }
+}
+
 std::string Recorder::start(RecordTarget target, bool lossless) {
   if (on() || thread_.joinable()) return "a recording is running (" + target_.shown + ")";
   // Leftovers of a producer that raced the last stop() go back to the free list.

@@ -81,6 +81,11 @@ class Recorder {
   Recorder(const Recorder&) = delete;
   Recorder& operator=(const Recorder&) = delete;
 
+  // Grows every slot to hold a wide pair of `wide` and a telephoto frame of `tele` (8-bit BGR)
+  // now, pages touched, so that a recording allocates nothing while it runs and the memory is a
+  // step at the first recording, not a slow rise: slots x (max(wide, tele) + wide) x 3 bytes.
+  // Call before start(), never while on().
+  void reserve(cv::Size wide, cv::Size tele);
   // "" or why not (a recording runs, the bag cannot be created).
   std::string start(RecordTarget target, bool lossless = false);
   // Drains the queue, closes the bag (and copies it into the client's descriptor); its numbers.
