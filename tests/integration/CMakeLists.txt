@@ -34,7 +34,10 @@ if(TARGET saccade-bench AND TARGET saccade_search AND TARGET saccade_sim)
   add_dependencies(test_search_quality saccade-bench saccaded saccadectl)
   # Recording and replay (docs/recording.md): a simulated search recorded, replayed to the same
   # fixation log, and read by python3-rosbag.
-  set(_rec ${CMAKE_CURRENT_SOURCE_DIR}/recording.sh)
+  # A script is no target, so CTest does not put CMAKE_CROSSCOMPILING_EMULATOR (the tsan preset's
+  # "taskset -c 0", tests/sanitizers/tsan.supp says why) in front of it: do it here, for the
+  # saccade-bench runs inside.
+  set(_rec ${CMAKE_CROSSCOMPILING_EMULATOR} ${CMAKE_CURRENT_SOURCE_DIR}/recording.sh)
   set(_rec_out ${CMAKE_CURRENT_BINARY_DIR}/recording)
   add_test(NAME recording_make COMMAND ${_rec} make ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${PROJECT_SOURCE_DIR} ${_rec_out})
   add_test(NAME recording_replay_round_trip
