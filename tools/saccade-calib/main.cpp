@@ -448,7 +448,12 @@ int main(int argc, char** argv) {
   board->add_option("--board", board_spec, "inner corners, COLSxROWS")->capture_default_str();
   board->add_option("--square-px", square_px, "pixels per square")->check(CLI::Range(4, 1000))->capture_default_str();
   board->add_option("-o,--output", board_out, "the PNG to write")->required();
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version exit 0; every other parse error is bad usage (64), as documented.
+    return app.exit(e) == 0 ? 0 : kUsage;
+  }
   if (head->parsed()) {
     try {
       return saccade::calib_tool::runHead(h);

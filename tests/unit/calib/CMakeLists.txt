@@ -28,3 +28,9 @@ if(TARGET saccade-calib)
   set_tests_properties(SaccadeCalib.CaptureSaysWhatItSawWhenTheBoardNeverMoves PROPERTIES LABELS unit
     PASS_REGULAR_EXPRESSION "capture: [01] of 3 pairs kept from [0-9]+ grabbed: the board was in both images in [0-9]+")
 endif()
+# Bad usage is exit 64 (EX_USAGE), as the tool documents, not CLI11's own codes.
+if(TARGET saccade-calib)
+  add_test(NAME SaccadeCalib.BadUsageExits64
+    COMMAND sh -c "$<TARGET_FILE:saccade-calib> stereo --capture 3 --square 0.04; test $? -eq 64")
+  set_tests_properties(SaccadeCalib.BadUsageExits64 PROPERTIES LABELS unit)
+endif()
