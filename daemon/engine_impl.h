@@ -246,7 +246,7 @@ class Engine final : public SearchEngine {
   bool scene_grey_ = false;  // a replayed search's sample was searched for by its luminance
   Recorder recorder_;
   bool auto_recording_ = false;    // record.dir: this search's own recording (controller thread)
-  void reserveRecorder();  // the recorder's slots sized for this head's wide and telephoto images
+  void reserveRecorder();          // the recorder's slots sized for this head's wide and telephoto images
   std::string record_dir_error_;   // why the last search's record.dir recording did not start ("": it did)
   bool client_recording_ = false;  // record start
   nlohmann::json record_meta_;     // the last search's metadata, for a recording started during it

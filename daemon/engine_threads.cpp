@@ -684,9 +684,7 @@ bool Engine::verifyOne(Worker& w, const VerifyJob& job, cv::Mat& tele) {
   bump(counters_.verifications);
   releaseFreeMemory();
   if (frames == 0) {
-    if (!cancelled())
-      pushFault(job.search, search::Device::Verifier, teleError(), true,
-                "tele_timeout", job.job);
+    if (!cancelled()) pushFault(job.search, search::Device::Verifier, teleError(), true, "tele_timeout", job.job);
     return false;
   }
   search::VerdictReady ready;

@@ -17,10 +17,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "bench_paths.h"
 #include "attention/contributions.h"
 #include "attention/object_map.h"
 #include "attention/top_down.h"
+#include "bench_paths.h"
 #include "registry.h"
 #include "saliency/saliency.h"
 #include "timing.h"
@@ -52,7 +52,8 @@ std::vector<Contributions> scriptedMeasurements(int count) {
     std::array<double, 3> cm{0.15, 0.60, 0.25};
     if (d == 5) cm = {0.55, 0.20, 0.25};
     if (d == 9) cm = {0.30, 0.40, 0.30};
-    for (int i = 0; i < 3; ++i) k.v[static_cast<std::size_t>(i)] = std::max(0.01, cm[static_cast<std::size_t>(i)] + noise(rng));
+    for (int i = 0; i < 3; ++i)
+      k.v[static_cast<std::size_t>(i)] = std::max(0.01, cm[static_cast<std::size_t>(i)] + noise(rng));
     for (int i = 3; i < kNumWeights; ++i) {
       k.v[static_cast<std::size_t>(i)] = std::max(0.01, fm_profile[static_cast<std::size_t>(i)] * (1.0 + noise(rng)));
     }
@@ -166,10 +167,16 @@ int weightsDemo(const std::string& out_dir, int detections) {
   const std::array<cv::Scalar, 3> colours{cv::Scalar(40, 40, 40), cv::Scalar(30, 30, 220), cv::Scalar(200, 110, 20)};
   std::vector<Series> series;
   for (int i = 0; i < 3; ++i) {
-    series.push_back({std::string("w_") + names[static_cast<std::size_t>(i)] + " Kalman", colours[static_cast<std::size_t>(i)], false, {1.0}});
+    series.push_back({std::string("w_") + names[static_cast<std::size_t>(i)] + " Kalman",
+                      colours[static_cast<std::size_t>(i)],
+                      false,
+                      {1.0}});
   }
   for (int i = 0; i < 3; ++i) {
-    series.push_back({std::string("w_") + names[static_cast<std::size_t>(i)] + " eq. 5", colours[static_cast<std::size_t>(i)], true, {1.0}});
+    series.push_back({std::string("w_") + names[static_cast<std::size_t>(i)] + " eq. 5",
+                      colours[static_cast<std::size_t>(i)],
+                      true,
+                      {1.0}});
   }
   nlohmann::json rows = nlohmann::json::array();
   for (int d = 0; d < detections; ++d) {
@@ -179,7 +186,8 @@ int weightsDemo(const std::string& out_dir, int detections) {
     for (int i = 0; i < 3; ++i) {
       series[static_cast<std::size_t>(i)].values.push_back(kalman.weights()[i]);
       series[static_cast<std::size_t>(i + 3)].values.push_back(one_shot.weights()[i]);
-      row[std::string("c_") + names[static_cast<std::size_t>(i)]] = measurements[static_cast<std::size_t>(d)].c[static_cast<std::size_t>(i)];
+      row[std::string("c_") + names[static_cast<std::size_t>(i)]] =
+          measurements[static_cast<std::size_t>(d)].c[static_cast<std::size_t>(i)];
       row[std::string("kalman_") + names[static_cast<std::size_t>(i)]] = kalman.weights()[i];
       row[std::string("eq5_") + names[static_cast<std::size_t>(i)]] = one_shot.weights()[i];
     }
@@ -270,15 +278,16 @@ int perfAttention(const std::string& image_path, int reps, bool json) {
     std::cout << out.dump() << "\n";
   } else {
     std::cout << std::fixed << std::setprecision(4) << "attention cycle on " << out["image"].get<std::string>() << " ("
-              << maps.saliency.cols << "x" << maps.saliency.rows << " maps, " << candidates
-              << " candidates): median " << median(total) << " ms, p90 " << percentile(total, 0.9)
-              << " ms (target 0.2 ms)\n  object map " << median(t_map) << " ms, contributions " << median(t_contrib)
-              << " ms, Kalman step " << median(t_kalman) << " ms\n";
+              << maps.saliency.cols << "x" << maps.saliency.rows << " maps, " << candidates << " candidates): median "
+              << median(total) << " ms, p90 " << percentile(total, 0.9) << " ms (target 0.2 ms)\n  object map "
+              << median(t_map) << " ms, contributions " << median(t_contrib) << " ms, Kalman step " << median(t_kalman)
+              << " ms\n";
   }
   return 0;
 }
 
-const Registrar weights_demo{{"", "weights-demo", "plot the CM weights over scripted detections, with and without the Kalman filter",
+const Registrar weights_demo{{"", "weights-demo",
+                              "plot the CM weights over scripted detections, with and without the Kalman filter",
                               [](CLI::App& sub) {
                                 auto out = std::make_shared<std::string>("docs/img");
                                 auto n = std::make_shared<int>(12);
@@ -287,16 +296,16 @@ const Registrar weights_demo{{"", "weights-demo", "plot the CM weights over scri
                                 sub.callback([=] { setExitCode(weightsDemo(*out, *n)); });
                               }}};
 
-const Registrar perf_attention{{"perf", "attention", "object map + contributions + Kalman step per cycle",
-                                [](CLI::App& sub) {
-                                  auto json = std::make_shared<bool>(false);
-                                  auto image = std::make_shared<std::string>(bench::benchImage());
-                                  auto reps = std::make_shared<int>(2000);
-                                  sub.add_flag("--json", *json, "print one JSON object");
-                                  sub.add_option("--image", *image, "input image");
-                                  sub.add_option("--reps", *reps, "timed repetitions")->check(CLI::Range(1, 1000000));
-                                  sub.callback([=] { setExitCode(perfAttention(*image, *reps, *json)); });
-                                }}};
+const Registrar perf_attention{
+    {"perf", "attention", "object map + contributions + Kalman step per cycle", [](CLI::App& sub) {
+       auto json = std::make_shared<bool>(false);
+       auto image = std::make_shared<std::string>(bench::benchImage());
+       auto reps = std::make_shared<int>(2000);
+       sub.add_flag("--json", *json, "print one JSON object");
+       sub.add_option("--image", *image, "input image");
+       sub.add_option("--reps", *reps, "timed repetitions")->check(CLI::Range(1, 1000000));
+       sub.callback([=] { setExitCode(perfAttention(*image, *reps, *json)); });
+     }}};
 
 }  // namespace
 }  // namespace saccade::bench

@@ -61,51 +61,50 @@ std::vector<double> runCase(const Case& c, const cv::Mat& scene, int frames, std
   f.image.create(static_cast<int>(c.height), static_cast<int>(c.width), CV_8UC3);  // pooled
   camera::StereoFrame sf;
   bool ok = true;
-  auto ms = timeRuns(5, frames, [&] {
-    ok = ok && (c.stereo ? stereo.grab(sf, 1s) : left.grab(f, 1s)) == camera::GrabResult::Ok;
-  });
+  auto ms = timeRuns(5, frames,
+                     [&] { ok = ok && (c.stereo ? stereo.grab(sf, 1s) : left.grab(f, 1s)) == camera::GrabResult::Ok; });
   if (!ok) error = c.stereo ? stereo.lastError() : left.lastError();
   return ok ? ms : std::vector<double>{};
 }
 
-const Registrar perf_camera{{"perf", "camera", "ms per V4L2Camera grab (fake kernel): MJPEG/YUYV decode, stereo pair",
-                             [](CLI::App& sub) {
-  auto json = std::make_shared<bool>(false);
-  auto frames = std::make_shared<int>(100);
-  sub.add_flag("--json", *json, "print one JSON object");
-  sub.add_option("--frames", *frames, "timed grabs per case")->check(CLI::Range(1, 100000));
-  sub.callback([json, frames] {
-    const std::string image = bench::benchImage();
-    const cv::Mat scene = cv::imread(image, cv::IMREAD_COLOR);
-    if (scene.empty()) {
-      std::cerr << "perf camera: cannot read " << image << "\n";
-      setExitCode(66);
-      return;
-    }
-    const std::vector<Case> cases{
-        {"mjpeg_640x480", camera::PixelFormat::Mjpeg, 640, 480, false},
-        {"yuyv_640x480", camera::PixelFormat::Yuyv, 640, 480, false},
-        {"mjpeg_1920x1080", camera::PixelFormat::Mjpeg, 1920, 1080, false},
-        {"stereo_mjpeg_640x480", camera::PixelFormat::Mjpeg, 640, 480, true},
-    };
-    nlohmann::json out = {{"frames", *frames}, {"cases", nlohmann::json::object()}};
-    for (const auto& c : cases) {
-      std::string error;
-      const auto ms = runCase(c, scene, *frames, error);
-      if (ms.empty()) {
-        std::cerr << "perf camera: " << c.name << ": " << error << "\n";
-        setExitCode(1);
-        return;
-      }
-      out["cases"][c.name] = {{"median_ms", median(ms)}, {"p95_ms", percentile(ms, 0.95)}};
-      if (!*json) {
-        std::cout << c.name << ": median " << median(ms) << " ms, p95 " << percentile(ms, 0.95) << " ms\n";
-      }
-    }
-    if (*json) std::cout << out.dump() << "\n";
-    setExitCode(0);
-  });
-}}};
+const Registrar perf_camera{
+    {"perf", "camera", "ms per V4L2Camera grab (fake kernel): MJPEG/YUYV decode, stereo pair", [](CLI::App& sub) {
+       auto json = std::make_shared<bool>(false);
+       auto frames = std::make_shared<int>(100);
+       sub.add_flag("--json", *json, "print one JSON object");
+       sub.add_option("--frames", *frames, "timed grabs per case")->check(CLI::Range(1, 100000));
+       sub.callback([json, frames] {
+         const std::string image = bench::benchImage();
+         const cv::Mat scene = cv::imread(image, cv::IMREAD_COLOR);
+         if (scene.empty()) {
+           std::cerr << "perf camera: cannot read " << image << "\n";
+           setExitCode(66);
+           return;
+         }
+         const std::vector<Case> cases{
+             {"mjpeg_640x480", camera::PixelFormat::Mjpeg, 640, 480, false},
+             {"yuyv_640x480", camera::PixelFormat::Yuyv, 640, 480, false},
+             {"mjpeg_1920x1080", camera::PixelFormat::Mjpeg, 1920, 1080, false},
+             {"stereo_mjpeg_640x480", camera::PixelFormat::Mjpeg, 640, 480, true},
+         };
+         nlohmann::json out = {{"frames", *frames}, {"cases", nlohmann::json::object()}};
+         for (const auto& c : cases) {
+           std::string error;
+           const auto ms = runCase(c, scene, *frames, error);
+           if (ms.empty()) {
+             std::cerr << "perf camera: " << c.name << ": " << error << "\n";
+             setExitCode(1);
+             return;
+           }
+           out["cases"][c.name] = {{"median_ms", median(ms)}, {"p95_ms", percentile(ms, 0.95)}};
+           if (!*json) {
+             std::cout << c.name << ": median " << median(ms) << " ms, p95 " << percentile(ms, 0.95) << " ms\n";
+           }
+         }
+         if (*json) std::cout << out.dump() << "\n";
+         setExitCode(0);
+       });
+     }}};
 
 }  // namespace
 }  // namespace saccade::bench

@@ -52,25 +52,24 @@ struct Opts {
 };
 
 // The measurement as JSON (--json) or as text lines.
-void printPipeline(const Opts& o, const json& j, const daemon::PipelineBenchResult& r, double load_before, double cpu_s) {
+void printPipeline(const Opts& o, const json& j, const daemon::PipelineBenchResult& r, double load_before,
+                   double cpu_s) {
   if (o.json) {
     std::printf("%s\n", j.dump(2).c_str());
   } else {
-    std::printf("pipeline at %.0f fps for %.1f s: %llu delivered, %llu processed, %llu drops, %.1f fps\n",
-                o.fps, r.seconds, static_cast<unsigned long long>(r.delivered),
-                static_cast<unsigned long long>(r.processed),
+    std::printf("pipeline at %.0f fps for %.1f s: %llu delivered, %llu processed, %llu drops, %.1f fps\n", o.fps,
+                r.seconds, static_cast<unsigned long long>(r.delivered), static_cast<unsigned long long>(r.processed),
                 static_cast<unsigned long long>(j["drops"].get<std::uint64_t>()), j["fps"].get<double>());
     std::printf(
         "grab -> candidates: p50 %.2f ms, p99 %.2f ms, max %.2f ms (queue p50 %.2f, saliency p50 %.2f, "
         "controller p50 %.2f, event hop p99 %.3f)\n",
         j["latency_p50_ms"].get<double>(), j["latency_p99_ms"].get<double>(), j["latency_max_ms"].get<double>(),
-        j["queue_wait_p50_ms"].get<double>(), j["saliency_p50_ms"].get<double>(),
-        j["controller_p50_ms"].get<double>(), j["event_hop_p99_ms"].get<double>());
+        j["queue_wait_p50_ms"].get<double>(), j["saliency_p50_ms"].get<double>(), j["controller_p50_ms"].get<double>(),
+        j["event_hop_p99_ms"].get<double>());
     std::printf("load average %.2f -> %.2f, process CPU %.2f s\n", load_before, loadAverage1(), cpu_s);
     if (!o.record.empty())
-      std::printf("recorded %s: %llu messages, %llu bytes, %llu dropped by the recorder%s%s\n",
-                  r.record.file.c_str(), static_cast<unsigned long long>(r.record.messages),
-                  static_cast<unsigned long long>(r.record.bytes),
+      std::printf("recorded %s: %llu messages, %llu bytes, %llu dropped by the recorder%s%s\n", r.record.file.c_str(),
+                  static_cast<unsigned long long>(r.record.messages), static_cast<unsigned long long>(r.record.bytes),
                   static_cast<unsigned long long>(r.record.dropped), r.record.error.empty() ? "" : ": ",
                   r.record.error.c_str());
   }

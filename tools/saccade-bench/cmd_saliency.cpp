@@ -156,25 +156,25 @@ int perfSaliency(const std::string& image_path, int reps, bool json) {
   return 0;
 }
 
-const Registrar saliency_cmd{{"", "saliency", "write the saliency map, the 3 CMs and an overlay as PNGs",
-                              [](CLI::App& sub) {
-                                auto image = std::make_shared<std::string>();
-                                auto out = std::make_shared<std::string>("out/saliency");
-                                sub.add_option("image", *image, "input image (8-bit colour)")->required();
-                                sub.add_option("--out", *out, "output directory");
-                                sub.callback([image, out] { setExitCode(writeMaps(*image, *out)); });
-                              }}};
+const Registrar saliency_cmd{
+    {"", "saliency", "write the saliency map, the 3 CMs and an overlay as PNGs", [](CLI::App& sub) {
+       auto image = std::make_shared<std::string>();
+       auto out = std::make_shared<std::string>("out/saliency");
+       sub.add_option("image", *image, "input image (8-bit colour)")->required();
+       sub.add_option("--out", *out, "output directory");
+       sub.callback([image, out] { setExitCode(writeMaps(*image, *out)); });
+     }}};
 
-const Registrar perf_saliency{{"perf", "saliency", "saliency map, re-combination and OpenCV baselines",
-                               [](CLI::App& sub) {
-                                 auto json = std::make_shared<bool>(false);
-                                 auto image = std::make_shared<std::string>(bench::benchImage());
-                                 auto reps = std::make_shared<int>(200);
-                                 sub.add_flag("--json", *json, "print one JSON object");
-                                 sub.add_option("--image", *image, "input image");
-                                 sub.add_option("--reps", *reps, "timed repetitions")->check(CLI::Range(1, 100000));
-                                 sub.callback([=] { setExitCode(perfSaliency(*image, *reps, *json)); });
-                               }}};
+const Registrar perf_saliency{
+    {"perf", "saliency", "saliency map, re-combination and OpenCV baselines", [](CLI::App& sub) {
+       auto json = std::make_shared<bool>(false);
+       auto image = std::make_shared<std::string>(bench::benchImage());
+       auto reps = std::make_shared<int>(200);
+       sub.add_flag("--json", *json, "print one JSON object");
+       sub.add_option("--image", *image, "input image");
+       sub.add_option("--reps", *reps, "timed repetitions")->check(CLI::Range(1, 100000));
+       sub.callback([=] { setExitCode(perfSaliency(*image, *reps, *json)); });
+     }}};
 
 }  // namespace
 }  // namespace saccade::bench

@@ -487,7 +487,6 @@ int experiment(const std::vector<std::string>& scene_paths, const std::string& o
   return 0;
 }
 
-
 const Registrar search_cmd{
     {"", "search", "one search in the simulated world through saccaded's engine (virtual clock)", [](CLI::App& sub) {
        auto scene = std::make_shared<std::string>(defaultScene());

@@ -24,7 +24,6 @@ namespace saccade::bench {
 namespace {
 namespace fs = std::filesystem;
 
-
 std::optional<sim::Scene> load(const std::string& path) {
   try {
     return sim::loadScene(path);
@@ -163,67 +162,72 @@ int render(const std::string& scene_path, const std::string& out_dir, bool boxes
   cv::Mat sheet;
   cv::vconcat(rows, sheet);
   cv::imwrite(out_dir + "/contact_sheet.png", sheet, {cv::IMWRITE_PNG_COMPRESSION, 9});
-  std::cout << out_dir << "/contact_sheet.png: " << views.size() << " views, " << teles.size()
-            << " telephoto views, " << sharp_ok << " centred on their target\n";
+  std::cout << out_dir << "/contact_sheet.png: " << views.size() << " views, " << teles.size() << " telephoto views, "
+            << sharp_ok << " centred on their target\n";
   return sharp_ok == static_cast<int>(world.scene().targets.size()) ? 0 : 1;
 }
 
-const Registrar render_cmd{{"", "render", "render a scene: wide pairs, telephoto view of each target, contact sheet",
-                            [](CLI::App& sub) {
-                              auto scene = std::make_shared<std::string>(defaultScene());
-                              auto out = std::make_shared<std::string>("render-out");
-                              auto boxes = std::make_shared<bool>(false);
-                              auto sift = std::make_shared<bool>(false);
-                              sub.add_option("scene", *scene, "scene file (YAML)");
-                              sub.add_option("--out", *out, "output folder");
-                              sub.add_flag("--boxes", *boxes, "outline targets (green) and distractors (red) on the sheet");
-                              sub.add_flag("--sift", *sift, "report SIFT inliers of each telephoto view against the sample");
-                              sub.callback([=] { setExitCode(render(*scene, *out, *boxes, *sift)); });
-                            }}};
+const Registrar render_cmd{
+    {"", "render", "render a scene: wide pairs, telephoto view of each target, contact sheet", [](CLI::App& sub) {
+       auto scene = std::make_shared<std::string>(defaultScene());
+       auto out = std::make_shared<std::string>("render-out");
+       auto boxes = std::make_shared<bool>(false);
+       auto sift = std::make_shared<bool>(false);
+       sub.add_option("scene", *scene, "scene file (YAML)");
+       sub.add_option("--out", *out, "output folder");
+       sub.add_flag("--boxes", *boxes, "outline targets (green) and distractors (red) on the sheet");
+       sub.add_flag("--sift", *sift, "report SIFT inliers of each telephoto view against the sample");
+       sub.callback([=] { setExitCode(render(*scene, *out, *boxes, *sift)); });
+     }}};
 
-const Registrar perf_render{{"perf", "render", "rendering speed: wide stereo pair and telephoto frame", [](CLI::App& sub) {
-  auto json = std::make_shared<bool>(false);
-  auto scene = std::make_shared<std::string>(defaultScene());
-  auto reps = std::make_shared<int>(60);
-  sub.add_flag("--json", *json, "print one JSON object");
-  sub.add_option("--scene", *scene, "scene file");
-  sub.add_option("--reps", *reps, "timed repetitions")->check(CLI::Range(1, 100000));
-  sub.callback([=] {
-    auto sc = load(*scene);
-    if (!sc) return;
-    const sim::World world(std::move(*sc));
-    cv::Mat left, right, tele;
-    const double heading = world.scene().views.front();
-    std::uint64_t frame = 0;
-    const double load_before = loadAverage();
-    const auto [stereo, stereo_cpu] = timeWallCpu(5, *reps, [&] { world.renderStereo(heading, frame++, left, right); });
-    // Telephoto settled on the first target (sharp, the plate fills most of the frame) and
-    // while slewing (blurred).
-    const sim::Plate& p = world.scene().targets.empty() ? world.scene().distractors.front() : world.scene().targets.front();
-    const double h = world.bestViewFor(p);
-    const geometry::PanTilt pt = world.pointAt(p.centreWorld(), h).value_or(geometry::PanTilt{});
-    const sim::PtuSample rest{pt.pan_deg, pt.tilt_deg, 0, 0, false, false};
-    const sim::PtuSample slewing{pt.pan_deg, pt.tilt_deg, 120, 40, true, false};
-    const auto [tele_ms, tele_cpu] = timeWallCpu(3, *reps, [&] { world.renderTelephoto(rest, h, frame++, tele); });
-    const auto blur_ms = timeRuns(3, *reps, [&] { world.renderTelephoto(slewing, h, frame++, tele); });
-    nlohmann::json j{{"scene", world.scene().name},
-                     {"reps", *reps},
-                     {"stereo_pair_ms_median", median(stereo)},
-                     {"stereo_pair_ms_p90", percentile(stereo, 0.9)},
-                     {"telephoto_ms_median", median(tele_ms)},
-                     {"telephoto_ms_p90", percentile(tele_ms, 0.9)},
-                     {"telephoto_moving_ms_median", median(blur_ms)},
-                     {"stereo_pair_cpu_ms_median", median(stereo_cpu)},
-                     {"telephoto_cpu_ms_median", median(tele_cpu)},
-                     {"load_average_before", load_before},
-                     {"load_average_after", loadAverage()},
-                     {"wide_size", {left.cols, left.rows}},
-                     {"telephoto_size", {tele.cols, tele.rows}}};
-    if (*json) std::cout << j.dump() << "\n";
-    else std::cout << j.dump(2) << "\n";
-    setExitCode(0);
-  });
-}}};
+const Registrar perf_render{
+    {"perf", "render", "rendering speed: wide stereo pair and telephoto frame", [](CLI::App& sub) {
+       auto json = std::make_shared<bool>(false);
+       auto scene = std::make_shared<std::string>(defaultScene());
+       auto reps = std::make_shared<int>(60);
+       sub.add_flag("--json", *json, "print one JSON object");
+       sub.add_option("--scene", *scene, "scene file");
+       sub.add_option("--reps", *reps, "timed repetitions")->check(CLI::Range(1, 100000));
+       sub.callback([=] {
+         auto sc = load(*scene);
+         if (!sc) return;
+         const sim::World world(std::move(*sc));
+         cv::Mat left, right, tele;
+         const double heading = world.scene().views.front();
+         std::uint64_t frame = 0;
+         const double load_before = loadAverage();
+         const auto [stereo, stereo_cpu] =
+             timeWallCpu(5, *reps, [&] { world.renderStereo(heading, frame++, left, right); });
+         // Telephoto settled on the first target (sharp, the plate fills most of the frame) and
+         // while slewing (blurred).
+         const sim::Plate& p =
+             world.scene().targets.empty() ? world.scene().distractors.front() : world.scene().targets.front();
+         const double h = world.bestViewFor(p);
+         const geometry::PanTilt pt = world.pointAt(p.centreWorld(), h).value_or(geometry::PanTilt{});
+         const sim::PtuSample rest{pt.pan_deg, pt.tilt_deg, 0, 0, false, false};
+         const sim::PtuSample slewing{pt.pan_deg, pt.tilt_deg, 120, 40, true, false};
+         const auto [tele_ms, tele_cpu] = timeWallCpu(3, *reps, [&] { world.renderTelephoto(rest, h, frame++, tele); });
+         const auto blur_ms = timeRuns(3, *reps, [&] { world.renderTelephoto(slewing, h, frame++, tele); });
+         nlohmann::json j{{"scene", world.scene().name},
+                          {"reps", *reps},
+                          {"stereo_pair_ms_median", median(stereo)},
+                          {"stereo_pair_ms_p90", percentile(stereo, 0.9)},
+                          {"telephoto_ms_median", median(tele_ms)},
+                          {"telephoto_ms_p90", percentile(tele_ms, 0.9)},
+                          {"telephoto_moving_ms_median", median(blur_ms)},
+                          {"stereo_pair_cpu_ms_median", median(stereo_cpu)},
+                          {"telephoto_cpu_ms_median", median(tele_cpu)},
+                          {"load_average_before", load_before},
+                          {"load_average_after", loadAverage()},
+                          {"wide_size", {left.cols, left.rows}},
+                          {"telephoto_size", {tele.cols, tele.rows}}};
+         if (*json)
+           std::cout << j.dump() << "\n";
+         else
+           std::cout << j.dump(2) << "\n";
+         setExitCode(0);
+       });
+     }}};
 
 }  // namespace
 }  // namespace saccade::bench

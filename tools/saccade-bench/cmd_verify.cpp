@@ -176,8 +176,7 @@ void perfVerify(const VerifyOpts& o) {
            {"frame", pr.frame},
            {"variant", var.name},
            {"expect", pr.expect},
-           {"verify",
-            {{"is_target", vf.is_target}, {"inliers", vf.inliers}, {"reason", verify::toString(vf.reason)}}},
+           {"verify", {{"is_target", vf.is_target}, {"inliers", vf.inliers}, {"reason", verify::toString(vf.reason)}}},
            {"opencv_default",
             {{"is_target", vr.is_target}, {"inliers", vr.inliers}, {"reason", verify::toString(vr.reason)}}}});
     }
@@ -200,8 +199,8 @@ void perfVerify(const VerifyOpts& o) {
   if (o.json) {
     std::cout << out.dump() << "\n";
   } else {
-    std::printf("verify %.1f ms median (p90 %.1f), OpenCV default %.1f ms, same decisions: %s over %zu frames\n",
-                fm, percentile(fast_ms, 0.9), rm, same ? "yes" : "NO", rows.size());
+    std::printf("verify %.1f ms median (p90 %.1f), OpenCV default %.1f ms, same decisions: %s over %zu frames\n", fm,
+                percentile(fast_ms, 0.9), rm, same ? "yes" : "NO", rows.size());
     std::printf("process CPU per frame: verify %.1f ms, OpenCV default %.1f ms; load average %.2f -> %.2f\n",
                 median(fast_cpu), median(ref_cpu), load_before, loadAverage());
     for (const auto& r : rows)
@@ -209,8 +208,7 @@ void perfVerify(const VerifyOpts& o) {
                   r["sample"].get<std::string>().c_str(), r["frame"].get<std::string>().c_str(),
                   r["variant"].get<std::string>().c_str(), r["expect"].get<bool>() ? 1 : 0,
                   r["verify"]["is_target"].get<bool>() ? 1 : 0, r["verify"]["inliers"].get<int>(),
-                  r["opencv_default"]["is_target"].get<bool>() ? 1 : 0,
-                  r["opencv_default"]["inliers"].get<int>());
+                  r["opencv_default"]["is_target"].get<bool>() ? 1 : 0, r["opencv_default"]["inliers"].get<int>());
   }
   setExitCode(same && fast_correct ? 0 : 1);
 }

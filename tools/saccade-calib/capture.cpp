@@ -65,7 +65,7 @@ CaptureResult captureBoardPairs(daemon::WideSource& wide, const calib::BoardSpec
     return out;
   }
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(opt.timeout_s);
-  std::vector<Corners> kept;  // left corners of every kept pair
+  std::vector<Corners> kept;        // left corners of every kept pair
   std::optional<Corners> previous;  // left corners in the pair grabbed just before, if found
   cv::Mat left, right, grey_l, grey_r;
   while (static_cast<int>(out.pairs.size()) < opt.pairs && std::chrono::steady_clock::now() < deadline &&

@@ -20,20 +20,20 @@ class WideSource;
 namespace saccade::calib_tool {
 
 struct CaptureOptions {
-  int pairs = 15;              // board poses to keep
-  double min_motion_px = 40;   // mean corner distance (left image) from every pose kept so far
-  double still_px = 1.5;       // largest mean corner motion since the previous pair
-  double timeout_s = 600;      // real seconds before giving up
-  long max_frames = 0;         // pairs grabbed before giving up (0: no limit)
-  std::string save_dir;        // where left_NN.png and right_NN.png go (required)
+  int pairs = 15;             // board poses to keep
+  double min_motion_px = 40;  // mean corner distance (left image) from every pose kept so far
+  double still_px = 1.5;      // largest mean corner motion since the previous pair
+  double timeout_s = 600;     // real seconds before giving up
+  long max_frames = 0;        // pairs grabbed before giving up (0: no limit)
+  std::string save_dir;       // where left_NN.png and right_NN.png go (required)
 };
 
 struct CaptureResult {
   std::vector<std::pair<std::string, std::string>> pairs;  // the kept pairs' files: left, right
-  long frames = 0;   // pairs grabbed
-  long boards = 0;   // of them, with the board in both images
-  long moving = 0;   // of those, refused because the board moved since the previous pair
-  long repeats = 0;  // refused because they lie too near a kept pose
+  long frames = 0;                                         // pairs grabbed
+  long boards = 0;                                         // of them, with the board in both images
+  long moving = 0;    // of those, refused because the board moved since the previous pair
+  long repeats = 0;   // refused because they lie too near a kept pose
   std::string error;  // a camera or file error that ended the capture; empty otherwise
 };
 

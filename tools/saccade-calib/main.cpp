@@ -250,12 +250,13 @@ int capturePairs(const StereoArgs& a, const BoardSpec& board, Detector detector,
   }
   const auto size = devices.wide->size();
   if (!a.json)
-    std::printf("capturing %d pairs of %dx%d from %s into %s: hold the %dx%d board still where both cameras see "
-                "it, then move and tilt it (%.0f s at most)\n",
-                a.capture.pairs, size.width, size.height, a.config.c_str(), a.capture.save_dir.c_str(),
-                board.inner.width, board.inner.height, a.capture.timeout_s);
-  const auto got = saccade::calib_tool::captureBoardPairs(*devices.wide, board, detector, a.capture,
-                                                           a.json ? nullptr : stdout);
+    std::printf(
+        "capturing %d pairs of %dx%d from %s into %s: hold the %dx%d board still where both cameras see "
+        "it, then move and tilt it (%.0f s at most)\n",
+        a.capture.pairs, size.width, size.height, a.config.c_str(), a.capture.save_dir.c_str(), board.inner.width,
+        board.inner.height, a.capture.timeout_s);
+  const auto got =
+      saccade::calib_tool::captureBoardPairs(*devices.wide, board, detector, a.capture, a.json ? nullptr : stdout);
   devices.wide->requestStop();
   if (!got.error.empty()) {
     std::cerr << "saccade-calib: capture: " << got.error << "\n";
@@ -407,12 +408,14 @@ int main(int argc, char** argv) {
   auto* cfg = stereo->add_option("-c,--config", s.config,
                                  "with --capture: saccaded's configuration, whose wide cameras (camera.left, "
                                  "camera.right) are used");
-  auto* cap = stereo->add_option("--capture", s.capture.pairs,
-                                 "take this many board pairs live from the configured wide cameras instead of files")
+  auto* cap = stereo
+                  ->add_option("--capture", s.capture.pairs,
+                               "take this many board pairs live from the configured wide cameras instead of files")
                   ->check(CLI::Range(3, 100));
   auto* save = stereo->add_option("--save", s.capture.save_dir, "with --capture: write the pairs taken here (PNG)");
-  stereo->add_option("--min-motion", s.capture.min_motion_px,
-                     "with --capture: mean corner distance in px from every pose kept so far")
+  stereo
+      ->add_option("--min-motion", s.capture.min_motion_px,
+                   "with --capture: mean corner distance in px from every pose kept so far")
       ->check(CLI::Range(1.0, 1000.0))
       ->capture_default_str();
   stereo->add_option("--capture-timeout", s.capture.timeout_s, "with --capture: give up after this many seconds")

@@ -113,7 +113,8 @@ TEST(Capture, KeepsEveryPoseOfABoardMovedBetweenStillsAndCalibratesLikeTheFiles)
     ASSERT_EQ(l.size(), cv::Size(640, 480));
     cv::Mat diff;
     cv::absdiff(l, images().left[i], diff);
-    EXPECT_LT(cv::mean(diff)[0], 1.5) << got.pairs[i].first << " should be " << real[i].first << " as the camera saw it";
+    EXPECT_LT(cv::mean(diff)[0], 1.5) << got.pairs[i].first << " should be " << real[i].first
+                                      << " as the camera saw it";
     auto cl = calib::findBoard(l, board), cr = calib::findBoard(r, board);
     auto fl = calib::findBoard(images().left[i], board), fr = calib::findBoard(images().right[i], board);
     ASSERT_TRUE(cl && cr && fl && fr);

@@ -65,8 +65,14 @@ json sampleStatus(std::uint64_t frames) {
           {"tele", {{"frames", 50}, {"state", "streaming"}}}}},
         {"base", {{"driver", "sim"}, {"heading", 90.0}}}}},
       {"record",
-       {{"active", true}, {"file", "/tmp/a.bag"}, {"messages", 120}, {"bytes", 5000000}, {"dropped", 2},
-        {"error", nullptr}, {"auto", false}, {"dropped_total", 5}}},
+       {{"active", true},
+        {"file", "/tmp/a.bag"},
+        {"messages", 120},
+        {"bytes", 5000000},
+        {"dropped", 2},
+        {"error", nullptr},
+        {"auto", false},
+        {"dropped_total", 5}}},
       {"threads", {{"grab", {{"heartbeat_age_ms", 12}}}, {"ptu", {{"heartbeat_age_ms", 3}}}}}};
 }
 
