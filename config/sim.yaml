@@ -85,14 +85,18 @@ search:
   cue_min: 0.6                        #   a cue peak worth a fixation (NCC)
   exemplar_min: 0.6                   #   an exemplar peak worth a fixation (NCC)
   complete: true                      # after the candidates, cover the views with telephoto tiles
-  coverage_target_fraction: 0.5       #   targets up to ~this share of the telephoto field lie inside a tile
+  coverage_target_fraction: 0         #   tiles abut (0) or overlap so that targets up to ~this share of the field lie inside one
+  coverage_ptu_accuracy_deg: 0.25     #   the PTU's aiming error: neighbouring tiles overlap by twice this
   coverage_min_new: 0.1               #   a tile is fixated when this share of it was never seen
-  max_modelled_s: 0                   # budget in modelled seconds (0: none)
+  coverage_verify_attempts: 2         #   frames verified per tile
+  lap: evidence                       # one lap: evidence | cues | all; the rest waits for one planned return
+  second_look: true                   # a near miss is re-centred and verified with affine simulation
+  max_time_s: 170                     # robot-time budget (turns, saccades, waits, computation; 0: none)
   contribution_region: outline        # eqs. 2, 3 over the verified outline | candidate_box (the paper's Fig. 4)
   contribution_cms: retuned           # CMs the eq.-5 FM weights make | measured (the current CMs)
   views: 4
   rotate_deg: 90
-  max_fixations: 1000                 # a complete search of 4 views takes up to ~900 tiles
+  max_fixations: 1000                 # the second bound (a complete search of 4 views is ~300 tiles)
   timeout_s: 3600
   output_dir: ""                      # pictures per fixation and view, e.g. /var/lib/saccade ("" off)
 

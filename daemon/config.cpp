@@ -461,7 +461,18 @@ void readSearch(MapReader& r, SearchConfig& c) {
   r.boolean("complete", s.complete);
   r.number("coverage_target_fraction", s.coverage.target_fraction, 0, 0.8);
   r.number("coverage_min_new", s.coverage.min_new, 0.01, 1);
-  r.number("max_modelled_s", s.max_modelled_s, 0, 1e6);
+  r.number("coverage_ptu_accuracy_deg", s.coverage.ptu_accuracy_deg, 0, 5);
+  r.integer("coverage_verify_attempts", s.coverage.verify_attempts, 1, 100);
+  r.number("max_modelled_s", s.max_time_s, 0, 1e6);  // the key's earlier name, still read
+  r.number("max_time_s", s.max_time_s, 0, 1e6);
+  {
+    std::string lap = search::toString(s.lap);
+    r.choice("lap", lap, {"evidence", "cues", "all"});
+    s.lap = lap == "all"    ? search::LapPasses::All
+            : lap == "cues" ? search::LapPasses::Cues
+                            : search::LapPasses::Evidence;
+  }
+  r.boolean("second_look", s.second_look);
   r.flag("contribution_region", s.contributions_from_box, "outline", "candidate_box");
   r.flag("contribution_cms", s.contributions_measured_cms, "retuned", "measured");
   r.boolean("verify_hint", s.verify_hint);

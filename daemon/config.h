@@ -133,7 +133,12 @@ struct SearchConfig {
   double timeout_s = 3600;
   std::string output_dir;  // pictures per fixation and view (picture_log.h); "" off
 
-  SearchConfig() { params.max_fixations = 1000; }  // a complete search of 4 views takes up to ~900
+  // The daemon's budgets: a search of four views ends within 180 s of robot time (the last
+  // fixation or turn may pass max_time_s by a few seconds); the fixation budget is the second bound.
+  SearchConfig() {
+    params.max_fixations = 1000;
+    params.max_time_s = 170;
+  }
 };
 
 // Prometheus metrics (metrics.h): node_exporter's textfile collector reads textfile.

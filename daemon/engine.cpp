@@ -253,6 +253,10 @@ json Engine::status() const {
             {"recombinations", st.recombinations},
             {"views_searched", st.views_searched},
             {"modeled_time_s", st.modeledTimeS()},
+            {"time_s", log_.timeSplit(*machine_)},
+            {"coverage", log_.coverageReport(*machine_)},
+            {"returns", st.returns},
+            {"second_looks", st.second_looks},
             {"elapsed_s", std::chrono::duration<double>(SteadyClk::now() - started_at_).count()},
             {"detections", log_.detections()},
             {"faults", faultsJson()},
@@ -430,6 +434,7 @@ void Engine::execute(const std::vector<search::Action>& actions) {
               recovery_.newVerification();
               last_verify_ = VerifyJob{search_id_, verifier_, v.attempts, v.hint, steadyNowNs(), ++verify_id_};
               last_verify_.move = move_id_;
+              last_verify_.affine = v.affine;
               if (!verify_q_.try_enqueue(VerifyJob(last_verify_)))
                 fault(search::Device::Verifier, "verifier queue full");
             },

@@ -76,6 +76,7 @@ struct VerifyJob {
   std::int64_t not_before_ns = 0;  // frames after the PTU settled
   std::uint64_t job = 0;
   std::uint64_t move = 0;  // the move it verifies after (the recording tags its frames with it)
+  bool affine = false;     // a near miss's second look (search::Verify::affine)
 };
 struct EngineEvent {
   std::uint64_t search = 0;

@@ -1,7 +1,9 @@
 #include "search_log.h"
 
 #include <cctype>
+#include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "sim/world.h"
 
@@ -56,7 +58,13 @@ void SearchLog::fixation(const search::Fixation& f, const EngineSink& sink) {
                  {"inliers", f.inliers},
                  {"attempts", f.attempts}};
   if (truth_) fields["truth_target"] = truth_target;
-  sink.event("fixation", fields, line);
+  std::string text = line;
+  if (f.second_look) {
+    fields["second_look"] = true;
+    fields["first_inliers"] = f.first_inliers;
+    text += " after a second look (" + std::to_string(f.first_inliers) + " inliers at first)";
+  }
+  sink.event("fixation", fields, text);
   if (truth_ && f.is_target && !f.duplicate) {
     if (truth_target >= 0)
       found_truth_.insert(truth_target);
@@ -117,18 +125,34 @@ void SearchLog::notice(const search::Notice& n, const search::SearchMachine& mac
       return;
     case K::Done: {
       const auto& st = machine.stats();
-      char line[256];
+      char line[512];
+      int len;
       if (truth_)
-        std::snprintf(line, sizeof(line),
-                      "search done (%s): %d of %d found (%d true, %d false) in %d fixations, modelled %.1f s",
-                      search::toString(machine.endReason()), st.found, request_.value("count", 0), foundTrue(),
-                      false_positives_, st.fixations, st.modeledTimeS());
+        len = std::snprintf(line, sizeof(line),
+                            "search done (%s): %d of %d found (%d true, %d false) in %d fixations, modelled %.1f s",
+                            search::toString(machine.endReason()), st.found, request_.value("count", 0), foundTrue(),
+                            false_positives_, st.fixations, st.modeledTimeS());
       else
-        std::snprintf(line, sizeof(line), "search done (%s): %d of %d found in %d fixations, modelled %.1f s",
-                      search::toString(machine.endReason()), st.found, request_.value("count", 0), st.fixations,
-                      st.modeledTimeS());
-      json fields = {
-          {"found", st.found}, {"fixations", st.fixations}, {"end_reason", search::toString(machine.endReason())}};
+        len = std::snprintf(line, sizeof(line), "search done (%s): %d of %d found in %d fixations, modelled %.1f s",
+                            search::toString(machine.endReason()), st.found, request_.value("count", 0), st.fixations,
+                            st.modeledTimeS());
+      const json cov = coverageReport(machine);
+      if (len > 0 && static_cast<std::size_t>(len) < sizeof(line)) {
+        // The split of the robot's time, and what the telephoto did not cover.
+        std::string views;
+        for (const auto& v : cov["covered"])
+          views += (views.empty() ? "" : " ") + std::to_string(std::lround(v.get<double>() * 100)) + "%";
+        std::snprintf(line + len, sizeof(line) - static_cast<std::size_t>(len),
+                      " (turn %.1f, saccade %.1f, stabilise %.1f, compute %.1f s); views covered %s, tiles %d of %d "
+                      "planned, %d left",
+                      st.rotate_s, st.saccade_s, st.stabilise_s, st.compute_s, views.c_str(), st.tiles,
+                      st.tiles_planned, cov.value("tiles_left", 0));
+      }
+      json fields = {{"found", st.found},
+                     {"fixations", st.fixations},
+                     {"end_reason", search::toString(machine.endReason())},
+                     {"time_s", timeSplit(machine)},
+                     {"coverage", cov}};
       if (truth_) fields["found_true"] = foundTrue();
       sink.event("done", fields, line);
       return;
@@ -137,6 +161,23 @@ void SearchLog::notice(const search::Notice& n, const search::SearchMachine& mac
       sink.event("fault", {{"message", n.message}}, "fault: " + n.message);
       return;
   }
+}
+
+json SearchLog::timeSplit(const search::SearchMachine& machine) {
+  const auto& st = machine.stats();
+  return {{"turn", st.rotate_s},
+          {"saccade", st.saccade_s},
+          {"stabilise", st.stabilise_s},
+          {"compute", st.compute_s},
+          {"total", st.modeledTimeS()}};
+}
+
+json SearchLog::coverageReport(const search::SearchMachine& machine) {
+  const auto& st = machine.stats();
+  return {{"covered", machine.coveredShares()},
+          {"tiles_planned", st.tiles_planned},
+          {"tiles_fixated", st.tiles},
+          {"tiles_left", machine.tilesLeft()}};
 }
 
 }  // namespace saccade::daemon

@@ -39,6 +39,11 @@ class SearchLog {
   int foundTrue() const { return static_cast<int>(found_truth_.size()); }
   int falsePositives() const { return false_positives_; }
   const std::vector<JudgedFixation>& fixations() const { return fixations_; }
+  // The robot time of a search split as Tab. 2 does (turn, saccade, stabilise, compute, total),
+  // and what the telephoto covered: per view the share seen whole, the coverage plan's tiles
+  // (planned, fixated, left). Both go into status and the journal's `done` line.
+  static nlohmann::json timeSplit(const search::SearchMachine& machine);
+  static nlohmann::json coverageReport(const search::SearchMachine& machine);
 
  private:
   void fixation(const search::Fixation& f, const EngineSink& sink);

@@ -17,6 +17,8 @@ std::optional<std::string> CoverageParams::validate(const std::string& prefix) c
   if (!(cell_deg >= 0.1 && cell_deg <= 5)) return bad("cell_deg", "must be in [0.1, 5] degrees");
   if (!(target_fraction >= 0 && target_fraction <= 0.8)) return bad("target_fraction", "must be in [0, 0.8]");
   if (!(min_new > 0 && min_new <= 1)) return bad("min_new", "must be in (0, 1]");
+  if (!(ptu_accuracy_deg >= 0 && ptu_accuracy_deg <= 5)) return bad("ptu_accuracy_deg", "must be in [0, 5] degrees");
+  if (verify_attempts < 1 || verify_attempts > 100) return bad("verify_attempts", "must be in [1, 100]");
   return std::nullopt;
 }
 
@@ -95,8 +97,10 @@ std::vector<Tile> CoverageMap::tiles(double heading_deg) const {
   std::vector<Tile> out;
   const double f = params_.target_fraction;
   const double wh = rig_.intrinsics.horizontalFovDeg(), wv = rig_.intrinsics.verticalFovDeg();
-  const double sx = kin_.telephoto.horizontalFovDeg() * (1.0 - f);
-  const double sy = kin_.telephoto.verticalFovDeg() * (1.0 - f);
+  // Neighbouring frames overlap by twice the aiming error, so that none leaves a gap.
+  const double overlap = 2 * params_.ptu_accuracy_deg;
+  const double sx = std::max(0.5, kin_.telephoto.horizontalFovDeg() * (1.0 - f) - overlap);
+  const double sy = std::max(0.5, kin_.telephoto.verticalFovDeg() * (1.0 - f) - overlap);
   // Evenly spread, at most one step apart, so that the shrunk frames tile the wide field.
   const int cols = std::max(1, static_cast<int>(std::ceil(wh / sx - 1e-9)));
   const int rows = std::max(1, static_cast<int>(std::ceil(wv / sy - 1e-9)));

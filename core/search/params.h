@@ -11,12 +11,23 @@
 namespace saccade::search {
 
 struct CoverageParams {
-  double cell_deg = 0.5;         // grid resolution
-  double target_fraction = 0.5;  // largest target (share of the telephoto field) seen whole by one tile
-  double min_new = 0.1;          // a tile is worth a fixation when this share of its cells is uncovered
+  double cell_deg = 0.5;  // grid resolution
+  // Largest target (share of the telephoto field) seen whole by one tile: the tile step is
+  // (1 - f) times the field less the overlap below. 0: tiles abut (a target across two tiles is
+  // seen in part by each, and a near miss gets its second look, SearchParams::second_look).
+  double target_fraction = 0;
+  // Aiming error of the pan-tilt unit (degrees, each axis): neighbouring tiles overlap by twice
+  // this, so that no direction falls between two frames.
+  double ptu_accuracy_deg = 0.25;
+  double min_new = 0.1;     // a tile is worth a fixation when this share of its cells is uncovered
+  int verify_attempts = 2;  // frames verified per tile (a tile has no candidate to look at longer)
 
   std::optional<std::string> validate(const std::string& prefix) const;
 };
+
+// Which passes the first visit of each view (the lap) runs; the rest wait for the return.
+enum class LapPasses { Evidence, Cues, All };
+const char* toString(LapPasses l);
 
 // Everything the machine needs besides the events. Filled from the daemon configuration or the
 // bench; validate() names the first bad field.
@@ -64,7 +75,18 @@ struct SearchParams {
   // covered (end room_covered) or the budget is spent. B0T0K0 is this pass alone, in raster order.
   bool complete = true;
   CoverageParams coverage;
-  double max_modelled_s = 0;  // budget in modelled seconds (SearchStats::modeledTimeS); 0 = none
+  // Robot-time budget of a search, in modelled seconds (SearchStats::modeledTimeS: turning,
+  // saccades, stabilisation, computation); 0 = none. The search ends `time_budget` once spent.
+  double max_time_s = 0;
+  // One lap (docs/model.md, "One lap"): every view is visited once, and there all the lap's
+  // passes run before the base turns; the passes left out of the lap wait for one planned return,
+  // made only while targets are missing. Evidence: the lap fixates what the sample's votes point
+  // at, the return the weak votes, the cues and the plain candidates (every band). Cues: the lap
+  // also takes the weak votes and the cues. All: every pass in the lap, no return.
+  LapPasses lap = LapPasses::Evidence;
+  // A near miss (a consistent outline short of min_inliers) gets a second look: the telephoto
+  // re-centred on the outline and the frame verified with affine simulation.
+  bool second_look = true;
   // Eqs. 2, 3 as the paper's Fig. 4 reads (docs/model.md, "The paper's search"): the region is the
   // candidate's rectangle instead of the verified outline projected into the wide image, and the
   // CM values are read from the current CMs instead of the CMs the eq.-5 FM weights would make.

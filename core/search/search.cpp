@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <deque>
 #include <string>
 
@@ -53,6 +54,8 @@ const char* toString(EndReason r) {
       return "room_covered";
     case EndReason::BudgetSpent:
       return "budget_spent";
+    case EndReason::TimeBudget:
+      return "time_budget";
     case EndReason::Stopped:
       return "stopped";
     case EndReason::Fault:
@@ -73,6 +76,18 @@ const char* toString(Pass p) {
       return "candidates";
     case Pass::Coverage:
       return "coverage";
+  }
+  return "?";
+}
+
+const char* toString(LapPasses l) {
+  switch (l) {
+    case LapPasses::Evidence:
+      return "evidence";
+    case LapPasses::Cues:
+      return "cues";
+    case LapPasses::All:
+      return "all";
   }
   return "?";
 }
@@ -132,7 +147,7 @@ std::optional<std::string> SearchParams::validate(const std::string& prefix) con
   if (cue_per_view < 1 || cue_per_view > 100) return bad("cue_per_view", "must be in [1, 100]");
   if (!(exemplar_min > 0 && exemplar_min <= 1)) return bad("exemplar_min", "must be in (0, 1]");
   if (!(exemplar_range >= 1 && exemplar_range <= 4)) return bad("exemplar_range", "must be in [1, 4]");
-  if (!(max_modelled_s >= 0 && max_modelled_s <= 1e6)) return bad("max_modelled_s", "must be in [0, 1e6] s (0 = none)");
+  if (!(max_time_s >= 0 && max_time_s <= 1e6)) return bad("max_time_s", "must be in [0, 1e6] s (0 = none)");
   if (auto e = coverage.validate(prefix + ".coverage")) return e;
   return std::nullopt;
 }
@@ -157,24 +172,39 @@ void SearchMachine::Impl::start(const SearchRequest& req, std::vector<Action>& o
   stats = SearchStats{};
   end = EndReason::None;
   last_fault.clear();
-  passes.clear();
+  visits.clear();
   if (attention::usesSaliency(request.strategy)) {
-    if (useEvidence()) passes.insert(passes.end(), {Pass::Evidence, Pass::WeakEvidence});
-    if (useCues()) passes.push_back(Pass::Cues);
-    passes.push_back(Pass::Candidates);
-    if (params.complete) passes.push_back(Pass::Coverage);
+    // The lap and the return (docs/model.md, "One lap"): which passes run in each.
+    std::vector<Pass> lap, back;
+    if (useEvidence()) {
+      lap.push_back(Pass::Evidence);
+      auto& weak = params.lap == LapPasses::Evidence ? back : lap;
+      weak.push_back(Pass::WeakEvidence);
+      if (useCues()) weak.push_back(Pass::Cues);
+      (params.lap == LapPasses::All ? lap : back).push_back(Pass::Candidates);
+    } else {
+      lap.push_back(Pass::Candidates);
+    }
+    visits.push_back(lap);
+    if (!back.empty()) visits.push_back(back);
+    if (params.complete) visits.push_back({Pass::Coverage});
   } else {
-    passes.push_back(Pass::Coverage);  // B0T0K0: the exhaustive scan is the coverage pass
+    visits.push_back({Pass::Coverage});  // B0T0K0: the exhaustive scan is the coverage pass
   }
-  pass_index = 0;
-  pass = passes.front();
+  visit = 0;
+  visit_pos = 0;
+  pass = visits.front().front();
   order.clear();
   for (int i = 0; i < static_cast<int>(request.views.size()); ++i) order.push_back(i);
   order_pos = 0;
   view = 0;
-  leftover.assign(request.views.size(), 0.0);
   cue_left.assign(request.views.size(), 0.0);
   view_grey.assign(request.views.size(), cv::Mat());
+  view_prior.assign(request.views.size(), cv::Mat());
+  plan.assign(request.views.size(), {});
+  candidates_done.assign(request.views.size(), false);
+  leftover.assign(request.views.size(), 0.0);
+  second_look_pending = false;
   exemplars.clear();
   coverage_done = false;
   coverage.clear();
@@ -183,6 +213,7 @@ void SearchMachine::Impl::start(const SearchRequest& req, std::vector<Action>& o
   exemplar.release();
   first_rotation = true;
   have_candidate = false;
+  if (pass == Pass::Coverage) planCoverage();  // B0T0K0: the tiles of every view, in raster order
   if (request.views.empty() || request.count < 1) {
     state = State::Idle;
     finish(EndReason::ViewsExhausted, out, "nothing to search: no views or count < 1");
@@ -201,19 +232,18 @@ void SearchMachine::Impl::beginView(double rotated_to, double rotate_s, std::vec
   band = 0;
   in_band = 0;
   found_in_pass = false;
-  if (order_pos == 0) ++stats.passes;
+  visit_pos = 0;
+  pass = visits[visit].front();
+  if (order_pos == 0) ++stats.passes;  // the lap, the return and the coverage pass each count once
+  if (visit > 0 && attention::usesSaliency(request.strategy)) ++stats.returns;
   std::string what = "view " + std::to_string(view + 1) + "/" + std::to_string(request.views.size()) + " heading " +
                      std::to_string(static_cast<int>(std::lround(heading)));
-  static constexpr const char* kPassText[] = {"",
-                                              " (pass: sample evidence)",
-                                              " (pass: weak sample evidence)",
-                                              " (pass: appearance cues)",
-                                              " (pass: every candidate)",
-                                              " (pass: coverage tiles)"};
-  if (passes.size() > 1) what += kPassText[static_cast<int>(pass)];
+  if (visits.size() > 1) {
+    what += pass == Pass::Coverage ? " (coverage tiles)" : visit == 0 ? " (the lap)" : " (the return)";
+  }
   notify(out, Notice::Kind::ViewStarted, what);
-  if (pass == Pass::Coverage && !attention::usesSaliency(request.strategy)) {
-    // B0T0K0 has no prior: its tiles go in raster order, without maps.
+  if (pass == Pass::Coverage) {
+    // The coverage plan was made for every view when the pass began: the tiles need no maps.
     maps.reset();
     buildTiles();
     nextCandidate(out);
@@ -223,20 +253,65 @@ void SearchMachine::Impl::beginView(double rotated_to, double rotate_s, std::vec
   out.emplace_back(RequestMaps{heading, weights, useEvidence()});
 }
 
+bool SearchMachine::Impl::nothingFor(Pass p) const {
+  switch (p) {
+    case Pass::Evidence:
+    case Pass::WeakEvidence:
+      return evidence.empty();
+    case Pass::Cues:
+      return appearance.empty() && exemplars.empty();
+    case Pass::Candidates:
+      return candidates_done[static_cast<std::size_t>(view)];
+    case Pass::Coverage:
+      return false;
+  }
+  return false;
+}
+
+void SearchMachine::Impl::passDone(std::vector<Action>& out) {
+  const std::size_t v = static_cast<std::size_t>(view);
+  if (pass == Pass::Candidates) candidates_done[v] = true;
+  const std::vector<Pass>& here = visits[visit];
+  while (visit_pos + 1 < here.size()) {
+    pass = here[++visit_pos];
+    band = 0;
+    in_band = 0;
+    found_in_pass = false;
+    // A pass with nothing to offer here (no sample evidence or appearance map) is skipped.
+    if (nothingFor(pass)) continue;
+    nextCandidate(out);
+    return;
+  }
+  if (visit == 0 && evidence.empty() && appearance.empty() && exemplars.empty() && !candidates_done[v]) {
+    // The sample gave this view no evidence or appearance map at all: no pass of the lap could
+    // look, and nothing argues for another view first. Its candidates are searched now.
+    pass = Pass::Candidates;
+    band = 0;
+    in_band = 0;
+    found_in_pass = false;
+    nextCandidate(out);
+    return;
+  }
+  viewDone(out);
+}
+
 void SearchMachine::Impl::viewDone(std::vector<Action>& out) {
   ++stats.views_searched;
-  if (gated()) {
-    // The votes no fixation explained, for the next pass's choice of views.
+  const std::size_t v = static_cast<std::size_t>(view);
+  if (!evidence.empty() && object_map.inhibition().size() == evidence.size()) {
+    // The votes no fixation explained, for the return's choice of views.
     double rest = 0;
-    if (!evidence.empty() && object_map.inhibition().size() == evidence.size()) {
-      cv::minMaxLoc(evidence, nullptr, &rest, nullptr, nullptr, object_map.inhibition() == 0);
-    }
-    leftover[static_cast<std::size_t>(view)] = rest;
+    cv::minMaxLoc(evidence, nullptr, &rest, nullptr, nullptr, object_map.inhibition() == 0);
+    leftover[v] = rest;
+  } else if (maps) {
+    leftover[v] = 0;
   }
-  if (useCues() && maps) cue_left[static_cast<std::size_t>(view)] = bestCue(nullptr);
+  if (useCues() && maps) cue_left[v] = bestCue(nullptr);
+  if (maps && pass != Pass::Coverage) keepPrior();
+  if (endIfSpent(out)) return;
   ++order_pos;
   while (order_pos >= order.size()) {
-    if (!nextPass()) {
+    if (!nextVisit()) {
       finish(coverage_done ? EndReason::RoomCovered : EndReason::ViewsExhausted, out);
       return;
     }
@@ -246,42 +321,71 @@ void SearchMachine::Impl::viewDone(std::vector<Action>& out) {
   out.emplace_back(RotateBase{request.views[static_cast<std::size_t>(view)]});
 }
 
-// Targets are missing after a pass: the next pass that has views to visit, or false when none
-// has. Every pass starts at the view the head is at when it has something to do there (no turn).
-// The world-direction inhibition keeps every earlier fixation out of later passes.
-bool SearchMachine::Impl::nextPass() {
-  const int n = static_cast<int>(request.views.size());
-  const int here = view;
-  if (pass == Pass::Coverage) coverage_done = true;
-  while (pass_index + 1 < passes.size()) {
-    pass = passes[++pass_index];
-    order.clear();
-    order_pos = 0;
-    std::vector<double> score(static_cast<std::size_t>(n), 0.0);
-    for (int k = 0; k < n; ++k) {
-      const int i = (here + k) % n;
-      const auto ii = static_cast<std::size_t>(i);
-      switch (pass) {
-        case Pass::WeakEvidence:
-          if (leftover[ii] >= params.evidence_weak && leftover[ii] > 0) order.push_back(i), score[ii] = leftover[ii];
-          break;
-        case Pass::Cues:
-          if (cue_left[ii] > 0) order.push_back(i), score[ii] = cue_left[ii];
-          break;
-        case Pass::Coverage:
-          if (!coverage.needed(request.views[ii]).empty()) order.push_back(i);
-          break;
-        default:
-          order.push_back(i);
+std::vector<int> SearchMachine::Impl::leastTurnRoute(const std::vector<int>& views) const {
+  // On a circle, a route from the head's heading that visits every view once turns least going
+  // one way to some view and then back the other way round to the rest (or one way only): try
+  // each turning point, both ways round, and keep the shortest (the first found on ties).
+  if (views.size() <= 1) return views;
+  struct At {
+    int view;
+    double offset;  // degrees from the heading in the direction tried, [0, 360)
+  };
+  std::vector<int> best;
+  double best_cost = 1e18;
+  for (int dir = 0; dir < 2; ++dir) {
+    std::vector<At> at;
+    for (int v : views) {
+      double d = std::fmod(request.views[static_cast<std::size_t>(v)] - heading, 360.0);
+      if (d < 0) d += 360.0;
+      if (dir == 1 && d > 0) d = 360.0 - d;  // the other way round
+      if (d > 360.0 - 1e-9) d = 0;
+      at.push_back({v, d});
+    }
+    std::stable_sort(at.begin(), at.end(), [](const At& a, const At& b) { return a.offset < b.offset; });
+    const std::size_t n = at.size();
+    // Out to at[k] this way, then back through the heading to at[k+1] the other way round.
+    for (std::size_t k = 0; k < n; ++k) {
+      const double out = at[k].offset;
+      const double cost = k + 1 < n ? 2 * out + (360.0 - at[k + 1].offset) : out;
+      if (cost < best_cost - 1e-9) {
+        best_cost = cost;
+        best.clear();
+        for (std::size_t i = 0; i <= k; ++i) best.push_back(at[i].view);
+        for (std::size_t i = n; i-- > k + 1;) best.push_back(at[i].view);
       }
     }
-    if (pass == Pass::WeakEvidence || pass == Pass::Cues) {
-      // Strongest first, but no turn for the view the head is at.
-      std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-        if ((a == here) != (b == here)) return a == here;
-        return score[static_cast<std::size_t>(a)] > score[static_cast<std::size_t>(b)];
-      });
+  }
+  return best;
+}
+
+// Targets are missing after the lap or the return: the next visit of the views that has a view to
+// go to, or false when none has. Its route starts at the view the head is at when that one has
+// something left, and turns least. The return goes to the views with something left for its
+// passes: the plain candidates not searched, weak votes or cues no fixation explained.
+bool SearchMachine::Impl::nextVisit() {
+  const int n = static_cast<int>(request.views.size());
+  if (pass == Pass::Coverage) coverage_done = true;
+  while (visit + 1 < visits.size()) {
+    ++visit;
+    visit_pos = 0;
+    pass = visits[visit].front();
+    order.clear();
+    order_pos = 0;
+    if (pass == Pass::Coverage) planCoverage();
+    const auto has = [&](Pass p) {
+      return std::find(visits[visit].begin(), visits[visit].end(), p) != visits[visit].end();
+    };
+    std::vector<int> want;
+    for (int i = 0; i < n; ++i) {
+      const auto ii = static_cast<std::size_t>(i);
+      const bool something = pass == Pass::Coverage ? !plan[ii].empty()
+                                                    : (has(Pass::Candidates) && !candidates_done[ii]) ||
+                                                          (has(Pass::WeakEvidence) &&
+                                                           leftover[ii] >= params.evidence_weak && leftover[ii] > 0) ||
+                                                          (has(Pass::Cues) && cue_left[ii] > 0);
+      if (something) want.push_back(i);
     }
+    order = leastTurnRoute(want);
     if (!order.empty()) return true;
     if (pass == Pass::Coverage) coverage_done = true;  // nothing left to cover
   }
@@ -317,19 +421,12 @@ void SearchMachine::Impl::mapsReady(const MapsReady& m, std::vector<Action>& out
   stats.compute_s += m.compute_ms / 1000.0;
   object_map.clearInhibition();
   updateObjectMap();
-  auto nothingHere = [&] {
-    return (gated() && evidence.empty()) || (pass == Pass::Cues && appearance.empty() && exemplars.empty());
-  };
-  if (nothingHere()) {
-    // The sample gives no evidence or appearance map (it cannot be located): those passes have
-    // nothing to offer anywhere. Go on with the next pass from this view, without a turn.
-    while (nothingHere() && pass_index + 1 < passes.size()) pass = passes[++pass_index];
-    order.clear();
-    const int n = static_cast<int>(request.views.size());
-    for (int k = 0; k < n; ++k) order.push_back((view + k) % n);
-    order_pos = 0;
+  if (nothingFor(pass)) {
+    // The sample gives no evidence or appearance map here (it cannot be located): go on with the
+    // visit's next pass in this view, without a turn.
+    passDone(out);
+    return;
   }
-  if (pass == Pass::Coverage) buildTiles();
   nextCandidate(out);
 }
 
@@ -344,7 +441,15 @@ void SearchMachine::Impl::settled(const PtuSettled& s, std::vector<Action>& out)
   stats.stabilise_s += s.waited_s;
   setState(State::Verifying, out);
   Verify v;
-  v.attempts = params.verify_attempts;
+  v.attempts = pass == Pass::Coverage && !have_candidate ? params.coverage.verify_attempts : params.verify_attempts;
+  if (second_look_pending) {
+    // The outline was re-centred: the affine look on its region of one fresh frame.
+    v.attempts = 1;
+    v.affine = true;
+    v.hint = second_look_hint;
+    out.emplace_back(v);
+    return;
+  }
   if (params.verify_hint && aim_point) {
     // Where the candidate's box should appear: its angular size at the telephoto focal length.
     const double f_ratio = kin.telephoto.fx / rig.intrinsics.fx;
@@ -486,5 +591,30 @@ std::shared_ptr<const saliency::SaliencyMaps> SearchMachine::maps() const { retu
 cv::Mat SearchMachine::objectMap() const { return impl_->object_map.scaled(); }
 std::string SearchMachine::lastFault() const { return impl_->last_fault; }
 const CoverageMap& SearchMachine::coverage() const { return impl_->coverage; }
+std::vector<double> SearchMachine::coveredShares() const {
+  std::vector<double> out;
+  for (double h : impl_->request.views) out.push_back(impl_->coverage.coveredShare(h));
+  return out;
+}
+int SearchMachine::tilesLeft() const {
+  int left = 0;
+  for (std::size_t v = 0; v < impl_->plan.size() && v < impl_->request.views.size(); ++v) {
+    for (const auto& t : impl_->plan[v]) {
+      if (impl_->coverage.uncoveredShare(t.head_dir, impl_->request.views[v]) >= impl_->params.coverage.min_new) ++left;
+    }
+  }
+  return left;
+}
+
+std::string SearchMachine::Impl::budgetMessage(EndReason r) const {
+  char buf[160];
+  if (r == EndReason::TimeBudget) {
+    std::snprintf(buf, sizeof(buf), "time_budget: %.1f s of robot time spent (search.max_time_s %.0f)",
+                  stats.modeledTimeS(), params.max_time_s);
+  } else {
+    std::snprintf(buf, sizeof(buf), "budget_spent: %d fixations (the fixation budget)", stats.fixations);
+  }
+  return buf;
+}
 
 }  // namespace saccade::search

@@ -32,8 +32,9 @@ const char* toString(State s);
 // ViewsExhausted: every pass over the views is done and the search was not asked to be complete
 // (SearchParams::complete false). RoomCovered: the candidate passes and the coverage pass are done:
 // every direction of every view was inside a telephoto frame (docs/model.md, "Complete search").
-// BudgetSpent: the fixation or modelled-time budget ran out first.
-enum class EndReason { None, AllFound, ViewsExhausted, RoomCovered, BudgetSpent, Stopped, Fault };
+// BudgetSpent: the fixation budget ran out first. TimeBudget: the robot-time budget
+// (SearchParams::max_time_s, on SearchStats::modeledTimeS) ran out first.
+enum class EndReason { None, AllFound, ViewsExhausted, RoomCovered, BudgetSpent, TimeBudget, Stopped, Fault };
 const char* toString(EndReason r);
 
 // The passes over the views, in order (docs/model.md, "Search"): a pass a strategy does not use,
@@ -74,9 +75,12 @@ struct PtuSettled {
 };
 struct VerdictReady {
   bool is_target = false;
+  // Not the target, but a consistent geometry short of the threshold (verify::Verdict::near_miss):
+  // quad holds that outline, and the search may give it a second look (SearchParams::second_look).
+  bool near_miss = false;
   int inliers = 0;
   int attempts = 0;                   // SIFT runs made (n3 for this candidate)
-  std::array<cv::Point2f, 4> quad{};  // target outline in telephoto pixels (when is_target)
+  std::array<cv::Point2f, 4> quad{};  // outline in telephoto pixels (when is_target or near_miss)
   double compute_ms = 0;              // measured
 };
 struct BaseRotated {
@@ -116,6 +120,9 @@ struct StopPtu {};
 struct Verify {
   int attempts = 10;
   std::optional<cv::Rect> hint;
+  // The second look at a near miss (the telephoto re-centred on its outline): affine-simulated
+  // verification (verify::Verifier::verifyAffine) of the hinted region.
+  bool affine = false;
 };  // on fresh telephoto frames
 struct RotateBase {
   double heading_deg = 0;
@@ -138,6 +145,10 @@ struct Fixation {
   int attempts = 0;
   std::array<cv::Point2f, 4> quad{};          // verified outline in telephoto pixels (when is_target)
   std::array<double, 3> cm_weights{1, 1, 1};  // w_CM-I, w_CM-C, w_CM-O when fixated
+  // A near miss looked at again: the telephoto re-centred on its outline (pan_tilt is then the
+  // second pose) and verified with affine simulation; first_inliers is the first look's count.
+  bool second_look = false;
+  int first_inliers = 0;
   cv::Point2f quadCentre() const { return (quad[0] + quad[1] + quad[2] + quad[3]) * 0.25f; }
 };
 
@@ -172,11 +183,14 @@ struct SearchStats {
   int recombinations = 0;  // n1: re-combinations after weight updates
   int sift_runs = 0;       // sum of n3 over candidates
   int views_searched = 0;  // views begun and finished, over both passes
-  int passes = 0;          // passes begun over the views (up to 5, docs/model.md)
+  int passes = 0;          // passes begun over the views: the lap, then the return and coverage (up to 3)
   int tiles = 0;           // fixations of the coverage pass
   int cue_fixations = 0;   // fixations of the cue pass
   int exemplars = 0;       // in-room exemplars taken from verified targets
   int rotations = 0;
+  int returns = 0;        // view visits after the first lap (planned returns: deferred candidates, tiles)
+  int second_looks = 0;   // near misses re-centred and verified again
+  int tiles_planned = 0;  // the coverage plan's tiles (made once, when the coverage pass begins)
   int faults = 0;
   double compute_s = 0;    // measured computation (saliency + verification)
   double saccade_s = 0;    // PTU motion
@@ -210,6 +224,11 @@ class SearchMachine {
   std::string lastFault() const;
   // What the telephoto has seen so far (directions covered, for reports and tests).
   const CoverageMap& coverage() const;
+  // Per view: the share of its tile cells the telephoto has seen whole (0..1), for the result's
+  // report of what was covered and what was not.
+  std::vector<double> coveredShares() const;
+  // The coverage plan's tiles not fixated (yet), over all views.
+  int tilesLeft() const;
 
  private:
   struct Impl;

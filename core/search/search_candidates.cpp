@@ -39,10 +39,7 @@ double SearchMachine::Impl::evidenceOf(const attention::Candidate& c) const {
 
 // ---- Candidates ----
 void SearchMachine::Impl::nextCandidate(std::vector<Action>& out) {
-  if (budgetSpent()) {
-    finish(EndReason::BudgetSpent, out);
-    return;
-  }
+  if (endIfSpent(out)) return;
   switch (pass) {
     case Pass::Evidence:
     case Pass::WeakEvidence:
@@ -54,7 +51,7 @@ void SearchMachine::Impl::nextCandidate(std::vector<Action>& out) {
         aimAt(c, out);
         return;
       }
-      viewDone(out);
+      passDone(out);
       return;
     case Pass::Cues: {
       cv::Point p;
@@ -64,7 +61,7 @@ void SearchMachine::Impl::nextCandidate(std::vector<Action>& out) {
         aimAt(cueCandidate(p, v), out);
         return;
       }
-      viewDone(out);
+      passDone(out);
       return;
     }
     case Pass::Coverage:
@@ -81,7 +78,7 @@ void SearchMachine::Impl::nextCandidate(std::vector<Action>& out) {
       // Sec. 3.1: a band that yielded no target hands over to the next, lower one; once a
       // target was found, the lower bands are less salient than it under the adapted weights.
       if (found_in_pass || band + 1 >= object_map.numBands() || !params.attention.lower_bands) {
-        viewDone(out);
+        passDone(out);
         return;
       }
       ++band;
@@ -145,14 +142,11 @@ void SearchMachine::Impl::aimAt(const attention::Candidate& c, std::vector<Actio
 }
 
 // ---- The coverage pass (and B0T0K0): telephoto tiles over what was never seen ----
-// The tiles of the current view still worth a fixation, ordered by the prior: with maps, the
-// strongest cue (sample evidence, appearance, exemplars) and, less, the saliency inside the
-// tile's box; B0T0K0 has none and scans in raster order.
-void SearchMachine::Impl::buildTiles() {
-  tiles = coverage.needed(heading);
-  next_tile = 0;
-  if (!maps || maps->saliency.empty() || !attention::usesSaliency(request.strategy)) return;
+// The coverage prior of the current view: the strongest cue (sample evidence, appearance,
+// exemplars) and, less, the saliency; what the view's fixations explained is cleared.
+cv::Mat SearchMachine::Impl::priorMap() const {
   cv::Mat prior;
+  if (!maps || maps->saliency.empty() || !attention::usesSaliency(request.strategy)) return prior;
   double smax = 0;
   cv::minMaxLoc(maps->saliency, nullptr, &smax);
   maps->saliency.convertTo(prior, CV_32F, smax > 0 && std::isfinite(smax) ? 0.25 / smax : 0.0);
@@ -162,28 +156,82 @@ void SearchMachine::Impl::buildTiles() {
     cv::min(evidence * (1.0 / params.evidence_full), 1.0, e);
     prior += e;
   }
+  // What a fixation already looked at is no reason to look near it again.
+  if (object_map.inhibition().size() == prior.size()) prior.setTo(0, object_map.inhibition());
+  return prior;
+}
+
+void SearchMachine::Impl::keepPrior() {
+  cv::Mat p = priorMap();
+  if (!p.empty()) view_prior[static_cast<std::size_t>(view)] = p;
+}
+
+// The plan of the coverage pass, made once when it begins: for every view, the tiles still worth
+// a fixation. Within a view the likely tiles (a prior of at least half the view's best, from cue
+// scores, sample evidence and saliency) go first, most likely first; the rest follow row by row,
+// alternating direction (a short path for the pan-tilt unit), from the row of the last likely one.
+void SearchMachine::Impl::planCoverage() {
+  stats.tiles_planned = 0;
   const geometry::Pose left_inv = rig.left_in_head.inverse();
   const double half_az = kin.telephoto.horizontalFovDeg() * (1.0 - params.coverage.target_fraction) / 2;
   const double half_el = kin.telephoto.verticalFovDeg() * (1.0 - params.coverage.target_fraction) / 2;
-  for (auto& t : tiles) {
-    // The tile's box in the wide image, from two opposite corners' projections.
-    std::vector<cv::Point> corners;
-    for (int k = 0; k < 4; ++k) {
-      const Eigen::Vector3d d = geometry::directionFromAzEl(t.head_dir.azimuth_deg + ((k & 1) ? half_az : -half_az),
-                                                            t.head_dir.elevation_deg + ((k & 2) ? half_el : -half_el));
-      if (auto px = rig.intrinsics.project(left_inv * (d * 100.0))) {
-        const cv::Point2d m = attention::inputToMap({px->x(), px->y()}, maps->scaleX(), maps->scaleY());
-        corners.emplace_back(static_cast<int>(std::lround(m.x)), static_cast<int>(std::lround(m.y)));
+  const double sy = 2 * half_el;
+  for (std::size_t v = 0; v < request.views.size(); ++v) {
+    std::vector<Tile> ts = coverage.needed(request.views[v]);
+    const cv::Mat& prior = view_prior[v];
+    double best = 0;
+    if (!prior.empty()) {
+      // Maps of the view's last visit: the saliency map's input is the wide image.
+      const double kx = static_cast<double>(prior.cols) / rig.intrinsics.width;
+      const double ky = static_cast<double>(prior.rows) / rig.intrinsics.height;
+      for (auto& t : ts) {
+        std::vector<cv::Point> corners;
+        for (int k = 0; k < 4; ++k) {
+          const Eigen::Vector3d d =
+              geometry::directionFromAzEl(t.head_dir.azimuth_deg + ((k & 1) ? half_az : -half_az),
+                                          t.head_dir.elevation_deg + ((k & 2) ? half_el : -half_el));
+          if (auto px = rig.intrinsics.project(left_inv * (d * 100.0))) {
+            corners.emplace_back(static_cast<int>(std::lround(px->x() * kx)),
+                                 static_cast<int>(std::lround(px->y() * ky)));
+          }
+        }
+        if (corners.empty()) continue;
+        const cv::Rect box = (cv::boundingRect(corners) + cv::Size(1, 1)) & cv::Rect({0, 0}, prior.size());
+        if (box.area() == 0) continue;
+        cv::minMaxLoc(prior(box), nullptr, &t.prior);
+        best = std::max(best, t.prior);
       }
     }
-    if (corners.empty()) continue;
-    const cv::Rect box = (cv::boundingRect(corners) + cv::Size(1, 1)) & cv::Rect({0, 0}, prior.size());
-    if (box.area() == 0) continue;
-    double best = 0;
-    cv::minMaxLoc(prior(box), nullptr, &best);
-    t.prior = best;
+    std::vector<Tile> likely, rest;
+    for (const auto& t : ts) (best > 0 && t.prior >= 0.5 * best ? likely : rest).push_back(t);
+    std::stable_sort(likely.begin(), likely.end(), [](const Tile& a, const Tile& b) { return a.prior > b.prior; });
+    // Rows from the top (raster order), each row reversed after the one before.
+    auto row = [&](const Tile& t) { return static_cast<int>(std::lround(t.head_dir.elevation_deg / sy * 4)); };
+    std::stable_sort(rest.begin(), rest.end(), [&](const Tile& a, const Tile& b) {
+      if (row(a) != row(b)) return row(a) > row(b);
+      return a.head_dir.azimuth_deg < b.head_dir.azimuth_deg;
+    });
+    std::vector<Tile> path = likely;
+    bool reverse = false;
+    for (std::size_t i = 0; i < rest.size();) {
+      std::size_t j = i;
+      while (j < rest.size() && std::abs(rest[j].head_dir.elevation_deg - rest[i].head_dir.elevation_deg) < sy / 4) ++j;
+      if (reverse)
+        std::reverse(rest.begin() + static_cast<std::ptrdiff_t>(i), rest.begin() + static_cast<std::ptrdiff_t>(j));
+      path.insert(path.end(), rest.begin() + static_cast<std::ptrdiff_t>(i),
+                  rest.begin() + static_cast<std::ptrdiff_t>(j));
+      reverse = !reverse;
+      i = j;
+    }
+    stats.tiles_planned += static_cast<int>(path.size());
+    plan[v] = std::move(path);
   }
-  std::stable_sort(tiles.begin(), tiles.end(), [](const Tile& a, const Tile& b) { return a.prior > b.prior; });
+}
+
+// The current view's planned tiles, in the plan's order.
+void SearchMachine::Impl::buildTiles() {
+  tiles = plan[static_cast<std::size_t>(view)];
+  next_tile = 0;
 }
 
 void SearchMachine::Impl::nextTile(std::vector<Action>& out) {

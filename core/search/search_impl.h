@@ -53,14 +53,23 @@ struct SearchMachine::Impl : attention::InhibitionHook {
   std::vector<cv::Mat> view_grey;  // per view: the last left wide image seen there (for exemplars)
   std::vector<double> cue_left;    // per view: the strongest cue no fixation explained yet
 
-  // The passes of this search, in order (Pass), and where we are.
-  std::vector<Pass> passes;
-  std::size_t pass_index = 0;
+  // The visits of the views (docs/model.md, "One lap"): the lap, the return (when the lap leaves
+  // passes for it) and the coverage pass, each a list of the passes run in a view, one after the
+  // other, before the base turns. The lap visits the views once each in the request's order; the
+  // later visits go on a route that turns least from where the head is.
+  std::vector<std::vector<Pass>> visits;
+  std::size_t visit = 0;      // index into visits
+  std::size_t visit_pos = 0;  // the pass within visits[visit]
   Pass pass = Pass::Candidates;
-  std::vector<int> order;  // view indices of this pass, in visiting order
+  std::vector<int> order;  // view indices of this visit, in visiting order
   std::size_t order_pos = 0;
   std::vector<double> leftover;  // per view: the most votes left unexplained when it was last done
   bool coverage_done = false;    // the coverage pass visited every view it had to
+  // Per view: the coverage prior (map size, CV_32F; what the view's last visit left of saliency,
+  // evidence and cues), kept for the coverage plan, which is made once for every view.
+  std::vector<cv::Mat> view_prior;
+  std::vector<std::vector<Tile>> plan;  // per view: the coverage plan's tiles, in visiting order
+  std::vector<bool> candidates_done;    // per view: its plain candidate pass was searched
 
   int view = 0;
   int band = 0;
@@ -78,6 +87,12 @@ struct SearchMachine::Impl : attention::InhibitionHook {
   CoverageMap coverage;
   std::vector<Tile> tiles;
   std::size_t next_tile = 0;
+
+  // A near miss's second look in flight: the first look's verdict (its time and SIFT runs are
+  // counted when it arrives; the fixation is counted once, with the second verdict).
+  bool second_look_pending = false;
+  int first_look_inliers = 0;
+  std::optional<cv::Rect> second_look_hint;  // the outline's box once re-centred (telephoto pixels)
 
   struct Inhibited {
     geometry::AzEl dir;
@@ -132,10 +147,20 @@ struct SearchMachine::Impl : attention::InhibitionHook {
   }
 
   int budget() const { return request.max_fixations >= 0 ? request.max_fixations : params.max_fixations; }
-  bool budgetSpent() const {
-    return (budget() > 0 && stats.fixations >= budget()) ||
-           (params.max_modelled_s > 0 && stats.modeledTimeS() >= params.max_modelled_s);
+  // The budget that is spent (BudgetSpent: fixations, TimeBudget: robot time), else None.
+  EndReason budgetSpent() const {
+    if (budget() > 0 && stats.fixations >= budget()) return EndReason::BudgetSpent;
+    if (params.max_time_s > 0 && stats.modeledTimeS() >= params.max_time_s) return EndReason::TimeBudget;
+    return EndReason::None;
   }
+  // Ends the search when a budget is spent; true then.
+  bool endIfSpent(std::vector<Action>& out) {
+    const EndReason r = budgetSpent();
+    if (r == EndReason::None) return false;
+    finish(r, out, budgetMessage(r));
+    return true;
+  }
+  std::string budgetMessage(EndReason r) const;
 
   bool useEvidence() const { return params.sample_evidence && attention::usesTopDown(request.strategy); }
   bool useCues() const { return useEvidence() && params.cues; }
@@ -143,10 +168,19 @@ struct SearchMachine::Impl : attention::InhibitionHook {
   // ---- Start, views and passes (search.cpp) ----
   void start(const SearchRequest& req, std::vector<Action>& out);
   void beginView(double rotated_to, double rotate_s, std::vector<Action>& out);
+  // The current pass has nothing more in this view: the visit's next pass here, else viewDone().
+  void passDone(std::vector<Action>& out);
+  bool nothingFor(Pass p) const;  // the current view gives pass p nothing to look at
   void viewDone(std::vector<Action>& out);
-  // Targets are missing after a pass: the next pass that has views to visit, or false when none
-  // has.
-  bool nextPass();
+  // Targets are missing after the lap or the return: the next visit that has views to go to, or
+  // false when none has.
+  bool nextVisit();
+  // The views in an order that turns the base least from the heading it has (each once).
+  std::vector<int> leastTurnRoute(const std::vector<int>& views) const;
+  // The coverage plan, made once: every view's needed tiles, ordered within a view.
+  void planCoverage();
+  cv::Mat priorMap() const;  // the current view's coverage prior (map size)
+  void keepPrior();          // stores priorMap() as the view's
   void mapsReady(const MapsReady& m, std::vector<Action>& out);
 
   // The evidence passes offer only candidates the sample's features vote for.
@@ -177,6 +211,9 @@ struct SearchMachine::Impl : attention::InhibitionHook {
   void takeExemplar(const std::vector<cv::Point2f>& poly);
 
   // ---- Saccade, stabilisation (search.cpp), verification and adaptation (search_verdict.cpp) ----
+  // A near miss: re-centre the telephoto on its outline for the second look; false when the
+  // outline cannot be aimed at.
+  bool secondLook(const VerdictReady& v, std::vector<Action>& out);
   void arrived(const PtuArrived& a, std::vector<Action>& out);
   void settled(const PtuSettled& s, std::vector<Action>& out);
   std::vector<cv::Point2f> quadInWide(const std::array<cv::Point2f, 4>& quad) const;

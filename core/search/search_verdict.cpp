@@ -34,9 +34,49 @@ std::vector<cv::Point2f> SearchMachine::Impl::quadInWide(const std::array<cv::Po
   return poly;
 }
 
+// A near miss: the telephoto turns to centre the outline, whose box is then verified with affine
+// simulation (docs/model.md, "Second look"). The first look's frame counts as seen.
+bool SearchMachine::Impl::secondLook(const VerdictReady& v, std::vector<Action>& out) {
+  const cv::Point2f centre = (v.quad[0] + v.quad[1] + v.quad[2] + v.quad[3]) * 0.25f;
+  const cv::Rect2f box = cv::boundingRect(std::vector<cv::Point2f>(v.quad.begin(), v.quad.end()));
+  const geometry::Intrinsics& t = kin.telephoto;
+  if (!(std::isfinite(centre.x) && std::isfinite(centre.y)) || box.width < 4 || box.height < 4) return false;
+  const double dist = current.distance_m.value_or(params.default_distance_m);
+  const geometry::Pose tele = kin.forward(current.pan_tilt);
+  const Eigen::Vector3d ray = tele.linear() * t.pixelToRay({centre.x, centre.y}).normalized();
+  const Eigen::Vector3d p = tele.translation() + ray * dist;
+  geometry::PanTilt pt;
+  if (auto ik = kin.inverse(p)) {
+    pt = kin.clamp(*ik);
+  } else {
+    pt = kin.clamp(kin.inverseDirection(p));
+  }
+  coverage.markFixation(current.pan_tilt, heading, dist);
+  // Once centred, the outline's box lies about the frame's centre (the frame when larger).
+  const int w = static_cast<int>(std::min<double>(box.width, t.width));
+  const int h = static_cast<int>(std::min<double>(box.height, t.height));
+  second_look_hint = cv::Rect(static_cast<int>(t.cx - w / 2.0), static_cast<int>(t.cy - h / 2.0), w, h) &
+                     cv::Rect(0, 0, t.width, t.height);
+  if (second_look_hint->area() >= t.width * t.height * 0.9) second_look_hint.reset();
+  second_look_pending = true;
+  first_look_inliers = v.inliers;
+  aim_point = p;
+  ++stats.second_looks;
+  setState(State::Saccading, out);
+  out.emplace_back(MovePtu{pt, params.stabilisation_s});
+  return true;
+}
+
 void SearchMachine::Impl::verdict(const VerdictReady& v, std::vector<Action>& out) {
   stats.sift_runs += v.attempts;
   stats.compute_s += v.compute_ms / 1000.0;
+  if (second_look_pending) {
+    second_look_pending = false;
+    current.second_look = true;
+    current.first_inliers = first_look_inliers;
+  } else if (!v.is_target && v.near_miss && params.second_look && secondLook(v, out)) {
+    return;
+  }
   ++stats.fixations;
   current.is_target = v.is_target;
   current.inliers = v.inliers;

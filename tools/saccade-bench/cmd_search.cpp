@@ -35,6 +35,9 @@ struct CommonOptions {
   int attempts = 10;
   int early_negative = 0;
   int max_fixations = -1;
+  double max_time_s = -1;  // < 0: the configured search.max_time_s
+  std::string lap;         // "": the configured search.lap
+  bool no_second_look = false;
   int threads = 2;
   bool contrast_contributions = false;
   bool no_evidence = false;
@@ -59,6 +62,11 @@ void addCommon(CLI::App& sub, CommonOptions& o) {
                  "stop retrying after a sharp frame with fewer ratio-test matches than this (0: never)")
       ->check(CLI::Range(0, 1000));
   sub.add_option("--max-fixations", o.max_fixations, "fixation budget (-1: none)");
+  sub.add_option("--max-time-s", o.max_time_s, "robot-time budget, modelled s (search.max_time_s; 0: none)")
+      ->check(CLI::Range(0.0, 1e6));
+  sub.add_option("--lap", o.lap, "search.lap: the passes of the first visit of each view (docs/model.md, \"One lap\")")
+      ->check(CLI::IsMember({"evidence", "cues", "all"}));
+  sub.add_flag("--no-second-look", o.no_second_look, "search.second_look false: a near miss is a miss");
   sub.add_option("--threads", o.threads, "OpenCV threads for the verifier")->check(CLI::Range(1, 64));
   sub.add_option("--kalman-p0", o.kalman_p0, "initial Kalman covariance for every group (default: configured)");
   sub.add_option("--max-candidates", o.max_candidates, "candidates per band (default: configured)");
@@ -100,6 +108,13 @@ RunOptions makeOptions(const CommonOptions& c, Strategy s, const std::string& ou
   cfg.verify.params.max_attempts = c.attempts;
   cfg.verify.params.early_negative_matches = c.early_negative;
   if (c.max_fixations > 0) cfg.search.params.max_fixations = c.max_fixations;
+  if (c.max_time_s >= 0) cfg.search.params.max_time_s = c.max_time_s;
+  if (!c.lap.empty()) {
+    cfg.search.params.lap = c.lap == "all"    ? search::LapPasses::All
+                            : c.lap == "cues" ? search::LapPasses::Cues
+                                              : search::LapPasses::Evidence;
+  }
+  if (c.no_second_look) cfg.search.params.second_look = false;
   cfg.search.params.contrast_contributions = c.contrast_contributions;
   cfg.search.params.sample_evidence = !c.no_evidence;
   cfg.search.params.cues = !c.no_evidence && !c.no_cues;
@@ -169,6 +184,10 @@ double paperTimeS(const RunResult& r) {
   return 6.0 + 0.033 * (r.saliency_maps + r.sift_runs) + 1.0 * r.fixations + 5.0 * (r.stats.rotations + 1);
 }
 
+// The physical limit of a search for M targets (issue 26): one lap at the base's 18 deg/s, 20 s,
+// and 1.4 s a target for its saccade and the stabilisation.
+double lapLimitS(int targets) { return 20.0 + 1.4 * targets; }
+
 nlohmann::json toJson(const RunResult& r) {
   nlohmann::json j;
   j["scene"] = r.scene;
@@ -191,6 +210,10 @@ nlohmann::json toJson(const RunResult& r) {
                {"stabilise_s", r.stats.stabilise_s},
                {"rotate_s", r.stats.rotate_s}};
   j["views_searched"] = r.stats.views_searched;
+  j["returns"] = r.stats.returns;
+  j["second_looks"] = r.stats.second_looks;
+  j["tiles_planned"] = r.stats.tiles_planned;
+  j["limit_ratio"] = r.modeled_time_s / lapLimitS(r.targets);
   j["end_reason"] = r.end_reason;
   j["wall_s"] = r.wall_s;
   nlohmann::json fx = nlohmann::json::array();
@@ -206,6 +229,8 @@ nlohmann::json toJson(const RunResult& r) {
                   {"duplicate", f.fixation.duplicate},
                   {"inliers", f.fixation.inliers},
                   {"attempts", f.fixation.attempts},
+                  {"second_look", f.fixation.second_look},
+                  {"first_inliers", f.fixation.first_inliers},
                   {"truth_target", f.truth_target},
                   {"cm_weights", f.fixation.cm_weights}});
   }
@@ -230,11 +255,12 @@ void printFixation(const FixationRecord& r) {
 void printSummary(const RunResult& r) {
   std::printf(
       "summary: scene %s  strategy %s  found %d/%d  false positives %d  fixations %d  saliency maps %d"
-      "  SIFT runs %d  modeled time %.1f s (compute %.1f, saccades %.1f, stabilisation %.1f, rotation %.1f)"
-      "  end %s  wall %.1f s\n",
+      "  SIFT runs %d  modeled time %.1f s (compute %.1f, saccades %.1f, stabilisation %.1f, rotation %.1f;"
+      " %.2f x the lap limit)  views %d (%d returns)  tiles %d of %d planned  second looks %d  end %s  wall %.1f s\n",
       r.scene.c_str(), r.strategy.c_str(), r.found, r.targets, r.false_positives, r.fixations, r.saliency_maps,
       r.sift_runs, r.modeled_time_s, r.stats.compute_s, r.stats.saccade_s, r.stats.stabilise_s, r.stats.rotate_s,
-      r.end_reason.c_str(), r.wall_s);
+      r.modeled_time_s / lapLimitS(r.targets), r.stats.views_searched, r.stats.returns, r.stats.tiles,
+      r.stats.tiles_planned, r.stats.second_looks, r.end_reason.c_str(), r.wall_s);
   for (const auto& p : r.pictures) std::printf("wrote %s\n", p.c_str());
 }
 
@@ -308,6 +334,10 @@ struct Cell {
   double per_target = 0;  // fixations per found target, mean over scenes with a find
   double time_s = 0;      // modeled, mean
   double paper_s = 0;     // Tab. 2's model, mean
+  // Robot time against the physical limit of a search (issue 26): one lap of the room at the
+  // base's 18 deg/s (20 s) plus 1.4 s a target for its saccade and stabilisation.
+  std::vector<double> limit_ratios;
+  double max_time_s = 0;
   int runs = 0;
   int found = 0, targets = 0, false_positives = 0;
 };
@@ -369,6 +399,8 @@ void recordRun(const RunResult& r, Cell& c, int& with_find, std::string& cellTex
   c.fixations += r.fixations;
   c.time_s += r.modeled_time_s;
   c.paper_s += paperTimeS(r);
+  c.limit_ratios.push_back(r.modeled_time_s / lapLimitS(r.targets));
+  c.max_time_s = std::max(c.max_time_s, r.modeled_time_s);
   c.found += r.found;
   c.targets += r.targets;
   c.false_positives += r.false_positives;
@@ -387,6 +419,13 @@ void recordRun(const RunResult& r, Cell& c, int& with_find, std::string& cellTex
 }
 
 // A strategy's sums over its runs become means (per_target over the runs with a find).
+double medianRatio(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
+}
+
 void averageCell(Cell& c, int with_find) {
   if (c.runs) {
     c.detection /= c.runs;
@@ -413,6 +452,8 @@ void printExperiment(bool json, const nlohmann::json& runs, const std::vector<st
                        {"fixations_per_target", cells[i].per_target},
                        {"modeled_time_s_mean", cells[i].time_s},
                        {"paper_time_s_mean", cells[i].paper_s},
+                       {"limit_ratio_median", medianRatio(cells[i].limit_ratios)},
+                       {"modeled_time_s_max", cells[i].max_time_s},
                        {"found", cells[i].found},
                        {"targets", cells[i].targets},
                        {"false_positives", cells[i].false_positives},
@@ -423,12 +464,13 @@ void printExperiment(bool json, const nlohmann::json& runs, const std::vector<st
   } else {
     std::printf(
         "| strategy | found | detection rate | false | fixations (mean) | fixations per found target |"
-        " modeled time s (mean) | Tab. 2 time s (mean) |\n");
-    std::printf("|---|---|---|---|---|---|---|---|\n");
+        " modeled time s (mean) | time / lap limit (median) | modeled time s (max) | Tab. 2 time s (mean) |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
     for (std::size_t i = 0; i < cells.size(); ++i) {
-      std::printf("| %s | %d/%d | %.2f | %d | %.1f | %.2f | %.1f | %.1f |\n", names[i].c_str(), cells[i].found,
-                  cells[i].targets, cells[i].detection, cells[i].false_positives, cells[i].fixations,
-                  cells[i].per_target, cells[i].time_s, cells[i].paper_s);
+      std::printf("| %s | %d/%d | %.2f | %d | %.1f | %.2f | %.1f | %.2f | %.1f | %.1f |\n", names[i].c_str(),
+                  cells[i].found, cells[i].targets, cells[i].detection, cells[i].false_positives, cells[i].fixations,
+                  cells[i].per_target, cells[i].time_s, medianRatio(cells[i].limit_ratios), cells[i].max_time_s,
+                  cells[i].paper_s);
     }
     std::printf("\n| scene (found / M, fixations) |");
     for (const auto& n : names) std::printf(" %s |", n.c_str());

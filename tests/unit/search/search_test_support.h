@@ -107,7 +107,9 @@ struct Harness {
     const auto* ver = find<Verify>(a);
     EXPECT_NE(ver, nullptr);
     if (ver) {
-      EXPECT_EQ(ver->attempts, 10);
+      // A candidate's attempts (sec. 4.1), or a coverage tile's.
+      EXPECT_TRUE(ver->attempts == m.params().verify_attempts || ver->attempts == m.params().coverage.verify_attempts)
+          << ver->attempts;
     }
     return send(v);
   }

@@ -16,6 +16,14 @@ const geometry::PanTiltKinematics kKin{};
 
 CoverageMap fresh(CoverageParams p = {}) { return CoverageMap(p, kRig, kKin); }
 
+// Tiles that overlap by half the field, so that a target of half the field lies wholly inside one.
+CoverageParams halfField() {
+  CoverageParams p;
+  p.target_fraction = 0.5;
+  p.ptu_accuracy_deg = 0;
+  return p;
+}
+
 // Fixates every tile of a view.
 void coverView(CoverageMap& m, double heading) {
   for (const auto& t : m.tiles(heading)) m.markFixation(m.aim(t.head_dir, 3.0), heading, 3.0);
@@ -41,9 +49,10 @@ bool wholeInFrame(const geometry::PanTilt& pt, double az, double el, double w, d
 }  // namespace
 
 TEST(CoverageMap, AFreshMapNeedsEveryTile) {
-  CoverageMap m = fresh();
+  CoverageMap m = fresh(halfField());
   const auto tiles = m.tiles(0);
   EXPECT_GT(tiles.size(), 200u);
+  EXPECT_EQ(fresh().needed(0).size(), fresh().tiles(0).size());
   EXPECT_EQ(m.needed(0).size(), tiles.size());
   EXPECT_DOUBLE_EQ(m.coveredShare(0), 0.0);
   for (const auto& t : tiles) EXPECT_DOUBLE_EQ(t.uncovered, 1.0);
@@ -68,7 +77,7 @@ TEST(CoverageMap, CoveringAViewLeavesTheOthersOpenAcrossRotations) {
 }
 
 TEST(CoverageMap, OneFixationCoversItsShrunkFrameOnly) {
-  CoverageMap m = fresh();
+  CoverageMap m = fresh(halfField());
   m.markFixation(m.aim({0, 0}, 3.0), 0, 3.0);
   // Target centres up to a quarter field (3 x 2.25 deg) off the axis were seen whole; beyond, not.
   EXPECT_TRUE(m.covered({0, 0}));
@@ -83,7 +92,7 @@ TEST(CoverageMap, AStraddlingTargetLiesWhollyInsideOneTile) {
   // Plates of half the telephoto field across (6 x 4.5 degrees: 0.31 x 0.24 m at 3 m), anywhere in
   // the central part of the view, on a 0.7-degree grid that puts many of them across tile borders:
   // each lies wholly inside the frame of at least one tile of the view.
-  const CoverageMap m = fresh();
+  const CoverageMap m = fresh(halfField());
   const auto tiles = m.tiles(0);
   const double d = 3.0;
   const double w = 2 * d * std::tan(0.5 * kKin.telephoto.horizontalFovDeg() * 0.5 * M_PI / 180) * 0.9;
@@ -105,6 +114,44 @@ TEST(CoverageMap, AStraddlingTargetLiesWhollyInsideOneTile) {
   }
   EXPECT_GT(tried, 5000);
   EXPECT_GT(straddling, tried / 2);
+}
+
+TEST(CoverageMap, AbuttingTilesLeaveNoDirectionUnseenDespiteThePtusAimingError) {
+  // The default tiles: the telephoto field less twice the PTU's aiming error apart. Every
+  // direction of the central view lies inside some tile's frame even when the PTU misses the
+  // tile's pose by its accuracy in pan and tilt, either way; and there are at most a quarter
+  // more tiles than the fewest frames that could cover the wide field.
+  const CoverageParams p;
+  const CoverageMap m = fresh(p);
+  const auto tiles = m.tiles(0);
+  const double minimum = kRig.intrinsics.horizontalFovDeg() * kRig.intrinsics.verticalFovDeg() /
+                         (kKin.telephoto.horizontalFovDeg() * kKin.telephoto.verticalFovDeg());
+  EXPECT_LE(static_cast<double>(tiles.size()), 1.25 * minimum) << tiles.size() << " tiles, minimum " << minimum;
+  const double d = 3.0, a = p.ptu_accuracy_deg;
+  int tried = 0;
+  for (double az = -36; az <= 36; az += 0.9) {
+    for (double el = -28; el <= 28; el += 0.9) {
+      const Eigen::Vector3d pt_head = geometry::directionFromAzEl(az, el) * d;
+      bool seen = false;
+      for (const auto& t : tiles) {
+        const geometry::PanTilt aim = m.aim(t.head_dir, d);
+        bool always = true;
+        for (int k = 0; k < 4 && always; ++k) {
+          const geometry::PanTilt off{aim.pan_deg + ((k & 1) ? a : -a), aim.tilt_deg + ((k & 2) ? a : -a)};
+          const auto px = kKin.projectToTelephoto(off, pt_head);
+          always = px && px->x() >= 0 && px->y() >= 0 && px->x() <= kKin.telephoto.width - 1 &&
+                   px->y() <= kKin.telephoto.height - 1;
+        }
+        if (always) {
+          seen = true;
+          break;
+        }
+      }
+      ++tried;
+      EXPECT_TRUE(seen) << "direction az " << az << " el " << el << " falls between the tiles";
+    }
+  }
+  EXPECT_GT(tried, 4000);
 }
 
 TEST(CoverageMap, TheOldTenPercentOverlapMissesStraddlingTargets) {

@@ -306,13 +306,13 @@ TEST(SearchMachine, ExhaustiveScanCoversTheViewWithTiles) {
     EXPECT_EQ(h.m.fixations().back().pass, Pass::Coverage);
     ++n;
   }
-  // The coverage pass alone, in raster order: 90 x 73.7 degrees in steps of half the 12 x 9
-  // degree telephoto field, 15 x 17 tiles less the corners outside the wide image, all distinct.
+  // The coverage pass alone: 90 x 73.7 degrees in steps of the 12 x 9 degree telephoto field less
+  // twice the PTU's aiming error, 8 x 9 tiles less the corners outside the wide image, all distinct.
   EXPECT_EQ(h.m.endReason(), EndReason::RoomCovered);
   const CoverageMap fresh(CoverageParams{}, geometry::StereoRig{}, geometry::PanTiltKinematics{});
   const std::size_t tiles = fresh.tiles(0).size();
-  EXPECT_GT(tiles, 200u);
-  EXPECT_LE(tiles, 255u);
+  EXPECT_GT(tiles, 60u);
+  EXPECT_LE(tiles, 72u);
   EXPECT_EQ(static_cast<std::size_t>(n), tiles);
   EXPECT_EQ(poses.size(), tiles);
   EXPECT_GE(h.m.coverage().coveredShare(0), 0.97);
@@ -321,8 +321,8 @@ TEST(SearchMachine, ExhaustiveScanCoversTheViewWithTiles) {
     pan_min = std::min(pan_min, pan);
     pan_max = std::max(pan_max, pan);
   }
-  EXPECT_NEAR(pan_min / 10.0, -42, 1);
-  EXPECT_NEAR(pan_max / 10.0, 42, 1);
+  EXPECT_NEAR(pan_min / 10.0, -39.4, 1);  // half a step in from the field's edge
+  EXPECT_NEAR(pan_max / 10.0, 39.4, 1);
 }
 
 TEST(SearchMachine, DeterministicForTheSameEvents) {

@@ -39,7 +39,7 @@ TEST(SearchMachineCoverage, TheCoveragePassFollowsTheCandidatesUntilTheRoomIsCov
   // The candidates covered some of the view: fewer tiles than a fresh view has.
   const CoverageMap fresh(CoverageParams{}, geometry::StereoRig{}, geometry::PanTiltKinematics{});
   EXPECT_LT(static_cast<std::size_t>(tiles), fresh.tiles(0).size());
-  EXPECT_GT(tiles, 150);
+  EXPECT_GT(tiles, 40);
 }
 
 TEST(SearchMachineCoverage, TilesAreOrderedByThePrior) {
@@ -80,7 +80,7 @@ TEST(SearchMachineCoverage, TilesAreOrderedByThePrior) {
 TEST(SearchMachineCoverage, AModelledTimeBudgetEndsTheSearch) {
   SearchParams p = params();
   p.complete = true;
-  p.max_modelled_s = 12;
+  p.max_time_s = 12;
   Harness h{SearchMachine(p, geometry::StereoRig{}, geometry::PanTiltKinematics{})};
   h.startTo(request(1, attention::Strategy::B1T0K0, {0}));
   int guard = 0;
@@ -91,7 +91,7 @@ TEST(SearchMachineCoverage, AModelledTimeBudgetEndsTheSearch) {
       break;
     }
   }
-  EXPECT_EQ(h.m.endReason(), EndReason::BudgetSpent);
+  EXPECT_EQ(h.m.endReason(), EndReason::TimeBudget);
   EXPECT_GE(h.m.stats().modeledTimeS(), 12);
   // At most one fixation (0.3 s saccade, 1 s wait, 5 ms SIFT) or one turn (5 s) past the budget.
   EXPECT_LT(h.m.stats().modeledTimeS(), 12 + 5.1);

@@ -75,10 +75,16 @@ TEST(SearchMachineEvidence, TheVotesAFoundTargetExplainsAreCleared) {
   const bool order31 = near(f[0].wide_px, squareCentre(3), 40) && near(f[1].wide_px, squareCentre(1), 40);
   EXPECT_TRUE(order13 || order31) << f[0].wide_px << " " << f[1].wide_px;
   EXPECT_FALSE(f[1].duplicate);
-  // The found target's votes are gone: after the miss nothing with votes is left, and the
-  // second pass begins (two targets are still missing).
-  EXPECT_EQ(h.m.state(), State::Rotating);
+  // The found target's votes are gone: after the miss nothing with votes is left, and the lap
+  // goes on in this view with its other passes (two targets are still missing); no fixation of
+  // an evidence pass follows.
   EXPECT_EQ(h.m.stats().fixations, 2);
+  int guard = 0;
+  while (h.m.state() == State::Saccading && guard++ < 100) h.fixate(miss());
+  for (std::size_t i = 2; i < h.m.fixations().size(); ++i) {
+    EXPECT_NE(h.m.fixations()[i].pass, Pass::Evidence);
+    EXPECT_NE(h.m.fixations()[i].pass, Pass::WeakEvidence);
+  }
 }
 
 TEST(SearchMachineEvidence, ALastPassSearchesEveryCandidateWhileTargetsAreMissing) {
@@ -122,10 +128,13 @@ TEST(SearchMachineEvidence, ALastPassSearchesEveryCandidateWhileTargetsAreMissin
   EXPECT_EQ(h.m.stats().views_searched, 4);
 }
 
-TEST(SearchMachineEvidence, WeakVotesAreTriedBeforeTheLastPass) {
+TEST(SearchMachineEvidence, WeakVotesAreTriedInTheSameVisit) {
   // View 2 (heading 90) holds a square with 1.5 votes: under the first pass's gate (3), over the
-  // weak gate (1). After the first pass the second visits only that view, and only that square.
-  Harness h;
+  // weak gate (1). With the weak votes in the lap (search.lap: cues), it is tried right after the
+  // first pass found nothing there, before the base turns on (docs/model.md, "One lap").
+  SearchParams p = params();
+  p.lap = LapPasses::Cues;
+  Harness h{SearchMachine(p, geometry::StereoRig{}, geometry::PanTiltKinematics{})};
   h.send(Start{request(1, attention::Strategy::B1T1K1, {0, 90, 180})});
   h.send(BaseRotated{0, 0});
   h.send(withEvidence(makeMaps(0), {}));
@@ -134,21 +143,15 @@ TEST(SearchMachineEvidence, WeakVotesAreTriedBeforeTheLastPass) {
   MapsReady weak = withEvidence(makeMaps(90, 1), {3}, 1);
   weak.evidence *= 1.5 / 12.0;
   h.send(weak);
-  ASSERT_EQ(h.m.state(), State::Rotating);  // below the first gate: nothing fixated
-  h.send(BaseRotated{180, 5});
-  h.send(withEvidence(makeMaps(180, 2), {}));
-  ASSERT_EQ(h.m.state(), State::Rotating);
-  ASSERT_NE(find<RotateBase>(h.last), nullptr);
-  EXPECT_DOUBLE_EQ(find<RotateBase>(h.last)->heading_deg, 90);  // the second pass: the weak view only
-  h.send(BaseRotated{90, 5});
-  h.send(weak);
-  ASSERT_EQ(h.m.state(), State::Saccading);
+  ASSERT_EQ(h.m.state(), State::Saccading);  // the weak-evidence pass, in the same visit
   h.fixate(hit());
   EXPECT_EQ(h.m.state(), State::Done);
   EXPECT_EQ(h.m.endReason(), EndReason::AllFound);
   EXPECT_EQ(h.m.stats().fixations, 1);
+  EXPECT_EQ(h.m.fixations()[0].pass, Pass::WeakEvidence);
   EXPECT_TRUE(near(h.m.fixations()[0].wide_px, squareCentre(3, 1), 40)) << h.m.fixations()[0].wide_px;
-  EXPECT_EQ(h.m.stats().passes, 2);
+  EXPECT_EQ(h.m.stats().passes, 1);
+  EXPECT_EQ(h.m.stats().rotations, 1);
 }
 
 TEST(SearchMachineEvidence, WithoutEvidenceThereIsOnePass) {
