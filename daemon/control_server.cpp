@@ -228,6 +228,7 @@ void ControlServer::run(Worker& w) {
       }
     }
     drainOutbox();
+    drainLive();
     housekeeping();
   }
 }
@@ -462,6 +463,9 @@ void ControlServer::handleLine(Client& c, std::string_view line) {
     case protocol::Command::Watch:
       c.watching = true;
       answer(c, protocol::okReply(req.id, {{"watching", true}}));
+      return;
+    case protocol::Command::Live:
+      subscribeLive(c, req);
       return;
     default:
       break;

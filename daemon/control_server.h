@@ -18,6 +18,7 @@
 #include "common/result.h"
 #include "config.h"
 #include "counters.h"
+#include "live_stream.h"
 #include "messages.h"
 #include "queues.h"
 #include "unique_fd.h"
@@ -48,6 +49,8 @@ class ControlServer {
   void run(Worker& w);
   // Wakes the loop (after pushing to the outbox). Thread-safe.
   void wake();
+  // The live stream `live` subscribes to (control_live.cpp); call before the thread starts.
+  void setLive(LiveStream* live) { live_ = live; }
 
  private:
   // One reply owed to a client, in the order of its requests: replies are sent only from the
@@ -80,6 +83,13 @@ class ControlServer {
     std::chrono::steady_clock::time_point last;
     std::deque<Slot> slots;
     std::deque<UniqueFd> fds;  // descriptors received (SCM_RIGHTS), claimed by "fd": true requests
+    struct Live {              // `live` (control_live.cpp)
+      bool on = false;
+      std::chrono::steady_clock::duration period{};
+      std::chrono::steady_clock::time_point next{};
+      std::uint64_t seq = 0;  // the last frame sent or dropped
+      std::uint64_t sent = 0, dropped = 0;
+    } live;
   };
   struct Bucket {  // new connections of one uid: a token bucket
     double tokens = 0;
@@ -98,6 +108,8 @@ class ControlServer {
   void finishIfDone(Client& c);
   void drop(std::uint64_t id, const char* why);
   void drainOutbox();
+  void subscribeLive(Client& c, const protocol::Request& req);
+  void drainLive();
   void housekeeping();
   bool privileged(const Client& c) const;
 
@@ -115,6 +127,7 @@ class ControlServer {
   std::map<std::uint64_t, std::unique_ptr<Client>> clients_;
   std::map<uid_t, Bucket> buckets_;
   std::deque<std::uint64_t> doomed_;
+  LiveStream* live_ = nullptr;
 };
 
 }  // namespace saccade::daemon

@@ -70,7 +70,18 @@ void Controller::run(Worker& w) {
     if (pending_ && pending_->prepared.wait_for(std::chrono::seconds(0)) == std::future_status::ready) finishStart();
     if (engine_ && !halted()) engine_->poll();
     writeMetrics();
+    offerLive();
   }
+}
+
+// The live stream: copies only (tens of microseconds); the encoding is the live thread's.
+void Controller::offerLive() {
+  if (!live_ || !engine_ || !live_->due(std::chrono::steady_clock::now())) return;
+  LiveFrame f;
+  if (!engine_->liveFrame(f)) return;
+  f.meta["state"] = state_;
+  f.meta["detail"] = state_detail_;
+  live_->offer(std::move(f));
 }
 
 // metrics.textfile: the Prometheus text rewritten (temporary file, then rename) every

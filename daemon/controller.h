@@ -15,6 +15,7 @@
 
 #include "config.h"
 #include "counters.h"
+#include "live_stream.h"
 #include "messages.h"
 #include "output_dir.h"
 #include "queues.h"
@@ -52,6 +53,8 @@ class Controller {
   bool searchEnded() const { return ended_.load(std::memory_order_acquire); }
   // When a search ends, write its pictures here (saccaded --output); call before the thread starts.
   void setPicturesDir(std::string dir) { pictures_dir_ = std::move(dir); }
+  // The live stream it offers frames to while someone subscribes; call before the thread starts.
+  void setLive(LiveStream* live) { live_ = live; }
   // The status of the search that ended last, and its final state (thread-safe).
   std::pair<nlohmann::json, std::string> lastResult() const;
 
@@ -72,6 +75,7 @@ class Controller {
   void emit(const std::string& kind, nlohmann::json fields, const std::string& line, logging::Level level);
   void setState(const std::string& state, const std::string& detail);
   void writeMetrics();
+  void offerLive();
   nlohmann::json statusJson() const;
   nlohmann::json weightsJson() const;
   // A search request whose sample is being prepared on a thread of its own (the SIFT features of
@@ -94,6 +98,7 @@ class Controller {
   std::atomic<bool> halted_{false};
   std::atomic<bool> ended_{false};
   std::string pictures_dir_;
+  LiveStream* live_ = nullptr;
   std::chrono::steady_clock::time_point next_metrics_{};
   std::string metrics_error_;
   mutable std::mutex result_mutex_;

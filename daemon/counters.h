@@ -27,6 +27,8 @@ struct Counters {
   C faults_injected{0};  // fired by the faults: section
   C faults_reported{0};  // fault events (injected or real)
   C faults_fatal{0};     // of those, the ones that ended a search in Fault
+  C live_frames_sent{0};     // live stream frames sent to subscribers
+  C live_frames_dropped{0};  // not sent: the subscriber had not taken the previous one yet
 
   nlohmann::json toJson() const {
     auto v = [](const C& c) { return c.load(std::memory_order_relaxed); };
@@ -37,7 +39,8 @@ struct Counters {
             {"clients_rejected", v(clients_rejected)}, {"clients_dropped", v(clients_dropped)},
             {"bad_requests", v(bad_requests)},         {"permission_denied", v(permission_denied)},
             {"events_sent", v(events_sent)},           {"faults_injected", v(faults_injected)},
-            {"faults_reported", v(faults_reported)},   {"faults_fatal", v(faults_fatal)}};
+            {"faults_reported", v(faults_reported)},   {"faults_fatal", v(faults_fatal)},
+            {"live_frames_sent", v(live_frames_sent)}, {"live_frames_dropped", v(live_frames_dropped)}};
   }
 };
 

@@ -3,9 +3,11 @@ add_library(saccade_daemon STATIC
   ${CMAKE_CURRENT_LIST_DIR}/config.cpp
   ${CMAKE_CURRENT_LIST_DIR}/config_json.cpp
   ${CMAKE_CURRENT_LIST_DIR}/control_server.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/control_live.cpp
   ${CMAKE_CURRENT_LIST_DIR}/controller.cpp
   ${CMAKE_CURRENT_LIST_DIR}/engine_factory.cpp
   ${CMAKE_CURRENT_LIST_DIR}/faults.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/live_stream.cpp
   ${CMAKE_CURRENT_LIST_DIR}/logging.cpp
   ${CMAKE_CURRENT_LIST_DIR}/metrics.cpp
   ${CMAKE_CURRENT_LIST_DIR}/notify.cpp
@@ -33,7 +35,8 @@ if(TARGET saccade_search AND TARGET saccade_verify AND TARGET saccade_sim)
     ${CMAKE_CURRENT_LIST_DIR}/engine_record.cpp ${CMAKE_CURRENT_LIST_DIR}/replay.cpp
     ${CMAKE_CURRENT_LIST_DIR}/devices.cpp ${CMAKE_CURRENT_LIST_DIR}/recovery.cpp ${CMAKE_CURRENT_LIST_DIR}/search_log.cpp
     ${CMAKE_CURRENT_LIST_DIR}/mock_hardware.cpp ${CMAKE_CURRENT_LIST_DIR}/engine_params.cpp ${CMAKE_CURRENT_LIST_DIR}/webcam.cpp
-    ${CMAKE_CURRENT_LIST_DIR}/pictures.cpp ${CMAKE_CURRENT_LIST_DIR}/picture_log.cpp)
+    ${CMAKE_CURRENT_LIST_DIR}/pictures.cpp ${CMAKE_CURRENT_LIST_DIR}/picture_log.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/engine_live.cpp ${CMAKE_CURRENT_LIST_DIR}/live_encode.cpp)
   target_link_libraries(saccade_daemon PUBLIC saccade_search saccade_verify saccade_sim opencv_imgproc opencv_imgcodecs
     saccade_camera_fake saccade_cia402_sim)
   target_compile_definitions(saccade_daemon PRIVATE SACCADE_HAVE_SIM_ENGINE=1)

@@ -32,4 +32,12 @@ std::string checkEngine(const Config& config) {
   return error;
 }
 
+LiveStream::Encoder liveEncoder() {
+#ifdef SACCADE_HAVE_SIM_ENGINE
+  return [](const LiveFrame& f) { return encodeLive(f); };
+#else
+  return nullptr;
+#endif
+}
+
 }  // namespace saccade::daemon

@@ -7,6 +7,7 @@
 
 #include "config.h"
 #include "counters.h"
+#include "live_stream.h"
 #include "search_engine.h"
 
 namespace saccade::daemon {
@@ -19,5 +20,8 @@ std::unique_ptr<SearchEngine> makeEngine(const Config& config, Counters& counter
 // images read, the head fitted); real drivers are checked as far as their sections go, which
 // parseConfig has done. "" or the error start-up would report.
 std::string checkEngine(const Config& config);
+
+// The live stream's encoder (encodeLive) where the search engine is built in, else null.
+LiveStream::Encoder liveEncoder();
 
 }  // namespace saccade::daemon

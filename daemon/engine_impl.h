@@ -143,6 +143,7 @@ class Engine final : public SearchEngine {
   std::string recordStart(RecordTarget target) override;
   std::string recordStop(RecordStats& out) override;
   nlohmann::json recordStatus() const override;
+  bool liveFrame(LiveFrame& out) override;  // engine_live.cpp
   // The lockstep bench's recording: waits for room rather than dropping (no real time to keep).
   std::string recordLossless(const std::string& path);
   void startThreads(ThreadGroup& threads) override;

@@ -300,6 +300,12 @@ int run(int argc, char** argv) {
                                           }},
                         std::move(engine));
   controller.start();
+  // The live stream (docs/live-view.md): the controller offers, the live thread encodes, the
+  // server sends.
+  LiveStream live(liveEncoder(), [&server_ptr] {
+    if (server_ptr) server_ptr->wake();
+  });
+  controller.setLive(&live);
   if (!cl.output_dir.empty()) controller.setPicturesDir(std::filesystem::absolute(cl.output_dir).string());
 
   auto listener = openListener(config.control, group);
@@ -312,9 +318,11 @@ int run(int argc, char** argv) {
   ControlServer server(config.control, listener.value(), group, counters, controller.inbox(), outbox,
                        [&store] { return toJson(*store.get()); });
   server_ptr = &server;
+  server.setLive(&live);
 
   threads.start("controller", threadSpec("controller").priority, [&controller](Worker& w) { controller.run(w); });
   controller.startEngineThreads(threads);
+  threads.start("live", threadSpec("live").priority, [&live](Worker& w) { live.run(w); });
   // The control server starts last, as chrony opens its command socket last.
   threads.start("control", threadSpec("control").priority, [&server](Worker& w) { server.run(w); });
 

@@ -107,6 +107,8 @@ const std::map<std::string, std::string>& counterHelp() {
       {"faults_injected", "Faults fired by the faults: section."},
       {"faults_reported", "Fault events reported (injected or real)."},
       {"faults_fatal", "Faults that ended a search."},
+      {"live_frames_sent", "Live stream frames sent to subscribers."},
+      {"live_frames_dropped", "Live stream frames not sent to a subscriber still busy with the last one."},
   };
   return help;
 }

@@ -14,7 +14,7 @@ namespace saccade::daemon::protocol {
 
 namespace {
 
-constexpr std::array<std::pair<Command, std::string_view>, 14> kCommands{{
+constexpr std::array<std::pair<Command, std::string_view>, 15> kCommands{{
     {Command::Status, "status"},
     {Command::Search, "search"},
     {Command::Stop, "stop"},
@@ -29,6 +29,7 @@ constexpr std::array<std::pair<Command, std::string_view>, 14> kCommands{{
     {Command::View, "view"},
     {Command::Metrics, "metrics"},
     {Command::Record, "record"},
+    {Command::Live, "live"},
 }};
 
 using Parsed = saccade::Result<Request, Error>;
@@ -127,6 +128,17 @@ std::string checkFields(Command cmd, const json& j) {
       if (j.contains("reason") && !j["reason"].is_string()) return "\"reason\" must be a string";
       return "";
     }
+    case Command::Live: {
+      if (auto m = allowOnly({"rate_hz"}); !m.empty()) return m;
+      if (j.contains("rate_hz")) {
+        const json& r = j["rate_hz"];
+        if (!r.is_number() || !std::isfinite(r.get<double>()) || r.get<double>() < 0.1 ||
+            r.get<double>() > kMaxLiveRateHz)
+          return "\"rate_hz\" must be a number of frames a second in [0.1, " + std::to_string(static_cast<int>(kMaxLiveRateHz)) +
+                 "]";
+      }
+      return "";
+    }
     default:
       return allowOnly({});
   }
@@ -192,6 +204,7 @@ bool isMutating(Command c, const json& request) {
     case Command::View:
     case Command::BaseConfirm:
     case Command::Record:
+    case Command::Live:  // the cameras' images, as snapshot gives them
       return true;
     case Command::Weights:
       return request.contains("set");

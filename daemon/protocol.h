@@ -19,6 +19,8 @@ inline constexpr int kVersion = 1;
 inline constexpr int kMaxDepth = 16;
 // Largest weight `weights --set` takes.
 inline constexpr double kMaxWeight = 1e6;
+// The fastest rate `live` sends frames at (a viewer's rate), and its default.
+inline constexpr double kMaxLiveRateHz = 10;
 
 enum class Command {
   Status,
@@ -35,6 +37,7 @@ enum class Command {
   View,     // the live pictures (wide overlay, telephoto outline) into a folder, as snapshot
   Metrics,  // the counters in the Prometheus text format
   Record,   // record start (the bag's descriptor comes with the line) | stop
+  Live,     // the live stream (docs/live-view.md): frames at a bounded rate, and the events
 };
 
 enum class ErrorCode {

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "config.h"
+#include "live_stream.h"
 #include "output_dir.h"
 #include "recorder.h"
 
@@ -89,6 +90,12 @@ class SearchEngine {
   }
   // The recording's state for `status` (null: nothing to show).
   virtual nlohmann::json recordStatus() const { return nullptr; }
+  // A frame of the live stream (live_stream.h): copies of the images and the search's state;
+  // false where the engine has nothing to show.
+  virtual bool liveFrame(LiveFrame& out) {
+    (void)out;
+    return false;
+  }
 };
 
 }  // namespace saccade::daemon

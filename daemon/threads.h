@@ -19,13 +19,14 @@ inline constexpr int kMaxSaliencyWorkers = 16;
 
 // Ordered by start-up: consumers before producers, the control server last (as chrony opens its
 // command socket last). Shutdown runs the table backwards.
-inline constexpr std::array<ThreadSpec, 7> kThreads{{
+inline constexpr std::array<ThreadSpec, 8> kThreads{{
     {"controller", 50, 128, false, "runs the search state machine; owns all search state"},
     {"verifier", 30, 4, true, "SIFT verification of telephoto frames against the sample"},
     {"ptu", 70, 4, false, "PTU moves and the stabilisation wait; reports settled"},
     {"saliency", 40, 8, true, "saliency worker pool (saliency-0 .. saliency-N-1), shares one job queue"},
     {"tele-grab", 55, 1, false, "telephoto grabber into a latest-frame slot"},
     {"grab", 60, 4, false, "wide-angle stereo pair grabber"},
+    {"live", 10, 1, true, "live stream: false colour and JPEG encoding of the frames viewers subscribe to"},
     {"control", 20, 256, false, "control server: UNIX socket, JSON lines, one epoll loop"},
 }};
 

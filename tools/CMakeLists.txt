@@ -13,3 +13,7 @@ foreach(tool saccadectl saccade-ptu-sim)
     add_subdirectory(${tool})
   endif()
 endforeach()
+# saccade-foxglove reads bags (--replay) with the daemon's bag reader.
+if(TARGET saccade_bag AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/saccade-foxglove/CMakeLists.txt)
+  add_subdirectory(saccade-foxglove)
+endif()
