@@ -68,10 +68,15 @@ endif()
 install(FILES docs/man/saccaded.8 DESTINATION ${CMAKE_INSTALL_MANDIR}/man8)
 install(FILES docs/man/saccaded.yaml.5 DESTINATION ${CMAKE_INSTALL_MANDIR}/man5)
 install(FILES docs/man/saccadectl.1 docs/man/saccade-bench.1 docs/man/saccade-ptu-sim.1 docs/man/saccade-calib.1
+  docs/man/saccade-foxglove.1
   DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 install(FILES tools/completion/saccadectl.bash DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions
   RENAME saccadectl)
+install(FILES tools/completion/saccade-foxglove.bash DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions
+  RENAME saccade-foxglove)
+# The Foxglove layout for a search (docs/live-view.md).
+install(FILES tools/saccade-foxglove/saccade-layout.json DESTINATION ${CMAKE_INSTALL_DATADIR}/saccade)
 install(FILES README.md docs/architecture.md docs/config.md docs/drivers-camera.md docs/drivers-ptu.md
   docs/calibration.md docs/model.md docs/packaging.md docs/protocol.md docs/recording.md docs/results.md
-  docs/webcam.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+  docs/webcam.md docs/live-view.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(DIRECTORY docs/img DESTINATION ${CMAKE_INSTALL_DOCDIR})

@@ -21,6 +21,7 @@ function(_saccade_under_prefix out rel)
 endfunction()
 
 _saccade_under_prefix(_sbindir "${SACCADE_SBINDIR}")
+_saccade_under_prefix(_bindir "${SACCADE_BINDIR}")
 _saccade_under_prefix(_datadir "${SACCADE_DATADIR}")
 _saccade_under_prefix(_docdir "${SACCADE_DOCDIR}")
 
@@ -56,16 +57,17 @@ file(MAKE_DIRECTORY "${_stage}")
 function(_saccade_substitute in out)
   file(READ "${in}" _text)
   string(REPLACE "/usr/sbin/saccaded" "${_sbindir}/saccaded" _text "${_text}")
+  string(REPLACE "/usr/bin/saccade-foxglove" "${_bindir}/saccade-foxglove" _text "${_text}")
   string(REPLACE "/etc/saccade/" "${_sysconfdir}/saccade/" _text "${_text}")
   string(REPLACE "/usr/share/doc/saccade" "${_docdir}" _text "${_text}")
   file(WRITE "${out}" "${_text}")
 endfunction()
 
-foreach(unit saccaded.service saccaded.socket)
+foreach(unit saccaded.service saccaded.socket saccade-foxglove.service)
   _saccade_substitute("${SACCADE_SOURCE_DIR}/systemd/${unit}" "${_stage}/${unit}")
 endforeach()
 file(INSTALL DESTINATION "${_unitdir}" TYPE FILE
-  FILES "${_stage}/saccaded.service" "${_stage}/saccaded.socket")
+  FILES "${_stage}/saccaded.service" "${_stage}/saccaded.socket" "${_stage}/saccade-foxglove.service")
 
 file(INSTALL DESTINATION "${_libdir}/sysusers.d" TYPE FILE RENAME saccade.conf
   FILES "${SACCADE_SOURCE_DIR}/systemd/saccade.sysusers")

@@ -59,3 +59,12 @@ foreach(t test_daemon_integration test_faults_integration test_hardware_integrat
     target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/daemon)
   endif()
 endforeach()
+
+# The live view (docs/live-view.md): saccaded's `live` stream through saccade-foxglove to a real
+# Foxglove WebSocket client (Debian's python3-websockets), replay included; skipped (77) without it.
+if(TARGET saccade-foxglove AND TARGET saccade_search)
+  add_test(NAME live_view_foxglove
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/live_view.py ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
+      ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/live_view)
+  set_tests_properties(live_view_foxglove PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400 LABELS integration)
+endif()

@@ -48,6 +48,7 @@ struct Options {
   std::string bind = "127.0.0.1";
   std::string replay;
   double rate_hz = 10;
+  double speed = 1;  // --replay: bag seconds per second
 };
 
 // The control socket: `live`, then every line it sends, translated and published. Reconnects
@@ -142,8 +143,8 @@ class DaemonLink {
 // --replay: the bag's messages at their recorded times, from the first subscription on.
 class Replay {
  public:
-  Replay(asio::io_context& io, fg::Server& server, std::vector<saccade::bag::Message> messages)
-      : server_(server), timer_(io), messages_(std::move(messages)) {}
+  Replay(asio::io_context& io, fg::Server& server, std::vector<saccade::bag::Message> messages, double speed)
+      : server_(server), timer_(io), messages_(std::move(messages)), speed_(speed) {}
 
   void start() {
     if (started_ || messages_.empty()) return;
@@ -162,7 +163,7 @@ class Replay {
       server_.statusAll(0, "replay finished");
       return;
     }
-    const double offset = messages_[index_].t - t0_;
+    const double offset = (messages_[index_].t - t0_) / speed_;
     timer_.expires_at(start_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                    std::chrono::duration<double>(offset)));
     timer_.async_wait([this, offset](boost::system::error_code e) {
@@ -177,6 +178,7 @@ class Replay {
   fg::Server& server_;
   asio::steady_timer timer_;
   std::vector<saccade::bag::Message> messages_;
+  double speed_ = 1;
   bool started_ = false;
   double t0_ = 0;
   std::chrono::steady_clock::time_point start_;
@@ -196,6 +198,8 @@ int main(int argc, char** argv) {
   app.add_option("-b,--bind", o.bind, "address to serve on (default 127.0.0.1: loopback only)");
   app.add_option("--replay", o.replay, "play this recorded bag (saccadectl record) instead of the daemon's search")
       ->check(CLI::ExistingFile);
+  app.add_option("--speed", o.speed, "--replay: how much faster than recorded (1: at recorded speed)")
+      ->check(CLI::Range(0.01, 1000.0));
   app.add_option("--rate", o.rate_hz, "frames a second asked of the daemon")->check(CLI::Range(0.1, 10.0));
   try {
     app.parse(argc, argv);
@@ -241,7 +245,7 @@ int main(int argc, char** argv) {
     link = std::make_unique<DaemonLink>(io, *server, o);
     link->start();
   } else {
-    replay = std::make_unique<Replay>(io, *server, std::move(bag));
+    replay = std::make_unique<Replay>(io, *server, std::move(bag), o.speed);
   }
 
   // The viewers' own numbers, once a second, on /saccade_foxglove/stats.

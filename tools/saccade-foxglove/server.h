@@ -23,7 +23,7 @@ namespace saccade::foxglove {
 struct ServerOptions {
   std::size_t max_clients = 16;
   std::size_t max_subscriptions = 256;             // per client
-  std::size_t max_queued_bytes = 4u << 20;         // message data waiting for one client
+  std::size_t max_queued_bytes = 1u << 20;         // message data waiting for one client
   std::size_t max_queued_control = 1024;           // text messages waiting; past it the client is closed
   std::size_t max_client_message = 1u << 20;       // a client's largest message
   std::string name = "saccade-foxglove";
