@@ -13,7 +13,8 @@ using protocol::json;
 void ControlServer::subscribeLive(Client& c, const protocol::Request& req) {
   const double rate = req.body.value("rate_hz", protocol::kMaxLiveRateHz);
   c.live.on = true;
-  c.live.period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(1.0 / rate));
+  c.live.period =
+      std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(1.0 / rate));
   c.live.next = {};
   // A subscriber also gets the events (state, fixation, detection, weights, done), as `watch`.
   c.watching = true;
@@ -42,8 +43,8 @@ void ControlServer::drainLive() {
     c.live.next = now + c.live.period;
     ++c.live.sent;
     bump(counters_.live_frames_sent);
-    std::string line = "{\"v\":1,\"live\":" + std::to_string(frame->seq) +
-                       ",\"dropped\":" + std::to_string(c.live.dropped) + ",";
+    std::string line =
+        "{\"v\":1,\"live\":" + std::to_string(frame->seq) + ",\"dropped\":" + std::to_string(c.live.dropped) + ",";
     line += frame->body;
     send(c, line);
   }

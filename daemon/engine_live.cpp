@@ -90,8 +90,8 @@ bool Engine::liveFrame(LiveFrame& out) {
                {"position", nullptr}};
     for (const auto& f : sm.fixations()) {
       if (f.number != d.fixation || !f.distance_m) continue;
-      const Eigen::Vector3d p = *f.distance_m * geometry::directionFromAzEl(d.direction.azimuth_deg,
-                                                                            d.direction.elevation_deg);
+      const Eigen::Vector3d p =
+          *f.distance_m * geometry::directionFromAzEl(d.direction.azimuth_deg, d.direction.elevation_deg);
       dj["position"] = {{"x", p.z()}, {"y", -p.x()}, {"z", -p.y()}};
       dj["distance_m"] = *f.distance_m;
     }

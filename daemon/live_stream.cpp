@@ -37,7 +37,8 @@ std::string base64(const unsigned char* data, std::size_t n) {
 
 bool LiveStream::due(Clock::time_point now) {
   if (subscribers() <= 0 || now < next_) return false;
-  next_ = now + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / protocol::kMaxLiveRateHz));
+  next_ =
+      now + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / protocol::kMaxLiveRateHz));
   return true;
 }
 

@@ -134,8 +134,8 @@ std::string checkFields(Command cmd, const json& j) {
         const json& r = j["rate_hz"];
         if (!r.is_number() || !std::isfinite(r.get<double>()) || r.get<double>() < 0.1 ||
             r.get<double>() > kMaxLiveRateHz)
-          return "\"rate_hz\" must be a number of frames a second in [0.1, " + std::to_string(static_cast<int>(kMaxLiveRateHz)) +
-                 "]";
+          return "\"rate_hz\" must be a number of frames a second in [0.1, " +
+                 std::to_string(static_cast<int>(kMaxLiveRateHz)) + "]";
       }
       return "";
     }

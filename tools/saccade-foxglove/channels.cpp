@@ -120,13 +120,11 @@ json weightsSchema() {
 }
 
 json eventSchema() {
-  return titled("saccade.Event", {{"type", "object"},
-                                  {"properties",
-                                   {{"timestamp", timeSchema()},
-                                    {"event", string()},
-                                    {"seq", integer()},
-                                    {"message", string()}}},
-                                  {"additionalProperties", true}});
+  return titled(
+      "saccade.Event",
+      {{"type", "object"},
+       {"properties", {{"timestamp", timeSchema()}, {"event", string()}, {"seq", integer()}, {"message", string()}}},
+       {"additionalProperties", true}});
 }
 
 json statsSchema() {
@@ -321,18 +319,19 @@ void Translator::liveFrame(const json& f, std::vector<Message>& out) {
   const double yaw = -pan * kDeg, pitch = -tilt * kDeg;
   const double cy = std::cos(yaw / 2), sy = std::sin(yaw / 2), cp = std::cos(pitch / 2), sp = std::sin(pitch / 2);
   const double heading = num(f, "heading") * kDeg;
-  out.push_back(make(kTransforms, ns,
-                     {{"transforms",
-                       {{{"timestamp", ts},
-                         {"parent_frame_id", "room"},
-                         {"child_frame_id", "base"},
-                         {"translation", {{"x", 0}, {"y", 0}, {"z", 0}}},
-                         {"rotation", {{"x", 0}, {"y", 0}, {"z", std::sin(-heading / 2)}, {"w", std::cos(-heading / 2)}}}},
-                        {{"timestamp", ts},
-                         {"parent_frame_id", "base"},
-                         {"child_frame_id", "ptu"},
-                         {"translation", {{"x", 0}, {"y", 0}, {"z", 0}}},
-                         {"rotation", {{"x", -sy * sp}, {"y", cy * sp}, {"z", sy * cp}, {"w", cy * cp}}}}}}}));
+  out.push_back(
+      make(kTransforms, ns,
+           {{"transforms",
+             {{{"timestamp", ts},
+               {"parent_frame_id", "room"},
+               {"child_frame_id", "base"},
+               {"translation", {{"x", 0}, {"y", 0}, {"z", 0}}},
+               {"rotation", {{"x", 0}, {"y", 0}, {"z", std::sin(-heading / 2)}, {"w", std::cos(-heading / 2)}}}},
+              {{"timestamp", ts},
+               {"parent_frame_id", "base"},
+               {"child_frame_id", "ptu"},
+               {"translation", {{"x", 0}, {"y", 0}, {"z", 0}}},
+               {"rotation", {{"x", -sy * sp}, {"y", cy * sp}, {"z", sy * cp}, {"w", cy * cp}}}}}}}));
 
   // Detections: a sphere and a label at each target's 3D position (the room's frame), sent when
   // the list grows and with every tenth frame (a viewer that joins late gets them).
@@ -347,21 +346,23 @@ void Translator::liveFrame(const json& f, std::vector<Message>& out) {
                        {"orientation", {{"x", 0}, {"y", 0}, {"z", 0}, {"w", 1}}}};
       json label = ps;
       label["position"]["z"] = num(p, "z") + 0.15;
-      entities.push_back({{"timestamp", ts},
-                          {"frame_id", "room"},
-                          {"id", "target-" + std::to_string(d.value("target", 0))},
-                          {"lifetime", {{"sec", 0}, {"nsec", 0}}},
-                          {"frame_locked", false},
-                          {"metadata", json::array()},
-                          {"spheres", {{{"pose", ps}, {"size", {{"x", 0.12}, {"y", 0.12}, {"z", 0.12}}}, {"color", rgba(0, 1, 0, 0.8)}}}},
-                          {"texts",
-                           {{{"pose", label},
-                             {"billboard", true},
-                             {"font_size", 14},
-                             {"scale_invariant", true},
-                             {"color", rgba(1, 1, 1)},
-                             {"text", "target " + std::to_string(d.value("target", 0)) + " (fixation " +
-                                          std::to_string(d.value("fixation", 0)) + ")"}}}}});
+      entities.push_back(
+          {{"timestamp", ts},
+           {"frame_id", "room"},
+           {"id", "target-" + std::to_string(d.value("target", 0))},
+           {"lifetime", {{"sec", 0}, {"nsec", 0}}},
+           {"frame_locked", false},
+           {"metadata", json::array()},
+           {"spheres",
+            {{{"pose", ps}, {"size", {{"x", 0.12}, {"y", 0.12}, {"z", 0.12}}}, {"color", rgba(0, 1, 0, 0.8)}}}},
+           {"texts",
+            {{{"pose", label},
+              {"billboard", true},
+              {"font_size", 14},
+              {"scale_invariant", true},
+              {"color", rgba(1, 1, 1)},
+              {"text", "target " + std::to_string(d.value("target", 0)) + " (fixation " +
+                           std::to_string(d.value("fixation", 0)) + ")"}}}}});
     }
     out.push_back(make(kDetections, ns, {{"deletions", json::array()}, {"entities", entities}}));
   }
@@ -386,7 +387,8 @@ void Translator::liveFrame(const json& f, std::vector<Message>& out) {
   // The weights, once after each change (each Kalman update), for a plot.
   if (f.contains("weights") && f["weights"].is_object() && f["weights"] != weights_) {
     weights_ = f["weights"];
-    json w = {{"timestamp", ts}, {"names", weights_.value("names", json::array())},
+    json w = {{"timestamp", ts},
+              {"names", weights_.value("names", json::array())},
               {"values", weights_.value("values", json::array())}};
     json by = json::object();
     const json& names = w["names"];

@@ -2,8 +2,6 @@
 // saccaded's control socket with its caller's rights, subscribes to the live stream (`live`,
 // docs/protocol.md) and serves it as the Foxglove WebSocket protocol on 127.0.0.1:8765; with
 // --replay BAG it plays a recorded search instead, at recorded speed.
-#include <sysexits.h>
-
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
@@ -12,7 +10,6 @@
 #include <memory>
 #include <string>
 
-#include <CLI/CLI.hpp>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/local/stream_protocol.hpp>
 #include <boost/asio/read_until.hpp>
@@ -20,6 +17,9 @@
 #include <boost/asio/steady_timer.hpp>
 #include <boost/asio/streambuf.hpp>
 #include <boost/asio/write.hpp>
+#include <sysexits.h>
+
+#include <CLI/CLI.hpp>
 
 #include "bag_io.h"
 #include "channels.h"
@@ -70,8 +70,9 @@ class DaemonLink {
     socket_ = asio::local::stream_protocol::socket(io_);
     socket_.async_connect(asio::local::stream_protocol::endpoint(o_.socket), [this](boost::system::error_code e) {
       if (e) {
-        if (!warned_) std::cerr << "saccade-foxglove: cannot connect to " << o_.socket << ": " << e.message()
-                                << " (is saccaded running? --socket); trying again every second\n";
+        if (!warned_)
+          std::cerr << "saccade-foxglove: cannot connect to " << o_.socket << ": " << e.message()
+                    << " (is saccaded running? --socket); trying again every second\n";
         warned_ = true;
         return retry();
       }
@@ -230,11 +231,10 @@ int main(int argc, char** argv) {
   };
   std::unique_ptr<fg::Server> server;
   try {
-    server = std::make_unique<fg::Server>(io, asio::ip::tcp::endpoint(address, static_cast<unsigned short>(o.port)),
-                                          so);
+    server =
+        std::make_unique<fg::Server>(io, asio::ip::tcp::endpoint(address, static_cast<unsigned short>(o.port)), so);
   } catch (const boost::system::system_error& e) {
-    std::cerr << "saccade-foxglove: cannot listen on " << o.bind << ":" << o.port << ": " << e.code().message()
-              << "\n";
+    std::cerr << "saccade-foxglove: cannot listen on " << o.bind << ":" << o.port << ": " << e.code().message() << "\n";
     return EX_UNAVAILABLE;
   }
   std::cerr << "saccade-foxglove: serving foxglove.websocket.v1 on ws://" << o.bind << ":" << server->port()
@@ -257,7 +257,9 @@ int main(int argc, char** argv) {
       const auto ns = realtimeNs();
       json s = {{"timestamp", fg::stamp(ns)},
                 {"clients", server->clientStats()},
-                {"daemon_frames", link ? link->translator().frames() : replay ? replay->sent() : 0},
+                {"daemon_frames", link     ? link->translator().frames()
+                                  : replay ? replay->sent()
+                                           : 0},
                 {"daemon_dropped", link ? link->translator().daemonDropped() : 0},
                 {"connected", link ? link->connected() : true}};
       server->publish(fg::Message{fg::kViewerStats, ns, s.dump()});

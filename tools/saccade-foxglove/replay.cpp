@@ -73,11 +73,10 @@ std::vector<Message> replayMessages(const bag::Message& m, std::int64_t ns) {
     e["timestamp"] = stamp(ns);
     out.push_back(Message{kEvents, ns, e.dump(-1, ' ', false, json::error_handler_t::replace)});
     if (e.value("event", "") == "state")
-      out.push_back(Message{kSearchState, ns,
-                            json{{"timestamp", stamp(ns)},
-                                 {"state", e.value("state", "")},
-                                 {"detail", e.value("detail", "")}}
-                                .dump(-1, ' ', false, json::error_handler_t::replace)});
+      out.push_back(Message{
+          kSearchState, ns,
+          json{{"timestamp", stamp(ns)}, {"state", e.value("state", "")}, {"detail", e.value("detail", "")}}.dump(
+              -1, ' ', false, json::error_handler_t::replace)});
   }
   return out;
 }

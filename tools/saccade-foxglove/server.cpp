@@ -84,11 +84,12 @@ struct Server::Session : std::enable_shared_from_this<Server::Session> {
     res->body() = why + "\n";
     res->prepare_payload();
     res->keep_alive(false);
-    http::async_write(beast::get_lowest_layer(ws), *res, [self = shared_from_this(), res](beast::error_code, std::size_t) {
-      beast::error_code ignored;
-      beast::get_lowest_layer(self->ws).socket().shutdown(tcp::socket::shutdown_both, ignored);
-      self->server.remove(self->id);
-    });
+    http::async_write(beast::get_lowest_layer(ws), *res,
+                      [self = shared_from_this(), res](beast::error_code, std::size_t) {
+                        beast::error_code ignored;
+                        beast::get_lowest_layer(self->ws).socket().shutdown(tcp::socket::shutdown_both, ignored);
+                        self->server.remove(self->id);
+                      });
   }
 
   void onRequest(beast::error_code ec) {
@@ -129,7 +130,7 @@ struct Server::Session : std::enable_shared_from_this<Server::Session> {
 
   void status(int level, const std::string& message) {
     sendText(json{{"op", "status"}, {"level", level}, {"message", message}}.dump(-1, ' ', false,
-                                                                                json::error_handler_t::replace));
+                                                                                 json::error_handler_t::replace));
   }
 
   void onRead(beast::error_code ec) {
@@ -292,7 +293,8 @@ void Server::publish(const Message& m) {
   for (auto& [id, s] : sessions_) {
     for (const auto& [sid, channel] : s->subscriptions) {
       if (channel != m.channel) continue;
-      s->sendData(std::make_shared<const std::string>(messageData(sid, static_cast<std::uint64_t>(m.stamp_ns), m.json)));
+      s->sendData(
+          std::make_shared<const std::string>(messageData(sid, static_cast<std::uint64_t>(m.stamp_ns), m.json)));
     }
   }
 }

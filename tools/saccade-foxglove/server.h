@@ -14,6 +14,7 @@
 
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/tcp.hpp>
+
 #include <nlohmann/json.hpp>
 
 #include "channels.h"
@@ -22,10 +23,10 @@ namespace saccade::foxglove {
 
 struct ServerOptions {
   std::size_t max_clients = 16;
-  std::size_t max_subscriptions = 256;             // per client
-  std::size_t max_queued_bytes = 1u << 20;         // message data waiting for one client
-  std::size_t max_queued_control = 1024;           // text messages waiting; past it the client is closed
-  std::size_t max_client_message = 1u << 20;       // a client's largest message
+  std::size_t max_subscriptions = 256;        // per client
+  std::size_t max_queued_bytes = 1u << 20;    // message data waiting for one client
+  std::size_t max_queued_control = 1024;      // text messages waiting; past it the client is closed
+  std::size_t max_client_message = 1u << 20;  // a client's largest message
   std::string name = "saccade-foxglove";
   std::function<void()> on_subscribe;  // after a client's subscribe added a subscription
 };
