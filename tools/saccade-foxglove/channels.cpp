@@ -229,7 +229,8 @@ std::vector<Message> Translator::translate(const json& line, std::int64_t now_ns
 
 void Translator::liveFrame(const json& f, std::vector<Message>& out) {
   ++frames_;
-  if (f.contains("dropped") && f["dropped"].is_number_unsigned()) daemon_dropped_ = f["dropped"].get<std::uint64_t>();
+  if (f.contains("dropped") && f["dropped"].is_number_integer() && f["dropped"].get<std::int64_t>() >= 0)
+    daemon_dropped_ = f["dropped"].get<std::uint64_t>();
   const std::int64_t ns = toNs(f.value("stamp_ns", json()), 0);
   const json ts = stamp(ns);
   const json images = f.value("images", json::object());
