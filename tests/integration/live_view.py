@@ -484,6 +484,15 @@ def main():
         d.terminate()
         d.wait(10)
     asyncio.run(replay(bag))
+    # Issue 29, point 6: with --json, stdout is the JSON alone (the log goes to stderr).
+    r = subprocess.run([BIN + "/saccade-bench", "search", "--replay", bag, "--json"], capture_output=True, text=True,
+                       timeout=300)
+    try:
+        result = json.loads(r.stdout)
+    except ValueError:
+        result = None
+    check(r.returncode == 0 and isinstance(result, dict) and result.get("replay") == bag,
+          "saccade-bench search --replay --json prints only JSON on stdout: %r" % r.stdout[:200])
     if os.path.exists(bag):
         os.unlink(bag)
     if failures:

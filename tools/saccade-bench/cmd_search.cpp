@@ -241,6 +241,7 @@ void printSummary(const RunResult& r) {
 // search --replay FILE: the recorded search again (its configuration, sample, request), every
 // device the recording's. The recording has no ground truth: truth reads "background".
 int runReplay(const std::string& file, bool json, const std::string& out, const FixationPrinter& print) {
+  logToStderr();  // stdout is the result's (--json: one JSON object), the engine's log is not
   RunOptions o;
   if (auto e = replayConfig(file, o.config, o.strategy); !e.empty()) {
     std::cerr << "saccade-bench search --replay: " << e << "\n";

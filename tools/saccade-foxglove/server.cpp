@@ -270,7 +270,11 @@ unsigned short Server::port() const { return acceptor_.local_endpoint().port(); 
 void Server::accept() {
   acceptor_.async_accept(asio::make_strand(io_), [this](beast::error_code ec, tcp::socket socket) {
     if (ec == asio::error::operation_aborted) return;
-    if (!ec) {
+    if (!ec && sessions_.size() >= 4 * options_.max_clients) {
+      // Connections that have not finished their handshake hold a slot for at most 10 s.
+      beast::error_code ignored;
+      socket.close(ignored);
+    } else if (!ec) {
       auto s = std::make_shared<Session>(*this, next_id_++, std::move(socket));
       sessions_.emplace(s->id, s);
       s->start();
