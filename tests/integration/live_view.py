@@ -154,6 +154,9 @@ def reference_search():
                 fixations.append(e)
             if e and e.get("event") == "done":
                 break
+        hop = c.request({"v": 1, "cmd": "status"})["result"]["search"]["event_hop_ms"]
+        print("measured: without a viewer, the engine's event hop p50 %.2f ms, p99 %.2f ms, max %.2f ms" %
+              (hop["p50"], hop["p99"], hop["max"]))
         r = c.request({"v": 1, "cmd": "record", "action": "stop"})
         check(r.get("ok"), "record stop: %s" % json.dumps(r)[:200])
         return fixations, bag
@@ -386,7 +389,11 @@ async def live(port, sock, reference):
     check(deaf_stats and deaf_stats[0]["dropped"] > 0, "and the deaf client's")
     check(fast.get("dropped") == 0, "the fast client lost nothing")
     check(slow_read > 0, "the slow client read %d messages" % slow_read)
-    counters = ctl.request({"v": 1, "cmd": "status"})["result"]["counters"]
+    status = ctl.request({"v": 1, "cmd": "status"})["result"]
+    counters = status["counters"]
+    hop = status["search"]["event_hop_ms"]
+    print("measured: with 4 viewers, the engine's event hop p50 %.2f ms, p99 %.2f ms, max %.2f ms" %
+          (hop["p50"], hop["p99"], hop["max"]))
     check(counters["live_frames_dropped"] > 0 and counters["live_frames_sent"] > 0,
           "the daemon counts the frames it dropped for its deaf subscriber (%d sent, %d dropped)" %
           (counters["live_frames_sent"], counters["live_frames_dropped"]))
