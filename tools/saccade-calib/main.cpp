@@ -323,7 +323,8 @@ int runStereo(const StereoArgs& a) {
   report["epipolar_max_px"] = res.epipolar.max_px;
   report["vertical_disparity_mean_px"] = rect_views.mean_px;
   report["vertical_disparity_max_px"] = rect_views.max_px;
-  report["baseline"] = c.baseline();
+  report["baseline"] = c.baseline();  // in the unit of --square (metres)
+  report["baseline_squares"] = c.baseline() / board.square;
   report["rectified_focal_px"] = c.rectifiedFocal();
   report["rectified_hfov_deg"] = hfov;
   report["left"] = {
@@ -336,10 +337,10 @@ int runStereo(const StereoArgs& a) {
   std::snprintf(summary, sizeof summary,
                 "%zu of %zu pairs, %dx%d board, square %g; reprojection RMS %.3f px (left %.3f, right %.3f); "
                 "epipolar error mean %.3f max %.3f px; rectified vertical disparity mean %.3f max %.3f px; "
-                "baseline %.5g m; rectified f %.1f px, hfov %.2f deg",
+                "baseline %.4g squares = %.5g m (at --square %g m); rectified f %.1f px, hfov %.2f deg",
                 views.size(), pairs.size(), board.inner.width, board.inner.height, board.square, res.rms_stereo_px,
                 res.rms_left_px, res.rms_right_px, res.epipolar.mean_px, res.epipolar.max_px, rect_views.mean_px,
-                rect_views.max_px, c.baseline(), c.rectifiedFocal(), hfov);
+                rect_views.max_px, c.baseline() / board.square, c.baseline(), board.square, c.rectifiedFocal(), hfov);
   if (a.json)
     std::cout << report.dump(2) << "\n";
   else

@@ -7,6 +7,12 @@ if(TARGET saccade-calib)
             -o ${CMAKE_CURRENT_BINARY_DIR}/stereo.yaml)
   set_tests_properties(SaccadeCalib.StereoOnTheSamplePairs PROPERTIES LABELS unit
     PASS_REGULAR_EXPRESSION "13 of 13 pairs, 9x6 board, square 0.025; reprojection RMS 0\\.[0-4]")
+  # Issue 29: the baseline in squares beside metres, so that --square 1 (a size not known) reads right.
+  add_test(NAME SaccadeCalib.StereoBaselineInSquaresAndMetres
+    COMMAND saccade-calib stereo --list ${SACCADE_DATA_DIR}/calibration/stereo_calib.xml --square 1
+            -o ${CMAKE_CURRENT_BINARY_DIR}/stereo-squares.yaml)
+  set_tests_properties(SaccadeCalib.StereoBaselineInSquaresAndMetres PROPERTIES LABELS unit
+    PASS_REGULAR_EXPRESSION "baseline 3\\.31[0-9]* squares = 3\\.31[0-9]* m \\(at --square 1 m\\)")
 endif()
 # saccade-calib head on the simulated world: the tool, the block it writes, and a search aimed
 # with it (tests/scenes/calib).
