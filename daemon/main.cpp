@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include "attention/strategy.h"
@@ -161,7 +162,9 @@ int parseCommandLine(int argc, char** argv, CommandLine& cl) {
 int checkOnly(const Config& config, const std::string& path) {
   // Every check start-up runs before it opens a device (issue 18: an empty file, a socket path
   // too long to bind and a scene that is no scene passed here, then start-up refused them;
-  // issue 16: a scene image missing under partly simulated drivers or mock hardware).
+  // issue 16: a scene image missing under partly simulated drivers or mock hardware). What the
+  // engine logs while it is built goes to stderr: stdout is the verdict's (issue 29).
+  spdlog::set_default_logger(spdlog::stderr_logger_mt("check-config"));
   if (const std::string err = checkStartup(config); !err.empty()) {
     std::fprintf(stderr, "saccaded: bad configuration: %s\n", err.c_str());
     return kExitConfig;

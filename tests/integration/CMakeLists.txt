@@ -68,3 +68,10 @@ if(TARGET saccade-foxglove AND TARGET saccade_search)
       ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/live_view)
   set_tests_properties(live_view_foxglove PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400 LABELS integration)
 endif()
+
+# Issue 29, point 6: `saccaded --check-config` on a simulated configuration prints its verdict on
+# stdout and nothing else (the engine's log while it is built goes to stderr).
+add_test(NAME saccaded_check_config_stdout_is_the_verdict
+  COMMAND sh -c "$<TARGET_FILE:saccaded> --check-config --config ${PROJECT_SOURCE_DIR}/config/sim.yaml 2>/dev/null")
+set_tests_properties(saccaded_check_config_stdout_is_the_verdict PROPERTIES LABELS integration
+  PASS_REGULAR_EXPRESSION "sim\\.yaml: configuration is valid" FAIL_REGULAR_EXPRESSION "\\[(info|warning|debug|error)\\]")
