@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include "attention/strategy.h"
@@ -161,7 +162,9 @@ int parseCommandLine(int argc, char** argv, CommandLine& cl) {
 int checkOnly(const Config& config, const std::string& path) {
   // Every check start-up runs before it opens a device (issue 18: an empty file, a socket path
   // too long to bind and a scene that is no scene passed here, then start-up refused them;
-  // issue 16: a scene image missing under partly simulated drivers or mock hardware).
+  // issue 16: a scene image missing under partly simulated drivers or mock hardware). What the
+  // engine logs while it is built goes to stderr: stdout is the verdict's (issue 29).
+  spdlog::set_default_logger(spdlog::stderr_logger_mt("check-config"));
   if (const std::string err = checkStartup(config); !err.empty()) {
     std::fprintf(stderr, "saccaded: bad configuration: %s\n", err.c_str());
     return kExitConfig;
@@ -300,6 +303,12 @@ int run(int argc, char** argv) {
                                           }},
                         std::move(engine));
   controller.start();
+  // The live stream (docs/live-view.md): the controller offers, the live thread encodes, the
+  // server sends.
+  LiveStream live(liveEncoder(), [&server_ptr] {
+    if (server_ptr) server_ptr->wake();
+  });
+  controller.setLive(&live);
   if (!cl.output_dir.empty()) controller.setPicturesDir(std::filesystem::absolute(cl.output_dir).string());
 
   auto listener = openListener(config.control, group);
@@ -312,9 +321,11 @@ int run(int argc, char** argv) {
   ControlServer server(config.control, listener.value(), group, counters, controller.inbox(), outbox,
                        [&store] { return toJson(*store.get()); });
   server_ptr = &server;
+  server.setLive(&live);
 
   threads.start("controller", threadSpec("controller").priority, [&controller](Worker& w) { controller.run(w); });
   controller.startEngineThreads(threads);
+  threads.start("live", threadSpec("live").priority, [&live](Worker& w) { live.run(w); });
   // The control server starts last, as chrony opens its command socket last.
   threads.start("control", threadSpec("control").priority, [&server](Worker& w) { server.run(w); });
 
