@@ -435,6 +435,13 @@ void readVerify(MapReader& r, VerifyConfig& v) {
   });
   r.number("ransac_px", p.ransac_reproj_px, 0.1, 100);
   r.integer("early_negative_matches", p.early_negative_matches, 0, 100000);
+  r.integer("near_miss_min_inliers", p.near_miss_min_inliers, 0, 100000);
+  r.boolean("affine_look", p.affine_look);
+  r.integer("affine_min_inliers", p.affine_min_inliers, 4, 100000);
+  r.integer("affine_long_side", p.affine_long_side, 64, 16384);
+  r.integer("affine_sample_side", p.affine_sample_side, 64, 16384);
+  r.integer("affine_max_tilt_index", p.affine_max_tilt_index, 0, 6);
+  r.number("affine_min_spread", p.affine_min_spread, 0, 1);
   r.with("max_sample_side", [&](const YAML::Node& n, const std::string& f) {
     v.max_sample_side = r.toInt(n, f, 0, 16384);
     if (v.max_sample_side > 0 && v.max_sample_side < 64)

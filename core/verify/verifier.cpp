@@ -10,6 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "verify/affine_look.h"
 #include "verify/geometry_check.h"
 #include "verify/image_prep.h"
 #include "verify/refine.h"
@@ -35,6 +36,13 @@ std::string VerifierParams::validate() const {
   if (flann_checks < 1) return "verify.flann_checks: must be >= 1";
   if (!(min_scale > 0.0 && min_scale < max_scale)) return "verify.min_scale: must be > 0 and < max_scale";
   if (!(max_aspect_change >= 1.0)) return "verify.max_aspect_change: must be >= 1";
+  if (near_miss_min_inliers < 0) return "verify.near_miss_min_inliers: must be >= 0 (0: never a near miss)";
+  if (affine_min_inliers < 4) return "verify.affine_min_inliers: must be >= 4 (a homography needs 4 points)";
+  if (affine_long_side < 64) return "verify.affine_long_side: must be >= 64 pixels";
+  if (affine_sample_side < 64) return "verify.affine_sample_side: must be >= 64 pixels";
+  if (affine_max_tilt_index < 0 || affine_max_tilt_index > 6)
+    return "verify.affine_max_tilt_index: must be in [0, 6] (tilt sqrt(2)^6 = 8, 83 degrees)";
+  if (!(affine_min_spread >= 0.0 && affine_min_spread <= 1.0)) return "verify.affine_min_spread: must be in [0, 1]";
   return "";
 }
 
@@ -80,6 +88,7 @@ struct Verifier::Impl {
   std::vector<cv::KeyPoint> frame_kp;
   std::vector<cv::Point2f> sample_pts, work_pts, inlier_pts;
   std::vector<unsigned char> inlier_mask;
+  std::unique_ptr<detail::AffineSample> affine;  // the affine look's sample side, built on first use
 };
 
 Verifier::Verifier() = default;
@@ -137,25 +146,39 @@ Result<Verifier, std::string> Verifier::fromFile(const std::string& path, const 
 const VerifierParams& Verifier::params() const { return impl_->params; }
 cv::Size Verifier::sampleSize() const { return impl_->sample_size; }
 int Verifier::sampleFeatures() const { return static_cast<int>(impl_->sample_kp.size()); }
+int Verifier::affineSampleViews() const { return impl_->affine ? impl_->affine->views : 0; }
+int Verifier::affineSampleFeatures() const { return impl_->affine ? impl_->affine->desc.rows : 0; }
 
 Verdict Verifier::verify(const cv::Mat& frame, std::optional<cv::Rect> hint) {
   // OpenCV reports impossible inputs by exception; the runtime path turns them into a verdict.
   try {
-    Verdict v = verifyImpl(frame, hint, impl_->params.work_long_side);
     const VerifierParams& p = impl_->params;
+    // A near miss: a sane outline (the reason would differ otherwise), short of min_inliers by
+    // no more than the evidence near_miss_min_inliers asks for, whose centre lies in the frame.
+    auto mark = [&](Verdict v) {
+      if (!v.is_target && p.near_miss_min_inliers > 0 && v.reason == Reason::kTooFewInliers &&
+          v.inliers >= p.near_miss_min_inliers) {
+        cv::Point2f c(0, 0);
+        for (const auto& q : v.quad) c += 0.25f * q;
+        v.near_miss =
+            c.x >= 0 && c.y >= 0 && c.x < static_cast<float>(frame.cols) && c.y < static_cast<float>(frame.rows);
+      }
+      return v;
+    };
+    Verdict v = verifyImpl(frame, hint, p.work_long_side);
     if (v.is_target || p.second_look_min_inliers <= 0 || v.reason != Reason::kTooFewInliers ||
         v.inliers < p.second_look_min_inliers) {
-      return v;
+      return mark(v);
     }
     // The outline the coarse homography found (sane, or the reason would differ).
     cv::Rect2f box = cv::boundingRect(std::vector<cv::Point2f>(v.quad.begin(), v.quad.end()));
     const cv::Rect region = cv::Rect(box) & cv::Rect(0, 0, frame.cols, frame.rows);
-    if (region.width < 16 || region.height < 16) return v;
+    if (region.width < 16 || region.height < 16) return mark(v);
     Verdict closer = verifyImpl(frame, region, p.second_look_long_side);
     closer.ms += v.ms;
-    if (closer.is_target || closer.inliers > v.inliers) return closer;
+    if (closer.is_target || closer.inliers > v.inliers) return mark(closer);
     v.ms = closer.ms;
-    return v;
+    return mark(v);
   } catch (const cv::Exception&) {
     Verdict v;
     v.reason = Reason::kBadFrame;
@@ -163,19 +186,11 @@ Verdict Verifier::verify(const cv::Mat& frame, std::optional<cv::Rect> hint) {
   }
 }
 
-Verdict Verifier::verifyImpl(const cv::Mat& frame, std::optional<cv::Rect> hint, int work_long_side) {
-  const auto t0 = std::chrono::steady_clock::now();
+bool Verifier::prepareWork(const cv::Mat& frame, std::optional<cv::Rect> hint, int work_long_side, double& scale,
+                           cv::Matx33d& work_to_frame) {
   Impl& m = *impl_;
   const VerifierParams& p = m.params;
-  auto finish = [&](Verdict v) {
-    v.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    return v;
-  };
-  if (!toGrey(frame, m.grey)) {
-    Verdict v;
-    v.reason = Reason::kBadFrame;
-    return finish(v);
-  }
+  if (!toGrey(frame, m.grey)) return false;
 
   // Region of interest: the hint grown by its margin, else the whole frame.
   const cv::Rect full(0, 0, m.grey.cols, m.grey.rows);
@@ -190,7 +205,7 @@ Verdict Verifier::verifyImpl(const cv::Mat& frame, std::optional<cv::Rect> hint,
   // SIFT doubles its input before the first octave, so a frame downscaled to work_long_side
   // still keeps features down to about half the frame's own finest scale. The target fills much
   // of a telephoto frame, so its features lie well above that.
-  const double scale = std::min(1.0, static_cast<double>(work_long_side) / std::max(roi.width, roi.height));
+  scale = std::min(1.0, static_cast<double>(work_long_side) / std::max(roi.width, roi.height));
   if (scale < 1.0) {
     cv::resize(m.grey(roi), m.work, cv::Size(), scale, scale, cv::INTER_AREA);
   } else if (p.stretch_contrast) {
@@ -202,7 +217,27 @@ Verdict Verifier::verifyImpl(const cv::Mat& frame, std::optional<cv::Rect> hint,
   const double sx = static_cast<double>(roi.width) / m.work.cols;  // exact per-axis factors
   const double sy = static_cast<double>(roi.height) / m.work.rows;
   // Pixel centres: work x maps to frame (x + 0.5) * sx - 0.5 + roi.x.
-  const cv::Matx33d work_to_frame(sx, 0, 0.5 * sx - 0.5 + roi.x, 0, sy, 0.5 * sy - 0.5 + roi.y, 0, 0, 1);
+  work_to_frame = cv::Matx33d(sx, 0, 0.5 * sx - 0.5 + roi.x, 0, sy, 0.5 * sy - 0.5 + roi.y, 0, 0, 1);
+
+  return true;
+}
+
+Verdict Verifier::verifyImpl(const cv::Mat& frame, std::optional<cv::Rect> hint, int work_long_side) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Impl& m = *impl_;
+  const VerifierParams& p = m.params;
+  auto finish = [&](Verdict v) {
+    v.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return v;
+  };
+  double scale = 1.0;
+  cv::Matx33d work_to_frame;
+  if (!prepareWork(frame, hint, work_long_side, scale, work_to_frame)) {
+    Verdict v;
+    v.reason = Reason::kBadFrame;
+    return finish(v);
+  }
+  const double sx = work_to_frame(0, 0), sy = work_to_frame(1, 1);
 
   m.frame_kp.clear();
   m.sift->detectAndCompute(m.work, cv::noArray(), m.frame_kp, m.frame_desc);
@@ -275,6 +310,48 @@ AttemptsVerdict Verifier::verifyAttempts(const FrameSource& source, int n, std::
     if (clear_negative) break;
   }
   return out;
+}
+
+Verdict Verifier::verifyAffine(const cv::Mat& frame, std::optional<cv::Rect> roi) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Impl& m = *impl_;
+  const VerifierParams& p = m.params;
+  auto finish = [&](Verdict v) {
+    v.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return v;
+  };
+  Verdict v;
+  try {
+    if (!p.affine_look) return finish(v);
+    if (!m.affine) {
+      auto a = std::make_unique<detail::AffineSample>();
+      detail::buildAffineSample(m.sample_grey, p, *a);
+      m.affine = std::move(a);
+    }
+    double scale = 1.0;
+    cv::Matx33d work_to_frame;
+    if (!prepareWork(frame, roi, p.affine_long_side, scale, work_to_frame)) {
+      v.reason = Reason::kBadFrame;
+      return finish(v);
+    }
+    m.frame_kp.clear();
+    m.sift->detectAndCompute(m.work, cv::noArray(), m.frame_kp, m.frame_desc);
+    m.sample_pts.clear();
+    m.work_pts.clear();
+    detail::matchAffine(*m.affine, m.frame_kp, m.frame_desc, p.ratio, m.sample_pts, m.work_pts);
+    VerifierParams q = p;
+    q.min_inliers = p.affine_min_inliers;
+    v = decide(m.sample_pts, m.work_pts, m.sample_size, work_to_frame, q, &m.inlier_mask);
+    if (v.is_target && detail::inlierSpread(m.sample_pts, m.inlier_mask, m.sample_size) < p.affine_min_spread) {
+      v.is_target = false;
+      v.reason = Reason::kTooFewInliers;
+    }
+    return finish(v);
+  } catch (const cv::Exception&) {
+    v = Verdict{};
+    v.reason = Reason::kBadFrame;
+    return finish(v);
+  }
 }
 
 }  // namespace saccade::verify

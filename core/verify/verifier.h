@@ -27,7 +27,8 @@ enum class Reason {
   kDegenerate,        // singular, mirrored or non-finite homography
   kImplausibleScale,  // the quad is far too small or large, or squashed
   kNotConvex,         // the projected sample outline is not a convex quadrilateral
-  kTooFewInliers,     // a sane homography with fewer than min_inliers inliers
+  kTooFewInliers,     // a sane homography with fewer than min_inliers inliers (the affine look:
+                      // fewer than affine_min_inliers, or inliers covering too little of the sample)
   kNoFrame,           // verifyAttempts: the frame source gave no frame
   kBadFrame,          // empty frame or unsupported type
 };
@@ -42,6 +43,9 @@ struct Verdict {
   // Sample corners (tl, tr, br, bl) in frame pixels; zeros when no complete outline exists.
   std::array<cv::Point2f, 4> quad{};
   double ms = 0.0;  // wall time of this verify()
+  // Not the target, but a sane outline (kTooFewInliers) with at least near_miss_min_inliers
+  // inliers, centred in the frame: worth a second look (verifyAffine) on quad's region.
+  bool near_miss = false;
 };
 
 struct AttemptsVerdict {
@@ -69,6 +73,15 @@ class Verifier {
   // Up to n attempts (n <= 0: params.max_attempts), each on a fresh frame from source, stopping
   // at the first success.
   AttemptsVerdict verifyAttempts(const FrameSource& source, int n = 0, std::optional<cv::Rect> hint = std::nullopt);
+  // The second look at a near miss: plain SIFT of the region roi (grown by hint_margin; the whole
+  // frame if none) downscaled to affine_long_side, matched against the sample's features under
+  // simulated tilts (built on the first call), a RANSAC homography with the sanity checks, at
+  // least affine_min_inliers inliers spread over affine_min_spread of the sample. quad and
+  // homography in frame pixels; never a near miss. Never throws.
+  Verdict verifyAffine(const cv::Mat& frame, std::optional<cv::Rect> roi = std::nullopt);
+  // Simulated views of the sample and their features (0 before the first verifyAffine()).
+  int affineSampleViews() const;
+  int affineSampleFeatures() const;
 
   const VerifierParams& params() const;
   cv::Size sampleSize() const;
@@ -79,6 +92,10 @@ class Verifier {
   friend class saccade::Result;
   Verifier();
   Verdict verifyImpl(const cv::Mat& frame, std::optional<cv::Rect> hint, int work_long_side);
+  // Grey frame, region (hint grown by its margin) and its downscaled, stretched copy in the
+  // scratch; false for a bad frame.
+  bool prepareWork(const cv::Mat& frame, std::optional<cv::Rect> hint, int work_long_side, double& scale,
+                   cv::Matx33d& work_to_frame);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

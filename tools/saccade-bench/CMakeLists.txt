@@ -21,6 +21,10 @@ list(REMOVE_ITEM bench_sources ${CMAKE_CURRENT_SOURCE_DIR}/cmd_pipeline.cpp)
 if(TARGET saccade_daemon AND TARGET saccade_search AND TARGET saccade_sim AND TARGET saccade_verify)
   list(APPEND bench_sources ${CMAKE_CURRENT_SOURCE_DIR}/cmd_pipeline.cpp)
 endif()
+# sweep renders a plate in the simulated world for the verifier.
+if(TARGET saccade_sim AND TARGET saccade_verify)
+  list(APPEND bench_sources ${CMAKE_CURRENT_SOURCE_DIR}/verify_sweep.cpp)
+endif()
 # rank puts the object map over the simulated world's ground truth.
 if(TARGET saccade_sim AND TARGET saccade_attention AND TARGET saccade_saliency)
   list(APPEND bench_sources ${CMAKE_CURRENT_SOURCE_DIR}/rank.cpp)
