@@ -441,6 +441,7 @@ void readVerify(MapReader& r, VerifyConfig& v) {
   r.integer("affine_long_side", p.affine_long_side, 64, 16384);
   r.integer("affine_sample_side", p.affine_sample_side, 64, 16384);
   r.integer("affine_max_tilt_index", p.affine_max_tilt_index, 0, 6);
+  r.integer("affine_view_features", p.affine_view_features, 0, 100000);
   r.number("affine_min_spread", p.affine_min_spread, 0, 1);
   r.with("max_sample_side", [&](const YAML::Node& n, const std::string& f) {
     v.max_sample_side = r.toInt(n, f, 0, 16384);

@@ -200,6 +200,7 @@ json algorithmSections(const Config& c) {
         {"affine_long_side", v.affine_long_side},
         {"affine_sample_side", v.affine_sample_side},
         {"affine_max_tilt_index", v.affine_max_tilt_index},
+        {"affine_view_features", v.affine_view_features},
         {"affine_min_spread", v.affine_min_spread}}},
       {"search",
        {{"strategy", c.search.strategy},

@@ -27,7 +27,7 @@ void buildAffineSample(const cv::Mat& sample_grey, const VerifierParams& p, Affi
       rolls.push_back(static_cast<float>(r));
     }
   }
-  auto asift = cv::AffineFeature::create(cv::SIFT::create(p.max_sample_features, p.octave_layers));
+  auto asift = cv::AffineFeature::create(cv::SIFT::create(p.affine_view_features, p.octave_layers));
   asift->setViewParams(tilts, rolls);
   std::vector<cv::KeyPoint> kp;
   asift->detectAndCompute(small, cv::noArray(), kp, out.desc);

@@ -42,6 +42,7 @@ std::string VerifierParams::validate() const {
   if (affine_sample_side < 64) return "verify.affine_sample_side: must be >= 64 pixels";
   if (affine_max_tilt_index < 0 || affine_max_tilt_index > 6)
     return "verify.affine_max_tilt_index: must be in [0, 6] (tilt sqrt(2)^6 = 8, 83 degrees)";
+  if (affine_view_features < 0) return "verify.affine_view_features: must be >= 0 (0: no cap)";
   if (!(affine_min_spread >= 0.0 && affine_min_spread <= 1.0)) return "verify.affine_min_spread: must be in [0, 1]";
   return "";
 }

@@ -36,13 +36,15 @@ struct VerifierParams {
   // the frame is a near miss (Verdict::near_miss); the search then looks again with
   // Verifier::verifyAffine(): plain SIFT of the region at affine_long_side against the sample's
   // features under simulated tilts (cv::AffineFeature over SIFT on the sample, at most
-  // affine_sample_side, tilts sqrt(2)^1..affine_max_tilt_index, rolls 72/t degrees apart).
+  // affine_sample_side, tilts sqrt(2)^1..affine_max_tilt_index, rolls 72/t degrees apart, the
+  // affine_view_features strongest features of each view).
   int near_miss_min_inliers = 6;    // 0: never a near miss
   bool affine_look = true;          // false: verifyAffine() answers no target at once
-  int affine_min_inliers = 24;      // inliers the affine look needs to call it the target
+  int affine_min_inliers = 20;      // inliers the affine look needs to call it the target
   int affine_long_side = 640;       // the region is downscaled to this long side
   int affine_sample_side = 512;     // the sample's long side for its simulated views
   int affine_max_tilt_index = 3;    // simulated tilts sqrt(2)^k, k = 1..this (3: up to 2.83, 69 deg)
+  int affine_view_features = 500;   // strongest SIFT features kept per simulated view of the sample
   double affine_min_spread = 0.10;  // inliers' convex hull / sample area (sample pixels), at least
 
   // verifyAttempts: stop after a frame with fewer ratio-test matches than this, a clear negative

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -89,6 +90,7 @@ struct SweepOpts {
   std::vector<double> scales{0.5, 1.0, 2.0}, gains{0.5, 1.0, 1.5};
   bool full_grid = false, asift = true, negatives = false, json = false;
   std::string out, heldout = defaultFile("tests/scenes", "scenes");
+  verify::VerifierParams params;  // the fast verifier's and its affine look's
 };
 
 // One frame through every method.
@@ -104,10 +106,11 @@ json verdictJson(const Verdict& v) {
 
 cv::Rect quadBox(const Verdict& v) { return cv::boundingRect(std::vector<cv::Point2f>(v.quad.begin(), v.quad.end())); }
 
-Row runFrame(const cv::Mat& frame, verify::Verifier& fast, verify::ReferenceVerifier& ref,
+// hint: the candidate's region, as the search passes it (here the plate's true outline).
+Row runFrame(const cv::Mat& frame, std::optional<cv::Rect> hint, verify::Verifier& fast, verify::ReferenceVerifier& ref,
              AffineFeatureBaseline* asift) {
   Row r;
-  const Verdict f = fast.verify(frame);
+  const Verdict f = fast.verify(frame, hint);
   r.fast = f.is_target;
   r.j["fast"] = verdictJson(f);
   r.j["fast"]["near_miss"] = f.near_miss;
@@ -118,8 +121,8 @@ Row runFrame(const cv::Mat& frame, verify::Verifier& fast, verify::ReferenceVeri
     r.j["second_look"] = verdictJson(s);
   }
   r.found = r.fast || r.second;
-  const Verdict a = fast.verifyAffine(frame);
-  r.j["affine_whole_frame"] = verdictJson(a);
+  const Verdict a = fast.verifyAffine(frame, hint);
+  r.j["affine_look"] = verdictJson(a);
   r.j["opencv_default"] = verdictJson(ref.verify(frame));
   if (asift != nullptr) r.j["affine_feature"] = verdictJson(asift->verify(frame));
   r.j["found"] = r.found;
@@ -146,7 +149,7 @@ void drawChart(const std::string& path, const json& rows, const std::vector<std:
   const int W = cols * pw, H = ((n + cols - 1) / cols) * ph + 40;
   cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
   const std::pair<const char*, cv::Scalar> methods[] = {{"fast", {200, 110, 40}},
-                                                        {"affine_whole_frame", {60, 160, 230}},
+                                                        {"affine_look", {60, 160, 230}},
                                                         {"opencv_default", {120, 120, 120}},
                                                         {"affine_feature", {80, 190, 90}}};
   cv::putText(img, "inliers vs yaw (deg), log scale; filled dot: found (fast or second look), ring: missed", {10, 24},
@@ -234,7 +237,7 @@ std::vector<Negative> negatives(const SweepOpts& o) {
 void sweep(const SweepOpts& o) {
   cv::setNumThreads(o.threads);
   const cv::Mat sample = cv::imread(o.sample, cv::IMREAD_COLOR);
-  auto fast = verify::Verifier::create(sample);
+  auto fast = verify::Verifier::create(sample, o.params);
   auto ref = verify::ReferenceVerifier::create(sample);
   if (sample.empty() || !fast || !ref) {
     std::cerr << "saccade-bench sweep: cannot build the verifiers from " << o.sample << "\n";
@@ -259,7 +262,10 @@ void sweep(const SweepOpts& o) {
       world.renderTelephoto({pt->pan_deg, pt->tilt_deg, 0, 0, false, false}, 0.0, static_cast<std::uint64_t>(yaw),
                             tele);
       const bool with_asift = o.asift && o.asift_every > 0 && yaw % o.asift_every == 0;
-      Row r = runFrame(tele, fast.value(), ref.value(), with_asift ? &asift : nullptr);
+      std::optional<cv::Rect> hint;
+      for (const auto& seen : world.telephotoSees(*pt, 0.0).plates)
+        if (seen.kind == sim::PlateKind::kTarget) hint = cv::Rect(seen.bbox);
+      Row r = runFrame(tele, hint, fast.value(), ref.value(), with_asift ? &asift : nullptr);
       r.j["yaw_deg"] = yaw;
       r.j["scale"] = scale;
       r.j["gain"] = gain;
@@ -268,15 +274,16 @@ void sweep(const SweepOpts& o) {
       second_ms_max = std::max(second_ms_max, r.second_ms);
       if (!o.json) {
         auto cell = [&](const char* m) -> std::string {
-          if (!r.j.contains(m)) return "      -";
+          if (!r.j.contains(m)) return "             -";
           char b[32];
-          std::snprintf(b, sizeof b, "%5d %s", r.j[m]["inliers"].get<int>(), r.j[m]["target"].get<bool>() ? "Y" : "n");
+          std::snprintf(b, sizeof b, "%4d %s %4.0fms", r.j[m]["inliers"].get<int>(),
+                        r.j[m]["target"].get<bool>() ? "Y" : "n", r.j[m]["ms"].get<double>());
           return b;
         };
         std::printf(
             "yaw %2d scale %.2g gain %.2g | fast %s%s | second %s | affine %s | default %s | AffineFeature %s\n", yaw,
             scale, gain, cell("fast").c_str(), r.j["fast"]["near_miss"].get<bool>() ? " near" : "     ",
-            cell("second_look").c_str(), cell("affine_whole_frame").c_str(), cell("opencv_default").c_str(),
+            cell("second_look").c_str(), cell("affine_look").c_str(), cell("opencv_default").c_str(),
             cell("affine_feature").c_str());
         std::fflush(stdout);
       }
@@ -284,33 +291,38 @@ void sweep(const SweepOpts& o) {
     }
   }
   json neg = json::array();
-  int false_positives = 0, near_misses = 0;
-  json highest = {{"fast", 0}, {"second_look", 0}, {"affine_whole_frame", 0}, {"opencv_default", 0}};
+  int false_positives = 0, near_misses = 0, highest_sane = 0;
+  json highest = {{"fast", 0}, {"second_look", 0}, {"affine_look", 0}, {"opencv_default", 0}};
   if (o.negatives) {
     for (const auto& n : negatives(o)) {
-      auto fv = verify::Verifier::create(n.sample_img);
+      auto fv = verify::Verifier::create(n.sample_img, o.params);
       auto rv = verify::ReferenceVerifier::create(n.sample_img);
       if (!fv || !rv) continue;
-      Row r = runFrame(n.frame_img, fv.value(), rv.value(), nullptr);
+      Row r = runFrame(n.frame_img, std::nullopt, fv.value(), rv.value(), nullptr);
       r.j["sample"] = n.sample;
       r.j["frame"] = n.frame;
       r.j["variant"] = n.variant;
-      for (const char* m : {"fast", "second_look", "affine_whole_frame", "opencv_default"}) {
+      for (const char* m : {"fast", "second_look", "affine_look", "opencv_default"}) {
         if (!r.j.contains(m)) continue;
         highest[m] = std::max(highest[m].get<int>(), r.j[m]["inliers"].get<int>());
         if (r.j[m]["target"].get<bool>()) ++false_positives;
       }
       if (r.j["fast"]["near_miss"].get<bool>()) ++near_misses;
+      if (r.j["fast"]["reason"] == verify::toString(verify::Reason::kTooFewInliers))
+        highest_sane = std::max(highest_sane, r.j["fast"]["inliers"].get<int>());
       if (!o.json)
-        std::printf("negative %-18s %-22s %-36s fast %3d%s second %3d affine %3d default %3d\n", n.sample.c_str(),
+        std::printf("negative %-18s %-22s %-36s fast %3d (%s)%s second %3d affine %3d default %3d\n", n.sample.c_str(),
                     n.frame.c_str(), n.variant.c_str(), r.j["fast"]["inliers"].get<int>(),
+                    r.j["fast"]["reason"].get<std::string>().c_str(),
                     r.j["fast"]["near_miss"].get<bool>() ? " near" : "     ",
                     r.j.contains("second_look") ? r.j["second_look"]["inliers"].get<int>() : -1,
-                    r.j["affine_whole_frame"]["inliers"].get<int>(), r.j["opencv_default"]["inliers"].get<int>());
+                    r.j["affine_look"]["inliers"].get<int>(), r.j["opencv_default"]["inliers"].get<int>());
       neg.push_back(r.j);
     }
   }
   const json out = {{"sample", o.sample},
+                    {"affine_sample_views", fast->affineSampleViews()},
+                    {"affine_sample_features", fast->affineSampleFeatures()},
                     {"frames", frames},
                     {"missed_up_to_60_deg", missed_to_60},
                     {"second_look_ms_max", second_ms_max},
@@ -318,6 +330,7 @@ void sweep(const SweepOpts& o) {
                     {"negatives", neg},
                     {"negative_false_positives", false_positives},
                     {"negative_near_misses", near_misses},
+                    {"negative_highest_fast_inliers_with_a_sane_outline", highest_sane},
                     {"negative_highest_inliers", highest},
                     {"affine_min_inliers", fast->params().affine_min_inliers},
                     {"near_miss_min_inliers", fast->params().near_miss_min_inliers}};
@@ -363,6 +376,10 @@ const Registrar sweep_cmd{
        sub.add_flag("--negatives", o->negatives, "also the calibration negatives (perf verify's and held-out pairs)");
        sub.add_option("--heldout", o->heldout, "folder holding the heldout*/ scene folders");
        sub.add_option("--threads", o->threads, "OpenCV threads");
+       sub.add_option("--near-miss-min-inliers", o->params.near_miss_min_inliers, "verify.near_miss_min_inliers");
+       sub.add_option("--affine-min-inliers", o->params.affine_min_inliers, "verify.affine_min_inliers");
+       sub.add_option("--affine-long-side", o->params.affine_long_side, "verify.affine_long_side");
+       sub.add_option("--affine-max-tilt-index", o->params.affine_max_tilt_index, "verify.affine_max_tilt_index");
        sub.add_option("--out", o->out, "write sweep.png and sweep.json here");
        sub.add_flag("--json", o->json, "print one JSON object");
        sub.callback([o, scales, gains] {

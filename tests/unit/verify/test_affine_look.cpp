@@ -141,6 +141,8 @@ TEST(AffineLook, ParamsAreValidated) {
   EXPECT_NE(bad([](VerifierParams& p) { p.affine_sample_side = 32; }).find("affine_sample_side"), std::string::npos);
   EXPECT_NE(bad([](VerifierParams& p) { p.affine_max_tilt_index = 7; }).find("affine_max_tilt_index"),
             std::string::npos);
+  EXPECT_NE(bad([](VerifierParams& p) { p.affine_view_features = -1; }).find("affine_view_features"),
+            std::string::npos);
   EXPECT_NE(bad([](VerifierParams& p) { p.affine_min_spread = 1.5; }).find("affine_min_spread"), std::string::npos);
 }
 
