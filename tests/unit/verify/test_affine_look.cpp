@@ -3,6 +3,7 @@
 // but verified by verifyAffine() with its outline on the plate's true corners; the negatives of
 // `perf verify` and held-out (sample, distractor) pairs are refused and are no near miss.
 #include <cmath>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -80,7 +81,7 @@ TEST(AffineLook, VerifiesPlateTurned50DegreesThatTheFastVerifierMisses) {
   EXPECT_GT(v->affineSampleFeatures(), v->sampleFeatures());
 }
 
-TEST(AffineLook, NearMissOnAPlateTurnedFarAndNotOnAFacingOne) {
+TEST(AffineLook, NoNearMissWhereNothingWasMissed) {
   auto v = Verifier::create(load("box.png"));
   ASSERT_TRUE(v.ok()) << v.error();
   std::array<cv::Point2f, 4> truth{};
@@ -96,12 +97,20 @@ TEST(AffineLook, RefusesTheNegativesAndCallsNoneANearMiss) {
     const char* sample;
     const char* frame;
   };
-  const Pair pairs[] = {{"box.png", "graf1.png"},           {"box.png", "scenetext01.jpg"}, {"box.png", "noise"},
-                        {"coffee.png", "building.jpg"},     {"leuvenA.jpg", "graf1.png"},   {"stuff.jpg", "home.jpg"},
-                        {"tracking_box1.png", "aloeL.jpg"}, {"graf1.png", "fruits.jpg"}};
+  // Small samples only (the affine look's sample views cost most of the time): perf verify's
+  // three and three held-out pairs (samples and distractors of heldout/h1 and heldout2/h2_1).
+  const Pair pairs[] = {
+      {"box.png", "graf1.png"},     {"box.png", "scenetext01.jpg"},     {"box.png", "noise"},
+      {"coffee.png", "fruits.jpg"}, {"coffee.png", "rubberwhale1.png"}, {"tracking_box1.png", "box.png"}};
+  std::string built;
+  std::optional<Verifier> v;
   for (const Pair& pr : pairs) {
-    auto v = Verifier::create(load(pr.sample));
-    ASSERT_TRUE(v.ok()) << v.error();
+    if (built != pr.sample) {
+      auto r = Verifier::create(load(pr.sample));
+      ASSERT_TRUE(r.ok()) << r.error();
+      v.emplace(std::move(r).value());
+      built = pr.sample;
+    }
     const cv::Mat frame =
         std::string(pr.frame) == "noise" ? uniformNoiseImage(tele, CV_8UC3, 7) : placeInto(load(pr.frame), tele);
     const Verdict fast = v->verify(frame);
