@@ -154,5 +154,37 @@ search: {contribution_region: candidate_box}
   EXPECT_TRUE(back.search.params.contributions_from_box);
 }
 
+// Issue 26's near miss and affine look: each key sets its VerifierParams field, the dump shows
+// it, and the core's validation refuses an impossible value.
+TEST(ConfigParams, AffineLookKeys) {
+  const Config c = parse(R"(verify:
+  near_miss_min_inliers: 7
+  affine_look: false
+  affine_min_inliers: 30
+  affine_long_side: 480
+  affine_sample_side: 400
+  affine_max_tilt_index: 2
+  affine_view_features: 300
+  affine_min_spread: 0.2
+)");
+  const verify::VerifierParams& p = c.verify.params;
+  EXPECT_EQ(p.near_miss_min_inliers, 7);
+  EXPECT_FALSE(p.affine_look);
+  EXPECT_EQ(p.affine_min_inliers, 30);
+  EXPECT_EQ(p.affine_long_side, 480);
+  EXPECT_EQ(p.affine_sample_side, 400);
+  EXPECT_EQ(p.affine_max_tilt_index, 2);
+  EXPECT_EQ(p.affine_view_features, 300);
+  EXPECT_EQ(p.affine_min_spread, 0.2);
+  const auto j = toJson(c)["verify"];
+  EXPECT_EQ(j["affine_min_inliers"], 30);
+  EXPECT_EQ(j["affine_look"], false);
+  EXPECT_EQ(j["near_miss_min_inliers"], 7);
+  const Config d = parse("");
+  EXPECT_EQ(d.verify.params.affine_min_inliers, verify::VerifierParams{}.affine_min_inliers);
+  EXPECT_NE(refusal("verify: {affine_max_tilt_index: 7}\n").find("affine_max_tilt_index"), std::string::npos);
+  EXPECT_NE(refusal("verify: {affine_min_inliers: 2}\n").find("affine_min_inliers"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace saccade::daemon
