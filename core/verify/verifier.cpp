@@ -313,6 +313,18 @@ AttemptsVerdict Verifier::verifyAttempts(const FrameSource& source, int n, std::
   return out;
 }
 
+bool Verifier::prepareAffine() {
+  if (impl_->affine) return true;
+  try {
+    auto a = std::make_unique<detail::AffineSample>();
+    detail::buildAffineSample(impl_->sample_grey, impl_->params, *a);
+    impl_->affine = std::move(a);
+    return true;
+  } catch (const cv::Exception&) {
+    return false;
+  }
+}
+
 Verdict Verifier::verifyAffine(const cv::Mat& frame, std::optional<cv::Rect> roi) {
   const auto t0 = std::chrono::steady_clock::now();
   Impl& m = *impl_;
@@ -324,10 +336,9 @@ Verdict Verifier::verifyAffine(const cv::Mat& frame, std::optional<cv::Rect> roi
   Verdict v;
   try {
     if (!p.affine_look) return finish(v);
-    if (!m.affine) {
-      auto a = std::make_unique<detail::AffineSample>();
-      detail::buildAffineSample(m.sample_grey, p, *a);
-      m.affine = std::move(a);
+    if (!prepareAffine()) {
+      v.reason = Reason::kBadFrame;  // the sample's views failed: no second look possible
+      return finish(v);
     }
     double scale = 1.0;
     cv::Matx33d work_to_frame;

@@ -79,6 +79,9 @@ class Verifier {
   // least affine_min_inliers inliers spread over affine_min_spread of the sample. quad and
   // homography in frame pixels; never a near miss. Never throws.
   Verdict verifyAffine(const cv::Mat& frame, std::optional<cv::Rect> roi = std::nullopt);
+  // Builds the affine look's sample views now (else the first verifyAffine() does: 0.65 s of CPU
+  // for box.png, more for a larger sample). false when OpenCV fails on the sample. Never throws.
+  bool prepareAffine();
   // Simulated views of the sample and their features (0 before the first verifyAffine()).
   int affineSampleViews() const;
   int affineSampleFeatures() const;

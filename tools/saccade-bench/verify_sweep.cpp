@@ -17,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include <time.h>
+
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 #include <opencv2/calib3d.hpp>
@@ -104,6 +106,14 @@ json verdictJson(const Verdict& v) {
   return {{"target", v.is_target}, {"inliers", v.inliers}, {"reason", verify::toString(v.reason)}, {"ms", v.ms}};
 }
 
+// CPU time of the whole process (every OpenCV worker included): unlike wall time it does not grow
+// when other processes share the cores.
+double processCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
 cv::Rect quadBox(const Verdict& v) { return cv::boundingRect(std::vector<cv::Point2f>(v.quad.begin(), v.quad.end())); }
 
 // hint: the candidate's region, as the search passes it (here the plate's true outline).
@@ -115,14 +125,19 @@ Row runFrame(const cv::Mat& frame, std::optional<cv::Rect> hint, verify::Verifie
   r.j["fast"] = verdictJson(f);
   r.j["fast"]["near_miss"] = f.near_miss;
   if (f.near_miss) {
+    const double c0 = processCpuMs();
     const Verdict s = fast.verifyAffine(frame, quadBox(f));
+    const double cpu = processCpuMs() - c0;
     r.second = s.is_target;
     r.second_ms = s.ms;
     r.j["second_look"] = verdictJson(s);
+    r.j["second_look"]["cpu_ms"] = cpu;
   }
   r.found = r.fast || r.second;
+  const double c1 = processCpuMs();
   const Verdict a = fast.verifyAffine(frame, hint);
   r.j["affine_look"] = verdictJson(a);
+  r.j["affine_look"]["cpu_ms"] = processCpuMs() - c1;
   r.j["opencv_default"] = verdictJson(ref.verify(frame));
   if (asift != nullptr) r.j["affine_feature"] = verdictJson(asift->verify(frame));
   r.j["found"] = r.found;

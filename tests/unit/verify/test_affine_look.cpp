@@ -132,6 +132,9 @@ TEST(AffineLook, SwitchedOffAnswersNoTargetAndBadFramesAreNoTarget) {
   EXPECT_EQ(v->affineSampleViews(), 0);
   auto on = Verifier::create(load("box.png"));
   ASSERT_TRUE(on.ok());
+  EXPECT_EQ(on->affineSampleViews(), 0);
+  EXPECT_TRUE(on->prepareAffine());
+  EXPECT_EQ(on->affineSampleViews(), 18);  // 1 + 4 + 5 + 8 at the default tilts
   EXPECT_EQ(on->verifyAffine(cv::Mat()).reason, Reason::kBadFrame);
   EXPECT_EQ(on->verifyAffine(cv::Mat(64, 64, CV_32FC1, cv::Scalar(0))).reason, Reason::kBadFrame);
 }
