@@ -38,7 +38,7 @@ struct VerifierParams {
   // features under simulated tilts (cv::AffineFeature over SIFT on the sample, at most
   // affine_sample_side, tilts sqrt(2)^1..affine_max_tilt_index, rolls 72/t degrees apart, the
   // affine_view_features strongest features of each view).
-  int near_miss_min_inliers = 6;    // 0: never a near miss
+  int near_miss_min_inliers = 5;    // 0: never a near miss
   bool affine_look = true;          // false: verifyAffine() answers no target at once
   int affine_min_inliers = 20;      // inliers the affine look needs to call it the target
   int affine_long_side = 640;       // the region is downscaled to this long side
