@@ -112,6 +112,9 @@ PreparedSample prepareSample(const Config& c, const std::string& sample_path, in
     p.error = "sample " + sample_path + ": " + made.error();
   } else {
     p.verifier = std::make_shared<verify::Verifier>(std::move(made).value());
+    // The second look's simulated views of the sample, made here rather than on the first near
+    // miss, where they would cost a fixation's worth of compute.
+    if (c.search.params.second_look && c.verify.params.affine_look) p.verifier->prepareAffine();
     p.locator = makeLocator(c, img, sample_path);
   }
   p.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -675,7 +675,16 @@ bool Engine::verifyOne(Worker& w, const VerifyJob& job, cv::Mat& tele) {
   };
   verify::AttemptsVerdict v;
   try {
-    v = job.verifier->verifyAttempts(source, job.attempts, job.hint);
+    if (job.affine) {
+      // A near miss's second look: one fresh frame, with affine simulation (search::Verify::affine).
+      cv::Mat frame;
+      if (source(frame)) {
+        v.verdict = job.verifier->verifyAffine(frame, job.hint);
+        v.attempts = 1;
+      }
+    } else {
+      v = job.verifier->verifyAttempts(source, job.attempts, job.hint);
+    }
   } catch (const std::exception& ex) {
     pushFault(job.search, search::Device::Verifier, std::string("verifier threw: ") + ex.what(), true,
               "verifier_throws", job.job);
@@ -689,6 +698,7 @@ bool Engine::verifyOne(Worker& w, const VerifyJob& job, cv::Mat& tele) {
   }
   search::VerdictReady ready;
   ready.is_target = v.verdict.is_target;
+  ready.near_miss = v.verdict.near_miss;
   ready.inliers = v.verdict.inliers;
   ready.attempts = v.attempts;
   ready.quad = v.verdict.quad;
