@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "verify/appearance.h"
+#include "verify/image_decode.h"
 #include "verify/image_prep.h"
 
 namespace saccade::verify {
@@ -79,14 +80,9 @@ Result<Locator, std::string> Locator::create(const cv::Mat& sample, const Locato
 }
 
 Result<Locator, std::string> Locator::fromFile(const std::string& path, const LocatorParams& params) {
-  cv::Mat img;
-  try {
-    img = cv::imread(path, cv::IMREAD_COLOR);
-  } catch (const cv::Exception& e) {
-    return Result<Locator, std::string>::failure("locate: cannot read " + path + ": " + e.what());
-  }
-  if (img.empty()) return Result<Locator, std::string>::failure("locate: cannot read " + path + " as an image");
-  return create(img, params);
+  const auto img = readImageFile(path, kDefaultMaxSamplePixels);
+  if (!img) return Result<Locator, std::string>::failure("locate: cannot read " + img.error());
+  return create(img.value(), params);
 }
 
 int Locator::sampleFeatures() const { return static_cast<int>(impl_->sample_kp.size()); }

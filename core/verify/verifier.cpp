@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "verify/geometry_check.h"
+#include "verify/image_decode.h"
 #include "verify/image_prep.h"
 #include "verify/refine.h"
 
@@ -127,9 +128,9 @@ Result<Verifier, std::string> Verifier::create(const cv::Mat& sample, const Veri
 }
 
 Result<Verifier, std::string> Verifier::fromFile(const std::string& path, const VerifierParams& params) {
-  const cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
-  if (img.empty()) return Result<Verifier, std::string>::failure("verify: cannot read the sample image '" + path + "'");
-  auto r = create(img, params);
+  const auto img = readImageFile(path, kDefaultMaxSamplePixels);
+  if (!img) return Result<Verifier, std::string>::failure("verify: cannot read the sample image: " + img.error());
+  auto r = create(img.value(), params);
   if (!r) return Result<Verifier, std::string>::failure(r.error() + " ('" + path + "')");
   return r;
 }
