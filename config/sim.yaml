@@ -73,6 +73,7 @@ verify:
   max_features: 1500
   ransac_px: 3.0
   max_sample_side: 1024               # a larger sample is downscaled to this long side first (0: never)
+  max_sample_pixels: 40000000         # a sample declaring more pixels is refused before decoding
 
 search:
   strategy: B1T1K1                    # B0T0K0 | B1T0K0 | B1T1K0 | B1T1K1 | B1T1K1D (Tab. 1)

@@ -18,6 +18,7 @@
 #include "attention/strategy.h"
 #include "config_json.h"
 #include "saliency/weights.h"
+#include "sim/bounded_file.h"
 #include "threads.h"
 
 namespace saccade::daemon {
@@ -132,6 +133,9 @@ class MapReader {
     with(key, [&](const YAML::Node& n, const std::string& f) {
       if (!n.IsScalar() || (n.Scalar().empty() && !allow_empty))
         fail(ctx_, n.Mark(), f, "expected a path, got " + typeName(n));
+      // The system calls would see the path cut at the NUL (issue 27: control.socket bound a
+      // truncated path).
+      if (n.Scalar().find('\0') != std::string::npos) fail(ctx_, n.Mark(), f, "the path contains a NUL character");
       if (n.Scalar().empty()) {
         out.clear();
         return;
@@ -200,6 +204,13 @@ void readControl(MapReader& r, ControlConfig& c) {
                std::to_string(sizeof(sockaddr_un{}.sun_path) - 1));
   });
   r.string("group", c.group);
+  r.with("group", [&](const YAML::Node& n, const std::string& f) {
+    // getgrnam() would see the name cut at a NUL; no system takes names longer than 256 bytes.
+    if (c.group.find('\0') != std::string::npos) fail(r.ctx(), n.Mark(), f, "the group name contains a NUL character");
+    if (c.group.size() > 256)
+      fail(r.ctx(), n.Mark(), f,
+           "a group name of " + std::to_string(c.group.size()) + " bytes; at most 256 are allowed");
+  });
   r.with("socket_mode", [&](const YAML::Node& n, const std::string& f) {
     // Written as an octal string ("0660") or a number; only owner and group bits make sense.
     if (!n.IsScalar()) fail(r.ctx(), n.Mark(), f, "expected an octal mode such as \"0660\", got " + typeName(n));
@@ -440,6 +451,7 @@ void readVerify(MapReader& r, VerifyConfig& v) {
     if (v.max_sample_side > 0 && v.max_sample_side < 64)
       fail(r.ctx(), n.Mark(), f, "must be 0 (no limit) or at least 64");
   });
+  r.integer("max_sample_pixels", v.max_sample_pixels, 10000, 1 << 30);
 }
 
 void readSearch(MapReader& r, SearchConfig& c) {
@@ -561,7 +573,13 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
   Ctx ctx{name, base_dir};
   YAML::Node root;
   try {
-    root = YAML::Load(text);
+    std::vector<YAML::Node> docs = YAML::LoadAll(text);
+    // A second document was silently ignored (issue 27).
+    for (std::size_t i = 1; i < docs.size(); ++i)
+      if (!docs[i].IsNull())
+        fail(ctx, docs[i].Mark(), "",
+             "a second YAML document (after ---) would be ignored; keep the configuration in one document");
+    if (!docs.empty()) root = docs.front();
   } catch (const YAML::ParserException& e) {
     fail(ctx, e.mark, "", "YAML syntax: " + e.msg);
   }
@@ -642,16 +660,20 @@ search::SearchParams machineParams(const Config& c) {
   return p;
 }
 
+// The most a configuration file may hold (docs/config.md).
+constexpr std::size_t kMaxConfigBytes = std::size_t{4} << 20;
+
 Config loadConfig(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot open: " + std::strerror(errno));
-  std::stringstream ss;
-  ss << in.rdbuf();
+  // A regular file of bounded size, or --check-config read /dev/zero until 8.4 GB (issue 27).
+  std::string text;
+  if (const std::string err = sim::readBoundedFile(path, kMaxConfigBytes, text); !err.empty())
+    throw ConfigError(path + ": cannot read: " + err);
   const std::string base = std::filesystem::absolute(path).parent_path().string();
-  Config c = parseConfig(ss.str(), path, base);
-  if (!c.sim.scene.empty() && (c.drivers.camera == "sim" || c.sim.mock_hardware) &&
-      !std::filesystem::exists(c.sim.scene))
-    throw ConfigError(path + ": sim.scene: no such file: " + c.sim.scene);
+  Config c = parseConfig(text, path, base);
+  if (!c.sim.scene.empty() && (c.drivers.camera == "sim" || c.sim.mock_hardware)) {
+    if (const std::string err = sim::checkRegularFile(c.sim.scene, sim::kMaxSceneBytes); !err.empty())
+      throw ConfigError(path + ": sim.scene: " + err + ": " + c.sim.scene);
+  }
   return c;
 }
 

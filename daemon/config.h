@@ -113,11 +113,13 @@ struct HeadConfig {
 using SaliencyConfig = saliency::SaliencyParams;
 
 // verify: parses into verify::VerifierParams (max_features sets both max_frame_features and
-// max_sample_features; ransac_px is ransac_reproj_px); max_sample_side is the daemon's, applied
-// when it decodes a sample.
+// max_sample_features; ransac_px is ransac_reproj_px); max_sample_side and
+// max_sample_pixels are the daemon's, applied when it decodes a sample.
 struct VerifyConfig {
   verify::VerifierParams params;
   int max_sample_side = 1024;  // a larger sample is downscaled to this long side first (0: never)
+  // A sample whose header declares more pixels is refused before it is decoded (issue 27).
+  int max_sample_pixels = 40'000'000;
 };
 
 // search:, attention: and kalman: parse into search::SearchParams (params.attention is

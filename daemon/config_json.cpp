@@ -193,6 +193,7 @@ json algorithmSections(const Config& c) {
         {"max_features", v.max_frame_features},
         {"ransac_px", v.ransac_reproj_px},
         {"max_sample_side", c.verify.max_sample_side},
+        {"max_sample_pixels", c.verify.max_sample_pixels},
         {"early_negative_matches", v.early_negative_matches}}},
       {"search",
        {{"strategy", c.search.strategy},

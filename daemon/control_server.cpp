@@ -137,6 +137,7 @@ ControlServer::ControlServer(const ControlConfig& config, Listener listener, gid
   epoll_ctl(epoll_fd_, EPOLL_CTL_ADD, listener_.fd, &ev);
   ev.data.u64 = kWakeTag;
   epoll_ctl(epoll_fd_, EPOLL_CTL_ADD, wake_fd_, &ev);
+  reserve_fd_ = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
 }
 
 ControlServer::~ControlServer() {
@@ -145,6 +146,7 @@ ControlServer::~ControlServer() {
   if (!listener_.from_systemd && !config_.socket.empty()) ::unlink(config_.socket.c_str());
   if (wake_fd_ >= 0) ::close(wake_fd_);
   if (epoll_fd_ >= 0) ::close(epoll_fd_);
+  if (reserve_fd_ >= 0) ::close(reserve_fd_);
 }
 
 void ControlServer::wake() {
@@ -229,6 +231,7 @@ void ControlServer::run(Worker& w) {
     }
     drainOutbox();
     housekeeping();
+    resumeAccepting();
   }
 }
 
@@ -236,7 +239,9 @@ void ControlServer::accept() {
   for (;;) {
     const int fd = ::accept4(listener_.fd, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
     if (fd < 0) {
-      if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR && errno != ECONNABORTED)
+      if (errno == EMFILE || errno == ENFILE || errno == ENOBUFS || errno == ENOMEM)
+        descriptorsExhausted(errno);
+      else if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR && errno != ECONNABORTED)
         spdlog::warn("control: accept: {}", std::strerror(errno));
       return;
     }
@@ -329,12 +334,57 @@ void ControlServer::accept() {
   }
 }
 
+void ControlServer::descriptorsExhausted(int err) {
+  // The listener stays readable while a connection waits, so retrying at once spun the control
+  // thread at 87 % CPU and logged 1.6 million lines in 10 s (issue 27).
+  bump(counters_.accept_fd_exhausted);
+  const auto now = Clock::now();
+  if (reserve_fd_ >= 0) {  // the client waiting longest is told why rather than left to time out
+    ::close(reserve_fd_);
+    reserve_fd_ = -1;
+    const int fd = ::accept4(listener_.fd, nullptr, nullptr, SOCK_NONBLOCK | SOCK_CLOEXEC);
+    if (fd >= 0) {
+      bump(counters_.clients_rejected);
+      writeNow(fd, protocol::errorReply(nullptr, ErrorCode::TooManyClients,
+                                        std::string("the daemon is out of file descriptors (") + std::strerror(err) +
+                                            "); try again later"));
+      ::close(fd);
+    }
+    reserve_fd_ = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
+  }
+  epoll_event ev{};
+  ev.events = 0;
+  ev.data.u64 = kListenerTag;
+  epoll_ctl(epoll_fd_, EPOLL_CTL_MOD, listener_.fd, &ev);
+  accept_paused_ = true;
+  accept_resume_at_ = now + std::chrono::milliseconds(250);
+  ++exhausted_unlogged_;
+  if (exhausted_logged_at_ == Clock::time_point{} || now - exhausted_logged_at_ >= std::chrono::seconds(10)) {
+    spdlog::warn(
+        "control: accept: {} ({} time(s) since the last report); new clients are refused until "
+        "descriptors are free (soft limit: see LimitNOFILE=)",
+        std::strerror(err), exhausted_unlogged_);
+    exhausted_unlogged_ = 0;
+    exhausted_logged_at_ = now;
+  }
+}
+
+void ControlServer::resumeAccepting() {
+  if (!accept_paused_ || Clock::now() < accept_resume_at_) return;
+  accept_paused_ = false;
+  epoll_event ev{};
+  ev.events = EPOLLIN;
+  ev.data.u64 = kListenerTag;
+  epoll_ctl(epoll_fd_, EPOLL_CTL_MOD, listener_.fd, &ev);
+}
+
 void ControlServer::readFrom(Client& c) {
   char buf[16384];
   alignas(cmsghdr) char control[CMSG_SPACE(sizeof(int) * kMaxPendingFds)];
   while (!c.dead && !c.read_closed) {
     // Its quota in flight: the rest stays in the socket (backpressure), read when replies go out.
     if (c.slots.size() >= static_cast<std::size_t>(config_.max_requests_per_client)) break;
+    if (outboxFull(c)) break;  // the same while its replies are not read (issue 27)
     iovec iov{buf, sizeof(buf)};
     msghdr msg{};
     msg.msg_iov = &iov;
@@ -391,7 +441,7 @@ void ControlServer::processInput(Client& c) {
     ~Done() { flag = false; }
   } done{c.processing};
   std::size_t start = 0;
-  while (!c.dead && c.slots.size() < static_cast<std::size_t>(config_.max_requests_per_client)) {
+  while (!c.dead && c.slots.size() < static_cast<std::size_t>(config_.max_requests_per_client) && !outboxFull(c)) {
     const auto nl = c.in.find('\n', start);
     if (nl == std::string::npos) break;
     std::string_view line(c.in.data() + start, nl - start);
@@ -511,14 +561,14 @@ void ControlServer::release(Client& c) {
 }
 
 void ControlServer::send(Client& c, const std::string& line) {
-  if (c.dead) return;
+  if (c.dead || c.closing) return;
   c.out.append(line);
   flush(c);
 }
 
 void ControlServer::updateEvents(Client& c) {
   if (c.dead || c.hung_up) return;
-  c.read_paused = c.slots.size() >= static_cast<std::size_t>(config_.max_requests_per_client);
+  c.read_paused = c.slots.size() >= static_cast<std::size_t>(config_.max_requests_per_client) || outboxFull(c);
   const bool want = c.out.size() > c.out_off;
   c.want_write = want;
   epoll_event ev{};
@@ -553,13 +603,46 @@ void ControlServer::flush(Client& c) {
     c.out_off = 0;
   }
   const std::size_t unsent = c.out.size() - c.out_off;
-  // A peer that does not read must never hold the daemon up: past the bound it is dropped.
-  if (unsent > static_cast<std::size_t>(config_.max_output_bytes)) {
-    drop(c.id, "not reading its replies");
+  if (c.closing) {
+    if (unsent == 0) drop(c.id, "not reading its replies");
     return;
   }
-  if ((unsent > 0) != c.want_write) updateEvents(c);
+  // A peer that does not read must never hold the daemon up: past the bound it is dropped.
+  if (unsent > static_cast<std::size_t>(config_.max_output_bytes)) {
+    dropUnread(c, unsent);
+    return;
+  }
+  // Its replies went out: the requests that waited for that are read again.
+  if (c.read_paused && !outboxFull(c) && !c.processing &&
+      c.slots.size() < static_cast<std::size_t>(config_.max_requests_per_client)) {
+    if (c.in.find('\n') != std::string::npos) processInput(c);
+    if (c.dead) return;
+    updateEvents(c);
+  } else if ((unsent > 0) != c.want_write) {
+    updateEvents(c);
+  }
   finishIfDone(c);
+}
+
+bool ControlServer::outboxFull(const Client& c) const {
+  return c.out.size() - c.out_off >= static_cast<std::size_t>(config_.max_output_bytes) / 2;
+}
+
+void ControlServer::dropUnread(Client& c, std::size_t unsent) {
+  // A client dropped for not reading was reset without a word (issue 27): the line being sent
+  // is finished, what follows it is discarded, and the reason comes last.
+  // (Up to the first line end after what was sent: at most one whole reply more.)
+  const auto end = c.out.find('\n', c.out_off);
+  c.out.resize(end == std::string::npos ? c.out_off : end + 1);
+  c.out += protocol::errorReply(nullptr, ErrorCode::Busy,
+                                "closing the connection: " + std::to_string(unsent) +
+                                    " bytes of replies and events were not read, more than control.max_output_bytes (" +
+                                    std::to_string(config_.max_output_bytes) + "); read what you ask for");
+  c.closing = true;
+  c.read_closed = true;
+  c.closing_deadline = Clock::now() + std::chrono::seconds(5);
+  spdlog::info("control: client {} (pid {}) does not read its replies: closing it", c.id, c.pid);
+  updateEvents(c);
 }
 
 void ControlServer::drop(std::uint64_t id, const char* why) {
@@ -608,6 +691,10 @@ void ControlServer::housekeeping() {
       s.ready = true;
       s.line = protocol::errorReply(s.id, ErrorCode::Timeout, "the controller did not answer in time");
       expired = true;
+    }
+    if (c.closing && now > c.closing_deadline) {
+      drop(c.id, "not reading its replies");
+      continue;
     }
     if (expired) release(c);
     if (!c.dead && !c.watching && c.slots.empty() && now - c.last > idle) drop(c.id, "idle");

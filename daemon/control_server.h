@@ -73,6 +73,8 @@ class ControlServer {
     bool processing = false;   // in processInput()
     bool hung_up = false;      // the peer closed both ways; out of the poll set
     bool dead = false;
+    bool closing = false;  // dropped for not reading: its last line says why, then it is closed
+    std::chrono::steady_clock::time_point closing_deadline;
     std::string in;
     std::string out;
     std::size_t out_off = 0;
@@ -87,6 +89,15 @@ class ControlServer {
   };
 
   void accept();
+  // accept() failed for want of descriptors (issue 27): refuses one waiting client with the reserve
+  // descriptor, takes the listener out of the poll set for a while, logs once per interval.
+  void descriptorsExhausted(int err);
+  void resumeAccepting();  // the listener back in the poll set once the back-off is over
+  // Half of control.max_output_bytes unsent: its requests wait in the socket (back-pressure).
+  bool outboxFull(const Client& c) const;
+  // Unsent output past control.max_output_bytes: the reply being sent is finished, the rest
+  // discarded, a last line says why, and the client is closed once that is out (or in 5 s).
+  void dropUnread(Client& c, std::size_t unsent);
   void readFrom(Client& c);
   void processInput(Client& c);
   void handleLine(Client& c, std::string_view line);
@@ -115,6 +126,11 @@ class ControlServer {
   std::map<std::uint64_t, std::unique_ptr<Client>> clients_;
   std::map<uid_t, Bucket> buckets_;
   std::deque<std::uint64_t> doomed_;
+  int reserve_fd_ = -1;  // /dev/null, closed to accept and refuse a client when descriptors run out
+  bool accept_paused_ = false;
+  std::chrono::steady_clock::time_point accept_resume_at_{};
+  std::chrono::steady_clock::time_point exhausted_logged_at_{};
+  std::uint64_t exhausted_unlogged_ = 0;  // exhaustions since the last log line
 };
 
 }  // namespace saccade::daemon

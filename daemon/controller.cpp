@@ -427,6 +427,7 @@ void Controller::handleSnapshot(ControlRequest& r) {
     dirfd = own.get();
   }
   OutputDir out{dirfd, dir, Peer{r.uid, r.gid, r.groups}, {}};
+  out.client = true;
   // view: the live pictures only (pictures.h).
   if (r.request.cmd == Command::View) out.only = {"wide_overlay.png", "telephoto_outline.png"};
   if (std::string err = peerMayWrite(dirfd, out.peer, dir); !err.empty()) {

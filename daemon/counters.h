@@ -28,16 +28,20 @@ struct Counters {
   C faults_reported{0};  // fault events (injected or real)
   C faults_fatal{0};     // of those, the ones that ended a search in Fault
 
+  C accept_fd_exhausted{0};  // accept() found no free descriptor (EMFILE, ENFILE)
+
   nlohmann::json toJson() const {
     auto v = [](const C& c) { return c.load(std::memory_order_relaxed); };
-    return {{"frames_grabbed", v(frames_grabbed)},     {"frames_dropped", v(frames_dropped)},
-            {"maps_computed", v(maps_computed)},       {"ptu_moves", v(ptu_moves)},
-            {"verifications", v(verifications)},       {"controller_queue_full", v(controller_queue_full)},
-            {"outbox_full", v(outbox_full)},           {"clients_accepted", v(clients_accepted)},
-            {"clients_rejected", v(clients_rejected)}, {"clients_dropped", v(clients_dropped)},
-            {"bad_requests", v(bad_requests)},         {"permission_denied", v(permission_denied)},
-            {"events_sent", v(events_sent)},           {"faults_injected", v(faults_injected)},
-            {"faults_reported", v(faults_reported)},   {"faults_fatal", v(faults_fatal)}};
+    nlohmann::json j = {{"frames_grabbed", v(frames_grabbed)},     {"frames_dropped", v(frames_dropped)},
+                        {"maps_computed", v(maps_computed)},       {"ptu_moves", v(ptu_moves)},
+                        {"verifications", v(verifications)},       {"controller_queue_full", v(controller_queue_full)},
+                        {"outbox_full", v(outbox_full)},           {"clients_accepted", v(clients_accepted)},
+                        {"clients_rejected", v(clients_rejected)}, {"clients_dropped", v(clients_dropped)},
+                        {"bad_requests", v(bad_requests)},         {"permission_denied", v(permission_denied)},
+                        {"events_sent", v(events_sent)},           {"faults_injected", v(faults_injected)},
+                        {"faults_reported", v(faults_reported)},   {"faults_fatal", v(faults_fatal)}};
+    j["accept_fd_exhausted"] = v(accept_fd_exhausted);
+    return j;
   }
 };
 

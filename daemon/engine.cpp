@@ -176,6 +176,7 @@ std::string Engine::start(const SearchRequest& r, const PreparedSample& prepared
   pictures_.begin();
   recordSearch(req, prepared);
   started_at_ = SteadyClk::now();
+  ended_at_.reset();
   sink_.event("search", log_.request(),
               "search for " + std::to_string(req.count) + " x " + sample + " (" +
                   std::string(attention::toString(*strategy)) + ", " + std::to_string(views) + " views" +
@@ -229,6 +230,7 @@ void Engine::poll() {
     mech_q_.try_enqueue(MechJob{MechJob::Kind::Stop, search_id_, {}, 0, 0});
   }
   if (!(machine_ && active())) {
+    if (machine_ && !ended_at_) ended_at_ = SteadyClk::now();  // elapsed_s stops there (issue 27)
     pictures_.end();
     if (auto_recording_) finishAutoRecording();
   }
@@ -253,7 +255,7 @@ json Engine::status() const {
             {"recombinations", st.recombinations},
             {"views_searched", st.views_searched},
             {"modeled_time_s", st.modeledTimeS()},
-            {"elapsed_s", std::chrono::duration<double>(SteadyClk::now() - started_at_).count()},
+            {"elapsed_s", std::chrono::duration<double>(ended_at_.value_or(SteadyClk::now()) - started_at_).count()},
             {"detections", log_.detections()},
             {"faults", faultsJson()},
             {"event_hop_ms", hopsJson()}};
@@ -314,6 +316,13 @@ std::string Engine::snapshot(const OutputDir& dir, json& files) {
       dir, snapshotImages(machine_.get(), last_view_, tele, pictures_.lastFixationFrame()), files,
       [this] { return fire(FaultKind::SnapshotEnospc); },
       [&](const std::string& name, const std::string& err, bool injected) {
+        // A client's folder that cannot be written is the client's error, answered io_error: it
+        // was logged as a disk fault and counted in faults_reported (issue 27).
+        if (dir.client && !injected) {
+          spdlog::info("snapshot: cannot write {} into the client's folder: {} (answered io_error)",
+                       (std::filesystem::path(dir.shown) / name).string(), err);
+          return;
+        }
         reporter_.report(sink_, {"disk", injected ? "snapshot_enospc" : "snapshot_write",
                                  "cannot write " + (std::filesystem::path(dir.shown) / name).string() + ": " + err +
                                      "; the search goes on",

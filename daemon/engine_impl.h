@@ -286,6 +286,7 @@ class Engine final : public SearchEngine {
   PictureLog pictures_;  // search.output_dir (picture_log.h)
   cv::Mat last_view_;
   SteadyClk::time_point started_at_ = SteadyClk::now();
+  std::optional<SteadyClk::time_point> ended_at_;  // when the search was first seen ended
   // The move and verification numbers (replies carry them), the move to re-send, and the current
   // stage's start for its deadline.
   std::uint64_t move_id_ = 0, verify_id_ = 0;

@@ -18,6 +18,7 @@
 
 #include "pictures.h"
 #include "saliency/weights.h"
+#include "verify/image_decode.h"
 
 namespace saccade::daemon {
 
@@ -41,6 +42,10 @@ constexpr off_t kMaxSampleBytes = off_t{256} << 20;
 // kMaxSampleBytes is read, from offset 0 whatever the descriptor's position. "" when read, else
 // why not, in words that do not tell a missing file from one the daemon may not open.
 std::string readSampleFd(int fd, std::vector<uchar>& bytes) {
+  // A descriptor opened O_PATH or write-only cannot be read (issue 27): say so, not "no image".
+  const int flags = ::fcntl(fd, F_GETFL);
+  if (flags >= 0 && (flags & O_PATH) != 0) return "the descriptor is not open for reading (O_PATH)";
+  if (flags >= 0 && (flags & O_ACCMODE) == O_WRONLY) return "the descriptor is not open for reading (write-only)";
   struct stat st {};
   if (::fstat(fd, &st) != 0) return "cannot read it as an image";
   if (!S_ISREG(st.st_mode)) return "not a regular file";
@@ -76,17 +81,13 @@ PreparedSample prepareSample(const Config& c, const std::string& sample_path, in
     p.error = "sample " + sample_path + ": " + err;
     return p;
   }
-  cv::Mat img;
-  try {
-    if (!bytes.empty()) img = cv::imdecode(bytes, cv::IMREAD_COLOR);
-  } catch (const cv::Exception& e) {
-    p.error = "sample " + sample_path + ": cannot read it as an image: " + e.what();
+  // From memory, an allowed format only, its header's pixels checked before it is decoded (issue 27).
+  auto decoded = verify::decodeImage(bytes, c.verify.max_sample_pixels);
+  if (!decoded) {
+    p.error = "sample " + sample_path + ": cannot read it as an image: " + decoded.error();
     return p;
   }
-  if (img.empty()) {
-    p.error = "sample " + sample_path + ": cannot read it as an image";
-    return p;
-  }
+  cv::Mat img = std::move(decoded).value();
   p.bytes = std::make_shared<const std::vector<uchar>>(std::move(bytes));
   p.grey = grey;
   if (grey) {

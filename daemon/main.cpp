@@ -1,6 +1,7 @@
 // saccaded: loads the configuration, starts the threads of threads.h in dependency order, opens
 // the control socket last, sends READY=1, then supervises heartbeats (WATCHDOG=1) and signals in
 // the main thread; shuts down in reverse. Exit codes follow sysexits.h.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -18,6 +19,7 @@
 #include <spdlog/spdlog.h>
 
 #include "attention/strategy.h"
+#include "common/printable.h"
 #include "config.h"
 #include "config_json.h"
 #include "control_server.h"
@@ -166,6 +168,13 @@ int checkOnly(const Config& config, const std::string& path) {
     std::fprintf(stderr, "saccaded: bad configuration: %s\n", err.c_str());
     return kExitConfig;
   }
+  // Start-up runs without the group (only root and its own user may change anything); say so
+  // here too, where it passed unmentioned (issue 27).
+  if (!config.control.group.empty() && ::getgrnam(config.control.group.c_str()) == nullptr)
+    std::fprintf(stderr,
+                 "saccaded: warning: control.group '%s' does not exist; only root and the daemon's own user "
+                 "may change anything\n",
+                 printable(config.control.group).c_str());
   std::printf("%s: configuration is valid\n", path.c_str());
   return EX_OK;
 }
@@ -261,6 +270,12 @@ int run(int argc, char** argv) {
   // MALLOC_ARENA_MAX in the environment wins.
   const bool arenas_set = config.threads.malloc_arenas > 0 && std::getenv("MALLOC_ARENA_MAX") == nullptr &&
                           ::mallopt(M_ARENA_MAX, config.threads.malloc_arenas) == 1;
+
+  // OpenCV's own pixel limit, a second guard behind verify.max_sample_pixels (issue 27), read by
+  // OpenCV at its first decode, before any thread; at least 8K UHD, so camera frames still decode.
+  // OPENCV_IO_MAX_IMAGE_PIXELS in the environment wins.
+  ::setenv("OPENCV_IO_MAX_IMAGE_PIXELS",
+           std::to_string(std::max<long long>(config.verify.max_sample_pixels, 7680LL * 4320)).c_str(), 0);
 
   sigset_t signals = blockSignals();
 

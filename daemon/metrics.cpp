@@ -107,6 +107,7 @@ const std::map<std::string, std::string>& counterHelp() {
       {"faults_injected", "Faults fired by the faults: section."},
       {"faults_reported", "Fault events reported (injected or real)."},
       {"faults_fatal", "Faults that ended a search."},
+      {"accept_fd_exhausted", "Control connections the daemon could not accept for want of file descriptors."},
   };
   return help;
 }

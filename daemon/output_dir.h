@@ -27,6 +27,9 @@ struct OutputDir {
   std::string shown;  // its name as the client gave it, for messages
   Peer peer;
   std::vector<std::string> only;  // not empty: a snapshot writes only these names (`view`)
+  // A client's folder (snapshot, view): a write that fails there is the client's error, answered
+  // io_error, and no fault of the search (issue 27).
+  bool client = false;
 };
 
 // "" when peer may create and replace files in the open folder dirfd by its mode bits (root

@@ -200,6 +200,33 @@ bool isMutating(Command c, const json& request) {
   }
 }
 
+namespace {
+
+// Why a line that is no JSON for the parser is valid JSON after all: a number out of the range of
+// a double (1e999), which the grammar allows (issue 27). "" when that is not it.
+std::string outOfRange(std::string_view line) {
+  try {
+    const json parsed =
+        json::parse(line.begin(), line.end(), [](int depth, json::parse_event_t, json&) { return depth < kMaxDepth; });
+    if (!parsed.is_discarded()) return "";
+  } catch (const json::out_of_range& e) {
+    const std::string what = e.what();
+    const auto at = what.find("] ");
+    return "a number in the request is out of range: " + (at == std::string::npos ? what : what.substr(at + 2));
+  } catch (const json::exception&) {
+  }
+  return "";
+}
+
+// The message for a "v" that is there but not the integer it must be ("v": 1.0, "v": "1").
+std::string notAVersion(const json& v) {
+  std::string shown = v.dump();
+  if (shown.size() > 40) shown = shown.substr(0, 40) + "...";
+  return "\"v\" (the protocol version) must be the integer 1, not the " + std::string(v.type_name()) + " " + shown;
+}
+
+}  // namespace
+
 saccade::Result<Request, Error> parseRequest(std::string_view line) {
   // The parser is iterative, but copying, comparing and printing a json value recurse: nesting is
   // bounded while parsing, before any of those (70 000 levels in an id overflowed the control
@@ -245,13 +272,16 @@ saccade::Result<Request, Error> parseRequest(std::string_view line) {
   };
   json j = json::parse(line.begin(), line.end(), check, /*allow_exceptions=*/false);
   if (!problem.empty()) return bad(nullptr, ErrorCode::BadRequest, problem);
-  if (j.is_discarded()) return bad(nullptr, ErrorCode::BadJson, "the request is not valid JSON");
+  if (j.is_discarded()) {
+    if (std::string range = outOfRange(line); !range.empty()) return bad(nullptr, ErrorCode::BadRequest, range);
+    return bad(nullptr, ErrorCode::BadJson, "the request is not valid JSON");
+  }
   if (!j.is_object()) return bad(nullptr, ErrorCode::BadRequest, "a request is a JSON object");
   json id = j.contains("id") ? j["id"] : json(nullptr);
   if (!id.is_null() && !id.is_string() && !id.is_number_integer())
     return bad(nullptr, ErrorCode::BadRequest, "\"id\" must be a string or an integer");
-  if (!j.contains("v") || !j["v"].is_number_integer())
-    return bad(id, ErrorCode::BadRequest, "\"v\" (the protocol version, 1) is missing");
+  if (!j.contains("v")) return bad(id, ErrorCode::BadRequest, "\"v\" (the protocol version, 1) is missing");
+  if (!j["v"].is_number_integer()) return bad(id, ErrorCode::BadRequest, notAVersion(j["v"]));
   if (j["v"].get<long long>() != kVersion)
     return bad(id, ErrorCode::UnsupportedVersion,
                "protocol version " + j["v"].dump() + " is not supported; this daemon speaks 1");

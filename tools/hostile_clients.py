@@ -1,4 +1,5 @@
-"""Hostile and careless clients of saccaded, for tools/soak --hostile (issue 18).
+"""Hostile and careless clients of saccaded, for tools/soak --hostile (issue 18), and for the
+hostile suite CI runs (tools/hostile_ci.py, issue 27).
 
 run(socket_path, workdir, out_path, stop_after_s) loops over the abuses below as the uid it runs
 as (the soak forks it as uid nobody in the control group) and keeps a tally per abuse in out_path
@@ -95,7 +96,7 @@ def req(cmd, **body):
     return json.dumps(r).encode()
 
 
-def run(path, workdir, out_path, stop_after_s, victim, rootdir):
+def run(path, workdir, out_path, stop_after_s, victim, rootdir, skip=()):
     tally = Tally()
     mine = os.path.join(workdir, f"hostile-{os.getpid()}")
     os.makedirs(mine, exist_ok=True)
@@ -107,6 +108,8 @@ def run(path, workdir, out_path, stop_after_s, victim, rootdir):
     while time.monotonic() < t_end:
         rnd += 1
         for name, abuse in ABUSES:
+            if name in skip:
+                continue
             if name.startswith("connection_churn") and rnd % 10 != 1:
                 continue  # churn spends the uid's connection rate: one round in ten
             try:
@@ -117,6 +120,7 @@ def run(path, workdir, out_path, stop_after_s, victim, rootdir):
         tally.dump(out_path)
         time.sleep(0.5)
     tally.dump(out_path)
+    return tally
 
 
 def pipelining(path, tally, name, **_):
@@ -248,6 +252,83 @@ def bad_json(path, tally, name, **_):
     tally.note(name, code(j), None if code(j) in ("bad_json", "bad_request") else f"garbage answered {code(j)}")
 
 
+# ------------------------------------------------------------------------------ round two (issue 27)
+
+def _sample_file(mine, name, data):
+    p = os.path.join(mine, name)
+    if not os.path.exists(p):
+        with open(p, "wb") as f:
+            f.write(data)
+    return p
+
+
+def hdr_sample_fd(path, tally, name, mine, **_):
+    # OpenCV copied an HDR sample into /tmp and leaked the file and its descriptor.
+    p = _sample_file(mine, "sample.hdr", b"#?RADIANCE\n" + b"A" * 200000 + b"\n\n-Y 8 +X 8\n" + b"\x01" * 256)
+    raw, j = ask_opened(path, p, os.O_RDONLY, req("search", sample=p, count=1, fd=True), 20)
+    msg = (j.get("error") or {}).get("message", "")
+    tally.note(name, code(j), None if "Radiance HDR is not allowed" in msg else f"an HDR sample answered {raw[:120]!r}")
+
+
+def png_bomb_fd(path, tally, name, mine, **_):
+    # A PNG declaring 32000 x 32000 took 21.6 s and 3.1 GB.
+    ihdr = b"\0\0\0\x0dIHDR" + (32000).to_bytes(4, "big") * 2 + b"\x08\x02\0\0\0" + b"\0" * 4
+    p = _sample_file(mine, "bomb.png", b"\x89PNG\r\n\x1a\n" + ihdr + b"\0\0\x10\0IDAT" + b"\0" * 4096)
+    t0 = time.monotonic()
+    raw, j = ask_opened(path, p, os.O_RDONLY, req("search", sample=p, count=1, fd=True), 30)
+    s = time.monotonic() - t0
+    msg = (j.get("error") or {}).get("message", "")
+    bad = None if "verify.max_sample_pixels" in msg and s < 5 else f"a bomb answered in {s:.1f} s: {raw[:120]!r}"
+    tally.note(name, code(j), bad)
+
+
+def opath_sample_fd(path, tally, name, mine, **_):
+    p = _sample_file(mine, "opath.png", b"\x89PNG\r\n\x1a\n")
+    raw, j = ask_opened(path, p, os.O_PATH, req("search", sample=p, count=1, fd=True), 20)
+    msg = (j.get("error") or {}).get("message", "")
+    tally.note(name, code(j), None if "not open for reading" in msg else f"an O_PATH sample answered {raw[:120]!r}")
+
+
+def write_before_read(path, tally, name, **_):
+    # 3000 requests before reading: 764 replies were lost and the connection reset.
+    s = connect(path, 60)
+    n = 3000
+    burst = b"".join(req("status", id=i) + b"\n" for i in range(n))
+    sender = __import__("threading").Thread(target=s.sendall, args=(burst,), daemon=True)
+    sender.start()  # the daemon stops reading while its replies are unread: send and read at once
+    buf = [b""]
+    for i in range(n):
+        try:
+            j = json.loads(read_line(s, buf))
+        except (ConnectionError, OSError) as e:
+            tally.note(name, "closed", f"reply {i} of {n} missing ({type(e).__name__})")
+            s.close()
+            return
+        if j.get("id") != i or not j.get("ok"):
+            tally.note(name, code(j), f"reply {i}: {json.dumps(j)[:120]}")
+            s.close()
+            return
+    sender.join(5)
+    s.close()
+    tally.note(name, "all_in_order")
+
+
+def wrong_version_types(path, tally, name, **_):
+    for line, want in ((b'{"v":1.0,"cmd":"status"}', "not the number 1.0"),
+                       (b'{"v":"1","cmd":"status"}', 'not the string "1"'),
+                       (b'{"v":1,"cmd":"status","id":1e999}', "out of range")):
+        raw, j = ask(path, line)
+        msg = (j.get("error") or {}).get("message", "")
+        tally.note(name, code(j), None if want in msg else f"{line!r} answered {msg!r}")
+
+
+def bidi_in_sample_name(path, tally, name, mine, **_):
+    # The name reads "rtlexe.png" on a terminal; replies keep it (JSON), the log escapes it.
+    p = os.path.join(mine, "rtl\u202egnp.exe")
+    raw, j = ask(path, req("search", sample=p, count=1), timeout=20)
+    tally.note(name, code(j), "a search on a missing file started" if j.get("ok") else None)
+
+
 ABUSES = [
     ("pipelining_300", pipelining),
     ("connection_churn_250", churn),
@@ -263,4 +344,14 @@ ABUSES = [
     ("control_characters_in_id", control_characters),
     ("oversized_line", oversized_line),
     ("bad_json_bytes", bad_json),
+    ("hdr_sample_fd", hdr_sample_fd),
+    ("png_bomb_fd", png_bomb_fd),
+    ("opath_sample_fd", opath_sample_fd),
+    ("write_before_read_3000", write_before_read),
+    ("wrong_version_types", wrong_version_types),
+    ("bidi_in_sample_name", bidi_in_sample_name),
 ]
+
+# Abuses that need a victim of another uid (root's file and folder): only under tools/soak.
+NEEDS_OTHER_UID = ("raw_path_of_roots_file", "snapshot_into_roots_folder")
+

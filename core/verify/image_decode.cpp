@@ -141,9 +141,9 @@ Result<cv::Mat, std::string> decodeImage(Bytes bytes, std::int64_t max_pixels) {
   if (!header) return R::failure(header.error());
   const std::int64_t pixels = header->width * header->height;
   if (max_pixels > 0 && pixels > max_pixels)
-    return R::failure(header->format + " of " + std::to_string(header->width) + " x " +
-                      std::to_string(header->height) + " = " + std::to_string(pixels) + " pixels, more than the " +
-                      std::to_string(max_pixels) + " allowed (verify.max_sample_pixels)");
+    return R::failure(header->format + " of " + std::to_string(header->width) + " x " + std::to_string(header->height) +
+                      " = " + std::to_string(pixels) + " pixels, more than the " + std::to_string(max_pixels) +
+                      " allowed (verify.max_sample_pixels)");
   cv::Mat img;
   try {
     const cv::Mat buf(1, static_cast<int>(bytes.size()), CV_8U, const_cast<unsigned char*>(bytes.data()));
@@ -155,8 +155,7 @@ Result<cv::Mat, std::string> decodeImage(Bytes bytes, std::int64_t max_pixels) {
   return img;
 }
 
-Result<cv::Mat, std::string> readImageFile(const std::string& path, std::int64_t max_pixels,
-                                           std::uintmax_t max_bytes) {
+Result<cv::Mat, std::string> readImageFile(const std::string& path, std::int64_t max_pixels, std::uintmax_t max_bytes) {
   using R = Result<cv::Mat, std::string>;
   namespace fs = std::filesystem;
   std::error_code ec;

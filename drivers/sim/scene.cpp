@@ -14,6 +14,8 @@
 #include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include "sim/bounded_file.h"
+
 namespace saccade::sim {
 namespace fs = std::filesystem;
 namespace {
@@ -137,7 +139,9 @@ class Reader {
     const fs::path p = fs::path(rel).is_absolute() ? fs::path(rel) : dir_ / rel;
     resolved = p.lexically_normal().string();
     std::error_code ec;
-    if (!fs::is_regular_file(p, ec)) fail(map[key], join(path, key), "image not found: " + resolved);
+    if (!fs::exists(p, ec)) fail(map[key], join(path, key), "image not found: " + resolved);
+    if (const std::string err = checkRegularFile(p.string(), kMaxSceneImageBytes); !err.empty())
+      fail(map[key], join(path, key), "cannot read image: " + err + ": " + resolved);
     cv::Mat img = loadSceneImage(p);
     if (img.empty()) fail(map[key], join(path, key), "cannot read image: " + resolved);
     return img;
@@ -427,11 +431,10 @@ Scene parseScene(const std::string& text, const fs::path& file) {
 }
 
 Scene loadScene(const fs::path& file) {
-  std::ifstream in(file);
-  if (!in) throw SceneError(file.string(), 0, "", "cannot open scene file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parseScene(ss.str(), file);
+  std::string text;
+  if (const std::string err = readBoundedFile(file.string(), kMaxSceneBytes, text); !err.empty())
+    throw SceneError(file.string(), 0, "", "cannot read scene file: " + err);
+  return parseScene(text, file);
 }
 
 }  // namespace saccade::sim

@@ -1,10 +1,17 @@
 # Integration tests: the real saccaded and saccadectl binaries over a temporary socket.
 saccade_add_test(test_daemon_integration
-  SOURCES test_daemon.cpp test_daemon_search.cpp test_hostile.cpp test_saccadectl.cpp test_operator.cpp test_record.cpp
+  SOURCES test_daemon.cpp test_daemon_search.cpp test_hostile.cpp test_hostile_resources.cpp test_hostile_inputs.cpp test_saccadectl.cpp test_operator.cpp test_record.cpp
     daemon_harness.cpp
   LIBS nlohmann_json::nlohmann_json Threads::Threads opencv_imgcodecs opencv_imgproc opencv_core
   LABELS integration)
 add_dependencies(test_daemon_integration saccaded saccadectl)
+
+# The hostile suite of tools/hostile_clients.py against a daemon of its own, with its descriptors,
+# temporary folder, peak RSS and log checked around it (issue 27; tools/hostile_ci.py).
+add_test(NAME hostile_clients_suite
+  COMMAND python3 ${PROJECT_SOURCE_DIR}/tools/hostile_ci.py --bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
+    --source ${PROJECT_SOURCE_DIR} --seconds 8)
+set_tests_properties(hostile_clients_suite PROPERTIES LABELS integration TIMEOUT 300)
 
 add_test(NAME systemd_units_verify_and_security
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/verify_units.sh ${PROJECT_SOURCE_DIR} ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})

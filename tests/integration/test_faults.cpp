@@ -277,10 +277,22 @@ TEST_F(FaultTest, SnapshotOnAFullDiskFailsCleanlyAndTheSearchGoesOn) {
     ::umount2(tiny.c_str(), MNT_DETACH);
     ASSERT_FALSE(r.value("ok", true)) << r.dump();
     EXPECT_NE(r["error"]["message"].get<std::string>().find("No space left on device"), std::string::npos) << r.dump();
-    ASSERT_FALSE(waitFault("snapshot_write", "continue").is_null());
   } else {
     std::printf("[   NOTE   ] no real ENOSPC checked: mount tmpfs: %s\n", std::strerror(errno));
   }
+  // A client's folder that cannot be written is the client's error, answered io_error, and no
+  // fault of the search: it was logged as a disk fault and counted (issue 27). Here a folder
+  // stands where a picture goes.
+  const std::string clash = dir_.file("clash");
+  std::filesystem::create_directories(clash + "/saliency.png/x");
+  const auto reported = status()["counters"]["faults_reported"].get<int>();
+  r = ctl_.request(req("snapshot", {{"dir", clash}}));
+  ASSERT_FALSE(r.value("ok", true)) << r.dump();
+  EXPECT_EQ(r["error"]["code"], "io_error") << r.dump();
+  const json after = status();
+  EXPECT_EQ(after["counters"]["faults_reported"].get<int>(), reported) << after.dump();
+  EXPECT_FALSE(after["search"]["faults"]["reported"].contains("snapshot_write")) << after.dump();
+  EXPECT_EQ(daemon_->log().find("fault: disk: cannot write " + clash), std::string::npos) << daemon_->log();
   // The disk has room again: the next snapshot is whole, and the search never stopped.
   r = ctl_.request(req("snapshot", {{"dir", snap}}));
   ASSERT_TRUE(r.value("ok", false)) << r.dump();

@@ -56,6 +56,10 @@ int main(int argc, char** argv) {
                  "a TCP client whose request is not complete this long after its first byte is dropped")
       ->capture_default_str()
       ->check(CLI::Range(1, 3600000));
+  app.add_option("--idle-timeout-ms", o.idle_timeout_ms,
+                 "a TCP client that sends nothing this long is closed, so idle connections cannot lock the master out")
+      ->capture_default_str()
+      ->check(CLI::Range(100, 86400000));
   app.add_option("--seed", o.seed, "random seed for the fault injection")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   o.map.pan.counts_per_degree = o.map.tilt.counts_per_degree = counts_per_degree;

@@ -170,7 +170,8 @@ struct PtuSimServer::Connection {
   std::vector<uint8_t> in;   // received, not yet framed (at most kInCapacity)
   std::vector<uint8_t> out;  // replies not yet sent
   IoClock::time_point first_byte{}, last_byte{};
-  std::optional<IoClock::time_point> due;  // the head request's reply, delayed by fault injection
+  IoClock::time_point last_active = IoClock::now();  // accepted or last byte received
+  std::optional<IoClock::time_point> due;            // the head request's reply, delayed by fault injection
 };
 
 PtuSimServer::PtuSimServer(SimOptions options, const pantilt::Clock& clock)
@@ -363,8 +364,10 @@ void PtuSimServer::applyWritesLocked(Table table, int addr, int count, double no
       halted_[i] = h;
     }
     if (a.velocity && touched(Table::HoldingRegister, *a.velocity, 2)) {
-      const int32_t v = pantilt::modbus::getInt32(holding_.data() + *a.velocity, m.word_order);
-      const double dps = std::fabs(v / a.counts_per_degree);
+      // An unsigned 32-bit profile velocity (counts/s), clamped to the drive's limit: 0xFFFFFFFF
+      // was read as -1 and moved at 1 count/s, reported "moving" (issue 27).
+      const auto v = static_cast<uint32_t>(pantilt::modbus::getInt32(holding_.data() + *a.velocity, m.word_order));
+      const double dps = std::min(options_.limits.max_velocity_dps, v / std::fabs(a.counts_per_degree));
       if (dps > 0) {
         // PtuModel has one speed limit for both axes: the slower axis' setting wins.
         sim::PtuLimits l = model_.limits();
@@ -617,7 +620,7 @@ void PtuSimServer::receive(Connection& c, IoClock::time_point now) {
   if (n > 0) {
     if (c.in.empty()) c.first_byte = now;
     c.in.insert(c.in.end(), buf, buf + n);
-    c.last_byte = now;
+    c.last_byte = c.last_active = now;
   } else if (n == 0 || (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR)) {
     if (c.owns_fd) c.dead = true;  // EOF or reset; the pty master stays (its slave is held open)
   }
@@ -697,6 +700,12 @@ bool PtuSimServer::serveOnce(int timeout_ms) {
     if (c->link == Link::Tcp && !c->dead && !c->due && partial(c->in, true) &&
         now - c->first_byte > std::chrono::milliseconds(options_.frame_timeout_ms)) {
       c->dead = true;  // a request that does not come to an end holds a connection for nothing
+      std::lock_guard lock(mutex_);
+      ++stats_.clients_dropped;
+    }
+    if (c->link == Link::Tcp && !c->dead && !c->due && c->in.empty() && c->out.empty() &&
+        now - c->last_active > std::chrono::milliseconds(options_.idle_timeout_ms)) {
+      c->dead = true;  // idle: its slot goes to a master that talks
       std::lock_guard lock(mutex_);
       ++stats_.clients_dropped;
     }

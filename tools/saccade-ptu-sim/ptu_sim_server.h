@@ -55,7 +55,10 @@ struct SimOptions {
   double start_pan_deg = 0, start_tilt_deg = 0;
   int max_clients = 16;         // TCP connections served at once; one more is accepted and closed
   int frame_timeout_ms = 5000;  // a TCP request must be complete this long after its first byte
-  int rtu_gap_ms = 20;          // RTU: the silence that ends a frame (t3.5, generous for a pty)
+  // A TCP connection that sends nothing this long is closed: 16 idle ones locked the master out for
+  // as long as they stayed open (issue 27).
+  int idle_timeout_ms = 60000;
+  int rtu_gap_ms = 20;  // RTU: the silence that ends a frame (t3.5, generous for a pty)
 };
 
 struct SimStats {

@@ -16,6 +16,7 @@
 #include <poll.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/time.h>
 #include <sys/un.h>
 #include <sysexits.h>
 #include <unistd.h>
@@ -41,20 +42,39 @@ struct Options {
   double timeout_s = 10;
 };
 
+std::string fmtSeconds(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%g", s);
+  return buf;
+}
+
 class Connection {
  public:
   ~Connection() {
     if (fd_ >= 0) ::close(fd_);
   }
-  // "" or what went wrong.
-  std::string open(const std::string& path) {
+  // "" or what went wrong; waits at most timeout_s for the daemon to take the connection.
+  std::string open(const std::string& path, double timeout_s) {
     sockaddr_un addr{};
     addr.sun_family = AF_UNIX;
     if (path.size() >= sizeof(addr.sun_path)) return "socket path too long: " + path;
     std::memcpy(addr.sun_path, path.c_str(), path.size() + 1);
     fd_ = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
     if (fd_ < 0) return std::string("socket: ") + std::strerror(errno);
-    if (::connect(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) < 0) {
+    // A full backlog blocks connect(); on a UNIX socket it waits SO_SNDTIMEO at most, then fails
+    // with EAGAIN (issue 27: --timeout did not cover it, and saccadectl hung).
+    const auto usec = static_cast<long long>(std::max(0.001, timeout_s) * 1e6);
+    timeval tv{static_cast<time_t>(usec / 1000000), static_cast<suseconds_t>(usec % 1000000)};
+    ::setsockopt(fd_, SOL_SOCKET, SO_SNDTIMEO, &tv, sizeof(tv));
+    const int rc = ::connect(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof(addr));
+    const int err = errno;
+    timeval none{};
+    ::setsockopt(fd_, SOL_SOCKET, SO_SNDTIMEO, &none, sizeof(none));
+    errno = err;
+    if (rc < 0 && (errno == EAGAIN || errno == EWOULDBLOCK))
+      return "cannot connect to " + path + ": the daemon did not take the connection within " + fmtSeconds(timeout_s) +
+             " s (its queue of new connections is full; --timeout)";
+    if (rc < 0) {
       // Say what the errno means for the user: a permission problem is not a daemon that is down.
       if (errno == EACCES || errno == EPERM)
         return "permission denied on " + path +
@@ -267,7 +287,7 @@ int printResult(const Options& o, const json& s, const std::string& state) {
 
 int request(const Options& o, json req, const std::string& cmd, int fd) {
   Connection c;
-  if (auto err = c.open(o.socket); !err.empty()) {
+  if (auto err = c.open(o.socket, o.timeout_s); !err.empty()) {
     std::fprintf(stderr, "saccadectl: %s\n", err.c_str());
     return EX_UNAVAILABLE;
   }
@@ -358,7 +378,7 @@ struct Progress {
 // A watch connection, acknowledged; "" or why not (and the exit code in code).
 std::string openWatch(const Options& o, Connection& c, int& code) {
   code = EX_UNAVAILABLE;
-  if (auto err = c.open(o.socket); !err.empty()) return err;
+  if (auto err = c.open(o.socket, o.timeout_s); !err.empty()) return err;
   if (!c.sendLine(R"({"v":1,"cmd":"watch","id":1})")) return "the daemon closed the connection";
   std::string line;
   if (!c.readLine(line, static_cast<int>(o.timeout_s * 1000))) return "no answer to watch";
@@ -428,7 +448,7 @@ int searchAndWait(const Options& o, const json& req, int fd) {
   }
   // The search's result, from status.
   Connection c;
-  if (c.open(o.socket).empty() && c.sendLine(R"({"v":1,"cmd":"status","id":1})") &&
+  if (c.open(o.socket, o.timeout_s).empty() && c.sendLine(R"({"v":1,"cmd":"status","id":1})") &&
       c.readLine(line, static_cast<int>(o.timeout_s * 1000))) {
     const json st = json::parse(line, nullptr, false);
     if (st.is_object() && st.contains("result") && st["result"].is_object())
@@ -444,7 +464,7 @@ int searchAndWait(const Options& o, const json& req, int fd) {
 // `count` refreshes (0: never) or at the first other error, with its exit code.
 int viewLoop(const Options& o, json req, int fd, double every_s, int count) {
   Connection c;
-  if (auto err = c.open(o.socket); !err.empty()) {
+  if (auto err = c.open(o.socket, o.timeout_s); !err.empty()) {
     std::fprintf(stderr, "saccadectl: %s\n", err.c_str());
     return EX_UNAVAILABLE;
   }

@@ -106,5 +106,16 @@ TEST(Printable, ControlCharactersAndBrokenUtf8BecomeEscapes) {
   EXPECT_EQ(printable("\xed\xa0\x80"), "\\xed\\xa0\\x80");  // a surrogate
 }
 
+TEST(Printable, BidirectionalAndFormatCharactersBecomeEscapes) {
+  // "rtl" U+202E "gnp.exe" reads "rtlexe.png" on a terminal (issue 27).
+  EXPECT_EQ(printable("rtl\u202egnp.exe"), "rtl\\u202egnp.exe");
+  EXPECT_EQ(printable("\u2066a\u2069\u200b\u200f\u061c\ufeff\u00ad"),
+            "\\u2066a\\u2069\\u200b\\u200f\\u061c\\ufeff\\u00ad");
+  EXPECT_EQ(printable("line\u2028sep"), "line\\u2028sep");
+  EXPECT_EQ(printable("tag\U000E0041"), "tag\\U000e0041");  // a tag character
+  // Letters of right-to-left scripts and other non-ASCII text are kept.
+  EXPECT_EQ(printable("\u05e9\u05dc\u05d5\u05dd \u00e9\u4e2d"), "\u05e9\u05dc\u05d5\u05dd \u00e9\u4e2d");
+}
+
 }  // namespace
 }  // namespace saccade::daemon

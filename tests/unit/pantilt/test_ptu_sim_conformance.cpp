@@ -377,6 +377,46 @@ TEST_F(PtuSimConformance, VelocityWrittenDuringAMoveDoesNotEndTheMove) {
   EXPECT_NEAR(server_->sample().pan_deg, 150.0, 1e-9);
 }
 
+TEST_F(PtuSimConformance, AProfileVelocityOfAllOnesIsClampedToTheDrivesLimit) {
+  // 0xFFFFFFFF (an unsigned 32-bit profile velocity) was read as -1: 1 count/s, "moving" for hours.
+  auto c = client();
+  ASSERT_TRUE(c);
+  ASSERT_EQ(c->ask(mbap(1, 1, kEnableBoth)), (Bytes{0x0F, 0, 0, 0, 2}));
+  ASSERT_EQ(c->ask(mbap(2, 1, writeInt32s(4, {-1, -1}))), (Bytes{0x10, 0, 4, 0, 4}));
+  ASSERT_EQ(c->ask(mbap(3, 1, writeInt32s(0, {9000, 0}))), (Bytes{0x10, 0, 0, 0, 4}));  // pan to 90
+  clock_.advance(0.1);
+  const double early = server_->sample().pan_deg;
+  EXPECT_GT(early, 1.0) << "moves at the drive's limit (180 deg/s), not 1 count/s";
+  clock_.advance(3.0);  // 90 degrees at 180 deg/s
+  EXPECT_EQ(status(*c), std::make_pair(0b0101, 0b0101));
+  EXPECT_NEAR(server_->sample().pan_deg, 90.0, 1e-9);
+}
+
+TEST_F(PtuSimConformance, IdleConnectionsAreClosedSoTheMasterGetsIn) {
+  // 16 idle TCP connections locked the real master out for as long as they stayed open.
+  ptusim::SimOptions o;
+  o.max_clients = 2;
+  o.idle_timeout_ms = 300;
+  startServer(o);
+  auto a = client(), b = client();
+  ASSERT_TRUE(a && b);
+  std::this_thread::sleep_for(Ms(100));
+  auto refused = client();
+  ASSERT_TRUE(refused);
+  EXPECT_TRUE(refused->closed(1000));
+  EXPECT_TRUE(a->closed(2000)) << "an idle connection stays open";
+  EXPECT_TRUE(b->closed(2000));
+  auto master = client();
+  ASSERT_TRUE(master);
+  EXPECT_EQ(master->ask(mbap(1, 1, read(0x04, 0, 1))), (Bytes{0x04, 2, 0, 0}));
+  // One that talks is not idle.
+  for (int i = 0; i < 4; ++i) {
+    std::this_thread::sleep_for(Ms(150));
+    EXPECT_EQ(master->ask(mbap(static_cast<uint16_t>(2 + i), 1, read(0x04, 0, 1))), (Bytes{0x04, 2, 0, 0}));
+  }
+  EXPECT_GE(server_->stats().clients_dropped, 3u);
+}
+
 TEST_F(PtuSimConformance, PipelinedRequestsAreAnsweredInOrder) {
   auto c = client();
   ASSERT_TRUE(c);

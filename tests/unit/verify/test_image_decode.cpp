@@ -33,7 +33,7 @@ Bytes pngDeclaring(std::uint32_t w, std::uint32_t h) {
   be32(b, w);
   be32(b, h);
   for (unsigned char c : {8, 2, 0, 0, 0}) b.push_back(c);  // 8-bit RGB
-  be32(b, 0);                                             // CRC (not checked here)
+  be32(b, 0);                                              // CRC (not checked here)
   b.resize(b.size() + 64, 0);
   return b;
 }
@@ -100,16 +100,16 @@ TEST(ImageDecode, RefusesADecompressionBombBeforeDecoding) {
 TEST(ImageDecode, RefusesFormatsOutsideTheAllowList) {
   // OpenCV's HDR decoder copies the buffer into /tmp first and leaked the file and a descriptor.
   const std::string big_header = "#?RADIANCE\n" + std::string(100000, 'A') + "\n\n-Y 2 +X 2\n";
-  for (const auto& [bytes, name] : std::vector<std::pair<std::string, std::string>>{
-           {big_header, "Radiance HDR"},
-           {"#?RGBE\n", "Radiance HDR"},
-           {std::string("II*\0\x08\0\0\0", 8), "TIFF"},
-           {std::string("MM\0*\0\0\0\x08", 8), "TIFF"},
-           {std::string("RIFF\x10\0\0\0WEBPVP8 ", 16), "WebP"},
-           {"\x76\x2f\x31\x01\x02\0\0\0", "OpenEXR"},
-           {"GIF89a\x01\0\x01\0", "GIF"},
-           {"PF\n2 2\n-1\n", "PFM"},
-           {"P7\nWIDTH 2\n", "PAM"}}) {
+  for (const auto& [bytes, name] :
+       std::vector<std::pair<std::string, std::string>>{{big_header, "Radiance HDR"},
+                                                        {"#?RGBE\n", "Radiance HDR"},
+                                                        {std::string("II*\0\x08\0\0\0", 8), "TIFF"},
+                                                        {std::string("MM\0*\0\0\0\x08", 8), "TIFF"},
+                                                        {std::string("RIFF\x10\0\0\0WEBPVP8 ", 16), "WebP"},
+                                                        {"\x76\x2f\x31\x01\x02\0\0\0", "OpenEXR"},
+                                                        {"GIF89a\x01\0\x01\0", "GIF"},
+                                                        {"PF\n2 2\n-1\n", "PFM"},
+                                                        {"P7\nWIDTH 2\n", "PAM"}}) {
     const auto d = decodeImage(bytesOf(bytes), 0);
     ASSERT_FALSE(d) << name;
     EXPECT_NE(d.error().find("format " + name + " is not allowed"), std::string::npos) << d.error();
@@ -122,9 +122,9 @@ TEST(ImageDecode, RefusesFormatsOutsideTheAllowList) {
 }
 
 TEST(ImageDecode, RefusesTruncatedOrEmptyHeaders) {
-  for (const std::string& b :
-       {std::string("\x89PNG\r\n\x1a\n\0\0", 10), std::string("\xff\xd8\xff\xe0\0\x10JFIF", 10),
-        std::string("\xff\xd8\xff\xda\0\x02", 6), std::string("BM\0\0", 4), std::string("P6\n12"), std::string("P5 x")}) {
+  for (const std::string& b : {std::string("\x89PNG\r\n\x1a\n\0\0", 10), std::string("\xff\xd8\xff\xe0\0\x10JFIF", 10),
+                               std::string("\xff\xd8\xff\xda\0\x02", 6), std::string("BM\0\0", 4),
+                               std::string("P6\n12"), std::string("P5 x")}) {
     const auto h = readImageHeader(bytesOf(b));
     EXPECT_FALSE(h) << "accepted " << b.size() << " bytes";
   }
