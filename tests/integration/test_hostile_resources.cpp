@@ -97,10 +97,12 @@ TEST_F(SampleTest, HostileHdrSampleLeavesNoTemporaryFileAndNoDescriptor) {
   const std::string hdr = dir_.file("sample.hdr");
   {
     std::ofstream f(hdr, std::ios::binary);
-    f << "#?RADIANCE\n" << std::string(200000, 'A') << "\nFORMAT=32-bit_rle_rgbe\n\n-Y 64 +X 64\n";
-    f << std::string(64 * 64 * 4, '\x01');
+    // Dimensions past OpenCV's bound: it throws after writing the temporary copy.
+    f << "#?RADIANCE\n" << std::string(100, 'A') << "\nFORMAT=32-bit_rle_rgbe\n\n-Y 2000000 +X 2\n";
+    f << std::string(1 << 20, '\x01');
   }
   Client c = connect();
+  ASSERT_TRUE(c.request(req("status")).value("ok", false));  // accepted: its socket is counted
   const int fds_before = fdCount(daemon_->pid());
   for (int i = 0; i < 20; ++i) {
     const json r = searchWithFd(c, hdr);
@@ -122,6 +124,7 @@ TEST_F(SampleTest, HostileDecompressionBombIsRefusedBeforeDecoding) {
   const std::string bomb = dir_.file("bomb.png");
   std::ofstream(bomb, std::ios::binary) << png;
   Client c = connect();
+  ASSERT_TRUE(c.request(req("status")).value("ok", false));  // accepted: its socket is counted
   const int fds_before = fdCount(daemon_->pid());
   const long hwm_before = statusKb(daemon_->pid(), "VmHWM");
   const auto t0 = Clock::now();
