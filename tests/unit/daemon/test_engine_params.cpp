@@ -66,11 +66,16 @@ TEST_F(PrepareSample, UnreadableOrMissingSampleNamesTheFile) {
   ASSERT_NE(f, nullptr);
   std::fputs("not a png", f);
   std::fclose(f);
-  for (const std::string& path : {junk, std::string("/nonexistent/sample.png")}) {
-    const PreparedSample p = prepareSample(c, path);
-    EXPECT_EQ(p.error, "sample " + path + ": cannot read it as an image");
-    EXPECT_FALSE(p.verifier);
-  }
+  // A file that is read says why it is no sample (issue 27: the allow-list of formats); a missing
+  // one is not told from an unreadable one.
+  PreparedSample p = prepareSample(c, junk);
+  EXPECT_EQ(p.error,
+            "sample " + junk +
+                ": cannot read it as an image: not an image of an allowed format (PNG, JPEG, BMP, PBM/PGM/PPM)");
+  EXPECT_FALSE(p.verifier);
+  p = prepareSample(c, "/nonexistent/sample.png");
+  EXPECT_EQ(p.error, "sample /nonexistent/sample.png: cannot read it as an image");
+  EXPECT_FALSE(p.verifier);
   ::unlink(junk.c_str());
 }
 
