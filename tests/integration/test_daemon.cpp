@@ -275,32 +275,34 @@ TEST_F(DaemonTest, ClientsOverTheLimitGetTooManyClients) {
 }
 
 TEST_F(DaemonTest, ClientThatNeverReadsIsDroppedWithoutBlockingOthers) {
-  start("control:\n  max_output_bytes: 8192\n");
+  // Its requests wait in its socket while its replies are unread (back-pressure, issue 27), so it
+  // never grows the daemon's buffers; it is dropped as idle once nothing moves.
+  start("control:\n  max_output_bytes: 8192\n  idle_timeout_s: 1\n");
   Client lazy = connect();
   lazy.setReceiveBuffer(4096);
-  // Thousands of requests, never a read: its replies pile up beyond every buffer.
+  // Thousands of requests, never a read: its replies fill every buffer.
   std::string burst;
-  for (int i = 0; i < 200; ++i) burst += req("config").dump() + "\n";
+  for (int i = 0; i < 2000; ++i) burst += req("config").dump() + "\n";
+  std::thread writer([&] { lazy.sendRaw(burst); });  // blocks while the daemon reads none; fails once closed
   const auto t0 = Clock::now();
-  bool dropped = false;
-  while (Clock::now() - t0 < std::chrono::seconds(10)) {
-    if (!lazy.sendRaw(burst)) {
-      dropped = true;  // EPIPE / ECONNRESET: the daemon closed it
-      break;
-    }
+  while (Clock::now() - t0 < std::chrono::seconds(2)) {
     // Meanwhile another client is answered promptly.
     Client other = connect();
     const auto t1 = Clock::now();
     auto r = other.request(req("version"), Ms(1000));
     ASSERT_TRUE(r.value("ok", false));
     EXPECT_LT(Clock::now() - t1, scaled(Ms(500)));
+    std::this_thread::sleep_for(Ms(50));  // within control.max_connects_per_uid_s
   }
-  if (!dropped) dropped = lazy.closedByPeer(Ms(1000));
+  std::this_thread::sleep_for(scaled(Ms(3000)));  // not a byte read: idle for 1 s
+  EXPECT_TRUE(logShows(": idle")) << daemon_->log();
+  const bool dropped = lazy.closedByPeer(scaled(Ms(10000)));
+  ::shutdown(lazy.fd(), SHUT_RDWR);  // the writer returns either way
+  writer.join();
   EXPECT_TRUE(dropped);
   Client c = connect();
   auto st = c.request(req("status"));
   EXPECT_GE(st["result"]["counters"]["clients_dropped"].get<int>(), 1);
-  EXPECT_TRUE(logShows("not reading its replies"));
 }
 
 TEST_F(DaemonTest, IdleClientIsDropped) {
