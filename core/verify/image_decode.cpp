@@ -89,25 +89,40 @@ HeaderResult bmpHeader(Bytes b) {
 }
 
 HeaderResult pnmHeader(Bytes b) {
-  // "P1".."P6", then width and height as decimal numbers between blanks and # comments.
+  // "P1".."P6", then width and height as decimal numbers between blanks and # comments, read as
+  // OpenCV's decoder reads them: the byte after a number's last digit ends it and is consumed
+  // whatever it is ("2#x\n3" is 2 x 3 there, not a comment).
   std::size_t at = 2;
   const std::size_t end = std::min<std::size_t>(b.size(), 64 * 1024);
+  const auto damaged = [] { return fail("PBM/PGM/PPM header damaged or truncated"); };
   std::int64_t v[2] = {0, 0};
   for (std::int64_t& out : v) {
-    for (;;) {
-      while (at < end && std::isspace(b[at])) ++at;
-      if (at < end && b[at] == '#') {
-        while (at < end && b[at] != '\n' && b[at] != '\r') ++at;
-        continue;
+    if (at >= end) return damaged();
+    int code = b[at++];
+    while (!std::isdigit(code)) {
+      if (code == '#') {
+        do {
+          if (at >= end) return damaged();
+          code = b[at++];
+        } while (code != '\n' && code != '\r');
+        if (at >= end) return damaged();
+        code = b[at++];
+      } else if (std::isspace(code)) {
+        while (std::isspace(code)) {
+          if (at >= end) return damaged();
+          code = b[at++];
+        }
+      } else {
+        return damaged();
       }
-      break;
     }
-    if (at >= end || !std::isdigit(b[at])) return fail("PBM/PGM/PPM header damaged or truncated");
     int digits = 0;
-    while (at < end && std::isdigit(b[at])) {
+    do {
       if (++digits > 10) return fail("PBM/PGM/PPM header declares a side of more than 10 digits");
-      out = out * 10 + (b[at++] - '0');
-    }
+      out = out * 10 + (code - '0');
+      if (at >= end) return damaged();
+      code = b[at++];
+    } while (std::isdigit(code));
   }
   return ImageHeader{"PNM", v[0], v[1]};
 }

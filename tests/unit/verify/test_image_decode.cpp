@@ -72,6 +72,16 @@ TEST(ImageDecode, ReadsTheDimensionsOfEveryAllowedFormatFromItsHeader) {
   ASSERT_TRUE(c) << c.error();
   EXPECT_EQ(c->width, 5);
   EXPECT_EQ(c->height, 7);
+  // The byte after a number ends it, whatever it is, as in OpenCV's reader: "2#" is 2, and what
+  // follows is no comment (fuzz_sample_image found the header saying 2 x 255 for a 2 x 2 image).
+  const std::string odd = std::string("P6\n# c\n2# 2\n255\n") + std::string(12, '\x10');
+  const auto o = readImageHeader(bytesOf(odd));
+  ASSERT_TRUE(o) << o.error();
+  EXPECT_EQ(o->width, 2);
+  EXPECT_EQ(o->height, 2);
+  const auto od = decodeImage(bytesOf(odd), 4);
+  ASSERT_TRUE(od) << od.error();
+  EXPECT_EQ(od->size(), cv::Size(2, 2));
 }
 
 TEST(ImageDecode, RefusesADecompressionBombBeforeDecoding) {
