@@ -109,6 +109,7 @@ const std::map<std::string, std::string>& counterHelp() {
       {"faults_fatal", "Faults that ended a search."},
       {"live_frames_sent", "Live stream frames sent to subscribers."},
       {"live_frames_dropped", "Live stream frames not sent to a subscriber still busy with the last one."},
+      {"accept_fd_exhausted", "Control connections the daemon could not accept for want of file descriptors."},
   };
   return help;
 }
