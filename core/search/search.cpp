@@ -174,19 +174,25 @@ void SearchMachine::Impl::start(const SearchRequest& req, std::vector<Action>& o
   last_fault.clear();
   visits.clear();
   if (attention::usesSaliency(request.strategy)) {
-    // The lap and the return (docs/model.md, "One lap"): which passes run in each.
-    std::vector<Pass> lap, back;
-    if (useEvidence()) {
-      lap.push_back(Pass::Evidence);
-      auto& weak = params.lap == LapPasses::Evidence ? back : lap;
-      weak.push_back(Pass::WeakEvidence);
-      if (useCues()) weak.push_back(Pass::Cues);
-      (params.lap == LapPasses::All ? lap : back).push_back(Pass::Candidates);
+    // The lap and the returns (docs/model.md, "One lap"): which passes run in each visit. A pass
+    // left out of the lap waits for a return, and the plain candidates (every band) for the last.
+    if (!useEvidence()) {
+      visits.push_back({Pass::Candidates});
+    } else if (params.lap == LapPasses::All) {
+      visits.push_back({Pass::Evidence, Pass::WeakEvidence});
+      if (useCues()) visits.back().push_back(Pass::Cues);
+      visits.back().push_back(Pass::Candidates);
     } else {
-      lap.push_back(Pass::Candidates);
+      if (params.lap == LapPasses::Cues) {
+        visits.push_back({Pass::Evidence, Pass::WeakEvidence});
+        if (useCues()) visits.back().push_back(Pass::Cues);
+      } else {
+        visits.push_back({Pass::Evidence});
+        visits.push_back({Pass::WeakEvidence});
+        if (useCues()) visits.push_back({Pass::Cues});
+      }
+      visits.push_back({Pass::Candidates});
     }
-    visits.push_back(lap);
-    if (!back.empty()) visits.push_back(back);
     if (params.complete) visits.push_back({Pass::Coverage});
   } else {
     visits.push_back({Pass::Coverage});  // B0T0K0: the exhaustive scan is the coverage pass

@@ -49,9 +49,9 @@ with rosbag.Bag(sys.argv[2], "w", compression="lz4") as out:
         out.write(topic, msg, t)
 PY
   "$bin/saccade-bench" search --replay "$out/gap.bag" >"$out/gap.txt" 2>"$out/gap.err"
-  # The bench's log (its faults) goes to stdout, beside the fixation lines.
-  grep -q "fault: .*no telephoto frame recorded at pan .* the nearest recorded fixation is pan" "$out/gap.txt" ||
-    { echo "the replay did not name the missing fixation"; tail -20 "$out/gap.txt" "$out/gap.err"; exit 1; }
+  # The bench's log (its faults) goes to stderr, the fixation lines to stdout (issue 29).
+  grep -q "no telephoto frame recorded at pan .* the nearest recorded fixation is pan" "$out/gap.err" ||
+    { echo "the replay did not name the missing fixation"; tail -n 20 "$out/gap.txt" "$out/gap.err"; exit 1; }
   grep -m1 "no telephoto frame recorded at pan" "$out/gap.txt"
   # Up to the gap the replay decided as recorded.
   decisions "$out/recorded.txt" | head -1 >"$out/first.recorded"

@@ -50,7 +50,24 @@ TEST(SearchQuality, B1T1K1FindsEveryTargetOfEveryBuiltInSceneWithFewFixations) {
     // The issue: at most 8 fixations for 4 targets over 4 views; here at most two per target.
     EXPECT_LE(r["fixations"].get<int>(), 2 * r["targets"].get<int>()) << r.dump();
     EXPECT_EQ(r["strategy"], "B1T1K1");
+    // Issue 26: one lap. Every view is visited once (the last ends with the search), with no
+    // return, and the base turns at most three times for the four views.
+    EXPECT_EQ(r["returns"], 0) << r.dump();
+    EXPECT_LE(r["views_searched"].get<int>(), 4) << r.dump();
+    EXPECT_LE(r["time"]["rotate_s"].get<double>(), 15.0 + 1e-6) << r.dump();
   }
+}
+
+TEST(SearchQuality, TheDefaultTimeBudgetEndsAnExhaustiveSearchWithin180Seconds) {
+  // B0T0K0 would tile all four views (about 290 tiles, 12 minutes of robot time); the daemon's
+  // default search.max_time_s ends it, saying what was covered and what was not.
+  const json r = benchSearch("config/scenes/default.yaml", "--strategy B0T0K0");
+  ASSERT_TRUE(r.is_object());
+  if (r["end_reason"] != "all_found") {
+    EXPECT_EQ(r["end_reason"], "time_budget") << r.dump();
+  }
+  EXPECT_LT(r["modeled_time_s"].get<double>(), 180.0) << r.dump();
+  EXPECT_GT(r["tiles_planned"].get<int>(), r["tiles"].get<int>()) << r.dump();
 }
 
 TEST(SearchQuality, BottomUpNeedsFarMoreFixationsPerTarget) {

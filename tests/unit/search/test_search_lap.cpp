@@ -106,9 +106,11 @@ TEST(SearchLap, EachViewIsVisitedOnceWithAllItsPassesBeforeTheBaseTurns) {
   EXPECT_TRUE(seen_candidates);
 }
 
-TEST(SearchLap, TheDefaultReturnRunsEveryPassLeftInOneVisitOfEachView) {
-  // The default lap fixates what the votes point at; the return visits each view once more and
-  // runs the weak votes, the cues and the plain candidates there before turning.
+TEST(SearchLap, TheDefaultReturnsAreEachOneVisitOfAViewOnTheLeastTurningRoute) {
+  // The default lap fixates what the votes point at. While targets are missing, returns visit the
+  // views with weak votes left, then those with cues left, then every view for the plain
+  // candidates, each view once a return, each return the way that turns least from where the
+  // head is (so the direction alternates and no return begins with a turn).
   Harness h;
   MapsReady m = withEvidence(makeMaps(0), {3, 1});  // square 3: 12 votes, square 1: 9
   m.evidence.setTo(1.5, m.evidence == 9);           // square 1 is weak now
@@ -116,23 +118,31 @@ TEST(SearchLap, TheDefaultReturnRunsEveryPassLeftInOneVisitOfEachView) {
   m.appearance.at<float>(static_cast<int>(420 / m.maps->scaleY()), static_cast<int>(560 / m.maps->scaleX())) = 0.9f;
   h.send(Start{request(4, attention::Strategy::B1T1K1)});
   const std::vector<double> turns = runToEnd(h, m, [](const Verify&) { return miss(); });
-  EXPECT_EQ(turns, (std::vector<double>{0, 90, 180, 270, 270, 180, 90, 0}));
-  std::map<int, std::vector<Pass>> back;
+  // Four visits of the four views: the lap, then three returns, each starting where the last
+  // ended (no turn) and turning 270 degrees, the least a route through four views 90 apart can.
+  ASSERT_EQ(turns.size(), 16u);
+  EXPECT_EQ(std::vector<double>(turns.begin(), turns.begin() + 4), (std::vector<double>{0, 90, 180, 270}));
+  for (int r = 1; r < 4; ++r) {
+    EXPECT_DOUBLE_EQ(turns[static_cast<std::size_t>(4 * r)], turns[static_cast<std::size_t>(4 * r - 1)]);
+    double cost = 0;
+    for (int k = 1; k < 4; ++k)
+      cost += turnDeg(turns[static_cast<std::size_t>(4 * r + k - 1)], turns[static_cast<std::size_t>(4 * r + k)]);
+    EXPECT_DOUBLE_EQ(cost, 270) << "return " << r;
+    std::set<double> views(turns.begin() + 4 * r, turns.begin() + 4 * r + 4);
+    EXPECT_EQ(views.size(), 4u) << "return " << r;
+  }
+  std::vector<Pass> order;
   for (const auto& x : h.m.fixations()) {
     if (x.number <= 4) {
-      EXPECT_EQ(x.pass, Pass::Evidence) << "fixation " << x.number;  // the lap: one strong square a view
-    } else {
-      back[x.view].push_back(x.pass);
+      EXPECT_EQ(x.pass, Pass::Evidence) << "fixation " << x.number;  // the lap
     }
+    order.push_back(x.pass);
   }
-  ASSERT_EQ(back.size(), 4u);
-  for (const auto& [v, ps] : back) {
-    EXPECT_TRUE(std::is_sorted(ps.begin(), ps.end())) << "view " << v;
-    EXPECT_EQ(ps.front(), Pass::WeakEvidence) << "view " << v;
-    EXPECT_NE(std::find(ps.begin(), ps.end(), Pass::Cues), ps.end()) << "view " << v;
-    EXPECT_EQ(ps.back(), Pass::Candidates) << "view " << v;
-  }
-  EXPECT_EQ(h.m.stats().returns, 4);
+  EXPECT_TRUE(std::is_sorted(order.begin(), order.end()));  // pass by pass
+  EXPECT_NE(std::find(order.begin(), order.end(), Pass::WeakEvidence), order.end());
+  EXPECT_NE(std::find(order.begin(), order.end(), Pass::Cues), order.end());
+  EXPECT_NE(std::find(order.begin(), order.end(), Pass::Candidates), order.end());
+  EXPECT_EQ(h.m.stats().returns, 12);
 }
 
 TEST(SearchLap, WithEveryPassInTheLapThereIsNoReturn) {
