@@ -235,6 +235,7 @@ void SearchMachine::Impl::buildTiles() {
 }
 
 void SearchMachine::Impl::nextTile(std::vector<Action>& out) {
+  if (endIfSpent(out)) return;
   while (next_tile < tiles.size()) {
     Tile t = tiles[next_tile++];
     // Fixations since the list was made may have covered it.

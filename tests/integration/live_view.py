@@ -332,9 +332,18 @@ async def live(port, sock, reference):
             states.append(payload)
         elif topic == "/saccade_foxglove/stats":
             stats.append(payload)
-    # One more second of stats, the slow and deaf clients still connected.
-    end = time.time() + 2.5
-    while time.time() < end:
+    # More stats, the slow and deaf clients still connected: at least 2.5 s, and until both have
+    # had frames dropped (the stream goes on after the search; how soon a queue passes its bound
+    # depends on how long the search ran and on the kernel's socket buffers), at most 30 s.
+    def both_dropped(st):
+        cl = st["clients"]
+        fastest = max(cl, key=lambda c: c["sent"]) if cl else {}
+        sl = [c for c in cl if c["subscriptions"] == 3]
+        de = [c for c in cl if c["subscriptions"] == 13 and c is not fastest]
+        return bool(sl and sl[0]["dropped"] > 0 and de and de[0]["dropped"] > 0)
+
+    least, end = time.time() + 2.5, time.time() + 30
+    while time.time() < end and not (time.time() > least and stats and both_dropped(stats[-1])):
         try:
             m = await asyncio.wait_for(ws.recv(), timeout=1)
         except asyncio.TimeoutError:

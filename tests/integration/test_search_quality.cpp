@@ -54,7 +54,7 @@ TEST(SearchQuality, B1T1K1FindsEveryTargetOfEveryBuiltInSceneWithFewFixations) {
     // return, and the base turns at most three times for the four views.
     EXPECT_EQ(r["returns"], 0) << r.dump();
     EXPECT_LE(r["views_searched"].get<int>(), 4) << r.dump();
-    EXPECT_LE(r["time"]["rotate_s"].get<double>(), 15.0 + 1e-6) << r.dump();
+    EXPECT_LE(r["time"]["rotate_s"].get<double>(), 15.5) << r.dump();  // 270 deg, and the base's settling
   }
 }
 
