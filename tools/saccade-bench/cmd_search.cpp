@@ -134,6 +134,7 @@ RunOptions makeOptions(const CommonOptions& c, Strategy s, const std::string& ou
       cfg.search.params.contributions_measured_cms = true;  // the current CMs
     }
     if (!keep("bands")) cfg.search.params.attention.lower_bands = false;  // Tmin, Tmax fixed (Fig. 9)
+    if (c.max_time_s < 0) cfg.search.params.max_time_s = 0;               // the paper's search has no time budget
   }
   if (c.output_level > 0) cfg.saliency.output_level = c.output_level;
   if (c.kalman_p0 >= 0) cfg.search.params.attention.kalman.p0.fill(c.kalman_p0);

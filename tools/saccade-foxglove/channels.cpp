@@ -223,6 +223,18 @@ std::vector<Message> Translator::translate(const json& line, std::int64_t now_ns
     json e = line;
     e["timestamp"] = stamp(now_ns);
     out.push_back(make(kEvents, now_ns, e));
+    if (line["event"] == "fixation" && line.contains("pan") && line["pan"].is_number() && line.contains("tilt") &&
+        line["tilt"].is_number()) {
+      // Every move, whatever the live frames' rate: the pose each fixation was verified at.
+      constexpr double kDeg = M_PI / 180.0;
+      const double pan = line["pan"].get<double>(), tilt = line["tilt"].get<double>();
+      out.push_back(make(kJointState, now_ns,
+                         {{"timestamp", stamp(now_ns)},
+                          {"name", {"pan", "tilt"}},
+                          {"position", {pan * kDeg, tilt * kDeg}},
+                          {"position_deg", {pan, tilt}},
+                          {"state", "fixated"}}));
+    }
   }
   return out;
 }
