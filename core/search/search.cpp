@@ -391,7 +391,29 @@ bool SearchMachine::Impl::nextVisit() {
                                                           (has(Pass::Cues) && cue_left[ii] > 0);
       if (something) want.push_back(i);
     }
-    order = leastTurnRoute(want);
+    if (pass == Pass::WeakEvidence || pass == Pass::Cues) {
+      // The views with the most left first (the votes or the cue no fixation explained), the one
+      // the head is at before all (no turn): a return for a few strong places, where finding a
+      // target sooner saves more than the shorter route (the order the engine parity and the
+      // held-out sets were measured with).
+      const int here = view;
+      std::vector<double> score(static_cast<std::size_t>(n), 0.0);
+      for (int i : want) {
+        const auto ii = static_cast<std::size_t>(i);
+        score[ii] = pass == Pass::Cues ? cue_left[ii] : leftover[ii];
+      }
+      order.clear();
+      for (int k = 0; k < n; ++k) {
+        const int i = (here + k) % n;
+        if (std::find(want.begin(), want.end(), i) != want.end()) order.push_back(i);
+      }
+      std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+        if ((a == here) != (b == here)) return a == here;
+        return score[static_cast<std::size_t>(a)] > score[static_cast<std::size_t>(b)];
+      });
+    } else {
+      order = leastTurnRoute(want);
+    }
     if (!order.empty()) return true;
     if (pass == Pass::Coverage) coverage_done = true;  // nothing left to cover
   }
