@@ -108,9 +108,9 @@ TEST(SearchLap, EachViewIsVisitedOnceWithAllItsPassesBeforeTheBaseTurns) {
 
 TEST(SearchLap, TheDefaultReturnsAreEachOneVisitOfAViewOnTheLeastTurningRoute) {
   // The default lap fixates what the votes point at. While targets are missing, returns visit the
-  // views with weak votes left, then those with cues left, then every view for the plain
-  // candidates, each view once a return, each return the way that turns least from where the
-  // head is (so the direction alternates and no return begins with a turn).
+  // views with weak votes left, then those with cues left (strongest first, the head's view
+  // first), then every view for the plain candidates (the way that turns least): each view once a
+  // return, and no return begins with a turn.
   Harness h;
   MapsReady m = withEvidence(makeMaps(0), {3, 1});  // square 3: 12 votes, square 1: 9
   m.evidence.setTo(1.5, m.evidence == 9);           // square 1 is weak now
