@@ -40,7 +40,8 @@ json run(const std::string& cmd, int& code) {
 std::vector<Fix> benchLog(const std::string& scene, int& targets) {
   int code = 0;
   const std::string out =
-      run(binDir() + "/saccade-bench search --json --early-negative 8 --scene " + scene + " 2>/dev/null", code)
+      run(binDir() + "/saccade-bench search --json --early-negative 8 --max-time-s 0 --scene " + scene + " 2>/dev/null",
+          code)
           .get<std::string>();
   EXPECT_EQ(code, 0) << out;
   const json r = json::parse(out, nullptr, false);
@@ -61,6 +62,9 @@ std::vector<Fix> daemonLog(const TempDir& dir, const std::string& scene, const s
   // The bench's configuration: the built-in defaults with its --early-negative 8.
   Daemon d(dir, {"sim:\n  scene: " + scene +
                      "\n  time_scale: 2\nverify:\n  early_negative_matches: 8\n"
+                     // No robot-time budget: its modelled time counts the measured computation,
+                     // which differs between the two engines and grows in a sanitizer build.
+                     "search:\n  max_time_s: 0\n"
                      "logging:\n  sink: stderr\n  level: info\n",
                  {},
                  -1,

@@ -32,9 +32,13 @@ std::string outputOf(const std::string& cmd) {
   return out;
 }
 
+// These tests are about what a search finds and how: no robot-time budget, since its modelled
+// time counts the computation measured here, which a sanitizer build or a loaded machine
+// stretches many times (the budget has a test of its own, below).
 json benchSearch(const std::string& scene, const std::string& extra) {
+  const std::string budget = extra.find("--max-time-s") == std::string::npos ? " --max-time-s 0" : "";
   return json::parse(outputOf(binDir() + "/saccade-bench search --json --early-negative 8 --scene " +
-                              std::string(SACCADE_SOURCE_DIR) + "/" + scene + " " + extra + " 2>/dev/null"),
+                              std::string(SACCADE_SOURCE_DIR) + "/" + scene + " " + extra + budget + " 2>/dev/null"),
                      nullptr, false);
 }
 
@@ -61,7 +65,7 @@ TEST(SearchQuality, B1T1K1FindsEveryTargetOfEveryBuiltInSceneWithFewFixations) {
 TEST(SearchQuality, TheDefaultTimeBudgetEndsAnExhaustiveSearchWithin180Seconds) {
   // B0T0K0 would tile all four views (about 290 tiles, 12 minutes of robot time); the daemon's
   // default search.max_time_s ends it, saying what was covered and what was not.
-  const json r = benchSearch("config/scenes/default.yaml", "--strategy B0T0K0");
+  const json r = benchSearch("config/scenes/default.yaml", "--strategy B0T0K0 --max-time-s 170");  // the default
   ASSERT_TRUE(r.is_object());
   if (r["end_reason"] != "all_found") {
     EXPECT_EQ(r["end_reason"], "time_budget") << r.dump();
