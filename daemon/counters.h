@@ -24,9 +24,9 @@ struct Counters {
   C bad_requests{0};
   C permission_denied{0};
   C events_sent{0};
-  C faults_injected{0};  // fired by the faults: section
-  C faults_reported{0};  // fault events (injected or real)
-  C faults_fatal{0};     // of those, the ones that ended a search in Fault
+  C faults_injected{0};      // fired by the faults: section
+  C faults_reported{0};      // fault events (injected or real)
+  C faults_fatal{0};         // of those, the ones that ended a search in Fault
   C live_frames_sent{0};     // live stream frames sent to subscribers
   C live_frames_dropped{0};  // not sent: the subscriber had not taken the previous one yet
 

@@ -2,6 +2,7 @@
 // default or as JSON (--json); `watch` prints one line per event. Exit codes follow sysexits.h.
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -273,20 +274,16 @@ int printResult(const Options& o, const json& s, const std::string& state) {
                 printable(state).c_str(), scalar(s.value("end_reason", json("?"))).c_str(), found, count,
                 s.value("fixations", 0), s.value("views_searched", 0), s.value("modeled_time_s", 0.0),
                 s.value("elapsed_s", 0.0));
-    if (s.contains("time_s") && s["time_s"].is_object()) {
-      const json& t = s["time_s"];
+    const json t = s.value("time_s", json()), c = s.value("coverage", json());
+    if (t.is_object())
       std::printf("  robot time %.1f s: turn %.1f, saccade %.1f, stabilise %.1f, compute %.1f\n", t.value("total", 0.0),
                   t.value("turn", 0.0), t.value("saccade", 0.0), t.value("stabilise", 0.0), t.value("compute", 0.0));
-    }
-    if (s.contains("coverage") && s["coverage"].is_object()) {
-      const json& c = s["coverage"];
+    if (c.is_object() && c.contains("covered") && c["covered"].is_array()) {
       std::string views;
-      if (c.contains("covered") && c["covered"].is_array())
-        for (const auto& v : c["covered"])
-          if (v.is_number()) views += " " + std::to_string(static_cast<int>(v.get<double>() * 100 + 0.5)) + "%";
-      std::printf("  covered by the telephoto, per view:%s; tiles %d fixated of %d planned, %d left\n",
-                  views.empty() ? " -" : views.c_str(), c.value("tiles_fixated", 0), c.value("tiles_planned", 0),
-                  c.value("tiles_left", 0));
+      for (const auto& v : c["covered"])
+        views += v.is_number() ? " " + std::to_string(std::lround(v.get<double>() * 100)) + "%" : "";
+      std::printf("  covered by the telephoto, per view:%s; tiles %d fixated of %d planned, %d left\n", views.c_str(),
+                  c.value("tiles_fixated", 0), c.value("tiles_planned", 0), c.value("tiles_left", 0));
     }
     if (s.contains("detections") && s["detections"].is_array())
       for (const auto& d : s["detections"])
