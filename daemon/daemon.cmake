@@ -1,21 +1,21 @@
 # saccaded. Everything but main.cpp is a library so that tests can link the pieces.
 add_library(saccade_daemon STATIC
-  ${CMAKE_CURRENT_LIST_DIR}/config.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/config_json.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/control_server.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/control_live.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/controller.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/config/config.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/config/config_json.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/control/control_server.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/control/control_live.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/control/controller.cpp
   ${CMAKE_CURRENT_LIST_DIR}/engine_factory.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/faults.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/live_stream.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/logging.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/metrics.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/engine/faults.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/output/live_stream.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/output/logging.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/output/metrics.cpp
   ${CMAKE_CURRENT_LIST_DIR}/notify.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/output_dir.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/protocol.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/recorder.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/output/output_dir.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/control/protocol.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/recording/recorder.cpp
   ${CMAKE_CURRENT_LIST_DIR}/startup_check.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/workers.cpp)
+  ${CMAKE_CURRENT_LIST_DIR}/runtime/workers.cpp)
 target_include_directories(saccade_daemon PUBLIC ${CMAKE_CURRENT_LIST_DIR} ${PROJECT_SOURCE_DIR}/core)
 target_link_libraries(saccade_daemon PUBLIC saccade_saliency yaml-cpp nlohmann_json::nlohmann_json spdlog::spdlog
   PkgConfig::SYSTEMD Threads::Threads opencv_core)
@@ -31,12 +31,12 @@ target_link_libraries(saccade_daemon PUBLIC saccade_camera saccade_pantilt)
 # or a robot's), where core/search, core/verify and drivers/sim are in the tree; without them
 # saccaded still runs and answers `search` with no_engine.
 if(TARGET saccade_search AND TARGET saccade_verify AND TARGET saccade_sim)
-  target_sources(saccade_daemon PRIVATE ${CMAKE_CURRENT_LIST_DIR}/engine.cpp ${CMAKE_CURRENT_LIST_DIR}/engine_threads.cpp ${CMAKE_CURRENT_LIST_DIR}/engine_bench.cpp ${CMAKE_CURRENT_LIST_DIR}/engine_virtual.cpp
-    ${CMAKE_CURRENT_LIST_DIR}/engine_record.cpp ${CMAKE_CURRENT_LIST_DIR}/replay.cpp
-    ${CMAKE_CURRENT_LIST_DIR}/devices.cpp ${CMAKE_CURRENT_LIST_DIR}/recovery.cpp ${CMAKE_CURRENT_LIST_DIR}/search_log.cpp
-    ${CMAKE_CURRENT_LIST_DIR}/mock_hardware.cpp ${CMAKE_CURRENT_LIST_DIR}/engine_params.cpp ${CMAKE_CURRENT_LIST_DIR}/webcam.cpp
-    ${CMAKE_CURRENT_LIST_DIR}/pictures.cpp ${CMAKE_CURRENT_LIST_DIR}/picture_log.cpp
-    ${CMAKE_CURRENT_LIST_DIR}/engine_live.cpp ${CMAKE_CURRENT_LIST_DIR}/live_encode.cpp)
+  target_sources(saccade_daemon PRIVATE ${CMAKE_CURRENT_LIST_DIR}/engine/engine.cpp ${CMAKE_CURRENT_LIST_DIR}/engine/engine_threads.cpp ${CMAKE_CURRENT_LIST_DIR}/engine/engine_bench.cpp ${CMAKE_CURRENT_LIST_DIR}/engine/engine_virtual.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/engine/engine_record.cpp ${CMAKE_CURRENT_LIST_DIR}/recording/replay.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/devices/devices.cpp ${CMAKE_CURRENT_LIST_DIR}/engine/recovery.cpp ${CMAKE_CURRENT_LIST_DIR}/output/search_log.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/devices/mock_hardware.cpp ${CMAKE_CURRENT_LIST_DIR}/engine/engine_params.cpp ${CMAKE_CURRENT_LIST_DIR}/devices/webcam.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/output/pictures.cpp ${CMAKE_CURRENT_LIST_DIR}/output/picture_log.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/engine/engine_live.cpp ${CMAKE_CURRENT_LIST_DIR}/output/live_encode.cpp)
   target_link_libraries(saccade_daemon PUBLIC saccade_search saccade_verify saccade_sim opencv_imgproc opencv_imgcodecs
     saccade_camera_fake saccade_cia402_sim)
   target_compile_definitions(saccade_daemon PRIVATE SACCADE_HAVE_SIM_ENGINE=1)
@@ -111,7 +111,7 @@ foreach(_lib rosbag_storage roslz4 rostime roscpp_serialization cpp_common conso
   find_library(SACCADE_LIB_${_lib} ${_lib} REQUIRED)
   list(APPEND _bag_libs ${SACCADE_LIB_${_lib}})
 endforeach()
-add_library(saccade_bag STATIC ${CMAKE_CURRENT_LIST_DIR}/bag_io.cpp)
+add_library(saccade_bag STATIC ${CMAKE_CURRENT_LIST_DIR}/recording/bag_io.cpp)
 set_target_properties(saccade_bag PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
 target_include_directories(saccade_bag PUBLIC ${CMAKE_CURRENT_LIST_DIR})
 target_include_directories(saccade_bag SYSTEM PRIVATE ${SACCADE_ROSBAG_INCLUDE} ${SACCADE_SENSOR_MSGS_INCLUDE}

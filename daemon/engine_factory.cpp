@@ -3,7 +3,7 @@
 #include "engine_factory.h"
 
 #ifdef SACCADE_HAVE_SIM_ENGINE
-#include "engine.h"
+#include "engine/engine.h"
 #endif
 
 namespace saccade::daemon {

@@ -5,10 +5,10 @@
 #include <memory>
 #include <string>
 
-#include "config.h"
-#include "counters.h"
-#include "live_stream.h"
-#include "search_engine.h"
+#include "config/config.h"
+#include "engine/counters.h"
+#include "engine/search_engine.h"
+#include "output/live_stream.h"
 
 namespace saccade::daemon {
 

@@ -21,16 +21,16 @@
 
 #include "attention/strategy.h"
 #include "common/printable.h"
-#include "config.h"
-#include "config_json.h"
-#include "control_server.h"
-#include "controller.h"
+#include "config/config.h"
+#include "config/config_json.h"
+#include "control/control_server.h"
+#include "control/controller.h"
 #include "engine_factory.h"
-#include "logging.h"
 #include "notify.h"
+#include "output/logging.h"
+#include "runtime/threads.h"
+#include "runtime/workers.h"
 #include "startup_check.h"
-#include "threads.h"
-#include "workers.h"
 
 #ifndef SACCADE_VERSION
 #define SACCADE_VERSION "0"

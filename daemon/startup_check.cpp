@@ -3,12 +3,12 @@
 #include <exception>
 #include <memory>
 
-#include "counters.h"
+#include "engine/counters.h"
 #include "engine_factory.h"
 
 #ifdef SACCADE_HAVE_SIM_ENGINE
-#include "devices.h"
-#include "mock_hardware.h"
+#include "devices/devices.h"
+#include "devices/mock_hardware.h"
 #include "sim/scene.h"
 #include "sim/world.h"
 #endif

@@ -7,7 +7,7 @@
 
 #include <string>
 
-#include "config.h"
+#include "config/config.h"
 
 namespace saccade::daemon {
 

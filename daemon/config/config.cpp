@@ -1,5 +1,5 @@
 // YAML -> Config with validation. Exceptions are used here only (ConfigError).
-#include "config.h"
+#include "config/config.h"
 
 #include <array>
 #include <cerrno>
@@ -16,10 +16,10 @@
 #include <yaml-cpp/yaml.h>
 
 #include "attention/strategy.h"
-#include "config_json.h"
+#include "config/config_json.h"
+#include "runtime/threads.h"
 #include "saliency/weights.h"
 #include "sim/bounded_file.h"
-#include "threads.h"
 
 namespace saccade::daemon {
 namespace {
@@ -524,7 +524,7 @@ void readRecord(MapReader& r, RecordConfig& rc) {
 
 void readReplay(MapReader& r, ReplayConfig& rc) { r.path("file", rc.file, true); }
 
-// faults: (fault injection and recovery, daemon/faults.h).
+// faults: (fault injection and recovery, daemon/engine/faults.h).
 void readFaults(MapReader& r, FaultsConfig& fc) {
   r.integer("seed", fc.seed, 0, 1 << 30);
   for (int k = 0; k < kNumFaultKinds; ++k) {

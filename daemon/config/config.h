@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "camera/camera_yaml.h"
-#include "faults.h"  // FaultsConfig: the faults: section (fault injection, recovery policy)
+#include "engine/faults.h"  // FaultsConfig: the faults: section (fault injection, recovery policy)
 #include "pantilt/ptu_config.h"
 #include "saliency/params.h"
 #include "search/params.h"
@@ -58,7 +58,7 @@ struct SimConfig {
   std::string scene;        // resolved against the config file's folder
   double time_scale = 1.0;  // > 1 runs the simulated world faster than real time
   int seed = 0;             // not 0: replaces the scene's noise seed
-  // The simulated world as mock hardware behind the real drivers (daemon/mock_hardware.h): with
+  // The simulated world as mock hardware behind the real drivers (daemon/devices/mock_hardware.h): with
   // drivers.camera: v4l2 the V4L2 driver runs over a simulated kernel whose cameras see the
   // scene; with drivers.ptu: canopen the CiA 402 master talks over a socketpair CAN bus to
   // simulated drives whose position moves the scene's telephoto camera. For CI and bring-up.
@@ -190,7 +190,7 @@ struct Config {
   LoggingConfig logging;
   MetricsConfig metrics;
   DebugConfig debug;
-  FaultsConfig faults;  // faults: (daemon/faults.h; docs/config.md "faults:")
+  FaultsConfig faults;  // faults: (daemon/engine/faults.h; docs/config.md "faults:")
   RecordConfig record;
   ReplayConfig replay;
 };

@@ -1,5 +1,5 @@
 // Config -> JSON, with the same section and key names as the YAML file.
-#include "config_json.h"
+#include "config/config_json.h"
 
 #include <array>
 #include <cmath>

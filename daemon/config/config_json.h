@@ -3,7 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "config.h"
+#include "config/config.h"
 
 namespace saccade::daemon {
 

@@ -4,7 +4,7 @@
 // dropped for it (counted), never queued, so a slow viewer costs neither memory nor the search.
 #include <algorithm>
 
-#include "control_server.h"
+#include "control/control_server.h"
 
 namespace saccade::daemon {
 

@@ -1,5 +1,5 @@
 // The control server's epoll loop.
-#include "control_server.h"
+#include "control/control_server.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -20,7 +20,7 @@
 #include <spdlog/spdlog.h>
 #include <systemd/sd-daemon.h>
 
-#include "workers.h"
+#include "runtime/workers.h"
 
 #ifndef SACCADE_VERSION
 #define SACCADE_VERSION "0"

@@ -16,12 +16,12 @@
 #include <sys/types.h>
 
 #include "common/result.h"
-#include "config.h"
-#include "counters.h"
-#include "live_stream.h"
-#include "messages.h"
-#include "queues.h"
-#include "unique_fd.h"
+#include "config/config.h"
+#include "control/messages.h"
+#include "control/unique_fd.h"
+#include "engine/counters.h"
+#include "output/live_stream.h"
+#include "runtime/queues.h"
 
 namespace saccade::daemon {
 

@@ -1,5 +1,5 @@
 // The controller thread.
-#include "controller.h"
+#include "control/controller.h"
 
 #include <algorithm>
 #include <chrono>
@@ -15,12 +15,12 @@
 #include <spdlog/spdlog.h>
 
 #include "common/printable.h"
-#include "engine_params.h"
-#include "logging.h"
-#include "metrics.h"
+#include "engine/engine_params.h"
 #include "notify.h"
-#include "threads.h"
-#include "workers.h"
+#include "output/logging.h"
+#include "output/metrics.h"
+#include "runtime/threads.h"
+#include "runtime/workers.h"
 
 namespace saccade::daemon {
 

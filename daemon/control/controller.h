@@ -13,14 +13,14 @@
 
 #include <nlohmann/json.hpp>
 
-#include "config.h"
-#include "counters.h"
-#include "live_stream.h"
-#include "messages.h"
-#include "output_dir.h"
-#include "queues.h"
+#include "config/config.h"
+#include "control/messages.h"
+#include "engine/counters.h"
+#include "engine/search_engine.h"
+#include "output/live_stream.h"
+#include "output/output_dir.h"
+#include "runtime/queues.h"
 #include "saliency/weights.h"
-#include "search_engine.h"
 
 namespace saccade::daemon {
 

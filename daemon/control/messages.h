@@ -9,9 +9,9 @@
 
 #include <sys/types.h>
 
-#include "config.h"
-#include "protocol.h"
-#include "unique_fd.h"
+#include "config/config.h"
+#include "control/protocol.h"
+#include "control/unique_fd.h"
 
 namespace saccade::daemon {
 

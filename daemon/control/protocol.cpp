@@ -1,5 +1,5 @@
 // Control protocol parsing and validation.
-#include "protocol.h"
+#include "control/protocol.h"
 
 #include <algorithm>
 #include <array>

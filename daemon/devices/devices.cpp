@@ -1,5 +1,5 @@
 // The engine's devices: V4L2 and simulated cameras, the PTU and base drivers, fault wrappers.
-#include "devices.h"
+#include "devices/devices.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -13,16 +13,16 @@
 #include "camera/stereo_grabber.h"
 #include "camera/syscalls.h"
 #include "camera/v4l2_camera.h"
-#include "config.h"
-#include "faults.h"
-#include "mock_hardware.h"
+#include "config/config.h"
+#include "devices/mock_hardware.h"
+#include "devices/webcam.h"
+#include "engine/faults.h"
 #include "pantilt/ptu_config.h"
-#include "replay.h"
+#include "recording/replay.h"
 #include "sim/sim_base.h"
 #include "sim/sim_ptu.h"
 #include "sim/world.h"
 #include "usb/usb_reset.h"
-#include "webcam.h"
 
 namespace saccade::daemon {
 

@@ -1,4 +1,4 @@
-#include "mock_hardware.h"
+#include "devices/mock_hardware.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -12,7 +12,7 @@
 
 #include "camera/fake_kernel.h"
 #include "can/socketpair_transport.h"
-#include "config.h"
+#include "config/config.h"
 #include "pantilt/canopen_ptu.h"
 #include "pantilt/cia402_node_sim.h"
 #include "sim/world.h"

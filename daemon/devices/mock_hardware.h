@@ -12,7 +12,7 @@
 
 #include <string>
 
-#include "devices.h"
+#include "devices/devices.h"
 
 namespace saccade::daemon {
 

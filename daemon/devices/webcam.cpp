@@ -1,5 +1,5 @@
 // drivers.camera: webcam: one camera for the wide pair, a virtual telephoto warped from it.
-#include "webcam.h"
+#include "devices/webcam.h"
 
 #include <atomic>
 #include <chrono>
@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "config.h"
+#include "config/config.h"
 
 namespace saccade::daemon {
 

@@ -14,7 +14,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "devices.h"
+#include "devices/devices.h"
 #include "geometry/camera.h"
 #include "geometry/pan_tilt.h"
 

@@ -9,14 +9,14 @@
 
 #include "common/angles.h"
 #include "common/overloaded.h"
-#include "engine_impl.h"
-#include "engine_params.h"
+#include "devices/webcam.h"
+#include "engine/engine_impl.h"
+#include "engine/engine_params.h"
 #include "pantilt/robot_base.h"
-#include "replay.h"
+#include "recording/replay.h"
+#include "runtime/threads.h"
+#include "runtime/workers.h"
 #include "sim/world.h"
-#include "threads.h"
-#include "webcam.h"
-#include "workers.h"
 
 namespace saccade::daemon::engine {
 

@@ -12,10 +12,10 @@
 #include <opencv2/core/mat.hpp>
 
 #include "calib/stereo_calibration.h"
-#include "config.h"
-#include "counters.h"
-#include "search_engine.h"
-#include "search_log.h"
+#include "config/config.h"
+#include "engine/counters.h"
+#include "engine/search_engine.h"
+#include "output/search_log.h"
 
 namespace saccade::daemon {
 

@@ -7,11 +7,11 @@
 
 #include "attention/object_map.h"
 #include "camera/rectifier.h"
-#include "engine_impl.h"
-#include "engine_params.h"
+#include "engine/engine_impl.h"
+#include "engine/engine_params.h"
+#include "runtime/threads.h"
+#include "runtime/workers.h"
 #include "sim/world.h"
-#include "threads.h"
-#include "workers.h"
 
 namespace saccade::daemon::engine {
 

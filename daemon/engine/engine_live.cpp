@@ -3,9 +3,9 @@
 #include <chrono>
 #include <ctime>
 
-#include "engine_impl.h"
+#include "engine/engine_impl.h"
 #include "geometry/camera.h"
-#include "pictures.h"
+#include "output/pictures.h"
 
 namespace saccade::daemon::engine {
 

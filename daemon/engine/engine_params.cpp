@@ -1,4 +1,4 @@
-#include "engine_params.h"
+#include "engine/engine_params.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -16,7 +16,7 @@
 #include <opencv2/imgproc.hpp>
 #include <spdlog/spdlog.h>
 
-#include "pictures.h"
+#include "output/pictures.h"
 #include "saliency/weights.h"
 #include "verify/image_decode.h"
 

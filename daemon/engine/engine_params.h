@@ -12,8 +12,8 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core/mat.hpp>
 
-#include "config.h"
-#include "output_dir.h"
+#include "config/config.h"
+#include "output/output_dir.h"
 #include "search/search.h"
 #include "verify/locator.h"
 #include "verify/verifier.h"

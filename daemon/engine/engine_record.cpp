@@ -7,10 +7,10 @@
 
 #include <spdlog/spdlog.h>
 
-#include "config_json.h"
-#include "engine_impl.h"
-#include "engine_params.h"
-#include "replay.h"
+#include "config/config_json.h"
+#include "engine/engine_impl.h"
+#include "engine/engine_params.h"
+#include "recording/replay.h"
 
 namespace saccade::daemon::engine {
 

@@ -11,11 +11,11 @@
 #include <spdlog/spdlog.h>
 
 #include "common/angles.h"
-#include "engine_impl.h"
-#include "engine_params.h"
+#include "engine/engine_impl.h"
+#include "engine/engine_params.h"
+#include "runtime/threads.h"
+#include "runtime/workers.h"
 #include "sim/world.h"
-#include "threads.h"
-#include "workers.h"
 
 namespace saccade::daemon::engine {
 

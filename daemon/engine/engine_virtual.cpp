@@ -8,10 +8,10 @@
 
 #include <spdlog/spdlog.h>
 
-#include "engine_impl.h"
-#include "engine_params.h"
+#include "engine/engine_impl.h"
+#include "engine/engine_params.h"
+#include "runtime/workers.h"
 #include "sim/world.h"
-#include "workers.h"
 
 namespace saccade::daemon::engine {
 

@@ -1,10 +1,10 @@
 // Seeded fault injection.
-#include "faults.h"
+#include "engine/faults.h"
 
 #include <algorithm>
 
-#include "counters.h"
-#include "search_engine.h"
+#include "engine/counters.h"
+#include "engine/search_engine.h"
 
 namespace saccade::daemon {
 

@@ -1,4 +1,4 @@
-#include "recovery.h"
+#include "engine/recovery.h"
 
 #include <algorithm>
 #include <cstdio>

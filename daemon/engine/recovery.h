@@ -7,7 +7,7 @@
 #include <optional>
 #include <string>
 
-#include "faults.h"
+#include "engine/faults.h"
 #include "search/search.h"
 
 namespace saccade::daemon {

@@ -11,10 +11,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "config.h"
-#include "live_stream.h"
-#include "output_dir.h"
-#include "recorder.h"
+#include "config/config.h"
+#include "output/live_stream.h"
+#include "output/output_dir.h"
+#include "recording/recorder.h"
 
 namespace saccade::daemon {
 

@@ -6,8 +6,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "live_stream.h"
-#include "pictures.h"
+#include "output/live_stream.h"
+#include "output/pictures.h"
 
 namespace saccade::daemon {
 

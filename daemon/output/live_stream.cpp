@@ -1,12 +1,12 @@
 // The live stream: the encoder thread and the hand-offs (live_stream.h).
-#include "live_stream.h"
+#include "output/live_stream.h"
 
 #include <algorithm>
 #include <cmath>
 #include <vector>
 
-#include "protocol.h"
-#include "workers.h"
+#include "control/protocol.h"
+#include "runtime/workers.h"
 
 namespace saccade::daemon {
 

@@ -1,5 +1,5 @@
 // spdlog asynchronous logger with a journal or stderr sink; structured events via sd_journal_sendv.
-#include "logging.h"
+#include "output/logging.h"
 
 #define SD_JOURNAL_SUPPRESS_LOCATION
 #include <cctype>

@@ -1,5 +1,5 @@
 // Prometheus text exposition of the daemon's status.
-#include "metrics.h"
+#include "output/metrics.h"
 
 #include <cctype>
 #include <cerrno>
@@ -88,7 +88,7 @@ std::string sanitize(const std::string& key) {
   return s;
 }
 
-// The daemon's own counters (daemon/counters.h), with what each counts.
+// The daemon's own counters (daemon/engine/counters.h), with what each counts.
 const std::map<std::string, std::string>& counterHelp() {
   static const std::map<std::string, std::string> help = {
       {"frames_grabbed", "Wide stereo pairs grabbed."},

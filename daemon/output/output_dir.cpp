@@ -1,5 +1,5 @@
 // Writing a client's files through a folder descriptor.
-#include "output_dir.h"
+#include "output/output_dir.h"
 
 #include <algorithm>
 #include <atomic>

@@ -10,7 +10,7 @@
 
 #include <sys/types.h>
 
-#include "unique_fd.h"
+#include "control/unique_fd.h"
 
 namespace saccade::daemon {
 

@@ -1,5 +1,5 @@
 // Pictures of a search in search.output_dir.
-#include "picture_log.h"
+#include "output/picture_log.h"
 
 #include <chrono>
 #include <cstdio>
@@ -14,8 +14,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <spdlog/spdlog.h>
 
-#include "output_dir.h"
-#include "pictures.h"
+#include "output/output_dir.h"
+#include "output/pictures.h"
 
 namespace saccade::daemon {
 

@@ -25,10 +25,10 @@
 
 #include <opencv2/core.hpp>
 
-#include "faults.h"
+#include "control/unique_fd.h"
+#include "engine/faults.h"
+#include "engine/search_engine.h"
 #include "search/search.h"
-#include "search_engine.h"
-#include "unique_fd.h"
 
 namespace saccade::daemon {
 

@@ -1,5 +1,5 @@
 // Pictures for an operator: drawing only.
-#include "pictures.h"
+#include "output/pictures.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "search_log.h"
+#include "output/search_log.h"
 
 #include <cctype>
 #include <cmath>

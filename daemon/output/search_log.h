@@ -9,8 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "engine/search_engine.h"
 #include "search/search.h"
-#include "search_engine.h"
 
 namespace saccade::sim {
 class World;

@@ -1,6 +1,6 @@
 // ROS 1 bags through librosbag-storage (see bag_io.h). Built as C++17: the generated message
 // headers of Debian's libsensor-msgs-dev use std::allocator<void>::rebind, gone in C++20.
-#include "bag_io.h"
+#include "recording/bag_io.h"
 
 #include <algorithm>
 #include <exception>

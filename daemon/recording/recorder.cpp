@@ -1,5 +1,5 @@
 // The recorder thread and its bounded queue (recorder.h).
-#include "recorder.h"
+#include "recording/recorder.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -17,7 +17,7 @@
 
 #include <spdlog/spdlog.h>
 
-#include "bag_io.h"
+#include "recording/bag_io.h"
 
 namespace saccade::daemon {
 

@@ -22,8 +22,8 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
-#include "queues.h"
-#include "unique_fd.h"
+#include "control/unique_fd.h"
+#include "runtime/queues.h"
 
 namespace saccade::bag {
 class Writer;

@@ -1,5 +1,5 @@
 // A recording behind the device interfaces (replay.h).
-#include "replay.h"
+#include "recording/replay.h"
 
 #include <cmath>
 #include <cstdio>
@@ -9,11 +9,11 @@
 #include <sys/mman.h>
 #include <unistd.h>
 
-#include "bag_io.h"
 #include "common/angles.h"
 #include "pantilt/ptu_base.h"
 #include "pantilt/robot_base.h"
-#include "recorder.h"
+#include "recording/bag_io.h"
+#include "recording/recorder.h"
 
 namespace saccade::daemon {
 

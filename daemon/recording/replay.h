@@ -20,11 +20,11 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
-#include "devices.h"
+#include "control/unique_fd.h"
+#include "devices/devices.h"
 #include "geometry/camera.h"
 #include "geometry/pan_tilt.h"
 #include "pantilt/ptu.h"
-#include "unique_fd.h"
 
 namespace saccade::daemon {
 

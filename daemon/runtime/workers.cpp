@@ -1,5 +1,5 @@
 // Named threads, scheduling and heartbeats.
-#include "workers.h"
+#include "runtime/workers.h"
 
 #include <cerrno>
 #include <cstring>
@@ -13,7 +13,7 @@
 
 #include <spdlog/spdlog.h>
 
-#include "threads.h"
+#include "runtime/threads.h"
 
 namespace saccade::daemon {
 

@@ -1,4 +1,4 @@
-// libFuzzer target: saccaded's configuration file (daemon/config.h parseConfig) and the sections
+// libFuzzer target: saccaded's configuration file (daemon/config/config.h parseConfig) and the sections
 // the drivers read from the same file (camera: parseCameraRig, ptu: parsePtuConfig, base:
 // parseBaseConfig). A bad file must end in the loader's own error type, never another exception,
 // a crash or a hang.
@@ -9,7 +9,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "camera/camera_yaml.h"
-#include "config.h"
+#include "config/config.h"
 #include "pantilt/ptu_config.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -1,4 +1,4 @@
-// libFuzzer target: one control-protocol request line (daemon/protocol.h), as the control server
+// libFuzzer target: one control-protocol request line (daemon/control/protocol.h), as the control server
 // handles it: parse and validate, classify, and format the reply the client would get.
 #include <algorithm>
 #include <cstddef>
@@ -6,7 +6,7 @@
 #include <string>
 #include <string_view>
 
-#include "protocol.h"
+#include "control/protocol.h"
 
 namespace proto = saccade::daemon::protocol;
 

@@ -60,7 +60,7 @@ if(TARGET saccade-bench AND TARGET saccade_search AND TARGET saccade_sim)
     PROPERTIES FIXTURES_REQUIRED recording LABELS integration)
 endif()
 
-# The harness passes descriptors as saccadectl does (daemon/fd_passing.h, header-only).
+# The harness passes descriptors as saccadectl does (daemon/control/fd_passing.h, header-only).
 foreach(t test_daemon_integration test_faults_integration test_hardware_integration test_search_quality)
   if(TARGET ${t})
     target_include_directories(${t} PRIVATE ${PROJECT_SOURCE_DIR}/daemon)

@@ -22,7 +22,7 @@
 
 #include <gtest/gtest.h>
 
-#include "fd_passing.h"
+#include "control/fd_passing.h"
 
 namespace saccade::test {
 

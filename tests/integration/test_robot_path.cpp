@@ -1,6 +1,6 @@
 // The robot path in CI (issue 15): saccaded on config/robot.yaml as shipped, but with the
 // simulated world as mock hardware behind its real drivers (sim.mock_hardware,
-// daemon/mock_hardware.h): the V4L2 driver over a simulated kernel whose cameras see the scene,
+// daemon/devices/mock_hardware.h): the V4L2 driver over a simulated kernel whose cameras see the scene,
 // the CiA 402 master over a socketpair CAN bus to simulated drives, or Modbus TCP to
 // saccade-ptu-sim, whose position moves the scene's telephoto camera.
 #include <cstdio>

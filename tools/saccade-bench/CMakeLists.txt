@@ -9,13 +9,13 @@ foreach(src ${all_bench_sources})
     list(APPEND bench_sources ${src})
   endif()
 endforeach()
-# search and experiment run saccaded's engine (daemon/engine_virtual.cpp).
+# search and experiment run saccaded's engine (daemon/engine/engine_virtual.cpp).
 if(TARGET saccade_daemon AND TARGET saccade_search AND TARGET saccade_sim AND TARGET saccade_verify)
   list(APPEND bench_sources ${CMAKE_CURRENT_SOURCE_DIR}/sim_runner.cpp)
 else()
   list(REMOVE_ITEM bench_sources ${CMAKE_CURRENT_SOURCE_DIR}/cmd_search.cpp)
 endif()
-# perf pipeline runs the daemon's pipeline (daemon/engine_bench.cpp), so it needs saccade_daemon
+# perf pipeline runs the daemon's pipeline (daemon/engine/engine_bench.cpp), so it needs saccade_daemon
 # with the sim engine rather than a saccade_pipeline library.
 list(REMOVE_ITEM bench_sources ${CMAKE_CURRENT_SOURCE_DIR}/cmd_pipeline.cpp)
 if(TARGET saccade_daemon AND TARGET saccade_search AND TARGET saccade_sim AND TARGET saccade_verify)

@@ -1,5 +1,5 @@
 // saccade-bench perf pipeline: the daemon's grabber -> saliency pool -> controller pipeline (its
-// frame pool, queues and threads, daemon/engine_threads.cpp) with the simulated stereo camera
+// frame pool, queues and threads, daemon/engine/engine_threads.cpp) with the simulated stereo camera
 // delivering 2 x 640x480 at 60 frames per second; latency from a frame's capture to the object
 // map's candidates on the controller thread.
 #include <cstdio>
@@ -16,8 +16,8 @@
 
 #include "bench_paths.h"
 #include "camera/camera_yaml.h"
-#include "config.h"
-#include "engine.h"
+#include "config/config.h"
+#include "engine/engine.h"
 #include "registry.h"
 #include "timing.h"
 
@@ -163,7 +163,7 @@ const Registrar perf_pipeline{
            ->check(CLI::Range(1.0, 1000.0));
        sub.add_option("--workers", o->workers, "saliency workers (default: threads.saliency_workers)")
            ->check(CLI::Range(0, 16));
-       sub.add_flag("--realtime", o->realtime, "threads.realtime: SCHED_FIFO with the priorities of daemon/threads.h");
+       sub.add_flag("--realtime", o->realtime, "threads.realtime: SCHED_FIFO with the priorities of daemon/runtime/threads.h");
        sub.add_option("--rectification", o->rectification,
                       "rectify every pair with this camera.rectification (saccade-calib stereo's -o file)");
        sub.add_flag("--json", o->json, "print one JSON object");

@@ -5,8 +5,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "bag_io.h"
-#include "recorder.h"
+#include "recording/bag_io.h"
+#include "recording/recorder.h"
 #include "saliency/saliency.h"
 
 namespace saccade::bench {

@@ -1,4 +1,4 @@
-// One search of the simulated world through the daemon's one engine (daemon/engine.h,
+// One search of the simulated world through the daemon's one engine (daemon/engine/engine.h,
 // runVirtualSearch): the same controller, jobs, devices, recovery policy and ground truth as
 // saccaded's, on this thread with a virtual clock. Deterministic for a configuration, scene and
 // seed (the decisions, not the measured milliseconds).
@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "config.h"
-#include "engine.h"
+#include "config/config.h"
+#include "engine/engine.h"
 #include "search/search.h"
 
 namespace saccade::bench {

@@ -9,7 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "devices.h"
+#include "devices/devices.h"
 
 namespace saccade::calib_tool {
 

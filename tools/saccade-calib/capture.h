@@ -1,5 +1,5 @@
 // saccade-calib stereo --capture: chessboard pairs taken live from the configured wide cameras
-// (saccaded's own devices, daemon/devices.h: V4L2 on a robot, the mock kernel in tests). The
+// (saccaded's own devices, daemon/devices/devices.h: V4L2 on a robot, the mock kernel in tests). The
 // operator holds the board still, then moves and tilts it; a pair is kept when the board is found
 // in both images, has not moved since the previous pair (no motion blur, no left/right skew) and
 // lies far enough from every pair kept so far. Kept pairs are written as PNG files, so that the

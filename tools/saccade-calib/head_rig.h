@@ -1,4 +1,4 @@
-// The head as saccade-calib head drives it: saccaded's own devices (daemon/devices.h) built from a
+// The head as saccade-calib head drives it: saccaded's own devices (daemon/devices/devices.h) built from a
 // daemon configuration, so that the same code runs against the simulated world and a real head.
 // With every driver simulated the world runs on a virtual clock (waits cost no real time).
 // Thread-bound: one thread owns a HeadRig.
@@ -8,8 +8,8 @@
 
 #include <opencv2/core/mat.hpp>
 
-#include "config.h"
-#include "devices.h"
+#include "config/config.h"
+#include "devices/devices.h"
 #include "geometry/pan_tilt.h"
 
 namespace saccade::calib_tool {

@@ -35,8 +35,8 @@
 #include "camera/camera_yaml.h"
 #include "camera/rectifier.h"
 #include "capture.h"
-#include "config.h"
-#include "devices.h"
+#include "config/config.h"
+#include "devices/devices.h"
 #include "head.h"
 #include "sim/world.h"
 

@@ -142,7 +142,7 @@ json statsSchema() {
 
 json rgba(double r, double g, double b, double a = 1) { return {{"r", r}, {"g", g}, {"b", b}, {"a", a}}; }
 
-// The pictures' colours (daemon/pictures.cpp): bands red, orange, yellow, cyan, ...; verdicts.
+// The pictures' colours (daemon/output/pictures.cpp): bands red, orange, yellow, cyan, ...; verdicts.
 json bandColour(int band) {
   static const json palette[] = {rgba(1, 0.2, 0.2), rgba(1, 0.6, 0), rgba(1, 1, 0), rgba(0, 1, 1), rgba(1, 0, 1)};
   return palette[std::abs(band - 1) % 5];

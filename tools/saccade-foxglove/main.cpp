@@ -21,8 +21,8 @@
 
 #include <CLI/CLI.hpp>
 
-#include "bag_io.h"
 #include "channels.h"
+#include "recording/bag_io.h"
 #include "replay.h"
 #include "server.h"
 

@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "bag_io.h"
 #include "channels.h"
+#include "recording/bag_io.h"
 
 namespace saccade::foxglove {
 

@@ -27,7 +27,7 @@
 
 #include "attention/strategy.h"
 #include "common/printable.h"
-#include "fd_passing.h"
+#include "control/fd_passing.h"
 
 #ifndef SACCADE_VERSION
 #define SACCADE_VERSION "0"
@@ -344,7 +344,7 @@ int request(const Options& o, json req, const std::string& cmd, int fd) {
     else if (cmd == "weights")
       printWeights(r);
     else if (cmd == "metrics" && r.contains("text") && r["text"].is_string())
-      std::cout << r["text"].get<std::string>();  // the exposition format (daemon/metrics.h), as is
+      std::cout << r["text"].get<std::string>();  // the exposition format (daemon/output/metrics.h), as is
     else if (cmd == "version")
       std::cout << scalar(r.value("daemon", json("saccaded"))) << " " << scalar(r.value("version", json("?")))
                 << " (protocol " << scalar(r["protocol"]) << ")\n";

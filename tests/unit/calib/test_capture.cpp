@@ -1,5 +1,5 @@
 // saccade-calib stereo --capture (tools/saccade-calib/capture.h) through saccaded's own V4L2 wide
-// cameras (daemon/devices.h) over the simulated kernel: two capture devices that show the 13 real
+// cameras (daemon/devices/devices.h) over the simulated kernel: two capture devices that show the 13 real
 // chessboard pairs of tests/data/calibration in turn, as an operator moving a board would. The
 // pairs kept, written as PNG, calibrate to what the files themselves give.
 #include <filesystem>
@@ -12,8 +12,8 @@
 #include "calib_test_util.h"
 #include "camera/fake_kernel.h"
 #include "capture.h"
-#include "config.h"
-#include "devices.h"
+#include "config/config.h"
+#include "devices/devices.h"
 
 namespace saccade::calib_tool {
 namespace {

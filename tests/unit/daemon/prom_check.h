@@ -1,5 +1,5 @@
 // A strict reader of the Prometheus text exposition format (version 0.0.4) for the tests of
-// daemon/metrics.h and of the daemon's `metrics` request and textfile: every line is a # HELP or
+// daemon/output/metrics.h and of the daemon's `metrics` request and textfile: every line is a # HELP or
 // # TYPE comment or a sample `name{label="value",...} value`; names are valid; each family's TYPE
 // comes before its samples and the family's samples are together; counters end in _total.
 #pragma once

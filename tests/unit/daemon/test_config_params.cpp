@@ -6,8 +6,8 @@
 
 #include <gtest/gtest.h>
 
-#include "config.h"
-#include "config_json.h"
+#include "config/config.h"
+#include "config/config_json.h"
 
 namespace saccade::daemon {
 namespace {

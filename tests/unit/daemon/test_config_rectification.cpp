@@ -9,7 +9,7 @@
 
 #include "calib/stereo_calib.h"
 #include "camera/camera_yaml.h"
-#include "config.h"
+#include "config/config.h"
 
 namespace saccade::daemon {
 namespace {

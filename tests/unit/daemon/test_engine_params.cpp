@@ -10,7 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "engine_params.h"
+#include "engine/engine_params.h"
 
 namespace saccade::daemon {
 namespace {

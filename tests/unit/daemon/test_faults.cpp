@@ -5,9 +5,9 @@
 
 #include <gtest/gtest.h>
 
-#include "counters.h"
-#include "faults.h"
-#include "search_engine.h"
+#include "engine/counters.h"
+#include "engine/faults.h"
+#include "engine/search_engine.h"
 
 namespace saccade::daemon {
 namespace {

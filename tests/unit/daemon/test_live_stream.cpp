@@ -1,4 +1,4 @@
-// The live stream's pieces (daemon/live_stream.h, `live` in protocol.h): base64, the request's
+// The live stream's pieces (daemon/output/live_stream.h, `live` in protocol.h): base64, the request's
 // validation, the controller -> live thread -> server hand-off, and the encoding of a frame.
 #include <atomic>
 #include <chrono>
@@ -8,10 +8,10 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
+#include "control/protocol.h"
 #include "engine_factory.h"
-#include "live_stream.h"
-#include "protocol.h"
-#include "workers.h"
+#include "output/live_stream.h"
+#include "runtime/workers.h"
 
 namespace saccade::daemon {
 namespace {

@@ -1,4 +1,4 @@
-// The Prometheus exposition of the daemon's status (daemon/metrics.h): valid text, the counters
+// The Prometheus exposition of the daemon's status (daemon/output/metrics.h): valid text, the counters
 // and device counters under their names, and the textfile replaced atomically.
 #include <atomic>
 #include <cstdlib>
@@ -13,8 +13,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "counters.h"
-#include "metrics.h"
+#include "engine/counters.h"
+#include "output/metrics.h"
 #include "prom_check.h"
 
 namespace saccade::daemon::metrics {

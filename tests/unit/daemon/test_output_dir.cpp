@@ -1,4 +1,4 @@
-// The snapshot writer's rules (daemon/output_dir.h) and printable() (core/common/printable.h):
+// The snapshot writer's rules (daemon/output/output_dir.h) and printable() (core/common/printable.h):
 // files only through the folder's descriptor, links replaced and never followed, the peer's
 // rights checked as the kernel would for it, control characters shown as escapes.
 #include <cstdlib>
@@ -14,7 +14,7 @@
 #include <gtest/gtest.h>
 
 #include "common/printable.h"
-#include "output_dir.h"
+#include "output/output_dir.h"
 
 namespace saccade::daemon {
 namespace {

@@ -1,4 +1,4 @@
-// The operator's pictures (daemon/pictures.h): sizes, overlays where the bands, candidates and
+// The operator's pictures (daemon/output/pictures.h): sizes, overlays where the bands, candidates and
 // fixations are, plain pixels elsewhere, the outline on the telephoto frame, the maps' legend.
 #include <cmath>
 #include <string>
@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
-#include "pictures.h"
+#include "output/pictures.h"
 
 namespace saccade::daemon::pictures {
 namespace {

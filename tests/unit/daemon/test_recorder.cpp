@@ -1,4 +1,4 @@
-// The recorder (daemon/recorder.h), the bag layer under it (bag_io.h) and the replay index
+// The recorder (daemon/recording/recorder.h), the bag layer under it (bag_io.h) and the replay index
 // (replay.h): what goes in comes back out, drops are counted and never block, a client's
 // descriptor is checked and written whole, the size cap holds, and a replay that needs what the
 // recording lacks names it and the nearest recorded one.
@@ -19,11 +19,11 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
-#include "bag_io.h"
 #include "geometry/camera.h"
 #include "geometry/pan_tilt.h"
-#include "recorder.h"
-#include "replay.h"
+#include "recording/bag_io.h"
+#include "recording/recorder.h"
+#include "recording/replay.h"
 
 namespace saccade::daemon {
 namespace {

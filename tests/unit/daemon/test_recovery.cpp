@@ -14,10 +14,10 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
-#include "devices.h"
-#include "faults.h"
+#include "devices/devices.h"
+#include "engine/faults.h"
+#include "engine/recovery.h"
 #include "pantilt/clock.h"
-#include "recovery.h"
 #include "sim/sim_ptu.h"
 
 namespace saccade::daemon {

@@ -6,8 +6,8 @@
 #include <gtest/gtest.h>
 
 #include "attention/strategy.h"
-#include "config.h"
-#include "protocol.h"
+#include "config/config.h"
+#include "control/protocol.h"
 
 namespace saccade::daemon {
 namespace {

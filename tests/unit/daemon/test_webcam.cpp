@@ -1,4 +1,4 @@
-// drivers.camera: webcam (daemon/webcam.h): the virtual telephoto is the webcam's frame seen from
+// drivers.camera: webcam (daemon/devices/webcam.h): the virtual telephoto is the webcam's frame seen from
 // its optical centre at the PTU's pose, pointed by the same kinematics the search uses.
 #include <cmath>
 #include <string>
@@ -7,9 +7,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "config.h"
+#include "config/config.h"
+#include "devices/webcam.h"
 #include "verify/verifier.h"
-#include "webcam.h"
 
 namespace saccade::daemon {
 namespace {

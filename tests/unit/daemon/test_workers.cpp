@@ -9,7 +9,7 @@
 
 #include <gtest/gtest.h>
 
-#include "workers.h"
+#include "runtime/workers.h"
 
 namespace saccade::daemon {
 namespace {
