@@ -32,3 +32,8 @@ endif()
 if(SACCADE_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# Who may include whom (docs/architecture.md, "Layers"): core/ and drivers/ include nothing from
+# daemon/, core/ no Linux header. A source check, no build needed.
+add_test(NAME layering_core_and_drivers_include_nothing_from_daemon
+  COMMAND python3 ${PROJECT_SOURCE_DIR}/tools/check-layering ${PROJECT_SOURCE_DIR})
