@@ -240,6 +240,16 @@ void Engine::halt() {
   if (machine_ && active()) execute(machine_->handle(search::Stop{}));
   ++search_id_;  // whatever is in flight is void now
   mech_q_.try_enqueue(MechJob{MechJob::Kind::Halt, search_id_, {}, 0, 0});
+  // A running recording is closed now, while the threads and the log still run: the bag keeps
+  // what was written (and reaches the client's file). Left to the destructors it was stopped
+  // after logging::shutdown(), and SIGTERM during a recording ended in a segfault at exit.
+  pictures_.end();
+  if (auto_recording_) finishAutoRecording();
+  if (client_recording_) {
+    client_recording_ = false;
+    const RecordStats s = recorder_.stop();
+    if (!s.error.empty()) spdlog::warn("recording {} at shutdown: {}", s.file, s.error);
+  }
 }
 
 json Engine::status() const {

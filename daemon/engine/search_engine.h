@@ -62,7 +62,8 @@ class SearchEngine {
   virtual std::string resume() = 0;
   // Called every controller iteration (at least every 100 ms) to drain the engine's queues.
   virtual void poll() = 0;
-  // Stops the search and the PTU now (shutdown path); must return within a few hundred ms.
+  // Stops the search and the PTU and closes a running recording (shutdown path); returns within a
+  // few hundred ms, or after the recorder has drained its queue.
   virtual void halt() = 0;
   virtual nlohmann::json status() const = 0;
   // Writes the current saliency map, object map, wide view and telephoto frame as PNGs into dir

@@ -64,6 +64,32 @@ TEST_F(DaemonTest, RecordStartAndStopOverTheSocketWriteTheSearchIntoThePassedDes
   expectAlive();
 }
 
+// SIGTERM while a recording runs (systemctl stop during a search): the bag is closed before the
+// threads end, so it is a whole bag in the client's file, and saccaded exits 0. Before, the
+// recorder was stopped by the destructors after the log had shut down: a segfault at exit.
+TEST_F(DaemonTest, SigtermDuringARecordingClosesTheBagAndExitsZero) {
+  start();
+  const std::string bag = dir_.file("cut.bag");
+  const int fd = ::open(bag.c_str(), O_WRONLY | O_CREAT, 0644);
+  ASSERT_GE(fd, 0);
+  Client c = connect();
+  json r = c.requestWithFd(req("record", {{"action", "start"}, {"file", bag}}), fd);
+  ::close(fd);
+  ASSERT_TRUE(r.value("ok", false)) << r.dump();
+  r = c.request(req("search", {{"sample", kBox}, {"count", 4}}), scaled(Ms(20000)));
+  ASSERT_TRUE(r.value("ok", false)) << r.dump();
+  std::this_thread::sleep_for(Ms(1000));  // some frames recorded
+  daemon_->signal(SIGTERM);
+  EXPECT_EQ(daemon_->waitExit(Ms(5000)), 0) << daemon_->log();
+  EXPECT_TRUE(isBag(bag)) << daemon_->log();
+  // Closed: indexed, so that an independent reader opens it (an unclosed bag raises
+  // ROSBagUnindexedException), with the frames recorded before the signal.
+  auto [code, out] = shell("/usr/bin/python3 -c 'import rosbag, sys; b = rosbag.Bag(sys.argv[1]); "
+                           "print(b.get_message_count())' " + bag);
+  ASSERT_EQ(code, 0) << out;
+  EXPECT_GT(std::stoi(out), 10) << out;
+}
+
 // The fixation lines of a search --wait, without the progress and times.
 std::vector<std::string> fixations(const std::string& out) {
   std::vector<std::string> lines;
