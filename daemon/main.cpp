@@ -20,6 +20,7 @@
 #include <spdlog/spdlog.h>
 
 #include "attention/strategy.h"
+#include "common/mutex.h"
 #include "common/printable.h"
 #include "config/config.h"
 #include "config/config_json.h"
@@ -49,17 +50,17 @@ class ConfigStore {
  public:
   explicit ConfigStore(Config c) : current_(std::make_shared<const Config>(std::move(c))) {}
   std::shared_ptr<const Config> get() const {
-    std::lock_guard lock(mutex_);
+    MutexLock lock(mutex_);
     return current_;
   }
   void set(std::shared_ptr<const Config> c) {
-    std::lock_guard lock(mutex_);
+    MutexLock lock(mutex_);
     current_ = std::move(c);
   }
 
  private:
-  mutable std::mutex mutex_;
-  std::shared_ptr<const Config> current_;
+  mutable saccade::Mutex mutex_;
+  std::shared_ptr<const Config> current_ SACCADE_GUARDED_BY(mutex_);
 };
 
 gid_t lookupGroup(const std::string& name) {

@@ -37,3 +37,13 @@ endif()
 # daemon/, core/ no Linux header. A source check, no build needed.
 add_test(NAME layering_core_and_drivers_include_nothing_from_daemon
   COMMAND python3 ${PROJECT_SOURCE_DIR}/tools/check-layering ${PROJECT_SOURCE_DIR})
+
+# Clang's thread-safety analysis over the units that lock a saccade::Mutex (core/common/mutex.h):
+# a guarded member touched without its lock fails. Needs the build's compile_commands.json and
+# clang++ (tools/setup installs it); skipped where clang++ is missing. Not repeated in the
+# sanitizer builds (the same sources, the same answer).
+if(NOT SACCADE_SANITIZE)
+  add_test(NAME thread_safety_analysis
+    COMMAND python3 ${PROJECT_SOURCE_DIR}/tools/check-thread-safety ${CMAKE_BINARY_DIR} --jobs 2)
+  set_tests_properties(thread_safety_analysis PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+endif()

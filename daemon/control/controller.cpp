@@ -9,7 +9,6 @@
 #include <future>
 #include <system_error>
 
-#include <pthread.h>
 #include <unistd.h>
 
 #include <spdlog/spdlog.h>
@@ -49,7 +48,22 @@ struct Controller::PendingStart {
   std::future<PreparedSample> prepared;
   std::chrono::steady_clock::time_point since;
   bool stopped = false;  // a stop came while the sample was being prepared
+  // The sample-prep thread (threads.h) and its group: finished when the preparation is taken or
+  // dropped, so that it is watched while it runs and never outlives the request.
+  ThreadGroup* group = nullptr;
+  Worker* worker = nullptr;
+  ~PendingStart() {
+    if (worker) group->finish(*worker);
+  }
 };
+
+ThreadGroup& Controller::threads() {
+  if (!threads_) {
+    own_threads_ = std::make_unique<ThreadGroup>(ThreadGroup::Options{});
+    threads_ = own_threads_.get();
+  }
+  return *threads_;
+}
 
 // Waits for a sample still being prepared (a bounded SIFT run) before the engine goes.
 Controller::~Controller() {
@@ -146,7 +160,7 @@ void Controller::reply(const ControlRequest& r, std::string line) {
     auto j = json::parse(line, nullptr, false);
     if (j.is_object() && !j.value("ok", false)) {
       spdlog::error("--search refused: {}", j["error"].value("message", line));
-      std::lock_guard lock(result_mutex_);
+      MutexLock lock(result_mutex_);
       last_result_ = j;
       last_state_ = "failed";
       ended_.store(true, std::memory_order_release);
@@ -223,7 +237,7 @@ void Controller::setState(const std::string& state, const std::string& detail) {
       if (!pictures_error.empty()) result["pictures_error"] = pictures_error;
     }
     {
-      std::lock_guard lock(result_mutex_);
+      MutexLock lock(result_mutex_);
       last_result_ = std::move(result);
       last_state_ = state;
     }
@@ -232,7 +246,7 @@ void Controller::setState(const std::string& state, const std::string& detail) {
 }
 
 std::pair<json, std::string> Controller::lastResult() const {
-  std::lock_guard lock(result_mutex_);
+  MutexLock lock(result_mutex_);
   return {last_result_, last_state_};
 }
 
@@ -399,12 +413,21 @@ void Controller::handleSearch(ControlRequest& r) {
     // The descriptor lives as long as the thread that reads through it.
     std::shared_ptr<const UniqueFd> fd = by_fd ? r.fd : nullptr;
     const bool grey = engine_->sampleIsGrey(sample);
-    p->prepared = std::async(std::launch::async, [this, config = config_, sample, fd, grey] {
-      pthread_setname_np(pthread_self(), "sample-prep");
-      PreparedSample prepared = prepareSample(config, sample, fd ? fd->get() : -1, grey);
-      inbox_.push(Wake{});  // the controller outlives this thread: ~PendingStart waits for it
-      return prepared;
-    });
+    auto promise = std::make_shared<std::promise<PreparedSample>>();
+    p->prepared = promise->get_future();
+    p->group = &threads();
+    p->worker =
+        &p->group->start("sample-prep", threadSpec("sample-prep").priority,
+                         [this, promise, config = config_, sample, fd, grey](Worker& w) {
+                           // One SIFT run it cannot interrupt: threads.h gives it max_silence_s beyond the heartbeat.
+                           w.beat();
+                           try {
+                             promise->set_value(prepareSample(config, sample, fd ? fd->get() : -1, grey));
+                           } catch (...) {
+                             promise->set_exception(std::current_exception());
+                           }
+                           inbox_.push(Wake{});  // the controller outlives this thread: ~PendingStart finishes it
+                         });
   } catch (const std::system_error& e) {  // no thread to be had (TasksMax, RLIMIT_NPROC)
     spdlog::error("cannot start a sample-prep thread: {}", e.what());
     reply(r, protocol::errorReply(id, ErrorCode::Busy,
@@ -520,6 +543,7 @@ void Controller::start() {
 
 namespace saccade::daemon {
 void Controller::startEngineThreads(ThreadGroup& threads) {
+  threads_ = &threads;
   if (engine_) engine_->startThreads(threads);
 }
 }  // namespace saccade::daemon

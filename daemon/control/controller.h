@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/mutex.h"
 #include "config/config.h"
 #include "control/messages.h"
 #include "engine/counters.h"
@@ -88,6 +89,11 @@ class Controller {
   SpscQueue<ServerMessage>& outbox_;
   Hooks hooks_;
   std::unique_ptr<SearchEngine> engine_;
+  // Where the sample-prep thread starts (threads.h): main's group from startEngineThreads() on,
+  // else one of the controller's own (tests that run no ThreadGroup).
+  ThreadGroup* threads_ = nullptr;
+  std::unique_ptr<ThreadGroup> own_threads_;
+  ThreadGroup& threads();
   std::unique_ptr<PendingStart> pending_;
   MpscInbox<ControllerEvent> inbox_;
   saccade::saliency::Weights weights_;
@@ -101,9 +107,9 @@ class Controller {
   LiveStream* live_ = nullptr;
   std::chrono::steady_clock::time_point next_metrics_{};
   std::string metrics_error_;
-  mutable std::mutex result_mutex_;
-  nlohmann::json last_result_;
-  std::string last_state_;
+  mutable saccade::Mutex result_mutex_;
+  nlohmann::json last_result_ SACCADE_GUARDED_BY(result_mutex_);
+  std::string last_state_ SACCADE_GUARDED_BY(result_mutex_);
 };
 
 }  // namespace saccade::daemon

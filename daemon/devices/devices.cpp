@@ -224,7 +224,7 @@ class SimTele final : public TeleSource {
     sim::PtuSample s;
     double heading = 0;
     {
-      std::lock_guard lock(pose_.mutex);
+      MutexLock lock(pose_.mutex);
       s = pose_.sample;
       heading = pose_.heading_deg;
     }

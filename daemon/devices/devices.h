@@ -17,6 +17,7 @@
 #include <opencv2/core.hpp>
 
 #include "camera/frame_source.h"
+#include "common/mutex.h"
 #include "geometry/pan_tilt.h"
 #include "pantilt/clock.h"
 #include "pantilt/ptu.h"
@@ -102,9 +103,9 @@ class TeleSource {
 // The PTU's pose as the simulated telephoto camera sees it: written by the ptu thread (from the
 // simulated drive's model, ringing included), read by the tele-grab thread.
 struct PoseSlot {
-  mutable std::mutex mutex;
-  sim::PtuSample sample{0, 0, 0, 0, false, false};
-  double heading_deg = 0;
+  mutable saccade::Mutex mutex;
+  sim::PtuSample sample SACCADE_GUARDED_BY(mutex){0, 0, 0, 0, false, false};
+  double heading_deg SACCADE_GUARDED_BY(mutex) = 0;
 };
 
 // Every device of one head. The simulated ones share the world, the clock and the pose slot.

@@ -24,7 +24,7 @@ struct MockHardware {
   std::unique_ptr<pantilt::canopen::Cia402NodeSimulator> drives;
   // The wide sensors expose together: the first of the pair to deliver a frame renders both eyes,
   // the other takes its half if its exposure is within half a period.
-  std::mutex pair_mutex;
+  saccade::Mutex pair_mutex;
   std::int64_t pair_ns = -1'000'000'000'000;
   cv::Mat left, right;
   std::uint64_t frames = 0;
@@ -51,7 +51,7 @@ std::string checkSize(const camera::CameraConfig& c, int width, int height, cons
 }
 
 double heading(const PoseSlot& pose) {
-  std::lock_guard lock(pose.mutex);
+  MutexLock lock(pose.mutex);
   return pose.heading_deg;
 }
 
@@ -83,20 +83,20 @@ std::string mockCameras(const Config& config, Devices& out, MockHardware& mock) 
   auto left = spec(rig.left);
   if (rig.side_by_side) {
     left.render = [pairAt, &mock](std::int64_t t, cv::Mat& bgr) {
-      std::lock_guard lock(mock.pair_mutex);
+      MutexLock lock(mock.pair_mutex);
       pairAt(t);
       cv::hconcat(mock.left, mock.right, bgr);
     };
     mock.kernel->addDevice(std::move(left));
   } else {
     left.render = [pairAt, &mock](std::int64_t t, cv::Mat& bgr) {
-      std::lock_guard lock(mock.pair_mutex);
+      MutexLock lock(mock.pair_mutex);
       pairAt(t);
       bgr = mock.left.clone();
     };
     auto right = spec(*rig.right);
     right.render = [pairAt, &mock](std::int64_t t, cv::Mat& bgr) {
-      std::lock_guard lock(mock.pair_mutex);
+      MutexLock lock(mock.pair_mutex);
       pairAt(t);
       bgr = mock.right.clone();
     };
@@ -109,7 +109,7 @@ std::string mockCameras(const Config& config, Devices& out, MockHardware& mock) 
     sim::PtuSample s;
     double h = 0;
     {
-      std::lock_guard lock(pose.mutex);
+      MutexLock lock(pose.mutex);
       s = pose.sample;
       h = pose.heading_deg;
     }
@@ -132,7 +132,7 @@ std::string mockWebcam(const Config& config, Devices& out, MockHardware& mock) {
   const PoseSlot& pose = *out.pose;
   auto left = spec(rig.left);
   left.render = [&world, &pose, &mock](std::int64_t, cv::Mat& bgr) {
-    std::lock_guard lock(mock.pair_mutex);
+    MutexLock lock(mock.pair_mutex);
     world.renderStereo(heading(pose), ++mock.frames, mock.left, mock.right);
     bgr = mock.left.clone();
   };

@@ -62,7 +62,7 @@ class WebcamWide final : public WideSource {
     if (r != camera::GrabResult::Ok) return r;
     left.copyTo(right);
     {
-      std::lock_guard lock(shared_->mutex);
+      MutexLock lock(shared_->mutex);
       left.copyTo(shared_->bgr);
       shared_->stamp_ns = stamp_ns;
     }
@@ -73,7 +73,7 @@ class WebcamWide final : public WideSource {
   void requestStop() override {
     camera_->requestStop();
     {
-      std::lock_guard lock(shared_->mutex);
+      MutexLock lock(shared_->mutex);
       shared_->stopped = true;
     }
     shared_->fresh.notify_all();
@@ -98,17 +98,19 @@ class WebcamTele final : public TeleSource {
   camera::GrabResult grab(cv::Mat& out, std::int64_t& stamp_ns, Ms timeout) override {
     cv::Mat src;
     {
-      std::unique_lock lock(shared_->mutex);
-      const bool got = shared_->fresh.wait_for(
-          lock, timeout, [&] { return shared_->stopped || (!shared_->bgr.empty() && shared_->stamp_ns > last_); });
+      MutexLock lock(shared_->mutex);
+      const auto deadline = std::chrono::steady_clock::now() + timeout;
+      while (!shared_->stopped && (shared_->bgr.empty() || shared_->stamp_ns <= last_)) {
+        if (shared_->fresh.wait_until(lock.native(), deadline) == std::cv_status::timeout) break;
+      }
       if (shared_->stopped) return camera::GrabResult::Stopped;
-      if (!got) return camera::GrabResult::Timeout;
+      if (shared_->bgr.empty() || shared_->stamp_ns <= last_) return camera::GrabResult::Timeout;
       src = shared_->bgr.clone();
       stamp_ns = last_ = shared_->stamp_ns;
     }
     geometry::PanTilt pt;
     {
-      std::lock_guard lock(pose_.mutex);
+      MutexLock lock(pose_.mutex);
       pt = {pose_.sample.pan_deg, pose_.sample.tilt_deg};
     }
     const auto& k = g_.kinematics.telephoto;
@@ -119,7 +121,7 @@ class WebcamTele final : public TeleSource {
   }
   void requestStop() override {
     {
-      std::lock_guard lock(shared_->mutex);
+      MutexLock lock(shared_->mutex);
       shared_->stopped = true;
     }
     shared_->fresh.notify_all();

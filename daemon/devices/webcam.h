@@ -14,6 +14,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "common/mutex.h"
 #include "devices/devices.h"
 #include "geometry/camera.h"
 #include "geometry/pan_tilt.h"
@@ -38,11 +39,11 @@ cv::Matx33d teleToWide(const WebcamGeometry& g, const geometry::PanTilt& pt);
 
 // The webcam's latest frame, shared by the wide source (writer) and the virtual telephoto.
 struct WebcamFrame {
-  std::mutex mutex;
+  saccade::Mutex mutex;
   std::condition_variable fresh;
-  cv::Mat bgr;
-  std::int64_t stamp_ns = 0;
-  bool stopped = false;
+  cv::Mat bgr SACCADE_GUARDED_BY(mutex);
+  std::int64_t stamp_ns SACCADE_GUARDED_BY(mutex) = 0;
+  bool stopped SACCADE_GUARDED_BY(mutex) = false;
 };
 
 // The wide pair from one camera (camera: a TeleSource over camera.left): left and right are its

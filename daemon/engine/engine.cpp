@@ -98,7 +98,7 @@ std::string Engine::open() {
   publishPtu();
   heading_deg_.store(dev_.base ? dev_.base->headingDeg() : 0.0);
   if (dev_.pose) {
-    std::lock_guard lock(dev_.pose->mutex);
+    MutexLock lock(dev_.pose->mutex);
     dev_.pose->heading_deg = heading_deg_.load();
   }
   spdlog::info("engine: cameras {} ({}x{} wide), {}, base {}{}",
@@ -112,6 +112,9 @@ std::string Engine::open() {
 
 void Engine::startThreads(ThreadGroup& threads) {
   ptu_thread_ran_ = true;
+  // Started on demand in the same group, so that the supervisor watches them while they run.
+  recorder_.useThreads(threads);
+  pictures_.useThreads(threads);
   threads.start("verifier", threadSpec("verifier").priority, [this](Worker& w) { verifierLoop(w); });
   threads.start("ptu", threadSpec("ptu").priority, [this](Worker& w) { mechLoop(w); });
   for (int i = 0; i < config_.threads.saliency_workers; ++i)
@@ -285,7 +288,7 @@ json Engine::status() const {
 json Engine::devices() const {
   json ptu;
   {
-    std::lock_guard lock(ptu_status_mutex_);
+    MutexLock lock(ptu_status_mutex_);
     const auto& c = ptu_status_.counters;
     ptu = {{"driver", config_.ptu.driver.driver},
            {"state", ptu_status_.state},
@@ -323,7 +326,7 @@ json Engine::devices() const {
 std::string Engine::snapshot(const OutputDir& dir, json& files) {
   cv::Mat tele;
   {
-    std::lock_guard lock(tele_mutex_);
+    MutexLock lock(tele_mutex_);
     tele = last_tele_.clone();
   }
   return writeSnapshot(
@@ -351,12 +354,12 @@ void Engine::reconfigure(const Config& config) {
   recovery_.reconfigure(config.faults.recovery);
   pictures_.setDir(config.search.output_dir);
   auto snapshot = std::make_shared<const Config>(config);
-  std::lock_guard lock(pipeline_config_mutex_);
+  MutexLock lock(pipeline_config_mutex_);
   pipeline_config_ = std::move(snapshot);
 }
 
 std::shared_ptr<const Config> Engine::pipelineConfig() const {
-  std::lock_guard lock(pipeline_config_mutex_);
+  MutexLock lock(pipeline_config_mutex_);
   return pipeline_config_;
 }
 

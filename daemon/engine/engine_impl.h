@@ -15,6 +15,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "common/mutex.h"
 #include "devices/devices.h"
 #include "engine/counters.h"
 #include "engine/engine.h"
@@ -110,12 +111,12 @@ struct PtuSnapshot {
 
 // The latest telephoto frame (tele-grab thread -> ptu and verifier threads).
 struct TeleSlot {
-  std::mutex mutex;
+  saccade::Mutex mutex;
   std::condition_variable changed;
-  cv::Mat image;
-  std::int64_t stamp_ns = 0;
-  std::uint64_t seq = 0;
-  std::string error;  // why the camera gives nothing, while it does not
+  cv::Mat image SACCADE_GUARDED_BY(mutex);
+  std::int64_t stamp_ns SACCADE_GUARDED_BY(mutex) = 0;
+  std::uint64_t seq SACCADE_GUARDED_BY(mutex) = 0;
+  std::string error SACCADE_GUARDED_BY(mutex);  // why the camera gives nothing, while it does not
 };
 
 // Counts a consumer of telephoto frames while it lives (sim cameras render only on demand).
@@ -234,8 +235,8 @@ class Engine final : public SearchEngine {
 
   const bool lockstep_;  // virtual time: runVirtual() is the only thread
   Config config_;        // controller thread only
-  mutable std::mutex pipeline_config_mutex_;
-  std::shared_ptr<const Config> pipeline_config_;  // guarded by pipeline_config_mutex_
+  mutable saccade::Mutex pipeline_config_mutex_;
+  std::shared_ptr<const Config> pipeline_config_ SACCADE_GUARDED_BY(pipeline_config_mutex_);
   Counters& counters_;
   FaultInjector faults_;
   FaultReporter reporter_{counters_};  // controller thread
@@ -264,8 +265,8 @@ class Engine final : public SearchEngine {
   pantilt::PtuPose last_pose_;
   double last_pose_t_ = 0;
   std::uint64_t rotate_search_ = 0;
-  mutable std::mutex ptu_status_mutex_;
-  PtuSnapshot ptu_status_;
+  mutable saccade::Mutex ptu_status_mutex_;
+  PtuSnapshot ptu_status_ SACCADE_GUARDED_BY(ptu_status_mutex_);
   std::atomic<double> heading_deg_{0};
   TeleSlot tele_slot_;
   std::atomic<int> tele_demand_{0};
@@ -275,7 +276,7 @@ class Engine final : public SearchEngine {
   SpscQueue<MechJob> mech_q_;
   SpscQueue<VerifyJob> verify_q_;
   MpscInbox<EngineEvent> events_;  // every pipeline thread -> controller
-  std::mutex tele_mutex_;
+  saccade::Mutex tele_mutex_;
   cv::Mat last_tele_;
   std::atomic<std::uint64_t> bench_drops_{0};       // maps lost to a full controller queue
   std::atomic<std::uint64_t> verify_cancelled_{0};  // verifications up to this number are abandoned

@@ -32,13 +32,13 @@ std::int64_t realtimeNs() {
 bool Engine::liveFrame(LiveFrame& out) {
   out.stamp_ns = realtimeNs();
   {
-    std::lock_guard lock(tele_mutex_);
+    MutexLock lock(tele_mutex_);
     if (!last_tele_.empty()) out.tele = last_tele_.clone();  // written in place by the tele thread
   }
   out.wide = last_view_;  // each grab's own copy: never written again
   json& m = out.meta;
   {
-    std::lock_guard lock(ptu_status_mutex_);
+    MutexLock lock(ptu_status_mutex_);
     m["ptu"] = {{"pan", ptu_status_.pose.pan_deg}, {"tilt", ptu_status_.pose.tilt_deg}, {"state", ptu_status_.state}};
   }
   m["heading"] = heading_deg_.load();

@@ -291,7 +291,7 @@ void Engine::teleLoop(Worker& w) {
     const auto r = tele.grab(buf, stamp, Ms(100));
     if (r == camera::GrabResult::Ok) {
       {
-        std::lock_guard lock(tele_slot_.mutex);
+        MutexLock lock(tele_slot_.mutex);
         std::swap(tele_slot_.image, buf);  // the old slot buffer is grabbed into next: no copy
         tele_slot_.stamp_ns = stamp;
         ++tele_slot_.seq;
@@ -303,7 +303,7 @@ void Engine::teleLoop(Worker& w) {
     }
     if (r == camera::GrabResult::Timeout || r == camera::GrabResult::Stopped) continue;
     {
-      std::lock_guard lock(tele_slot_.mutex);
+      MutexLock lock(tele_slot_.mutex);
       tele_slot_.error = tele.lastError().empty() ? std::string(camera::toString(r)) : tele.lastError();
     }
     if (r == camera::GrabResult::Failed) {
@@ -327,18 +327,19 @@ std::optional<std::uint64_t> Engine::waitTele(Worker& w, std::uint64_t after, st
     samplePose();
     std::int64_t stamp = 0;
     if (dev_.tele->grab(out, stamp, timeout) != camera::GrabResult::Ok) {
-      std::lock_guard lock(tele_slot_.mutex);
+      MutexLock lock(tele_slot_.mutex);
       tele_slot_.error = dev_.tele->lastError().empty() ? std::string("no frame") : dev_.tele->lastError();
       return std::nullopt;
     }
     if (stamp_ns) *stamp_ns = stamp;
+    MutexLock lock(tele_slot_.mutex);
     return ++tele_slot_.seq;
   }
   const auto deadline = SteadyClk::now() + timeout;
-  std::unique_lock lock(tele_slot_.mutex);
+  MutexLock lock(tele_slot_.mutex);
   while (!(tele_slot_.seq > after && tele_slot_.stamp_ns >= not_before_ns)) {
     if (w.stopping() || SteadyClk::now() > deadline) return std::nullopt;
-    tele_slot_.changed.wait_for(lock, Ms(50));
+    tele_slot_.changed.wait_for(lock.native(), Ms(50));
     w.beat();
   }
   tele_slot_.image.copyTo(out);
@@ -347,7 +348,7 @@ std::optional<std::uint64_t> Engine::waitTele(Worker& w, std::uint64_t after, st
 }
 
 std::string Engine::teleError() {
-  std::lock_guard lock(tele_slot_.mutex);
+  MutexLock lock(tele_slot_.mutex);
   // The source's own reason (a camera error, a recording without this pose) says more than a wait.
   return tele_slot_.error.empty() ? "no telephoto frame within 2 s" : "telephoto: " + tele_slot_.error;
 }
@@ -372,12 +373,12 @@ void Engine::samplePose() {
   if (!dev_.pose) return;
   // The simulated telephoto sees the simulated drive as it is, ringing included.
   if (dev_.sim_pose) s = dev_.sim_pose();
-  std::lock_guard lock(dev_.pose->mutex);
+  MutexLock lock(dev_.pose->mutex);
   dev_.pose->sample = s;
 }
 
 void Engine::publishPtu() {
-  std::lock_guard lock(ptu_status_mutex_);
+  MutexLock lock(ptu_status_mutex_);
   ptu_status_.state = lower(pantilt::toString(dev_.ptu->state()));
   ptu_status_.counters = dev_.ptu->counters();
   if (auto f = dev_.ptu->lastFault()) ptu_status_.last_fault = f->message();
@@ -567,7 +568,7 @@ void Engine::rotateJob(Worker& w, const MechJob& job, Preempt& preempt) {
   if (recorder_.on())
     recorder_.baseYaw(topics::kBaseJoints, dev_.clock->now(), static_cast<std::uint32_t>(job.job), base->headingDeg());
   if (dev_.pose) {
-    std::lock_guard lock(dev_.pose->mutex);
+    MutexLock lock(dev_.pose->mutex);
     dev_.pose->heading_deg = heading_deg_.load();
   }
   push(job.search, search::BaseRotated{base->headingDeg(), dev_.clock->now() - t0}, job.job);
@@ -663,13 +664,13 @@ bool Engine::verifyOne(Worker& w, const VerifyJob& job, cv::Mat& tele) {
     if (recorder_.on()) {
       pantilt::PtuPose pose;
       {
-        std::lock_guard lock(ptu_status_mutex_);
+        MutexLock lock(ptu_status_mutex_);
         pose = ptu_status_.pose;
       }
       recorder_.tele(tele, dev_.clock->fromSteadyNs(stamp), static_cast<std::uint32_t>(job.move), pose.pan_deg,
                      pose.tilt_deg);
     }
-    std::lock_guard lock(tele_mutex_);
+    MutexLock lock(tele_mutex_);
     tele.copyTo(last_tele_);
     return true;
   };

@@ -80,7 +80,7 @@ VirtualSearchResult Engine::runVirtual(const VirtualSearchOptions& o) {
     const auto& log = log_.fixations();
     for (; judged < log.size(); ++judged) {
       if (o.on_fixation) {
-        std::lock_guard lock(tele_mutex_);
+        MutexLock lock(tele_mutex_);
         o.on_fixation(log[judged], last_tele_);
       }
     }

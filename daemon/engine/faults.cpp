@@ -48,7 +48,7 @@ bool FaultInjector::fire(FaultKind k) {
   if (!any_) return false;
   const FaultSpec& spec = config_[k];
   if (!spec.active()) return false;
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   State& s = state_[static_cast<std::size_t>(k)];
   ++s.opportunity;
   // Always draw, so that the random sequence does not depend on the scheduled ones.
@@ -66,12 +66,12 @@ bool FaultInjector::fire(FaultKind k) {
 }
 
 std::uint64_t FaultInjector::injected(FaultKind k) const {
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   return state_[static_cast<std::size_t>(k)].injected;
 }
 
 std::uint64_t FaultInjector::injectedTotal() const {
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   std::uint64_t n = 0;
   for (const auto& s : state_) n += s.injected;
   return n;

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "common/mutex.h"
+
 namespace saccade::daemon {
 
 struct Counters;
@@ -84,8 +86,8 @@ class FaultInjector {
   };
   const FaultsConfig config_;
   const bool any_;
-  mutable std::mutex mutex_;
-  std::array<State, kNumFaultKinds> state_;
+  mutable saccade::Mutex mutex_;
+  std::array<State, kNumFaultKinds> state_ SACCADE_GUARDED_BY(mutex_);
 };
 
 // A fault as watchers, the journal and `status` see it (docs/config.md "faults:").

@@ -44,7 +44,7 @@ bool LiveStream::due(Clock::time_point now) {
 
 void LiveStream::offer(LiveFrame f) {
   {
-    std::lock_guard lock(mutex_);
+    MutexLock lock(mutex_);
     if (pending_) replaced_.fetch_add(1, std::memory_order_relaxed);
     pending_ = std::move(f);
   }
@@ -52,7 +52,7 @@ void LiveStream::offer(LiveFrame f) {
 }
 
 std::shared_ptr<const LiveLine> LiveStream::latest() const {
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   return latest_;
 }
 
@@ -61,8 +61,8 @@ void LiveStream::run(Worker& w) {
     w.beat();
     std::optional<LiveFrame> f;
     {
-      std::unique_lock lock(mutex_);
-      changed_.wait_for(lock, std::chrono::milliseconds(100), [this] { return pending_.has_value(); });
+      MutexLock lock(mutex_);
+      if (!pending_) changed_.wait_for(lock.native(), std::chrono::milliseconds(100));
       if (!pending_) continue;
       f = std::move(pending_);
       pending_.reset();
@@ -75,7 +75,7 @@ void LiveStream::run(Worker& w) {
     line->body = body.size() > 2 ? body.substr(1) : "}";
     line->body += '\n';
     {
-      std::lock_guard lock(mutex_);
+      MutexLock lock(mutex_);
       latest_ = std::move(line);
     }
     encoded_.fetch_add(1, std::memory_order_relaxed);

@@ -23,6 +23,8 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
+#include "common/mutex.h"
+
 namespace saccade::daemon {
 
 class Worker;
@@ -86,11 +88,11 @@ class LiveStream {
   std::function<void()> wake_server_;
   std::atomic<int> subscribers_{0};
   Clock::time_point next_{};  // controller thread
-  mutable std::mutex mutex_;
+  mutable saccade::Mutex mutex_;
   std::condition_variable changed_;
-  std::optional<LiveFrame> pending_;        // guarded by mutex_
-  std::shared_ptr<const LiveLine> latest_;  // guarded by mutex_
-  std::uint64_t seq_ = 0;                   // live thread
+  std::optional<LiveFrame> pending_ SACCADE_GUARDED_BY(mutex_);
+  std::shared_ptr<const LiveLine> latest_ SACCADE_GUARDED_BY(mutex_);
+  std::uint64_t seq_ = 0;  // live thread
   std::atomic<std::uint64_t> encoded_{0};
   std::atomic<std::uint64_t> replaced_{0};
 };

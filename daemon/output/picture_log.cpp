@@ -9,23 +9,31 @@
 #include <system_error>
 #include <vector>
 
-#include <pthread.h>
-
 #include <opencv2/imgcodecs.hpp>
 #include <spdlog/spdlog.h>
 
 #include "output/output_dir.h"
 #include "output/pictures.h"
+#include "runtime/threads.h"
+#include "runtime/workers.h"
 
 namespace saccade::daemon {
 
 PictureLog::~PictureLog() {
   {
-    std::lock_guard lock(mutex_);
+    MutexLock lock(mutex_);
     stopping_ = true;  // the queued pictures (at most kMaxQueued) are still written
   }
   wake_.notify_all();
-  if (writer_.joinable()) writer_.join();
+  if (writer_) threads().finish(*writer_);
+}
+
+ThreadGroup& PictureLog::threads() {
+  if (!threads_) {
+    own_threads_ = std::make_unique<ThreadGroup>(ThreadGroup::Options{});
+    threads_ = own_threads_.get();
+  }
+  return *threads_;
 }
 
 void PictureLog::begin() {
@@ -83,7 +91,7 @@ void PictureLog::write(const std::string& name, const cv::Mat& img) {
   if (img.empty() || !open()) return;
   Job job{folder_, name, fd_, img, hooks_.inject && hooks_.inject()};
   {
-    std::lock_guard lock(mutex_);
+    MutexLock lock(mutex_);
     if (jobs_.size() >= kMaxQueued) {
       failures_.emplace_back("cannot write " + (std::filesystem::path(folder_) / name).string() +
                                  ": the pictures queue is full (the disk is slower than the search); dropped",
@@ -91,9 +99,9 @@ void PictureLog::write(const std::string& name, const cv::Mat& img) {
     } else {
       jobs_.push_back(std::move(job));
     }
-    if (!writer_.joinable()) {
+    if (!writer_) {
       try {
-        writer_ = std::thread([this] { writerLoop(); });
+        writer_ = &threads().start("pictures", threadSpec("pictures").priority, [this](Worker& w) { writerLoop(w); });
       } catch (const std::system_error& e) {  // no thread to be had (TasksMax, RLIMIT_NPROC)
         jobs_.clear();
         failures_.emplace_back(std::string("cannot start the pictures thread: ") + e.what() + "; picture dropped",
@@ -108,19 +116,23 @@ void PictureLog::write(const std::string& name, const cv::Mat& img) {
 void PictureLog::drain() {
   std::vector<std::pair<std::string, bool>> failures;
   {
-    std::lock_guard lock(mutex_);
+    MutexLock lock(mutex_);
     failures.swap(failures_);
   }
   for (const auto& [detail, injected] : failures) failed(detail, injected);
 }
 
-void PictureLog::writerLoop() {
-  pthread_setname_np(pthread_self(), "pictures");
+void PictureLog::writerLoop(Worker& w) {
   for (;;) {
+    w.beat();
     Job job;
     {
-      std::unique_lock lock(mutex_);
-      wake_.wait(lock, [&] { return stopping_ || !jobs_.empty(); });
+      // Woken for a picture, or every 100 ms for its heartbeat (taken outside the lock: a
+      // heartbeat the debug knob hangs must not hold the controller's writes); what is queued is
+      // still written at the end (at most kMaxQueued pictures).
+      MutexLock lock(mutex_);
+      if (!stopping_ && !w.stopping() && jobs_.empty()) wake_.wait_for(lock.native(), std::chrono::milliseconds(100));
+      if (jobs_.empty() && !stopping_ && !w.stopping()) continue;
       if (jobs_.empty()) return;  // stopping
       job = std::move(jobs_.front());
       jobs_.pop_front();
@@ -136,7 +148,7 @@ void PictureLog::writerLoop() {
     if (err.empty())
       err = writeFileAt(OutputDir{job.dir->get(), job.folder, Peer::self(), {}}, job.name, png, job.inject);
     if (!err.empty()) {
-      std::lock_guard lock(mutex_);
+      MutexLock lock(mutex_);
       failures_.emplace_back("cannot write " + (std::filesystem::path(job.folder) / job.name).string() + ": " + err,
                              job.inject);
       continue;
@@ -166,7 +178,7 @@ void PictureLog::notice(const search::Notice& n, const search::SearchMachine& ma
   if (n.kind == K::Fixation && n.fixation && hooks_.tele && hooks_.tele_mutex) {
     // The frame the verdict came from (the verifier takes no other before the next Verify), kept
     // for the outline of snapshots and `view` whether or not search.output_dir is set.
-    std::lock_guard lock(*hooks_.tele_mutex);
+    MutexLock lock(*hooks_.tele_mutex);
     last_fixation_tele_ = hooks_.tele->clone();
   }
   if (off_) return;

@@ -19,18 +19,21 @@
 #include <memory>
 #include <mutex>
 #include <string>
-#include <thread>
 #include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
+#include "common/mutex.h"
 #include "control/unique_fd.h"
 #include "engine/faults.h"
 #include "engine/search_engine.h"
 #include "search/search.h"
 
 namespace saccade::daemon {
+
+class ThreadGroup;
+class Worker;
 
 class PictureLog {
  public:
@@ -43,7 +46,7 @@ class PictureLog {
   // write, and where a failed write is reported (device disk, kind snapshot_write or
   // snapshot_enospc, action continue).
   struct Hooks {
-    std::mutex* tele_mutex = nullptr;
+    saccade::Mutex* tele_mutex = nullptr;
     const cv::Mat* tele = nullptr;
     FaultReporter* reporter = nullptr;
     const EngineSink* sink = nullptr;
@@ -56,6 +59,9 @@ class PictureLog {
     hooks_ = std::move(hooks);
   }
   void setDir(std::string dir) { dir_ = std::move(dir); }
+  // The group its `pictures` thread (threads.h) is started in, so that the supervisor watches it;
+  // without one (the lockstep bench, tests) a group of its own. The group must outlive this.
+  void useThreads(ThreadGroup& threads) { threads_ = &threads; }
   // A new search: its folder is made on its first picture.
   void begin();
   // The search ended (found, stopped or failed): no more pictures for it, and its folder's
@@ -75,7 +81,8 @@ class PictureLog {
   void failed(const std::string& detail, bool injected);
   void write(const std::string& name, const cv::Mat& img);
   void drain();  // reports what the writer thread could not write
-  void writerLoop();
+  void writerLoop(Worker& w);
+  ThreadGroup& threads();
 
   struct Job {
     std::string folder, name;
@@ -97,12 +104,14 @@ class PictureLog {
   const void* maps_at_visit_ = nullptr;  // the machine's maps when the visit began
   cv::Mat last_fixation_tele_;
   // The writer thread and what passes between it and the controller.
-  std::mutex mutex_;
+  saccade::Mutex mutex_;
   std::condition_variable wake_;
-  std::deque<Job> jobs_;
-  std::vector<std::pair<std::string, bool>> failures_;  // detail, injected
-  bool stopping_ = false;
-  std::thread writer_;
+  std::deque<Job> jobs_ SACCADE_GUARDED_BY(mutex_);
+  std::vector<std::pair<std::string, bool>> failures_ SACCADE_GUARDED_BY(mutex_);  // detail, injected
+  bool stopping_ SACCADE_GUARDED_BY(mutex_) = false;
+  ThreadGroup* threads_ = nullptr;
+  std::unique_ptr<ThreadGroup> own_threads_;
+  Worker* writer_ = nullptr;  // the pictures thread, from the first picture on
 };
 
 }  // namespace saccade::daemon

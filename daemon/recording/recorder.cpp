@@ -8,9 +8,9 @@
 #include <cstring>
 #include <filesystem>
 #include <string_view>
+#include <system_error>
 
 #include <fcntl.h>
-#include <pthread.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -18,6 +18,8 @@
 #include <spdlog/spdlog.h>
 
 #include "recording/bag_io.h"
+#include "runtime/threads.h"
+#include "runtime/workers.h"
 
 namespace saccade::daemon {
 
@@ -126,11 +128,19 @@ Recorder::Recorder(int image_slots, unsigned queue_depth)
 }
 
 Recorder::~Recorder() {
-  if (thread_.joinable()) stop();
+  if (worker_) stop();
+}
+
+ThreadGroup& Recorder::threads() {
+  if (!threads_) {
+    own_threads_ = std::make_unique<ThreadGroup>(ThreadGroup::Options{});
+    threads_ = own_threads_.get();
+  }
+  return *threads_;
 }
 
 void Recorder::reserve(cv::Size wide, cv::Size tele) {
-  if (on() || thread_.joinable()) return;
+  if (on() || worker_) return;
   const auto bytes = [](cv::Size s) { return static_cast<std::size_t>(std::max(0, s.area())) * 3; };
   for (auto& s : slots_) {
     if (s.store_a.size() < std::max(bytes(wide), bytes(tele))) s.store_a.resize(std::max(bytes(wide), bytes(tele)));
@@ -139,7 +149,7 @@ void Recorder::reserve(cv::Size wide, cv::Size tele) {
 }
 
 std::string Recorder::start(RecordTarget target, bool lossless) {
-  if (on() || thread_.joinable()) return "a recording is running (" + target_.shown + ")";
+  if (on() || worker_) return "a recording is running (" + target_.shown + ")";
   // Leftovers of a producer that raced the last stop() go back to the free list.
   for (std::uint32_t i = 0; ready_.pop(i, std::chrono::milliseconds(0));) release(i);
   auto writer = std::make_unique<bag::Writer>();
@@ -147,7 +157,7 @@ std::string Recorder::start(RecordTarget target, bool lossless) {
     return "cannot create the recording " + target.shown + ": " + e;
   target_ = std::move(target);
   {
-    std::lock_guard lock(mutex_);
+    MutexLock lock(mutex_);
     error_.clear();
     bytes_ = 0;
   }
@@ -157,46 +167,56 @@ std::string Recorder::start(RecordTarget target, bool lossless) {
   lossless_ = lossless;
   stopping_ = false;
   writer_ = std::move(writer);
-  thread_ = std::thread([this] {
-    pthread_setname_np(pthread_self(), "recorder");
-    // Below the pipeline's threads: the recorder takes what CPU they leave, and drops (counted)
-    // when that is not enough, rather than delaying a frame of the search.
-    if (::setpriority(PRIO_PROCESS, static_cast<id_t>(::gettid()), kRecorderNice) != 0)
-      spdlog::debug("recorder: nice {} refused: {}", kRecorderNice, std::strerror(errno));
-    while (!stopping_.load(std::memory_order_acquire) || ready_.sizeApprox() > 0) {
-      std::uint32_t i = 0;
-      if (!ready_.pop(i, std::chrono::milliseconds(50))) continue;
-      if (writing_) {
-        const std::string e = write(items_[i]);
-        if (!e.empty()) {
-          std::lock_guard lock(mutex_);
-          error_ = e;
-          writing_ = false;
-          spdlog::error("recording {}: {}; it stops writing, the search goes on", target_.shown, e);
-        }
-      } else {
-        dropped_.fetch_add(1, std::memory_order_relaxed);
-        dropped_total_.fetch_add(1, std::memory_order_relaxed);
-      }
-      release(i);
-    }
-  });
+  try {
+    worker_ = &threads().start("recorder", threadSpec("recorder").priority, [this](Worker& w) { run(w); });
+  } catch (const std::system_error& e) {  // no thread to be had (TasksMax, RLIMIT_NPROC)
+    writer_.reset();
+    return std::string("cannot start the recorder thread: ") + e.what();
+  }
   on_.store(true, std::memory_order_release);
   spdlog::info("recording into {}", target_.shown);
   return "";
 }
 
+void Recorder::run(Worker& w) {
+  // Below the pipeline's threads: the recorder takes what CPU they leave, and drops (counted)
+  // when that is not enough, rather than delaying a frame of the search.
+  if (::setpriority(PRIO_PROCESS, static_cast<id_t>(::gettid()), kRecorderNice) != 0)
+    spdlog::debug("recorder: nice {} refused: {}", kRecorderNice, std::strerror(errno));
+  // Until stop() (or the daemon's shutdown) and the queue is drained: the producers have left by
+  // then, so what is queued is finite.
+  while ((!stopping_.load(std::memory_order_acquire) && !w.stopping()) || ready_.sizeApprox() > 0) {
+    w.beat();
+    std::uint32_t i = 0;
+    if (!ready_.pop(i, std::chrono::milliseconds(50))) continue;
+    if (writing_) {
+      const std::string e = write(items_[i]);
+      if (!e.empty()) {
+        MutexLock lock(mutex_);
+        error_ = e;
+        writing_ = false;
+        spdlog::error("recording {}: {}; it stops writing, the search goes on", target_.shown, e);
+      }
+    } else {
+      dropped_.fetch_add(1, std::memory_order_relaxed);
+      dropped_total_.fetch_add(1, std::memory_order_relaxed);
+    }
+    release(i);
+  }
+}
+
 RecordStats Recorder::stop() {
   RecordStats s = status();
-  if (!thread_.joinable()) return s;
+  if (!worker_) return s;
   on_.store(false, std::memory_order_release);
   while (producers_.load(std::memory_order_acquire) > 0) std::this_thread::yield();
   stopping_.store(true, std::memory_order_release);
-  thread_.join();
+  threads().finish(*worker_);
+  worker_ = nullptr;
   std::string err;
   if (writer_) {
     {
-      std::lock_guard lock(mutex_);
+      MutexLock lock(mutex_);
       bytes_ = writer_->size();
     }
     err = writer_->close();
@@ -204,19 +224,19 @@ RecordStats Recorder::stop() {
   }
   if (err.empty() && target_.copy_to && target_.spool) err = copyInto(target_.spool.get(), target_.copy_to->get());
   if (!err.empty()) {
-    std::lock_guard lock(mutex_);
+    MutexLock lock(mutex_);
     if (error_.empty()) error_ = err;
   }
   if (target_.spool) {
     struct stat st {};
     if (::fstat(target_.spool.get(), &st) == 0) {
-      std::lock_guard lock(mutex_);
+      MutexLock lock(mutex_);
       bytes_ = static_cast<std::uint64_t>(st.st_size);
     }
   } else {
     std::error_code ec;
     const auto n = std::filesystem::file_size(target_.path, ec);
-    std::lock_guard lock(mutex_);
+    MutexLock lock(mutex_);
     if (!ec) bytes_ = n;
   }
   s = status();
@@ -233,7 +253,7 @@ RecordStats Recorder::status() const {
   s.file = target_.shown;
   s.messages = messages_.load(std::memory_order_relaxed);
   s.dropped = dropped_.load(std::memory_order_relaxed);
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   s.error = error_;
   s.bytes = bytes_;
   return s;
@@ -437,7 +457,7 @@ std::string Recorder::write(Item& it) {
   if (!e.empty()) return e;
   messages_.fetch_add(n, std::memory_order_relaxed);
   const std::uint64_t size = w.size();
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   bytes_ = size;
   return "";
 }

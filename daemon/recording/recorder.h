@@ -22,6 +22,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
+#include "common/mutex.h"
 #include "control/unique_fd.h"
 #include "runtime/queues.h"
 
@@ -75,6 +76,9 @@ struct RecordStats {
   nlohmann::json toJson() const;
 };
 
+class ThreadGroup;
+class Worker;
+
 class Recorder {
  public:
   explicit Recorder(int image_slots = 16, unsigned queue_depth = 512);
@@ -87,7 +91,11 @@ class Recorder {
   // step at the first recording, not a slow rise: slots x (max(wide, tele) + wide) x 3 bytes.
   // Call before start(), never while on().
   void reserve(cv::Size wide, cv::Size tele);
-  // "" or why not (a recording runs, the bag cannot be created).
+  // The group its `recorder` thread (threads.h) is started in, so that the supervisor watches it;
+  // without one (the lockstep bench, tests) a group of its own. Call before start(); the group
+  // must outlive the Recorder.
+  void useThreads(ThreadGroup& threads) { threads_ = &threads; }
+  // "" or why not (a recording runs, the bag cannot be created, no thread can be had).
   std::string start(RecordTarget target, bool lossless = false);
   // Drains the queue, closes the bag (and copies it into the client's descriptor); its numbers.
   RecordStats stop();
@@ -123,6 +131,8 @@ class Recorder {
   std::pair<std::uint64_t, int> payloadOf(const Item& it) const;
   std::string write(Item& it);
   void release(std::uint32_t index);
+  void run(Worker& w);  // the recorder thread
+  ThreadGroup& threads();
 
   const int image_slots_;
   struct Slot {
@@ -141,12 +151,14 @@ class Recorder {
   std::atomic<int> producers_{0};
   std::atomic<std::uint64_t> messages_{0}, dropped_{0}, dropped_total_{0};
   std::unique_ptr<bag::Writer> writer_;  // the recorder thread's while it runs
-  std::thread thread_;
-  RecordTarget target_;  // start()/stop() only
-  mutable std::mutex mutex_;
-  std::string error_;        // guarded by mutex_
-  std::uint64_t bytes_ = 0;  // guarded by mutex_
-  bool writing_ = false;     // recorder thread: the bag still takes messages
+  ThreadGroup* threads_ = nullptr;
+  std::unique_ptr<ThreadGroup> own_threads_;
+  Worker* worker_ = nullptr;  // the recorder thread while a recording runs (start()/stop() only)
+  RecordTarget target_;       // start()/stop() only
+  mutable saccade::Mutex mutex_;
+  std::string error_ SACCADE_GUARDED_BY(mutex_);
+  std::uint64_t bytes_ SACCADE_GUARDED_BY(mutex_) = 0;
+  bool writing_ = false;  // recorder thread: the bag still takes messages
 };
 
 // record.dir: the daemon's own recordings, one per search. Removes the oldest *.bag files of dir

@@ -99,6 +99,8 @@ std::string Replay::load(const std::string& path, std::shared_ptr<Replay>& out) 
 }
 
 std::string Replay::index(const std::string& path) {
+  // Before any device reads it; held anyway, so that every access to the recording is under it.
+  MutexLock lock(mutex_);
   path_ = path;
   std::vector<bag::Message> all;
   if (auto e = bag::readAll(path, all); !e.empty()) return e;
@@ -178,7 +180,7 @@ std::string Replay::index(const std::string& path) {
 }
 
 std::string Replay::nextWide(double heading_deg, cv::Mat& left, cv::Mat& right) {
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   std::size_t at_heading = 0;
   double nearest = 0, best = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < wide_.size(); ++i) {
@@ -200,7 +202,7 @@ std::string Replay::nextWide(double heading_deg, cv::Mat& left, cv::Mat& right) 
 }
 
 std::optional<Replay::Move> Replay::move(double pan_deg, double tilt_deg) {
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   tele_cursor_ = 0;
   const RecordedMove* nearest = nullptr;
   double best = std::numeric_limits<double>::infinity();
@@ -225,12 +227,12 @@ std::optional<Replay::Move> Replay::move(double pan_deg, double tilt_deg) {
 }
 
 void Replay::setHeading(double heading_deg) {
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   heading_ = heading_deg;
 }
 
 std::string Replay::nextTele(cv::Mat& out) {
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   if (current_ == 0) return missing_.empty() ? "replay: no telephoto frame before the first move" : missing_;
   for (std::size_t i = tele_cursor_; i < tele_.size(); ++i) {
     if (tele_[i].move != current_) continue;
@@ -253,7 +255,7 @@ namespace {
 class ReplayFrames {
  public:
   camera::GrabResult finish(std::string error, std::int64_t& stamp_ns) {
-    std::lock_guard lock(mutex_);
+    MutexLock lock(mutex_);
     error_ = std::move(error);
     if (!error_.empty()) return camera::GrabResult::Failed;
     last_ = std::max(last_ + 1, steadyNowNs());
@@ -262,15 +264,15 @@ class ReplayFrames {
     return camera::GrabResult::Ok;
   }
   std::string lastError() const {
-    std::lock_guard lock(mutex_);
+    MutexLock lock(mutex_);
     return error_;
   }
   std::uint64_t frames() const { return frames_.load(); }
 
  private:
-  mutable std::mutex mutex_;
-  std::string error_;
-  std::int64_t last_ = 0;
+  mutable saccade::Mutex mutex_;
+  std::string error_ SACCADE_GUARDED_BY(mutex_);
+  std::int64_t last_ SACCADE_GUARDED_BY(mutex_) = 0;
   std::atomic<std::uint64_t> frames_{0};
 };
 

@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
+#include "common/mutex.h"
 #include "control/unique_fd.h"
 #include "devices/devices.h"
 #include "geometry/camera.h"
@@ -51,8 +52,14 @@ class Replay {
   const geometry::StereoRig& rig() const { return rig_; }
   const geometry::PanTiltKinematics& kinematics() const { return kinematics_; }
   const pantilt::PtuLimits& limits() const { return limits_; }
-  std::size_t widePairs() const { return wide_.size(); }
-  std::size_t teleFrames() const { return tele_.size(); }
+  std::size_t widePairs() const {
+    MutexLock lock(mutex_);
+    return wide_.size();
+  }
+  std::size_t teleFrames() const {
+    MutexLock lock(mutex_);
+    return tele_.size();
+  }
 
   // The next pair recorded at heading_deg; "" or why there is none.
   std::string nextWide(double heading_deg, cv::Mat& left, cv::Mat& right);
@@ -95,16 +102,16 @@ class Replay {
   geometry::PanTiltKinematics kinematics_;
   pantilt::PtuLimits limits_;
 
-  mutable std::mutex mutex_;
-  std::vector<Pair> wide_;
-  std::vector<bool> wide_used_;
-  std::vector<Tele> tele_;
-  std::vector<RecordedMove> moves_;
+  mutable saccade::Mutex mutex_;
+  std::vector<Pair> wide_ SACCADE_GUARDED_BY(mutex_);
+  std::vector<bool> wide_used_ SACCADE_GUARDED_BY(mutex_);
+  std::vector<Tele> tele_ SACCADE_GUARDED_BY(mutex_);
+  std::vector<RecordedMove> moves_ SACCADE_GUARDED_BY(mutex_);
   // The current move: its id (0: none recorded) and what was asked, for messages.
-  std::uint32_t current_ = 0;
-  std::size_t tele_cursor_ = 0;
-  double heading_ = 0;
-  std::string missing_;
+  std::uint32_t current_ SACCADE_GUARDED_BY(mutex_) = 0;
+  std::size_t tele_cursor_ SACCADE_GUARDED_BY(mutex_) = 0;
+  double heading_ SACCADE_GUARDED_BY(mutex_) = 0;
+  std::string missing_ SACCADE_GUARDED_BY(mutex_);
 };
 
 // The replay devices over one Replay (devices.cpp makeDevices, drivers.camera: replay).

@@ -13,13 +13,18 @@ struct ThreadSpec {
   int queue_depth;        // capacity of the thread's input queue
   bool compute;           // CPU-bound (SIFT, saliency): runs at threads.compute_nice unless realtime
   std::string_view role;
+  // How long the thread may go without a heartbeat inside one call it cannot interrupt, beyond
+  // threads.heartbeat_timeout_s (0: no longer). The supervisor reports it stale only after that.
+  double max_silence_s = 0;
 };
 
 inline constexpr int kMaxSaliencyWorkers = 16;
 
 // Ordered by start-up: consumers before producers, the control server last (as chrony opens its
-// command socket last). Shutdown runs the table backwards.
-inline constexpr std::array<ThreadSpec, 8> kThreads{{
+// command socket last). Shutdown runs the table backwards. The last three are started on demand
+// (a recording, the first picture of a search, a search request) through the same ThreadGroup,
+// watched like the others while they run, and finished when their task ends.
+inline constexpr std::array<ThreadSpec, 11> kThreads{{
     {"controller", 50, 128, false, "runs the search state machine; owns all search state"},
     {"verifier", 30, 4, true, "SIFT verification of telephoto frames against the sample"},
     {"ptu", 70, 4, false, "PTU moves and the stabilisation wait; reports settled"},
@@ -28,6 +33,11 @@ inline constexpr std::array<ThreadSpec, 8> kThreads{{
     {"grab", 60, 4, false, "wide-angle stereo pair grabber"},
     {"live", 10, 1, true, "live stream: false colour and JPEG encoding of the frames viewers subscribe to"},
     {"control", 20, 256, false, "control server: UNIX socket, JSON lines, one epoll loop"},
+    {"recorder", 5, 512, false, "ROS bag writer of a recording (nice 10), started per recording"},
+    {"pictures", 5, 8, false, "PNG encoding and writing into search.output_dir, started with the first picture"},
+    // One SIFT call over the sample: 9 s for 3072 x 2304 (7 Mpx) on the 2-core development
+    // machine; verify.max_sample_pixels bounds the sample (docs/config.md).
+    {"sample-prep", 5, 1, true, "the SIFT features of a search request's sample, one thread per request", 60.0},
 }};
 
 constexpr const ThreadSpec& threadSpec(std::string_view name) {

@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <cstring>
 #include <exception>
+#include <string_view>
 
 #include <malloc.h>
 #include <pthread.h>
@@ -22,6 +23,7 @@ void releaseFreeMemory() { ::malloc_trim(0); }
 void Worker::beat() {
   const auto now = SteadyClock::now();
   if (now >= hang_at_) {
+    hang_at_ = SteadyClock::time_point::max();  // once: after the stop it beats (and drains) as before
     spdlog::warn("debug.hang_thread: thread {} hangs now (heartbeat stops)", name_);
     while (!stopping()) std::this_thread::sleep_for(std::chrono::milliseconds(20));
     return;
@@ -65,53 +67,89 @@ void applyScheduling(const Worker& w, const ThreadGroup::Options& o) {
 
 }  // namespace
 
-void ThreadGroup::start(const std::string& name, int priority, std::function<void(Worker& w)> fn) {
+Worker& ThreadGroup::start(const std::string& name, int priority, std::function<void(Worker& w)> fn) {
   auto w = std::make_unique<Worker>(name, priority);
   w->stop_ = &stop_;
   if (!options_.hang_thread.empty() && options_.hang_thread == name)
     w->hang_at_ = started_ + std::chrono::duration_cast<SteadyClock::duration>(
                                  std::chrono::duration<double>(options_.hang_after_s));
+  const std::string_view table_name = name.rfind("saliency-", 0) == 0 ? "saliency" : std::string_view(name);
+  w->max_silence_ = std::chrono::duration_cast<std::chrono::nanoseconds>(
+      std::chrono::duration<double>(threadSpec(table_name).max_silence_s));
   Worker* raw = w.get();
+  auto done = std::make_shared<std::promise<void>>();
+  raw->done_ = done->get_future().share();
   const Options& opts = options_;
-  {
-    // Listed before it runs: a thread that answers status (the control server) lists itself
-    // from its first request on (its heartbeat is the constructor's until it beats).
-    std::lock_guard lock(mutex_);
-    workers_.push_back(std::move(w));
+  MutexLock lock(mutex_);
+  // Listed before it runs: a thread that answers status (the control server) lists itself from
+  // its first request on (its heartbeat is the constructor's until it beats). Under the lock, so
+  // that joinOne() never sees the Worker before its thread_ is set.
+  workers_.push_back(std::move(w));
+  try {
+    raw->thread_ = std::thread([raw, &opts, done, fn = std::move(fn)] {
+      applyScheduling(*raw, opts);
+      raw->beat();
+      // No exception ends the process (issue 18): the thread ends, its heartbeat stops, and the
+      // supervisor reports it stale and withholds WATCHDOG=1, so systemd restarts the daemon.
+      try {
+        fn(*raw);
+      } catch (const std::exception& e) {
+        spdlog::error("fault: thread {} ended by an exception: {}; its heartbeat stops", raw->name(), e.what());
+      } catch (...) {
+        spdlog::error("fault: thread {} ended by an exception of unknown type; its heartbeat stops", raw->name());
+      }
+      done->set_value();
+    });
+  } catch (...) {
+    workers_.pop_back();
+    throw;
   }
-  raw->thread_ = std::thread([raw, &opts, fn = std::move(fn)] {
-    applyScheduling(*raw, opts);
-    raw->beat();
-    // No exception ends the process (issue 18): the thread ends, its heartbeat stops, and the
-    // supervisor reports it stale and withholds WATCHDOG=1, so systemd restarts the daemon.
-    try {
-      fn(*raw);
-    } catch (const std::exception& e) {
-      spdlog::error("fault: thread {} ended by an exception: {}; its heartbeat stops", raw->name(), e.what());
-    } catch (...) {
-      spdlog::error("fault: thread {} ended by an exception of unknown type; its heartbeat stops", raw->name());
+  return *raw;
+}
+
+void ThreadGroup::joinOne(Worker& w) {
+  std::thread t;
+  {
+    MutexLock lock(mutex_);
+    t = std::move(w.thread_);
+  }
+  // Whoever took the thread joins it; the other caller (finish() beside join()) waits for fn to
+  // have returned, so that neither goes on while the thread still runs its task.
+  if (t.joinable()) {
+    t.join();
+  } else if (w.done_.valid()) {
+    w.done_.wait();
+  }
+}
+
+void ThreadGroup::finish(Worker& w) {
+  joinOne(w);
+  MutexLock lock(mutex_);
+  for (auto it = workers_.begin(); it != workers_.end(); ++it) {
+    if (it->get() == &w) {
+      finished_.push_back(std::move(*it));
+      workers_.erase(it);
+      return;
     }
-  });
+  }
 }
 
 void ThreadGroup::join() {
   // Joined without the lock: a thread being joined may still be in ages() (a last status).
   std::vector<Worker*> started;
   {
-    std::lock_guard lock(mutex_);
+    MutexLock lock(mutex_);
     for (const auto& w : workers_) started.push_back(w.get());
   }
-  for (auto it = started.rbegin(); it != started.rend(); ++it) {
-    if ((*it)->thread_.joinable()) (*it)->thread_.join();
-  }
+  for (auto it = started.rbegin(); it != started.rend(); ++it) joinOne(**it);
 }
 
 std::vector<std::string> ThreadGroup::stale(std::chrono::nanoseconds timeout) const {
   std::vector<std::string> out;
   const auto now = SteadyClock::now();
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   for (const auto& w : workers_) {
-    if (w->age(now) > timeout) out.push_back(w->name());
+    if (w->age(now) > timeout + w->max_silence_) out.push_back(w->name());
   }
   return out;
 }
@@ -119,7 +157,7 @@ std::vector<std::string> ThreadGroup::stale(std::chrono::nanoseconds timeout) co
 std::vector<std::pair<std::string, double>> ThreadGroup::ages() const {
   std::vector<std::pair<std::string, double>> out;
   const auto now = SteadyClock::now();
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   for (const auto& w : workers_)
     out.emplace_back(w->name(), std::chrono::duration<double, std::milli>(w->age(now)).count());
   return out;
@@ -127,7 +165,7 @@ std::vector<std::pair<std::string, double>> ThreadGroup::ages() const {
 
 std::vector<std::string> ThreadGroup::names() const {
   std::vector<std::string> out;
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   for (const auto& w : workers_) out.push_back(w->name());
   return out;
 }

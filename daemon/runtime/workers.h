@@ -9,12 +9,15 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <future>
 #include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
 #include <utility>
 #include <vector>
+
+#include "common/mutex.h"
 
 namespace saccade::daemon {
 
@@ -50,7 +53,9 @@ class Worker {
   std::atomic<SteadyClock::rep> last_{0};
   const std::atomic<bool>* stop_ = nullptr;
   SteadyClock::time_point hang_at_ = SteadyClock::time_point::max();
-  std::thread thread_;
+  std::chrono::nanoseconds max_silence_{0};  // threads.h max_silence_s
+  std::thread thread_;                       // taken (under the group's lock) by whoever joins
+  std::shared_future<void> done_;            // ready when fn has returned
 };
 
 class ThreadGroup {
@@ -69,9 +74,15 @@ class ThreadGroup {
   ThreadGroup(const ThreadGroup&) = delete;
   ThreadGroup& operator=(const ThreadGroup&) = delete;
 
-  // Starts fn on a new thread named name. fn must call w.beat() at least every heartbeat timeout
-  // and return soon after w.stopping() turns true.
-  void start(const std::string& name, int priority, std::function<void(Worker& w)> fn);
+  // Starts fn on a new thread named name (a name of threads.h, or saliency-N). fn must call
+  // w.beat() at least every heartbeat timeout (plus the table's max_silence_s) and return soon
+  // after w.stopping() turns true. Throws std::system_error when no thread can be had (TasksMax).
+  // The Worker stays valid for the group's life.
+  Worker& start(const std::string& name, int priority, std::function<void(Worker& w)> fn);
+  // A thread started for one task (threads.h: recorder, pictures, sample-prep): waits until fn
+  // has returned, joins it and drops it from the list (stale(), names(), ages()). fn must be
+  // about to return (its task told to end); safe beside join() on another thread.
+  void finish(Worker& w);
   void requestStop() { stop_.store(true, std::memory_order_release); }
   // Joins in reverse start order.
   void join();
@@ -87,9 +98,13 @@ class ThreadGroup {
   std::atomic<bool> stop_{false};
   // Guards the vector, not the Workers (which never move: unique_ptr). start() appends while the
   // first threads already run and may call ages() (TSan found the unguarded push_back).
-  mutable std::mutex mutex_;
-  std::vector<std::unique_ptr<Worker>> workers_;
+  mutable saccade::Mutex mutex_;
+  std::vector<std::unique_ptr<Worker>> workers_ SACCADE_GUARDED_BY(mutex_);
+  // Finished workers, kept so that a Worker& never dangles (a join() in progress holds pointers).
+  std::vector<std::unique_ptr<Worker>> finished_ SACCADE_GUARDED_BY(mutex_);
   SteadyClock::time_point started_ = SteadyClock::now();
+  // Waits for w's fn to return and joins its thread if this caller took it.
+  void joinOne(Worker& w);
 };
 
 }  // namespace saccade::daemon

@@ -113,7 +113,7 @@ void FakeKernel::resetDevice(Device& d) {
 }
 
 void FakeKernel::addDevice(FakeDeviceSpec spec) {
-  std::lock_guard lock(mu_);
+  MutexLock lock(mu_);
   auto d = std::make_unique<Device>();
   d->node = spec.node;
   d->spec = std::move(spec);
@@ -122,7 +122,7 @@ void FakeKernel::addDevice(FakeDeviceSpec spec) {
 }
 
 void FakeKernel::link(const std::string& stable, const std::string& node) {
-  std::lock_guard lock(mu_);
+  MutexLock lock(mu_);
   links_[stable] = node;
 }
 
@@ -143,7 +143,7 @@ void FakeKernel::releaseBuffers(Device& d) {
 }
 
 void FakeKernel::unplug(const std::string& node) {
-  std::lock_guard lock(mu_);
+  MutexLock lock(mu_);
   if (Device* d = find(node)) {
     d->present = false;
     ++d->generation;
@@ -152,7 +152,7 @@ void FakeKernel::unplug(const std::string& node) {
 }
 
 void FakeKernel::replug(const std::string& node, const std::string& new_node) {
-  std::lock_guard lock(mu_);
+  MutexLock lock(mu_);
   Device* d = find(node);
   if (!d) return;
   if (!new_node.empty() && new_node != node) {
@@ -170,7 +170,7 @@ void FakeKernel::replug(const std::string& node, const std::string& new_node) {
 }
 
 int FakeKernel::usbReset(const std::string& node) {
-  std::lock_guard lock(mu_);
+  MutexLock lock(mu_);
   Device* d = find(node);
   if (!d || !d->present) return -ENODEV;
   ++d->generation;  // re-enumeration: every open fd is dead, settings are back to defaults
@@ -181,7 +181,7 @@ int FakeKernel::usbReset(const std::string& node) {
 
 #define SACCADE_FAKE_FAULT(method, field)                   \
   void FakeKernel::method(const std::string& node, int n) { \
-    std::lock_guard lock(mu_);                              \
+    MutexLock lock(mu_);                                    \
     if (Device* d = find(node)) d->field += n;              \
   }
 SACCADE_FAKE_FAULT(errorBuffers, error_n)
@@ -191,12 +191,12 @@ SACCADE_FAKE_FAULT(oversizeFrames, oversize_n)
 #undef SACCADE_FAKE_FAULT
 
 void FakeKernel::failIo(const std::string& node) {
-  std::lock_guard lock(mu_);
+  MutexLock lock(mu_);
   if (Device* d = find(node)) d->io_error = true;
 }
 
 void FakeKernel::freeze(const std::string& node, bool survives_reopen) {
-  std::lock_guard lock(mu_);
+  MutexLock lock(mu_);
   if (Device* d = find(node)) {
     d->frozen = true;
     d->frozen_sticky = survives_reopen;
@@ -204,77 +204,77 @@ void FakeKernel::freeze(const std::string& node, bool survives_reopen) {
 }
 
 void FakeKernel::clockFault(const std::string& node, ClockFault fault) {
-  std::lock_guard lock(mu_);
+  MutexLock lock(mu_);
   if (Device* d = find(node)) d->clock = fault;
 }
 
 void FakeKernel::eagainOnDqbuf(int n) {
-  std::lock_guard lock(mu_);
+  MutexLock lock(mu_);
   eagain_dqbuf_ += n;
 }
 void FakeKernel::eintrOnPoll(int n) {
-  std::lock_guard lock(mu_);
+  MutexLock lock(mu_);
   eintr_poll_ += n;
 }
 void FakeKernel::eintrOnIoctl(int n) {
-  std::lock_guard lock(mu_);
+  MutexLock lock(mu_);
   eintr_ioctl_ += n;
 }
 
 void FakeKernel::advance(std::int64_t ns) {
-  std::lock_guard lock(mu_);
+  MutexLock lock(mu_);
   now_ns_ += ns;
 }
 
 std::size_t FakeKernel::openFds() const {
-  std::lock_guard lock(mu_);
+  MutexLock lock(mu_);
   return fds_.size();
 }
 std::size_t FakeKernel::mappings() const {
-  std::lock_guard lock(mu_);
+  MutexLock lock(mu_);
   return mappings_.size();
 }
 std::size_t FakeKernel::allocatedBuffers(const std::string& node) const {
-  std::lock_guard lock(mu_);
+  MutexLock lock(mu_);
   const Device* d = find(node);
   return d ? d->bufs.size() : 0;
 }
 std::size_t FakeKernel::queuedBuffers(const std::string& node) const {
-  std::lock_guard lock(mu_);
+  MutexLock lock(mu_);
   const Device* d = find(node);
   return d ? d->queued.size() + d->done.size() : 0;
 }
 std::uint64_t FakeKernel::framesProduced(const std::string& node) const {
-  std::lock_guard lock(mu_);
+  MutexLock lock(mu_);
   const Device* d = find(node);
   return d ? d->produced : 0;
 }
 bool FakeKernel::streaming(const std::string& node) const {
-  std::lock_guard lock(mu_);
+  MutexLock lock(mu_);
   const Device* d = find(node);
   return d && d->streaming;
 }
 std::int32_t FakeKernel::controlValue(const std::string& node, std::uint32_t id) const {
-  std::lock_guard lock(mu_);
+  MutexLock lock(mu_);
   const Device* d = find(node);
   if (!d) return -1;
   auto it = d->controls.find(id);
   return it == d->controls.end() ? -1 : it->second.value;
 }
 std::uint64_t FakeKernel::opens() const {
-  std::lock_guard lock(mu_);
+  MutexLock lock(mu_);
   return opens_;
 }
 
 std::int64_t FakeKernel::nowLocked() const { return time_ == Time::Virtual ? now_ns_ : realMonotonic(); }
 
 std::int64_t FakeKernel::monotonicNs() {
-  std::lock_guard lock(mu_);
+  MutexLock lock(mu_);
   return nowLocked();
 }
 
 int FakeKernel::realPath(const std::string& path, std::string& resolved) {
-  std::lock_guard lock(mu_);
+  MutexLock lock(mu_);
   std::string target = path;
   if (auto it = links_.find(path); it != links_.end()) target = it->second;
   const Device* d = find(target);
@@ -284,7 +284,7 @@ int FakeKernel::realPath(const std::string& path, std::string& resolved) {
 }
 
 int FakeKernel::open(const std::string& path, int /*flags*/) {
-  std::lock_guard lock(mu_);
+  MutexLock lock(mu_);
   Device* d = find(path);
   if (!d || !d->present) return -ENOENT;
   const int fd = next_fd_++;
@@ -294,7 +294,7 @@ int FakeKernel::open(const std::string& path, int /*flags*/) {
 }
 
 int FakeKernel::close(int fd) {
-  std::lock_guard lock(mu_);
+  MutexLock lock(mu_);
   auto it = fds_.find(fd);
   if (it == fds_.end()) return -EBADF;
   Device& d = *it->second.dev;
@@ -427,7 +427,7 @@ std::int64_t FakeKernel::nextFrameAt(const pollfd* fds, std::size_t n) const {
 }
 
 int FakeKernel::poll(struct pollfd* fds, std::size_t nfds, int timeout_ms) {
-  std::unique_lock lock(mu_);
+  MutexLock lock(mu_);
   if (eintr_poll_ > 0) {
     --eintr_poll_;
     return -EINTR;
@@ -453,14 +453,14 @@ int FakeKernel::poll(struct pollfd* fds, std::size_t nfds, int timeout_ms) {
       if (fds[i].fd >= 0 && !fds_.count(fds[i].fd)) foreign.push_back(fds[i]);
     }
     const int ms = static_cast<int>(std::max<std::int64_t>(1, (until - now + 999'999) / 1'000'000));
-    lock.unlock();
+    lock.native().unlock();
     ::poll(foreign.data(), foreign.size(), ms);
-    lock.lock();
+    lock.native().lock();
   }
 }
 
 int FakeKernel::mmap(int fd, std::size_t length, std::int64_t offset, void** addr) {
-  std::lock_guard lock(mu_);
+  MutexLock lock(mu_);
   int err = 0;
   Device* d = live(fd, err);
   if (!d) return err;
@@ -479,7 +479,7 @@ int FakeKernel::mmap(int fd, std::size_t length, std::int64_t offset, void** add
 }
 
 int FakeKernel::munmap(void* addr, std::size_t length) {
-  std::lock_guard lock(mu_);
+  MutexLock lock(mu_);
   auto it = mappings_.find(addr);
   if (it == mappings_.end() || it->second.length != length) return -EINVAL;
   --it->second.buffer->maps;
@@ -488,7 +488,7 @@ int FakeKernel::munmap(void* addr, std::size_t length) {
 }
 
 int FakeKernel::ioctl(int fd, unsigned long request, void* arg) {
-  std::lock_guard lock(mu_);
+  MutexLock lock(mu_);
   if (eintr_ioctl_ > 0) {
     --eintr_ioctl_;
     return -EINTR;

@@ -19,6 +19,7 @@
 #include <opencv2/core/mat.hpp>
 
 #include "camera/syscalls.h"
+#include "common/mutex.h"
 
 namespace saccade::camera::fake {
 
@@ -115,14 +116,15 @@ class FakeKernel final : public Syscalls {
     std::size_t length;
   };
 
-  Device* find(const std::string& node) const;
-  Device* live(int fd, int& err) const;  // the device of a fresh fd, or null and -errno
-  std::int64_t nowLocked() const;
-  void pump(Device& d);
+  // The private helpers run with mu_ held (the analysis checks it: core/common/mutex.h).
+  Device* find(const std::string& node) const SACCADE_REQUIRES(mu_);
+  Device* live(int fd, int& err) const SACCADE_REQUIRES(mu_);  // the device of a fresh fd, or null and -errno
+  std::int64_t nowLocked() const SACCADE_REQUIRES(mu_);
+  void pump(Device& d) SACCADE_REQUIRES(mu_);
   static void encode(Device& d, const cv::Mat& scene);
-  short revents(const pollfd& p);
-  std::int64_t nextFrameAt(const pollfd* fds, std::size_t n) const;
-  int ioctlLocked(int fd, unsigned long request, void* arg);
+  short revents(const pollfd& p) SACCADE_REQUIRES(mu_);
+  std::int64_t nextFrameAt(const pollfd* fds, std::size_t n) const SACCADE_REQUIRES(mu_);
+  int ioctlLocked(int fd, unsigned long request, void* arg) SACCADE_REQUIRES(mu_);
   // ioctlLocked's handlers, one per group of related requests (-errno or 0).
   static int ioctlQueryCap(const Device& d, void* arg);
   static int ioctlEnumFormat(const Device& d, void* arg);
@@ -130,22 +132,23 @@ class FakeKernel final : public Syscalls {
   static int ioctlStreamParm(Device& d, unsigned long request, void* arg);
   static int ioctlQueryControl(const Device& d, void* arg);
   static int ioctlControl(Device& d, unsigned long request, void* arg);
-  int ioctlRequestBuffers(Device& d, int fd, bool owner_ok, void* arg);
-  int ioctlBuffer(Device& d, unsigned long request, bool owner_ok, void* arg);
-  int ioctlStream(Device& d, unsigned long request, bool owner_ok, void* arg);
-  void releaseBuffers(Device& d);
-  void resetDevice(Device& d);
+  int ioctlRequestBuffers(Device& d, int fd, bool owner_ok, void* arg) SACCADE_REQUIRES(mu_);
+  int ioctlBuffer(Device& d, unsigned long request, bool owner_ok, void* arg) SACCADE_REQUIRES(mu_);
+  int ioctlStream(Device& d, unsigned long request, bool owner_ok, void* arg) SACCADE_REQUIRES(mu_);
+  void releaseBuffers(Device& d) SACCADE_REQUIRES(mu_);
+  void resetDevice(Device& d) SACCADE_REQUIRES(mu_);
 
-  mutable std::mutex mu_;
-  Time time_;
-  std::int64_t now_ns_ = 1000LL * 1'000'000'000;  // virtual uptime: 1000 s
-  std::vector<std::unique_ptr<Device>> devices_;
-  std::map<std::string, std::string> links_;
-  std::map<int, OpenFile> fds_;
-  std::map<void*, Mapping> mappings_;
-  int next_fd_ = 1000;
-  std::uint64_t opens_ = 0;
-  int eagain_dqbuf_ = 0, eintr_poll_ = 0, eintr_ioctl_ = 0;
+  mutable saccade::Mutex mu_;
+  Time time_ SACCADE_GUARDED_BY(mu_);
+  std::int64_t now_ns_ SACCADE_GUARDED_BY(mu_) = 1000LL * 1'000'000'000;  // virtual uptime: 1000 s
+  std::vector<std::unique_ptr<Device>> devices_ SACCADE_GUARDED_BY(mu_);
+  std::map<std::string, std::string> links_ SACCADE_GUARDED_BY(mu_);
+  std::map<int, OpenFile> fds_ SACCADE_GUARDED_BY(mu_);
+  std::map<void*, Mapping> mappings_ SACCADE_GUARDED_BY(mu_);
+  int next_fd_ SACCADE_GUARDED_BY(mu_) = 1000;
+  std::uint64_t opens_ SACCADE_GUARDED_BY(mu_) = 0;
+  int eagain_dqbuf_ SACCADE_GUARDED_BY(mu_) = 0, eintr_poll_ SACCADE_GUARDED_BY(mu_) = 0,
+                    eintr_ioctl_ SACCADE_GUARDED_BY(mu_) = 0;
 };
 
 }  // namespace saccade::camera::fake

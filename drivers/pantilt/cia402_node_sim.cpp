@@ -80,7 +80,7 @@ Cia402NodeSimulator::~Cia402NodeSimulator() { stop(); }
 void Cia402NodeSimulator::start() {
   if (running_.exchange(true)) return;
   {
-    std::lock_guard lock(mutex_);
+    MutexLock lock(mutex_);
     const double now = steadyNow();
     for (auto& n : nodes_) {
       n->last_step = n->last_hb = now;
@@ -133,7 +133,7 @@ void Cia402NodeSimulator::run() {
     can_frame f{};
     const int rc = bus_->receive(f, 1);
     if (rc == -EPIPE) break;  // the master end is closed
-    std::lock_guard lock(mutex_);
+    MutexLock lock(mutex_);
     const double now = steadyNow();
     if (rc == 0) handle(f, now);
     for (auto& n : nodes_) {
@@ -516,12 +516,12 @@ void Cia402NodeSimulator::rebootLocked(Node& n, double now) {
 }
 
 void Cia402NodeSimulator::reset(uint8_t node) {
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   if (Node* n = find(node)) rebootLocked(*n, steadyNow());
 }
 
 void Cia402NodeSimulator::injectFault(uint8_t node, uint16_t emcy_code) {
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   Node* n = find(node);
   if (!n) return;
   n->state = DriveState::Fault;
@@ -533,7 +533,7 @@ void Cia402NodeSimulator::injectFault(uint8_t node, uint16_t emcy_code) {
 }
 
 void Cia402NodeSimulator::setSdoAbort(uint8_t node, uint16_t index, uint32_t abort_code) {
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   if (Node* n = find(node)) {
     if (abort_code == 0) {
       n->aborts.erase(index);
@@ -544,22 +544,22 @@ void Cia402NodeSimulator::setSdoAbort(uint8_t node, uint16_t index, uint32_t abo
 }
 
 void Cia402NodeSimulator::setHeartbeat(uint8_t node, bool enabled) {
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   if (Node* n = find(node)) n->hb_enabled = enabled;
 }
 
 void Cia402NodeSimulator::setSdoSilent(uint8_t node, bool silent) {
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   if (Node* n = find(node)) n->sdo_silent = silent;
 }
 
 void Cia402NodeSimulator::sendRaw(const can_frame& f) {
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   sendLocked(f);
 }
 
 SimNodeSnapshot Cia402NodeSimulator::snapshot(uint8_t node) const {
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   SimNodeSnapshot s;
   const Node* n = find(node);
   if (!n) return s;

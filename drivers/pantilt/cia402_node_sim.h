@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "can/frame_transport.h"
+#include "common/mutex.h"
 #include "pantilt/canopen402_objects.h"
 
 namespace saccade::pantilt::canopen {
@@ -76,7 +77,8 @@ class Cia402NodeSimulator {
  private:
   struct Node;
   void run();
-  void handle(const struct can_frame& f, double now);
+  // The helpers below run with mutex_ held (checked: core/common/mutex.h).
+  void handle(const struct can_frame& f, double now) SACCADE_REQUIRES(mutex_);
   void handleSdo(Node& n, const struct can_frame& f);
   // handleSdo's object dictionary: what an index holds, and an expedited download into it.
   struct SdoObject {
@@ -93,12 +95,12 @@ class Cia402NodeSimulator {
   void sendEmcy(Node& n, uint16_t code);
   void rebootLocked(Node& n, double now);
   uint16_t statusword(const Node& n) const;
-  Node* find(uint8_t node);
-  const Node* find(uint8_t node) const;
+  Node* find(uint8_t node) SACCADE_REQUIRES(mutex_);
+  const Node* find(uint8_t node) const SACCADE_REQUIRES(mutex_);
 
   std::unique_ptr<can::FrameTransport> bus_;
-  mutable std::mutex mutex_;
-  std::vector<std::unique_ptr<Node>> nodes_;
+  mutable saccade::Mutex mutex_;
+  std::vector<std::unique_ptr<Node>> nodes_ SACCADE_GUARDED_BY(mutex_);
   std::thread thread_;
   std::atomic<bool> running_{false};
   std::atomic<uint64_t> overruns_{0};

@@ -18,7 +18,7 @@ ExternalBase::ExternalBase(double timeout_s, std::function<void(const RotateRequ
 PtuStatus ExternalBase::rotateBy(double delta_deg) {
   RotateRequest req;
   {
-    std::lock_guard lock(mutex_);
+    MutexLock lock(mutex_);
     if (pending_) {
       return PtuStatus::failure(
           {PtuErrorCode::WrongState,
@@ -41,7 +41,7 @@ PtuStatus ExternalBase::rotateBy(double delta_deg) {
 
 Result<bool, PtuError> ExternalBase::done() {
   using R = Result<bool, PtuError>;
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   if (!pending_) return true;
   if (answer_ == Answer::Ok) {
     heading_deg_ = answered_heading_;
@@ -65,22 +65,22 @@ Result<bool, PtuError> ExternalBase::done() {
 }
 
 bool ExternalBase::busy() const {
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   return pending_.has_value();
 }
 
 double ExternalBase::headingDeg() const {
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   return heading_deg_;
 }
 
 std::optional<RotateRequest> ExternalBase::pending() const {
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   return pending_;
 }
 
 PtuStatus ExternalBase::confirm(uint64_t id, bool ok_, std::optional<double> heading_deg, std::string reason) {
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   if (!pending_ || pending_->id != id) {
     return PtuStatus::failure(
         {PtuErrorCode::WrongState,

@@ -11,6 +11,7 @@
 #include <optional>
 #include <string>
 
+#include "common/mutex.h"
 #include "pantilt/clock.h"
 #include "pantilt/ptu.h"
 
@@ -64,14 +65,14 @@ class ExternalBase : public RobotBase {
   double timeout_s_;
   std::function<void(const RotateRequest&)> emit_;
   const Clock& clock_;
-  mutable std::mutex mutex_;
-  double heading_deg_;
-  uint64_t next_id_ = 1;
-  std::optional<RotateRequest> pending_;
-  double deadline_s_ = 0;
-  enum class Answer { None, Ok, Failed } answer_ = Answer::None;
-  std::string reason_;
-  double answered_heading_ = 0;
+  mutable saccade::Mutex mutex_;
+  double heading_deg_ SACCADE_GUARDED_BY(mutex_);
+  uint64_t next_id_ SACCADE_GUARDED_BY(mutex_) = 1;
+  std::optional<RotateRequest> pending_ SACCADE_GUARDED_BY(mutex_);
+  double deadline_s_ SACCADE_GUARDED_BY(mutex_) = 0;
+  enum class Answer { None, Ok, Failed } answer_ SACCADE_GUARDED_BY(mutex_) = Answer::None;
+  std::string reason_ SACCADE_GUARDED_BY(mutex_);
+  double answered_heading_ SACCADE_GUARDED_BY(mutex_) = 0;
 };
 
 }  // namespace saccade::pantilt

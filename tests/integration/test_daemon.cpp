@@ -488,6 +488,45 @@ TEST_F(DaemonTest, WatchdogStopsWhenAThreadHangs) {
   EXPECT_LT(Clock::now() - ts, scaled(Ms(2000)));
 }
 
+// Issue 28: the recorder thread, started for a recording, goes through the one thread table and
+// is watched like the pipeline's threads: listed in status while it runs, and a hung recorder
+// withholds WATCHDOG=1 (before, it ran outside the table and no one would have noticed).
+TEST_F(DaemonTest, TheRecorderThreadIsWatchedAndAHungOneStopsTheWatchdog) {
+  NotifySocket n(dir_.file("notify.sock"));
+  const auto t0 = Clock::now();
+  start("threads:\n  heartbeat_timeout_s: 0.3\ndebug:\n  hang_thread: recorder\n  hang_after_s: 0.1\n",
+        {{"NOTIFY_SOCKET", n.path()}, {"WATCHDOG_USEC", "100000"}});
+  Client c = connect();
+  json st = c.request(req("status"))["result"];
+  EXPECT_FALSE(st["threads"].contains("recorder")) << st["threads"].dump();
+  // Idle, every thread beats: WATCHDOG=1 keeps coming.
+  auto idle = collect(n, t0, Ms(1500));
+  ASSERT_FALSE(idle.times("WATCHDOG=1").empty());
+  const double last_idle = idle.times("WATCHDOG=1").back();
+  EXPECT_GT(last_idle, 1.0) << "WATCHDOG=1 stopped before the recording began";
+  const std::string bag = dir_.file("hung.bag");
+  const int fd = ::open(bag.c_str(), O_WRONLY | O_CREAT, 0644);
+  ASSERT_GE(fd, 0);
+  const double t_record = std::chrono::duration<double>(Clock::now() - t0).count();
+  json r = c.requestWithFd(req("record", {{"action", "start"}, {"file", bag}}), fd);
+  ::close(fd);
+  ASSERT_TRUE(r.value("ok", false)) << r.dump();
+  st = c.request(req("status"))["result"];
+  EXPECT_TRUE(st["threads"].contains("recorder")) << st["threads"].dump();
+  auto after = collect(n, t0, Ms(1500));
+  const auto wd = after.times("WATCHDOG=1");
+  // The recorder hangs at its first heartbeat and is stale 0.3 s later; allow a supervisor tick.
+  if (!wd.empty()) {
+    EXPECT_LT(wd.back(), t_record + 0.8) << "WATCHDOG=1 still sent while the recorder hangs";
+  }
+  EXPECT_TRUE(logShows("heartbeat stale: recorder")) << daemon_->log();
+  // The hung recorder honours the shutdown: SIGTERM still exits 0 within 2 s.
+  const auto ts = Clock::now();
+  daemon_->signal(SIGTERM);
+  EXPECT_EQ(daemon_->waitExit(Ms(2000)), 0) << daemon_->log();
+  EXPECT_LT(Clock::now() - ts, scaled(Ms(2000)));
+}
+
 TEST_F(DaemonTest, SigtermAndSigintExitZeroWithinTwoSeconds) {
   for (int sig : {SIGTERM, SIGINT}) {
     SCOPED_TRACE(sig);

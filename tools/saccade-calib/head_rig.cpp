@@ -52,7 +52,7 @@ void HeadRig::wait(double world_s) {
 void HeadRig::publishPose() {
   if (!devices_.pose || !devices_.sim_pose) return;
   const auto s = devices_.sim_pose();
-  std::lock_guard lock(devices_.pose->mutex);
+  MutexLock lock(devices_.pose->mutex);
   devices_.pose->sample = s;
 }
 

@@ -102,5 +102,70 @@ TEST(ThreadGroup, AThreadThatThrowsEndsAloneAndGoesStale) {
   group.join();
 }
 
+// Issue 28: the threads started for one task (a recording, the pictures, a sample's preparation)
+// go through the group like the others: listed and watched while they run, dropped when finished.
+TEST(ThreadGroup, FinishJoinsATaskThreadAndDropsItFromTheList) {
+  ThreadGroup group({});
+  std::atomic<bool> done{false};
+  std::atomic<bool> ended{false};
+  Worker& task = group.start("recorder", 0, [&](Worker& w) {
+    while (!done && !w.stopping()) {
+      w.beat();
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(30));  // finish() must wait for this
+    ended = true;
+  });
+  auto names = group.names();
+  ASSERT_EQ(names.size(), 1u);
+  EXPECT_EQ(names[0], "recorder");
+  done = true;
+  group.finish(task);
+  EXPECT_TRUE(ended) << "finish() returned before the task's thread had ended";
+  EXPECT_TRUE(group.names().empty());
+  EXPECT_TRUE(group.ages().empty());
+  EXPECT_TRUE(group.stale(std::chrono::nanoseconds(0)).empty());
+  group.requestStop();
+  group.join();
+}
+
+// finish() beside the group's own join() (a recording stopped while the daemon shuts down):
+// whichever takes the thread joins it, the other waits until the task has returned.
+TEST(ThreadGroup, FinishBesideJoinWaitsForTheTaskEitherWay) {
+  for (int round = 0; round < 20; ++round) {
+    ThreadGroup group({});
+    std::atomic<bool> ended{false};
+    Worker& task = group.start("pictures", 0, [&](Worker& w) {
+      while (!w.stopping()) w.beat();
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      ended = true;
+    });
+    group.requestStop();
+    std::thread joiner([&] { group.join(); });
+    group.finish(task);
+    EXPECT_TRUE(ended);
+    joiner.join();
+  }
+}
+
+// threads.h gives sample-prep max_silence_s beyond the heartbeat timeout (one SIFT call it
+// cannot interrupt); every other thread is stale after the timeout alone.
+TEST(ThreadGroup, AThreadsMaxSilenceDelaysOnlyItsOwnStaleReport) {
+  ThreadGroup group({});
+  std::atomic<bool> release{false};
+  auto silent = [&](Worker&) {
+    while (!release) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  };
+  Worker& prep = group.start("sample-prep", 0, silent);
+  Worker& rec = group.start("recorder", 0, silent);
+  std::this_thread::sleep_for(std::chrono::milliseconds(60));
+  const auto stale = group.stale(std::chrono::milliseconds(20));
+  ASSERT_EQ(stale.size(), 1u);
+  EXPECT_EQ(stale[0], "recorder");
+  release = true;
+  group.finish(prep);
+  group.finish(rec);
+}
+
 }  // namespace
 }  // namespace saccade::daemon
