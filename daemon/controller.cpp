@@ -250,6 +250,7 @@ json Controller::statusJson() const {
   if (engine_) {
     j["search"] = engine_->status();
     if (json d = engine_->devices(); !d.is_null()) j["devices"] = std::move(d);
+    if (json f = engine_->faultsSinceStart(); !f.is_null()) j["faults"] = std::move(f);
     if (json rec = engine_->recordStatus(); !rec.is_null()) j["record"] = std::move(rec);
   }
   if (hooks_.threads) j["threads"] = hooks_.threads();

@@ -149,6 +149,10 @@ std::string Engine::start(const SearchRequest& r, const PreparedSample& prepared
   locator_ = prepared.locator;
   machine_ = std::make_unique<search::SearchMachine>(machineParams(config_), rig_, kinematics_);
   ++search_id_;
+  // search.faults counts this search's faults only; faultsSinceStart() keeps the rest.
+  reporter_.beginSearch();
+  for (int k = 0; k < kNumFaultKinds; ++k)
+    injected_before_[static_cast<std::size_t>(k)] = faults_.injected(static_cast<FaultKind>(k));
   recovery_.newMove();
   stage_since_ = SteadyClk::now();
   search::SearchRequest req;
@@ -261,7 +265,7 @@ json Engine::status() const {
             {"second_looks", st.second_looks},
             {"elapsed_s", std::chrono::duration<double>(ended_at_.value_or(SteadyClk::now()) - started_at_).count()},
             {"detections", log_.detections()},
-            {"faults", faultsJson()},
+            {"faults", faultsJson(false)},
             {"event_hop_ms", hopsJson()}};
   if (dev_.world) {
     j["found_true"] = log_.foundTrue();
@@ -483,14 +487,15 @@ json Engine::hopsJson() const {
   return {{"p50", at(0.5)}, {"p99", at(0.99)}, {"max", v.back()}, {"events", n}};
 }
 
-json Engine::faultsJson() const {
+json Engine::faultsJson(bool since_start) const {
   json injected = json::object();
   for (int k = 0; k < kNumFaultKinds; ++k) {
-    const auto n = faults_.injected(static_cast<FaultKind>(k));
+    auto n = faults_.injected(static_cast<FaultKind>(k));
+    if (!since_start) n -= injected_before_[static_cast<std::size_t>(k)];
     if (n > 0) injected[toString(static_cast<FaultKind>(k))] = n;
   }
   json reported = json::object();
-  for (const auto& [kind, n] : reporter_.reported()) reported[kind] = n;
+  for (const auto& [kind, n] : since_start ? reporter_.reportedSinceStart() : reporter_.reported()) reported[kind] = n;
   return {{"injected", injected}, {"reported", reported}};
 }
 

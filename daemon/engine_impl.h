@@ -3,6 +3,7 @@
 // engine.cpp (the controller side) and engine_threads.cpp (the pipeline threads).
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -158,6 +159,7 @@ class Engine final : public SearchEngine {
   void halt() override;
   nlohmann::json status() const override;
   nlohmann::json devices() const override;
+  nlohmann::json faultsSinceStart() const override { return faultsJson(true); }
   std::string snapshot(const OutputDir& dir, nlohmann::json& files) override;
   void reconfigure(const Config& config) override;
   std::string baseConfirm(std::uint64_t request, bool ok, std::optional<double> heading_deg,
@@ -188,7 +190,7 @@ class Engine final : public SearchEngine {
   bool resendMove();
   void checkDeadlines();
   bool fire(FaultKind k);
-  nlohmann::json faultsJson() const;
+  nlohmann::json faultsJson(bool since_start) const;
   nlohmann::json hopsJson() const;
   std::shared_ptr<const Config> pipelineConfig() const;
   // ---- recording (engine_record.cpp) ----
@@ -238,6 +240,7 @@ class Engine final : public SearchEngine {
   std::shared_ptr<const Config> pipeline_config_;  // guarded by pipeline_config_mutex_
   Counters& counters_;
   FaultInjector faults_;
+  std::array<std::uint64_t, kNumFaultKinds> injected_before_{};  // faults_.injected() at search start
   FaultReporter reporter_{counters_};  // controller thread
   RecoveryPolicy recovery_;            // controller thread
   EngineSink sink_;

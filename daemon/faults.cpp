@@ -81,6 +81,7 @@ void FaultReporter::report(const EngineSink& sink, const FaultReport& r) {
   bump(counters_.faults_reported);
   if (r.action == "fault") bump(counters_.faults_fatal);
   ++reported_[r.kind];
+  ++total_[r.kind];
   sink.event("fault", {{"device", r.device}, {"fault", r.kind}, {"action", r.action}, {"detail", r.message}},
              "fault: " + r.device + ": " + r.message + " [" + r.action + "]");
 }

@@ -98,17 +98,23 @@ struct FaultReport {
 
 // Reports faults for one engine: a `fault` watch event (device, fault, action, detail), a
 // journal/stderr line "fault: <device>: <detail> [<action>]", counters.faults_reported (and
-// faults_fatal for action "fault") and a count per kind for `search.faults.reported`.
-// Controller thread only, like the status it feeds.
+// faults_fatal for action "fault"), a count per kind for `search.faults.reported` (the current or
+// last search) and one since start (`faults.reported`, the metrics). Controller thread only,
+// like the status it feeds.
 class FaultReporter {
  public:
   explicit FaultReporter(Counters& counters) : counters_(counters) {}
   void report(const EngineSink& sink, const FaultReport& r);
+  // A new search: its own counts start from zero (issue 27: a search listed the faults of
+  // searches long over).
+  void beginSearch() { reported_.clear(); }
   const std::map<std::string, std::uint64_t>& reported() const { return reported_; }
+  const std::map<std::string, std::uint64_t>& reportedSinceStart() const { return total_; }
 
  private:
   Counters& counters_;
   std::map<std::string, std::uint64_t> reported_;
+  std::map<std::string, std::uint64_t> total_;
 };
 
 }  // namespace saccade::daemon

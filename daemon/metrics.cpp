@@ -188,6 +188,16 @@ std::string fromStatus(const json& st) {
                 h != counterHelp().end() ? h->second : "Daemon counter " + c.key() + ".", c.value());
     }
   }
+  // status.faults: since start (search.faults has the current search's only, issue 27).
+  if (const auto it = st.find("faults"); it != st.end() && it->is_object()) {
+    for (const char* what : {"injected", "reported"}) {
+      const json& m = it->value(what, json::object());
+      if (!m.is_object()) continue;
+      for (auto k = m.begin(); k != m.end(); ++k)
+        x.counter(std::string("saccade_faults_") + what + "_by_kind_total",
+                  std::string("Faults ") + what + " since start, by kind.", k.value(), {{"kind", k.key()}});
+    }
+  }
   if (const auto it = st.find("search"); it != st.end() && it->is_object()) {
     const json& s = *it;
     x.gauge("saccade_search_fixations", "Fixations of the current (or last) search.", s.value("fixations", json()));
@@ -207,15 +217,6 @@ std::string fromStatus(const json& st) {
     if (s.contains("machine_state") && s["machine_state"].is_string())
       x.gauge("saccade_search_machine_state", "The search machine's state (1 for the current one).", 1,
               {{"state", s["machine_state"].get<std::string>()}});
-    if (s.contains("faults") && s["faults"].is_object()) {
-      for (const char* what : {"injected", "reported"}) {
-        const json& m = s["faults"].value(what, json::object());
-        if (!m.is_object()) continue;
-        for (auto k = m.begin(); k != m.end(); ++k)
-          x.counter(std::string("saccade_faults_") + what + "_by_kind_total",
-                    std::string("Faults ") + what + " since start, by kind.", k.value(), {{"kind", k.key()}});
-      }
-    }
     if (s.contains("event_hop_ms") && s["event_hop_ms"].is_object()) {
       const json& h = s["event_hop_ms"];
       for (const char* q : {"p50", "p99", "max"})

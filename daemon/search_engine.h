@@ -79,6 +79,9 @@ class SearchEngine {
   // The devices' own state for `status` (PTU state, counters and last fault; cameras; base), or
   // null where the engine has none to show.
   virtual nlohmann::json devices() const { return nullptr; }
+  // Faults by kind since start ({injected, reported}) for `status.faults` and the metrics;
+  // status()'s search.faults has those of the current or last search only.
+  virtual nlohmann::json faultsSinceStart() const { return nullptr; }
   // `record start|stop` (docs/recording.md): "" or an error for the client; the stop's numbers.
   virtual std::string recordStart(RecordTarget target) {
     (void)target;

@@ -303,5 +303,44 @@ TEST_F(FaultTest, SnapshotOnAFullDiskFailsCleanlyAndTheSearchGoesOn) {
   ASSERT_TRUE(ctl_.request(req("stop")).value("ok", false));
 }
 
+TEST_F(FaultTest, SearchFaultsListTheCurrentSearchOnly) {
+  // search.faults listed a fault three searches later, and a client's failed snapshot as a disk
+  // fault (issue 27, point 10). The daemon's totals stay in counters, status.faults and metrics.
+  start("  ptu_timeout: {at: [1]}\n  recovery: {ptu_retries: 1}\n");
+  ASSERT_TRUE(search().value("ok", false));
+  ASSERT_FALSE(waitFault("ptu_timeout", "retry").is_null()) << daemon_->log();
+  json st = status();
+  EXPECT_EQ(st["search"]["faults"]["injected"]["ptu_timeout"], 1) << st.dump();
+  EXPECT_EQ(st["search"]["faults"]["reported"]["ptu_timeout"], 1) << st.dump();
+  const int reported = st["counters"]["faults_reported"].get<int>();
+  EXPECT_GE(reported, 1);
+  for (int i = 2; i <= 3; ++i) {
+    ASSERT_TRUE(ctl_.request(req("stop")).value("ok", false));
+    ASSERT_FALSE(waitState("stopped").is_null()) << daemon_->log();
+    ASSERT_TRUE(search().value("ok", false)) << "search " << i;
+  }
+  ASSERT_FALSE(waitFixation(1).is_null()) << daemon_->log();
+  // Search 3: a client's folder that cannot be written is its own error, no fault.
+  const std::string clash = dir_.file("clash");
+  std::filesystem::create_directories(clash + "/saliency.png/x");
+  const json r = ctl_.request(req("snapshot", {{"dir", clash}}));
+  ASSERT_FALSE(r.value("ok", true)) << r.dump();
+  EXPECT_EQ(r["error"]["code"], "io_error") << r.dump();
+  st = status();
+  EXPECT_TRUE(st["search"]["faults"]["injected"].empty()) << st.dump();
+  EXPECT_TRUE(st["search"]["faults"]["reported"].empty()) << "search 1's faults in search 3: " << st.dump();
+  EXPECT_EQ(st["counters"]["faults_reported"].get<int>(), reported) << st.dump();
+  EXPECT_EQ(st["faults"]["injected"]["ptu_timeout"], 1) << st.dump();
+  EXPECT_EQ(st["faults"]["reported"]["ptu_timeout"], 1) << st.dump();
+  EXPECT_FALSE(st["faults"]["reported"].contains("snapshot_write")) << st.dump();
+  const json m = ctl_.request(req("metrics"));
+  ASSERT_TRUE(m.value("ok", false)) << m.dump();
+  EXPECT_NE(
+      m["result"]["text"].get<std::string>().find("saccade_faults_reported_by_kind_total{kind=\"ptu_timeout\"} 1"),
+      std::string::npos)
+      << m.dump();
+  ASSERT_TRUE(ctl_.request(req("stop")).value("ok", false));
+}
+
 }  // namespace
 }  // namespace saccade::test

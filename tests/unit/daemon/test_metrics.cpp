@@ -23,7 +23,7 @@ namespace {
 using nlohmann::json;
 using saccade::test::parseProm;
 
-json sampleStatus(std::uint64_t frames) {
+json statusWithoutFaultTotals(std::uint64_t frames) {
   Counters c;
   c.frames_grabbed = frames;
   c.ptu_moves = 3;
@@ -76,6 +76,13 @@ json sampleStatus(std::uint64_t frames) {
       {"threads", {{"grab", {{"heartbeat_age_ms", 12}}}, {"ptu", {{"heartbeat_age_ms", 3}}}}}};
 }
 
+// With faults by kind since start (status.faults): more than the current search's (search.faults).
+json sampleStatus(std::uint64_t frames) {
+  json st = statusWithoutFaultTotals(frames);
+  st["faults"] = {{"injected", {{"camera_frozen", 1}}}, {"reported", {{"camera_frozen", 1}, {"ptu_timeout", 3}}}};
+  return st;
+}
+
 TEST(MetricsTest, StatusBecomesValidExpositionText) {
   const std::string text = fromStatus(sampleStatus(42));
   const auto p = parseProm(text);
@@ -88,7 +95,7 @@ TEST(MetricsTest, StatusBecomesValidExpositionText) {
   EXPECT_EQ(p.value("saccade_search_fixations"), 7);
   EXPECT_EQ(p.types.at("saccade_search_fixations"), "gauge");
   EXPECT_EQ(p.value("saccade_search_modeled_seconds"), 9.25);
-  EXPECT_EQ(p.value("saccade_faults_reported_by_kind_total{kind=\"ptu_timeout\"}"), 1);
+  EXPECT_EQ(p.value("saccade_faults_reported_by_kind_total{kind=\"ptu_timeout\"}"), 3);  // since start
   EXPECT_EQ(p.value("saccade_faults_injected_by_kind_total{kind=\"camera_frozen\"}"), 1);
   EXPECT_EQ(p.value("saccade_ptu_driver_timeouts_total{driver=\"sim\"}"), 1) << text;
   EXPECT_EQ(p.value("saccade_ptu_state{driver=\"sim\",state=\"active\"}"), 1);
