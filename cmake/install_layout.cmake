@@ -82,6 +82,14 @@ string(REGEX REPLACE "scene: scenes/default.yaml[^\n]*"
 if(NOT _text MATCHES "scene: ${_datadir}/saccade/scenes/default.yaml")
   message(FATAL_ERROR "config/sim.yaml: no 'scene: scenes/default.yaml' line to point at the installed scenes")
 endif()
+# The installed daemon gives control to the group its sysusers.d file creates; the source's
+# config/sim.yaml names none, as a build machine need not have the group (control.group must exist).
+string(REGEX REPLACE "group: \"\"[^\n]*(\n +#[^\n]*)*"
+  "group: saccade                      # members (and root) may start, stop, pause, snapshot"
+  _text "${_text}")
+if(NOT _text MATCHES "\n  group: saccade ")
+  message(FATAL_ERROR "config/sim.yaml: no 'group: \"\"' line to name the installed group")
+endif()
 file(WRITE "${_stage}/saccaded.yaml" "${_text}")
 file(INSTALL DESTINATION "${_sysconfdir}/saccade" TYPE FILE FILES "${_stage}/saccaded.yaml")
 # The same, untouched by the administrator: saccade-bench's default configuration.

@@ -4,12 +4,15 @@
 
 control:
   socket: /run/saccade/control.sock   # overridden by saccaded --socket, or by systemd's socket
-  group: saccade                      # members (and root) may start, stop, pause, snapshot
+  group: ""                           # members (and root) may start, stop, pause, snapshot; "": only
+                                      # root and your own user. It must exist: the installed copy
+                                      # names saccade, the group the package creates
   socket_mode: "0660"
   max_clients: 32
   max_line_bytes: 4096                # longer request lines are refused and the client dropped
   idle_timeout_s: 300
   max_output_bytes: 1048576           # unread replies/events before a client is dropped
+  unread_timeout_s: 30                # half of that unread this long: dropped (told slow_reader)
   reply_timeout_s: 5
   search_reply_timeout_s: 30          # search answers once the sample's SIFT features are ready
 

@@ -11,11 +11,13 @@
 #include <set>
 #include <sstream>
 
+#include <grp.h>
 #include <sys/un.h>
 
 #include <yaml-cpp/yaml.h>
 
 #include "attention/strategy.h"
+#include "common/printable.h"
 #include "config_json.h"
 #include "saliency/weights.h"
 #include "sim/bounded_file.h"
@@ -210,6 +212,7 @@ void readControl(MapReader& r, ControlConfig& c) {
     if (c.group.size() > 256)
       fail(r.ctx(), n.Mark(), f,
            "a group name of " + std::to_string(c.group.size()) + " bytes; at most 256 are allowed");
+    c.group_at = r.ctx().name + ":" + std::to_string(n.Mark().line + 1) + ":" + std::to_string(n.Mark().column + 1);
   });
   r.with("socket_mode", [&](const YAML::Node& n, const std::string& f) {
     // Written as an octal string ("0660") or a number; only owner and group bits make sense.
@@ -230,6 +233,8 @@ void readControl(MapReader& r, ControlConfig& c) {
   r.integer("max_line_bytes", c.max_line_bytes, 64, 1 << 20);
   r.number("idle_timeout_s", c.idle_timeout_s, 0.1, 86400);
   r.integer("max_output_bytes", c.max_output_bytes, 4096, 64 << 20);
+  r.number("unread_timeout_s", c.unread_timeout_s, 0.1, 86400);
+  r.number("drop_grace_s", c.drop_grace_s, 0.1, 60);
   r.number("reply_timeout_s", c.reply_timeout_s, 0.1, 600);
   r.number("search_reply_timeout_s", c.search_reply_timeout_s, 0.1, 600);
   r.integer("max_requests_per_client", c.max_requests_per_client, 1, 64);
@@ -694,6 +699,29 @@ Config loadConfig(const std::string& path) {
       throw ConfigError(path + ": sim.scene: " + err + ": " + c.sim.scene);
   }
   return c;
+}
+
+namespace {
+
+bool groupExists(const std::string& name) {
+  std::vector<char> buf(16384);
+  group gr{};
+  group* found = nullptr;
+  int rc = 0;
+  while ((rc = getgrnam_r(name.c_str(), &gr, buf.data(), buf.size(), &found)) == ERANGE && buf.size() < (1u << 24))
+    buf.resize(buf.size() * 2);
+  return rc == 0 && found != nullptr;
+}
+
+}  // namespace
+
+std::string controlGroupError(const ControlConfig& c) {
+  // Start-up ran without a group that does not exist, where the operator meant to give its
+  // members control (issue 27); "" is the way to say no group.
+  if (c.group.empty() || groupExists(c.group)) return "";
+  return (c.group_at.empty() ? std::string() : c.group_at + ": ") + "control.group: no group '" + printable(c.group) +
+         "' on this system (getent group); create it, or set control.group: \"\" (only root and the daemon's "
+         "own user may then change anything)";
 }
 
 std::string unsafeReloadDifferences(const Config& a, const Config& b) {

@@ -26,12 +26,15 @@ inline constexpr int kExitConfig = 78;  // EX_CONFIG (sysexits.h)
 
 struct ControlConfig {
   std::string socket = "/run/saccade/control.sock";
-  std::string group = "saccade";  // peers in this group (and root) may change things
+  std::string group;     // peers in this group (and root) may change things; "": no group
+  std::string group_at;  // where the file set it ("FILE:LINE:COLUMN"), for controlGroupError()
   int socket_mode = 0660;
   int max_clients = 32;
   int max_line_bytes = 4096;            // a longer request line is refused and the client dropped
   double idle_timeout_s = 300;          // a client without traffic for this long is dropped
   int max_output_bytes = 1 << 20;       // unsent bytes for one client before it is dropped
+  double unread_timeout_s = 30;         // half of that unsent and none of it taken this long: dropped
+  double drop_grace_s = 5;              // a dropped client's time to take its last line
   double reply_timeout_s = 5;           // a command the controller does not answer in time fails
   double search_reply_timeout_s = 30;   // the same for search, answered once its sample is prepared
   int max_requests_per_client = 4;      // requests of one client read and not yet answered; the
@@ -204,6 +207,11 @@ search::SearchParams machineParams(const Config& c);
 Config loadConfig(const std::string& path);
 // The same from text; name is used in messages and base_dir resolves relative paths.
 Config parseConfig(const std::string& text, const std::string& name, const std::string& base_dir);
+
+// "" or why control.group cannot work here: it names a group this system does not have
+// ("FILE:LINE:COLUMN: control.group: ..."). Start-up, --check-config and SIGHUP refuse it; tools
+// that read the file for other sections do not ask.
+std::string controlGroupError(const ControlConfig& c);
 
 // Which fields may change on SIGHUP without restarting threads or devices; returns the names of
 // the fields that differ but cannot be applied ("" when none).

@@ -248,6 +248,8 @@ nlohmann::json toJson(const Config& c) {
         {"max_line_bytes", c.control.max_line_bytes},
         {"idle_timeout_s", c.control.idle_timeout_s},
         {"max_output_bytes", c.control.max_output_bytes},
+        {"unread_timeout_s", c.control.unread_timeout_s},
+        {"drop_grace_s", c.control.drop_grace_s},
         {"reply_timeout_s", c.control.reply_timeout_s},
         {"search_reply_timeout_s", c.control.search_reply_timeout_s},
         {"max_requests_per_client", c.control.max_requests_per_client},

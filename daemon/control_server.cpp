@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <vector>
@@ -38,6 +39,12 @@ constexpr std::uint64_t kListenerTag = 0;
 constexpr std::uint64_t kWakeTag = ~std::uint64_t{0};
 
 std::string errnoText(const char* what, int err) { return std::string(what) + ": " + std::strerror(err); }
+
+std::string fmtSeconds(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%g s", s);
+  return buf;
+}
 
 // Best effort for a client about to be closed: one non-blocking write, no buffering.
 void writeNow(int fd, const std::string& line) {
@@ -434,15 +441,17 @@ void ControlServer::readFrom(Client& c) {
 }
 
 void ControlServer::processInput(Client& c) {
-  // Not re-entered: answering a line releases slots, and release() comes back here.
-  if (c.processing) return;
+  // Not re-entered: answering a line releases slots, and release() comes back here. A client
+  // being dropped has nothing more read.
+  if (c.processing || c.closing) return;
   c.processing = true;
   struct Done {
     bool& flag;
     ~Done() { flag = false; }
   } done{c.processing};
   std::size_t start = 0;
-  while (!c.dead && c.slots.size() < static_cast<std::size_t>(config_.max_requests_per_client) && !outboxFull(c)) {
+  while (!c.dead && !c.closing && c.slots.size() < static_cast<std::size_t>(config_.max_requests_per_client) &&
+         !outboxFull(c)) {
     const auto nl = c.in.find('\n', start);
     if (nl == std::string::npos) break;
     std::string_view line(c.in.data() + start, nl - start);
@@ -458,7 +467,7 @@ void ControlServer::processInput(Client& c) {
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     if (!line.empty()) handleLine(c, line);
   }
-  if (c.dead) return;
+  if (c.dead || c.closing) return;
   c.in.erase(0, start);
   // The length is checked before parsing: a line that never ends cannot grow the buffer. Lines
   // held back by the quota are complete and were read in bounded chunks.
@@ -588,6 +597,7 @@ void ControlServer::finishIfDone(Client& c) {
 }
 
 void ControlServer::flush(Client& c) {
+  const std::size_t off_before = c.out_off;
   while (c.out_off < c.out.size()) {
     const ssize_t n = ::send(c.fd, c.out.data() + c.out_off, c.out.size() - c.out_off, MSG_DONTWAIT | MSG_NOSIGNAL);
     if (n < 0) {
@@ -599,6 +609,7 @@ void ControlServer::flush(Client& c) {
     c.out_off += static_cast<std::size_t>(n);
     c.last = Clock::now();
   }
+  const bool taken = c.out_off != off_before;
   if (c.out_off == c.out.size()) {
     c.out.clear();
     c.out_off = 0;
@@ -613,9 +624,16 @@ void ControlServer::flush(Client& c) {
   }
   // A peer that does not read must never hold the daemon up: past the bound it is dropped.
   if (unsent > static_cast<std::size_t>(config_.max_output_bytes)) {
-    dropUnread(c, unsent);
+    dropUnread(c, std::to_string(unsent) +
+                      " bytes of replies and events were not read, more than "
+                      "control.max_output_bytes (" +
+                      std::to_string(config_.max_output_bytes) + ")");
     return;
   }
+  // Full and untaken since full_at: housekeeping() drops it after control.unread_timeout_s.
+  const bool full = outboxFull(c);
+  if (full && (!c.out_full || taken)) c.full_at = Clock::now();
+  c.out_full = full;
   // Its replies went out: the requests that waited for that are read again.
   if (c.read_paused && !outboxFull(c) && !c.processing &&
       c.slots.size() < static_cast<std::size_t>(config_.max_requests_per_client)) {
@@ -632,21 +650,23 @@ bool ControlServer::outboxFull(const Client& c) const {
   return c.out.size() - c.out_off >= static_cast<std::size_t>(config_.max_output_bytes) / 2;
 }
 
-void ControlServer::dropUnread(Client& c, std::size_t unsent) {
-  // A client dropped for not reading was reset without a word (issue 27): the line being sent
-  // is finished, what follows it is discarded, and the reason comes last.
-  // (Up to the first line end after what was sent: at most one whole reply more.)
+void ControlServer::dropUnread(Client& c, const std::string& why) {
+  // A client dropped for not reading was reset without a word, or waited for the idle timeout
+  // with its requests unread (issue 27): the line being sent is finished (up to the first line
+  // end after what was sent: at most one whole reply more), what follows it is discarded, and
+  // the reason comes last.
   const auto end = c.out.find('\n', c.out_off);
   c.out.resize(end == std::string::npos ? c.out_off : end + 1);
-  c.out += protocol::errorReply(nullptr, ErrorCode::Busy,
-                                "closing the connection: " + std::to_string(unsent) +
-                                    " bytes of replies and events were not read, more than control.max_output_bytes (" +
-                                    std::to_string(config_.max_output_bytes) + "); read what you ask for");
+  c.out += protocol::errorReply(nullptr, ErrorCode::SlowReader,
+                                "closing the connection: " + why + "; read the replies to what you ask");
   c.closing = true;
   c.read_closed = true;
-  c.closing_deadline = Clock::now() + std::chrono::seconds(5);
-  spdlog::info("control: client {} (pid {}) does not read its replies: closing it", c.id, c.pid);
+  c.slots.clear();  // replies still owed are not sent
+  c.closing_deadline =
+      Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(config_.drop_grace_s));
+  spdlog::info("control: client {} (pid {}) does not read its replies: {}; closing it", c.id, c.pid, why);
   updateEvents(c);
+  flush(c);
 }
 
 void ControlServer::drop(std::uint64_t id, const char* why) {
@@ -686,6 +706,8 @@ void ControlServer::drainOutbox() {
 void ControlServer::housekeeping() {
   const auto now = Clock::now();
   const auto idle = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(config_.idle_timeout_s));
+  const auto unread =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(config_.unread_timeout_s));
   for (auto& [id, cp] : clients_) {
     Client& c = *cp;
     if (c.dead) continue;
@@ -696,12 +718,22 @@ void ControlServer::housekeeping() {
       s.line = protocol::errorReply(s.id, ErrorCode::Timeout, "the controller did not answer in time");
       expired = true;
     }
-    if (c.closing && now > c.closing_deadline) {
-      drop(c.id, "not reading its replies");
+    if (c.closing) {
+      if (now > c.closing_deadline) drop(c.id, "not reading its replies");
+      continue;
+    }
+    if (c.out_full && now - c.full_at > unread) {
+      dropUnread(c, std::to_string(c.out.size() - c.out_off) + " bytes of replies unread for " +
+                        fmtSeconds(config_.unread_timeout_s) + " (control.unread_timeout_s)");
       continue;
     }
     if (expired) release(c);
-    if (!c.dead && !c.watching && c.slots.empty() && now - c.last > idle) drop(c.id, "idle");
+    if (c.dead || c.watching || !c.slots.empty() || now - c.last <= idle) continue;
+    if (c.out.size() > c.out_off)  // its replies wait: told why, as above
+      dropUnread(c, std::to_string(c.out.size() - c.out_off) + " bytes of replies unread and idle for " +
+                        fmtSeconds(config_.idle_timeout_s) + " (control.idle_timeout_s)");
+    else
+      drop(c.id, "idle");
   }
   for (auto id : doomed_) {
     auto it = clients_.find(id);

@@ -78,6 +78,8 @@ class ControlServer {
     bool dead = false;
     bool closing = false;  // dropped for not reading: its last line says why, then it is closed
     std::chrono::steady_clock::time_point closing_deadline;
+    bool out_full = false;                          // outboxFull() at the last flush
+    std::chrono::steady_clock::time_point full_at;  // since then full, and nothing of it taken
     std::string in;
     std::string out;
     std::size_t out_off = 0;
@@ -105,9 +107,11 @@ class ControlServer {
   void resumeAccepting();  // the listener back in the poll set once the back-off is over
   // Half of control.max_output_bytes unsent: its requests wait in the socket (back-pressure).
   bool outboxFull(const Client& c) const;
-  // Unsent output past control.max_output_bytes: the reply being sent is finished, the rest
-  // discarded, a last line says why, and the client is closed once that is out (or in 5 s).
-  void dropUnread(Client& c, std::size_t unsent);
+  // A client that does not read (unsent output past control.max_output_bytes, or half of it
+  // untaken for control.unread_timeout_s): the reply being sent is finished, the rest discarded,
+  // a last slow_reader line says why (`why`), nothing more is read from it, and it is closed once
+  // that line is out or after control.drop_grace_s.
+  void dropUnread(Client& c, const std::string& why);
   void readFrom(Client& c);
   void processInput(Client& c);
   void handleLine(Client& c, std::string_view line);

@@ -20,7 +20,6 @@
 #include <spdlog/spdlog.h>
 
 #include "attention/strategy.h"
-#include "common/printable.h"
 #include "config.h"
 #include "config_json.h"
 #include "control_server.h"
@@ -87,6 +86,7 @@ void reload(const std::string& path, ConfigStore& store, Controller& controller)
   Config next;
   try {
     next = loadConfig(path);
+    if (const std::string err = controlGroupError(next.control); !err.empty()) throw ConfigError(err);
   } catch (const ConfigError& e) {
     spdlog::error("SIGHUP: configuration not reloaded: {}", e.what());
     notify::reloaded("running; reload failed: " + std::string(e.what()));
@@ -171,13 +171,6 @@ int checkOnly(const Config& config, const std::string& path) {
     std::fprintf(stderr, "saccaded: bad configuration: %s\n", err.c_str());
     return kExitConfig;
   }
-  // Start-up runs without the group (only root and its own user may change anything); say so
-  // here too, where it passed unmentioned (issue 27).
-  if (!config.control.group.empty() && ::getgrnam(config.control.group.c_str()) == nullptr)
-    std::fprintf(stderr,
-                 "saccaded: warning: control.group '%s' does not exist; only root and the daemon's own user "
-                 "may change anything\n",
-                 printable(config.control.group).c_str());
   std::printf("%s: configuration is valid\n", path.c_str());
   return EX_OK;
 }
@@ -263,6 +256,10 @@ int run(int argc, char** argv) {
     config = loadConfig(cl.config_path);
   } catch (const ConfigError& e) {
     std::fprintf(stderr, "saccaded: bad configuration: %s\n", e.what());
+    return kExitConfig;
+  }
+  if (const std::string err = controlGroupError(config.control); !err.empty()) {
+    std::fprintf(stderr, "saccaded: bad configuration: %s\n", err.c_str());
     return kExitConfig;
   }
   if (!cl.socket_override.empty()) config.control.socket = cl.socket_override;

@@ -166,6 +166,8 @@ std::string_view toString(ErrorCode c) {
       return "timeout";
     case ErrorCode::Busy:
       return "busy";
+    case ErrorCode::SlowReader:
+      return "slow_reader";
     case ErrorCode::NoEngine:
       return "no_engine";
     case ErrorCode::InvalidState:

@@ -50,6 +50,7 @@ enum class ErrorCode {
   TooManyClients,
   Timeout,       // the controller did not answer in time
   Busy,          // a queue was full
+  SlowReader,    // the last line to a client dropped for not reading its replies
   NoEngine,      // no search engine is built into this daemon
   InvalidState,  // e.g. resume while not paused
   NotFound,      // a file named in the request does not exist

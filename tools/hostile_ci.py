@@ -3,9 +3,9 @@
 hostile_clients.py for some seconds as this uid, and around them the checks a client cannot make
 itself: the daemon's descriptors, the files in its temporary folder and its peak RSS before and
 after, its log (no raw bidirectional control, no flood of accept errors), descriptor exhaustion
-(no spinning, the waiting client told why, the metric counted), configurations that name a device
-or a FIFO, and saccadectl --timeout against a full backlog. Exits 0 when everything held, 1 with
-what did not.
+(no spinning, the waiting client told why, the metric counted), a client that never reads (told
+why before it is closed), configurations that name a device, a FIFO or a missing group, and
+saccadectl --timeout against a full backlog. Exits 0 when everything held, 1 with what did not.
 
     tools/hostile_ci.py --bin build/bin --source . [--seconds 10]
 """
@@ -64,6 +64,7 @@ def check_configs(r, saccaded, work, scene):
         (f"sim:\n  scene: {fifo}\n", "a FIFO, not a regular file"),
         (f'sim:\n  scene: {scene}\ncontrol:\n  socket: "{work}/a.sock\\0x"\n', "the path contains a NUL"),
         (f"sim:\n  scene: {scene}\n---\ncontrol:\n  max_clients: 2\n", "a second YAML document"),
+        (f"sim:\n  scene: {scene}\ncontrol:\n  group: no-such-group-27\n", "control.group: no group"),
     ]
     for text, want in cases:
         cfg = os.path.join(work, "check.yaml")
@@ -149,6 +150,51 @@ def check_exhaustion(r, pid, sock):
     r.check(n > 0, f"counters.accept_fd_exhausted counts it ({n})")
 
 
+def check_slow_reader(r, pid, sock, log_path):
+    """3000 requests and no read (issue 27, point 5): dropped after control.unread_timeout_s, told
+    why (slow_reader) before the close, its descriptor released, everyone else served."""
+    fds0 = fd_count(pid)
+    s = hc.connect(sock, 60)
+    s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+    burst = b"".join(hc.req("status", id=i) + b"\n" for i in range(3000))
+    sender = __import__("threading").Thread(target=lambda: _send_quietly(s, burst), daemon=True)
+    sender.start()
+    deadline = time.monotonic() + 20
+    while time.monotonic() < deadline and b"does not read its replies" not in open(log_path, "rb").read():
+        time.sleep(0.1)
+    r.check(status(sock).get("ok", False), "served while a client does not read")
+    buf, got, last = [b""], 0, None
+    try:
+        while True:
+            j = json.loads(hc.read_line(s, buf))
+            if not j.get("ok"):
+                last = j
+                break
+            if j.get("id") != got:
+                break
+            got += 1
+    except (ConnectionError, OSError):
+        pass
+    s.close()
+    sender.join(5)
+    r.check(last is not None and hc.code(last) == "slow_reader" and 0 < got < 3000,
+            f"a client that never reads gets {got} replies in order, then why it is closed: {json.dumps(last)[:160]}")
+    fds1 = fds0 + 1
+    for _ in range(20):
+        fds1 = fd_count(pid)
+        if fds1 <= fds0:
+            break
+        time.sleep(0.1)
+    r.check(fds1 <= fds0, f"its descriptor is released ({fds0} -> {fds1})")
+
+
+def _send_quietly(s, data):
+    try:
+        s.sendall(data)
+    except OSError:
+        pass  # the daemon closed it: expected
+
+
 def main(argv):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--bin", required=True)
@@ -165,7 +211,7 @@ def main(argv):
     cfg = os.path.join(work, "saccaded.yaml")
     with open(cfg, "w") as f:
         f.write(f"sim:\n  scene: {scene}\n  time_scale: 50\ncontrol:\n  socket: {sock}\n  max_clients: 64\n"
-                f"  max_connects_per_uid_s: 100000\nlogging:\n  sink: stderr\n  level: info\n")
+                f"  max_connects_per_uid_s: 100000\n  unread_timeout_s: 2\n  drop_grace_s: 10\nlogging:\n  sink: stderr\n  level: info\n")
     log_path = os.path.join(work, "saccaded.log")
     env = dict(os.environ, TMPDIR=tmp, OPENCV_TEMP_PATH=tmp)
     r = Run()
@@ -207,6 +253,7 @@ def main(argv):
         hwm1 = status_kb(pid, "VmHWM")
         r.check(hwm1 - hwm0 < 512 * 1024, f"peak RSS {hwm0 // 1024} -> {hwm1 // 1024} MB")
         check_exhaustion(r, pid, sock)
+        check_slow_reader(r, pid, sock, log_path)
         with open(log_path, "rb") as f:
             text = f.read()
         r.check("\u202e".encode() not in text, "no raw U+202E in the log")

@@ -276,8 +276,9 @@ TEST_F(DaemonTest, ClientsOverTheLimitGetTooManyClients) {
 
 TEST_F(DaemonTest, ClientThatNeverReadsIsDroppedWithoutBlockingOthers) {
   // Its requests wait in its socket while its replies are unread (back-pressure, issue 27), so it
-  // never grows the daemon's buffers; it is dropped as idle once nothing moves.
-  start("control:\n  max_output_bytes: 8192\n  idle_timeout_s: 1\n");
+  // never grows the daemon's buffers; once its outbox has been full and untaken for
+  // control.unread_timeout_s it is told why, and closed after control.drop_grace_s.
+  start("control:\n  max_output_bytes: 8192\n  unread_timeout_s: 1\n  drop_grace_s: 0.5\n");
   Client lazy = connect();
   lazy.setReceiveBuffer(4096);
   // Thousands of requests, never a read: its replies fill every buffer.
@@ -294,12 +295,13 @@ TEST_F(DaemonTest, ClientThatNeverReadsIsDroppedWithoutBlockingOthers) {
     EXPECT_LT(Clock::now() - t1, scaled(Ms(500)));
     std::this_thread::sleep_for(Ms(50));  // within control.max_connects_per_uid_s
   }
-  std::this_thread::sleep_for(scaled(Ms(3000)));  // not a byte read: idle for 1 s
-  EXPECT_TRUE(logShows(": idle")) << daemon_->log();
+  // Not a byte read, and it never takes its last line: closed once the grace is over.
   const bool dropped = lazy.closedByPeer(scaled(Ms(10000)));
   ::shutdown(lazy.fd(), SHUT_RDWR);  // the writer returns either way
   writer.join();
   EXPECT_TRUE(dropped);
+  EXPECT_TRUE(logShows("(control.unread_timeout_s); closing it")) << daemon_->log();
+  EXPECT_TRUE(logShows(": not reading its replies")) << daemon_->log();
   Client c = connect();
   auto st = c.request(req("status"));
   EXPECT_GE(st["result"]["counters"]["clients_dropped"].get<int>(), 1);

@@ -69,10 +69,28 @@ TEST(HostileConfig, ControlSettingsWithNulOrAbsurdSizesAndSecondDocumentsAreRefu
     EXPECT_EQ(code, 78) << yaml << "\n" << out;
     EXPECT_NE(out.find(expect), std::string::npos) << out;
   }
-  // A group that does not exist passes (start-up runs without it) but is named.
-  auto [code, out] = runWithConfig(dir, base + "control:\n  group: no-such-group-27\n", {"--check-config"});
-  EXPECT_EQ(code, 0) << out;
-  EXPECT_NE(out.find("control.group 'no-such-group-27' does not exist"), std::string::npos) << out;
+  // A group that does not exist passed (a warning) and start-up ran without it: refused with its
+  // line by --check-config and by start-up (point 8).
+  const std::string missing = "control:\n  max_clients: 4\n  group: no-such-group-27\n";
+  for (const char* flag : {"--check-config", ""}) {
+    auto [code, out] = runWithConfig(dir, base + missing, {flag});
+    EXPECT_EQ(code, 78) << flag << "\n" << out;
+    EXPECT_NE(out.find("check.yaml:5:10: control.group: no group 'no-such-group-27' on this system"), std::string::npos)
+        << flag << "\n"
+        << out;
+  }
+  // A 50 MB name: the file is over the configuration's 4 MiB bound before the name is read.
+  {
+    const std::string huge = base + "control:\n  group: " + std::string(50u << 20, 'g') + "\n";
+    auto [code, out] = runWithConfig(dir, huge, {"--check-config"});
+    EXPECT_EQ(code, 78) << out.substr(0, 300);
+    EXPECT_LT(out.size(), 4096u) << "the name was echoed";
+  }
+  // No group at all (""), and a group this system has, pass.
+  for (const char* ok : {"control:\n  group: \"\"\n", "control:\n  group: root\n"}) {
+    auto [code, out] = runWithConfig(dir, base + ok, {"--check-config"});
+    EXPECT_EQ(code, 0) << ok << "\n" << out;
+  }
   // A document end marker and an empty document after it are fine.
   auto [ok_code, ok_out] = runWithConfig(dir, base + "...\n", {"--check-config"});
   EXPECT_EQ(ok_code, 0) << ok_out;

@@ -6,8 +6,10 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include <sys/resource.h>
+#include <sys/socket.h>
 
 #include "daemon_fixture.h"
 
@@ -246,6 +248,58 @@ TEST_F(DaemonTest, HostileWriterThatReadsLateGetsEveryReply) {
   Client other = connect();
   const json st = other.request(req("status"));
   EXPECT_EQ(st["result"]["counters"]["clients_dropped"], 0) << st.dump();
+}
+
+TEST_F(DaemonTest, HostileClientThatNeverReadsIsToldWhyBeforeItIsClosed) {
+  // A client that writes and never reads waited, its requests unread, for control.idle_timeout_s
+  // (300 s) and was then closed without a word (issue 27, point 5). Now: its outbox full and
+  // untaken for control.unread_timeout_s, the backlog is discarded, a last slow_reader line says
+  // why, and it has control.drop_grace_s to take what is left before it is closed.
+  start("control:\n  max_output_bytes: 65536\n  unread_timeout_s: 1\n  drop_grace_s: 10\n");
+  Client other = connect();
+  ASSERT_TRUE(other.request(req("status")).value("ok", false));  // accepted: its socket is counted
+  const int fds_before = fdCount(daemon_->pid());
+  Client lazy = connect();
+  lazy.setReceiveBuffer(4096);
+  const int n = 3000;
+  std::string burst;
+  for (int i = 0; i < n; ++i) burst += req("status", {{"id", i}}).dump() + "\n";
+  std::thread writer([&] { lazy.sendRaw(burst); });  // blocks while the daemon reads none; fails once closed
+  bool told = false;
+  for (const auto t0 = Clock::now(); !told && Clock::now() - t0 < scaled(Ms(10000));) {
+    std::this_thread::sleep_for(Ms(50));
+    told = logShows("does not read its replies");
+  }
+  ASSERT_TRUE(told) << daemon_->log();
+  // Meanwhile the daemon serves everyone else.
+  EXPECT_TRUE(other.request(req("version")).value("ok", false));
+  // Now it reads: the replies that were out, in order, then the reason, then the end.
+  int got = 0;
+  json last;
+  while (auto line = lazy.readLine(Ms(5000))) {
+    const json j = json::parse(*line);
+    if (!j.value("ok", false)) {
+      last = j;
+      break;
+    }
+    EXPECT_EQ(j["id"], got) << *line;
+    ++got;
+  }
+  EXPECT_GT(got, 0);
+  EXPECT_LT(got, n) << "nothing was discarded";
+  ASSERT_FALSE(last.is_null()) << "no reason line after " << got << " replies; " << daemon_->log();
+  EXPECT_EQ(errorCode(last), "slow_reader") << last.dump();
+  EXPECT_NE(last["error"].value("message", "").find("control.unread_timeout_s"), std::string::npos) << last.dump();
+  EXPECT_FALSE(lazy.readLine(Ms(5000)).has_value()) << "a line after the reason";
+  EXPECT_TRUE(lazy.eof()) << "not closed after its last line";
+  ::shutdown(lazy.fd(), SHUT_RDWR);  // the writer returns either way
+  writer.join();
+  // Its descriptor is released; the daemon counts the drop and goes on.
+  EXPECT_LE(fdCountSettled(daemon_->pid(), fds_before), fds_before);
+  const json st = other.request(req("status"));
+  ASSERT_TRUE(st.value("ok", false)) << st.dump();
+  EXPECT_EQ(st["result"]["counters"]["clients_dropped"], 1) << st.dump();
+  expectAlive();
 }
 
 }  // namespace

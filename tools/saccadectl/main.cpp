@@ -126,7 +126,7 @@ int exitCodeFor(const std::string& code) {
   if (code == "bad_json" || code == "bad_request" || code == "unknown_command" || code == "line_too_long")
     return EX_DATAERR;
   if (code == "unsupported_version") return EX_PROTOCOL;
-  if (code == "busy" || code == "timeout" || code == "too_many_clients") return EX_TEMPFAIL;
+  if (code == "busy" || code == "timeout" || code == "too_many_clients" || code == "slow_reader") return EX_TEMPFAIL;
   if (code == "no_engine") return EX_UNAVAILABLE;
   if (code == "not_found") return EX_NOINPUT;
   if (code == "io_error") return EX_IOERR;
