@@ -128,9 +128,11 @@ TEST_F(RobotPath, InjectedFaultsOnTheRobotPathAreReportedAndRecovered) {
   const json st = finish();
   expectAllFound(st);
   const json& reported = st["search"]["faults"]["reported"];
-  // Two disconnected grabs in a row between requests are one outage: reported once.
-  EXPECT_GE(reported.value("camera_disconnect", 0), 1) << st.dump();
-  EXPECT_EQ(st["search"]["faults"]["injected"]["camera_disconnect"], 2) << st.dump();
+  // Two disconnected grabs in a row between requests are one outage: reported once. The stream
+  // is read before the search starts too, so the outage may come before it: the totals since
+  // start (status.faults) have it either way; search.faults has the search's own only.
+  EXPECT_GE(st["faults"]["reported"].value("camera_disconnect", 0), 1) << st.dump();
+  EXPECT_EQ(st["faults"]["injected"]["camera_disconnect"], 2) << st.dump();
   EXPECT_EQ(reported["ptu_refused"], 1) << st.dump();
   EXPECT_EQ(reported["verifier_throws"], 1) << st.dump();
   EXPECT_EQ(st["counters"]["faults_injected"], 4) << st.dump();
