@@ -2,6 +2,11 @@
 add_library(saccade_daemon STATIC
   ${CMAKE_CURRENT_LIST_DIR}/config/config.cpp
   ${CMAKE_CURRENT_LIST_DIR}/config/config_json.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/config/map_reader.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/config/schema.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/config/schema_daemon.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/config/schema_run.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/config/schema_search.cpp
   ${CMAKE_CURRENT_LIST_DIR}/control/control_server.cpp
   ${CMAKE_CURRENT_LIST_DIR}/control/control_live.cpp
   ${CMAKE_CURRENT_LIST_DIR}/control/controller.cpp

@@ -95,21 +95,8 @@ void reload(const std::string& path, ConfigStore& store, Controller& controller)
   const auto running = store.get();
   const std::string unsafe = unsafeReloadDifferences(*running, next);
   if (!unsafe.empty()) spdlog::warn("SIGHUP: changes to {} need a restart and are ignored", unsafe);
-  // Keep what cannot change at runtime, take the rest.
-  Config applied = next;
-  applied.control = running->control;
-  applied.control.idle_timeout_s = running->control.idle_timeout_s;
-  applied.threads = running->threads;
-  applied.drivers = running->drivers;
-  applied.sim = running->sim;
-  applied.camera = running->camera;
-  // The PTU driver, base and head calibration are set up once; the stabilisation bound applies.
-  applied.ptu.driver = running->ptu.driver;
-  applied.ptu.driver.stabilisation = next.ptu.driver.stabilisation;
-  applied.base = running->base;
-  applied.head = running->head;
-  applied.saliency = running->saliency;
-  applied.debug = running->debug;
+  // Keep what cannot change at runtime (the schema's restart keys), take the rest.
+  const Config applied = reloadedConfig(*running, next);
   logging::setLevel(applied.logging.level);
   auto shared = std::make_shared<const Config>(applied);
   store.set(shared);

@@ -16,7 +16,7 @@ std::optional<std::string> CoverageParams::validate(const std::string& prefix) c
   auto bad = [&](const char* field, const std::string& why) { return prefix + "." + field + ": " + why; };
   if (!(cell_deg >= 0.1 && cell_deg <= 5)) return bad("cell_deg", "must be in [0.1, 5] degrees");
   if (!(target_fraction >= 0 && target_fraction <= 0.8)) return bad("target_fraction", "must be in [0, 0.8]");
-  if (!(min_new > 0 && min_new <= 1)) return bad("min_new", "must be in (0, 1]");
+  if (!(min_new >= 0.01 && min_new <= 1)) return bad("min_new", "must be in [0.01, 1]");
   if (!(ptu_accuracy_deg >= 0 && ptu_accuracy_deg <= 5)) return bad("ptu_accuracy_deg", "must be in [0, 5] degrees");
   if (verify_attempts < 1 || verify_attempts > 100) return bad("verify_attempts", "must be in [1, 100]");
   return std::nullopt;

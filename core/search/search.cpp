@@ -138,14 +138,15 @@ std::optional<std::string> SearchParams::validate(const std::string& prefix) con
   if (!(same_target_deg > 0 && same_target_deg <= 45)) return bad("same_target_deg", "must be in (0, 45]");
   if (!(default_distance_m > 0.2 && default_distance_m <= 100))
     return bad("default_distance_m", "must be in (0.2, 100] m");
-  if (!(evidence_weight >= 0 && evidence_weight < 1)) return bad("evidence_weight", "must be in [0, 1)");
-  if (!(evidence_full > 0 && evidence_full <= 1000)) return bad("evidence_full", "must be in (0, 1000] votes");
+  // Where the configuration has the key, the same range (daemon/config/schema_search.cpp).
+  if (!(evidence_weight >= 0 && evidence_weight <= 0.99)) return bad("evidence_weight", "must be in [0, 0.99]");
+  if (!(evidence_full >= 0.01 && evidence_full <= 1000)) return bad("evidence_full", "must be in [0.01, 1000] votes");
   if (!(evidence_min >= 0 && evidence_min <= 1000)) return bad("evidence_min", "must be in [0, 1000] votes");
   if (!(evidence_weak >= 0 && evidence_weak <= evidence_min))
     return bad("evidence_weak", "must be in [0, evidence_min] votes");
-  if (!(cue_min > 0 && cue_min <= 1)) return bad("cue_min", "must be in (0, 1]");
+  if (!(cue_min >= 0.01 && cue_min <= 1)) return bad("cue_min", "must be in [0.01, 1]");
   if (cue_per_view < 1 || cue_per_view > 100) return bad("cue_per_view", "must be in [1, 100]");
-  if (!(exemplar_min > 0 && exemplar_min <= 1)) return bad("exemplar_min", "must be in (0, 1]");
+  if (!(exemplar_min >= 0.01 && exemplar_min <= 1)) return bad("exemplar_min", "must be in [0.01, 1]");
   if (!(exemplar_range >= 1 && exemplar_range <= 4)) return bad("exemplar_range", "must be in [1, 4]");
   if (!(max_time_s >= 0 && max_time_s <= 1e6)) return bad("max_time_s", "must be in [0, 1e6] s (0 = none)");
   if (auto e = coverage.validate(prefix + ".coverage")) return e;

@@ -22,8 +22,9 @@ std::string VerifierParams::validate() const {
   if (min_inliers < 4) return "verify.min_inliers: must be >= 4 (a homography needs 4 points)";
   if (max_attempts < 1) return "verify.max_attempts: must be >= 1";
   if (early_negative_matches < 0) return "verify.early_negative_matches: must be >= 0 (0: never)";
-  if (!(ratio > 0.0 && ratio < 1.0)) return "verify.ratio: must be in (0, 1)";
-  if (!(ransac_reproj_px > 0.0)) return "verify.ransac_reproj_px: must be > 0";
+  // The ranges of the configuration's keys (daemon/config/schema_search.cpp; ConfigSchema tests).
+  if (!(ratio >= 0.1 && ratio <= 1.0)) return "verify.ratio: must be in [0.1, 1]";
+  if (!(ransac_reproj_px >= 0.1 && ransac_reproj_px <= 100)) return "verify.ransac_reproj_px: must be in [0.1, 100]";
   if (work_long_side < 64) return "verify.work_long_side: must be >= 64 pixels";
   if (second_look_min_inliers < 0) return "verify.second_look_min_inliers: must be >= 0 (0: no second look)";
   if (second_look_long_side < 64) return "verify.second_look_long_side: must be >= 64 pixels";

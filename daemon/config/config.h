@@ -205,8 +205,10 @@ Config loadConfig(const std::string& path);
 // The same from text; name is used in messages and base_dir resolves relative paths.
 Config parseConfig(const std::string& text, const std::string& name, const std::string& base_dir);
 
-// Which fields may change on SIGHUP without restarting threads or devices; returns the names of
-// the fields that differ but cannot be applied ("" when none).
+// The schema's restart keys (config/schema.h) whose values differ: they cannot be applied on
+// SIGHUP without restarting threads or devices ("" when none).
 std::string unsafeReloadDifferences(const Config& running, const Config& loaded);
+// What a SIGHUP applies: loaded, with every restart key's running value.
+Config reloadedConfig(const Config& running, const Config& loaded);
 
 }  // namespace saccade::daemon
