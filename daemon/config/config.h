@@ -213,8 +213,10 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
 // that read the file for other sections do not ask.
 std::string controlGroupError(const ControlConfig& c);
 
-// Which fields may change on SIGHUP without restarting threads or devices; returns the names of
-// the fields that differ but cannot be applied ("" when none).
+// The schema's restart keys (config/schema.h) whose values differ: they cannot be applied on
+// SIGHUP without restarting threads or devices ("" when none).
 std::string unsafeReloadDifferences(const Config& running, const Config& loaded);
+// What a SIGHUP applies: loaded, with every restart key's running value.
+Config reloadedConfig(const Config& running, const Config& loaded);
 
 }  // namespace saccade::daemon
