@@ -37,14 +37,20 @@ bool isBag(const std::string& path) {
   return in && head == "#ROSBAG V2.0\n";
 }
 
+// `record start` into bag, passed by descriptor as saccadectl does; the reply.
+json recordInto(Client& c, const std::string& bag) {
+  const int fd = ::open(bag.c_str(), O_WRONLY | O_CREAT, 0644);
+  if (fd < 0) return json{{"ok", false}, {"error", std::string("cannot create ") + bag}};
+  json r = c.requestWithFd(req("record", {{"action", "start"}, {"file", bag}}), fd);
+  ::close(fd);
+  return r;
+}
+
 TEST_F(DaemonTest, RecordStartAndStopOverTheSocketWriteTheSearchIntoThePassedDescriptor) {
   start();
   const std::string bag = dir_.file("search.bag");
-  const int fd = ::open(bag.c_str(), O_WRONLY | O_CREAT, 0644);
-  ASSERT_GE(fd, 0);
   Client c = connect();
-  json r = c.requestWithFd(req("record", {{"action", "start"}, {"file", bag}}), fd);
-  ::close(fd);
+  json r = recordInto(c, bag);
   ASSERT_TRUE(r.value("ok", false)) << r.dump();
   EXPECT_EQ(r["result"]["file"], bag);
   // status shows the recording while it runs.
@@ -70,11 +76,8 @@ TEST_F(DaemonTest, RecordStartAndStopOverTheSocketWriteTheSearchIntoThePassedDes
 TEST_F(DaemonTest, SigtermDuringARecordingClosesTheBagAndExitsZero) {
   start();
   const std::string bag = dir_.file("cut.bag");
-  const int fd = ::open(bag.c_str(), O_WRONLY | O_CREAT, 0644);
-  ASSERT_GE(fd, 0);
   Client c = connect();
-  json r = c.requestWithFd(req("record", {{"action", "start"}, {"file", bag}}), fd);
-  ::close(fd);
+  json r = recordInto(c, bag);
   ASSERT_TRUE(r.value("ok", false)) << r.dump();
   r = c.request(req("search", {{"sample", kBox}, {"count", 4}}), scaled(Ms(20000)));
   ASSERT_TRUE(r.value("ok", false)) << r.dump();
