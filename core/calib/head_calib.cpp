@@ -1,5 +1,6 @@
 #include "calib/head_calib.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -133,8 +134,9 @@ VectorXd initialParameters(const Problem& pb) {
   return p;
 }
 
-// Levenberg-Marquardt with Marquardt's diagonal scaling; returns the iterations run.
-int minimise(const Problem& pb, VectorXd& p, int max_iterations, Eigen::MatrixXd& jtj_out) {
+// Levenberg-Marquardt with Marquardt's diagonal scaling; returns the iterations run. jtj_out, when
+// given, gets J^T J at the optimum.
+int minimise(const Problem& pb, VectorXd& p, int max_iterations, Eigen::MatrixXd* jtj_out) {
   VectorXd r = pb.residuals(p);
   double cost = r.squaredNorm();
   double lambda = 1e-3;
@@ -166,9 +168,67 @@ int minimise(const Problem& pb, VectorXd& p, int max_iterations, Eigen::MatrixXd
     }
     if (!improved) break;
   }
-  const Eigen::MatrixXd j = pb.jacobian(p, r);
-  jtj_out = j.transpose() * j;
+  if (jtj_out) {
+    const Eigen::MatrixXd j = pb.jacobian(p, r);
+    *jtj_out = j.transpose() * j;
+  }
   return it;
+}
+
+// The values a HeadSd describes, in its units: origin 3, offset 3, zero pan and tilt, hfov.
+using Reported = Eigen::Matrix<double, 9, 1>;
+
+Reported reported(const Problem& pb, const VectorXd& p) {
+  const geometry::PanTiltKinematics k = pb.chain(p);
+  Reported v;
+  v << k.base_in_head.translation(), k.camera_offset, k.zero.pan_deg, k.zero.tilt_deg, k.telephoto.horizontalFovDeg();
+  return v;
+}
+
+HeadSd toSd(const Reported& v) {
+  HeadSd sd;
+  sd.origin_m = v.segment<3>(0);
+  sd.offset_m = v.segment<3>(3);
+  sd.zero_pan_deg = v[6];
+  sd.zero_tilt_deg = v[7];
+  sd.tele_hfov_deg = v[8];
+  return sd;
+}
+
+// At least 2 stations and 6 telephoto views, of at least 2 stations.
+bool enoughObservations(const std::vector<BoardStation>& stations, const std::vector<TeleView>& views) {
+  std::vector<bool> seen(stations.size(), false);
+  for (const auto& v : views) seen[static_cast<std::size_t>(v.station)] = true;
+  return stations.size() >= 2 && views.size() >= 6 && std::count(seen.begin(), seen.end(), true) >= 2;
+}
+
+// Leave-one-board-out: each board with telephoto views left out in turn, with its views, and the
+// rest refitted from the full optimum p without that board's pose. Empty when fewer than 3 boards
+// have views or a refit would lack the observations calibrateHead needs.
+std::vector<Reported> jackknife(const Problem& pb, const VectorXd& p, int max_iterations) {
+  std::vector<int> views_of(pb.stations.size(), 0);
+  for (const auto& v : pb.views) ++views_of[static_cast<std::size_t>(v.station)];
+  if (std::count_if(views_of.begin(), views_of.end(), [](int n) { return n > 0; }) < 3) return {};
+  std::vector<Reported> out;
+  for (int s = 0; s < static_cast<int>(pb.stations.size()); ++s) {
+    if (views_of[static_cast<std::size_t>(s)] == 0) continue;  // it informs no chain value
+    std::vector<BoardStation> stations = pb.stations;
+    stations.erase(stations.begin() + s);
+    std::vector<TeleView> views;
+    for (TeleView v : pb.views) {
+      if (v.station == s) continue;
+      if (v.station > s) --v.station;
+      views.push_back(std::move(v));
+    }
+    if (!enoughObservations(stations, views)) return {};
+    const Problem sub{pb.board, pb.wide, pb.initial, stations, views, pb.fit_focal, pb.points};
+    const int at = kChain + 6 * s, rest = static_cast<int>(p.size()) - at - 6;
+    VectorXd q(p.size() - 6);
+    q << p.head(at), p.tail(rest);
+    minimise(sub, q, max_iterations, nullptr);
+    out.push_back(reported(sub, q));
+  }
+  return out;
 }
 
 double rmsOf(const VectorXd& r, int from, int to) {
@@ -197,18 +257,13 @@ HeadCalibResult calibrateHead(const BoardSpec& board, const geometry::StereoRig&
                               const geometry::PanTiltKinematics& initial, const std::vector<BoardStation>& stations,
                               const std::vector<TeleView>& views, const HeadCalibOptions& options) {
   const std::size_t n = static_cast<std::size_t>(board.inner.area());
-  std::vector<bool> seen(stations.size(), false);
   for (const auto& s : stations)
     if (s.left.size() != n || (!s.right.empty() && s.right.size() != n))
       throw std::invalid_argument("a station's wide corners are not the whole board");
-  for (const auto& v : views) {
+  for (const auto& v : views)
     if (v.station < 0 || static_cast<std::size_t>(v.station) >= stations.size() || v.corners.size() != n)
       throw std::invalid_argument("a telephoto view names no station or lacks corners");
-    seen[static_cast<std::size_t>(v.station)] = true;
-  }
-  int stations_seen = 0;
-  for (bool b : seen) stations_seen += b ? 1 : 0;
-  if (stations.size() < 2 || views.size() < 6 || stations_seen < 2)
+  if (!enoughObservations(stations, views))
     throw std::invalid_argument(
         "head calibration needs at least 2 board stations and 6 telephoto views of 2 of them (" +
         std::to_string(stations.size()) + " stations, " + std::to_string(views.size()) + " views)");
@@ -217,7 +272,7 @@ HeadCalibResult calibrateHead(const BoardSpec& board, const geometry::StereoRig&
   VectorXd p = initialParameters(pb);
   Eigen::MatrixXd jtj;
   HeadCalibResult res;
-  res.iterations = minimise(pb, p, options.max_iterations, jtj);
+  res.iterations = minimise(pb, p, options.max_iterations, &jtj);
   res.kinematics = pb.chain(p);
   for (std::size_t s = 0; s < stations.size(); ++s) res.boards_in_head.push_back(pb.boardPose(p, s));
   const VectorXd r = pb.residuals(p);
@@ -242,13 +297,27 @@ HeadCalibResult calibrateHead(const BoardSpec& board, const geometry::StereoRig&
   if (!options.fit_tele_focal) jtj(kFocal, kFocal) = 1;
   const Eigen::MatrixXd cov = jtj.ldlt().solve(Eigen::MatrixXd::Identity(jtj.rows(), jtj.cols())) * var;
   auto sd = [&](int i) { return std::sqrt(std::max(0.0, cov(i, i))); };
-  res.sd_origin_m = {sd(kOrigin), sd(kOrigin + 1), sd(kOrigin + 2)};
-  res.sd_offset_m = {sd(kOffset), sd(kOffset + 1), sd(kOffset + 2)};
-  res.sd_zero_pan_deg = sd(kZeroPan) / kDeg;
-  res.sd_zero_tilt_deg = sd(kZeroTilt) / kDeg;
+  Reported cov_sd;
+  cov_sd << sd(kOrigin), sd(kOrigin + 1), sd(kOrigin + 2), sd(kOffset), sd(kOffset + 1), sd(kOffset + 2),
+      sd(kZeroPan) / kDeg, sd(kZeroTilt) / kDeg, 0;
   // hfov = 2 atan(w / 2f), f = f0 e^s: d hfov / ds = -2 u / (1 + u^2) with u = w / 2f.
   const double u = 0.5 * res.kinematics.telephoto.width / res.kinematics.telephoto.fx;
-  res.sd_tele_hfov_deg = options.fit_tele_focal ? sd(kFocal) * 2 * u / (1 + u * u) / kDeg : 0;
+  if (options.fit_tele_focal) cov_sd[8] = sd(kFocal) * 2 * u / (1 + u * u) / kDeg;
+  Reported jack_sd = Reported::Zero();
+  const std::vector<Reported> loo =
+      options.jackknife ? jackknife(pb, p, options.max_iterations) : std::vector<Reported>{};
+  if (!loo.empty()) {
+    Reported mean = Reported::Zero();
+    for (const auto& v : loo) mean += v;
+    mean /= static_cast<double>(loo.size());
+    for (const auto& v : loo) jack_sd += (v - mean).cwiseAbs2();
+    const double m = static_cast<double>(loo.size());
+    jack_sd = (jack_sd * (m - 1) / m).cwiseSqrt();
+    res.jackknife_boards = static_cast<int>(loo.size());
+  }
+  res.sd_covariance = toSd(cov_sd);
+  res.sd_jackknife = toSd(jack_sd);
+  res.sd = toSd(cov_sd.cwiseMax(jack_sd));
   return res;
 }
 

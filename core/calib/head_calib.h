@@ -32,6 +32,15 @@ struct TeleView {
 struct HeadCalibOptions {
   bool fit_tele_focal = true;  // the telephoto's focal length (head.telephoto.hfov_deg) too
   int max_iterations = 100;
+  // Refit once without each board (and its telephoto views) for the leave-one-board-out spread.
+  bool jackknife = true;
+};
+
+// One standard deviation of each fitted value: origin and offset in m, angles in degrees.
+struct HeadSd {
+  Eigen::Vector3d origin_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();
+  double zero_pan_deg = 0, zero_tilt_deg = 0, tele_hfov_deg = 0;
 };
 
 struct HeadCalibResult {
@@ -45,11 +54,15 @@ struct HeadCalibResult {
   std::vector<double> per_view_rms_px;         // per TeleView
   std::vector<double> per_station_rms_px;      // per BoardStation, its wide corners
   int iterations = 0;
-  // One standard deviation of the fitted values (from the covariance at the optimum, scaled by
-  // the residual variance): origin and offset in m, angles in degrees, hfov in degrees.
-  Eigen::Vector3d sd_origin_m = Eigen::Vector3d::Zero();
-  Eigen::Vector3d sd_offset_m = Eigen::Vector3d::Zero();
-  double sd_zero_pan_deg = 0, sd_zero_tilt_deg = 0, sd_tele_hfov_deg = 0;
+  // sd_covariance: sigma^2 (J^T J)^-1 at the optimum, which holds every corner's error
+  // independent. A board's wide corners share an error (where the detector puts a board of 5-6 px
+  // squares, its scale), so the covariance gives 0.05 mm where the fit is 0.5 mm off the truth.
+  // sd_jackknife: the leave-one-board-out spread, sqrt((n-1)/n sum (x_i - mean)^2) over the n
+  // boards with telephoto views, which holds what one board shares (zero when not computed: fewer
+  // than 3 such boards, a refit would lack views, or options.jackknife is off).
+  // sd, the figure to quote: per value the larger of the two.
+  HeadSd sd, sd_covariance, sd_jackknife;
+  int jackknife_boards = 0;  // n of sd_jackknife
 };
 
 // Fits the chain. wide: the rectified rig (its left camera's pose in the head defines the head

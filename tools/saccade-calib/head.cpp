@@ -74,10 +74,37 @@ std::vector<Corners> findBoards(const cv::Mat& bgr, const BoardSpec& board, int 
   return out;
 }
 
-// The same board in the right image: searched around where the left view's pose puts it.
-std::optional<Corners> findInRight(const cv::Mat& right_bgr, const BoardSpec& board, const Corners& left,
-                                   double disparity) {
+cv::Point2f centroid(const Corners& c) {
+  cv::Point2f m(0, 0);
+  for (const auto& p : c) m += p;
+  return m * (1.0f / static_cast<float>(c.size()));
+}
+
+// A right-image board that can be the left one's: same rows, and not right of it.
+bool matchesLeft(const Corners& right, const Corners& left) {
+  return std::abs(right.front().y - left.front().y) <= 6 && right.front().x <= left.front().x + 1;
+}
+
+// The same board in the right image, where the left view's pose puts it. First among the boards
+// found in the whole right image (right_boards, as the left ones are found): the one nearest the
+// expected place. Only when none fits, a search with everything but that place masked grey: the
+// mask's edge, two squares from the board, pulls the corners of 5-6 px squares by 0.1-0.2 px (RMS
+// 0.13-0.24 px against 0.05-0.08 px unmasked, issue 29), which biased the boards' depths.
+std::optional<Corners> findInRight(const cv::Mat& right_bgr, const std::vector<Corners>& right_boards,
+                                   const BoardSpec& board, const Corners& left, double disparity) {
+  const cv::Point2f expected = centroid(left) - cv::Point2f(static_cast<float>(disparity), 0);
   const cv::Rect bb = cv::boundingRect(left);
+  const double spacing = static_cast<double>(bb.width) / (board.inner.width - 1);
+  const Corners* best = nullptr;
+  double best_d = 2 * spacing + 4 + disparity / 4;  // as far as the masked search looks
+  for (const Corners& c : right_boards) {
+    const double d = cv::norm(centroid(c) - expected);
+    if (matchesLeft(c, left) && d < best_d) {
+      best = &c;
+      best_d = d;
+    }
+  }
+  if (best) return *best;
   const cv::Mat g = grey(right_bgr);
   // The left board's box moved by its expected disparity, grown by two squares and the
   // disparity's uncertainty (a quarter of it).
@@ -88,15 +115,9 @@ std::optional<Corners> findInRight(const cv::Mat& right_bgr, const BoardSpec& bo
   cv::Mat masked(g.size(), CV_8U, cv::Scalar(128));
   g(roi).copyTo(masked(roi));
   auto c = findSmallBoard(masked, board);
-  if (!c || !calib::regularGrid(*c, board) || !calib::orientToBoard(g, board, *c)) return std::nullopt;
-  if (std::abs(c->front().y - left.front().y) > 6 || c->front().x > left.front().x + 1) return std::nullopt;
+  if (!c || !calib::regularGrid(*c, board) || !calib::orientToBoard(g, board, *c) || !matchesLeft(*c, left))
+    return std::nullopt;
   return c;
-}
-
-cv::Point2f centroid(const Corners& c) {
-  cv::Point2f m(0, 0);
-  for (const auto& p : c) m += p;
-  return m * (1.0f / static_cast<float>(c.size()));
 }
 
 struct Station {
@@ -189,6 +210,14 @@ std::string headYaml(const calib::HeadCalibResult& r, const std::string& summary
   return y.str();
 }
 
+nlohmann::json sdJson(const calib::HeadSd& s) {
+  auto v3 = [](const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
+  return {{"origin_m", v3(s.origin_m)},
+          {"offset_m", v3(s.offset_m)},
+          {"zero_deg", {s.zero_pan_deg, s.zero_tilt_deg}},
+          {"tele_hfov_deg", s.tele_hfov_deg}};
+}
+
 nlohmann::json reportJson(const calib::HeadCalibResult& r, std::size_t boards, std::size_t views) {
   const auto& k = r.kinematics;
   auto v3 = [](const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); };
@@ -205,10 +234,27 @@ nlohmann::json reportJson(const calib::HeadCalibResult& r, std::size_t boards, s
           {"offset_m", v3(k.camera_offset)},
           {"tele_rotation_deg", v3(geometry::rotationVectorDeg(k.camera_rotation))},
           {"tele_hfov_deg", k.telephoto.horizontalFovDeg()},
-          {"sd_origin_m", v3(r.sd_origin_m)},
-          {"sd_offset_m", v3(r.sd_offset_m)},
-          {"sd_zero_deg", {r.sd_zero_pan_deg, r.sd_zero_tilt_deg}},
-          {"sd_tele_hfov_deg", r.sd_tele_hfov_deg}};
+          {"sd_origin_m", v3(r.sd.origin_m)},
+          {"sd_offset_m", v3(r.sd.offset_m)},
+          {"sd_zero_deg", {r.sd.zero_pan_deg, r.sd.zero_tilt_deg}},
+          {"sd_tele_hfov_deg", r.sd.tele_hfov_deg},
+          {"sd_covariance", sdJson(r.sd_covariance)},
+          {"sd_jackknife", sdJson(r.sd_jackknife)},
+          {"jackknife_boards", r.jackknife_boards}};
+}
+
+// One line of the values' standard deviations (the larger of the covariance's and the
+// leave-one-board-out spread), in mm and degrees.
+std::string sdLine(const calib::HeadCalibResult& r) {
+  const auto& s = r.sd;
+  char b[320];
+  std::snprintf(b, sizeof b,
+                "1 sd (larger of covariance and leave-one-board-out over %d boards): PTU origin [%.2f, %.2f, %.2f] mm, "
+                "telephoto offset [%.2f, %.2f, %.2f] mm, zero [%.3f, %.3f] deg, hfov %.4f deg",
+                r.jackknife_boards, 1e3 * s.origin_m.x(), 1e3 * s.origin_m.y(), 1e3 * s.origin_m.z(),
+                1e3 * s.offset_m.x(), 1e3 * s.offset_m.y(), 1e3 * s.offset_m.z(), s.zero_pan_deg, s.zero_tilt_deg,
+                s.tele_hfov_deg);
+  return b;
 }
 
 // --out: the boards found in the wide image and in the telephoto (one frame per board), and one
@@ -252,9 +298,10 @@ bool writePictures(const std::string& dir, const cv::Mat& wide, const BoardSpec&
 std::vector<Station> wideStations(const cv::Mat& l, const cv::Mat& r, const BoardSpec& board,
                                   const geometry::StereoRig& wide, int max_boards) {
   std::vector<Station> out;
+  const std::vector<Corners> right_boards = findBoards(r, board, max_boards);
   for (const Corners& c : findBoards(l, board, max_boards)) {
     const geometry::Pose lb = calib::boardPoseInCamera(board, wide.intrinsics, c);
-    const auto cr = findInRight(r, board, c, wide.disparityFromDepth(lb.translation().z()));
+    const auto cr = findInRight(r, right_boards, board, c, wide.disparityFromDepth(lb.translation().z()));
     if (!cr) {
       const cv::Point2f m = centroid(c);
       std::fprintf(stderr, "  board at (%.0f, %.0f) in the left image not found in the right one: skipped\n", m.x, m.y);
@@ -343,7 +390,7 @@ int runHead(const HeadArgs& a) {
   if (a.json)
     std::cout << report.dump(2) << "\n";
   else
-    std::printf("%s\n", summary);
+    std::printf("%s\n%s\n", summary, sdLine(res).c_str());
   const std::string yaml = headYaml(res, summary);
   if (a.output.empty()) {
     if (!a.json) std::cout << yaml;

@@ -171,11 +171,11 @@ TEST(HeadCalibRendered, RecoversTheChainFromTheDefaults) {
       "zero error pan %.4f tilt %.4f deg (sd %.4f %.4f); base rotation %.4f deg, camera rotation %.4f deg; "
       "hfov %.5f deg (sd %.5f)\ntelephoto pose over pan -60..60, tilt -30..40: worst %.2f mm, %.4f deg\n",
       run.stations.size(), run.views.size(), res.iterations, res.rms_wide_px, res.rms_tele_px, 1e3 * d_origin.x(),
-      1e3 * d_origin.y(), 1e3 * d_origin.z(), 1e3 * res.sd_origin_m.x(), 1e3 * res.sd_origin_m.y(),
-      1e3 * res.sd_origin_m.z(), 1e3 * d_offset.x(), 1e3 * d_offset.y(), 1e3 * d_offset.z(), 1e3 * res.sd_offset_m.x(),
-      1e3 * res.sd_offset_m.y(), 1e3 * res.sd_offset_m.z(), k.zero.pan_deg - truth.zero.pan_deg,
-      k.zero.tilt_deg - truth.zero.tilt_deg, res.sd_zero_pan_deg, res.sd_zero_tilt_deg, base_rot, cam_rot, d_hfov,
-      res.sd_tele_hfov_deg, 1e3 * worst_pos, worst_rot);
+      1e3 * d_origin.y(), 1e3 * d_origin.z(), 1e3 * res.sd.origin_m.x(), 1e3 * res.sd.origin_m.y(),
+      1e3 * res.sd.origin_m.z(), 1e3 * d_offset.x(), 1e3 * d_offset.y(), 1e3 * d_offset.z(), 1e3 * res.sd.offset_m.x(),
+      1e3 * res.sd.offset_m.y(), 1e3 * res.sd.offset_m.z(), k.zero.pan_deg - truth.zero.pan_deg,
+      k.zero.tilt_deg - truth.zero.tilt_deg, res.sd.zero_pan_deg, res.sd.zero_tilt_deg, base_rot, cam_rot, d_hfov,
+      res.sd.tele_hfov_deg, 1e3 * worst_pos, worst_rot);
   EXPECT_LT(res.rms_tele_px, 0.5);
   EXPECT_LT(res.rms_wide_px, 0.5);
   EXPECT_LT(d_origin.cwiseAbs().maxCoeff(), 0.002);
@@ -190,6 +190,23 @@ TEST(HeadCalibRendered, RecoversTheChainFromTheDefaults) {
   EXPECT_LT(std::abs(d_hfov) / truth.telephoto.horizontalFovDeg(), 0.01);
   EXPECT_LT(worst_pos, 0.003);
   EXPECT_LT(worst_rot, 0.2);
+  // Issue 29: the reported deviations cover the errors (within 3 sd). The covariance alone gives
+  // 0.06-0.37 mm here, the offset's x error of 2.4 mm being 7 of them; the leave-one-board-out
+  // spread 0.6-3.5 mm.
+  std::printf("covariance alone: origin sd %.2f %.2f %.2f mm, offset sd %.2f %.2f %.2f mm, zero sd %.4f %.4f deg\n",
+              1e3 * res.sd_covariance.origin_m.x(), 1e3 * res.sd_covariance.origin_m.y(),
+              1e3 * res.sd_covariance.origin_m.z(), 1e3 * res.sd_covariance.offset_m.x(),
+              1e3 * res.sd_covariance.offset_m.y(), 1e3 * res.sd_covariance.offset_m.z(),
+              res.sd_covariance.zero_pan_deg, res.sd_covariance.zero_tilt_deg);
+  EXPECT_EQ(res.jackknife_boards, static_cast<int>(run.stations.size()));
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LE(std::abs(d_origin[i]), 3 * res.sd.origin_m[i]) << i;
+    EXPECT_LE(std::abs(d_offset[i]), 3 * res.sd.offset_m[i]) << i;
+    EXPECT_GE(res.sd.origin_m[i], res.sd_covariance.origin_m[i]) << i;
+  }
+  EXPECT_LE(std::abs(k.zero.pan_deg - truth.zero.pan_deg), 3 * res.sd.zero_pan_deg);
+  EXPECT_LE(std::abs(k.zero.tilt_deg - truth.zero.tilt_deg), 3 * res.sd.zero_tilt_deg);
+  EXPECT_LE(std::abs(d_hfov), 3 * res.sd.tele_hfov_deg);
   // The defaults themselves are far off: what the calibration is for.
   double default_rot = 0;
   for (double pan = -60; pan <= 60; pan += 20)
