@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include <opencv2/calib3d.hpp>
@@ -29,6 +30,142 @@ std::vector<double> toVector(const cv::Mat& d, int n) {
   std::vector<double> out(d.begin<double>(), d.end<double>());
   out.resize(static_cast<std::size_t>(n), 0.0);
   return out;
+}
+
+std::string px(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3f px", v);
+  return b;
+}
+
+// Median and 1.4826 MAD (the standard deviation, for normal data) of v; v not empty.
+std::pair<double, double> robustCentre(std::vector<double> v) {
+  auto median = [](std::vector<double>& x) {
+    std::nth_element(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(x.size() / 2), x.end());
+    return x[x.size() / 2];
+  };
+  const double m = median(v);
+  for (double& x : v) x = std::abs(x - m);
+  return {m, 1.4826 * median(v)};
+}
+
+// Which pairs and corners take part: keep[v][i] for corner i of pair v, active[v] for the pair.
+struct Selection {
+  std::vector<bool> active;
+  std::vector<std::vector<bool>> keep;
+
+  std::vector<CornerPair> kept(const std::vector<CornerPair>& views) const {
+    std::vector<CornerPair> out;
+    for (std::size_t v = 0; v < views.size(); ++v) {
+      if (!active[v]) continue;
+      CornerPair p;
+      for (std::size_t i = 0; i < views[v].left.size(); ++i)
+        if (keep[v][i]) {
+          p.left.push_back(views[v].left[i]);
+          p.right.push_back(views[v].right[i]);
+        }
+      out.push_back(std::move(p));
+    }
+    return out;
+  }
+};
+
+// One calibration of the selected corners; per_view_rms_px for the active pairs, in order.
+StereoCalibResult calibrateOnce(const std::vector<CornerPair>& views, const Selection& sel, const BoardSpec& board,
+                                cv::Size image_size, const StereoCalibOptions& options) {
+  const int flags = modelFlags(options.distortion_coefficients);
+  const std::vector<cv::Point3f> points = boardPoints(board);
+  std::vector<std::vector<cv::Point3f>> object;
+  std::vector<std::vector<cv::Point2f>> left, right;
+  for (std::size_t v = 0; v < views.size(); ++v) {
+    if (!sel.active[v]) continue;
+    object.emplace_back();
+    left.emplace_back();
+    right.emplace_back();
+    for (std::size_t i = 0; i < points.size(); ++i)
+      if (sel.keep[v][i]) {
+        object.back().push_back(points[i]);
+        left.back().push_back(views[v].left[i]);
+        right.back().push_back(views[v].right[i]);
+      }
+  }
+  StereoCalibResult res;
+  StereoCalibration& c = res.calibration;
+  c.image_size = image_size;
+  cv::Mat K1, D1, K2, D2, rv, tv;
+  res.rms_left_px = cv::calibrateCamera(object, left, image_size, K1, D1, rv, tv, flags, kFine);
+  res.rms_right_px = cv::calibrateCamera(object, right, image_size, K2, D2, rv, tv, flags, kFine);
+  cv::Mat R, T, E, F, per_view;
+  res.rms_stereo_px = cv::stereoCalibrate(object, left, right, K1, D1, K2, D2, image_size, R, T, E, F, per_view,
+                                          flags | cv::CALIB_USE_INTRINSIC_GUESS, kFine);
+  c.K1 = cv::Matx33d(K1);
+  c.K2 = cv::Matx33d(K2);
+  c.D1 = toVector(D1, options.distortion_coefficients);
+  c.D2 = toVector(D2, options.distortion_coefficients);
+  c.R = cv::Matx33d(R);
+  c.T = cv::Vec3d(T.at<double>(0), T.at<double>(1), T.at<double>(2));
+  for (int i = 0; i < per_view.rows; ++i)
+    res.per_view_rms_px.push_back(std::max(per_view.at<double>(i, 0), per_view.at<double>(i, 1)));
+  rectify(c, options.alpha);
+  return res;
+}
+
+// Marks new outliers (corners, then pairs) against the calibration res of the selection sel;
+// false when there is none.
+bool markOutliers(const std::vector<CornerPair>& views, const StereoCalibResult& res, const StereoCalibOptions& o,
+                  Selection& sel, Rejection& rej) {
+  std::vector<std::vector<double>> dy(views.size());
+  std::vector<double> kept_dy;
+  for (std::size_t v = 0; v < views.size(); ++v) {
+    if (!sel.active[v]) continue;
+    const auto l = rectifyPoints(res.calibration, 0, views[v].left),
+               r = rectifyPoints(res.calibration, 1, views[v].right);
+    for (std::size_t i = 0; i < l.size(); ++i) {
+      dy[v].push_back(static_cast<double>(l[i].y) - r[i].y);
+      if (sel.keep[v][i]) kept_dy.push_back(dy[v].back());
+    }
+  }
+  const auto [median, sd] = robustCentre(kept_dy);
+  rej.dy_median_px = median;
+  rej.dy_limit_px = std::max(o.reject_k * sd, o.reject_min_px);
+  bool changed = false;
+  std::vector<std::size_t> drop;
+  std::vector<std::string> why;
+  for (std::size_t v = 0; v < views.size(); ++v) {
+    if (!sel.active[v]) continue;
+    int out = 0;
+    for (std::size_t i = 0; i < dy[v].size(); ++i) {
+      if (std::abs(dy[v][i] - median) <= rej.dy_limit_px) continue;
+      ++out;
+      if (!sel.keep[v][i]) continue;
+      sel.keep[v][i] = false;
+      rej.corners.push_back({v, static_cast<int>(i), dy[v][i]});
+      changed = true;
+    }
+    if (2 * out > static_cast<int>(dy[v].size())) {
+      drop.push_back(v);
+      why.push_back(std::to_string(out) + " of " + std::to_string(dy[v].size()) +
+                    " corners' rectified vertical disparity off the median by more than " + px(rej.dy_limit_px));
+    }
+  }
+  std::vector<std::size_t> active;
+  for (std::size_t v = 0; v < views.size(); ++v)
+    if (sel.active[v]) active.push_back(v);
+  const auto [rms_median, rms_sd] = robustCentre(res.per_view_rms_px);
+  rej.rms_limit_px = rms_median + std::max(o.reject_k * rms_sd, o.reject_min_px);
+  for (std::size_t a = 0; a < active.size(); ++a)
+    if (res.per_view_rms_px[a] > rej.rms_limit_px && std::find(drop.begin(), drop.end(), active[a]) == drop.end()) {
+      drop.push_back(active[a]);
+      why.push_back("RMS " + px(res.per_view_rms_px[a]) + ", above the pairs' limit of " + px(rej.rms_limit_px));
+    }
+  if (!drop.empty() && active.size() - drop.size() >= 3) {
+    for (std::size_t d = 0; d < drop.size(); ++d) {
+      sel.active[drop[d]] = false;
+      rej.views.push_back({drop[d], why[d]});
+    }
+    changed = true;
+  }
+  return changed;
 }
 
 }  // namespace
@@ -59,35 +196,32 @@ StereoCalibResult calibrateStereo(const std::vector<CornerPair>& views, const Bo
   if (views.size() < 3)
     throw std::invalid_argument("stereo calibration needs at least 3 pairs with the board, got " +
                                 std::to_string(views.size()));
-  const int flags = modelFlags(options.distortion_coefficients);
-  std::vector<std::vector<cv::Point3f>> object(views.size(), boardPoints(board));
-  std::vector<std::vector<cv::Point2f>> left, right;
-  for (const auto& v : views) {
-    if (v.left.size() != object[0].size() || v.right.size() != object[0].size())
+  modelFlags(options.distortion_coefficients);  // throws on a bad model before any work
+  const std::size_t n = static_cast<std::size_t>(board.inner.area());
+  for (const auto& v : views)
+    if (v.left.size() != n || v.right.size() != n)
       throw std::invalid_argument("a view lacks some of the board's corners");
-    left.push_back(v.left);
-    right.push_back(v.right);
+  Selection sel{std::vector<bool>(views.size(), true),
+                std::vector<std::vector<bool>>(views.size(), std::vector<bool>(n, true))};
+  constexpr int kMaxRounds = 5;
+  Rejection rej;
+  StereoCalibResult res = calibrateOnce(views, sel, board, image_size, options);
+  const std::vector<double> first_rms = res.per_view_rms_px;
+  while (options.reject_k > 0 && rej.rounds < kMaxRounds && markOutliers(views, res, options, sel, rej)) {
+    res = calibrateOnce(views, sel, board, image_size, options);
+    ++rej.rounds;
   }
-  StereoCalibResult res;
-  StereoCalibration& c = res.calibration;
-  c.image_size = image_size;
-  cv::Mat K1, D1, K2, D2, rv, tv;
-  res.rms_left_px = cv::calibrateCamera(object, left, image_size, K1, D1, rv, tv, flags, kFine);
-  res.rms_right_px = cv::calibrateCamera(object, right, image_size, K2, D2, rv, tv, flags, kFine);
-  cv::Mat R, T, E, F, per_view;
-  res.rms_stereo_px = cv::stereoCalibrate(object, left, right, K1, D1, K2, D2, image_size, R, T, E, F, per_view,
-                                          flags | cv::CALIB_USE_INTRINSIC_GUESS, kFine);
-  c.K1 = cv::Matx33d(K1);
-  c.K2 = cv::Matx33d(K2);
-  c.D1 = toVector(D1, options.distortion_coefficients);
-  c.D2 = toVector(D2, options.distortion_coefficients);
-  c.R = cv::Matx33d(R);
-  c.T = cv::Vec3d(T.at<double>(0), T.at<double>(1), T.at<double>(2));
-  for (int i = 0; i < per_view.rows; ++i)
-    res.per_view_rms_px.push_back(std::max(per_view.at<double>(i, 0), per_view.at<double>(i, 1)));
-  rectify(c, options.alpha);
-  res.epipolar = epipolarError(c, views);
-  res.rectified = verticalDisparity(c, views);
+  // The corners of pairs left out whole are not listed one by one.
+  std::erase_if(rej.corners, [&](const RejectedCorner& c) { return !sel.active[c.view]; });
+  std::vector<double> per_view;
+  for (std::size_t v = 0, a = 0; v < views.size(); ++v)
+    per_view.push_back(sel.active[v] ? res.per_view_rms_px[a++] : first_rms[v]);
+  res.per_view_rms_px = per_view;
+  const std::vector<CornerPair> kept = sel.kept(views);
+  res.epipolar = epipolarError(res.calibration, kept);
+  res.rectified = verticalDisparity(res.calibration, kept);
+  res.rectified_all = verticalDisparity(res.calibration, views);
+  res.rejected = std::move(rej);
   return res;
 }
 

@@ -25,6 +25,34 @@ struct StereoCalibOptions {
   // stereoRectify's free scaling: 0 keeps only valid pixels (zoomed in), 1 keeps every source
   // pixel (black borders).
   double alpha = 0;
+  // Outliers, left out and the rest recalibrated until none is new (at most 5 rounds): a corner
+  // whose rectified vertical disparity lies more than reject_k robust standard deviations
+  // (1.4826 MAD over every corner kept) and reject_min_px from the median (its two detections
+  // disagree, whatever the calibration); a pair whose RMS lies as far above the pairs' median, or
+  // with more than half of its corners out. At least 3 pairs stay. 0: keep everything.
+  double reject_k = 5;
+  double reject_min_px = 0.5;
+};
+
+// A corner left out of the calibration (of a pair that stays).
+struct RejectedCorner {
+  std::size_t view = 0;  // index into the views given
+  int corner = 0;        // in the board's order: row * columns + column
+  double dy_px = 0;      // its rectified y_left - y_right when it was left out
+};
+
+// A pair left out whole.
+struct RejectedView {
+  std::size_t view = 0;
+  std::string reason;
+};
+
+struct Rejection {
+  std::vector<RejectedCorner> corners;
+  std::vector<RejectedView> views;
+  double dy_median_px = 0, dy_limit_px = 0;  // corners: |dy - median| above the limit (last round)
+  double rms_limit_px = 0;                   // pairs: RMS above this (last round)
+  int rounds = 1;                            // calibrations run
 };
 
 struct EpipolarError {
@@ -39,17 +67,22 @@ struct VerticalDisparity {
 
 struct StereoCalibResult {
   StereoCalibration calibration;
-  double rms_left_px = 0;               // cv::calibrateCamera, left camera alone
-  double rms_right_px = 0;              // right camera alone
-  double rms_stereo_px = 0;             // cv::stereoCalibrate, both cameras jointly (the figure to quote)
-  std::vector<double> per_view_rms_px;  // per pair, the larger of its two images' RMS
-  EpipolarError epipolar;
-  VerticalDisparity rectified;
+  double rms_left_px = 0;    // cv::calibrateCamera, left camera alone
+  double rms_right_px = 0;   // right camera alone
+  double rms_stereo_px = 0;  // cv::stereoCalibrate, both cameras jointly (the figure to quote)
+  // Per pair given, the larger of its two images' RMS over its corners kept; for a pair left out,
+  // its RMS in the first calibration (which had it).
+  std::vector<double> per_view_rms_px;
+  EpipolarError epipolar;           // over the corners kept
+  VerticalDisparity rectified;      // over the corners kept
+  VerticalDisparity rectified_all;  // over every corner of every pair given, the outliers too
+  Rejection rejected;
 };
 
 // Calibrates each camera (cv::calibrateCamera), then both jointly (cv::stereoCalibrate refining
 // the intrinsics from there), then rectifies (cv::stereoRectify, CALIB_ZERO_DISPARITY) and
-// measures. At least 3 pairs; throws std::invalid_argument otherwise.
+// measures; leaves outliers out and recalibrates (options.reject_k). At least 3 pairs; throws
+// std::invalid_argument otherwise.
 StereoCalibResult calibrateStereo(const std::vector<CornerPair>& views, const BoardSpec& board, cv::Size image_size,
                                   const StereoCalibOptions& options = {});
 

@@ -13,6 +13,7 @@
 //   saccade-calib board --board 5x4 --square-px 100 -o board.png   (a board to print)
 // Exit codes: 0 done, 64 bad usage, 65 too few usable pairs or unreadable images, 69 a device
 // failed, 73 cannot write, 78 bad configuration.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -138,6 +139,7 @@ struct StereoArgs {
   double square = 0;
   int coefficients = 5;
   double alpha = 0;
+  double reject_k = 5;
   bool json = false;
 };
 
@@ -298,22 +300,56 @@ int runStereo(const StereoArgs& a) {
   saccade::calib::StereoCalibOptions opt;
   opt.distortion_coefficients = a.coefficients;
   opt.alpha = a.alpha;
+  opt.reject_k = a.reject_k;
   const auto res = saccade::calib::calibrateStereo(views, board, size, opt);
   const auto& c = res.calibration;
-  const auto rect_views = saccade::calib::verticalDisparity(c, views);
+  const auto& rej = res.rejected;
   for (std::size_t k = 0; k < views.size(); ++k) {
-    const auto dy = saccade::calib::verticalDisparity(c, {views[k]});
-    report["pairs"].push_back({{"left", pairs[used[k]].first},
-                               {"right", pairs[used[k]].second},
-                               {"rms_px", res.per_view_rms_px[k]},
-                               {"vertical_disparity_mean_px", dy.mean_px},
-                               {"vertical_disparity_max_px", dy.max_px}});
-    if (!a.json)
-      std::printf("  %s | %s: rms %.3f px, rectified |dy| mean %.3f max %.3f px\n", pairs[used[k]].first.c_str(),
-                  pairs[used[k]].second.c_str(), res.per_view_rms_px[k], dy.mean_px, dy.max_px);
+    const auto& [lp, rp] = pairs[used[k]];
+    const auto out = std::find_if(rej.views.begin(), rej.views.end(), [&](const auto& v) { return v.view == k; });
+    nlohmann::json corners = nlohmann::json::array();
+    CornerPair kept;
+    for (std::size_t i = 0; i < views[k].left.size(); ++i) {
+      const auto r = std::find_if(rej.corners.begin(), rej.corners.end(),
+                                  [&](const auto& rc) { return rc.view == k && rc.corner == static_cast<int>(i); });
+      if (r == rej.corners.end()) {
+        kept.left.push_back(views[k].left[i]);
+        kept.right.push_back(views[k].right[i]);
+        continue;
+      }
+      const int col = r->corner % board.inner.width, row = r->corner / board.inner.width;
+      corners.push_back({{"corner", r->corner}, {"column", col}, {"row", row}, {"dy_px", r->dy_px}});
+      if (!a.json)
+        std::printf(
+            "  %s | %s: corner %d (column %d, row %d) left out: rectified dy %.3f px, median %.3f, limit %.3f\n",
+            lp.c_str(), rp.c_str(), r->corner, col, row, r->dy_px, rej.dy_median_px, rej.dy_limit_px);
+    }
+    const auto dy = saccade::calib::verticalDisparity(c, {out == rej.views.end() ? kept : views[k]});
+    nlohmann::json entry = {{"left", lp},
+                            {"right", rp},
+                            {"rms_px", res.per_view_rms_px[k]},
+                            {"vertical_disparity_mean_px", dy.mean_px},
+                            {"vertical_disparity_max_px", dy.max_px},
+                            {"rejected", out != rej.views.end()},
+                            {"rejected_corners", corners}};
+    if (out != rej.views.end()) entry["rejected_because"] = out->reason;
+    report["pairs"].push_back(entry);
+    if (a.json) continue;
+    if (out != rej.views.end())
+      std::printf("  %s | %s: left out: %s (rms %.3f px in the first calibration)\n", lp.c_str(), rp.c_str(),
+                  out->reason.c_str(), res.per_view_rms_px[k]);
+    else
+      std::printf("  %s | %s: rms %.3f px, rectified |dy| mean %.3f max %.3f px over %zu corners\n", lp.c_str(),
+                  rp.c_str(), res.per_view_rms_px[k], dy.mean_px, dy.max_px, kept.left.size());
   }
+  const std::size_t used_pairs = views.size() - rej.views.size();
   const double hfov = saccade::calib::rectifiedHfovDeg(c);
-  report["used_pairs"] = views.size();
+  report["used_pairs"] = used_pairs;
+  report["rejected_pairs"] = rej.views.size();
+  report["rejected_corners"] = rej.corners.size();
+  report["rejection_rounds"] = rej.rounds;
+  report["rejection_dy_limit_px"] = rej.dy_limit_px;
+  report["rejection_rms_limit_px"] = rej.rms_limit_px;
   report["given_pairs"] = pairs.size();
   report["image_size"] = {size.width, size.height};
   report["rms_left_px"] = res.rms_left_px;
@@ -321,8 +357,10 @@ int runStereo(const StereoArgs& a) {
   report["rms_stereo_px"] = res.rms_stereo_px;
   report["epipolar_mean_px"] = res.epipolar.mean_px;
   report["epipolar_max_px"] = res.epipolar.max_px;
-  report["vertical_disparity_mean_px"] = rect_views.mean_px;
-  report["vertical_disparity_max_px"] = rect_views.max_px;
+  report["vertical_disparity_mean_px"] = res.rectified.mean_px;
+  report["vertical_disparity_max_px"] = res.rectified.max_px;
+  report["vertical_disparity_all_mean_px"] = res.rectified_all.mean_px;
+  report["vertical_disparity_all_max_px"] = res.rectified_all.max_px;
   report["baseline"] = c.baseline();  // in the unit of --square (metres)
   report["baseline_squares"] = c.baseline() / board.square;
   report["rectified_focal_px"] = c.rectifiedFocal();
@@ -333,14 +371,17 @@ int runStereo(const StereoArgs& a) {
       {"fx", c.K2(0, 0)}, {"fy", c.K2(1, 1)}, {"cx", c.K2(0, 2)}, {"cy", c.K2(1, 2)}, {"distortion", c.D2}};
   report["translation"] = {c.T[0], c.T[1], c.T[2]};
 
-  char summary[512];
+  char summary[640];
   std::snprintf(summary, sizeof summary,
-                "%zu of %zu pairs, %dx%d board, square %g; reprojection RMS %.3f px (left %.3f, right %.3f); "
-                "epipolar error mean %.3f max %.3f px; rectified vertical disparity mean %.3f max %.3f px; "
-                "baseline %.4g squares = %.5g m (at --square %g m); rectified f %.1f px, hfov %.2f deg",
-                views.size(), pairs.size(), board.inner.width, board.inner.height, board.square, res.rms_stereo_px,
-                res.rms_left_px, res.rms_right_px, res.epipolar.mean_px, res.epipolar.max_px, rect_views.mean_px,
-                rect_views.max_px, c.baseline() / board.square, c.baseline(), board.square, c.rectifiedFocal(), hfov);
+                "%zu of %zu pairs, %dx%d board, square %g; outliers left out: corners %zu, pairs %zu; "
+                "reprojection RMS %.3f px (left %.3f, right %.3f); epipolar error mean %.3f max %.3f px; rectified "
+                "vertical disparity mean %.3f max %.3f px (every corner: mean %.3f max %.3f); baseline %.4g squares "
+                "= %.5g m (at --square %g m); rectified f %.1f px, hfov %.2f deg",
+                used_pairs, pairs.size(), board.inner.width, board.inner.height, board.square, rej.corners.size(),
+                rej.views.size(), res.rms_stereo_px, res.rms_left_px, res.rms_right_px, res.epipolar.mean_px,
+                res.epipolar.max_px, res.rectified.mean_px, res.rectified.max_px, res.rectified_all.mean_px,
+                res.rectified_all.max_px, c.baseline() / board.square, c.baseline(), board.square, c.rectifiedFocal(),
+                hfov);
   if (a.json)
     std::cout << report.dump(2) << "\n";
   else
@@ -437,6 +478,12 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   stereo->add_option("--alpha", s.alpha, "rectification scaling: 0 valid pixels only, 1 all source pixels")
       ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  stereo
+      ->add_option("--reject", s.reject_k,
+                   "leave out corners and pairs this many robust sd (1.4826 MAD) off the median, and recalibrate; "
+                   "0 keeps all")
+      ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
   stereo->add_option("--detector", s.detector, "corner detector: sector (findChessboardCornersSB) or classic")
       ->check(CLI::IsMember({"sector", "classic"}))

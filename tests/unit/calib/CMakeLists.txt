@@ -6,7 +6,7 @@ if(TARGET saccade-calib)
     COMMAND saccade-calib stereo --list ${SACCADE_DATA_DIR}/calibration/stereo_calib.xml --square 0.025
             -o ${CMAKE_CURRENT_BINARY_DIR}/stereo.yaml)
   set_tests_properties(SaccadeCalib.StereoOnTheSamplePairs PROPERTIES LABELS unit
-    PASS_REGULAR_EXPRESSION "13 of 13 pairs, 9x6 board, square 0.025; reprojection RMS 0\\.[0-4]")
+    PASS_REGULAR_EXPRESSION "13 of 13 pairs, 9x6 board, square 0.025; outliers left out: corners [0-9]+, pairs 0; reprojection RMS 0\\.[0-4]")
   # Issue 29: the baseline in squares beside metres, so that --square 1 (a size not known) reads right.
   add_test(NAME SaccadeCalib.StereoBaselineInSquaresAndMetres
     COMMAND saccade-calib stereo --list ${SACCADE_DATA_DIR}/calibration/stereo_calib.xml --square 1

@@ -76,6 +76,9 @@ TEST(StereoCalibRendered, RecoversIntrinsicsAndRectifiesToSubHalfPixel) {
   EXPECT_LT(res.rms_stereo_px, 0.3);
   EXPECT_LT(res.rectified.mean_px, 0.5);
   EXPECT_LT(exact.max_px, 0.5) << "true corners stay on one row after rectification";
+  // Clean boards lose nothing to the outlier rejection (its 0.5 px floor).
+  EXPECT_TRUE(res.rejected.corners.empty());
+  EXPECT_TRUE(res.rejected.views.empty());
 }
 
 }  // namespace

@@ -1,6 +1,8 @@
 // Stereo calibration on the 13 real pairs of tests/data/calibration (a 9x6 chessboard, OpenCV's
 // stereo_calib sample images), and the same data through the sample's own calib3d calls and flags
 // for the comparison in docs/calibration.md.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include <gtest/gtest.h>
@@ -49,6 +51,80 @@ TEST(StereoCalibReal, ThirteenPairsGiveSubPixelRmsAndTheBaseline) {
   EXPECT_NEAR(c.baseline(), 3.3, 0.3);
   EXPECT_LT(c.T[0], 0);
   EXPECT_GT(std::abs(c.T[0]) / c.baseline(), 0.99);
+}
+
+// Issue 29: the rectified vertical disparity had mean 0.11 px and max 1.27 px. Not a pair: single
+// corners, each in the board's first or last column (next to its border), where one of the two
+// detections is off by about a pixel (pair 05's corner 8 sits 0.9 px from the left camera's model;
+// cornerSubPix moves it 1.4 px). They are left out and the rest recalibrated; no pair goes.
+TEST(StereoCalibReal, CornersWhoseTwoDetectionsDisagreeAreLeftOut) {
+  const BoardSpec board{{9, 6}, 1.0};
+  cv::Size size;
+  const auto views = realCorners(Detector::Sector, board, size);
+  ASSERT_EQ(views.size(), 13u);
+  StereoCalibOptions keep_all;
+  keep_all.reject_k = 0;
+  const auto all = calibrateStereo(views, board, size, keep_all);
+  const auto r = calibrateStereo(views, board, size);
+  std::printf("every corner kept: rms %.4f px, |dy| mean %.4f max %.4f px, baseline %.4f\n", all.rms_stereo_px,
+              all.rectified.mean_px, all.rectified.max_px, all.calibration.baseline());
+  std::printf(
+      "outliers out (%zu corners, %zu pairs, %d rounds, limit %.3f px): rms %.4f px, |dy| mean %.4f max %.4f px "
+      "(every corner: mean %.4f max %.4f), epipolar mean %.4f px, baseline %.4f\n",
+      r.rejected.corners.size(), r.rejected.views.size(), r.rejected.rounds, r.rejected.dy_limit_px, r.rms_stereo_px,
+      r.rectified.mean_px, r.rectified.max_px, r.rectified_all.mean_px, r.rectified_all.max_px, r.epipolar.mean_px,
+      r.calibration.baseline());
+  EXPECT_TRUE(all.rejected.corners.empty());
+  EXPECT_GT(all.rectified.max_px, 1.2);  // what the issue saw
+  EXPECT_TRUE(r.rejected.views.empty());
+  ASSERT_GE(r.rejected.corners.size(), 3u);
+  EXPECT_LE(r.rejected.corners.size(), 10u);  // a handful of 702, not a trim of the tail
+  for (const auto& c : r.rejected.corners) {
+    const int col = c.corner % board.inner.width;
+    EXPECT_TRUE(col == 0 || col == board.inner.width - 1) << "pair " << c.view << " corner " << c.corner;
+    EXPECT_GT(std::abs(c.dy_px), 0.5);
+  }
+  // The three pairs whose maximum passed 1 px (pairs 05, 06, 13: views 4, 5, 11) lose that corner.
+  for (std::size_t v : {4u, 5u, 11u})
+    EXPECT_TRUE(std::any_of(r.rejected.corners.begin(), r.rejected.corners.end(), [&](const RejectedCorner& c) {
+      return c.view == v;
+    })) << v;
+  EXPECT_LT(r.rectified.max_px, 0.7);
+  // The calibration itself is no worse: over every corner, the outliers included, the vertical
+  // disparity and the baseline stay where they were.
+  EXPECT_LE(r.rectified_all.mean_px, all.rectified.mean_px + 0.002);
+  EXPECT_LE(r.rms_stereo_px, all.rms_stereo_px);
+  EXPECT_NEAR(r.calibration.baseline(), all.calibration.baseline(), 0.005 * all.calibration.baseline());
+}
+
+// A pair whose right image saw the board 2 px lower (it moved between two unsynchronised
+// exposures) is left out whole, and the calibration is that of the other 12.
+TEST(StereoCalibReal, APairOffTheOthersIsLeftOutWhole) {
+  const BoardSpec board{{9, 6}, 1.0};
+  cv::Size size;
+  auto views = realCorners(Detector::Sector, board, size);
+  ASSERT_EQ(views.size(), 13u);
+  std::vector<CornerPair> twelve = views;
+  twelve.erase(twelve.begin() + 6);
+  for (auto& p : views[6].right) p.y += 2.0f;
+  StereoCalibOptions keep_all;
+  keep_all.reject_k = 0;
+  const auto all = calibrateStereo(views, board, size, keep_all);
+  const auto r = calibrateStereo(views, board, size);
+  const auto clean = calibrateStereo(twelve, board, size);
+  std::printf(
+      "moved pair kept: rms %.4f px, |dy| mean %.4f max %.4f; left out: rms %.4f, baseline %.4f (12 "
+      "pairs: %.4f)\n",
+      all.rms_stereo_px, all.rectified.mean_px, all.rectified.max_px, r.rms_stereo_px, r.calibration.baseline(),
+      clean.calibration.baseline());
+  ASSERT_EQ(r.rejected.views.size(), 1u);
+  EXPECT_EQ(r.rejected.views[0].view, 6u);
+  EXPECT_FALSE(r.rejected.views[0].reason.empty());
+  EXPECT_EQ(r.per_view_rms_px.size(), 13u);
+  EXPECT_GT(all.rectified.max_px, 1.5);
+  EXPECT_LT(r.rectified.max_px, 0.7);
+  EXPECT_NEAR(r.rms_stereo_px, clean.rms_stereo_px, 0.01);
+  EXPECT_NEAR(r.calibration.baseline(), clean.calibration.baseline(), 0.002 * clean.calibration.baseline());
 }
 
 // OpenCV's samples/cpp/stereo_calib.cpp, as calib3d calls with the sample's flags: classic corners
@@ -139,10 +215,17 @@ TEST(StereoCalibReal, ClassicDetectorAgrees) {
   const auto views = realCorners(Detector::Classic, board, size);
   ASSERT_EQ(views.size(), 13u);
   const auto r = calibrateStereo(views, board, size);
-  std::printf("real (classic corners): rms stereo %.4f px, epipolar mean %.4f px, baseline %.4f squares\n",
-              r.rms_stereo_px, r.epipolar.mean_px, r.calibration.baseline());
+  std::printf(
+      "real (classic corners): rms stereo %.4f px, epipolar mean %.4f px, baseline %.4f squares; %zu corners "
+      "and %zu pairs left out\n",
+      r.rms_stereo_px, r.epipolar.mean_px, r.calibration.baseline(), r.rejected.corners.size(),
+      r.rejected.views.size());
   EXPECT_LT(r.rms_stereo_px, 0.5);
   EXPECT_NEAR(r.calibration.baseline(), 3.3, 0.3);
+  // Pair 02's classic corners have an RMS of 1.23 px, four times the others' median: left out.
+  ASSERT_EQ(r.rejected.views.size(), 1u);
+  EXPECT_EQ(r.rejected.views[0].view, 1u);
+  EXPECT_GT(r.per_view_rms_px[1], 1.0);
 }
 
 TEST(StereoCalib, RefusesTooFewViews) {
