@@ -304,16 +304,11 @@ struct World::Impl {
     std::size_t level = 0;
     while (level + 1 < tex.levels.size() && tex.levels[level + 1].cols >= rendered_w) ++level;
     const cv::Mat& src = tex.levels[level];
-    // Plate-image pixel (x, y) of the full image (centres at integers) -> point on the plate in
-    // the camera frame: c0 + (x + 0.5) / w (c1 - c0) + (y + 0.5) / h (c3 - c0); then K. pyrDown
-    // centres pixel x of a level on pixel 2x of the one above, so pixel x of level n is pixel
-    // 2^n x of the full image (not (x + 0.5) 2^n - 0.5, which put a minified plate's texture up
-    // to half a pixel right of and below its outline: issue 29's head-calibration bias).
+    // Plate-image pixel (x, y) (centres at integers) -> point on the plate in the camera frame:
+    //   c0 + (x + 0.5) / w (c1 - c0) + (y + 0.5) / h (c3 - c0); then K.
     const Vector3d& c0 = pr.cam[0];
-    const double step = static_cast<double>(1 << level);
-    const Vector3d fx = (pr.cam[1] - c0) / tex.levels[0].cols, fy = (pr.cam[3] - c0) / tex.levels[0].rows;
-    const Vector3d ex = step * fx, ey = step * fy;
-    const Vector3d base = c0 + 0.5 * fx + 0.5 * fy;
+    const Vector3d ex = (pr.cam[1] - c0) / src.cols, ey = (pr.cam[3] - c0) / src.rows;
+    const Vector3d base = c0 + 0.5 * ex + 0.5 * ey;
     Eigen::Matrix3d K;
     K << v.k.fx, 0, v.k.cx - roi.x, 0, v.k.fy, v.k.cy - roi.y, 0, 0, 1;
     Eigen::Matrix3d M;

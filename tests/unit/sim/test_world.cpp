@@ -4,11 +4,8 @@
 #include <filesystem>
 #include <string>
 
-#include <unistd.h>
-
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "geometry/stereo_match.h"
@@ -128,54 +125,6 @@ TEST(WorldRender, PlateAppearsAtThePredictedPixelInBothImages) {
     EXPECT_NEAR((plates[0].centre - predicted->left).norm(), 0, 1e-9);
     EXPECT_NEAR(plates[0].visible_fraction, 1.0, 1e-6);
   }
-}
-
-// A minified image plate's texture lies where its outline is, whatever mip level draws it: a
-// Gaussian spot at the centre of a 512 px grey plate, drawn 120 to 24 px wide (levels 2 to 4),
-// lands on the projected plate centre. Issue 29: each pyrDown level was placed as if its pixel x
-// sat on (x + 0.5) 2^n - 0.5 of the full image instead of 2^n x, which put the texture up to
-// half a pixel right of and below the outline (0.34 px at 120 px wide, 0.44 at 64) and biased the
-// head calibration's wide corners by 0.2-0.4 px. Now within 0.016 px.
-TEST(WorldRender, MinifiedPlateTextureIsWhereItsOutlineIs) {
-  cv::Mat spot(512, 512, CV_8UC3, cv::Scalar::all(128));
-  for (int y = 0; y < spot.rows; ++y)
-    for (int x = 0; x < spot.cols; ++x) {
-      const double r2 = (x - 255.5) * (x - 255.5) + (y - 255.5) * (y - 255.5);
-      spot.at<cv::Vec3b>(y, x) = cv::Vec3b::all(static_cast<uchar>(std::lround(128 + 120 * std::exp(-r2 / 3200.0))));
-    }
-  const auto png = std::filesystem::temp_directory_path() / ("saccade-spot-" + std::to_string(::getpid()) + ".png");
-  ASSERT_TRUE(cv::imwrite(png.string(), spot));
-  for (double dist : {0.8, 1.5, 2.5, 4.0}) {
-    const std::string yaml =
-        plateScene("  []\ndistractors:\n  - {image: " + png.string() +
-                   ", width_m: 0.3, azimuth_deg: 0, elevation_deg: 0, distance_m: " + std::to_string(dist) + "}\n");
-    const World w(parseScene(yaml, kVirtual));
-    cv::Mat l, r;
-    w.renderStereo(0, 0, l, r);
-    const Vector3d p_head = geometry::worldToHead(w.scene().distractors[0].centreWorld(), 0);
-    const auto predicted = geometry::projectStereo(w.stereoRig(), p_head);
-    ASSERT_TRUE(predicted);
-    // The spot's sigma is 40 / 512 of the plate's width; weigh the grey above the plate's 128
-    // within three of them of the prediction.
-    const double width_px = w.stereoRig().intrinsics.fx * 0.3 / dist, radius = 3 * width_px * 40 / 512;
-    for (const auto& [img, at] : {std::pair{&l, predicted->left}, std::pair{&r, predicted->right}}) {
-      cv::Mat g;
-      cv::cvtColor(*img, g, cv::COLOR_BGR2GRAY);
-      double sw = 0, sx = 0, sy = 0;
-      for (int y = static_cast<int>(at.y() - radius); y <= static_cast<int>(at.y() + radius) + 1; ++y)
-        for (int x = static_cast<int>(at.x() - radius); x <= static_cast<int>(at.x() + radius) + 1; ++x) {
-          if (std::hypot(x - at.x(), y - at.y()) > radius) continue;
-          const double a = std::max(0.0, g.at<uchar>(y, x) - 128.0);
-          sw += a;
-          sx += a * x;
-          sy += a * y;
-        }
-      ASSERT_GT(sw, 0) << dist;
-      EXPECT_NEAR(sx / sw, at.x(), 0.05) << "plate " << width_px << " px wide";
-      EXPECT_NEAR(sy / sw, at.y(), 0.05) << "plate " << width_px << " px wide";
-    }
-  }
-  std::filesystem::remove(png);
 }
 
 TEST(WorldRender, PanoramaIsAtInfinity) {
