@@ -56,7 +56,8 @@ struct HeadCalibResult {
   int iterations = 0;
   // sd_covariance: sigma^2 (J^T J)^-1 at the optimum, which holds every corner's error
   // independent. A board's wide corners share an error (where the detector puts a board of 5-6 px
-  // squares, its scale), so the covariance gives 0.05 mm where the fit is 0.5 mm off the truth.
+  // squares, its scale), so on the simulated test scene the covariance gives 0.1 mm where the fit
+  // is up to 2.9 mm off the truth (docs/calibration.md).
   // sd_jackknife: the leave-one-board-out spread, sqrt((n-1)/n sum (x_i - mean)^2) over the n
   // boards with telephoto views, which holds what one board shares (zero when not computed: fewer
   // than 3 such boards, a refit would lack views, or options.jackknife is off).
