@@ -72,8 +72,11 @@ TEST(SaccadeCalibHead, RecoversTheSimulatedHead) {
               1e3 * (get(r, "offset_m", 0) - t.camera_offset.x()), 1e3 * (get(r, "offset_m", 1) - t.camera_offset.y()),
               1e3 * (get(r, "offset_m", 2) - t.camera_offset.z()), get(r, "zero_deg", 0) - t.zero.pan_deg,
               get(r, "zero_deg", 1) - t.zero.tilt_deg);
-  // Translations within 4 mm (measured: 2.7 mm at most), angles within 0.15 degrees (measured
-  // 0.07), the field of view within 0.5 % (measured 0.003 %): docs/calibration.md.
+  // Translations within 4 mm (measured: 2.9 mm at most), angles within 0.15 degrees (measured
+  // 0.075), the field of view within 0.5 % (measured 0.006 %): docs/calibration.md. Most of the
+  // error is the simulated world's: it draws a minified plate's texture up to half a pixel off its
+  // outline (0.34 px at 120 px wide), known and not fixed here (issue 29); with that fixed the
+  // errors were 0.54 mm and 0.012 deg at most.
   for (int i = 0; i < 3; ++i) {
     EXPECT_NEAR(get(r, "origin_m", i), t.base_in_head.translation()[i], 0.004) << i;
     EXPECT_NEAR(get(r, "offset_m", i), t.camera_offset[i], 0.004) << i;
@@ -90,6 +93,43 @@ TEST(SaccadeCalibHead, RecoversTheSimulatedHead) {
             0.15);
   EXPECT_NEAR(r.at("tele_hfov_deg").get<double>(), t.telephoto.horizontalFovDeg(),
               0.005 * t.telephoto.horizontalFovDeg());
+}
+
+// Issue 29: the standard deviations the tool reports cover its error against the world's truth
+// (within 3 sd, each value). The covariance alone, which holds every corner's error independent,
+// gives 0.02-0.10 mm for errors of 0.1-2.9 mm; the leave-one-board-out spread holds what a board's
+// corners share (measured: every error within 2.1 sd of it).
+TEST(SaccadeCalibHead, TheReportedDeviationsCoverTheErrorAgainstTheTruth) {
+  const auto& c = calibrated();
+  ASSERT_TRUE(c.report.is_object());
+  const sim::Scene scene = sim::loadScene(kScenes + "head-off.yaml");
+  const geometry::PanTiltKinematics& t = scene.head.ptu;
+  const auto& r = c.report;
+  EXPECT_EQ(r.at("jackknife_boards").get<int>(), r.at("boards").get<int>());
+  auto covers = [&](const char* name, double error, double sd) {
+    std::printf("%s: error %.4g, sd %.4g (%.2f sd)\n", name, error, sd, std::abs(error) / sd);
+    EXPECT_GT(sd, 0) << name;
+    EXPECT_LE(std::abs(error), 3 * sd) << name;
+  };
+  const char* axes[] = {"x", "y", "z"};
+  for (int i = 0; i < 3; ++i) {
+    covers((std::string("origin ") + axes[i]).c_str(), get(r, "origin_m", i) - t.base_in_head.translation()[i],
+           get(r, "sd_origin_m", i));
+    covers((std::string("offset ") + axes[i]).c_str(), get(r, "offset_m", i) - t.camera_offset[i],
+           get(r, "sd_offset_m", i));
+  }
+  covers("zero pan", get(r, "zero_deg", 0) - t.zero.pan_deg, get(r, "sd_zero_deg", 0));
+  covers("zero tilt", get(r, "zero_deg", 1) - t.zero.tilt_deg, get(r, "sd_zero_deg", 1));
+  covers("hfov", r.at("tele_hfov_deg").get<double>() - t.telephoto.horizontalFovDeg(),
+         r.at("sd_tele_hfov_deg").get<double>());
+  // Not inflated past use: below half the tolerance RecoversTheSimulatedHead holds each value to,
+  // 2 mm and 0.075 degrees (measured 1.44 mm and 0.032 deg at most).
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LT(get(r, "sd_origin_m", i), 0.002) << i;
+    EXPECT_LT(get(r, "sd_offset_m", i), 0.002) << i;
+  }
+  EXPECT_LT(get(r, "sd_zero_deg", 0), 0.075);
+  EXPECT_LT(get(r, "sd_zero_deg", 1), 0.075);
 }
 
 // A configuration on the same world that aims with the given head: block.
@@ -157,6 +197,8 @@ TEST(SaccadeCalibHead, ASearchAfterCalibrationFindsWhatTheTrueHeadFinds) {
   const double default_px = cv::norm(centreOf(defaults) - centreOf(truth));
   std::printf("verified target centre from the true head's: calibrated %.1f px, defaults %.1f px (f = %.0f px)\n",
               calib_px, default_px, geometry::PanTiltKinematics{}.telephoto.fx);
+  // Measured 9.0 px (7.9 px with the masked right-image search before issue 29; 0.3 px with the
+  // world's minified-plate offset fixed as well, which is not in this change).
   EXPECT_LT(calib_px, 15);
   EXPECT_GT(default_px, 100);
 }
