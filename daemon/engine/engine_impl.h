@@ -242,8 +242,8 @@ class Engine final : public SearchEngine {
   Counters& counters_;
   FaultInjector faults_;
   std::array<std::uint64_t, kNumFaultKinds> injected_before_{};  // faults_.injected() at search start
-  FaultReporter reporter_{counters_};  // controller thread
-  RecoveryPolicy recovery_;            // controller thread
+  FaultReporter reporter_{counters_};                            // controller thread
+  RecoveryPolicy recovery_;                                      // controller thread
   EngineSink sink_;
   Devices dev_;
   std::string scene_sample_;

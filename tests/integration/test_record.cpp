@@ -87,8 +87,10 @@ TEST_F(DaemonTest, SigtermDuringARecordingClosesTheBagAndExitsZero) {
   EXPECT_TRUE(isBag(bag)) << daemon_->log();
   // Closed: indexed, so that an independent reader opens it (an unclosed bag raises
   // ROSBagUnindexedException), with the frames recorded before the signal.
-  auto [code, out] = shell("/usr/bin/python3 -c 'import rosbag, sys; b = rosbag.Bag(sys.argv[1]); "
-                           "print(b.get_message_count())' " + bag);
+  auto [code, out] = shell(
+      "/usr/bin/python3 -c 'import rosbag, sys; b = rosbag.Bag(sys.argv[1]); "
+      "print(b.get_message_count())' " +
+      bag);
   ASSERT_EQ(code, 0) << out;
   EXPECT_GT(std::stoi(out), 10) << out;
 }

@@ -163,7 +163,8 @@ const Registrar perf_pipeline{
            ->check(CLI::Range(1.0, 1000.0));
        sub.add_option("--workers", o->workers, "saliency workers (default: threads.saliency_workers)")
            ->check(CLI::Range(0, 16));
-       sub.add_flag("--realtime", o->realtime, "threads.realtime: SCHED_FIFO with the priorities of daemon/runtime/threads.h");
+       sub.add_flag("--realtime", o->realtime,
+                    "threads.realtime: SCHED_FIFO with the priorities of daemon/runtime/threads.h");
        sub.add_option("--rectification", o->rectification,
                       "rectify every pair with this camera.rectification (saccade-calib stereo's -o file)");
        sub.add_flag("--json", o->json, "print one JSON object");
