@@ -127,8 +127,8 @@ void ThreadGroup::finish(Worker& w) {
   MutexLock lock(mutex_);
   for (auto it = workers_.begin(); it != workers_.end(); ++it) {
     if (it->get() == &w) {
-      finished_.push_back(std::move(*it));
-      workers_.erase(it);
+      if (joining_) finished_.push_back(std::move(*it));
+      workers_.erase(it);  // frees w when no join() holds it
       return;
     }
   }
@@ -139,6 +139,7 @@ void ThreadGroup::join() {
   std::vector<Worker*> started;
   {
     MutexLock lock(mutex_);
+    joining_ = true;
     for (const auto& w : workers_) started.push_back(w.get());
   }
   for (auto it = started.rbegin(); it != started.rend(); ++it) joinOne(**it);

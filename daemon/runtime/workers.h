@@ -77,7 +77,7 @@ class ThreadGroup {
   // Starts fn on a new thread named name (a name of threads.h, or saliency-N). fn must call
   // w.beat() at least every heartbeat timeout (plus the table's max_silence_s) and return soon
   // after w.stopping() turns true. Throws std::system_error when no thread can be had (TasksMax).
-  // The Worker stays valid for the group's life.
+  // The Worker stays valid until finish() (or the end of the group).
   Worker& start(const std::string& name, int priority, std::function<void(Worker& w)> fn);
   // A thread started for one task (threads.h: recorder, pictures, sample-prep): waits until fn
   // has returned, joins it and drops it from the list (stale(), names(), ages()). fn must be
@@ -100,8 +100,10 @@ class ThreadGroup {
   // first threads already run and may call ages() (TSan found the unguarded push_back).
   mutable saccade::Mutex mutex_;
   std::vector<std::unique_ptr<Worker>> workers_ SACCADE_GUARDED_BY(mutex_);
-  // Finished workers, kept so that a Worker& never dangles (a join() in progress holds pointers).
+  // Finished workers are freed at once, except once join() has begun (it holds pointers to them):
+  // then they are kept here until the group goes, so that a daemon running for years holds none.
   std::vector<std::unique_ptr<Worker>> finished_ SACCADE_GUARDED_BY(mutex_);
+  bool joining_ SACCADE_GUARDED_BY(mutex_) = false;
   SteadyClock::time_point started_ = SteadyClock::now();
   // Waits for w's fn to return and joins its thread if this caller took it.
   void joinOne(Worker& w);
