@@ -1,9 +1,12 @@
 include(GoogleTest)
 find_package(GTest REQUIRED)
 
-# saccade_add_test(NAME SOURCES... LIBS ...): one gtest executable, registered with CTest.
+# saccade_add_test(NAME SOURCES... LIBS ... [COST SECONDS]): one gtest executable, registered with
+# CTest. COST: about how long each of its tests takes (seconds, release build); CTest starts the
+# costly tests first, and on a fresh machine (no Testing/Temporary/CTestCostData.txt yet) only
+# this tells it that a few long tests should not be left to the end of the suite, one core idle.
 function(saccade_add_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "" "COST" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main GTest::gmock)
   target_compile_definitions(${name} PRIVATE
@@ -13,7 +16,10 @@ function(saccade_add_test name)
   if(NOT T_LABELS)
     set(T_LABELS unit)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}" SKIP_RETURN_CODE 77)
+  if(NOT T_COST)
+    set(T_COST 0)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}" SKIP_RETURN_CODE 77 COST ${T_COST})
 endfunction()
 
 # Each module owns tests/unit/<module>/CMakeLists.txt (and integration/, fuzz/ likewise).
@@ -45,5 +51,5 @@ add_test(NAME layering_core_and_drivers_include_nothing_from_daemon
 if(NOT SACCADE_SANITIZE)
   add_test(NAME thread_safety_analysis
     COMMAND python3 ${PROJECT_SOURCE_DIR}/tools/check-thread-safety ${CMAKE_BINARY_DIR} --jobs 2)
-  set_tests_properties(thread_safety_analysis PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+  set_tests_properties(thread_safety_analysis PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 COST 150)
 endif()

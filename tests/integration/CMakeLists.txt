@@ -11,7 +11,7 @@ add_dependencies(test_daemon_integration saccaded saccadectl)
 add_test(NAME hostile_clients_suite
   COMMAND python3 ${PROJECT_SOURCE_DIR}/tools/hostile_ci.py --bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
     --source ${PROJECT_SOURCE_DIR} --seconds 8)
-set_tests_properties(hostile_clients_suite PROPERTIES LABELS integration TIMEOUT 300)
+set_tests_properties(hostile_clients_suite PROPERTIES LABELS integration TIMEOUT 300 COST 17)
 
 add_test(NAME systemd_units_verify_and_security
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/verify_units.sh ${PROJECT_SOURCE_DIR} ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
@@ -29,7 +29,8 @@ add_dependencies(test_faults_integration saccaded)
 saccade_add_test(test_hardware_integration
   SOURCES test_hardware.cpp test_robot_path.cpp daemon_harness.cpp
   LIBS nlohmann_json::nlohmann_json Threads::Threads
-  LABELS integration)
+  LABELS integration
+  COST 8)
 add_dependencies(test_hardware_integration saccaded saccadectl saccade-ptu-sim)
 
 # The search targets of issue 6 through the real saccade-bench (virtual clock).
@@ -37,7 +38,8 @@ if(TARGET saccade-bench AND TARGET saccade_search AND TARGET saccade_sim)
   saccade_add_test(test_search_quality
     SOURCES test_search_quality.cpp test_engine_parity.cpp daemon_harness.cpp
     LIBS nlohmann_json::nlohmann_json Threads::Threads
-    LABELS integration)
+    LABELS integration
+    COST 20)
   add_dependencies(test_search_quality saccade-bench saccaded saccadectl)
   # Recording and replay (docs/recording.md): a simulated search recorded, replayed to the same
   # fixation log, and read by python3-rosbag.
@@ -54,7 +56,7 @@ if(TARGET saccade-bench AND TARGET saccade_search AND TARGET saccade_sim)
   add_test(NAME recording_replay_names_what_is_missing
     COMMAND ${_rec} gap ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${PROJECT_SOURCE_DIR} ${_rec_out})
   add_test(NAME recording_clean COMMAND ${_rec} clean ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${PROJECT_SOURCE_DIR} ${_rec_out})
-  set_tests_properties(recording_make PROPERTIES FIXTURES_SETUP recording LABELS integration)
+  set_tests_properties(recording_make PROPERTIES FIXTURES_SETUP recording LABELS integration COST 15)
   set_tests_properties(recording_clean PROPERTIES FIXTURES_CLEANUP recording LABELS integration)
   set_tests_properties(recording_replay_round_trip recording_read_by_python_rosbag recording_replay_names_what_is_missing
     PROPERTIES FIXTURES_REQUIRED recording LABELS integration)
@@ -73,7 +75,7 @@ if(TARGET saccade-foxglove AND TARGET saccade_search)
   add_test(NAME live_view_foxglove
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/live_view.py ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}
       ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/live_view)
-  set_tests_properties(live_view_foxglove PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400 LABELS integration)
+  set_tests_properties(live_view_foxglove PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400 LABELS integration COST 30)
 endif()
 
 # Issue 29, point 6: `saccaded --check-config` on a simulated configuration prints its verdict on
