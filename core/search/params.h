@@ -5,6 +5,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "attention/params.h"
 
@@ -26,8 +27,12 @@ struct CoverageParams {
 };
 
 // Which passes the first visit of each view (the lap) runs; the rest wait for the return.
-enum class LapPasses { Evidence, Cues, All };
+enum class LapPasses { Evidence, Votes, Cues, All };
 const char* toString(LapPasses l);
+// The configuration's names ("evidence", "votes", "cues", "all"), in that order; the name's
+// value, or nullopt.
+const std::vector<std::string>& lapNames();
+std::optional<LapPasses> lapFromString(const std::string& name);
 
 // Everything the machine needs besides the events. Filled from the daemon configuration or the
 // bench; validate() names the first bad field.
@@ -81,9 +86,10 @@ struct SearchParams {
   // One lap (docs/model.md, "One lap"): every view is visited once, and there all the lap's
   // passes run before the base turns; the passes left out of the lap wait for one planned return,
   // made only while targets are missing. Evidence: the lap fixates what the sample's votes point
-  // at, the return the weak votes, the cues and the plain candidates (every band). Cues: the lap
-  // also takes the weak votes and the cues. All: every pass in the lap, no return.
-  LapPasses lap = LapPasses::Evidence;
+  // at, the returns the weak votes, the cues and the plain candidates (every band). Votes: the lap
+  // also takes the weak votes. Cues: the lap also takes the weak votes and the cues. All: every
+  // pass in the lap, no return.
+  LapPasses lap = LapPasses::Votes;
   // A near miss (a consistent outline short of min_inliers) gets a second look: the telephoto
   // re-centred on the outline and the frame verified with affine simulation.
   bool second_look = true;

@@ -84,12 +84,26 @@ const char* toString(LapPasses l) {
   switch (l) {
     case LapPasses::Evidence:
       return "evidence";
+    case LapPasses::Votes:
+      return "votes";
     case LapPasses::Cues:
       return "cues";
     case LapPasses::All:
       return "all";
   }
   return "?";
+}
+
+const std::vector<std::string>& lapNames() {
+  static const std::vector<std::string> names = {"evidence", "votes", "cues", "all"};
+  return names;
+}
+
+std::optional<LapPasses> lapFromString(const std::string& name) {
+  for (LapPasses l : {LapPasses::Evidence, LapPasses::Votes, LapPasses::Cues, LapPasses::All}) {
+    if (name == toString(l)) return l;
+  }
+  return std::nullopt;
 }
 
 const char* toString(Device d) {
@@ -187,6 +201,9 @@ void SearchMachine::Impl::start(const SearchRequest& req, std::vector<Action>& o
       if (params.lap == LapPasses::Cues) {
         visits.push_back({Pass::Evidence, Pass::WeakEvidence});
         if (useCues()) visits.back().push_back(Pass::Cues);
+      } else if (params.lap == LapPasses::Votes) {
+        visits.push_back({Pass::Evidence, Pass::WeakEvidence});
+        if (useCues()) visits.push_back({Pass::Cues});
       } else {
         visits.push_back({Pass::Evidence});
         visits.push_back({Pass::WeakEvidence});

@@ -116,16 +116,14 @@ Key lap() {
   Key k = base("search.lap", Type::Choice, kLive,
                "one lap: each view is visited once and the lap's passes run there before the base turns; each other "
                "pass is one planned, least-turn return to the views with something left for it, made only while "
-               "targets are missing. evidence: the lap fixates what the sample's votes point at; cues: the lap also "
-               "takes the weak votes and the cues; all: every pass but the coverage in the lap (docs/model.md, "
+               "targets are missing. evidence: the lap fixates what the sample's votes point at; votes: the lap also "
+               "takes the weak votes; cues: the lap also takes the weak votes and the cues; all: every pass but the "
+               "coverage in the lap (docs/model.md, "
                "\"One lap\"; `saccade-bench --lap`)");
-  k.choices = {"evidence", "cues", "all"};
+  k.choices = search::lapNames();
   k.get = [](const Config& c) { return json(search::toString(c.search.params.lap)); };
   k.set = [](Config& c, const json& v) {
-    const std::string lap = v.get<std::string>();
-    c.search.params.lap = lap == "all"    ? search::LapPasses::All
-                          : lap == "cues" ? search::LapPasses::Cues
-                                          : search::LapPasses::Evidence;
+    if (auto lap = search::lapFromString(v.get<std::string>())) c.search.params.lap = *lap;
   };
   return k;
 }

@@ -65,7 +65,7 @@ void addCommon(CLI::App& sub, CommonOptions& o) {
   sub.add_option("--max-time-s", o.max_time_s, "robot-time budget, modelled s (search.max_time_s; 0: none)")
       ->check(CLI::Range(0.0, 1e6));
   sub.add_option("--lap", o.lap, "search.lap: the passes of the first visit of each view (docs/model.md, \"One lap\")")
-      ->check(CLI::IsMember({"evidence", "cues", "all"}));
+      ->check(CLI::IsMember(search::lapNames()));
   sub.add_flag("--no-second-look", o.no_second_look, "search.second_look false: a near miss is a miss");
   sub.add_option("--threads", o.threads, "OpenCV threads for the verifier")->check(CLI::Range(1, 64));
   sub.add_option("--kalman-p0", o.kalman_p0, "initial Kalman covariance for every group (default: configured)");
@@ -109,11 +109,7 @@ RunOptions makeOptions(const CommonOptions& c, Strategy s, const std::string& ou
   cfg.verify.params.early_negative_matches = c.early_negative;
   if (c.max_fixations > 0) cfg.search.params.max_fixations = c.max_fixations;
   if (c.max_time_s >= 0) cfg.search.params.max_time_s = c.max_time_s;
-  if (!c.lap.empty()) {
-    cfg.search.params.lap = c.lap == "all"    ? search::LapPasses::All
-                            : c.lap == "cues" ? search::LapPasses::Cues
-                                              : search::LapPasses::Evidence;
-  }
+  if (auto lap = search::lapFromString(c.lap)) cfg.search.params.lap = *lap;
   if (c.no_second_look) cfg.search.params.second_look = false;
   cfg.search.params.contrast_contributions = c.contrast_contributions;
   cfg.search.params.sample_evidence = !c.no_evidence;

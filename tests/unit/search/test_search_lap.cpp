@@ -106,12 +106,14 @@ TEST(SearchLap, EachViewIsVisitedOnceWithAllItsPassesBeforeTheBaseTurns) {
   EXPECT_TRUE(seen_candidates);
 }
 
-TEST(SearchLap, TheDefaultReturnsAreEachOneVisitOfAViewOnTheLeastTurningRoute) {
-  // The default lap fixates what the votes point at. While targets are missing, returns visit the
+TEST(SearchLap, TheEvidenceLapsReturnsAreEachOneVisitOfAViewOnTheLeastTurningRoute) {
+  // search.lap: evidence fixates what the strong votes point at. While targets are missing, returns visit the
   // views with weak votes left, then those with cues left (strongest first, the head's view
   // first), then every view for the plain candidates (the way that turns least): each view once a
   // return, and no return begins with a turn.
-  Harness h;
+  SearchParams p = params();
+  p.lap = LapPasses::Evidence;
+  Harness h{SearchMachine(p, geometry::StereoRig{}, geometry::PanTiltKinematics{})};
   MapsReady m = withEvidence(makeMaps(0), {3, 1});  // square 3: 12 votes, square 1: 9
   m.evidence.setTo(1.5, m.evidence == 9);           // square 1 is weak now
   m.appearance = cv::Mat::zeros(m.maps->saliency.size(), CV_32F);
@@ -143,6 +145,57 @@ TEST(SearchLap, TheDefaultReturnsAreEachOneVisitOfAViewOnTheLeastTurningRoute) {
   EXPECT_NE(std::find(order.begin(), order.end(), Pass::Cues), order.end());
   EXPECT_NE(std::find(order.begin(), order.end(), Pass::Candidates), order.end());
   EXPECT_EQ(h.m.stats().returns, 12);
+}
+
+TEST(SearchLap, TheVotesLapTakesTheWeakVotesBeforeTheTurnAndLeavesTheCuesToTheReturn) {
+  // search.lap: votes (the default). Every view holds a strong vote, a weak one and an appearance cue; nothing
+  // verifies. The lap fixates each view's strong and then its weak votes before the base turns;
+  // the cues wait for their return, and the return for the weak votes never happens.
+  SearchParams p = params();
+  p.lap = LapPasses::Votes;
+  Harness h{SearchMachine(p, geometry::StereoRig{}, geometry::PanTiltKinematics{})};
+  MapsReady m = withEvidence(makeMaps(0), {3, 1});  // square 3: 12 votes, square 1: 9
+  m.evidence.setTo(1.5, m.evidence == 9);           // square 1 is weak now
+  m.appearance = cv::Mat::zeros(m.maps->saliency.size(), CV_32F);
+  m.appearance.at<float>(static_cast<int>(420 / m.maps->scaleY()), static_cast<int>(560 / m.maps->scaleX())) = 0.9f;
+  h.send(Start{request(4, attention::Strategy::B1T1K1)});
+  const std::vector<double> turns = runToEnd(h, m, [](const Verify&) { return miss(); });
+  ASSERT_EQ(h.m.state(), State::Done);
+  // The lap, then one return for the cues and one for the plain candidates: 12 visits.
+  ASSERT_EQ(turns.size(), 12u);
+  EXPECT_EQ(std::vector<double>(turns.begin(), turns.begin() + 4), (std::vector<double>{0, 90, 180, 270}));
+  EXPECT_EQ(h.m.stats().returns, 8);
+  const auto& f = h.m.fixations();
+  // The lap's fixations: the vote fixations, all of them before the first cue.
+  std::vector<std::pair<int, Pass>> lap;
+  for (const auto& x : f) {
+    if (x.pass == Pass::Evidence || x.pass == Pass::WeakEvidence) lap.emplace_back(x.view, x.pass);
+  }
+  // Views in turn order (each left once), and in each its strong vote first, then its weak ones.
+  ASSERT_GE(lap.size(), 8u);
+  std::map<int, std::vector<Pass>> per_view;
+  for (std::size_t i = 0; i < lap.size(); ++i) {
+    if (i > 0) {
+      EXPECT_LE(lap[i - 1].first, lap[i].first) << "a view revisited for its votes (vote fixation " << i << ")";
+    }
+    per_view[lap[i].first].push_back(lap[i].second);
+  }
+  ASSERT_EQ(per_view.size(), 4u);
+  for (const auto& [v, ps] : per_view) {
+    EXPECT_EQ(ps.front(), Pass::Evidence) << "view " << v;
+    EXPECT_EQ(std::count(ps.begin(), ps.end(), Pass::Evidence), 1) << "view " << v;
+    EXPECT_GE(std::count(ps.begin(), ps.end(), Pass::WeakEvidence), 1) << "view " << v;
+  }
+  // Every vote fixation comes before the first cue: the cues are the return's, then the candidates.
+  bool cues_seen = false;
+  int cues = 0;
+  for (const auto& x : f) {
+    if (x.pass == Pass::Cues) cues_seen = true, ++cues;
+    if (cues_seen) {
+      EXPECT_TRUE(x.pass == Pass::Cues || x.pass == Pass::Candidates) << "fixation " << x.number;
+    }
+  }
+  EXPECT_GE(cues, 1);
 }
 
 TEST(SearchLap, WithEveryPassInTheLapThereIsNoReturn) {
