@@ -41,7 +41,8 @@ if(TARGET saccade_search AND TARGET saccade_verify AND TARGET saccade_sim)
     ${CMAKE_CURRENT_LIST_DIR}/devices/devices.cpp ${CMAKE_CURRENT_LIST_DIR}/engine/recovery.cpp ${CMAKE_CURRENT_LIST_DIR}/output/search_log.cpp
     ${CMAKE_CURRENT_LIST_DIR}/devices/mock_hardware.cpp ${CMAKE_CURRENT_LIST_DIR}/engine/engine_params.cpp ${CMAKE_CURRENT_LIST_DIR}/devices/webcam.cpp
     ${CMAKE_CURRENT_LIST_DIR}/output/pictures.cpp ${CMAKE_CURRENT_LIST_DIR}/output/picture_log.cpp
-    ${CMAKE_CURRENT_LIST_DIR}/engine/engine_live.cpp ${CMAKE_CURRENT_LIST_DIR}/output/live_encode.cpp)
+    ${CMAKE_CURRENT_LIST_DIR}/engine/engine_live.cpp ${CMAKE_CURRENT_LIST_DIR}/output/live_encode.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/engine/verifier_faults.cpp)
   target_link_libraries(saccade_daemon PUBLIC saccade_search saccade_verify saccade_sim opencv_imgproc opencv_imgcodecs
     saccade_camera_fake saccade_cia402_sim)
   target_compile_definitions(saccade_daemon PRIVATE SACCADE_HAVE_SIM_ENGINE=1)

@@ -221,7 +221,7 @@ class Engine final : public SearchEngine {
   void teleLoop(Worker& w);
   std::optional<std::uint64_t> waitTele(Worker& w, std::uint64_t after, std::int64_t not_before_ns, cv::Mat& out,
                                         Ms timeout, std::int64_t* stamp_ns = nullptr);
-  std::string teleError();
+  std::string teleError(double timeout_s);  // why no telephoto frame came within timeout_s
   void samplePose();
   void publishPtu();
   std::string ensureActive(Worker& w);

@@ -13,6 +13,7 @@
 #include "common/angles.h"
 #include "engine/engine_impl.h"
 #include "engine/engine_params.h"
+#include "engine/verifier_faults.h"
 #include "runtime/threads.h"
 #include "runtime/workers.h"
 #include "sim/world.h"
@@ -140,18 +141,20 @@ void Engine::grabLoop(Worker& w) {
     } else if (r == camera::GrabResult::Failed) {
       if (!reported) spdlog::error("wide cameras failed: {}", wide.lastError());
       reported = true;
-      std::this_thread::sleep_for(Ms(100));
+      (void)pause(w, RecoveryPolicy(pipelineConfig()->faults.recovery).cameraFailedWaitS());
     }
   }
   wide.requestStop();
 }
 
-// One requested pair. A disconnected or frozen grab is re-tried faults.recovery.camera_retries
-// times, then the cameras are at fault; a source that gave up is at fault at once; pairs exposed
-// before the request are skipped for up to 3 s.
+// One requested pair. The thread reports each grab's outcome to the recovery policy and does
+// what it says: deliver, grab again for a fresh pair, re-grab after a delay (reported), or put the
+// cameras at fault (faults.recovery: camera_retries, camera_retry_delay_s, camera_fresh_timeout_s).
 bool Engine::grabFor(Worker& w, const GrabJob& job, std::int64_t& delivered) {
   const auto cfg = pipelineConfig();
-  const auto& rc = cfg->faults.recovery;
+  const RecoveryPolicy policy(cfg->faults.recovery);
+  using O = RecoveryPolicy::GrabOutcome;
+  using A = RecoveryPolicy::GrabAct;
   auto& wide = *dev_.wide;
   FrameHandle l = pool_->acquire(), r = pool_->acquire();
   auto release = [&] {
@@ -164,50 +167,55 @@ bool Engine::grabFor(Worker& w, const GrabJob& job, std::int64_t& delivered) {
     pushFault(job.search, search::Device::Cameras, "frame pool exhausted", true, "frame_pool_exhausted");
     return false;
   }
-  const auto deadline = SteadyClk::now() + Ms(3000);
+  const auto taken = SteadyClk::now();
   std::int64_t stamp = 0;
-  for (int failures = 0;;) {
+  for (int regrabs = 0;;) {
     w.beat();
     if (w.stopping()) {
       release();
       return false;
     }
     const auto got = wide.grab(pool_->at(l), pool_->at(r), stamp, heading_deg_.load(), Ms(100));
-    std::string kind, what;
-    if (got == camera::GrabResult::Ok && stamp > delivered) {
-      delivered = stamp;
-      if (stamp >= job.not_before_ns) break;  // fresh
-    } else if (got == camera::GrabResult::Ok) {
-      kind = "camera_frozen";
-      what = "frozen stream: the frame stamp did not advance";
-    } else if (got == camera::GrabResult::Disconnected) {
-      kind = "camera_disconnect";
-      what = wide.lastError().empty() ? std::string("the camera disconnected") : wide.lastError();
-    } else if (got == camera::GrabResult::Failed) {
-      release();
-      pushFault(job.search, search::Device::Cameras, wide.lastError(), false, "camera_error");
-      return false;
-    } else if (got == camera::GrabResult::Stopped) {
+    O outcome = O::NoFrame;
+    switch (got) {
+      case camera::GrabResult::Ok:
+        if (stamp > delivered) {
+          delivered = stamp;
+          outcome = stamp >= job.not_before_ns ? O::Fresh : O::Stale;
+        } else {
+          outcome = O::Frozen;
+        }
+        break;
+      case camera::GrabResult::Timeout:
+        outcome = O::NoFrame;
+        break;
+      case camera::GrabResult::Disconnected:
+        outcome = O::Disconnected;
+        break;
+      case camera::GrabResult::Failed:
+        outcome = O::Failed;
+        break;
+      case camera::GrabResult::Stopped:
+        outcome = O::Stopped;
+        break;
+    }
+    const double waited_s = std::chrono::duration<double>(SteadyClk::now() - taken).count();
+    const bool says = outcome == O::Disconnected || outcome == O::Failed;  // the source's own words
+    const auto d = policy.onGrab(outcome, regrabs, waited_s, says ? wide.lastError() : std::string());
+    if (d.act == A::Deliver) break;
+    if (d.act == A::GrabAgain) continue;
+    if (d.act == A::Abandon) {
       release();
       return false;
     }
-    if (kind.empty()) {  // a stale pair or a timeout: wait for a fresh one
-      if (SteadyClk::now() <= deadline) continue;
+    if (d.act == A::GiveUp) {
       release();
-      pushFault(job.search, search::Device::Cameras,
-                "no fresh stereo pair within 3 s (" + std::string(camera::toString(got)) + ")", false,
-                "camera_timeout");
+      pushFault(job.search, search::Device::Cameras, d.message, false, d.kind);
       return false;
     }
-    if (failures >= rc.camera_retries) {
-      release();
-      pushFault(job.search, search::Device::Cameras, what + " after " + std::to_string(failures) + " re-grabs", false,
-                kind == "camera_frozen" ? "camera_frozen" : "camera_disconnect");
-      return false;
-    }
-    ++failures;
-    pushReport(job.search, {"cameras", kind, what + "; re-grabbing", "retry"});
-    if (!pause(w, rc.camera_retry_delay_s)) {
+    ++regrabs;  // A::ReGrab
+    pushReport(job.search, {"cameras", d.kind, d.message, "retry"});
+    if (!pause(w, d.delay_s)) {
       release();
       return false;
     }
@@ -309,7 +317,7 @@ void Engine::teleLoop(Worker& w) {
     if (r == camera::GrabResult::Failed) {
       if (!reported) spdlog::error("telephoto camera failed: {}", tele.lastError());
       reported = true;
-      std::this_thread::sleep_for(Ms(100));
+      (void)pause(w, RecoveryPolicy(pipelineConfig()->faults.recovery).cameraFailedWaitS());
     }
   }
   tele.requestStop();
@@ -347,10 +355,13 @@ std::optional<std::uint64_t> Engine::waitTele(Worker& w, std::uint64_t after, st
   return tele_slot_.seq;
 }
 
-std::string Engine::teleError() {
+std::string Engine::teleError(double timeout_s) {
   MutexLock lock(tele_slot_.mutex);
   // The source's own reason (a camera error, a recording without this pose) says more than a wait.
-  return tele_slot_.error.empty() ? "no telephoto frame within 2 s" : "telephoto: " + tele_slot_.error;
+  if (!tele_slot_.error.empty()) return "telephoto: " + tele_slot_.error;
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "no telephoto frame within %g s", timeout_s);
+  return buf;
 }
 
 // ---- ptu thread: the Ptu and the base belong to it ----
@@ -390,15 +401,16 @@ std::string Engine::ensureActive(Worker& w) {
   using S = pantilt::PtuState;
   auto& ptu = *dev_.ptu;
   if (ptu.state() == S::Fault) {
+    // The recovery policy says whether (and when) a failed recover() is tried again: a lost link
+    // for faults.recovery.ptu_reconnect_s, every ptu_reconnect_interval_s.
+    const RecoveryPolicy policy(pipelineConfig()->faults.recovery);
     auto r = ptu.recover();
-    // A lost link (a drive's Modbus TCP server restarting, a re-plugged cable) is re-tried for
-    // faults.recovery.ptu_reconnect_s before the move faults: the recovery policy's retry would
-    // otherwise spend itself at once on a link that is seconds from coming back.
-    const auto give_up =
-        SteadyClk::now() + std::chrono::duration_cast<SteadyClk::duration>(
-                               std::chrono::duration<double>(pipelineConfig()->faults.recovery.ptu_reconnect_s));
-    while (!r && r.error().code == pantilt::PtuErrorCode::Link && SteadyClk::now() < give_up) {
-      if (!pause(w, 0.25)) return "stopping";
+    const auto t0 = SteadyClk::now();  // the first try's own time is not counted
+    while (!r) {
+      const double elapsed_s = std::chrono::duration<double>(SteadyClk::now() - t0).count();
+      const auto d = policy.onRecoverFailed(r.error().code, elapsed_s);
+      if (!d.again) break;
+      if (!pause(w, d.delay_s)) return "stopping";
       r = ptu.recover();
     }
     if (!r) return "recover: " + r.error().message();
@@ -411,37 +423,12 @@ std::string Engine::ensureActive(Worker& w) {
   return "";
 }
 
-// A PTU error during job: a link, timeout, refusal or drive fault may clear on a retry (the policy
-// decides); a lost heartbeat, a bad target or a wrong state ends the search.
+// A PTU error during job, reported as the recovery policy classifies it (whether a retry may
+// clear it: RecoveryPolicy::classify); the controller's policy then decides about the move.
 void Engine::ptuFault(const MechJob& job, const pantilt::PtuError& e, const std::string& what) {
   publishPtu();
-  using C = pantilt::PtuErrorCode;
-  const char* kind = "ptu_error";
-  bool recoverable = false;
-  switch (e.code) {
-    case C::HeartbeatLost:
-      kind = "ptu_heartbeat_lost";
-      break;
-    case C::Protocol:
-      kind = "ptu_refused";
-      recoverable = true;
-      break;
-    case C::Timeout:
-      kind = "ptu_timeout";
-      recoverable = true;
-      break;
-    case C::Link:
-      kind = "ptu_link";
-      recoverable = true;
-      break;
-    case C::DriveFault:
-      kind = "ptu_drive_fault";
-      recoverable = true;
-      break;
-    default:
-      break;
-  }
-  pushFault(job.search, search::Device::Ptu, what, recoverable, kind, job.job);
+  const auto c = RecoveryPolicy::classify(e.code);
+  pushFault(job.search, search::Device::Ptu, what, c.recoverable, c.kind, job.job);
 }
 
 // Waits up to 5 ms for the next job; true (and the job in preempt) when one came.
@@ -634,29 +621,26 @@ void Engine::verifierLoop(Worker& w) {
 
 void Engine::runVerify(Worker& w, const VerifyJob& job, cv::Mat& tele) {
   if (!job.verifier) return;
-  if (fire(FaultKind::VerifierSlow) && !pause(w, pipelineConfig()->faults[FaultKind::VerifierSlow].delay_s)) return;
   verifyOne(w, job, tele);
 }
 
-// Up to job.attempts fresh telephoto frames, each exposed after the PTU settled.
+// Up to job.attempts fresh telephoto frames, each exposed after the PTU settled. The frame source
+// is decorated with the verifier fault kinds (verifier_faults.h) when any is configured.
 bool Engine::verifyOne(Worker& w, const VerifyJob& job, cv::Mat& tele) {
   const auto t0 = SteadyClk::now();
+  const auto cfg = pipelineConfig();
+  const RecoveryPolicy policy(cfg->faults.recovery);
+  const Ms tele_timeout(static_cast<Ms::rep>(std::lround(policy.teleFrameTimeoutS() * 1000.0)));
   auto cancelled = [&] { return job.job <= verify_cancelled_.load(std::memory_order_acquire); };
   if (cancelled()) return false;
-  bool throw_now = fire(FaultKind::VerifierThrows);
   Demand demand(tele_demand_);
   std::uint64_t seq = 0;
   int frames = 0;
-  auto source = [&](cv::Mat& out) {
+  verify::FrameSource source = [&](cv::Mat& out) {
     w.beat();
-    // Thrown from inside the SIFT code's frame source, so it unwinds through the verifier.
-    if (throw_now) {
-      throw_now = false;
-      throw std::runtime_error("injected fault: the verifier threw");
-    }
     if (cancelled()) return false;  // no more frames: the attempts stop
     std::int64_t stamp = 0;
-    auto s = waitTele(w, seq, job.not_before_ns, tele, Ms(2000), &stamp);
+    auto s = waitTele(w, seq, job.not_before_ns, tele, tele_timeout, &stamp);
     if (!s) return false;
     seq = *s;
     ++frames;
@@ -674,6 +658,11 @@ bool Engine::verifyOne(Worker& w, const VerifyJob& job, cv::Mat& tele) {
     tele.copyTo(last_tele_);
     return true;
   };
+  const auto& vf = cfg->faults;
+  if (vf[FaultKind::VerifierSlow].active() || vf[FaultKind::VerifierThrows].active()) {
+    const VerifierFaultHooks hooks{[this](FaultKind k) { return fire(k); }, [&](double s) { return pause(w, s); }};
+    source = withVerifierFaults(std::move(source), hooks, vf[FaultKind::VerifierSlow].delay_s);
+  }
   verify::AttemptsVerdict v;
   try {
     if (job.affine) {
@@ -694,7 +683,7 @@ bool Engine::verifyOne(Worker& w, const VerifyJob& job, cv::Mat& tele) {
   bump(counters_.verifications);
   releaseFreeMemory();
   if (frames == 0) {
-    if (!cancelled()) pushFault(job.search, search::Device::Verifier, teleError(), true, "tele_timeout", job.job);
+    if (!cancelled() && !w.stopping()) pushFault(job.search, search::Device::Verifier, teleError(policy.teleFrameTimeoutS()), true, "tele_timeout", job.job);
     return false;
   }
   search::VerdictReady ready;

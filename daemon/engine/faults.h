@@ -56,6 +56,10 @@ struct RecoveryConfig {
   double maps_timeout_s = 20;     // no maps this long after a request: cameras Fault
   double heartbeat_loss_s = 0.2;  // how long a silent drive is waited for before Fault
   double ptu_reconnect_s = 3;     // real seconds a lost PTU link is re-tried before the move faults
+  double ptu_reconnect_interval_s = 0.25;  // between those tries (real seconds)
+  double camera_fresh_timeout_s = 3;       // real seconds a request waits for a pair exposed after it
+  double camera_failed_wait_s = 0.1;       // after a camera that gave up, before its next grab (real s)
+  double tele_frame_timeout_s = 2;         // the verifier's wait for a fresh telephoto frame (real s)
 };
 
 struct FaultsConfig {

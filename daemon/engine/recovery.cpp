@@ -100,4 +100,90 @@ std::optional<RecoveryPolicy::Decision> RecoveryPolicy::onStage(search::State st
   }
 }
 
+RecoveryPolicy::GrabDecision RecoveryPolicy::onGrab(GrabOutcome outcome, int regrabs, double waited_s,
+                                                     const std::string& detail) const {
+  GrabDecision d;
+  const char* kind = nullptr;
+  std::string what;
+  switch (outcome) {
+    case GrabOutcome::Fresh:
+      d.act = GrabAct::Deliver;
+      return d;
+    case GrabOutcome::Stopped:
+      d.act = GrabAct::Abandon;
+      return d;
+    case GrabOutcome::Failed:
+      // The source gave up (its own recovery is spent): no re-grab can help.
+      d.act = GrabAct::GiveUp;
+      d.kind = "camera_error";
+      d.message = detail;
+      return d;
+    case GrabOutcome::Stale:
+    case GrabOutcome::NoFrame: {
+      // Pairs exposed before the request (or none yet): wait for a fresh one, up to the bound.
+      if (waited_s <= config_.camera_fresh_timeout_s) {
+        d.act = GrabAct::GrabAgain;
+        return d;
+      }
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "no fresh stereo pair within %g s (%s)", config_.camera_fresh_timeout_s,
+                    outcome == GrabOutcome::Stale ? "ok" : "timeout");
+      d.act = GrabAct::GiveUp;
+      d.kind = "camera_timeout";
+      d.message = buf;
+      return d;
+    }
+    case GrabOutcome::Frozen:
+      kind = "camera_frozen";
+      what = "frozen stream: the frame stamp did not advance";
+      break;
+    case GrabOutcome::Disconnected:
+      kind = "camera_disconnect";
+      what = detail.empty() ? std::string("the camera disconnected") : detail;
+      break;
+  }
+  d.kind = kind;
+  if (regrabs >= config_.camera_retries) {
+    d.act = GrabAct::GiveUp;
+    d.message = what + " after " + std::to_string(regrabs) + " re-grabs";
+    return d;
+  }
+  d.act = GrabAct::ReGrab;
+  d.delay_s = config_.camera_retry_delay_s;
+  d.message = what + "; re-grabbing";
+  return d;
+}
+
+RecoveryPolicy::PtuErrorClass RecoveryPolicy::classify(pantilt::PtuErrorCode code) {
+  using C = pantilt::PtuErrorCode;
+  switch (code) {
+    case C::HeartbeatLost:
+      return {"ptu_heartbeat_lost", false};
+    case C::Protocol:
+      return {"ptu_refused", true};
+    case C::Timeout:
+      return {"ptu_timeout", true};
+    case C::Link:
+      return {"ptu_link", true};
+    case C::DriveFault:
+      return {"ptu_drive_fault", true};
+    case C::WrongState:
+    case C::OutOfLimits:
+    case C::Config:
+      break;
+  }
+  return {"ptu_error", false};
+}
+
+RecoveryPolicy::ReconnectDecision RecoveryPolicy::onRecoverFailed(pantilt::PtuErrorCode code, double elapsed_s) const {
+  // A lost link (a drive's Modbus TCP server restarting, a re-plugged cable) is re-tried for
+  // ptu_reconnect_s before the move faults: the move's retry (onFault) would otherwise spend
+  // itself at once on a link that is seconds from coming back. Anything else fails the move now.
+  ReconnectDecision d;
+  if (code != pantilt::PtuErrorCode::Link || elapsed_s >= config_.ptu_reconnect_s) return d;
+  d.again = true;
+  d.delay_s = config_.ptu_reconnect_interval_s;
+  return d;
+}
+
 }  // namespace saccade::daemon

@@ -20,7 +20,10 @@ struct CanOpenAxisConfig {
 // Timing of the CANopen conversation, shared by both axes.
 struct CanOpenTiming {
   int sdo_timeout_ms = 100;              // per SDO try
-  int sdo_retries = 2;                   // further tries after a timeout
+  // Further tries after a timeout, inside one transaction: the same expedited SDO request frame
+  // sent again (the master aborts the timed-out transfer first); an abort, a protocol error or a
+  // bus error is not retried, and a lost or rebooted node is recover()'s (the engine's policy).
+  int sdo_retries = 2;
   int state_timeout_ms = 500;            // per power-state transition and set-point acknowledge
   uint16_t heartbeat_producer_ms = 100;  // written to each node's 0x1017
   int heartbeat_consumer_ms = 350;       // a node silent for longer is lost (-> Fault)

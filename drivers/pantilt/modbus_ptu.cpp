@@ -26,9 +26,12 @@ bool linkLost(int err) {
          err == ENXIO || err == EIO;
 }
 
+// Answered by sending the same frame again, within the one transaction: a timeout, a garbled or
+// foreign reply, a serial I/O error. A connection that was reset or closed (ECONNRESET, EPIPE) is
+// not: it needs a new connection, which is recover()'s (the engine's recovery policy asks for it).
 bool retryable(int err) {
   return err == ETIMEDOUT || err == EMBBADCRC || err == EMBBADDATA || err == EMBBADSLAVE || err == EMBMDATA ||
-         err == ECONNRESET || err == EPIPE || err == EIO;
+         err == EIO;
 }
 
 int32_t toCounts(const modbus::AxisRegisters& a, double deg) {
@@ -68,7 +71,6 @@ PtuStatus ModbusPtu::transact(const char* axis, const char* function, uint16_t a
     dirty_ = false;
   }
   int err = 0;
-  int reconnect_err = 0;
   bool timed_out = false;
   int attempt = 1;
   for (;; ++attempt) {
@@ -85,18 +87,8 @@ PtuStatus ModbusPtu::transact(const char* axis, const char* function, uint16_t a
     }
     if (!retryable(err) || attempt == tries) break;
     modbus_flush(ctx_);
-    if (err == ECONNRESET || err == EPIPE) {
-      // The peer closed or reset the connection: one new connection, within the retries. If
-      // nobody accepts it, retrying would only report EBADF on the closed socket.
-      modbus_close(ctx_);
-      errno = 0;
-      if (modbus_connect(ctx_) == -1) {
-        reconnect_err = errno != 0 ? errno : ECONNREFUSED;
-        break;
-      }
-    }
   }
-  if (retryable(err) && reconnect_err == 0) {
+  if (retryable(err)) {
     modbus_flush(ctx_);
     dirty_ = true;
   }
@@ -106,7 +98,7 @@ PtuStatus ModbusPtu::transact(const char* axis, const char* function, uint16_t a
   PtuErrorCode code = exception ? PtuErrorCode::Protocol : PtuErrorCode::Link;
   // A slow device shows first as a timeout, then as late replies to earlier requests.
   if (timed_out) code = PtuErrorCode::Timeout;
-  const bool lost = reconnect_err != 0 || linkLost(err);
+  const bool lost = linkLost(err);
   std::string ctx;
   if (lost) {
     ctx = where_ + ": link lost: ";
@@ -116,15 +108,13 @@ PtuStatus ModbusPtu::transact(const char* axis, const char* function, uint16_t a
   ctx += std::string(head) + ": " + modbus_strerror(err);
   if (timed_out && err != ETIMEDOUT) ctx += " (after timeouts)";
   if (attempt > 1) ctx += " after " + std::to_string(attempt) + " tries";
-  if (reconnect_err != 0) ctx += std::string("; reconnect: ") + modbus_strerror(reconnect_err);
   if (lost) {
     link_lost_ = true;
-    link_lost_why_ = modbus_strerror(reconnect_err != 0 ? reconnect_err : err);
+    link_lost_why_ = modbus_strerror(err);
   }
   // Timeouts were counted per try above; fail() counts the error once more by its kind.
   if (code == PtuErrorCode::Timeout && counters_.timeouts > 0) --counters_.timeouts;
-  const int e = reconnect_err != 0 ? reconnect_err : err;
-  return PtuStatus::failure({code, ctx, e < MODBUS_ENOBASE ? e : 0});
+  return PtuStatus::failure({code, ctx, err < MODBUS_ENOBASE ? err : 0});
 }
 
 PtuStatus ModbusPtu::writeBit(const char* axis, modbus::BitOutput out, bool value) {
@@ -426,8 +416,9 @@ std::optional<PtuError> ModbusPtu::poweredMismatch(const Status& s) const {
   if (state() != PtuState::Active && state() != PtuState::Moving) return std::nullopt;
   const int eb = config_.registers.bits.enabled;
   if (bit(s.pan, eb) && bit(s.tilt, eb)) return std::nullopt;
-  // Nobody here switched it off: the drive restarted (and a reconnect within the retries hid it),
-  // or another master wrote the enable outputs. Its set-points would be stored, never moved to.
+  // Nobody here switched it off: the drive restarted (behind a link that stayed up, e.g. a
+  // gateway, or between recover()'s re-open and activate()), or another master wrote the enable
+  // outputs. Its set-points would be stored, never moved to.
   char buf[200];
   std::snprintf(buf, sizeof buf,
                 "%s: drive not enabled while active: status pan 0x%04X, tilt 0x%04X (enabled bit %d); "

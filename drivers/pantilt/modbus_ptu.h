@@ -16,8 +16,11 @@
 // Every failed request is reported with the function, the address, the slave and libmodbus's
 // words ("pan: read input registers 4 x1 (slave 1): Response timed out after 3 tries"); link
 // errors and timeouts are prefixed with the link ("Modbus TCP 10.0.0.5:502: link lost: ...").
-// A lost link (connection reset or refused, EPIPE, EBADF, peer closed, timeouts past the retries)
-// is not used again: later requests fail at once until recover() or activate() re-opens it.
+// The retries (link.retries) are inside one transaction: the same request frame sent again after
+// a timeout, a garbled reply (CRC, framing, another slave) or a serial I/O error. A lost link
+// (connection reset or refused, EPIPE, EBADF, peer closed, timeouts past the retries) is never
+// re-opened inside a request: it is not used again, and later requests fail at once until
+// recover() or activate() re-opens it (the engine's recovery policy decides when and how often).
 #pragma once
 
 #include <cstdint>

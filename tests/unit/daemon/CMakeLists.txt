@@ -1,4 +1,4 @@
-saccade_add_test(test_daemon_unit SOURCES test_workers.cpp test_engine_params.cpp test_faults.cpp test_output_dir.cpp test_recovery.cpp test_strategy_names.cpp test_config_params.cpp test_config_schema.cpp test_webcam.cpp test_live_stream.cpp LIBS saccade_daemon opencv_imgcodecs opencv_imgproc)
+saccade_add_test(test_daemon_unit SOURCES test_workers.cpp test_engine_params.cpp test_faults.cpp test_output_dir.cpp test_recovery.cpp test_recovery_decisions.cpp test_strategy_names.cpp test_config_params.cpp test_config_schema.cpp test_webcam.cpp test_live_stream.cpp LIBS saccade_daemon opencv_imgcodecs opencv_imgproc)
 # The operator's pictures and the Prometheus metrics (issue 16).
 saccade_add_test(test_metrics SOURCES test_metrics.cpp LIBS saccade_daemon)
 if(TARGET saccade_search AND TARGET saccade_verify AND TARGET saccade_sim)

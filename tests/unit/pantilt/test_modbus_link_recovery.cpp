@@ -1,6 +1,6 @@
 // A Modbus PTU whose link goes away and comes back: over TCP the in-process saccade-ptu-sim server
 // is destroyed mid-session and a new one listens on the same port; over TCP and RTU timeouts past
-// the retries re-open the link at recover(). Faults name the link, recover() without a peer fails
+// the retries re-open the link at recover(). The driver never reconnects inside a request. Faults name the link, recover() without a peer fails
 // cleanly and can be repeated, and no descriptor is left behind (/proc/self/fd).
 #include <chrono>
 #include <filesystem>
@@ -89,7 +89,9 @@ TEST(ModbusLinkRecovery, TcpServerRestartedOnTheSamePort) {
   EXPECT_LT(since(t0), 1.0);
   EXPECT_EQ(m.error().code, PtuErrorCode::Link) << m.error().message();
   EXPECT_NE(m.error().context.find(where + ": link lost"), std::string::npos) << m.error().context;
-  EXPECT_NE(m.error().context.find("reconnect: Connection refused"), std::string::npos) << m.error().context;
+  // One transaction: no new connection inside the request (that is recover()'s, when the
+  // engine's recovery policy asks for it).
+  EXPECT_EQ(m.error().context.find("reconnect"), std::string::npos) << m.error().context;
   EXPECT_EQ(ptu.state(), PtuState::Fault);
   ASSERT_TRUE(ptu.lastFault());
   EXPECT_NE(ptu.lastFault()->message().find(where), std::string::npos);
@@ -131,9 +133,11 @@ TEST(ModbusLinkRecovery, TcpServerRestartedOnTheSamePort) {
   server->stop();
 }
 
-TEST(ModbusLinkRecovery, TcpServerRestartedBetweenRequestsIsADriveThatLostItsEnable) {
-  // The drive restarts faster than the next request: the driver's reconnect within the retries
-  // hides the reset, the status shows the drives off, and that is the fault.
+TEST(ModbusLinkRecovery, TcpServerRestartedBetweenRequestsIsALostLinkThatRecoverReopens) {
+  // The drive restarts faster than the next request: the old connection is gone, and the request
+  // fails on it as a lost link (the driver does not reconnect inside a request, so a restarted
+  // drive is never taken for the one it replaced); recover() re-opens the link and re-configures
+  // the drive.
   SteadyClock clock;
   auto server = std::make_unique<ptusim::PtuSimServer>(simOptions(), clock);
   auto port = server->listenTcp("127.0.0.1", 0);
@@ -162,8 +166,8 @@ TEST(ModbusLinkRecovery, TcpServerRestartedBetweenRequestsIsADriveThatLostItsEna
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  EXPECT_EQ(e.code, PtuErrorCode::DriveFault) << e.message();
-  EXPECT_NE(e.context.find("drive not enabled while active"), std::string::npos) << e.context;
+  EXPECT_EQ(e.code, PtuErrorCode::Link) << e.message();
+  EXPECT_NE(e.context.find("link lost"), std::string::npos) << e.context;
   EXPECT_EQ(ptu.state(), PtuState::Fault);
   auto r = ptu.recover();
   ASSERT_TRUE(r) << r.error().message();
