@@ -72,12 +72,12 @@ void addFaultKeys(std::vector<Key>& out) {
   add(number(std::string(r) + "ptu_reconnect_s", SACCADE_FIELD(faults.recovery.ptu_reconnect_s), 0, 600, kLive,
              "how long a lost PTU link (a drive's server restarting, a re-plugged cable) is re-tried, every "
              "ptu_reconnect_interval_s, before the move faults (real s)"));
-  add(number(std::string(r) + "ptu_reconnect_interval_s", SACCADE_FIELD(faults.recovery.ptu_reconnect_interval_s), 0.001,
-             60, kLive, "wait between two tries to recover a lost PTU link (real s)"));
+  add(number(std::string(r) + "ptu_reconnect_interval_s", SACCADE_FIELD(faults.recovery.ptu_reconnect_interval_s),
+             0.001, 60, kLive, "wait between two tries to recover a lost PTU link (real s)"));
   add(number(std::string(r) + "camera_fresh_timeout_s", SACCADE_FIELD(faults.recovery.camera_fresh_timeout_s), 0.01,
              3600, kLive, "how long a request waits for a stereo pair exposed after it, then Fault (real s)"));
-  add(number(std::string(r) + "camera_failed_wait_s", SACCADE_FIELD(faults.recovery.camera_failed_wait_s), 0, 60,
-             kLive, "wait after a camera that gave up before it is grabbed again, between requests (real s)"));
+  add(number(std::string(r) + "camera_failed_wait_s", SACCADE_FIELD(faults.recovery.camera_failed_wait_s), 0, 60, kLive,
+             "wait after a camera that gave up before it is grabbed again, between requests (real s)"));
   add(number(std::string(r) + "tele_frame_timeout_s", SACCADE_FIELD(faults.recovery.tele_frame_timeout_s), 0.01, 3600,
              kLive, "how long a verification waits for a fresh telephoto frame, then tele_timeout (real s)"));
 }

@@ -683,7 +683,9 @@ bool Engine::verifyOne(Worker& w, const VerifyJob& job, cv::Mat& tele) {
   bump(counters_.verifications);
   releaseFreeMemory();
   if (frames == 0) {
-    if (!cancelled() && !w.stopping()) pushFault(job.search, search::Device::Verifier, teleError(policy.teleFrameTimeoutS()), true, "tele_timeout", job.job);
+    if (!cancelled() && !w.stopping())
+      pushFault(job.search, search::Device::Verifier, teleError(policy.teleFrameTimeoutS()), true, "tele_timeout",
+                job.job);
     return false;
   }
   search::VerdictReady ready;

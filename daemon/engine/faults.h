@@ -48,14 +48,14 @@ struct FaultSpec {
 struct RecoveryConfig {
   int camera_retries = 3;  // re-grabs after a failed or frozen grab before Fault
   double camera_retry_delay_s = 0.05;
-  int ptu_retries = 1;            // re-sent moves after a timeout or a refusal before Fault
-  double move_timeout_s = 5;      // world seconds a move may take to arrive and settle (on top of
-                                  // stabilisation_s); at least 0.5 s of real time
-  int verifier_retries = 1;       // re-sent verifications after a verifier error before the skip
-  double verify_timeout_s = 30;   // a verification longer than this skips the candidate
-  double maps_timeout_s = 20;     // no maps this long after a request: cameras Fault
-  double heartbeat_loss_s = 0.2;  // how long a silent drive is waited for before Fault
-  double ptu_reconnect_s = 3;     // real seconds a lost PTU link is re-tried before the move faults
+  int ptu_retries = 1;                     // re-sent moves after a timeout or a refusal before Fault
+  double move_timeout_s = 5;               // world seconds a move may take to arrive and settle (on top of
+                                           // stabilisation_s); at least 0.5 s of real time
+  int verifier_retries = 1;                // re-sent verifications after a verifier error before the skip
+  double verify_timeout_s = 30;            // a verification longer than this skips the candidate
+  double maps_timeout_s = 20;              // no maps this long after a request: cameras Fault
+  double heartbeat_loss_s = 0.2;           // how long a silent drive is waited for before Fault
+  double ptu_reconnect_s = 3;              // real seconds a lost PTU link is re-tried before the move faults
   double ptu_reconnect_interval_s = 0.25;  // between those tries (real seconds)
   double camera_fresh_timeout_s = 3;       // real seconds a request waits for a pair exposed after it
   double camera_failed_wait_s = 0.1;       // after a camera that gave up, before its next grab (real s)

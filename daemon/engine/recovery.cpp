@@ -101,7 +101,7 @@ std::optional<RecoveryPolicy::Decision> RecoveryPolicy::onStage(search::State st
 }
 
 RecoveryPolicy::GrabDecision RecoveryPolicy::onGrab(GrabOutcome outcome, int regrabs, double waited_s,
-                                                     const std::string& detail) const {
+                                                    const std::string& detail) const {
   GrabDecision d;
   const char* kind = nullptr;
   std::string what;

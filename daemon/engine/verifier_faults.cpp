@@ -6,7 +6,8 @@
 
 namespace saccade::daemon {
 
-verify::FrameSource withVerifierFaults(verify::FrameSource inner, const VerifierFaultHooks& hooks, double slow_delay_s) {
+verify::FrameSource withVerifierFaults(verify::FrameSource inner, const VerifierFaultHooks& hooks,
+                                       double slow_delay_s) {
   const bool slow = hooks.fire && hooks.fire(FaultKind::VerifierSlow);
   const bool throws = hooks.fire && hooks.fire(FaultKind::VerifierThrows);
   if (!slow && !throws) return inner;

@@ -19,7 +19,7 @@ struct CanOpenAxisConfig {
 
 // Timing of the CANopen conversation, shared by both axes.
 struct CanOpenTiming {
-  int sdo_timeout_ms = 100;              // per SDO try
+  int sdo_timeout_ms = 100;  // per SDO try
   // Further tries after a timeout, inside one transaction: the same expedited SDO request frame
   // sent again (the master aborts the timed-out transfer first); an abort, a protocol error or a
   // bus error is not retried, and a lost or rebooted node is recover()'s (the engine's policy).

@@ -109,8 +109,10 @@ PtuStatus ModbusPtu::transact(const char* axis, const char* function, uint16_t a
   if (timed_out && err != ETIMEDOUT) ctx += " (after timeouts)";
   if (attempt > 1) ctx += " after " + std::to_string(attempt) + " tries";
   if (lost) {
+    // Not used again until recover() or activate() re-opens it; its descriptor is freed now.
     link_lost_ = true;
     link_lost_why_ = modbus_strerror(err);
+    closeLink();
   }
   // Timeouts were counted per try above; fail() counts the error once more by its kind.
   if (code == PtuErrorCode::Timeout && counters_.timeouts > 0) --counters_.timeouts;

@@ -135,10 +135,14 @@ TEST(RecoveryDecisions, PtuErrorsThatMayClearOnARetry) {
     bool recoverable;
   };
   const std::vector<Row> rows = {
-      {PtuErrorCode::Protocol, "ptu_refused", true},      {PtuErrorCode::Timeout, "ptu_timeout", true},
-      {PtuErrorCode::Link, "ptu_link", true},             {PtuErrorCode::DriveFault, "ptu_drive_fault", true},
-      {PtuErrorCode::HeartbeatLost, "ptu_heartbeat_lost", false}, {PtuErrorCode::WrongState, "ptu_error", false},
-      {PtuErrorCode::OutOfLimits, "ptu_error", false},    {PtuErrorCode::Config, "ptu_error", false},
+      {PtuErrorCode::Protocol, "ptu_refused", true},
+      {PtuErrorCode::Timeout, "ptu_timeout", true},
+      {PtuErrorCode::Link, "ptu_link", true},
+      {PtuErrorCode::DriveFault, "ptu_drive_fault", true},
+      {PtuErrorCode::HeartbeatLost, "ptu_heartbeat_lost", false},
+      {PtuErrorCode::WrongState, "ptu_error", false},
+      {PtuErrorCode::OutOfLimits, "ptu_error", false},
+      {PtuErrorCode::Config, "ptu_error", false},
   };
   for (const auto& r : rows) {
     const auto c = RecoveryPolicy::classify(r.code);
@@ -177,7 +181,8 @@ TEST(RecoveryDecisions, ZeroReconnectTimeGivesUpAtOnce) {
 
 TEST(RecoveryDecisions, TheReGrabWaitAndTheReconnectTimingsAreReadFromTheConfiguration) {
   const Config cfg = parseConfig(
-      "faults:\n  recovery:\n    camera_fresh_timeout_s: 0.5\n    ptu_reconnect_interval_s: 0.5\n"
+      "sim:\n  scene: s.yaml\nfaults:\n  recovery:\n    camera_fresh_timeout_s: 0.5\n    ptu_reconnect_interval_s: "
+      "0.5\n"
       "    camera_failed_wait_s: 0.02\n    tele_frame_timeout_s: 4\n",
       "t.yaml", ".");
   const RecoveryPolicy p(cfg.faults.recovery);
@@ -193,7 +198,9 @@ TEST(RecoveryDecisions, TheReGrabWaitAndTheReconnectTimingsAreReadFromTheConfigu
 TEST(RecoveryDecisions, RecoveryTimingsOutOfRangeAreRefused) {
   for (const char* bad : {"camera_fresh_timeout_s: 0", "ptu_reconnect_interval_s: 0", "tele_frame_timeout_s: -1",
                           "camera_failed_wait_s: 100"}) {
-    EXPECT_THROW(parseConfig(std::string("faults:\n  recovery:\n    ") + bad + "\n", "t.yaml", "."), ConfigError)
+    EXPECT_THROW(
+        parseConfig(std::string("sim:\n  scene: s.yaml\nfaults:\n  recovery:\n    ") + bad + "\n", "t.yaml", "."),
+        ConfigError)
         << bad;
   }
 }
@@ -234,7 +241,7 @@ TEST(VerifierFaults, DrawsSlowThenThrowsOncePerVerification) {
   cv::Mat m;
   EXPECT_TRUE(src(m));
   EXPECT_TRUE(src(m));
-  EXPECT_EQ(calls, 2);      // nothing fired: the frames pass through
+  EXPECT_EQ(calls, 2);  // nothing fired: the frames pass through
   EXPECT_TRUE(h.waited.empty());
   EXPECT_EQ(h.drawn.size(), 2u);  // frames are no opportunities
 }

@@ -1,7 +1,7 @@
 // A Modbus PTU whose link goes away and comes back: over TCP the in-process saccade-ptu-sim server
 // is destroyed mid-session and a new one listens on the same port; over TCP and RTU timeouts past
-// the retries re-open the link at recover(). The driver never reconnects inside a request. Faults name the link, recover() without a peer fails
-// cleanly and can be repeated, and no descriptor is left behind (/proc/self/fd).
+// the retries re-open the link at recover(). The driver never reconnects inside a request. Faults name the link,
+// recover() without a peer fails cleanly and can be repeated, and no descriptor is left behind (/proc/self/fd).
 #include <chrono>
 #include <filesystem>
 #include <memory>
