@@ -38,7 +38,7 @@ bool Engine::pause(Worker& w, double s) {
     dev_.clock->advance(s);
     return !w.stopping();
   }
-  // On the threads, s is real time (faults.recovery.camera_retry_delay_s, verifier_slow's delay).
+  // On the threads, s is real time (the recovery policy's delays: faults.recovery.*, verifier_slow's delay).
   const auto until =
       SteadyClk::now() + std::chrono::duration_cast<SteadyClk::duration>(std::chrono::duration<double>(s));
   while (!w.stopping() && SteadyClk::now() < until) {
