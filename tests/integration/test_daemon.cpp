@@ -513,13 +513,17 @@ TEST_F(DaemonTest, TheRecorderThreadIsWatchedAndAHungOneStopsTheWatchdog) {
   json r = c.requestWithFd(req("record", {{"action", "start"}, {"file", bag}}), fd);
   ::close(fd);
   ASSERT_TRUE(r.value("ok", false)) << r.dump();
+  // The recorder runs from the reply on (on a loaded machine the request itself can take a while).
+  const double t_started = std::chrono::duration<double>(Clock::now() - t0).count();
   st = c.request(req("status"))["result"];
   EXPECT_TRUE(st["threads"].contains("recorder")) << st["threads"].dump();
-  auto after = collect(n, t0, Ms(1500));
+  auto after = collect(n, t0, Ms(2000));
   const auto wd = after.times("WATCHDOG=1");
-  // The recorder hangs at its first heartbeat and is stale 0.3 s later; allow a supervisor tick.
+  // The recorder hangs 0.1 s after it starts and is stale 0.3 s later; allow a supervisor tick and
+  // a loaded machine's delays. A watchdog that went on would be seen up to the window's end, 2 s.
   if (!wd.empty()) {
-    EXPECT_LT(wd.back(), t_record + 0.8) << "WATCHDOG=1 still sent while the recorder hangs";
+    EXPECT_LT(wd.back(), t_started + 1.2) << "WATCHDOG=1 still sent while the recorder hangs (recording asked at "
+                                          << t_record << " s)";
   }
   EXPECT_TRUE(logShows("heartbeat stale: recorder")) << daemon_->log();
   // The hung recorder honours the shutdown: SIGTERM still exits 0 within 2 s.
