@@ -28,10 +28,10 @@ target_compile_definitions(saccade_daemon PUBLIC SACCADE_VERSION="${PROJECT_VERS
 saccade_warnings(saccade_daemon)
 # The camera:, ptu: and base: sections are read by the drivers' own parsers, and the hardware
 # engine runs over those drivers.
-if(NOT TARGET saccade_camera OR NOT TARGET saccade_pantilt)
-  message(FATAL_ERROR "saccaded needs drivers/camera and drivers/pantilt (with SACCADE_ONLY, add camera;pantilt;can;usb;sim)")
+if(NOT TARGET saccade_camera OR NOT TARGET saccade_pantilt OR NOT TARGET saccade_hal)
+  message(FATAL_ERROR "saccaded needs drivers/camera, drivers/pantilt and drivers/hal (with SACCADE_ONLY, add camera;pantilt;can;usb;sim;hal)")
 endif()
-target_link_libraries(saccade_daemon PUBLIC saccade_camera saccade_pantilt)
+target_link_libraries(saccade_daemon PUBLIC saccade_camera saccade_pantilt saccade_hal)
 # The search engine (one, over the device interfaces of devices.h, whether the world is simulated
 # or a robot's), where core/search, core/verify and drivers/sim are in the tree; without them
 # saccaded still runs and answers `search` with no_engine.

@@ -1,6 +1,7 @@
-# libsaccade_drivers: hardware (camera, pantilt, can, usb) and the simulated world (sim).
+# libsaccade_drivers: hardware (camera, pantilt, can, usb), the simulated world (sim) and the device
+# interfaces with the head model and the fault decorators (hal).
 add_library(saccade_drivers INTERFACE)
-foreach(module sim camera can pantilt usb)
+foreach(module sim camera can pantilt usb hal)
   saccade_wanted(${module} wanted)
   if(wanted AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})

@@ -1,8 +1,8 @@
-// The engine's devices (issue 15): one interface per device, a real and a simulated
-// implementation of each, fault injection as a wrapper around any of them, and the clock they
-// share. The PTU and the robot base have their interfaces in drivers/pantilt (pantilt::Ptu,
-// pantilt::RobotBase); the cameras have theirs here. The engine (engine.cpp) sees only these
-// interfaces: whether the world behind them is simulated is decided once, in makeDevices().
+// The engine's devices (issues 15, 28): one interface per device in drivers/hal (hal::WideSource,
+// hal::TeleSource, hal::Ptu, hal::RobotBase, hal::Clock), a real and a simulated implementation of
+// each, fault injection as a wrapper around any of them, and the clock they share. The engine
+// (engine.cpp) sees only these interfaces: whether the world behind them is simulated is decided
+// once, in makeDevices().
 #pragma once
 
 #include <atomic>
@@ -16,12 +16,13 @@
 #include <nlohmann/json_fwd.hpp>
 #include <opencv2/core.hpp>
 
-#include "camera/frame_source.h"
-#include "common/mutex.h"
 #include "geometry/pan_tilt.h"
-#include "pantilt/clock.h"
-#include "pantilt/ptu.h"
-#include "pantilt/robot_base.h"
+#include "hal/clock.h"
+#include "hal/pose_slot.h"
+#include "hal/ptu.h"
+#include "hal/robot_base.h"
+#include "hal/tele_source.h"
+#include "hal/wide_source.h"
 #include "sim/ptu_model.h"
 
 namespace saccade::sim {
@@ -40,73 +41,12 @@ class Replay;
 enum class FaultKind;
 using Ms = std::chrono::milliseconds;
 
-// The devices' clock: real time for real devices; for the simulated world, real time times
-// sim.time_scale (world seconds), so that tests run the world faster than real time. Every
-// device, the stabiliser and the modelled times read it; frame stamps (steady-clock ns) are
-// turned into it with fromSteadyNs(). Thread-safe (immutable).
-//
-// A virtual clock (virtualTime()) moves only when advance() is called: the engine's lockstep run
-// (saccade-bench search) advances it by each device's modelled duration, so that the world's
-// dynamics, and so every decision, do not depend on how fast the machine computes.
-class WorldClock final : public pantilt::Clock {
- public:
-  explicit WorldClock(double scale = 1.0);
-  static std::unique_ptr<WorldClock> virtualTime();
-  double now() const override;
-  double fromSteadyNs(std::int64_t ns) const;  // virtual: now()
-  // Real time for world seconds (for sleeps and real-time deadlines); zero for a virtual clock.
-  std::chrono::steady_clock::duration real(double world_s) const;
-  double scale() const { return scale_; }
-  bool isVirtual() const { return virtual_; }
-  void advance(double world_s);  // virtual only
-
- private:
-  double scale_;
-  std::int64_t t0_ns_;
-  bool virtual_ = false;
-  pantilt::ManualClock manual_;
-};
-
-std::int64_t steadyNowNs();
-
-// The wide stereo pair. open() runs before the threads start; grab() is bound to the grab thread;
-// counters() and requestStop() are thread-safe.
-class WideSource {
- public:
-  virtual ~WideSource() = default;
-  virtual std::string open() = 0;  // "" or what failed
-  virtual cv::Size size() const = 0;
-  // True for a real stream, which must be read all the time (the driver's queue stays fresh and
-  // its watchdog fed); false: frames are made on demand.
-  virtual bool continuous() const = 0;
-  // A pair into left and right (pooled BGR frames of size()); heading_deg is where the base is.
-  // stamp_ns: the exposure, steady-clock ns; a repeated stamp is a repeated (frozen) frame.
-  virtual camera::GrabResult grab(cv::Mat& left, cv::Mat& right, std::int64_t& stamp_ns, double heading_deg,
-                                  Ms timeout) = 0;
-  virtual void requestStop() = 0;
-  virtual std::string lastError() const = 0;
-  virtual nlohmann::json counters() const = 0;
-};
-
-// The telephoto camera. Same threading as WideSource, on the tele-grab thread.
-class TeleSource {
- public:
-  virtual ~TeleSource() = default;
-  virtual std::string open() = 0;
-  virtual bool continuous() const = 0;
-  virtual camera::GrabResult grab(cv::Mat& out, std::int64_t& stamp_ns, Ms timeout) = 0;
-  virtual void requestStop() = 0;
-  virtual std::string lastError() const = 0;
-  virtual nlohmann::json counters() const = 0;
-};
-
-// The PTU's pose as the simulated telephoto camera sees it: written by the ptu thread (from the
-// simulated drive's model, ringing included), read by the tele-grab thread.
-struct PoseSlot {
-  mutable saccade::Mutex mutex;
-  sim::PtuSample sample SACCADE_GUARDED_BY(mutex){0, 0, 0, 0, false, false};
-  double heading_deg SACCADE_GUARDED_BY(mutex) = 0;
-};
+// The device interfaces are drivers/hal's (issue 28); the daemon names them here.
+using hal::PoseSlot;
+using hal::steadyNowNs;
+using hal::TeleSource;
+using hal::WideSource;
+using hal::WorldClock;
 
 // Every device of one head. The simulated ones share the world, the clock and the pose slot.
 struct Devices {

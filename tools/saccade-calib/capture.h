@@ -13,8 +13,11 @@
 
 #include "calib/board.h"
 
-namespace saccade::daemon {
+namespace saccade::hal {
 class WideSource;
+}
+namespace saccade::daemon {
+using hal::WideSource;  // drivers/hal/wide_source.h
 }
 
 namespace saccade::calib_tool {
