@@ -43,7 +43,7 @@ if(TARGET saccade_search AND TARGET saccade_verify AND TARGET saccade_sim)
     ${CMAKE_CURRENT_LIST_DIR}/output/pictures.cpp ${CMAKE_CURRENT_LIST_DIR}/output/picture_log.cpp
     ${CMAKE_CURRENT_LIST_DIR}/engine/engine_live.cpp ${CMAKE_CURRENT_LIST_DIR}/output/live_encode.cpp)
   target_link_libraries(saccade_daemon PUBLIC saccade_search saccade_verify saccade_sim opencv_imgproc opencv_imgcodecs
-    saccade_camera_fake saccade_cia402_sim)
+    saccade_camera_fake saccade_cia402_sim saccade_camera_devices saccade_sim_devices)
   target_compile_definitions(saccade_daemon PRIVATE SACCADE_HAVE_SIM_ENGINE=1)
 endif()
 

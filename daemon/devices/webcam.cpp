@@ -8,23 +8,26 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "config/config.h"
-
-namespace saccade::daemon {
+namespace saccade::camera {
 
 using nlohmann::json;
 
-WebcamGeometry webcamGeometry(const Config& config, cv::Size size) {
+WebcamGeometry webcamGeometry(const WebcamOptics& optics, cv::Size size) {
   WebcamGeometry g;
-  g.rig.intrinsics = geometry::Intrinsics::fromHorizontalFov(size.width, size.height, config.head.wide_hfov_deg);
-  g.rig.baseline_m = config.head.baseline_m;
+  g.rig.intrinsics = geometry::Intrinsics::fromHorizontalFov(size.width, size.height, optics.wide_hfov_deg);
+  g.rig.baseline_m = optics.baseline_m;
   g.rig.left_in_head = geometry::Pose(Eigen::Translation3d(-0.5 * g.rig.baseline_m, 0, 0));
   // The virtual telephoto turns about the webcam's optical centre: no parallax between the two,
   // so a candidate's direction alone points it, whatever its distance.
   g.kinematics.base_in_head = g.rig.left_in_head;
   g.kinematics.camera_offset = Eigen::Vector3d::Zero();
-  g.kinematics.telephoto = geometry::Intrinsics::fromHorizontalFov(size.width, size.height, config.head.tele_hfov_deg);
+  g.kinematics.telephoto = geometry::Intrinsics::fromHorizontalFov(size.width, size.height, optics.tele_hfov_deg);
   return g;
+}
+
+hal::HeadGeometry webcamHeadGeometry(const WebcamOptics& optics) {
+  return {[optics](cv::Size wide) { return webcamGeometry(optics, wide).rig; },
+          [optics](cv::Size wide) { return webcamGeometry(optics, wide).kinematics; }};
 }
 
 namespace {
@@ -50,16 +53,16 @@ cv::Matx33d teleToWide(const WebcamGeometry& g, const geometry::PanTilt& pt) {
 
 namespace {
 
-class WebcamWide final : public WideSource {
+class WebcamWide final : public hal::WideSource {
  public:
-  WebcamWide(std::unique_ptr<TeleSource> camera, cv::Size size, std::shared_ptr<WebcamFrame> shared)
+  WebcamWide(std::unique_ptr<hal::TeleSource> camera, cv::Size size, std::shared_ptr<WebcamFrame> shared)
       : camera_(std::move(camera)), size_(size), shared_(std::move(shared)) {}
   std::string open() override { return camera_->open(); }
   cv::Size size() const override { return size_; }
   bool continuous() const override { return camera_->continuous(); }
-  camera::GrabResult grab(cv::Mat& left, cv::Mat& right, std::int64_t& stamp_ns, double, Ms timeout) override {
+  GrabResult grab(cv::Mat& left, cv::Mat& right, std::int64_t& stamp_ns, double, hal::Ms timeout) override {
     const auto r = camera_->grab(left, stamp_ns, timeout);
-    if (r != camera::GrabResult::Ok) return r;
+    if (r != GrabResult::Ok) return r;
     left.copyTo(right);
     {
       MutexLock lock(shared_->mutex);
@@ -82,20 +85,20 @@ class WebcamWide final : public WideSource {
   json counters() const override { return {{"pairs", pairs_.load()}, {"left", camera_->counters()}, {"mono", true}}; }
 
  private:
-  std::unique_ptr<TeleSource> camera_;
+  std::unique_ptr<hal::TeleSource> camera_;
   cv::Size size_;
   std::shared_ptr<WebcamFrame> shared_;
   std::atomic<std::uint64_t> pairs_{0};
 };
 
-class WebcamTele final : public TeleSource {
+class WebcamTele final : public hal::TeleSource {
  public:
-  WebcamTele(WebcamGeometry g, std::shared_ptr<WebcamFrame> shared, const PoseSlot& pose)
+  WebcamTele(WebcamGeometry g, std::shared_ptr<WebcamFrame> shared, const hal::PoseSlot& pose)
       : g_(std::move(g)), shared_(std::move(shared)), pose_(pose) {}
   std::string open() override { return ""; }
   // Its frames follow the webcam's: a grab waits for the next one.
   bool continuous() const override { return false; }
-  camera::GrabResult grab(cv::Mat& out, std::int64_t& stamp_ns, Ms timeout) override {
+  GrabResult grab(cv::Mat& out, std::int64_t& stamp_ns, hal::Ms timeout) override {
     cv::Mat src;
     {
       MutexLock lock(shared_->mutex);
@@ -103,8 +106,8 @@ class WebcamTele final : public TeleSource {
       while (!shared_->stopped && (shared_->bgr.empty() || shared_->stamp_ns <= last_)) {
         if (shared_->fresh.wait_until(lock.native(), deadline) == std::cv_status::timeout) break;
       }
-      if (shared_->stopped) return camera::GrabResult::Stopped;
-      if (shared_->bgr.empty() || shared_->stamp_ns <= last_) return camera::GrabResult::Timeout;
+      if (shared_->stopped) return GrabResult::Stopped;
+      if (shared_->bgr.empty() || shared_->stamp_ns <= last_) return GrabResult::Timeout;
       src = shared_->bgr.clone();
       stamp_ns = last_ = shared_->stamp_ns;
     }
@@ -117,7 +120,7 @@ class WebcamTele final : public TeleSource {
     cv::warpPerspective(src, out, teleToWide(g_, pt), cv::Size(k.width, k.height),
                         cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT, cv::Scalar::all(0));
     ++frames_;
-    return camera::GrabResult::Ok;
+    return GrabResult::Ok;
   }
   void requestStop() override {
     {
@@ -132,21 +135,21 @@ class WebcamTele final : public TeleSource {
  private:
   WebcamGeometry g_;
   std::shared_ptr<WebcamFrame> shared_;
-  const PoseSlot& pose_;
+  const hal::PoseSlot& pose_;
   std::int64_t last_ = 0;
   std::atomic<std::uint64_t> frames_{0};
 };
 
 }  // namespace
 
-std::unique_ptr<WideSource> makeWebcamWide(std::unique_ptr<TeleSource> camera, cv::Size size,
-                                           std::shared_ptr<WebcamFrame> shared) {
+std::unique_ptr<hal::WideSource> makeWebcamWide(std::unique_ptr<hal::TeleSource> camera, cv::Size size,
+                                                std::shared_ptr<WebcamFrame> shared) {
   return std::make_unique<WebcamWide>(std::move(camera), size, std::move(shared));
 }
 
-std::unique_ptr<TeleSource> makeWebcamTele(WebcamGeometry geometry, std::shared_ptr<WebcamFrame> shared,
-                                           const PoseSlot& pose) {
+std::unique_ptr<hal::TeleSource> makeWebcamTele(WebcamGeometry geometry, std::shared_ptr<WebcamFrame> shared,
+                                                const hal::PoseSlot& pose) {
   return std::make_unique<WebcamTele>(std::move(geometry), std::move(shared), pose);
 }
 
-}  // namespace saccade::daemon
+}  // namespace saccade::camera

@@ -4,7 +4,8 @@
 // "telephoto" is a virtual camera at the webcam's optical centre, with head.telephoto.hfov_deg,
 // that a simulated PTU (drivers.ptu: sim) turns: its frame is the webcam frame warped to the view
 // the virtual camera has at the PTU's pose. Saliency, sample evidence and SIFT verification run
-// as on a head, on one view (drivers.base: none). docs/webcam.md.
+// as on a head, on one view (drivers.base: none). docs/webcam.md. The wiring is daemon/devices
+// (makeWebcam); these are the adapters and the geometry.
 #pragma once
 
 #include <condition_variable>
@@ -15,23 +16,34 @@
 #include <opencv2/core.hpp>
 
 #include "common/mutex.h"
-#include "devices/devices.h"
 #include "geometry/camera.h"
 #include "geometry/pan_tilt.h"
+#include "hal/head_model.h"
+#include "hal/pose_slot.h"
+#include "hal/tele_source.h"
+#include "hal/wide_source.h"
 
-namespace saccade::daemon {
+namespace saccade::camera {
 
-struct Config;
+// The head: section's optics as the webcam uses them (head.wide.hfov_deg, head.wide.baseline_m,
+// head.telephoto.hfov_deg).
+struct WebcamOptics {
+  double wide_hfov_deg = 90;
+  double baseline_m = 0.12;
+  double tele_hfov_deg = 12;
+};
 
 // The webcam's geometry, for the engine and the virtual telephoto alike: the wide camera from
-// head.wide.hfov_deg at the webcam's size (baseline head.wide.baseline_m, unused without a right
-// camera), the PTU's axes through the left camera's optical centre, no offset, the virtual
-// telephoto from head.telephoto.hfov_deg at the webcam's size.
+// wide_hfov_deg at the webcam's size (baseline baseline_m, unused without a right camera), the
+// PTU's axes through the left camera's optical centre, no offset, the virtual telephoto from
+// tele_hfov_deg at the webcam's size.
 struct WebcamGeometry {
   geometry::StereoRig rig;
   geometry::PanTiltKinematics kinematics;
 };
-WebcamGeometry webcamGeometry(const Config& config, cv::Size size);
+WebcamGeometry webcamGeometry(const WebcamOptics& optics, cv::Size size);
+// The same, for the head model (hal/head_model.h), at the size the webcam negotiated.
+hal::HeadGeometry webcamHeadGeometry(const WebcamOptics& optics);
 
 // Homography from virtual telephoto pixels to webcam pixels at PTU pose pt (a pure rotation:
 // K_wide R_left^T R_tele(pt) K_tele^-1).
@@ -46,13 +58,13 @@ struct WebcamFrame {
   bool stopped SACCADE_GUARDED_BY(mutex) = false;
 };
 
-// The wide pair from one camera (camera: a TeleSource over camera.left): left and right are its
+// The wide pair from one camera (camera: a hal::TeleSource over camera.left, e.g. makeV4L2Tele): left and right are its
 // frame; each frame is also handed to shared.
-std::unique_ptr<WideSource> makeWebcamWide(std::unique_ptr<TeleSource> camera, cv::Size size,
-                                           std::shared_ptr<WebcamFrame> shared);
+std::unique_ptr<hal::WideSource> makeWebcamWide(std::unique_ptr<hal::TeleSource> camera, cv::Size size,
+                                                std::shared_ptr<WebcamFrame> shared);
 // The virtual telephoto: waits for a webcam frame newer than the last it used (up to the grab's
 // timeout), and warps it to the view at the PTU pose in pose.
-std::unique_ptr<TeleSource> makeWebcamTele(WebcamGeometry geometry, std::shared_ptr<WebcamFrame> shared,
-                                           const PoseSlot& pose);
+std::unique_ptr<hal::TeleSource> makeWebcamTele(WebcamGeometry geometry, std::shared_ptr<WebcamFrame> shared,
+                                                const hal::PoseSlot& pose);
 
-}  // namespace saccade::daemon
+}  // namespace saccade::camera

@@ -396,7 +396,9 @@ std::string Engine::describePtu() const {
 // The head's calibration: the scene's for simulated cameras, the head: section for real ones
 // (sizes from what the cameras negotiated).
 geometry::StereoRig Engine::stereoRig(cv::Size s) const {
-  if (webcam()) return webcamGeometry(config_, s).rig;
+  if (webcam())
+    return camera::webcamGeometry({config_.head.wide_hfov_deg, config_.head.baseline_m, config_.head.tele_hfov_deg}, s)
+        .rig;
   if (dev_.world && !config_.sim.head_from_config) return dev_.world->stereoRig();
   if (dev_.replay) return dev_.replay->rig();
   geometry::StereoRig rig;
@@ -411,7 +413,9 @@ geometry::StereoRig Engine::stereoRig(cv::Size s) const {
 geometry::PanTiltKinematics Engine::ptuKinematics() const {
   geometry::PanTiltKinematics k;
   if (webcam()) {
-    k = webcamGeometry(config_, {rig_.intrinsics.width, rig_.intrinsics.height}).kinematics;
+    k = camera::webcamGeometry({config_.head.wide_hfov_deg, config_.head.baseline_m, config_.head.tele_hfov_deg},
+                               {rig_.intrinsics.width, rig_.intrinsics.height})
+            .kinematics;
   } else if (dev_.world && !config_.sim.head_from_config) {
     k = dev_.world->ptuKinematics();
   } else if (dev_.replay) {

@@ -16,11 +16,17 @@ namespace {
 
 std::string data(const std::string& name) { return std::string(SACCADE_DATA_DIR) + "/" + name; }
 
-Config webcamConfig(double wide_hfov, double tele_hfov) {
-  Config c;
-  c.head.wide_hfov_deg = wide_hfov;
-  c.head.tele_hfov_deg = tele_hfov;
-  return c;
+using camera::makeWebcamTele;
+using camera::teleToWide;
+using camera::WebcamFrame;
+using camera::webcamGeometry;
+using camera::WebcamGeometry;
+
+camera::WebcamOptics webcamConfig(double wide_hfov, double tele_hfov) {
+  camera::WebcamOptics o;
+  o.wide_hfov_deg = wide_hfov;
+  o.tele_hfov_deg = tele_hfov;
+  return o;
 }
 
 // Where the search would point the PTU for a wide pixel (at 3 m; any distance gives the same).
@@ -73,7 +79,7 @@ TEST(Webcam, TheVirtualTelephotoVerifiesWhatItIsPointedAt) {
 
   const WebcamGeometry g = webcamGeometry(webcamConfig(60, 30), wide.size());
   auto shared = std::make_shared<WebcamFrame>();
-  PoseSlot pose;
+  hal::PoseSlot pose;
   auto tele = makeWebcamTele(g, shared, pose);
   auto view = [&](const geometry::PanTilt& pt) {
     {
@@ -88,7 +94,7 @@ TEST(Webcam, TheVirtualTelephotoVerifiesWhatItIsPointedAt) {
     }
     cv::Mat out;
     std::int64_t stamp = 0;
-    EXPECT_EQ(tele->grab(out, stamp, Ms(100)), camera::GrabResult::Ok);
+    EXPECT_EQ(tele->grab(out, stamp, hal::Ms(100)), camera::GrabResult::Ok);
     EXPECT_EQ(stamp, shared->stamp_ns);
     return out;
   };
@@ -110,9 +116,9 @@ TEST(Webcam, TheVirtualTelephotoVerifiesWhatItIsPointedAt) {
   // No newer frame: the grab waits, then times out; a stop ends a wait at once.
   cv::Mat out;
   std::int64_t stamp = 0;
-  EXPECT_EQ(tele->grab(out, stamp, Ms(20)), camera::GrabResult::Timeout);
+  EXPECT_EQ(tele->grab(out, stamp, hal::Ms(20)), camera::GrabResult::Timeout);
   tele->requestStop();
-  EXPECT_EQ(tele->grab(out, stamp, Ms(1000)), camera::GrabResult::Stopped);
+  EXPECT_EQ(tele->grab(out, stamp, hal::Ms(1000)), camera::GrabResult::Stopped);
 }
 
 TEST(Webcam, TheConfigurationNamesWhatWebcamModeNeeds) {
