@@ -39,7 +39,7 @@ if(TARGET saccade_search AND TARGET saccade_verify AND TARGET saccade_sim)
   target_sources(saccade_daemon PRIVATE ${CMAKE_CURRENT_LIST_DIR}/engine/engine.cpp ${CMAKE_CURRENT_LIST_DIR}/engine/engine_threads.cpp ${CMAKE_CURRENT_LIST_DIR}/engine/engine_bench.cpp ${CMAKE_CURRENT_LIST_DIR}/engine/engine_virtual.cpp
     ${CMAKE_CURRENT_LIST_DIR}/engine/engine_record.cpp ${CMAKE_CURRENT_LIST_DIR}/recording/replay.cpp
     ${CMAKE_CURRENT_LIST_DIR}/devices/devices.cpp ${CMAKE_CURRENT_LIST_DIR}/engine/recovery.cpp ${CMAKE_CURRENT_LIST_DIR}/output/search_log.cpp
-    ${CMAKE_CURRENT_LIST_DIR}/devices/mock_hardware.cpp ${CMAKE_CURRENT_LIST_DIR}/engine/engine_params.cpp ${CMAKE_CURRENT_LIST_DIR}/devices/webcam.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/devices/mock_hardware.cpp ${CMAKE_CURRENT_LIST_DIR}/engine/engine_params.cpp
     ${CMAKE_CURRENT_LIST_DIR}/output/pictures.cpp ${CMAKE_CURRENT_LIST_DIR}/output/picture_log.cpp
     ${CMAKE_CURRENT_LIST_DIR}/engine/engine_live.cpp ${CMAKE_CURRENT_LIST_DIR}/output/live_encode.cpp)
   target_link_libraries(saccade_daemon PUBLIC saccade_search saccade_verify saccade_sim opencv_imgproc opencv_imgcodecs

@@ -9,9 +9,9 @@
 
 #include "camera/syscalls.h"
 #include "camera/v4l2_sources.h"
+#include "camera/webcam.h"
 #include "config/config.h"
 #include "devices/mock_hardware.h"
-#include "devices/webcam.h"
 #include "engine/faults.h"
 #include "hal/faults.h"
 #include "pantilt/ptu_config.h"

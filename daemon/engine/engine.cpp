@@ -7,9 +7,9 @@
 
 #include <spdlog/spdlog.h>
 
+#include "camera/webcam.h"
 #include "common/angles.h"
 #include "common/overloaded.h"
-#include "devices/webcam.h"
 #include "engine/engine_impl.h"
 #include "engine/engine_params.h"
 #include "pantilt/robot_base.h"

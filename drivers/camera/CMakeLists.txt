@@ -15,7 +15,8 @@ add_library(saccade_camera_fake STATIC fake_kernel.cpp)
 target_link_libraries(saccade_camera_fake PUBLIC saccade_camera PRIVATE opencv_imgcodecs)
 saccade_warnings(saccade_camera_fake)
 
-# saccade_camera_devices: the cameras behind the device interfaces of hal/ (V4L2Wide, V4L2Tele).
-add_library(saccade_camera_devices STATIC v4l2_sources.cpp)
+# saccade_camera_devices: the cameras behind the device interfaces of hal/ (V4L2Wide, V4L2Tele, the
+# webcam's wide pair and virtual telephoto).
+add_library(saccade_camera_devices STATIC v4l2_sources.cpp webcam.cpp)
 target_link_libraries(saccade_camera_devices PUBLIC saccade_camera saccade_hal PRIVATE nlohmann_json::nlohmann_json)
 saccade_warnings(saccade_camera_devices)

@@ -7,8 +7,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "camera/webcam.h"
 #include "config/config.h"
-#include "devices/webcam.h"
 #include "verify/verifier.h"
 
 namespace saccade::daemon {

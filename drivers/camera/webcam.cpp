@@ -1,5 +1,5 @@
 // drivers.camera: webcam: one camera for the wide pair, a virtual telephoto warped from it.
-#include "devices/webcam.h"
+#include "camera/webcam.h"
 
 #include <atomic>
 #include <chrono>
