@@ -94,6 +94,82 @@ geometry::PanTiltKinematics configuredKinematics(const HeadConfig& h, int width,
   return k;
 }
 
+namespace {
+
+// The head: section's rig at the size the cameras negotiated, and its PTU chain for a telephoto of
+// tele pixels.
+hal::HeadGeometry configuredGeometry(const HeadConfig& head, cv::Size tele) {
+  return {[head](cv::Size s) {
+            geometry::StereoRig rig;
+            rig.intrinsics = geometry::Intrinsics::fromHorizontalFov(s.width, s.height, head.wide_hfov_deg);
+            rig.baseline_m = head.baseline_m;
+            rig.left_in_head = geometry::Pose(Eigen::Translation3d(-0.5 * rig.baseline_m, 0, 0));
+            return rig;
+          },
+          [head, tele](cv::Size) { return configuredKinematics(head, tele.width, tele.height); }};
+}
+
+// The head model (hal/head_model.h): the webcam's geometry; the scene's, unless
+// sim.head_from_config; the recording's; or the head: section's (for the simulated telephoto's
+// size where the world is simulated, the configured one's otherwise). The world's truth scores the
+// search where a simulated telephoto sees it (not behind a webcam); the scene's or the
+// recording's task stands in for what a request leaves out.
+void makeHead(const Config& config, Devices& out) {
+  const sim::World* world = out.world.get();
+  const bool webcam = config.drivers.camera == "webcam";
+  hal::HeadGeometry g;
+  if (webcam) {
+    g = camera::webcamHeadGeometry(webcamOptics(config.head));
+  } else if (world && !config.sim.head_from_config) {
+    g = sim::sceneGeometry(*world);
+  } else if (out.replay) {
+    std::shared_ptr<const Replay> r = out.replay;
+    g = {[r](cv::Size) { return r->rig(); }, [r](cv::Size) { return r->kinematics(); }};
+  } else if (world) {
+    const auto& t = world->ptuKinematics().telephoto;
+    g = configuredGeometry(config.head, {t.width, t.height});
+  } else {
+    const auto& t = *config.camera.rig.tele;
+    g = configuredGeometry(config.head, {static_cast<int>(t.width), static_cast<int>(t.height)});
+  }
+  hal::WorldFacts facts;
+  if (world) {
+    facts.truth = webcam ? nullptr : world;
+    facts.task = sim::sceneTask(*world);
+  } else if (out.replay) {
+    // The recorded search's own request: its sample (a memfd), count and views.
+    hal::SceneTask t;
+    t.sample = out.replay->samplePath();
+    t.sample_grey = out.replay->sampleGrey();
+    t.targets = out.replay->count();
+    t.views = out.replay->views();
+    facts.task = std::move(t);
+  }
+  out.head = hal::makeHeadModel(std::move(g), std::move(facts));
+}
+
+// For messages: the cameras and the PTU as configured.
+std::string describeCameras(const Config& config) {
+  return config.drivers.camera + (config.sim.mock_hardware            ? " (mock hardware)"
+                                  : config.drivers.camera == "replay" ? " (" + config.replay.file + ")"
+                                                                      : "");
+}
+
+std::string describePtu(const Config& config) {
+  const auto& d = config.ptu.driver;
+  if (config.drivers.camera == "replay") return "ptu (replay)";
+  if (config.drivers.ptu == "canopen") return "ptu (canopen on " + d.canopen.interface + ")";
+  if (config.drivers.ptu == "modbus") {
+    const auto& l = d.modbus.link;
+    return l.kind == pantilt::ModbusLinkConfig::Kind::Tcp
+               ? "ptu (modbus tcp " + l.host + ":" + std::to_string(l.port) + ")"
+               : "ptu (modbus rtu " + l.device + ")";
+  }
+  return "ptu (sim)";
+}
+
+}  // namespace
+
 std::string makeDevices(const Config& config, Devices& out, std::function<void(const pantilt::RotateRequest&)> rotate,
                         bool virtual_time) {
   const auto& d = config.drivers;
@@ -105,6 +181,9 @@ std::string makeDevices(const Config& config, Devices& out, std::function<void(c
     out.tele = makeReplayTele(out.replay);
     out.ptu = makeReplayPtu(out.replay, *out.clock);
     out.base = makeReplayBase(out.replay);
+    makeHead(config, out);
+    out.camera_name = describeCameras(config);
+    out.ptu_name = describePtu(config);
     return "";
   }
   const bool all_sim = d.camera == "sim" && d.ptu == "sim" && d.base == "sim";
@@ -166,6 +245,9 @@ std::string makeDevices(const Config& config, Devices& out, std::function<void(c
     out.external = ext.get();
     out.base = std::move(ext);
   }
+  makeHead(config, out);
+  out.camera_name = describeCameras(config);
+  out.ptu_name = describePtu(config);
   return "";
 }
 

@@ -18,6 +18,7 @@
 
 #include "geometry/pan_tilt.h"
 #include "hal/clock.h"
+#include "hal/head_model.h"
 #include "hal/pose_slot.h"
 #include "hal/ptu.h"
 #include "hal/robot_base.h"
@@ -53,7 +54,7 @@ struct Devices {
   std::shared_ptr<MockHardware> mock;  // sim.mock_hardware: outlives the drivers over it
   std::unique_ptr<WorldClock> clock;
   // Set: the cameras (and maybe the PTU and base) are simulated. The engine reads its ground
-  // truth beside the devices, never through them.
+  // truth through head->truth(), never through the devices.
   std::unique_ptr<sim::World> world;
   std::unique_ptr<PoseSlot> pose;  // the simulated PTU pose the telephoto renders
   // drivers.camera: replay: the recording behind every device (replay.h); its request, sample,
@@ -64,6 +65,10 @@ struct Devices {
   std::unique_ptr<pantilt::Ptu> ptu;
   std::unique_ptr<pantilt::RobotBase> base;   // null: drivers.base: none
   pantilt::ExternalBase* external = nullptr;  // base, when drivers.base: external
+  // What the engine aims with and scores against (hal/head_model.h): the rig, the PTU chain, the
+  // task and the ground truth of whatever is behind the devices.
+  std::unique_ptr<hal::HeadModel> head;
+  std::string camera_name, ptu_name;  // for messages: "sim (mock hardware)", "ptu (canopen on can0)"
   // The simulated drive's model sample now (ringing included), when the PTU is simulated; the
   // ptu thread calls it.
   std::function<sim::PtuSample()> sim_pose;
@@ -91,8 +96,8 @@ std::unique_ptr<TeleSource> makeV4L2Tele(const Config& config, camera::Syscalls&
 // telephoto at the pose in out.pose (made when missing). "" or what failed.
 std::string makeWebcam(const Config& config, camera::Syscalls& sys, bool usb_reset, Devices& out);
 
-// Fault injection (the faults: section) as wrappers around any device: fire(kind) is one
-// opportunity of that kind (FaultInjector::fire, counted). heartbeat_loss_s: how long a silent
+// Fault injection (the faults: section) as the decorators of hal/faults.h around any device:
+// fire(kind) is one opportunity of that kind (FaultInjector::fire, counted). heartbeat_loss_s: how long a silent
 // drive stays silent before its heartbeat is missed (world seconds).
 std::unique_ptr<WideSource> withFaults(std::unique_ptr<WideSource> inner, std::function<bool(FaultKind)> fire);
 // reset_drive: how ptu_node_reset reboots the drive (Devices::reset_drive), or empty.

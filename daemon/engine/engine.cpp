@@ -7,16 +7,15 @@
 
 #include <spdlog/spdlog.h>
 
-#include "camera/webcam.h"
 #include "common/angles.h"
 #include "common/overloaded.h"
 #include "engine/engine_impl.h"
 #include "engine/engine_params.h"
+#include "hal/head_model.h"
 #include "pantilt/robot_base.h"
-#include "recording/replay.h"
 #include "runtime/threads.h"
 #include "runtime/workers.h"
-#include "sim/world.h"
+#include "sim/world.h"  // Devices owns the World
 
 namespace saccade::daemon::engine {
 
@@ -53,20 +52,16 @@ std::string Engine::open() {
           config_, dev_, [this](const pantilt::RotateRequest& r) { rotateRequested(r); }, lockstep_);
       !e.empty())
     return e;
-  if (dev_.world) {
-    const auto& scene = dev_.world->scene();
-    scene_sample_ = scene.sample_path;
-    scene_targets_ = static_cast<int>(scene.targets.size());
-    scene_views_ = scene.views;
-    // The world behind a webcam sees no telephoto of its own: no ground truth there.
-    log_ = SearchLog(webcam() ? nullptr : dev_.world.get());
-  } else if (dev_.replay) {
-    // The recorded search's own request: its sample (a memfd), count and views.
-    scene_sample_ = dev_.replay->samplePath();
-    scene_targets_ = dev_.replay->count();
-    scene_views_ = dev_.replay->views();
-    scene_grey_ = dev_.replay->sampleGrey();
+  // The head model (hal/head_model.h) says what the world behind the devices knows: a scene's or
+  // a recording's task (sample, count, views) and, where a simulated telephoto sees it, the
+  // ground truth the search is scored against.
+  if (const hal::SceneTask* task = dev_.head->task()) {
+    scene_sample_ = task->sample;
+    scene_targets_ = task->targets;
+    scene_views_ = task->views;
+    scene_grey_ = task->sample_grey;
   }
+  log_ = SearchLog(dev_.head->truth());
   // Fault injection wraps the devices themselves, so that every fault takes the robot's path.
   const auto& f = config_.faults;
   auto fire = [this](FaultKind k) { return this->fire(k); };
@@ -83,7 +78,7 @@ std::string Engine::open() {
   const cv::Size s = dev_.wide->size();
   pool_ = std::make_unique<FramePool>(config_.camera.frame_pool * 2, s.width, s.height, CV_8UC3);
 
-  ptu_name_ = describePtu();
+  ptu_name_ = dev_.ptu_name;
   move_timeout_s_ = config_.ptu.driver.move_timeout_s;
   if (auto r = dev_.ptu->configure(); !r) return ptu_name_ + ": configure: " + r.error().message();
   if (auto r = dev_.ptu->activate(); !r) {
@@ -92,8 +87,8 @@ std::string Engine::open() {
   }
   pictures_.attach(config_.search.output_dir, {&tele_mutex_, &last_tele_, &reporter_, &sink_,
                                                [this] { return this->fire(FaultKind::SnapshotEnospc); }});
-  rig_ = stereoRig(s);
-  kinematics_ = ptuKinematics();
+  rig_ = dev_.head->rig(s);
+  kinematics_ = ptuKinematics(s);
   samplePose();
   publishPtu();
   heading_deg_.store(dev_.base ? dev_.base->headingDeg() : 0.0);
@@ -101,11 +96,8 @@ std::string Engine::open() {
     MutexLock lock(dev_.pose->mutex);
     dev_.pose->heading_deg = heading_deg_.load();
   }
-  spdlog::info("engine: cameras {} ({}x{} wide), {}, base {}{}",
-               config_.drivers.camera + (config_.sim.mock_hardware ? " (mock hardware)"
-                                         : dev_.replay             ? " (" + config_.replay.file + ")"
-                                                                   : ""),
-               s.width, s.height, ptu_name_, config_.base.driver,
+  spdlog::info("engine: cameras {} ({}x{} wide), {}, base {}{}", dev_.camera_name, s.width, s.height, ptu_name_,
+               config_.base.driver,
                dev_.clock->scale() != 1.0 ? ", world time x" + std::to_string(dev_.clock->scale()) : "");
   return "";
 }
@@ -134,8 +126,7 @@ std::string Engine::check(const SearchRequest& r, std::string& sample) const {
 }
 
 bool Engine::sampleIsGrey(const std::string& sample) const {
-  if (dev_.replay) return scene_grey_ && sample == scene_sample_;
-  if (!dev_.world || !dev_.world->scene().sample_grey) return false;
+  if (!scene_grey_) return false;
   std::error_code e1, e2;
   const auto a = std::filesystem::weakly_canonical(sample, e1),
              b = std::filesystem::weakly_canonical(scene_sample_, e2);
@@ -166,11 +157,13 @@ std::string Engine::start(const SearchRequest& r, const PreparedSample& prepared
   if (!dev_.base) views = 1;
   req.views.clear();
   const double here = heading_deg_.load();
+  const hal::SceneTask* task = dev_.head->task();
   for (int i = 0; i < views; ++i) {
-    // The scene's headings where the world is simulated; else views around the current heading.
-    if ((dev_.world || dev_.replay) && i < static_cast<int>(scene_views_.size()))
+    // The scene's (or recording's) headings; beyond them headings from 0 where the world is
+    // simulated, else views around the current heading.
+    if (task && i < static_cast<int>(scene_views_.size()))
       req.views.push_back(scene_views_[static_cast<std::size_t>(i)]);
-    else if (dev_.world)
+    else if (task && task->simulated)
       req.views.push_back(std::fmod(i * config_.search.rotate_deg, 360.0));
     else
       req.views.push_back(wrap360(here + i * config_.search.rotate_deg));
@@ -280,7 +273,7 @@ json Engine::status() const {
             {"detections", log_.detections()},
             {"faults", faultsJson(false)},
             {"event_hop_ms", hopsJson()}};
-  if (dev_.world) {
+  if (const hal::SceneTask* task = dev_.head->task(); task && task->simulated) {
     j["found_true"] = log_.foundTrue();
     j["false_positives"] = log_.falsePositives();
     j["scene_targets"] = scene_targets_;
@@ -379,54 +372,11 @@ bool Engine::active() const {
   return s != search::State::Idle && s != search::State::Done && s != search::State::Fault;
 }
 
-// Set once in open(): the pipeline threads must not read config_ (SIGHUP replaces it).
-std::string Engine::describePtu() const {
-  const auto& d = config_.ptu.driver;
-  if (dev_.replay) return "ptu (replay)";
-  if (config_.drivers.ptu == "canopen") return "ptu (canopen on " + d.canopen.interface + ")";
-  if (config_.drivers.ptu == "modbus") {
-    const auto& l = d.modbus.link;
-    return l.kind == pantilt::ModbusLinkConfig::Kind::Tcp
-               ? "ptu (modbus tcp " + l.host + ":" + std::to_string(l.port) + ")"
-               : "ptu (modbus rtu " + l.device + ")";
-  }
-  return "ptu (sim)";
-}
-
-// The head's calibration: the scene's for simulated cameras, the head: section for real ones
-// (sizes from what the cameras negotiated).
-geometry::StereoRig Engine::stereoRig(cv::Size s) const {
-  if (webcam())
-    return camera::webcamGeometry({config_.head.wide_hfov_deg, config_.head.baseline_m, config_.head.tele_hfov_deg}, s)
-        .rig;
-  if (dev_.world && !config_.sim.head_from_config) return dev_.world->stereoRig();
-  if (dev_.replay) return dev_.replay->rig();
-  geometry::StereoRig rig;
-  rig.intrinsics = geometry::Intrinsics::fromHorizontalFov(s.width, s.height, config_.head.wide_hfov_deg);
-  rig.baseline_m = config_.head.baseline_m;
-  rig.left_in_head = geometry::Pose(Eigen::Translation3d(-0.5 * rig.baseline_m, 0, 0));
-  return rig;
-}
-
 // The machine clamps its targets to the PTU's own limits, so it never asks for a pose the driver
-// would refuse.
-geometry::PanTiltKinematics Engine::ptuKinematics() const {
-  geometry::PanTiltKinematics k;
-  if (webcam()) {
-    k = camera::webcamGeometry({config_.head.wide_hfov_deg, config_.head.baseline_m, config_.head.tele_hfov_deg},
-                               {rig_.intrinsics.width, rig_.intrinsics.height})
-            .kinematics;
-  } else if (dev_.world && !config_.sim.head_from_config) {
-    k = dev_.world->ptuKinematics();
-  } else if (dev_.replay) {
-    k = dev_.replay->kinematics();
-  } else if (dev_.world) {  // the telephoto's size is the simulated one's
-    k = configuredKinematics(config_.head, dev_.world->ptuKinematics().telephoto.width,
-                             dev_.world->ptuKinematics().telephoto.height);
-  } else {
-    const auto& t = *config_.camera.rig.tele;
-    k = configuredKinematics(config_.head, static_cast<int>(t.width), static_cast<int>(t.height));
-  }
+// would refuse. The chain itself is the head model's (the scene's, the recording's, the webcam's or
+// the head: section's; makeDevices chooses).
+geometry::PanTiltKinematics Engine::ptuKinematics(cv::Size wide) const {
+  geometry::PanTiltKinematics k = dev_.head->kinematics(wide);
   const auto& l = dev_.ptu->limits();
   k.limits = {l.pan.min_deg, l.pan.max_deg, l.tilt.min_deg, l.tilt.max_deg};
   return k;

@@ -137,7 +137,8 @@ PipelineBenchResult Engine::runPipeline(const PipelineBenchOptions& o) {
   BenchRun b;
   for (int i = 0; i < BenchRun::kFrames; ++i) {
     auto& f = b.frames[static_cast<std::size_t>(i)];
-    dev_.world->renderStereo(0.0, static_cast<std::uint64_t>(i + 1), f.first, f.second);
+    std::int64_t stamp_ns = 0;
+    (void)dev_.wide->grab(f.first, f.second, stamp_ns, 0.0, Ms(1000));  // the simulated camera always delivers
   }
   if (o.rectification) b.rectifier = std::make_unique<camera::StereoRectifier>(*o.rectification);
   PipelineBenchResult res;

@@ -180,10 +180,7 @@ class Engine final : public SearchEngine {
 
   // ---- controller thread (engine.cpp) ----
   bool active() const;
-  std::string describePtu() const;
-  geometry::StereoRig stereoRig(cv::Size s) const;
-  geometry::PanTiltKinematics ptuKinematics() const;
-  bool webcam() const { return config_.drivers.camera == "webcam"; }
+  geometry::PanTiltKinematics ptuKinematics(cv::Size wide) const;  // the head model's, the PTU's limits
   void execute(const std::vector<search::Action>& actions);
   void fault(search::Device d, const std::string& message);
   bool accept(EngineEvent& e);

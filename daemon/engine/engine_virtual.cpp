@@ -19,7 +19,7 @@ VirtualSearchResult Engine::runVirtual(const VirtualSearchOptions& o) {
   const auto wall0 = SteadyClk::now();
   VirtualSearchResult res;
   res.targets = o.count > 0 ? o.count : scene_targets_;
-  if (!lockstep_ || (!dev_.world && !dev_.replay)) {
+  if (!lockstep_ || !dev_.head->task()) {
     res.error = "internal: runVirtual needs an engine on a virtual clock over the simulated world or a recording";
     return res;
   }
