@@ -1,4 +1,4 @@
-// drivers.camera: webcam (daemon/devices/webcam.h): the virtual telephoto is the webcam's frame seen from
+// drivers.camera: webcam (drivers/camera/webcam.h): the virtual telephoto is the webcam's frame seen from
 // its optical centre at the PTU's pose, pointed by the same kinematics the search uses.
 #include <cmath>
 #include <string>
