@@ -28,10 +28,10 @@ target_compile_definitions(saccade_daemon PUBLIC SACCADE_VERSION="${PROJECT_VERS
 saccade_warnings(saccade_daemon)
 # The camera:, ptu: and base: sections are read by the drivers' own parsers, and the hardware
 # engine runs over those drivers.
-if(NOT TARGET saccade_camera OR NOT TARGET saccade_pantilt)
-  message(FATAL_ERROR "saccaded needs drivers/camera and drivers/pantilt (with SACCADE_ONLY, add camera;pantilt;can;usb;sim)")
+if(NOT TARGET saccade_camera OR NOT TARGET saccade_pantilt OR NOT TARGET saccade_hal)
+  message(FATAL_ERROR "saccaded needs drivers/camera, drivers/pantilt and drivers/hal (with SACCADE_ONLY, add camera;pantilt;can;usb;sim;hal)")
 endif()
-target_link_libraries(saccade_daemon PUBLIC saccade_camera saccade_pantilt)
+target_link_libraries(saccade_daemon PUBLIC saccade_camera saccade_pantilt saccade_hal)
 # The search engine (one, over the device interfaces of devices.h, whether the world is simulated
 # or a robot's), where core/search, core/verify and drivers/sim are in the tree; without them
 # saccaded still runs and answers `search` with no_engine.
@@ -39,12 +39,12 @@ if(TARGET saccade_search AND TARGET saccade_verify AND TARGET saccade_sim)
   target_sources(saccade_daemon PRIVATE ${CMAKE_CURRENT_LIST_DIR}/engine/engine.cpp ${CMAKE_CURRENT_LIST_DIR}/engine/engine_threads.cpp ${CMAKE_CURRENT_LIST_DIR}/engine/engine_bench.cpp ${CMAKE_CURRENT_LIST_DIR}/engine/engine_virtual.cpp
     ${CMAKE_CURRENT_LIST_DIR}/engine/engine_record.cpp ${CMAKE_CURRENT_LIST_DIR}/recording/replay.cpp
     ${CMAKE_CURRENT_LIST_DIR}/devices/devices.cpp ${CMAKE_CURRENT_LIST_DIR}/engine/recovery.cpp ${CMAKE_CURRENT_LIST_DIR}/output/search_log.cpp
-    ${CMAKE_CURRENT_LIST_DIR}/devices/mock_hardware.cpp ${CMAKE_CURRENT_LIST_DIR}/engine/engine_params.cpp ${CMAKE_CURRENT_LIST_DIR}/devices/webcam.cpp
+    ${CMAKE_CURRENT_LIST_DIR}/devices/mock_hardware.cpp ${CMAKE_CURRENT_LIST_DIR}/engine/engine_params.cpp
     ${CMAKE_CURRENT_LIST_DIR}/output/pictures.cpp ${CMAKE_CURRENT_LIST_DIR}/output/picture_log.cpp
     ${CMAKE_CURRENT_LIST_DIR}/engine/engine_live.cpp ${CMAKE_CURRENT_LIST_DIR}/output/live_encode.cpp
     ${CMAKE_CURRENT_LIST_DIR}/engine/verifier_faults.cpp)
   target_link_libraries(saccade_daemon PUBLIC saccade_search saccade_verify saccade_sim opencv_imgproc opencv_imgcodecs
-    saccade_camera_fake saccade_cia402_sim)
+    saccade_camera_fake saccade_cia402_sim saccade_camera_devices saccade_sim_devices)
   target_compile_definitions(saccade_daemon PRIVATE SACCADE_HAVE_SIM_ENGINE=1)
 endif()
 
