@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "attention/strategy.h"
+#include "common/error.h"
 #include "saliency/weights.h"
 
 namespace saccade::attention {
@@ -56,9 +57,9 @@ struct AttentionParams {
   double distractor_noise_scale = 4.0;
   Strategy strategy = kDefaultStrategy;
 
-  // nullopt when valid, else one message that names the field, e.g.
+  // Ok, else invalid_argument with one message that names the field, e.g.
   // "attention.bands[1]: tmin 210 > tmax 200".
-  std::optional<std::string> validate(const std::string& prefix = "attention") const;
+  Status validate() const;
 };
 
 }  // namespace saccade::attention

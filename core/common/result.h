@@ -6,10 +6,17 @@
 
 namespace saccade {
 
+// A failure on its way into a Result whose value type it need not name (common/error.h's fail()).
+template <typename E>
+struct Failure {
+  E error;
+};
+
 template <typename T, typename E>
 class Result {
  public:
   Result(T value) : ok_(true), value_(std::move(value)) {}  // NOLINT(google-explicit-constructor)
+  Result(Failure<E> f) : ok_(false), error_(std::move(f.error)) {}  // NOLINT(google-explicit-constructor)
   static Result failure(E e) {
     Result r;
     r.ok_ = false;

@@ -12,14 +12,18 @@ namespace {
 constexpr double kDeg = M_PI / 180.0;
 }  // namespace
 
-std::optional<std::string> CoverageParams::validate(const std::string& prefix) const {
+Status CoverageParams::validate() const {
+  const std::string prefix = "coverage";
   auto bad = [&](const char* field, const std::string& why) { return prefix + "." + field + ": " + why; };
-  if (!(cell_deg >= 0.1 && cell_deg <= 5)) return bad("cell_deg", "must be in [0.1, 5] degrees");
-  if (!(target_fraction >= 0 && target_fraction <= 0.8)) return bad("target_fraction", "must be in [0, 0.8]");
-  if (!(min_new >= 0.01 && min_new <= 1)) return bad("min_new", "must be in [0.01, 1]");
-  if (!(ptu_accuracy_deg >= 0 && ptu_accuracy_deg <= 5)) return bad("ptu_accuracy_deg", "must be in [0, 5] degrees");
-  if (verify_attempts < 1 || verify_attempts > 100) return bad("verify_attempts", "must be in [1, 100]");
-  return std::nullopt;
+  if (!(cell_deg >= 0.1 && cell_deg <= 5)) return invalidArgument(bad("cell_deg", "must be in [0.1, 5] degrees"));
+  if (!(target_fraction >= 0 && target_fraction <= 0.8))
+    return invalidArgument(bad("target_fraction", "must be in [0, 0.8]"));
+  if (!(min_new >= 0.01 && min_new <= 1)) return invalidArgument(bad("min_new", "must be in [0.01, 1]"));
+  if (!(ptu_accuracy_deg >= 0 && ptu_accuracy_deg <= 5))
+    return invalidArgument(bad("ptu_accuracy_deg", "must be in [0, 5] degrees"));
+  if (verify_attempts < 1 || verify_attempts > 100)
+    return invalidArgument(bad("verify_attempts", "must be in [1, 100]"));
+  return Ok{};
 }
 
 CoverageMap::CoverageMap(CoverageParams params, geometry::StereoRig rig, geometry::PanTiltKinematics kinematics)

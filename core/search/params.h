@@ -22,7 +22,8 @@ struct CoverageParams {
   double min_new = 0.1;     // a tile is worth a fixation when this share of its cells is uncovered
   int verify_attempts = 2;  // frames verified per tile (a tile has no candidate to look at longer)
 
-  std::optional<std::string> validate(const std::string& prefix) const;
+  // Ok, else invalid_argument naming the field, "coverage.<field>: <why>".
+  Status validate() const;
 };
 
 // Which passes the first visit of each view (the lap) runs; the rest wait for the return.
@@ -93,7 +94,9 @@ struct SearchParams {
   bool contributions_from_box = false;
   bool contributions_measured_cms = false;
 
-  std::optional<std::string> validate(const std::string& prefix = "search") const;
+  // Ok, else invalid_argument naming the field: "search.<field>: <why>" (and
+  // "search.attention.<field>", "search.coverage.<field>").
+  Status validate() const;
 };
 
 }  // namespace saccade::search

@@ -128,29 +128,38 @@ const char* toString(Notice::Kind k) {
   return "?";
 }
 
-std::optional<std::string> SearchParams::validate(const std::string& prefix) const {
-  if (auto e = attention.validate(prefix + ".attention")) return e;
+Status SearchParams::validate() const {
+  const std::string prefix = "search";
+  if (Status s = attention.validate(); !s) return invalidArgument(prefix + "." + s.error().message);
   auto bad = [&](const char* field, const std::string& why) { return prefix + "." + field + ": " + why; };
-  if (!(stabilisation_s >= 0 && stabilisation_s <= 60)) return bad("stabilisation_s", "must be in [0, 60] s");
-  if (verify_attempts < 1 || verify_attempts > 100) return bad("verify_attempts", "must be in [1, 100]");
-  if (max_fixations < 0) return bad("max_fixations", "must be >= 0 (0 = unlimited)");
-  if (!(ior_radius_deg > 0 && ior_radius_deg <= 45)) return bad("ior_radius_deg", "must be in (0, 45]");
-  if (!(same_target_deg > 0 && same_target_deg <= 45)) return bad("same_target_deg", "must be in (0, 45]");
+  if (!(stabilisation_s >= 0 && stabilisation_s <= 60))
+    return invalidArgument(bad("stabilisation_s", "must be in [0, 60] s"));
+  if (verify_attempts < 1 || verify_attempts > 100)
+    return invalidArgument(bad("verify_attempts", "must be in [1, 100]"));
+  if (max_fixations < 0) return invalidArgument(bad("max_fixations", "must be >= 0 (0 = unlimited)"));
+  if (!(ior_radius_deg > 0 && ior_radius_deg <= 45))
+    return invalidArgument(bad("ior_radius_deg", "must be in (0, 45]"));
+  if (!(same_target_deg > 0 && same_target_deg <= 45))
+    return invalidArgument(bad("same_target_deg", "must be in (0, 45]"));
   if (!(default_distance_m > 0.2 && default_distance_m <= 100))
-    return bad("default_distance_m", "must be in (0.2, 100] m");
+    return invalidArgument(bad("default_distance_m", "must be in (0.2, 100] m"));
   // Where the configuration has the key, the same range (daemon/config/schema_search.cpp).
-  if (!(evidence_weight >= 0 && evidence_weight <= 0.99)) return bad("evidence_weight", "must be in [0, 0.99]");
-  if (!(evidence_full >= 0.01 && evidence_full <= 1000)) return bad("evidence_full", "must be in [0.01, 1000] votes");
-  if (!(evidence_min >= 0 && evidence_min <= 1000)) return bad("evidence_min", "must be in [0, 1000] votes");
+  if (!(evidence_weight >= 0 && evidence_weight <= 0.99))
+    return invalidArgument(bad("evidence_weight", "must be in [0, 0.99]"));
+  if (!(evidence_full >= 0.01 && evidence_full <= 1000))
+    return invalidArgument(bad("evidence_full", "must be in [0.01, 1000] votes"));
+  if (!(evidence_min >= 0 && evidence_min <= 1000))
+    return invalidArgument(bad("evidence_min", "must be in [0, 1000] votes"));
   if (!(evidence_weak >= 0 && evidence_weak <= evidence_min))
-    return bad("evidence_weak", "must be in [0, evidence_min] votes");
-  if (!(cue_min >= 0.01 && cue_min <= 1)) return bad("cue_min", "must be in [0.01, 1]");
-  if (cue_per_view < 1 || cue_per_view > 100) return bad("cue_per_view", "must be in [1, 100]");
-  if (!(exemplar_min >= 0.01 && exemplar_min <= 1)) return bad("exemplar_min", "must be in [0.01, 1]");
-  if (!(exemplar_range >= 1 && exemplar_range <= 4)) return bad("exemplar_range", "must be in [1, 4]");
-  if (!(max_time_s >= 0 && max_time_s <= 1e6)) return bad("max_time_s", "must be in [0, 1e6] s (0 = none)");
-  if (auto e = coverage.validate(prefix + ".coverage")) return e;
-  return std::nullopt;
+    return invalidArgument(bad("evidence_weak", "must be in [0, evidence_min] votes"));
+  if (!(cue_min >= 0.01 && cue_min <= 1)) return invalidArgument(bad("cue_min", "must be in [0.01, 1]"));
+  if (cue_per_view < 1 || cue_per_view > 100) return invalidArgument(bad("cue_per_view", "must be in [1, 100]"));
+  if (!(exemplar_min >= 0.01 && exemplar_min <= 1)) return invalidArgument(bad("exemplar_min", "must be in [0.01, 1]"));
+  if (!(exemplar_range >= 1 && exemplar_range <= 4)) return invalidArgument(bad("exemplar_range", "must be in [1, 4]"));
+  if (!(max_time_s >= 0 && max_time_s <= 1e6))
+    return invalidArgument(bad("max_time_s", "must be in [0, 1e6] s (0 = none)"));
+  if (Status s = coverage.validate(); !s) return invalidArgument(prefix + "." + s.error().message);
+  return Ok{};
 }
 // ---- Start ----
 void SearchMachine::Impl::start(const SearchRequest& req, std::vector<Action>& out) {

@@ -15,20 +15,24 @@
 
 namespace saccade::verify {
 
-std::string LocatorParams::validate() const {
-  if (!(ratio > 0 && ratio < 1)) return "locate.ratio: must be in (0, 1)";
-  if (max_sample_features < 0) return "locate.max_sample_features: must be >= 0";
-  if (max_frame_features < 0) return "locate.max_frame_features: must be >= 0";
-  if (!(contrast_threshold > 0 && contrast_threshold < 1)) return "locate.contrast_threshold: must be in (0, 1)";
-  if (!(min_width_px >= 1)) return "locate.min_width_px: must be >= 1";
-  if (!(max_width_frac > 0 && max_width_frac <= 4)) return "locate.max_width_frac: must be in (0, 4]";
-  if (!(max_angle_deg > 0 && max_angle_deg <= 180)) return "locate.max_angle_deg: must be in (0, 180]";
-  if (!(scale_bin_octaves >= 0.1 && scale_bin_octaves <= 4)) return "locate.scale_bin_octaves: must be in [0.1, 4]";
-  if (!(appearance_min_px >= 6 && appearance_min_px <= 1024)) return "locate.appearance_min_px: must be in [6, 1024]";
+Status LocatorParams::validate() const {
+  if (!(ratio > 0 && ratio < 1)) return invalidArgument("locate.ratio: must be in (0, 1)");
+  if (max_sample_features < 0) return invalidArgument("locate.max_sample_features: must be >= 0");
+  if (max_frame_features < 0) return invalidArgument("locate.max_frame_features: must be >= 0");
+  if (!(contrast_threshold > 0 && contrast_threshold < 1))
+    return invalidArgument("locate.contrast_threshold: must be in (0, 1)");
+  if (!(min_width_px >= 1)) return invalidArgument("locate.min_width_px: must be >= 1");
+  if (!(max_width_frac > 0 && max_width_frac <= 4)) return invalidArgument("locate.max_width_frac: must be in (0, 4]");
+  if (!(max_angle_deg > 0 && max_angle_deg <= 180)) return invalidArgument("locate.max_angle_deg: must be in (0, 180]");
+  if (!(scale_bin_octaves >= 0.1 && scale_bin_octaves <= 4))
+    return invalidArgument("locate.scale_bin_octaves: must be in [0.1, 4]");
+  if (!(appearance_min_px >= 6 && appearance_min_px <= 1024))
+    return invalidArgument("locate.appearance_min_px: must be in [6, 1024]");
   if (!(appearance_max_px >= appearance_min_px && appearance_max_px <= 2048))
-    return "locate.appearance_max_px: must be in [appearance_min_px, 2048]";
-  if (!(appearance_ratio >= 1.05 && appearance_ratio <= 2)) return "locate.appearance_ratio: must be in [1.05, 2]";
-  return "";
+    return invalidArgument("locate.appearance_max_px: must be in [appearance_min_px, 2048]");
+  if (!(appearance_ratio >= 1.05 && appearance_ratio <= 2))
+    return invalidArgument("locate.appearance_ratio: must be in [1.05, 2]");
+  return Ok{};
 }
 
 struct Locator::Impl {
@@ -48,7 +52,7 @@ Locator::~Locator() = default;
 
 Result<Locator, std::string> Locator::create(const cv::Mat& sample, const LocatorParams& params) {
   using R = Result<Locator, std::string>;
-  if (const std::string err = params.validate(); !err.empty()) return R::failure(err);
+  if (Status valid = params.validate(); !valid) return R::failure(valid.error().message);
   cv::Mat grey;
   if (!detail::toGrey(sample, grey)) return R::failure("locate: the sample must be an 8-bit grey or colour image");
   grey = grey.clone();

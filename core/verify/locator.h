@@ -10,6 +10,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "common/error.h"
 #include "common/result.h"
 
 namespace saccade::verify {
@@ -32,7 +33,7 @@ struct LocatorParams {
   double appearance_max_px = 160;
   double appearance_ratio = 1.1;
 
-  std::string validate() const;  // "" or "locate.<field>: <why>"
+  Status validate() const;  // Ok, or invalid_argument: "locate.<field>: <why>"
 };
 
 struct Evidence {

@@ -18,35 +18,41 @@
 
 namespace saccade::verify {
 
-std::string VerifierParams::validate() const {
-  if (min_inliers < 4) return "verify.min_inliers: must be >= 4 (a homography needs 4 points)";
-  if (max_attempts < 1) return "verify.max_attempts: must be >= 1";
-  if (early_negative_matches < 0) return "verify.early_negative_matches: must be >= 0 (0: never)";
+Status VerifierParams::validate() const {
+  if (min_inliers < 4) return invalidArgument("verify.min_inliers: must be >= 4 (a homography needs 4 points)");
+  if (max_attempts < 1) return invalidArgument("verify.max_attempts: must be >= 1");
+  if (early_negative_matches < 0) return invalidArgument("verify.early_negative_matches: must be >= 0 (0: never)");
   // The ranges of the configuration's keys (daemon/config/schema_search.cpp; ConfigSchema tests).
-  if (!(ratio >= 0.1 && ratio <= 1.0)) return "verify.ratio: must be in [0.1, 1]";
-  if (!(ransac_reproj_px >= 0.1 && ransac_reproj_px <= 100)) return "verify.ransac_reproj_px: must be in [0.1, 100]";
-  if (work_long_side < 64) return "verify.work_long_side: must be >= 64 pixels";
-  if (second_look_min_inliers < 0) return "verify.second_look_min_inliers: must be >= 0 (0: no second look)";
-  if (second_look_long_side < 64) return "verify.second_look_long_side: must be >= 64 pixels";
-  if (!(hint_margin >= 0.0 && hint_margin <= 4.0)) return "verify.hint_margin: must be in [0, 4]";
-  if (max_frame_features < 0) return "verify.max_frame_features: must be >= 0 (0: no cap)";
-  if (max_sample_features < 0) return "verify.max_sample_features: must be >= 0 (0: no cap)";
+  if (!(ratio >= 0.1 && ratio <= 1.0)) return invalidArgument("verify.ratio: must be in [0.1, 1]");
+  if (!(ransac_reproj_px >= 0.1 && ransac_reproj_px <= 100))
+    return invalidArgument("verify.ransac_reproj_px: must be in [0.1, 100]");
+  if (work_long_side < 64) return invalidArgument("verify.work_long_side: must be >= 64 pixels");
+  if (second_look_min_inliers < 0)
+    return invalidArgument("verify.second_look_min_inliers: must be >= 0 (0: no second look)");
+  if (second_look_long_side < 64) return invalidArgument("verify.second_look_long_side: must be >= 64 pixels");
+  if (!(hint_margin >= 0.0 && hint_margin <= 4.0)) return invalidArgument("verify.hint_margin: must be in [0, 4]");
+  if (max_frame_features < 0) return invalidArgument("verify.max_frame_features: must be >= 0 (0: no cap)");
+  if (max_sample_features < 0) return invalidArgument("verify.max_sample_features: must be >= 0 (0: no cap)");
   if (min_sample_features < min_inliers)
-    return "verify.min_sample_features: must be >= min_inliers, or no frame could ever pass";
-  if (octave_layers < 1 || octave_layers > 8) return "verify.octave_layers: must be in [1, 8]";
-  if (refine_max_points < 8) return "verify.refine_max_points: must be >= 8";
-  if (flann_checks < 1) return "verify.flann_checks: must be >= 1";
-  if (!(min_scale > 0.0 && min_scale < max_scale)) return "verify.min_scale: must be > 0 and < max_scale";
-  if (!(max_aspect_change >= 1.0)) return "verify.max_aspect_change: must be >= 1";
-  if (near_miss_min_inliers < 0) return "verify.near_miss_min_inliers: must be >= 0 (0: never a near miss)";
-  if (affine_min_inliers < 4) return "verify.affine_min_inliers: must be >= 4 (a homography needs 4 points)";
-  if (affine_long_side < 64) return "verify.affine_long_side: must be >= 64 pixels";
-  if (affine_sample_side < 64) return "verify.affine_sample_side: must be >= 64 pixels";
+    return invalidArgument("verify.min_sample_features: must be >= min_inliers, or no frame could ever pass");
+  if (octave_layers < 1 || octave_layers > 8) return invalidArgument("verify.octave_layers: must be in [1, 8]");
+  if (refine_max_points < 8) return invalidArgument("verify.refine_max_points: must be >= 8");
+  if (flann_checks < 1) return invalidArgument("verify.flann_checks: must be >= 1");
+  if (!(min_scale > 0.0 && min_scale < max_scale))
+    return invalidArgument("verify.min_scale: must be > 0 and < max_scale");
+  if (!(max_aspect_change >= 1.0)) return invalidArgument("verify.max_aspect_change: must be >= 1");
+  if (near_miss_min_inliers < 0)
+    return invalidArgument("verify.near_miss_min_inliers: must be >= 0 (0: never a near miss)");
+  if (affine_min_inliers < 4)
+    return invalidArgument("verify.affine_min_inliers: must be >= 4 (a homography needs 4 points)");
+  if (affine_long_side < 64) return invalidArgument("verify.affine_long_side: must be >= 64 pixels");
+  if (affine_sample_side < 64) return invalidArgument("verify.affine_sample_side: must be >= 64 pixels");
   if (affine_max_tilt_index < 0 || affine_max_tilt_index > 6)
-    return "verify.affine_max_tilt_index: must be in [0, 6] (tilt sqrt(2)^6 = 8, 83 degrees)";
-  if (affine_view_features < 0) return "verify.affine_view_features: must be >= 0 (0: no cap)";
-  if (!(affine_min_spread >= 0.0 && affine_min_spread <= 1.0)) return "verify.affine_min_spread: must be in [0, 1]";
-  return "";
+    return invalidArgument("verify.affine_max_tilt_index: must be in [0, 6] (tilt sqrt(2)^6 = 8, 83 degrees)");
+  if (affine_view_features < 0) return invalidArgument("verify.affine_view_features: must be >= 0 (0: no cap)");
+  if (!(affine_min_spread >= 0.0 && affine_min_spread <= 1.0))
+    return invalidArgument("verify.affine_min_spread: must be in [0, 1]");
+  return Ok{};
 }
 
 const char* toString(Reason r) {
@@ -101,7 +107,7 @@ Verifier::~Verifier() = default;
 
 Result<Verifier, std::string> Verifier::create(const cv::Mat& sample, const VerifierParams& params) {
   using R = Result<Verifier, std::string>;
-  if (const std::string err = params.validate(); !err.empty()) return R::failure(err);
+  if (Status valid = params.validate(); !valid) return R::failure(valid.error().message);
   if (sample.empty()) return R::failure("verify: the sample image is empty");
   auto impl = std::make_unique<Impl>();
   cv::Mat grey;

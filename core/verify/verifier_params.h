@@ -4,6 +4,8 @@
 
 #include <string>
 
+#include "common/error.h"
+
 namespace saccade::verify {
 
 struct VerifierParams {
@@ -52,8 +54,8 @@ struct VerifierParams {
   // 0 tries every attempt, as the paper does.
   int early_negative_matches = 0;
 
-  // "" when valid, otherwise "verify.<field>: <why>".
-  std::string validate() const;
+  // Ok, else invalid_argument: "verify.<field>: <why>".
+  Status validate() const;
 };
 
 }  // namespace saccade::verify

@@ -198,8 +198,8 @@ Config parseConfig(const std::string& text, const std::string& name, const std::
 
   // The core's own checks (they name the field; the readers above range-check every key, so
   // these fire only on what spans keys).
-  if (const std::string e = c.verify.params.validate(); !e.empty()) throw ConfigError(ctx.name + ": " + e);
-  if (const auto e = machineParams(c).validate(); e) throw ConfigError(ctx.name + ": " + *e);
+  if (const Status v = c.verify.params.validate(); !v) throw ConfigError(ctx.name + ": " + v.error().message);
+  if (const Status v = machineParams(c).validate(); !v) throw ConfigError(ctx.name + ": " + v.error().message);
 
   checkAcrossSections(ctx, root, c);
   return c;

@@ -141,9 +141,8 @@ void Controller::finishStart() {
                                                " before the search started (while its sample was being prepared)"));
     return;
   }
-  const std::string err = engine_->start(p->search, prepared);
-  if (!err.empty()) {
-    reply(p->request, protocol::errorReply(id, ErrorCode::InvalidState, err));
+  if (Status started = engine_->start(p->search, prepared); !started) {
+    reply(p->request, protocol::errorReply(id, started.error()));
     return;
   }
   const SearchRequest& s = p->search;
@@ -222,8 +221,12 @@ void Controller::setState(const std::string& state, const std::string& detail) {
     if (engine_ && !pictures_dir_.empty()) {
       UniqueFd dirfd;
       pictures_error = openOwnDir(pictures_dir_, dirfd);
-      if (pictures_error.empty())
-        pictures_error = engine_->snapshot(OutputDir{dirfd.get(), pictures_dir_, Peer::self()}, files);
+      // Nothing to write (invalid_state: no maps or frames yet) is no fault here.
+      if (pictures_error.empty()) {
+        if (Status st = engine_->snapshot(OutputDir{dirfd.get(), pictures_dir_, Peer::self()}, files);
+            !st && st.error().code != ErrorCode::InvalidState)
+          pictures_error = st.error().message;
+      }
       if (!pictures_error.empty()) {
         bump(counters_.faults_reported);
         emit("fault",
@@ -299,12 +302,12 @@ void Controller::noEngine(ControlRequest& r) {
                                 "status, weights, watch, config and version work"));
 }
 
-// "" -> ok with the given result, else the error with code.
-void Controller::result(ControlRequest& r, const std::string& err, const json& ok, ErrorCode code) {
-  if (err.empty())
+// A command method's Status: ok with the given result, else its error with the engine's code.
+void Controller::result(ControlRequest& r, const Status& status, const json& ok) {
+  if (status)
     reply(r, protocol::okReply(r.request.id, ok));
   else
-    reply(r, protocol::errorReply(r.request.id, code, err));
+    reply(r, protocol::errorReply(r.request.id, status.error()));
 }
 
 void Controller::handle(ControlRequest& r) {
@@ -361,8 +364,8 @@ void Controller::handle(ControlRequest& r) {
       const bool ok = b["ok"].get<bool>();
       std::optional<double> heading;
       if (b.contains("heading")) heading = b["heading"].get<double>();
-      const std::string err = engine_->baseConfirm(request, ok, heading, b.value("reason", std::string()));
-      result(r, err, {{"request", request}, {"ok", ok}});
+      result(r, engine_->baseConfirm(request, ok, heading, b.value("reason", std::string())),
+             {{"request", request}, {"ok", ok}});
       return;
     }
     default:
@@ -402,7 +405,7 @@ void Controller::handleSearch(ControlRequest& r) {
     return;
   }
   std::string sample;
-  if (std::string err = engine_->check(s, sample); !err.empty()) return result(r, err, nullptr);
+  if (Status checked = engine_->check(s, sample); !checked) return result(r, checked, nullptr);
   ended_.store(false, std::memory_order_release);
   // SIFT on the sample runs on a thread of its own; the run loop answers when it is done.
   auto p = std::make_unique<PendingStart>();
@@ -470,14 +473,8 @@ void Controller::handleSnapshot(ControlRequest& r) {
     return;
   }
   json files = json::object();
-  const std::string err = engine_->snapshot(out, files);
-  if (err.empty() && files.empty()) {
-    // Not a write that failed: there is nothing to write before the first maps.
-    reply(r, protocol::errorReply(id, ErrorCode::InvalidState,
-                                  "nothing to write yet: no search has produced maps or frames"));
-    return;
-  }
-  result(r, err, {{"dir", dir}, {"files", files}}, ErrorCode::IoError);
+  const Status written = engine_->snapshot(out, files);
+  result(r, written, {{"dir", dir}, {"files", files}});
 }
 
 // record start|stop (docs/recording.md): the bag goes into the client's descriptor, checked
@@ -487,12 +484,7 @@ void Controller::handleRecord(ControlRequest& r) {
   const json& id = r.request.id;
   if (b["action"] == "stop") {
     RecordStats s;
-    if (std::string err = engine_->recordStop(s); !err.empty())
-      return reply(r, protocol::errorReply(id, ErrorCode::InvalidState, err));
-    if (!s.error.empty())
-      return reply(r, protocol::errorReply(id, ErrorCode::IoError,
-                                           "recording " + s.file + ": " + s.error + " (" + std::to_string(s.messages) +
-                                               " messages written)"));
+    if (Status stopped = engine_->recordStop(s); !stopped) return reply(r, protocol::errorReply(id, stopped.error()));
     return reply(r, protocol::okReply(id, s.toJson()));
   }
   const std::string file = b["file"].get<std::string>();
@@ -504,8 +496,8 @@ void Controller::handleRecord(ControlRequest& r) {
   t.copy_to = r.fd;
   if (std::string err = makeSpool(recordSpoolDir(config_.record.spool_dir), t); !err.empty())
     return reply(r, protocol::errorReply(id, ErrorCode::IoError, "record " + file + ": " + err));
-  if (std::string err = engine_->recordStart(std::move(t)); !err.empty())
-    return reply(r, protocol::errorReply(id, ErrorCode::InvalidState, err));
+  if (Status started = engine_->recordStart(std::move(t)); !started)
+    return reply(r, protocol::errorReply(id, started.error()));
   reply(r, protocol::okReply(id, {{"recording", true}, {"file", file}}));
 }
 

@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/error.h"
 #include "common/mutex.h"
 #include "config/config.h"
 #include "control/messages.h"
@@ -65,8 +66,7 @@ class Controller {
   void handleSnapshot(ControlRequest& r);
   void handleRecord(ControlRequest& r);
   void noEngine(ControlRequest& r);
-  void result(ControlRequest& r, const std::string& err, const nlohmann::json& ok,
-              protocol::ErrorCode code = protocol::ErrorCode::InvalidState);
+  void result(ControlRequest& r, const Status& status, const nlohmann::json& ok);
   void handle(Lifecycle& l);
   void handle(Wake&) {}  // the loop polls the engine and the pending start after every event
   void reply(const ControlRequest& r, std::string line);

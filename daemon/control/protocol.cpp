@@ -146,42 +146,6 @@ std::string checkFields(Command cmd, const json& j) {
 
 }  // namespace
 
-std::string_view toString(ErrorCode c) {
-  switch (c) {
-    case ErrorCode::BadJson:
-      return "bad_json";
-    case ErrorCode::BadRequest:
-      return "bad_request";
-    case ErrorCode::UnsupportedVersion:
-      return "unsupported_version";
-    case ErrorCode::UnknownCommand:
-      return "unknown_command";
-    case ErrorCode::LineTooLong:
-      return "line_too_long";
-    case ErrorCode::PermissionDenied:
-      return "permission_denied";
-    case ErrorCode::TooManyClients:
-      return "too_many_clients";
-    case ErrorCode::Timeout:
-      return "timeout";
-    case ErrorCode::Busy:
-      return "busy";
-    case ErrorCode::SlowReader:
-      return "slow_reader";
-    case ErrorCode::NoEngine:
-      return "no_engine";
-    case ErrorCode::InvalidState:
-      return "invalid_state";
-    case ErrorCode::NotFound:
-      return "not_found";
-    case ErrorCode::IoError:
-      return "io_error";
-    case ErrorCode::Internal:
-      return "internal";
-  }
-  return "internal";
-}
-
 std::string_view toString(Command c) {
   for (const auto& [cmd, name] : kCommands) {
     if (cmd == c) return name;
@@ -318,6 +282,10 @@ std::string errorReply(const json& id, ErrorCode code, std::string_view message)
   json r = {{"v", kVersion}, {"ok", false}, {"error", {{"code", toString(code)}, {"message", message}}}};
   if (!id.is_null()) r["id"] = id;
   return r.dump(-1, ' ', false, json::error_handler_t::replace) + "\n";
+}
+
+std::string errorReply(const json& id, const saccade::Error& error) {
+  return errorReply(id, error.code, error.message);
 }
 
 std::string eventLine(const json& event) { return event.dump(-1, ' ', false, json::error_handler_t::replace) + "\n"; }

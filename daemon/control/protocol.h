@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/error.h"
 #include "common/result.h"
 
 namespace saccade::daemon::protocol {
@@ -40,25 +41,11 @@ enum class Command {
   Live,     // the live stream (docs/live-view.md): frames at a bounded rate, and the events
 };
 
-enum class ErrorCode {
-  BadJson,             // the line is not JSON
-  BadRequest,          // JSON, but not a valid request (missing or wrong fields)
-  UnsupportedVersion,  // "v" other than kVersion
-  UnknownCommand,
-  LineTooLong,
-  PermissionDenied,  // a command that changes something, from outside root and the group
-  TooManyClients,
-  Timeout,       // the controller did not answer in time
-  Busy,          // a queue was full
-  SlowReader,    // the last line to a client dropped for not reading its replies
-  NoEngine,      // no search engine is built into this daemon
-  InvalidState,  // e.g. resume while not paused
-  NotFound,      // a file named in the request does not exist
-  IoError,       // writing a file failed (a full disk, a read-only folder)
-  Internal,
-};
+// The error codes are the runtime path's (common/error.h): a command method's code reaches the
+// client as the engine chose it.
+using ErrorCode = saccade::ErrorCode;
 
-std::string_view toString(ErrorCode c);
+using saccade::toString;
 std::string_view toString(Command c);
 std::optional<Command> commandFromString(std::string_view s);
 
@@ -83,6 +70,7 @@ saccade::Result<Request, Error> parseRequest(std::string_view line);
 // One reply line each, newline-terminated.
 std::string okReply(const json& id, const json& result);
 std::string errorReply(const json& id, ErrorCode code, std::string_view message);
+std::string errorReply(const json& id, const saccade::Error& error);
 std::string eventLine(const json& event);
 
 }  // namespace saccade::daemon::protocol

@@ -124,13 +124,13 @@ void Engine::startThreads(ThreadGroup& threads) {
   threads.start("grab", threadSpec("grab").priority, [this](Worker& w) { grabLoop(w); });
 }
 
-std::string Engine::check(const SearchRequest& r, std::string& sample) const {
-  if (machine_ && active()) return "a search is running; stop it first";
+Status Engine::check(const SearchRequest& r, std::string& sample) const {
+  if (machine_ && active()) return fail(ErrorCode::InvalidState, "a search is running; stop it first");
   if (!attention::parseStrategy(r.strategy.empty() ? config_.search.strategy : r.strategy))
-    return "unknown strategy " + r.strategy;
+    return fail(ErrorCode::InvalidState, "unknown strategy " + r.strategy);
   sample = r.sample.empty() ? scene_sample_ : r.sample;
-  if (sample.empty()) return "no sample image given (real cameras have no scene sample)";
-  return "";
+  if (sample.empty()) return fail(ErrorCode::InvalidState, "no sample image given (real cameras have no scene sample)");
+  return Ok{};
 }
 
 bool Engine::sampleIsGrey(const std::string& sample) const {
@@ -142,11 +142,13 @@ bool Engine::sampleIsGrey(const std::string& sample) const {
   return e1 || e2 ? sample == scene_sample_ : a == b;
 }
 
-std::string Engine::start(const SearchRequest& r, const PreparedSample& prepared) {
+Status Engine::start(const SearchRequest& r, const PreparedSample& prepared) {
   std::string sample;
-  if (std::string err = check(r, sample); !err.empty()) return err;
-  if (!prepared.error.empty()) return prepared.error;
-  if (prepared.path != sample || !prepared.verifier) return "internal: the prepared sample is not " + sample;
+  if (Status checked = check(r, sample); !checked) return checked;
+  // A sample that could not be read or prepared is answered invalid_state, as it always was.
+  if (!prepared.error.empty()) return fail(ErrorCode::InvalidState, prepared.error);
+  if (prepared.path != sample || !prepared.verifier)
+    return fail(ErrorCode::InvalidState, "internal: the prepared sample is not " + sample);
   const auto strategy = attention::parseStrategy(r.strategy.empty() ? config_.search.strategy : r.strategy);
   verifier_ = prepared.verifier;
   locator_ = prepared.locator;
@@ -189,27 +191,28 @@ std::string Engine::start(const SearchRequest& r, const PreparedSample& prepared
                   std::string(attention::toString(*strategy)) + ", " + std::to_string(views) + " views" +
                   (!dev_.base && r.views > 1 ? "; drivers.base: none allows one" : "") + ")");
   execute(machine_->handle(search::Start{req}));
-  return "";
+  return Ok{};
 }
 
-std::string Engine::stop() {
-  if (!machine_ || !active()) return "no search is running";
+Status Engine::stop() {
+  if (!machine_ || !active()) return fail(ErrorCode::InvalidState, "no search is running");
   execute(machine_->handle(search::Stop{}));
   mech_q_.try_enqueue(MechJob{MechJob::Kind::Stop, search_id_, {}, 0, 0});
-  return "";
+  return Ok{};
 }
 
-std::string Engine::pause() {
-  if (!machine_ || !active()) return "no search is running";
-  if (machine_->state() == search::State::Paused) return "already paused";
+Status Engine::pause() {
+  if (!machine_ || !active()) return fail(ErrorCode::InvalidState, "no search is running");
+  if (machine_->state() == search::State::Paused) return fail(ErrorCode::InvalidState, "already paused");
   execute(machine_->handle(search::Pause{}));
-  return "";
+  return Ok{};
 }
 
-std::string Engine::resume() {
-  if (!machine_ || machine_->state() != search::State::Paused) return "the search is not paused";
+Status Engine::resume() {
+  if (!machine_ || machine_->state() != search::State::Paused)
+    return fail(ErrorCode::InvalidState, "the search is not paused");
   execute(machine_->handle(search::Resume{}));
-  return "";
+  return Ok{};
 }
 
 void Engine::poll() {
@@ -327,13 +330,13 @@ json Engine::devices() const {
           {"base", base}};
 }
 
-std::string Engine::snapshot(const OutputDir& dir, json& files) {
+Status Engine::snapshot(const OutputDir& dir, json& files) {
   cv::Mat tele;
   {
     MutexLock lock(tele_mutex_);
     tele = last_tele_.clone();
   }
-  return writeSnapshot(
+  const std::string written = writeSnapshot(
       dir, snapshotImages(machine_.get(), last_view_, tele, pictures_.lastFixationFrame()), files,
       [this] { return fire(FaultKind::SnapshotEnospc); },
       [&](const std::string& name, const std::string& err, bool injected) {
@@ -349,6 +352,10 @@ std::string Engine::snapshot(const OutputDir& dir, json& files) {
                                      "; the search goes on",
                                  "continue"});
       });
+  if (!written.empty()) return fail(ErrorCode::IoError, written);
+  // Not a write that failed: there is nothing to write before the first maps.
+  if (files.empty()) return fail(ErrorCode::InvalidState, "nothing to write yet: no search has produced maps or frames");
+  return Ok{};
 }
 
 // The pipeline threads never read config_: they take pipelineConfig(), a snapshot swapped here
@@ -367,11 +374,15 @@ std::shared_ptr<const Config> Engine::pipelineConfig() const {
   return pipeline_config_;
 }
 
-std::string Engine::baseConfirm(std::uint64_t request, bool ok, std::optional<double> heading_deg,
-                                const std::string& reason) {
-  if (!dev_.external) return "this daemon's robot base is not external (drivers.base: " + config_.base.driver + ")";
-  if (auto r = dev_.external->confirm(request, ok, heading_deg, reason); !r) return r.error().context;
-  return "";
+Status Engine::baseConfirm(std::uint64_t request, bool ok, std::optional<double> heading_deg,
+                           const std::string& reason) {
+  if (!dev_.external)
+    return fail(ErrorCode::InvalidState,
+                "this daemon's robot base is not external (drivers.base: " + config_.base.driver + ")");
+  // An answer the base does not expect (an unknown or stale request id): the driver's words.
+  if (auto r = dev_.external->confirm(request, ok, heading_deg, reason); !r)
+    return fail(ErrorCode::InvalidState, r.error().context);
+  return Ok{};
 }
 
 bool Engine::active() const {

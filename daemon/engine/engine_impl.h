@@ -143,28 +143,28 @@ class Engine final : public SearchEngine {
   std::string open();
 
   void attach(EngineSink sink) override;
-  std::string recordStart(RecordTarget target) override;
-  std::string recordStop(RecordStats& out) override;
+  Status recordStart(RecordTarget target) override;
+  Status recordStop(RecordStats& out) override;
   nlohmann::json recordStatus() const override;
   bool liveFrame(LiveFrame& out) override;  // engine_live.cpp
   // The lockstep bench's recording: waits for room rather than dropping (no real time to keep).
-  std::string recordLossless(const std::string& path);
+  Status recordLossless(const std::string& path);
   void startThreads(ThreadGroup& threads) override;
-  std::string check(const SearchRequest& r, std::string& sample) const override;
+  Status check(const SearchRequest& r, std::string& sample) const override;
   bool sampleIsGrey(const std::string& sample) const override;
-  std::string start(const SearchRequest& r, const PreparedSample& prepared) override;
-  std::string stop() override;
-  std::string pause() override;
-  std::string resume() override;
+  Status start(const SearchRequest& r, const PreparedSample& prepared) override;
+  Status stop() override;
+  Status pause() override;
+  Status resume() override;
   void poll() override;
   void halt() override;
   nlohmann::json status() const override;
   nlohmann::json devices() const override;
   nlohmann::json faultsSinceStart() const override { return faultsJson(true); }
-  std::string snapshot(const OutputDir& dir, nlohmann::json& files) override;
+  Status snapshot(const OutputDir& dir, nlohmann::json& files) override;
   void reconfigure(const Config& config) override;
-  std::string baseConfirm(std::uint64_t request, bool ok, std::optional<double> heading_deg,
-                          const std::string& reason) override;
+  Status baseConfirm(std::uint64_t request, bool ok, std::optional<double> heading_deg,
+                     const std::string& reason) override;
 
   PipelineBenchResult runPipeline(const PipelineBenchOptions& o);
   cv::Size wideSize() const { return dev_.wide->size(); }  // after open()

@@ -69,32 +69,37 @@ void Engine::reserveRecorder() {
                     {kinematics_.telephoto.width, kinematics_.telephoto.height});
 }
 
-std::string Engine::recordStart(RecordTarget target) {
-  if (client_recording_) return "a recording is running (" + recorder_.status().file + "); stop it first";
+Status Engine::recordStart(RecordTarget target) {
+  if (client_recording_)
+    return fail(ErrorCode::InvalidState, "a recording is running (" + recorder_.status().file + "); stop it first");
   if (auto_recording_) finishAutoRecording();  // the client's recording takes over this search
   target.max_bytes = static_cast<std::uint64_t>(config_.record.max_bytes);
   reserveRecorder();
-  if (auto e = recorder_.start(std::move(target), lockstep_); !e.empty()) return e;
+  // The bag not started (its spool file, the writer's thread): invalid_state, as it always was.
+  if (auto e = recorder_.start(std::move(target), lockstep_); !e.empty()) return fail(ErrorCode::InvalidState, e);
   client_recording_ = true;
   if (machine_ && active()) recordHeader();
-  return "";
+  return Ok{};
 }
 
-std::string Engine::recordLossless(const std::string& path) {
+Status Engine::recordLossless(const std::string& path) {
   RecordTarget t;
   t.path = path;
   t.shown = path;
   reserveRecorder();
-  if (auto e = recorder_.start(std::move(t), true); !e.empty()) return e;
+  if (auto e = recorder_.start(std::move(t), true); !e.empty()) return fail(ErrorCode::IoError, e);
   client_recording_ = true;
-  return "";
+  return Ok{};
 }
 
-std::string Engine::recordStop(RecordStats& out) {
-  if (!client_recording_) return "no recording is running (record start starts one)";
+Status Engine::recordStop(RecordStats& out) {
+  if (!client_recording_) return fail(ErrorCode::InvalidState, "no recording is running (record start starts one)");
   client_recording_ = false;
   out = recorder_.stop();
-  return "";
+  if (!out.error.empty())
+    return fail(ErrorCode::IoError, "recording " + out.file + ": " + out.error + " (" + std::to_string(out.messages) +
+                                        " messages written)");
+  return Ok{};
 }
 
 json Engine::recordStatus() const {

@@ -28,13 +28,13 @@ VirtualSearchResult Engine::runVirtual(const VirtualSearchOptions& o) {
   r.strategy = o.strategy;
   r.views = o.views > 0 ? o.views : static_cast<int>(scene_views_.size());
   std::string sample;
-  if (auto e = check(r, sample); !e.empty()) {
-    res.error = e;
+  if (Status st = check(r, sample); !st) {
+    res.error = st.error().message;
     return res;
   }
   const PreparedSample prepared = prepareSample(config_, sample, -1, sampleIsGrey(sample));
-  if (auto e = start(r, prepared); !e.empty()) {
-    res.error = e;
+  if (Status st = start(r, prepared); !st) {
+    res.error = st.error().message;
     return res;
   }
   res.strategy = log_.request().value("strategy", "");
@@ -131,14 +131,16 @@ VirtualSearchResult runVirtualSearch(const Config& config, const VirtualSearchOp
   sink.state = [](const std::string&, const std::string&) {};
   engine.attach(std::move(sink));
   if (!options.record.empty()) {
-    if (auto e = engine.recordLossless(options.record); !e.empty()) {
-      res.error = e;
+    if (Status st = engine.recordLossless(options.record); !st) {
+      res.error = st.error().message;
       return res;
     }
   }
   res = engine.runVirtual(options);
   if (!options.record.empty()) {
-    if (auto e = engine.recordStop(res.record); !e.empty() && res.error.empty()) res.error = e;
+    // The bag's own write error (recordStop's io_error) is named by the path it was given.
+    if (Status st = engine.recordStop(res.record); !st && st.error().code != ErrorCode::IoError && res.error.empty())
+      res.error = st.error().message;
     if (!res.record.error.empty() && res.error.empty())
       res.error = "recording " + options.record + ": " + res.record.error;
   }

@@ -225,7 +225,7 @@ std::vector<search::Fixation> fixationsOfView(const std::vector<search::Fixation
 
 std::vector<attention::Candidate> candidatesOf(const cv::Mat& object_map, cv::Size input_size,
                                                const attention::AttentionParams& params) {
-  if (object_map.empty() || params.validate()) return {};
+  if (object_map.empty() || !params.validate()) return {};
   attention::ObjectMap om(params);
   cv::Mat m;
   object_map.convertTo(m, CV_32F);

@@ -11,14 +11,16 @@ namespace {
 
 // Expects validation to fail with a message that contains every fragment.
 void expectRejected(const AttentionParams& p, std::initializer_list<const char*> fragments) {
-  const auto err = p.validate();
-  ASSERT_TRUE(err.has_value()) << "accepted";
-  for (const char* f : fragments) EXPECT_NE(err->find(f), std::string::npos) << *err << " lacks " << f;
+  const saccade::Status valid = p.validate();
+  ASSERT_FALSE(valid.ok()) << "accepted";
+  EXPECT_EQ(valid.error().code, saccade::ErrorCode::InvalidArgument);
+  const std::string& err = valid.error().message;
+  for (const char* f : fragments) EXPECT_NE(err.find(f), std::string::npos) << err << " lacks " << f;
 }
 
 }  // namespace
 
-TEST(AttentionParams, DefaultsAreValid) { EXPECT_FALSE(AttentionParams{}.validate().has_value()); }
+TEST(AttentionParams, DefaultsAreValid) { EXPECT_TRUE(AttentionParams{}.validate().ok()); }
 
 TEST(AttentionParams, EmptyBandListIsRejected) {
   AttentionParams p;

@@ -5,6 +5,8 @@ if(TARGET saccade_search AND TARGET saccade_verify AND TARGET saccade_sim)
   saccade_add_test(test_pictures SOURCES test_pictures.cpp LIBS saccade_daemon opencv_imgproc)
   # Recording and replay (docs/recording.md).
   saccade_add_test(test_recorder SOURCES test_recorder.cpp LIBS saccade_daemon opencv_imgcodecs)
+  # The command methods' errors: the codes the clients see (issue 28, one error convention).
+  saccade_add_test(test_engine_errors SOURCES test_engine_errors.cpp LIBS saccade_daemon)
 endif()
 if(TARGET saccade_calib)
   saccade_add_test(test_daemon_config_rectification SOURCES test_config_rectification.cpp

@@ -156,8 +156,8 @@ TEST(ConfigSchema, TheEarlierNameOfMaxTimeIsStillRead) {
 // reader).
 TEST(ConfigSchema, CoreValidationAgreesWithTheSchemasRanges) {
   auto coreError = [](const Config& c) -> std::string {
-    if (std::string e = c.verify.params.validate(); !e.empty()) return e;
-    if (auto e = machineParams(c).validate()) return *e;
+    if (Status v = c.verify.params.validate(); !v) return v.error().message;
+    if (Status v = machineParams(c).validate(); !v) return v.error().message;
     return "";
   };
   int bounded = 0;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "search/coverage.h"
+#include "search/params.h"
 
 using namespace saccade;
 using namespace saccade::search;
@@ -173,11 +174,16 @@ TEST(CoverageMap, TheOldTenPercentOverlapMissesStraddlingTargets) {
 
 TEST(CoverageParams, ValidationNamesTheField) {
   CoverageParams p;
-  EXPECT_FALSE(p.validate("search.coverage").has_value());
+  EXPECT_TRUE(p.validate().ok());
   p.target_fraction = 0.95;
-  ASSERT_TRUE(p.validate("search.coverage").has_value());
-  EXPECT_NE(p.validate("search.coverage")->find("search.coverage.target_fraction"), std::string::npos);
+  ASSERT_FALSE(p.validate().ok());
+  EXPECT_NE(p.validate().error().message.find("coverage.target_fraction"), std::string::npos);
+  // Within the search's parameters it is named by its key.
+  SearchParams s;
+  s.coverage = p;
+  ASSERT_FALSE(s.validate().ok());
+  EXPECT_NE(s.validate().error().message.find("search.coverage.target_fraction"), std::string::npos);
   p = CoverageParams{};
   p.cell_deg = 0;
-  EXPECT_NE(p.validate("x")->find("cell_deg"), std::string::npos);
+  EXPECT_NE(p.validate().error().message.find("cell_deg"), std::string::npos);
 }

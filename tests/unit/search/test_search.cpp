@@ -341,17 +341,18 @@ TEST(SearchMachine, DeterministicForTheSameEvents) {
 
 TEST(SearchParams, ValidationNamesTheField) {
   SearchParams p;
-  EXPECT_FALSE(p.validate().has_value());
+  EXPECT_TRUE(p.validate().ok());
   p.verify_attempts = 0;
-  ASSERT_TRUE(p.validate().has_value());
-  EXPECT_NE(p.validate()->find("search.verify_attempts"), std::string::npos);
+  ASSERT_FALSE(p.validate().ok());
+  EXPECT_EQ(p.validate().error().code, ErrorCode::InvalidArgument);
+  EXPECT_NE(p.validate().error().message.find("search.verify_attempts"), std::string::npos);
   p = SearchParams{};
   p.stabilisation_s = -1;
-  EXPECT_NE(p.validate()->find("stabilisation_s"), std::string::npos);
+  EXPECT_NE(p.validate().error().message.find("stabilisation_s"), std::string::npos);
   p = SearchParams{};
   p.attention.bands.clear();
-  ASSERT_TRUE(p.validate().has_value());
-  EXPECT_NE(p.validate()->find("bands"), std::string::npos);
+  ASSERT_FALSE(p.validate().ok());
+  EXPECT_NE(p.validate().error().message.find("search.attention.bands"), std::string::npos);
 }
 
 TEST(SearchMachine, NothingToSearch) {

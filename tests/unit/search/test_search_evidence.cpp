@@ -180,15 +180,16 @@ TEST(SearchMachineEvidence, EvidenceOfTheWrongSizeIsIgnored) {
 TEST(SearchParams, EvidenceFieldsAreValidated) {
   SearchParams p;
   p.evidence_weight = 1.0;
-  ASSERT_TRUE(p.validate().has_value());
-  EXPECT_NE(p.validate()->find("search.evidence_weight"), std::string::npos);
+  auto message = [](const SearchParams& q) { return q.validate().ok() ? std::string() : q.validate().error().message; };
+  ASSERT_FALSE(p.validate().ok());
+  EXPECT_NE(message(p).find("search.evidence_weight"), std::string::npos);
   p = SearchParams{};
   p.evidence_full = 0;
-  EXPECT_NE(p.validate().value_or("").find("evidence_full"), std::string::npos);
+  EXPECT_NE(message(p).find("evidence_full"), std::string::npos);
   p = SearchParams{};
   p.evidence_min = -1;
-  EXPECT_NE(p.validate().value_or("").find("evidence_min"), std::string::npos);
+  EXPECT_NE(message(p).find("evidence_min"), std::string::npos);
   p = SearchParams{};
   p.evidence_weak = p.evidence_min + 1;
-  EXPECT_NE(p.validate().value_or("").find("evidence_weak"), std::string::npos);
+  EXPECT_NE(message(p).find("evidence_weak"), std::string::npos);
 }

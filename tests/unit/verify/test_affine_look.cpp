@@ -143,9 +143,10 @@ TEST(AffineLook, ParamsAreValidated) {
   auto bad = [](auto set) {
     VerifierParams p;
     set(p);
-    return p.validate();
+    const Status valid = p.validate();
+    return valid.ok() ? std::string() : valid.error().message;
   };
-  EXPECT_EQ(VerifierParams{}.validate(), "");
+  EXPECT_TRUE(VerifierParams{}.validate().ok());
   EXPECT_NE(bad([](VerifierParams& p) { p.near_miss_min_inliers = -1; }).find("near_miss_min_inliers"),
             std::string::npos);
   EXPECT_NE(bad([](VerifierParams& p) { p.affine_min_inliers = 3; }).find("affine_min_inliers"), std::string::npos);

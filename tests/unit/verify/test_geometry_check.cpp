@@ -53,14 +53,16 @@ TEST(CheckHomography, RefusesNonConvexQuad) {
   EXPECT_NE(checkHomography(h, kSample, {}, nullptr), Reason::kTarget);
 }
 
-TEST(VerifierParams, DefaultsAreValid) { EXPECT_EQ(VerifierParams{}.validate(), ""); }
+TEST(VerifierParams, DefaultsAreValid) { EXPECT_TRUE(VerifierParams{}.validate().ok()); }
 
 TEST(VerifierParams, ValidateNamesTheField) {
   auto expectField = [](auto mutate, const std::string& field) {
     VerifierParams p;
     mutate(p);
-    const std::string err = p.validate();
-    EXPECT_NE(err.find("verify." + field), std::string::npos) << err;
+    const Status valid = p.validate();
+    ASSERT_FALSE(valid.ok()) << field;
+    EXPECT_EQ(valid.error().code, ErrorCode::InvalidArgument);
+    EXPECT_NE(valid.error().message.find("verify." + field), std::string::npos) << valid.error().message;
   };
   expectField([](VerifierParams& p) { p.min_inliers = 3; }, "min_inliers");
   expectField([](VerifierParams& p) { p.max_attempts = 0; }, "max_attempts");
