@@ -8,28 +8,28 @@
 
 namespace saccade::daemon {
 
-std::unique_ptr<SearchEngine> makeEngine(const Config& config, Counters& counters, std::string& error) {
-  error.clear();
+Result<std::unique_ptr<SearchEngine>, Error> makeEngine(const Config& config, Counters& counters) {
   const auto& d = config.drivers;
 #ifdef SACCADE_HAVE_SIM_ENGINE
   (void)d;
-  return makeSearchEngine(config, counters, error);
+  return makeSearchEngine(config, counters);
 #else
   (void)counters;
-  if (d.camera == "sim" && d.ptu == "sim" && d.base == "sim") return nullptr;  // no engine built in
-  error = "drivers camera=" + d.camera + " ptu=" + d.ptu + " base=" + d.base +
-          ": this saccaded was built without core/search, core/verify and drivers/sim, so it has no search engine";
-  return nullptr;
+  if (d.camera == "sim" && d.ptu == "sim" && d.base == "sim")
+    return std::unique_ptr<SearchEngine>();  // no engine built in
+  return fail(ErrorCode::NoEngine,
+              "drivers camera=" + d.camera + " ptu=" + d.ptu + " base=" + d.base +
+                  ": this saccaded was built without core/search, core/verify and drivers/sim, so it has no search "
+                  "engine");
 #endif
 }
 
-std::string checkEngine(const Config& config) {
+Status checkEngine(const Config& config) {
   const auto& d = config.drivers;
-  if (d.camera != "sim" || d.ptu != "sim" || d.base != "sim") return "";  // devices: opened at start only
+  if (d.camera != "sim" || d.ptu != "sim" || d.base != "sim") return Ok{};  // devices: opened at start only
   Counters counters;
-  std::string error;
-  auto engine = makeEngine(config, counters, error);
-  return error;
+  if (auto engine = makeEngine(config, counters); !engine) return fail(engine.error());
+  return Ok{};
 }
 
 LiveStream::Encoder liveEncoder() {

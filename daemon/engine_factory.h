@@ -5,6 +5,7 @@
 #include <memory>
 #include <string>
 
+#include "common/error.h"
 #include "config/config.h"
 #include "engine/counters.h"
 #include "engine/search_engine.h"
@@ -12,14 +13,15 @@
 
 namespace saccade::daemon {
 
-// nullptr and error "" when no engine is built in; nullptr and an error when devices failed.
-std::unique_ptr<SearchEngine> makeEngine(const Config& config, Counters& counters, std::string& error);
+// The engine, or nullptr when none is built in and every driver is simulated; no_engine when
+// none is built in and real drivers are asked for, io_error when a device failed.
+Result<std::unique_ptr<SearchEngine>, Error> makeEngine(const Config& config, Counters& counters);
 
 // What start-up checks beyond the configuration's own parse, without opening a device (saccaded
 // --check-config): the simulated world's engine is built and dropped (its scene file parsed, its
 // images read, the head fitted); real drivers are checked as far as their sections go, which
-// parseConfig has done. "" or the error start-up would report.
-std::string checkEngine(const Config& config);
+// parseConfig has done. Ok, or the error start-up would report.
+Status checkEngine(const Config& config);
 
 // The live stream's encoder (encodeLive) where the search engine is built in, else null.
 LiveStream::Encoder liveEncoder();

@@ -156,8 +156,8 @@ int checkOnly(const Config& config, const std::string& path) {
   // issue 16: a scene image missing under partly simulated drivers or mock hardware). What the
   // engine logs while it is built goes to stderr: stdout is the verdict's (issue 29).
   spdlog::set_default_logger(spdlog::stderr_logger_mt("check-config"));
-  if (const std::string err = checkStartup(config); !err.empty()) {
-    std::fprintf(stderr, "saccaded: bad configuration: %s\n", err.c_str());
+  if (const Status checked = checkStartup(config); !checked) {
+    std::fprintf(stderr, "saccaded: bad configuration: %s\n", checked.error().message.c_str());
     return kExitConfig;
   }
   std::printf("%s: configuration is valid\n", path.c_str());
@@ -276,14 +276,14 @@ int run(int argc, char** argv) {
 
   // Devices first: READY=1 means they are open.
   Counters counters;
-  std::string engine_error;
-  auto engine = makeEngine(config, counters, engine_error);
-  if (!engine && !engine_error.empty()) {
-    spdlog::error("cannot open the devices: {}", engine_error);
-    notify::status("failed: " + engine_error);
+  auto made = makeEngine(config, counters);
+  if (!made) {
+    spdlog::error("cannot open the devices: {}", made.error().message);
+    notify::status("failed: " + made.error().message);
     logging::shutdown();
     return EX_UNAVAILABLE;
   }
+  std::unique_ptr<SearchEngine> engine = std::move(made).value();
   if (!engine) spdlog::warn("no search engine built in: `search` will answer no_engine");
 
   // Replies to every client's quota of requests fit beside the events.
@@ -314,8 +314,8 @@ int run(int argc, char** argv) {
 
   auto listener = openListener(config.control, group);
   if (!listener) {
-    spdlog::error("control socket: {}", listener.error());
-    notify::status("failed: " + listener.error());
+    spdlog::error("control socket: {}", listener.error().message);
+    notify::status("failed: " + listener.error().message);
     logging::shutdown();
     return EX_CANTCREAT;
   }

@@ -7,11 +7,12 @@
 
 #include <string>
 
+#include "common/error.h"
 #include "config/config.h"
 
 namespace saccade::daemon {
 
-// "" or the error start-up would report.
-std::string checkStartup(const Config& config);
+// Ok, or the error start-up would report.
+Status checkStartup(const Config& config);
 
 }  // namespace saccade::daemon

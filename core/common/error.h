@@ -27,7 +27,8 @@ enum class ErrorCode {
   NoEngine,      // no search engine is built into this daemon
   InvalidState,  // e.g. resume while not paused
   NotFound,      // a file named in the request does not exist
-  IoError,       // writing a file failed (a full disk, a read-only folder)
+  IoError,       // writing a file failed (a full disk, a read-only folder); off the wire, a device
+                 // or file that could not be opened or read
   Internal,
   // Not a reply's code: a parameter out of its range (validate(); the configuration's loader
   // turns it into its FILE: KEY: why error before any client connects).

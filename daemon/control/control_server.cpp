@@ -53,39 +53,38 @@ void writeNow(int fd, const std::string& line) {
 
 }  // namespace
 
-saccade::Result<Listener, std::string> openListener(const ControlConfig& config, gid_t gid) {
-  using R = saccade::Result<Listener, std::string>;
+saccade::Result<Listener, saccade::Error> openListener(const ControlConfig& config, gid_t gid) {
   const int n = sd_listen_fds(1);
-  if (n < 0) return R::failure(errnoText("sd_listen_fds", -n));
+  if (n < 0) return fail(ErrorCode::IoError, errnoText("sd_listen_fds", -n));
   if (n >= 1) {
     const int fd = SD_LISTEN_FDS_START;
     if (sd_is_socket_unix(fd, SOCK_STREAM, 1, nullptr, 0) <= 0)
-      return R::failure("systemd passed a socket that is not a listening UNIX stream socket");
+      return fail(ErrorCode::IoError, "systemd passed a socket that is not a listening UNIX stream socket");
     const int fl = fcntl(fd, F_GETFL);
-    if (fl < 0 || fcntl(fd, F_SETFL, fl | O_NONBLOCK) < 0) return R::failure(errnoText("fcntl", errno));
+    if (fl < 0 || fcntl(fd, F_SETFL, fl | O_NONBLOCK) < 0) return fail(ErrorCode::IoError, errnoText("fcntl", errno));
     return Listener{fd, true};
   }
 
   sockaddr_un addr{};
   addr.sun_family = AF_UNIX;
   if (config.socket.size() >= sizeof(addr.sun_path))
-    return R::failure("control.socket: path too long for a UNIX socket: " + config.socket);
+    return fail(ErrorCode::IoError, "control.socket: path too long for a UNIX socket: " + config.socket);
   std::memcpy(addr.sun_path, config.socket.c_str(), config.socket.size() + 1);
 
   std::error_code ec;
   const auto parent = std::filesystem::path(config.socket).parent_path();
   if (!parent.empty() && !std::filesystem::exists(parent, ec)) {
     std::filesystem::create_directories(parent, ec);
-    if (ec) return R::failure("cannot create " + parent.string() + ": " + ec.message());
+    if (ec) return fail(ErrorCode::IoError, "cannot create " + parent.string() + ": " + ec.message());
   }
 
   const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
-  if (fd < 0) return R::failure(errnoText("socket", errno));
+  if (fd < 0) return fail(ErrorCode::IoError, errnoText("socket", errno));
   struct stat st {};
   if (::lstat(config.socket.c_str(), &st) == 0) {
     if (!S_ISSOCK(st.st_mode)) {
       ::close(fd);
-      return R::failure(config.socket + " exists and is not a socket");
+      return fail(ErrorCode::IoError, config.socket + " exists and is not a socket");
     }
     // A live daemon's socket takes a connect; a stale socket file refuses it and is replaced. The
     // probe never waits: a daemon that is stopped (SIGSTOP) with a full backlog made a blocking
@@ -99,7 +98,7 @@ saccade::Result<Listener, std::string> openListener(const ControlConfig& config,
     }
     if (live) {
       ::close(fd);
-      return R::failure(config.socket + " is in use by another running daemon");
+      return fail(ErrorCode::IoError, config.socket + " is in use by another running daemon");
     }
     ::unlink(config.socket.c_str());
   }
@@ -110,18 +109,18 @@ saccade::Result<Listener, std::string> openListener(const ControlConfig& config,
   ::umask(old);
   if (rc < 0) {
     ::close(fd);
-    return R::failure(errnoText(("bind " + config.socket).c_str(), bind_errno));
+    return fail(ErrorCode::IoError, errnoText(("bind " + config.socket).c_str(), bind_errno));
   }
   if (gid != static_cast<gid_t>(-1) && ::chown(config.socket.c_str(), static_cast<uid_t>(-1), gid) < 0)
     spdlog::warn("control socket {}: cannot give it to group {} ({}); only its owner and root can connect",
                  config.socket, gid, std::strerror(errno));
   if (::chmod(config.socket.c_str(), static_cast<mode_t>(config.socket_mode)) < 0) {
     ::close(fd);
-    return R::failure(errnoText(("chmod " + config.socket).c_str(), errno));
+    return fail(ErrorCode::IoError, errnoText(("chmod " + config.socket).c_str(), errno));
   }
   if (::listen(fd, 128) < 0) {
     ::close(fd);
-    return R::failure(errnoText("listen", errno));
+    return fail(ErrorCode::IoError, errnoText("listen", errno));
   }
   return Listener{fd, false};
 }

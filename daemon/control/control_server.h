@@ -15,6 +15,7 @@
 
 #include <sys/types.h>
 
+#include "common/error.h"
 #include "common/result.h"
 #include "config/config.h"
 #include "control/messages.h"
@@ -34,7 +35,7 @@ struct Listener {
 
 // The listening socket: from systemd (sd_listen_fds) when socket-activated, else bound at
 // config.socket with config.socket_mode and group gid (-1: leave the group).
-saccade::Result<Listener, std::string> openListener(const ControlConfig& config, gid_t gid);
+saccade::Result<Listener, saccade::Error> openListener(const ControlConfig& config, gid_t gid);
 
 class ControlServer {
  public:

@@ -220,7 +220,7 @@ void Controller::setState(const std::string& state, const std::string& detail) {
     std::string pictures_error;
     if (engine_ && !pictures_dir_.empty()) {
       UniqueFd dirfd;
-      pictures_error = openOwnDir(pictures_dir_, dirfd);
+      if (Status opened = openOwnDir(pictures_dir_, dirfd); !opened) pictures_error = opened.error().message;
       // Nothing to write (invalid_state: no maps or frames yet) is no fault here.
       if (pictures_error.empty()) {
         if (Status st = engine_->snapshot(OutputDir{dirfd.get(), pictures_dir_, Peer::self()}, files);
@@ -458,8 +458,8 @@ void Controller::handleSnapshot(ControlRequest& r) {
     dirfd = r.fd->get();
   } else {
     if (!daemonMayOpenFor(r)) return refusePath(r, "folder");
-    if (std::string err = openOwnDir(dir, own); !err.empty()) {
-      reply(r, protocol::errorReply(id, ErrorCode::NotFound, err));
+    if (Status opened = openOwnDir(dir, own); !opened) {
+      reply(r, protocol::errorReply(id, opened.error()));
       return;
     }
     dirfd = own.get();
@@ -468,8 +468,8 @@ void Controller::handleSnapshot(ControlRequest& r) {
   out.client = true;
   // view: the live pictures only (pictures.h).
   if (r.request.cmd == Command::View) out.only = {"wide_overlay.png", "telephoto_outline.png"};
-  if (std::string err = peerMayWrite(dirfd, out.peer, dir); !err.empty()) {
-    reply(r, protocol::errorReply(id, ErrorCode::PermissionDenied, err));
+  if (Status may = peerMayWrite(dirfd, out.peer, dir); !may) {
+    reply(r, protocol::errorReply(id, may.error()));
     return;
   }
   json files = json::object();
@@ -489,13 +489,16 @@ void Controller::handleRecord(ControlRequest& r) {
   }
   const std::string file = b["file"].get<std::string>();
   if (!r.fd) return reply(r, protocol::errorReply(id, ErrorCode::BadRequest, "\"fd\": true, but no descriptor came"));
-  if (std::string err = recordDescriptorProblem(r.fd->get(), file); !err.empty())
-    return reply(r, protocol::errorReply(id, ErrorCode::BadRequest, err));
+  if (Status usable = recordDescriptorProblem(r.fd->get(), file); !usable)
+    return reply(r, protocol::errorReply(id, usable.error()));
   RecordTarget t;
   t.shown = file;
   t.copy_to = r.fd;
-  if (std::string err = makeSpool(recordSpoolDir(config_.record.spool_dir), t); !err.empty())
-    return reply(r, protocol::errorReply(id, ErrorCode::IoError, "record " + file + ": " + err));
+  if (Status spooled = makeSpool(recordSpoolDir(config_.record.spool_dir), t); !spooled) {
+    Error e = spooled.error();
+    e.message = "record " + file + ": " + e.message;
+    return reply(r, protocol::errorReply(id, e));
+  }
   if (Status started = engine_->recordStart(std::move(t)); !started)
     return reply(r, protocol::errorReply(id, started.error()));
   reply(r, protocol::okReply(id, {{"recording", true}, {"file", file}}));

@@ -35,109 +35,116 @@ constexpr std::array<std::pair<Command, std::string_view>, 15> kCommands{{
 using Parsed = saccade::Result<Request, Error>;
 
 Parsed bad(const json& id, ErrorCode code, std::string message) {
-  return Parsed::failure(Error{code, std::move(message), id});
+  return Parsed::failure(Error{{code, std::move(message)}, id});
 }
 
-// Checks the fields a command allows; returns "" or a message.
-std::string checkFields(Command cmd, const json& j) {
-  auto allowOnly = [&](std::initializer_list<std::string_view> extra) -> std::string {
+// Checks the fields a command allows: Ok, or bad_request and why.
+Status checkFields(Command cmd, const json& j) {
+  auto allowOnly = [&](std::initializer_list<std::string_view> extra) -> Status {
     for (auto it = j.begin(); it != j.end(); ++it) {
       const std::string& k = it.key();
       if (k == "v" || k == "cmd" || k == "id") continue;
       bool ok = false;
       for (auto e : extra) ok = ok || k == e;
-      if (!ok) return "unknown field '" + k + "' for " + std::string(toString(cmd));
+      if (!ok) return fail(ErrorCode::BadRequest, "unknown field '" + k + "' for " + std::string(toString(cmd)));
     }
-    return "";
+    return Ok{};
   };
   switch (cmd) {
     case Command::Search: {
-      if (auto m = allowOnly({"sample", "count", "strategy", "views", "fd"}); !m.empty()) return m;
+      if (Status m = allowOnly({"sample", "count", "strategy", "views", "fd"}); !m) return m;
       if (j.contains("fd") && !j["fd"].is_boolean())
-        return "\"fd\" must be true (the sample's descriptor comes with the line) or false";
+        return fail(ErrorCode::BadRequest,
+                    "\"fd\" must be true (the sample's descriptor comes with the line) or false");
       if (!j.contains("sample") || !j["sample"].is_string() || j["sample"].get<std::string>().empty())
-        return "search needs \"sample\": the path of the sample image";
+        return fail(ErrorCode::BadRequest, "search needs \"sample\": the path of the sample image");
       if (!j.contains("count") || !j["count"].is_number_integer())
-        return "search needs \"count\": the number of objects, an integer";
+        return fail(ErrorCode::BadRequest, "search needs \"count\": the number of objects, an integer");
       if (j["count"].get<long long>() < 1 || j["count"].get<long long>() > 1000)
-        return "\"count\" must be in [1, 1000]";
+        return fail(ErrorCode::BadRequest, "\"count\" must be in [1, 1000]");
       if (j.contains("strategy")) {
         const json& s = j["strategy"];
         const auto& names = attention::kStrategyNames;
         if (!s.is_string() || std::find(names.begin(), names.end(), s.get<std::string>()) == names.end())
-          return "\"strategy\" must be one of " + attention::strategyList();
+          return fail(ErrorCode::BadRequest, "\"strategy\" must be one of " + attention::strategyList());
       }
       if (j.contains("views")) {
         if (!j["views"].is_number_integer() || j["views"].get<long long>() < 1 || j["views"].get<long long>() > 64)
-          return "\"views\" must be an integer in [1, 64]";
+          return fail(ErrorCode::BadRequest, "\"views\" must be an integer in [1, 64]");
       }
-      return "";
+      return Ok{};
     }
     case Command::Weights: {
-      if (auto m = allowOnly({"set"}); !m.empty()) return m;
+      if (Status m = allowOnly({"set"}); !m) return m;
       if (j.contains("set")) {
         const json& s = j["set"];
-        if (!s.is_array() || s.size() != 45) return "\"set\" must be an array of the 45 weights of eq. (1)";
+        if (!s.is_array() || s.size() != 45)
+          return fail(ErrorCode::BadRequest, "\"set\" must be an array of the 45 weights of eq. (1)");
         // Bounded so that no sum of a group overflows and no weight prints as null (issue 18).
         for (const auto& w : s) {
           if (!w.is_number() || !std::isfinite(w.get<double>()) || w.get<double>() < 0 || w.get<double>() > kMaxWeight)
-            return "\"set\": every weight must be a number in [0, 1e6]";
+            return fail(ErrorCode::BadRequest, "\"set\": every weight must be a number in [0, 1e6]");
         }
       }
-      return "";
+      return Ok{};
     }
     case Command::Snapshot:
     case Command::View: {
-      if (auto m = allowOnly({"dir", "fd"}); !m.empty()) return m;
+      if (Status m = allowOnly({"dir", "fd"}); !m) return m;
       if (j.contains("fd") && !j["fd"].is_boolean())
-        return "\"fd\" must be true (the folder's descriptor comes with the line) or false";
+        return fail(ErrorCode::BadRequest,
+                    "\"fd\" must be true (the folder's descriptor comes with the line) or false");
       if (!j.contains("dir") || !j["dir"].is_string() || j["dir"].get<std::string>().empty() ||
           j["dir"].get<std::string>()[0] != '/')
-        return std::string(toString(cmd)) + " needs \"dir\": an absolute folder path";
-      return "";
+        return fail(ErrorCode::BadRequest, std::string(toString(cmd)) + " needs \"dir\": an absolute folder path");
+      return Ok{};
     }
     case Command::Record: {
       // The daemon never opens a client's path: start takes the file's descriptor only.
-      if (auto m = allowOnly({"action", "file", "fd"}); !m.empty()) return m;
+      if (Status m = allowOnly({"action", "file", "fd"}); !m) return m;
       if (!j.contains("action") || !j["action"].is_string() || (j["action"] != "start" && j["action"] != "stop"))
-        return "record needs \"action\": \"start\" or \"stop\"";
+        return fail(ErrorCode::BadRequest, "record needs \"action\": \"start\" or \"stop\"");
       if (j["action"] == "stop") {
-        if (j.contains("file") || j.contains("fd")) return "record stop takes no \"file\" or \"fd\"";
-        return "";
+        if (j.contains("file") || j.contains("fd"))
+          return fail(ErrorCode::BadRequest, "record stop takes no \"file\" or \"fd\"");
+        return Ok{};
       }
       if (!j.contains("fd") || j["fd"] != true)
-        return "record start needs \"fd\": true, the bag's descriptor with the line (the daemon opens no client's "
-               "path)";
+        return fail(ErrorCode::BadRequest,
+                    "record start needs \"fd\": true, the bag's descriptor with the line (the daemon opens no client's "
+                    "path)");
       if (!j.contains("file") || !j["file"].is_string() || j["file"].get<std::string>().empty())
-        return "record start needs \"file\": the name of the file the descriptor is";
-      return "";
+        return fail(ErrorCode::BadRequest, "record start needs \"file\": the name of the file the descriptor is");
+      return Ok{};
     }
     case Command::BaseConfirm: {
       // The answer to a rotate_request event (drivers.base: external). The request's number is
       // "request", not "id": "id" stays the protocol's echo field for every command.
-      if (auto m = allowOnly({"request", "ok", "heading", "reason"}); !m.empty()) return m;
+      if (Status m = allowOnly({"request", "ok", "heading", "reason"}); !m) return m;
       if (!j.contains("request") || !j["request"].is_number_integer() || j["request"].get<long long>() < 1)
-        return "base_confirm needs \"request\": the number of the rotate_request event, an integer >= 1";
+        return fail(ErrorCode::BadRequest,
+                    "base_confirm needs \"request\": the number of the rotate_request event, an integer >= 1");
       if (!j.contains("ok") || !j["ok"].is_boolean())
-        return "base_confirm needs \"ok\": true (rotated) or false (failed)";
+        return fail(ErrorCode::BadRequest, "base_confirm needs \"ok\": true (rotated) or false (failed)");
       if (j.contains("heading")) {
         const json& h = j["heading"];
         if (!h.is_number() || !std::isfinite(h.get<double>()) || h.get<double>() < -360 || h.get<double>() > 360)
-          return "\"heading\" must be a number of degrees in [-360, 360]";
+          return fail(ErrorCode::BadRequest, "\"heading\" must be a number of degrees in [-360, 360]");
       }
-      if (j.contains("reason") && !j["reason"].is_string()) return "\"reason\" must be a string";
-      return "";
+      if (j.contains("reason") && !j["reason"].is_string())
+        return fail(ErrorCode::BadRequest, "\"reason\" must be a string");
+      return Ok{};
     }
     case Command::Live: {
-      if (auto m = allowOnly({"rate_hz"}); !m.empty()) return m;
+      if (Status m = allowOnly({"rate_hz"}); !m) return m;
       if (j.contains("rate_hz")) {
         const json& r = j["rate_hz"];
         if (!r.is_number() || !std::isfinite(r.get<double>()) || r.get<double>() < 0.1 ||
             r.get<double>() > kMaxLiveRateHz)
-          return "\"rate_hz\" must be a number of frames a second in [0.1, " +
-                 std::to_string(static_cast<int>(kMaxLiveRateHz)) + "]";
+          return fail(ErrorCode::BadRequest, "\"rate_hz\" must be a number of frames a second in [0.1, " +
+                                                 std::to_string(static_cast<int>(kMaxLiveRateHz)) + "]");
       }
-      return "";
+      return Ok{};
     }
     default:
       return allowOnly({});
@@ -268,7 +275,7 @@ saccade::Result<Request, Error> parseRequest(std::string_view line) {
     return bad(id, ErrorCode::BadRequest, "\"cmd\" is missing or not a string");
   const auto cmd = commandFromString(j["cmd"].get<std::string>());
   if (!cmd) return bad(id, ErrorCode::UnknownCommand, "unknown command '" + j["cmd"].get<std::string>() + "'");
-  if (auto m = checkFields(*cmd, j); !m.empty()) return bad(id, ErrorCode::BadRequest, m);
+  if (Status m = checkFields(*cmd, j); !m) return bad(id, m.error().code, m.error().message);
   return Request{*cmd, std::move(id), std::move(j)};
 }
 

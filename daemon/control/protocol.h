@@ -58,10 +58,9 @@ struct Request {
   json body;  // the whole request object, fields validated for cmd
 };
 
-struct Error {
-  ErrorCode code = ErrorCode::Internal;
-  std::string message;
-  json id;  // the request's id where it could be read
+// The runtime path's Error (code, message) and the request's id where it could be read.
+struct Error : saccade::Error {
+  json id;
 };
 
 // Parses and validates one line (without the newline).

@@ -48,11 +48,12 @@ Engine::~Engine() {
   }
 }
 
-std::string Engine::open() {
+Status Engine::open() {
+  // devices.h's functions answer "" or why: a device (or the scene) that cannot be opened.
   if (auto e = makeDevices(
           config_, dev_, [this](const pantilt::RotateRequest& r) { rotateRequested(r); }, lockstep_);
       !e.empty())
-    return e;
+    return fail(ErrorCode::IoError, e);
   if (dev_.world) {
     const auto& scene = dev_.world->scene();
     scene_sample_ = scene.sample_path;
@@ -73,22 +74,24 @@ std::string Engine::open() {
   if (f[FaultKind::CameraDisconnect].active() || f[FaultKind::CameraFrozen].active())
     dev_.wide = withFaults(std::move(dev_.wide), fire);
   if (f[FaultKind::PtuNodeReset].active() && !dev_.reset_drive)
-    return "faults.ptu_node_reset: only the mock CAN drives can be reset (sim.mock_hardware with drivers.ptu: canopen)";
+    return invalidArgument(
+        "faults.ptu_node_reset: only the mock CAN drives can be reset (sim.mock_hardware with drivers.ptu: canopen)");
   if (f[FaultKind::PtuTimeout].active() || f[FaultKind::PtuRefused].active() ||
       f[FaultKind::PtuHeartbeatLost].active() || f[FaultKind::PtuNodeReset].active())
     dev_.ptu = withFaults(std::move(dev_.ptu), fire, *dev_.clock, f.recovery.heartbeat_loss_s, dev_.reset_drive);
 
-  if (auto e = dev_.wide->open(); !e.empty()) return e;
-  if (auto e = dev_.tele->open(); !e.empty()) return e;
+  if (auto e = dev_.wide->open(); !e.empty()) return fail(ErrorCode::IoError, e);
+  if (auto e = dev_.tele->open(); !e.empty()) return fail(ErrorCode::IoError, e);
   const cv::Size s = dev_.wide->size();
   pool_ = std::make_unique<FramePool>(config_.camera.frame_pool * 2, s.width, s.height, CV_8UC3);
 
   ptu_name_ = describePtu();
   move_timeout_s_ = config_.ptu.driver.move_timeout_s;
-  if (auto r = dev_.ptu->configure(); !r) return ptu_name_ + ": configure: " + r.error().message();
+  if (auto r = dev_.ptu->configure(); !r)
+    return fail(ErrorCode::IoError, ptu_name_ + ": configure: " + r.error().message());
   if (auto r = dev_.ptu->activate(); !r) {
     dev_.ptu->cleanup();
-    return ptu_name_ + ": activate: " + r.error().message();
+    return fail(ErrorCode::IoError, ptu_name_ + ": activate: " + r.error().message());
   }
   pictures_.attach(config_.search.output_dir, {&tele_mutex_, &last_tele_, &reporter_, &sink_,
                                                [this] { return this->fire(FaultKind::SnapshotEnospc); }});
@@ -107,7 +110,7 @@ std::string Engine::open() {
                                                                    : ""),
                s.width, s.height, ptu_name_, config_.base.driver,
                dev_.clock->scale() != 1.0 ? ", world time x" + std::to_string(dev_.clock->scale()) : "");
-  return "";
+  return Ok{};
 }
 
 void Engine::startThreads(ThreadGroup& threads) {
@@ -354,7 +357,8 @@ Status Engine::snapshot(const OutputDir& dir, json& files) {
       });
   if (!written.empty()) return fail(ErrorCode::IoError, written);
   // Not a write that failed: there is nothing to write before the first maps.
-  if (files.empty()) return fail(ErrorCode::InvalidState, "nothing to write yet: no search has produced maps or frames");
+  if (files.empty())
+    return fail(ErrorCode::InvalidState, "nothing to write yet: no search has produced maps or frames");
   return Ok{};
 }
 
@@ -608,29 +612,21 @@ void Engine::checkDeadlines() {
 
 namespace saccade::daemon {
 
-std::unique_ptr<SearchEngine> makeSearchEngine(const Config& config, Counters& counters, std::string& error) {
+Result<std::unique_ptr<SearchEngine>, Error> makeSearchEngine(const Config& config, Counters& counters) {
   auto engine = std::make_unique<engine::Engine>(config, counters);
-  error = engine->open();
-  if (!error.empty()) return nullptr;
-  return engine;
+  if (Status opened = engine->open(); !opened) return fail(opened.error());
+  return std::unique_ptr<SearchEngine>(std::move(engine));
 }
 
-bool runPipelineBench(const Config& config, const PipelineBenchOptions& options, PipelineBenchResult& result,
-                      std::string& error) {
-  if (config.drivers.camera != "sim") {
-    error = "perf pipeline runs the simulated stereo camera (drivers.camera: sim)";
-    return false;
-  }
+Result<PipelineBenchResult, Error> runPipelineBench(const Config& config, const PipelineBenchOptions& options) {
+  if (config.drivers.camera != "sim")
+    return invalidArgument("perf pipeline runs the simulated stereo camera (drivers.camera: sim)");
   Counters counters;
   engine::Engine engine(config, counters);
-  error = engine.open();
-  if (!error.empty()) return false;
-  if (const auto& r = options.rectification; r && r->image_size != engine.wideSize()) {
-    error = "the rectification's image size differs from the simulated wide camera's";
-    return false;
-  }
-  result = engine.runPipeline(options);
-  return true;
+  if (Status opened = engine.open(); !opened) return fail(opened.error());
+  if (const auto& r = options.rectification; r && r->image_size != engine.wideSize())
+    return invalidArgument("the rectification's image size differs from the simulated wide camera's");
+  return engine.runPipeline(options);
 }
 
 }  // namespace saccade::daemon

@@ -12,6 +12,7 @@
 #include <opencv2/core/mat.hpp>
 
 #include "calib/stereo_calibration.h"
+#include "common/error.h"
 #include "config/config.h"
 #include "engine/counters.h"
 #include "engine/search_engine.h"
@@ -19,9 +20,9 @@
 
 namespace saccade::daemon {
 
-// Builds the devices the configuration names, opens them and returns the engine; null and error
-// when a device (or the scene) fails.
-std::unique_ptr<SearchEngine> makeSearchEngine(const Config& config, Counters& counters, std::string& error);
+// Builds the devices the configuration names, opens them and returns the engine; io_error when a
+// device (or the scene) fails.
+Result<std::unique_ptr<SearchEngine>, Error> makeSearchEngine(const Config& config, Counters& counters);
 
 struct PipelineBenchOptions {
   double seconds = 5;   // measured
@@ -48,8 +49,7 @@ struct PipelineBenchResult {
 };
 // saccade-bench perf pipeline: the engine's grab -> saliency pool -> controller edge with the
 // simulated stereo camera free-running at options.fps (drivers.camera: sim).
-bool runPipelineBench(const Config& config, const PipelineBenchOptions& options, PipelineBenchResult& result,
-                      std::string& error);
+Result<PipelineBenchResult, Error> runPipelineBench(const Config& config, const PipelineBenchOptions& options);
 
 // saccade-bench search and experiment: one search of the simulated world (every driver sim)
 // through this engine, on the caller's thread with a virtual clock: the jobs the pipeline

@@ -140,7 +140,7 @@ class Engine final : public SearchEngine {
   ~Engine() override;
 
   // Builds and opens every device; "" or the first failure. Cameras first: they do not move.
-  std::string open();
+  Status open();
 
   void attach(EngineSink sink) override;
   Status recordStart(RecordTarget target) override;

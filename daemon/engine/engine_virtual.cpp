@@ -116,8 +116,8 @@ VirtualSearchResult runVirtualSearch(const Config& config, const VirtualSearchOp
   Counters counters;
   engine::Engine engine(config, counters, true);
   VirtualSearchResult res;
-  if (auto e = engine.open(); !e.empty()) {
-    res.error = e;
+  if (Status opened = engine.open(); !opened) {
+    res.error = opened.error().message;
     return res;
   }
   EngineSink sink;

@@ -46,23 +46,23 @@ Peer Peer::self() {
   return p;
 }
 
-std::string peerMayWrite(int dirfd, const Peer& peer, const std::string& shown) {
+Status peerMayWrite(int dirfd, const Peer& peer, const std::string& shown) {
   struct stat st {};
-  if (::fstat(dirfd, &st) != 0) return shown + ": " + std::strerror(errno);
-  if (!S_ISDIR(st.st_mode)) return shown + " is not a folder";
-  if (peer.uid == 0) return "";
-  if ((classBits(st, peer) & 3) != 3) return "you may not write into " + shown;
-  return "";
+  if (::fstat(dirfd, &st) != 0) return fail(ErrorCode::PermissionDenied, shown + ": " + std::strerror(errno));
+  if (!S_ISDIR(st.st_mode)) return fail(ErrorCode::PermissionDenied, shown + " is not a folder");
+  if (peer.uid == 0) return Ok{};
+  if ((classBits(st, peer) & 3) != 3) return fail(ErrorCode::PermissionDenied, "you may not write into " + shown);
+  return Ok{};
 }
 
-std::string openOwnDir(const std::string& path, UniqueFd& out) {
+Status openOwnDir(const std::string& path, UniqueFd& out) {
   std::error_code ec;
   std::filesystem::create_directories(path, ec);
-  if (ec) return "cannot create " + path + ": " + ec.message();
+  if (ec) return fail(ErrorCode::NotFound, "cannot create " + path + ": " + ec.message());
   const int fd = ::open(path.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (fd < 0) return "cannot open " + path + ": " + std::strerror(errno);
+  if (fd < 0) return fail(ErrorCode::NotFound, "cannot open " + path + ": " + std::strerror(errno));
   out.reset(fd);
-  return "";
+  return Ok{};
 }
 
 std::string writeFileAt(const OutputDir& dir, const std::string& name, const std::vector<unsigned char>& bytes,

@@ -10,6 +10,7 @@
 
 #include <sys/types.h>
 
+#include "common/error.h"
 #include "control/unique_fd.h"
 
 namespace saccade::daemon {
@@ -32,13 +33,14 @@ struct OutputDir {
   bool client = false;
 };
 
-// "" when peer may create and replace files in the open folder dirfd by its mode bits (root
-// always may); else why not, naming the folder as shown.
-std::string peerMayWrite(int dirfd, const Peer& peer, const std::string& shown);
+// Ok when peer may create and replace files in the open folder dirfd by its mode bits (root
+// always may); else permission_denied, why not, naming the folder as shown.
+Status peerMayWrite(int dirfd, const Peer& peer, const std::string& shown);
 
 // Opens path as a folder for the daemon's own use (saccaded --output, a path from a client whose
-// rights are the daemon's): creates it where missing, refuses a path that is not a folder.
-std::string openOwnDir(const std::string& path, UniqueFd& out);
+// rights are the daemon's): creates it where missing, refuses a path that is not a folder
+// (not_found).
+Status openOwnDir(const std::string& path, UniqueFd& out);
 
 // Writes bytes as `name` (one path component) inside dir, with the peer's right to replace an
 // existing entry checked as the kernel would for the peer (the sticky bit included). The file is

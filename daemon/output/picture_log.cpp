@@ -75,9 +75,9 @@ bool PictureLog::open() {
     name = std::string("search-") + stamp + "-" + std::to_string(i);
   const std::string path = (std::filesystem::path(dir_) / name).string();
   auto fd = std::make_shared<UniqueFd>();
-  if (std::string err = openOwnDir(path, *fd); !err.empty()) {
+  if (Status opened = openOwnDir(path, *fd); !opened) {
     off_ = true;
-    failed("search.output_dir: " + err + "; no pictures for this search", false);
+    failed("search.output_dir: " + opened.error().message + "; no pictures for this search", false);
     return false;
   }
   fd_ = std::move(fd);

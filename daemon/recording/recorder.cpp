@@ -62,12 +62,12 @@ std::string copyInto(int from, int to) {
 
 }  // namespace
 
-std::string makeSpool(const std::string& dir, RecordTarget& t) {
+Status makeSpool(const std::string& dir, RecordTarget& t) {
   const int fd = ::open(dir.c_str(), O_TMPFILE | O_RDWR | O_CLOEXEC, 0600);
-  if (fd < 0) return errnoText("cannot make a spool file in " + dir);
+  if (fd < 0) return fail(ErrorCode::IoError, errnoText("cannot make a spool file in " + dir));
   t.spool.reset(fd);
   t.path = "/proc/self/fd/" + std::to_string(fd);
-  return "";
+  return Ok{};
 }
 
 std::string recordSpoolDir(const std::string& configured) {
@@ -80,16 +80,18 @@ std::string recordSpoolDir(const std::string& configured) {
   return "/tmp";
 }
 
-std::string recordDescriptorProblem(int fd, const std::string& name) {
+Status recordDescriptorProblem(int fd, const std::string& name) {
   struct stat st {};
-  if (::fstat(fd, &st) != 0) return errnoText("record " + name + ": the descriptor");
-  if (!S_ISREG(st.st_mode)) return "record " + name + ": not a regular file";
+  if (::fstat(fd, &st) != 0) return fail(ErrorCode::BadRequest, errnoText("record " + name + ": the descriptor"));
+  if (!S_ISREG(st.st_mode)) return fail(ErrorCode::BadRequest, "record " + name + ": not a regular file");
   const int fl = ::fcntl(fd, F_GETFL);
-  if (fl < 0) return errnoText("record " + name + ": the descriptor");
+  if (fl < 0) return fail(ErrorCode::BadRequest, errnoText("record " + name + ": the descriptor"));
   if ((fl & O_ACCMODE) != O_WRONLY && (fl & O_ACCMODE) != O_RDWR)
-    return "record " + name + ": the descriptor is not open for writing";
-  if (fl & O_APPEND) return "record " + name + ": the descriptor is open for appending (a bag is written whole)";
-  return "";
+    return fail(ErrorCode::BadRequest, "record " + name + ": the descriptor is not open for writing");
+  if (fl & O_APPEND)
+    return fail(ErrorCode::BadRequest,
+                "record " + name + ": the descriptor is open for appending (a bag is written whole)");
+  return Ok{};
 }
 
 nlohmann::json RecordStats::toJson() const {

@@ -22,6 +22,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
+#include "common/error.h"
 #include "common/mutex.h"
 #include "control/unique_fd.h"
 #include "runtime/queues.h"
@@ -61,12 +62,13 @@ struct RecordTarget {
 };
 
 // An unnamed spool file in dir (O_TMPFILE: nothing is left behind), for a recording into a client's
-// descriptor; "" or what failed.
-std::string makeSpool(const std::string& dir, RecordTarget& t);
+// descriptor; Ok, or io_error: what failed.
+Status makeSpool(const std::string& dir, RecordTarget& t);
 // record.spool_dir, else systemd's $STATE_DIRECTORY, else $TMPDIR, else /tmp.
 std::string recordSpoolDir(const std::string& configured);
-// "" when a client's descriptor can take a bag (a regular file open for writing), else why not.
-std::string recordDescriptorProblem(int fd, const std::string& name);
+// Ok when a client's descriptor can take a bag (a regular file open for writing), else
+// bad_request: why not.
+Status recordDescriptorProblem(int fd, const std::string& name);
 
 struct RecordStats {
   bool active = false;

@@ -107,13 +107,13 @@ void perfPipeline(const Opts& o) {
   spdlog::set_default_logger(spdlog::stderr_logger_mt("perf-pipeline"));
   const double load_before = loadAverage1();
   const double cpu0 = processCpuS();
-  daemon::PipelineBenchResult r;
-  std::string error;
-  if (!daemon::runPipelineBench(config, bo, r, error)) {
-    std::fprintf(stderr, "perf pipeline: %s\n", error.c_str());
+  auto ran = daemon::runPipelineBench(config, bo);
+  if (!ran) {
+    std::fprintf(stderr, "perf pipeline: %s\n", ran.error().message.c_str());
     setExitCode(66);
     return;
   }
+  const daemon::PipelineBenchResult& r = ran.value();
   const double cpu_s = processCpuS() - cpu0;
   const double lost =
       static_cast<double>(r.delivered) - static_cast<double>(r.drops) - static_cast<double>(r.processed);

@@ -38,9 +38,9 @@ class EngineErrors : public ::testing::Test {
     const Config config =
         parseConfig("sim:\n  scene: " + std::string(SACCADE_SOURCE_DIR) + "/config/scenes/default.yaml\n",
                     "saccaded.yaml", SACCADE_SOURCE_DIR "/config");
-    std::string error;
-    engine_ = makeSearchEngine(config, counters_, error);
-    ASSERT_TRUE(engine_) << error;
+    auto made = makeSearchEngine(config, counters_);
+    ASSERT_TRUE(made.ok()) << made.error().message;
+    engine_ = std::move(made).value();
     EngineSink sink;
     sink.event = [](const std::string&, const json&, const std::string&) {};
     sink.state = [](const std::string&, const std::string&) {};

@@ -27,7 +27,7 @@ class OutputDirTest : public ::testing::Test {
     char tmpl[] = "/tmp/saccade-outdir-XXXXXX";
     ASSERT_NE(::mkdtemp(tmpl), nullptr);
     root_ = tmpl;
-    ASSERT_EQ(openOwnDir(root_ + "/out", dir_), "");
+    ASSERT_TRUE(openOwnDir(root_ + "/out", dir_).ok());
   }
   void TearDown() override { fs::remove_all(root_); }
   OutputDir out(Peer p = Peer::self()) const { return OutputDir{dir_.get(), root_ + "/out", std::move(p)}; }
@@ -79,12 +79,15 @@ TEST_F(OutputDirTest, ThePeersRightsDecideNotTheDaemons) {
   // A folder of the daemon's own, mode 0755: another uid (not in its group) may not write.
   ASSERT_EQ(::chmod((root_ + "/out").c_str(), 0755), 0);
   Peer stranger{::geteuid() + 1000, ::getegid() + 1000, {}};
-  EXPECT_NE(peerMayWrite(dir_.get(), stranger, "out").find("you may not write into out"), std::string::npos);
+  const Status refused = peerMayWrite(dir_.get(), stranger, "out");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().code, ErrorCode::PermissionDenied);
+  EXPECT_NE(refused.error().message.find("you may not write into out"), std::string::npos);
   ASSERT_EQ(::chmod((root_ + "/out").c_str(), 0775), 0);
   Peer member{::geteuid() + 1000, ::getegid() + 1000, {::getegid()}};
-  EXPECT_EQ(peerMayWrite(dir_.get(), member, "out"), "");
+  EXPECT_TRUE(peerMayWrite(dir_.get(), member, "out").ok());
   Peer root{0, 0, {}};
-  EXPECT_EQ(peerMayWrite(dir_.get(), root, "out"), "");
+  EXPECT_TRUE(peerMayWrite(dir_.get(), root, "out").ok());
   // Sticky (/tmp): another user's file is not replaced for this peer.
   ASSERT_EQ(::chmod((root_ + "/out").c_str(), 01777), 0);
   ASSERT_EQ(writeFileAt(out(), "theirs.png", kBytes), "");

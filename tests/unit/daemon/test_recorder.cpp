@@ -176,28 +176,31 @@ TEST(Recorder, NothingIsRecordedWhileStoppedAndASecondStartIsRefused) {
 }
 
 TEST(Recorder, AClientsDescriptorIsCheckedAndGetsTheWholeBagAtStop) {
+  auto problem = [](const Status& s) { return s.ok() ? std::string() : s.error().message; };
   Tmp tmp;
   const std::string client = tmp.file("client.bag");
   std::ofstream(client) << std::string(100000, 'x');  // an old, longer file: replaced whole
   const int ro = ::open(client.c_str(), O_RDONLY);
-  EXPECT_NE(recordDescriptorProblem(ro, "client.bag").find("not open for writing"), std::string::npos);
+  EXPECT_NE(problem(recordDescriptorProblem(ro, "client.bag")).find("not open for writing"), std::string::npos);
   ::close(ro);
   const int dir = ::open(tmp.path.c_str(), O_RDONLY | O_DIRECTORY);
-  EXPECT_NE(recordDescriptorProblem(dir, "d").find("not a regular file"), std::string::npos);
+  EXPECT_NE(problem(recordDescriptorProblem(dir, "d")).find("not a regular file"), std::string::npos);
   ::close(dir);
   int p[2];
   ASSERT_EQ(::pipe(p), 0);
-  EXPECT_NE(recordDescriptorProblem(p[1], "pipe").find("not a regular file"), std::string::npos);
+  EXPECT_NE(problem(recordDescriptorProblem(p[1], "pipe")).find("not a regular file"), std::string::npos);
   ::close(p[0]);
   ::close(p[1]);
-  EXPECT_NE(recordDescriptorProblem(12345, "closed"), "");
+  EXPECT_FALSE(recordDescriptorProblem(12345, "closed").ok());
+  // The client's descriptor is the request's: bad_request.
+  EXPECT_EQ(recordDescriptorProblem(12345, "closed").error().code, ErrorCode::BadRequest);
 
   const int wfd = ::open(client.c_str(), O_WRONLY);
-  ASSERT_EQ(recordDescriptorProblem(wfd, "client.bag"), "");
+  ASSERT_TRUE(recordDescriptorProblem(wfd, "client.bag").ok());
   RecordTarget t;
   t.shown = "client.bag";
   t.copy_to = std::make_shared<const UniqueFd>(wfd);
-  ASSERT_EQ(makeSpool(tmp.path, t), "");
+  ASSERT_TRUE(makeSpool(tmp.path, t).ok());
   Recorder rec;
   ASSERT_EQ(rec.start(std::move(t)), "");
   rec.text(topics::kEvents, 1.0, "{\"event\":\"search\"}");
@@ -212,7 +215,8 @@ TEST(Recorder, AClientsDescriptorIsCheckedAndGetsTheWholeBagAtStop) {
   std::size_t entries = 0;
   for (const auto& e : fs::directory_iterator(tmp.path)) entries += e.path().filename() != "client.bag";
   EXPECT_EQ(entries, 0u);
-  EXPECT_NE(makeSpool(tmp.file("missing"), t), "");
+  EXPECT_FALSE(makeSpool(tmp.file("missing"), t).ok());
+  EXPECT_EQ(makeSpool(tmp.file("missing"), t).error().code, ErrorCode::IoError);
 }
 
 TEST(Recorder, TheSizeCapStopsWritingWithAReasonAndLeavesAReadableBag) {
