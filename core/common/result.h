@@ -15,7 +15,7 @@ struct Failure {
 template <typename T, typename E>
 class Result {
  public:
-  Result(T value) : ok_(true), value_(std::move(value)) {}  // NOLINT(google-explicit-constructor)
+  Result(T value) : ok_(true), value_(std::move(value)) {}          // NOLINT(google-explicit-constructor)
   Result(Failure<E> f) : ok_(false), error_(std::move(f.error)) {}  // NOLINT(google-explicit-constructor)
   static Result failure(E e) {
     Result r;
