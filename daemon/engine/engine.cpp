@@ -47,11 +47,12 @@ Engine::~Engine() {
   }
 }
 
-std::string Engine::open() {
+Status Engine::open() {
+  // devices.h's functions answer "" or why: a device (or the scene) that cannot be opened.
   if (auto e = makeDevices(
           config_, dev_, [this](const pantilt::RotateRequest& r) { rotateRequested(r); }, lockstep_);
       !e.empty())
-    return e;
+    return fail(ErrorCode::IoError, e);
   // The head model (hal/head_model.h) says what the world behind the devices knows: a scene's or
   // a recording's task (sample, count, views) and, where a simulated telephoto sees it, the
   // ground truth the search is scored against.
@@ -68,22 +69,24 @@ std::string Engine::open() {
   if (f[FaultKind::CameraDisconnect].active() || f[FaultKind::CameraFrozen].active())
     dev_.wide = withFaults(std::move(dev_.wide), fire);
   if (f[FaultKind::PtuNodeReset].active() && !dev_.reset_drive)
-    return "faults.ptu_node_reset: only the mock CAN drives can be reset (sim.mock_hardware with drivers.ptu: canopen)";
+    return invalidArgument(
+        "faults.ptu_node_reset: only the mock CAN drives can be reset (sim.mock_hardware with drivers.ptu: canopen)");
   if (f[FaultKind::PtuTimeout].active() || f[FaultKind::PtuRefused].active() ||
       f[FaultKind::PtuHeartbeatLost].active() || f[FaultKind::PtuNodeReset].active())
     dev_.ptu = withFaults(std::move(dev_.ptu), fire, *dev_.clock, f.recovery.heartbeat_loss_s, dev_.reset_drive);
 
-  if (auto e = dev_.wide->open(); !e.empty()) return e;
-  if (auto e = dev_.tele->open(); !e.empty()) return e;
+  if (auto e = dev_.wide->open(); !e.empty()) return fail(ErrorCode::IoError, e);
+  if (auto e = dev_.tele->open(); !e.empty()) return fail(ErrorCode::IoError, e);
   const cv::Size s = dev_.wide->size();
   pool_ = std::make_unique<FramePool>(config_.camera.frame_pool * 2, s.width, s.height, CV_8UC3);
 
   ptu_name_ = dev_.ptu_name;
   move_timeout_s_ = config_.ptu.driver.move_timeout_s;
-  if (auto r = dev_.ptu->configure(); !r) return ptu_name_ + ": configure: " + r.error().message();
+  if (auto r = dev_.ptu->configure(); !r)
+    return fail(ErrorCode::IoError, ptu_name_ + ": configure: " + r.error().message());
   if (auto r = dev_.ptu->activate(); !r) {
     dev_.ptu->cleanup();
-    return ptu_name_ + ": activate: " + r.error().message();
+    return fail(ErrorCode::IoError, ptu_name_ + ": activate: " + r.error().message());
   }
   pictures_.attach(config_.search.output_dir, {&tele_mutex_, &last_tele_, &reporter_, &sink_,
                                                [this] { return this->fire(FaultKind::SnapshotEnospc); }});
@@ -99,7 +102,7 @@ std::string Engine::open() {
   spdlog::info("engine: cameras {} ({}x{} wide), {}, base {}{}", dev_.camera_name, s.width, s.height, ptu_name_,
                config_.base.driver,
                dev_.clock->scale() != 1.0 ? ", world time x" + std::to_string(dev_.clock->scale()) : "");
-  return "";
+  return Ok{};
 }
 
 void Engine::startThreads(ThreadGroup& threads) {
@@ -116,13 +119,13 @@ void Engine::startThreads(ThreadGroup& threads) {
   threads.start("grab", threadSpec("grab").priority, [this](Worker& w) { grabLoop(w); });
 }
 
-std::string Engine::check(const SearchRequest& r, std::string& sample) const {
-  if (machine_ && active()) return "a search is running; stop it first";
+Status Engine::check(const SearchRequest& r, std::string& sample) const {
+  if (machine_ && active()) return fail(ErrorCode::InvalidState, "a search is running; stop it first");
   if (!attention::parseStrategy(r.strategy.empty() ? config_.search.strategy : r.strategy))
-    return "unknown strategy " + r.strategy;
+    return fail(ErrorCode::InvalidState, "unknown strategy " + r.strategy);
   sample = r.sample.empty() ? scene_sample_ : r.sample;
-  if (sample.empty()) return "no sample image given (real cameras have no scene sample)";
-  return "";
+  if (sample.empty()) return fail(ErrorCode::InvalidState, "no sample image given (real cameras have no scene sample)");
+  return Ok{};
 }
 
 bool Engine::sampleIsGrey(const std::string& sample) const {
@@ -133,11 +136,13 @@ bool Engine::sampleIsGrey(const std::string& sample) const {
   return e1 || e2 ? sample == scene_sample_ : a == b;
 }
 
-std::string Engine::start(const SearchRequest& r, const PreparedSample& prepared) {
+Status Engine::start(const SearchRequest& r, const PreparedSample& prepared) {
   std::string sample;
-  if (std::string err = check(r, sample); !err.empty()) return err;
-  if (!prepared.error.empty()) return prepared.error;
-  if (prepared.path != sample || !prepared.verifier) return "internal: the prepared sample is not " + sample;
+  if (Status checked = check(r, sample); !checked) return checked;
+  // A sample that could not be read or prepared is answered invalid_state, as it always was.
+  if (!prepared.error.empty()) return fail(ErrorCode::InvalidState, prepared.error);
+  if (prepared.path != sample || !prepared.verifier)
+    return fail(ErrorCode::InvalidState, "internal: the prepared sample is not " + sample);
   const auto strategy = attention::parseStrategy(r.strategy.empty() ? config_.search.strategy : r.strategy);
   verifier_ = prepared.verifier;
   locator_ = prepared.locator;
@@ -182,27 +187,28 @@ std::string Engine::start(const SearchRequest& r, const PreparedSample& prepared
                   std::string(attention::toString(*strategy)) + ", " + std::to_string(views) + " views" +
                   (!dev_.base && r.views > 1 ? "; drivers.base: none allows one" : "") + ")");
   execute(machine_->handle(search::Start{req}));
-  return "";
+  return Ok{};
 }
 
-std::string Engine::stop() {
-  if (!machine_ || !active()) return "no search is running";
+Status Engine::stop() {
+  if (!machine_ || !active()) return fail(ErrorCode::InvalidState, "no search is running");
   execute(machine_->handle(search::Stop{}));
   mech_q_.try_enqueue(MechJob{MechJob::Kind::Stop, search_id_, {}, 0, 0});
-  return "";
+  return Ok{};
 }
 
-std::string Engine::pause() {
-  if (!machine_ || !active()) return "no search is running";
-  if (machine_->state() == search::State::Paused) return "already paused";
+Status Engine::pause() {
+  if (!machine_ || !active()) return fail(ErrorCode::InvalidState, "no search is running");
+  if (machine_->state() == search::State::Paused) return fail(ErrorCode::InvalidState, "already paused");
   execute(machine_->handle(search::Pause{}));
-  return "";
+  return Ok{};
 }
 
-std::string Engine::resume() {
-  if (!machine_ || machine_->state() != search::State::Paused) return "the search is not paused";
+Status Engine::resume() {
+  if (!machine_ || machine_->state() != search::State::Paused)
+    return fail(ErrorCode::InvalidState, "the search is not paused");
   execute(machine_->handle(search::Resume{}));
-  return "";
+  return Ok{};
 }
 
 void Engine::poll() {
@@ -320,13 +326,13 @@ json Engine::devices() const {
           {"base", base}};
 }
 
-std::string Engine::snapshot(const OutputDir& dir, json& files) {
+Status Engine::snapshot(const OutputDir& dir, json& files) {
   cv::Mat tele;
   {
     MutexLock lock(tele_mutex_);
     tele = last_tele_.clone();
   }
-  return writeSnapshot(
+  const std::string written = writeSnapshot(
       dir, snapshotImages(machine_.get(), last_view_, tele, pictures_.lastFixationFrame()), files,
       [this] { return fire(FaultKind::SnapshotEnospc); },
       [&](const std::string& name, const std::string& err, bool injected) {
@@ -342,6 +348,11 @@ std::string Engine::snapshot(const OutputDir& dir, json& files) {
                                      "; the search goes on",
                                  "continue"});
       });
+  if (!written.empty()) return fail(ErrorCode::IoError, written);
+  // Not a write that failed: there is nothing to write before the first maps.
+  if (files.empty())
+    return fail(ErrorCode::InvalidState, "nothing to write yet: no search has produced maps or frames");
+  return Ok{};
 }
 
 // The pipeline threads never read config_: they take pipelineConfig(), a snapshot swapped here
@@ -360,11 +371,15 @@ std::shared_ptr<const Config> Engine::pipelineConfig() const {
   return pipeline_config_;
 }
 
-std::string Engine::baseConfirm(std::uint64_t request, bool ok, std::optional<double> heading_deg,
-                                const std::string& reason) {
-  if (!dev_.external) return "this daemon's robot base is not external (drivers.base: " + config_.base.driver + ")";
-  if (auto r = dev_.external->confirm(request, ok, heading_deg, reason); !r) return r.error().context;
-  return "";
+Status Engine::baseConfirm(std::uint64_t request, bool ok, std::optional<double> heading_deg,
+                           const std::string& reason) {
+  if (!dev_.external)
+    return fail(ErrorCode::InvalidState,
+                "this daemon's robot base is not external (drivers.base: " + config_.base.driver + ")");
+  // An answer the base does not expect (an unknown or stale request id): the driver's words.
+  if (auto r = dev_.external->confirm(request, ok, heading_deg, reason); !r)
+    return fail(ErrorCode::InvalidState, r.error().context);
+  return Ok{};
 }
 
 bool Engine::active() const {
@@ -551,29 +566,21 @@ void Engine::checkDeadlines() {
 
 namespace saccade::daemon {
 
-std::unique_ptr<SearchEngine> makeSearchEngine(const Config& config, Counters& counters, std::string& error) {
+Result<std::unique_ptr<SearchEngine>, Error> makeSearchEngine(const Config& config, Counters& counters) {
   auto engine = std::make_unique<engine::Engine>(config, counters);
-  error = engine->open();
-  if (!error.empty()) return nullptr;
-  return engine;
+  if (Status opened = engine->open(); !opened) return fail(opened.error());
+  return std::unique_ptr<SearchEngine>(std::move(engine));
 }
 
-bool runPipelineBench(const Config& config, const PipelineBenchOptions& options, PipelineBenchResult& result,
-                      std::string& error) {
-  if (config.drivers.camera != "sim") {
-    error = "perf pipeline runs the simulated stereo camera (drivers.camera: sim)";
-    return false;
-  }
+Result<PipelineBenchResult, Error> runPipelineBench(const Config& config, const PipelineBenchOptions& options) {
+  if (config.drivers.camera != "sim")
+    return invalidArgument("perf pipeline runs the simulated stereo camera (drivers.camera: sim)");
   Counters counters;
   engine::Engine engine(config, counters);
-  error = engine.open();
-  if (!error.empty()) return false;
-  if (const auto& r = options.rectification; r && r->image_size != engine.wideSize()) {
-    error = "the rectification's image size differs from the simulated wide camera's";
-    return false;
-  }
-  result = engine.runPipeline(options);
-  return true;
+  if (Status opened = engine.open(); !opened) return fail(opened.error());
+  if (const auto& r = options.rectification; r && r->image_size != engine.wideSize())
+    return invalidArgument("the rectification's image size differs from the simulated wide camera's");
+  return engine.runPipeline(options);
 }
 
 }  // namespace saccade::daemon
