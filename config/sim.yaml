@@ -93,7 +93,7 @@ search:
   coverage_ptu_accuracy_deg: 0.25     #   the PTU's aiming error: neighbouring tiles overlap by twice this
   coverage_min_new: 0.1               #   a tile is fixated when this share of it was never seen
   coverage_verify_attempts: 2         #   frames verified per tile
-  lap: votes                          # one lap: evidence | votes | cues | all; each other pass is a planned return
+  lap: evidence                       # one lap: evidence | votes | cues | all; each other pass is a planned return
   second_look: true                   # a near miss is re-centred and verified with affine simulation
   max_time_s: 170                     # robot-time budget (turns, saccades, waits, computation; 0: none)
   contribution_region: outline        # eqs. 2, 3 over the verified outline | candidate_box (the paper's Fig. 4)

@@ -90,7 +90,7 @@ struct SearchParams {
   // at, the returns the weak votes, the cues and the plain candidates (every band). Votes: the lap
   // also takes the weak votes. Cues: the lap also takes the weak votes and the cues. All: every
   // pass in the lap, no return.
-  LapPasses lap = LapPasses::Votes;
+  LapPasses lap = LapPasses::Evidence;
   // A near miss (a consistent outline short of min_inliers) gets a second look: the telephoto
   // re-centred on the outline and the frame verified with affine simulation.
   bool second_look = true;

@@ -148,7 +148,7 @@ TEST(SearchLap, TheEvidenceLapsReturnsAreEachOneVisitOfAViewOnTheLeastTurningRou
 }
 
 TEST(SearchLap, TheVotesLapTakesTheWeakVotesBeforeTheTurnAndLeavesTheCuesToTheReturn) {
-  // search.lap: votes (the default). Every view holds a strong vote, a weak one and an appearance cue; nothing
+  // search.lap: votes. Every view holds a strong vote, a weak one and an appearance cue; nothing
   // verifies. The lap fixates each view's strong and then its weak votes before the base turns;
   // the cues wait for their return, and the return for the weak votes never happens.
   SearchParams p = params();
