@@ -47,6 +47,17 @@ std::vector<double> runToEnd(Harness& h, const MapsReady& maps, Verdict verdict,
   return turns;
 }
 
+// Every view: a strong vote (square 3, 12 votes), a weak one (square 1, 1.5) and an appearance
+// cue; every fixation a miss. Starts a 4-target B1T1K1 search on h and runs it to its end.
+std::vector<double> missEverythingWithAStrongAWeakVoteAndACue(Harness& h) {
+  MapsReady m = withEvidence(makeMaps(0), {3, 1});
+  m.evidence.setTo(1.5, m.evidence == 9);
+  m.appearance = cv::Mat::zeros(m.maps->saliency.size(), CV_32F);
+  m.appearance.at<float>(static_cast<int>(420 / m.maps->scaleY()), static_cast<int>(560 / m.maps->scaleX())) = 0.9f;
+  h.send(Start{request(4, attention::Strategy::B1T1K1)});
+  return runToEnd(h, m, [](const Verify&) { return miss(); });
+}
+
 double turnDeg(double from, double to) {
   double d = std::fmod(to - from, 360.0);
   if (d < -180) d += 360;
@@ -107,19 +118,14 @@ TEST(SearchLap, EachViewIsVisitedOnceWithAllItsPassesBeforeTheBaseTurns) {
 }
 
 TEST(SearchLap, TheEvidenceLapsReturnsAreEachOneVisitOfAViewOnTheLeastTurningRoute) {
-  // search.lap: evidence fixates what the strong votes point at. While targets are missing, returns visit the
-  // views with weak votes left, then those with cues left (strongest first, the head's view
-  // first), then every view for the plain candidates (the way that turns least): each view once a
-  // return, and no return begins with a turn.
+  // search.lap: evidence fixates what the strong votes point at. While targets are missing,
+  // returns visit the views with weak votes left, then those with cues left (strongest first, the
+  // head's view first), then every view for the plain candidates (the way that turns least): each
+  // view once a return, and no return begins with a turn.
   SearchParams p = params();
   p.lap = LapPasses::Evidence;
   Harness h{SearchMachine(p, geometry::StereoRig{}, geometry::PanTiltKinematics{})};
-  MapsReady m = withEvidence(makeMaps(0), {3, 1});  // square 3: 12 votes, square 1: 9
-  m.evidence.setTo(1.5, m.evidence == 9);           // square 1 is weak now
-  m.appearance = cv::Mat::zeros(m.maps->saliency.size(), CV_32F);
-  m.appearance.at<float>(static_cast<int>(420 / m.maps->scaleY()), static_cast<int>(560 / m.maps->scaleX())) = 0.9f;
-  h.send(Start{request(4, attention::Strategy::B1T1K1)});
-  const std::vector<double> turns = runToEnd(h, m, [](const Verify&) { return miss(); });
+  const std::vector<double> turns = missEverythingWithAStrongAWeakVoteAndACue(h);
   // Four visits of the four views: the lap, then three returns, each starting where the last
   // ended (no turn) and turning 270 degrees, the least a route through four views 90 apart can.
   ASSERT_EQ(turns.size(), 16u);
@@ -154,12 +160,7 @@ TEST(SearchLap, TheVotesLapTakesTheWeakVotesBeforeTheTurnAndLeavesTheCuesToTheRe
   SearchParams p = params();
   p.lap = LapPasses::Votes;
   Harness h{SearchMachine(p, geometry::StereoRig{}, geometry::PanTiltKinematics{})};
-  MapsReady m = withEvidence(makeMaps(0), {3, 1});  // square 3: 12 votes, square 1: 9
-  m.evidence.setTo(1.5, m.evidence == 9);           // square 1 is weak now
-  m.appearance = cv::Mat::zeros(m.maps->saliency.size(), CV_32F);
-  m.appearance.at<float>(static_cast<int>(420 / m.maps->scaleY()), static_cast<int>(560 / m.maps->scaleX())) = 0.9f;
-  h.send(Start{request(4, attention::Strategy::B1T1K1)});
-  const std::vector<double> turns = runToEnd(h, m, [](const Verify&) { return miss(); });
+  const std::vector<double> turns = missEverythingWithAStrongAWeakVoteAndACue(h);
   ASSERT_EQ(h.m.state(), State::Done);
   // The lap, then one return for the cues and one for the plain candidates: 12 visits.
   ASSERT_EQ(turns.size(), 12u);
