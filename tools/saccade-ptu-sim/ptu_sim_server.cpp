@@ -182,7 +182,7 @@ PtuSimServer::PtuSimServer(SimOptions options, const pantilt::Clock& clock)
   holding_.assign(static_cast<size_t>(highestAddress(m, Table::HoldingRegister)), 0);
   input_.assign(static_cast<size_t>(highestAddress(m, Table::InputRegister)), 0);
   model_.reset(options_.start_pan_deg, options_.start_tilt_deg, clock_.now());
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   refreshLocked(clock_.now());
 }
 
@@ -257,22 +257,22 @@ void PtuSimServer::stop() {
 }
 
 void PtuSimServer::setFaults(const SimFaults& f) {
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   options_.faults = f;
 }
 
 void PtuSimServer::injectDriveFault(bool pan, bool tilt) {
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   faultLocked(pan, tilt, clock_.now());
 }
 
 SimStats PtuSimServer::stats() const {
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   return stats_;
 }
 
 sim::PtuSample PtuSimServer::sample() const {
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   return model_.at(clock_.now());
 }
 
@@ -341,7 +341,8 @@ uint8_t PtuSimServer::checkTargetsLocked(const std::vector<uint16_t>& regs, int 
 
 void PtuSimServer::applyWritesLocked(Table table, int addr, int count, double now) {
   auto touched = [&](Table t, int a, int n) { return t == table && a < addr + count && addr < a + n; };
-  auto bitValue = [&](const BitOutput& b) {
+  // Called under this function's lock (the analysis needs to be told so inside a lambda).
+  auto bitValue = [&](const BitOutput& b) SACCADE_REQUIRES(mutex_) {
     return b.table == Table::Coil ? coils_[b.address] != 0 : holding_[b.address] != 0;
   };
   const auto& m = options_.map;
@@ -413,7 +414,7 @@ void PtuSimServer::applyWritesLocked(Table table, int addr, int count, double no
 // the drive's own refusal (3: a target outside the limits; 4: a target for an axis in fault).
 std::vector<uint8_t> PtuSimServer::executeLocked(const uint8_t* pdu, size_t n, bool broadcast, double now) {
   const uint8_t fc = pdu[0];
-  auto refuse = [&](uint8_t code) {
+  auto refuse = [&](uint8_t code) SACCADE_REQUIRES(mutex_) {
     ++stats_.refused;
     return exceptionPdu(fc, code);
   };
@@ -538,7 +539,7 @@ void PtuSimServer::serveFrame(Connection& c, size_t length) {
   const bool ours = unit == id || broadcast || (tcp && (unit == 0xFF || unit == 0));
   const uint8_t* pdu = p + (tcp ? 7 : 1);
   const size_t n = length - (tcp ? 7 : 3);
-  std::lock_guard lock(mutex_);
+  MutexLock lock(mutex_);
   if (!ours) {
     ++stats_.other_unit;
     return;
@@ -577,7 +578,7 @@ bool PtuSimServer::serveBuffered(Connection& c, IoClock::time_point now) {
     if (f.what == Framing::NeedMore) break;
     progress = true;
     if (f.what == Framing::Malformed) {
-      std::lock_guard lock(mutex_);
+      MutexLock lock(mutex_);
       ++stats_.bad_frames;
       if (c.link == Link::Tcp) {
         c.dead = true;  // a length we cannot trust: no way to find the next frame
@@ -590,7 +591,7 @@ bool PtuSimServer::serveBuffered(Connection& c, IoClock::time_point now) {
     if (f.what == Framing::Frame) {
       int delay_ms = 0;
       {
-        std::lock_guard lock(mutex_);
+        MutexLock lock(mutex_);
         delay_ms = options_.faults.delay_ms;
       }
       if (delay_ms > 0) {
@@ -600,7 +601,7 @@ bool PtuSimServer::serveBuffered(Connection& c, IoClock::time_point now) {
       }
       serveFrame(c, f.bytes);
     } else {
-      std::lock_guard lock(mutex_);
+      MutexLock lock(mutex_);
       ++stats_.not_modbus;
     }
     c.in.erase(c.in.begin(), c.in.begin() + static_cast<long>(f.bytes));
@@ -652,7 +653,7 @@ void PtuSimServer::accept() {
     if (fd < 0) return;
     const auto tcp =
         std::count_if(conns_.begin(), conns_.end(), [](const auto& c) { return c->link == Link::Tcp && !c->dead; });
-    std::lock_guard lock(mutex_);
+    MutexLock lock(mutex_);
     if (tcp >= options_.max_clients) {
       ::close(fd);  // as many clients as the drive serves: this one is refused
       ++stats_.clients_dropped;
@@ -700,13 +701,13 @@ bool PtuSimServer::serveOnce(int timeout_ms) {
     if (c->link == Link::Tcp && !c->dead && !c->due && partial(c->in, true) &&
         now - c->first_byte > std::chrono::milliseconds(options_.frame_timeout_ms)) {
       c->dead = true;  // a request that does not come to an end holds a connection for nothing
-      std::lock_guard lock(mutex_);
+      MutexLock lock(mutex_);
       ++stats_.clients_dropped;
     }
     if (c->link == Link::Tcp && !c->dead && !c->due && c->in.empty() && c->out.empty() &&
         now - c->last_active > std::chrono::milliseconds(options_.idle_timeout_ms)) {
       c->dead = true;  // idle: its slot goes to a master that talks
-      std::lock_guard lock(mutex_);
+      MutexLock lock(mutex_);
       ++stats_.clients_dropped;
     }
   }

@@ -21,13 +21,13 @@
 #include <chrono>
 #include <cstdint>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <random>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "common/mutex.h"
 #include "common/result.h"
 #include "pantilt/clock.h"
 #include "pantilt/modbus_registers.h"
@@ -119,33 +119,36 @@ class PtuSimServer {
   bool serveBuffered(Connection& c, IoClock::time_point now);
   void serveFrame(Connection& c, size_t length);
   // A request PDU for this drive: the reply PDU, or nothing (no reply: fault injection).
-  std::optional<std::vector<uint8_t>> handleLocked(const uint8_t* pdu, size_t n, bool broadcast, bool* corrupt);
-  std::vector<uint8_t> executeLocked(const uint8_t* pdu, size_t n, bool broadcast, double now);
+  std::optional<std::vector<uint8_t>> handleLocked(const uint8_t* pdu, size_t n, bool broadcast, bool* corrupt)
+      SACCADE_REQUIRES(mutex_);
+  std::vector<uint8_t> executeLocked(const uint8_t* pdu, size_t n, bool broadcast, double now) SACCADE_REQUIRES(mutex_);
   // Writes regs (the holding registers with a request's values) if the drive takes them: 0, or the
   // Modbus exception code.
-  uint8_t writeHoldingLocked(std::vector<uint16_t>& regs, unsigned addr, unsigned qty, double now);
-  uint8_t checkTargetsLocked(const std::vector<uint16_t>& regs, int addr, int count, double now);
-  void applyWritesLocked(pantilt::modbus::Table table, int addr, int count, double now);
-  void faultLocked(bool pan, bool tilt, double now);
-  void refreshLocked(double now);
-  double degrees(const pantilt::modbus::AxisRegisters& a) const;
+  uint8_t writeHoldingLocked(std::vector<uint16_t>& regs, unsigned addr, unsigned qty, double now)
+      SACCADE_REQUIRES(mutex_);
+  uint8_t checkTargetsLocked(const std::vector<uint16_t>& regs, int addr, int count, double now)
+      SACCADE_REQUIRES(mutex_);
+  void applyWritesLocked(pantilt::modbus::Table table, int addr, int count, double now) SACCADE_REQUIRES(mutex_);
+  void faultLocked(bool pan, bool tilt, double now) SACCADE_REQUIRES(mutex_);
+  void refreshLocked(double now) SACCADE_REQUIRES(mutex_);
+  double degrees(const pantilt::modbus::AxisRegisters& a) const SACCADE_REQUIRES(mutex_);
 
   SimOptions options_;
   const pantilt::Clock& clock_;
-  mutable std::mutex mutex_;
-  sim::PtuModel model_;
-  // The four data tables (guarded by mutex_).
-  std::vector<uint8_t> coils_, discrete_;
-  std::vector<uint16_t> holding_, input_;
+  mutable saccade::Mutex mutex_;
+  sim::PtuModel model_ SACCADE_GUARDED_BY(mutex_);
+  // The four data tables.
+  std::vector<uint8_t> coils_ SACCADE_GUARDED_BY(mutex_), discrete_ SACCADE_GUARDED_BY(mutex_);
+  std::vector<uint16_t> holding_ SACCADE_GUARDED_BY(mutex_), input_ SACCADE_GUARDED_BY(mutex_);
   modbus_t* tcp_ = nullptr;  // for modbus_tcp_listen() only: the server frames and answers itself
   int listen_fd_ = -1;
   int pty_master_ = -1, pty_slave_ = -1;
   std::vector<std::unique_ptr<Connection>> conns_;  // serving thread only
-  bool enabled_[2] = {false, false};
-  bool halted_[2] = {false, false};
-  bool fault_[2] = {false, false};
-  SimStats stats_;
-  std::mt19937 rng_;
+  bool enabled_[2] SACCADE_GUARDED_BY(mutex_) = {false, false};
+  bool halted_[2] SACCADE_GUARDED_BY(mutex_) = {false, false};
+  bool fault_[2] SACCADE_GUARDED_BY(mutex_) = {false, false};
+  SimStats stats_ SACCADE_GUARDED_BY(mutex_);
+  std::mt19937 rng_ SACCADE_GUARDED_BY(mutex_);
   std::thread thread_;
   std::atomic<bool> stop_{false};
 };
