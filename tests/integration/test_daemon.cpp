@@ -522,8 +522,8 @@ TEST_F(DaemonTest, TheRecorderThreadIsWatchedAndAHungOneStopsTheWatchdog) {
   // The recorder hangs 0.1 s after it starts and is stale 0.3 s later; allow a supervisor tick and
   // a loaded machine's delays. A watchdog that went on would be seen up to the window's end, 2 s.
   if (!wd.empty()) {
-    EXPECT_LT(wd.back(), t_started + 1.2) << "WATCHDOG=1 still sent while the recorder hangs (recording asked at "
-                                          << t_record << " s)";
+    EXPECT_LT(wd.back(), t_started + 1.2)
+        << "WATCHDOG=1 still sent while the recorder hangs (recording asked at " << t_record << " s)";
   }
   EXPECT_TRUE(logShows("heartbeat stale: recorder")) << daemon_->log();
   // The hung recorder honours the shutdown: SIGTERM still exits 0 within 2 s.
